@@ -1,0 +1,25 @@
+find_package(GTest REQUIRED CONFIG)
+include(GoogleTest)
+
+# One test program per layer; one test file per source file, mirrored names (<name>_test.cpp).
+function(flexplan_layer_tests layer)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*_test.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(${layer}_tests ${sources})
+  target_link_libraries(${layer}_tests PRIVATE ${ARGN} GTest::gtest_main GTest::gmock flexplan_warnings)
+  target_compile_definitions(${layer}_tests PRIVATE
+    FLEXPLAN_TEST_PROBLEMS="${PROJECT_SOURCE_DIR}/problems"
+    FLEXPLAN_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs"
+    FLEXPLAN_COMMAND="$<TARGET_FILE:flexplan>")
+  gtest_discover_tests(${layer}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+flexplan_layer_tests(dynamics flexplan::dynamics)
+flexplan_layer_tests(integrators flexplan::integrators)
+flexplan_layer_tests(planning flexplan::planning yaml-cpp nlohmann_json::nlohmann_json)
+flexplan_layer_tests(apps flexplan::planning nlohmann_json::nlohmann_json)
+if(TARGET apps_tests)
+  add_dependencies(apps_tests flexplan)
+endif()

@@ -77,8 +77,10 @@ LocalDeflection deflectionAt(const FlexibleChainModel& model, const FlexibleChai
   return d;
 }
 
-// Visits every mass point of the chain with its mass, its Jacobian J = ∂r/∂z (2 x nz) and its
-// acceleration bias J̇ż, walking the kinematic recursion from the base. `visit(m, r, J, a_bias)`.
+// Visits every mass point of the chain with its mass, its Jacobian J = ∂r/∂z and its acceleration
+// bias J̇ż, walking the kinematic recursion from the base: `visit(m, r, J, a_bias)`. A point of
+// link i depends only on q and on Φ_1..Φ_i, the first `active` coordinates of z, so J is passed
+// as its 2 x active leading block (the rest is zero) — about half the work of the full block.
 template <class Visitor>
 void sweepMassPoints(const FlexibleChainModel& model, FlexibleChainData& data,
                      const Eigen::Ref<const Eigen::VectorXd>& z,
@@ -91,17 +93,20 @@ void sweepMassPoints(const FlexibleChainModel& model, FlexibleChainData& data,
   data.J_origin.setZero();
   const auto& points = model.quadrature();
   std::size_t next_point = 0;  // points are stored link by link, base first
+  int active = n;
   auto point_kinematics = [&](const Eigen::Matrix2d& R, const Eigen::RowVectorXd& dpsi,
                               double psid, const Eigen::Vector2d& p, double vd,
                               Eigen::Vector2d& r, Eigen::Vector2d& bias) {
     const Eigen::Vector2d Rp = R * p;
     r = origin + Rp;
-    data.J.noalias() = data.J_origin + perp(Rp) * dpsi;
+    data.J.leftCols(active).noalias() =
+        data.J_origin.leftCols(active) + perp(Rp) * dpsi.head(active);
     // r̈ bias: Ö_bias − R p ψ̇² + 2 ψ̇ R S ṗ, with ṗ = (0, v̇) so R S ṗ = −v̇ R e_x.
     bias = origin_bias - Rp * (psid * psid) - 2.0 * psid * vd * R.col(0);
   };
   for (int i = 0; i < n; ++i) {
     const Eigen::RowVectorXd& dpsi = model.frameAngleGradient(i);
+    active = n + model.elasticOffset(i) + model.elasticCount(i);
     const double psi = dpsi.dot(z);
     const double psid = dpsi.dot(zd);
     const Eigen::Matrix2d R = rotation(psi);
@@ -115,15 +120,15 @@ void sweepMassPoints(const FlexibleChainModel& model, FlexibleChainData& data,
         const int dof = model.elementDof(i, pt.element, k);
         if (dof >= 0) data.J.col(n + dof) += normal * pt.shape[k];
       }
-      visit(pt.weight, r, data.J, bias);
+      visit(pt.weight, r, data.J.leftCols(active), bias);
     }
     const int tip = model.tipDisplacementIndex(i);
     point_kinematics(R, dpsi, psid, {model.params().links[i].length, phi[tip]}, phid[tip], r, bias);
     data.J.col(n + tip) += normal;
-    visit(tipMass(model.params(), i), r, data.J, bias);
+    visit(tipMass(model.params(), i), r, data.J.leftCols(active), bias);
     origin = r;
     origin_bias = bias;
-    data.J_origin = data.J;
+    data.J_origin.leftCols(active) = data.J.leftCols(active);
   }
 }
 
@@ -211,14 +216,15 @@ void computeDynamicsTerms(const FlexibleChainModel& model, FlexibleChainData& da
   data.h.setZero();
   data.gravity_force.setZero();
   data.potential_energy = 0.0;
-  auto lower = data.M.selfadjointView<Eigen::Lower>();
   sweepMassPoints(model, data, z, zd,
                   [&](double m, const Eigen::Vector2d& r, const auto& J, const Eigen::Vector2d& a) {
                     if (m == 0.0) return;
-                    lower.rankUpdate(J.transpose(), m);
-                    data.h.noalias() += m * (J.transpose() * a);
+                    const Eigen::Index k = J.cols();
+                    data.M.topLeftCorner(k, k).selfadjointView<Eigen::Lower>().rankUpdate(
+                        J.transpose(), m);
+                    data.h.head(k).noalias() += m * (J.transpose() * a);
                     if (has_gravity) {
-                      data.gravity_force.noalias() += m * (J.transpose() * g);
+                      data.gravity_force.head(k).noalias() += m * (J.transpose() * g);
                       data.potential_energy -= m * g.dot(r);
                     }
                   });

@@ -1,7 +1,10 @@
 #pragma once
 // SUNDIALS CVODES (variable-order BDF, Newton with dense direct linear solver) behind the
 // OdeSystem contract. Returns the state at the requested sample times and a status that carries
-// SUNDIALS' own flag name and message on failure. Never aborts, never lets an exception through.
+// SUNDIALS' own flag name and message on failure. Never aborts, never lets an exception through:
+// a failed integration is a reported status, never a crash or a throw.
+//
+// Dimensions: n = system.size() >= 1; y0 ∈ R^n; result.states is n x result.times.size().
 #include <string>
 #include <vector>
 
@@ -12,11 +15,18 @@
 namespace flexplan {
 
 struct IntegratorOptions {
-  double rtol = 1e-6;          ///< relative tolerance (> 0)
-  double atol = 1e-9;          ///< absolute tolerance (> 0), same for every component
+  double rtol = 1e-6;          ///< relative tolerance (finite, > 0)
+  double atol = 1e-9;          ///< absolute tolerance (finite, > 0), same for every component
   long max_steps = 200000;     ///< max internal steps between two sample times (> 0)
-  double max_step = 0.0;       ///< max internal step size, 0 = unlimited (>= 0)
-  double initial_step = 0.0;   ///< first step size, 0 = CVODES' estimate (>= 0)
+  double max_step = 0.0;       ///< max internal step size, 0 = unlimited (finite, >= 0)
+  /// Highest BDF order (1..5). Undamped structural models have eigenvalues on the imaginary
+  /// axis far beyond the resolved band; BDF orders 3–5 are not A-stable there and CVODES then
+  /// crawls at the stability limit (measured: 280 000 steps for 2 s of the seed arm at order 5,
+  /// 4 300 at order 2). Choose 2 (A-stable) for such models.
+  int max_order = 5;
+  /// CVODES' BDF stability-limit detection (useful when max_order > 2 with oscillatory modes).
+  bool stability_limit_detection = false;
+  double initial_step = 0.0;   ///< first step size, 0 = CVODES' estimate (finite, >= 0)
   /// Throws std::invalid_argument naming the field, expected and actual value.
   void validate() const;
 };
@@ -24,12 +34,13 @@ struct IntegratorOptions {
 enum class IntegratorStatus { Success, TooMuchWork, ToleranceTooSmall, ErrorTestFailure,
                               ConvergenceFailure, RhsFailure, SetupFailure, InvalidInput };
 
+/// The enumerator's name, e.g. "TooMuchWork". Never null.
 const char* toString(IntegratorStatus status);
 
 struct IntegratorStats {
   long steps = 0;             ///< internal steps taken
   long rhs_evaluations = 0;   ///< calls of f (including difference-quotient Jacobian calls)
-  long jacobian_evaluations = 0;
+  long jacobian_evaluations = 0;  ///< Jacobian evaluations (analytic or difference-quotient)
   long linear_setups = 0;
   long error_test_failures = 0;
   long nonlinear_iterations = 0;
@@ -39,24 +50,52 @@ struct IntegratorStats {
 
 struct IntegrationResult {
   IntegratorStatus status = IntegratorStatus::Success;
-  int flag = 0;              ///< the SUNDIALS return flag (0 on success)
-  std::string flag_name;     ///< e.g. "CV_TOO_MUCH_WORK" (CVodeGetReturnFlagName)
-  std::string message;       ///< human-readable: what failed, at which t, and why
+  int flag = 0;              ///< the SUNDIALS return flag (0 on success; 0 for InvalidInput,
+                             ///< which is detected before SUNDIALS runs)
+  std::string flag_name;     ///< e.g. "CV_TOO_MUCH_WORK" (CVodeGetReturnFlagName); "CV_SUCCESS"
+                             ///< on success; empty when SUNDIALS never ran (InvalidInput, RK4)
+  std::string message;       ///< human-readable: what failed, at which t, and why (empty on success)
   std::vector<double> times; ///< sample times reached (a prefix of the requested ones on failure)
   Eigen::MatrixXd states;    ///< size() x times.size(): column k is y(times[k])
+  double t_reached = 0.0;    ///< furthest time the integrator got to (last sample on success,
+                             ///< the time of failure otherwise)
+  std::vector<std::string> warnings;  ///< SUNDIALS warnings (silenced on stderr, kept here; capped)
   IntegratorStats stats;
   bool ok() const { return status == IntegratorStatus::Success; }
 };
 
+/// Checks what every integrator back-end requires of its input: system.size() >= 1,
+/// y0.size() == system.size(), t0 and y0 finite, sample_times finite, >= t0 and non-decreasing.
+/// Returns an empty string when valid, else a message saying which value broke which rule.
+std::string validateIntegrationInput(const OdeSystem& system, double t0, const Eigen::VectorXd& y0,
+                                     const std::vector<double>& sample_times);
+
+namespace detail {
+/// Empty when every entry of v is finite; otherwise names the first bad entry, e.g.
+/// "rhs returned a non-finite value: ydot[1] = nan at t = 1.25". Shared by the back-ends so
+/// they report the same text.
+std::string nonFiniteMessage(const Eigen::Ref<const Eigen::VectorXd>& v, const char* what,
+                             const char* name, double t);
+}  // namespace detail
+
+/// Thread safety: integrate() is const and creates its own SUNDIALS context, so concurrent calls
+/// are safe as long as each uses its own OdeSystem instance.
 class CvodesIntegrator {
  public:
+  /// Throws std::invalid_argument if options.validate() does.
   explicit CvodesIntegrator(IntegratorOptions options = {});
   const IntegratorOptions& options() const { return options_; }
 
   /// Integrates from (t0, y0) and records y at each of sample_times (non-decreasing, >= t0;
   /// a sample equal to t0 records y0). y0 has system.size() entries.
+  /// Uses system.jacobian() when system.hasJacobian(), else CVODES' difference quotients.
+  /// Bad input -> status InvalidInput. A throwing or non-finite rhs/jacobian -> RhsFailure with
+  /// the exception text (or the bad component) in message. Never throws.
   IntegrationResult integrate(OdeSystem& system, double t0, const Eigen::VectorXd& y0,
                               const std::vector<double>& sample_times) const;
+
+  // Planned: integrateWithSensitivities(system, t0, y0, sample_times, ...) beside integrate(),
+  // reusing the same CVODES-memory builder in the .cpp plus CVodeSensInit; integrate() stays as is.
 
  private:
   IntegratorOptions options_;

@@ -49,13 +49,16 @@ class NlpProblem {
 };
 
 /// Largest bound or constraint violation: max(0, g_lo - g, g - g_hi, x_lo - x, x - x_hi).
+/// +inf when eval.ok is false, a value is NaN or eval.constraints has the wrong size.
+/// Fetches the bounds on every call; hot loops use ProblemBounds (nlp_tools.hpp) instead.
 double maxViolation(const NlpProblem& problem, const Eigen::VectorXd& x, const NlpEvaluation& eval);
 
 enum class SolveStatus {
   Solved,             ///< converged to the requested tolerance, feasible
   Feasible,           ///< stopped by a budget (generations, time) with a feasible best point
   MaxIterations,      ///< budget exhausted without convergence / feasibility
-  Infeasible,         ///< solver reports (local) infeasibility
+  Infeasible,         ///< solver reports (local) infeasibility, or converged to a point that
+                      ///< violates SolverSpec::max_violation
   EvaluationFailed,   ///< the model failed at points the solver could not avoid
   InvalidProblem,     ///< bad options or problem definition
   SolverError,        ///< the back-end failed for another reason
@@ -80,8 +83,11 @@ struct SolveResult {
   double objective = std::numeric_limits<double>::quiet_NaN();
   double max_violation = std::numeric_limits<double>::quiet_NaN();
   int iterations = 0;
-  long evaluations = 0;            ///< evaluate() calls (with or without gradients)
-  long gradient_evaluations = 0;   ///< of which with gradients
+  /// evaluate() calls on the problem given to solve(), with or without gradients, including the
+  /// perturbed points of finite differences: the cost of the run in model evaluations.
+  long evaluations = 0;
+  /// Gradients (∇f and ∂g/∂x together) delivered to the solver, analytic or by finite differences.
+  long gradient_evaluations = 0;
   double wall_time_s = 0.0;
   std::vector<HistoryEntry> history;
 };
@@ -94,13 +100,19 @@ struct SolverSpec {
   OptionMap options;            ///< passed through by name to the back-end
   unsigned long seed = 1;
   double max_violation = 1e-6;  ///< feasibility tolerance used to classify results
+  /// Early check, e.g. right after reading a problem file: throws std::invalid_argument for an
+  /// unknown name, a negative or NaN max_violation, or options the named solver rejects.
+  /// solve() does not call it: there a bad option gives a result with status InvalidProblem.
   void validate() const;
 };
 
-/// Called after every iteration/generation; returning false asks the solver to stop.
+/// Called after every iteration/generation (Ipopt: iteration, NLopt: evaluation, GA: generation)
+/// with the entry just appended to the history; returning false asks the solver to stop.
 using ProgressCallback = std::function<bool(const HistoryEntry&)>;
 
-/// Dispatch by spec.name. Throws std::invalid_argument for an unknown optimizer name.
+/// Dispatch by spec.name. Throws std::invalid_argument for an unknown optimizer name (the message
+/// lists the valid ones). Bad options or problem definitions give status InvalidProblem. An
+/// exception thrown by problem.evaluate() propagates out of solve() after the back-end returned.
 SolveResult solve(const NlpProblem& problem, const SolverSpec& spec,
                   const ProgressCallback& progress = {});
 

@@ -1,0 +1,53 @@
+#pragma once
+// Simulated response of a flexible chain (flexible_chain.hpp) to a prescribed joint motion
+// (seed 001 eqs. 1–2): the elastic state y = (Φ, Φ̇) ∈ R^(2 nf) is integrated by CVODES BDF,
+// the joint torques τ(t) follow algebraically at every sample. Also a torque-driven forward
+// simulation (state (z, ż) ∈ R^(2 nz)) for cross-checks.
+#include <functional>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "flexplan/dynamics/flexible_chain.hpp"
+#include "flexplan/integrators/cvodes_integrator.hpp"
+
+namespace flexplan {
+
+/// q, q̇, q̈ (n each) at time t. Must be safe to call with any t >= 0.
+using JointMotionFn = std::function<void(double t, Eigen::Ref<Eigen::VectorXd> q,
+                                         Eigen::Ref<Eigen::VectorXd> qd,
+                                         Eigen::Ref<Eigen::VectorXd> qdd)>;
+/// τ (n) at time t.
+using JointTorqueFn = std::function<void(double t, Eigen::Ref<Eigen::VectorXd> tau)>;
+
+/// Time histories at the sample times; K = times.size() columns. On an integration failure
+/// they hold the prefix reached (integration.status says why).
+struct ArmResponse {
+  IntegrationResult integration;   ///< status, SUNDIALS flag, statistics (states cleared)
+  std::vector<double> times;       ///< K
+  Eigen::MatrixXd q, qd, qdd, tau; ///< n x K
+  Eigen::MatrixXd phi, phid;       ///< nf x K
+  Eigen::Matrix2Xd tip_deflection; ///< 2 x K, deformed minus rigid endpoint, m
+  Eigen::VectorXd tip_deflection_norm;  ///< K
+  bool ok() const { return integration.ok(); }
+};
+
+/// Integrates Φ from rest (Φ = Φ̇ = 0 at t = sample_times.front() or 0) under the prescribed
+/// motion, and records q, q̇, q̈, τ, Φ and the tip deflection at sample_times (non-decreasing,
+/// >= 0; t0 = 0).
+ArmResponse simulatePrescribedMotion(const FlexibleChainModel& model, const JointMotionFn& motion,
+                                     const std::vector<double>& sample_times,
+                                     const IntegratorOptions& options);
+
+/// Forward dynamics from (z0, ż0) (nz each) under τ(t); returns the state (2 nz x K) at the
+/// samples, as CVODES gives it.
+IntegrationResult simulateForwardDynamics(const FlexibleChainModel& model,
+                                          const JointTorqueFn& torque, const Eigen::VectorXd& z0,
+                                          const Eigen::VectorXd& zd0,
+                                          const std::vector<double>& sample_times,
+                                          const IntegratorOptions& options);
+
+/// Uniform grid 0, dt, 2dt, ..., with `end` always included as the last sample.
+std::vector<double> uniformTimes(double end, double dt);
+
+}  // namespace flexplan

@@ -92,21 +92,28 @@ objective:
   window: [0, 2]             # s; the whole motion
   settle_time: 0             # s; nothing simulated after arrival
 
-# Not in the seed: project defaults, written out so the file alone fixes the results.
+# Not in the seed: project settings, written out so the file alone fixes the results.
+# CVODES BDF2 (A-stable on the undamped element modes). Measured on this arm against a
+# 1e-9 reference: rtol 1e-5 / atol 1e-7 gives the peak tip deflection to 2e-4 relative in
+# ~2 100 steps; rtol 1e-6 / atol 1e-9 to 1e-5 in ~8 300 steps (4x the cost).
 simulation:
-  rtol: 1.0e-6
-  atol: 1.0e-9
+  rtol: 1.0e-5
+  atol: 1.0e-7
   max_steps: 200000
   output_dt: 0.001           # s
   constraint_dt: 0.01        # s; torque limits are checked on this grid
   gradient: finite_difference
 
-# The seed used a genetic algorithm (try --set optimizer.name=ga); the reference solver here is
-# Ipopt with a modest iteration budget.
+# The seed used a genetic algorithm (--optimizer ga). The default here is SLSQP with
+# finite-difference gradients: fd_step 1e-3 (relative) sits above the integrator's noise
+# (~1e-5 relative), where the default cbrt(eps) step would differentiate that noise.
+# Options belong to the optimizer named here; `flexplan solve --optimizer OTHER` starts OTHER
+# from its own defaults unless options are given with --set optimizer.options={...}.
 optimizer:
-  name: ipopt
+  name: nlopt:LD_SLSQP
   seed: 1
   max_violation: 1.0e-6
   options:
-    max_iter: 100
-    tol: 1.0e-6
+    maxeval: 40              # SLSQP iterations (each costs one gradient: 15 simulations)
+    fd_step: 1.0e-3
+    fd_threads: 2

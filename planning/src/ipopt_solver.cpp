@@ -23,6 +23,7 @@ using Ipopt::Number;
 using Clock = std::chrono::steady_clock;
 
 constexpr const char* kFdThreads = "fd_threads";  // ours, not Ipopt's
+constexpr const char* kFdStep = "fd_step";        // ours: relative finite-difference step
 
 // Ipopt treats |bound| >= 1e19 as absent; clamping keeps infinities out of its arithmetic.
 double toIpoptBound(double v) { return std::clamp(v, -1e20, 1e20); }
@@ -82,6 +83,17 @@ std::string describe(const OptionValue& value) {
   }, value);
 }
 
+double parseFdStep(const OptionMap& options) {
+  const auto it = options.find(kFdStep);
+  if (it == options.end()) return 0.0;
+  const double* step = std::get_if<double>(&it->second);
+  if (!step || !(*step > 0.0 && *step < 1.0)) {
+    throw std::invalid_argument(std::string("Ipopt option '") + kFdStep +
+                                "': expected a number in (0, 1), got " + describe(it->second));
+  }
+  return *step;
+}
+
 int parseFdThreads(const OptionMap& options) {
   const auto it = options.find(kFdThreads);
   if (it == options.end()) return 1;
@@ -101,13 +113,14 @@ void applyOptions(Ipopt::OptionsList& list, const SolverSpec& spec) {
   list.SetStringValue("sb", "yes");
   if (spec.max_violation > 0.0) list.SetNumericValue("constr_viol_tol", spec.max_violation);
   for (const auto& [name, value] : spec.options) {
-    if (name == kFdThreads) continue;
+    if (name == kFdThreads || name == kFdStep) continue;
     if (!setOption(list, name, value)) {
       throw std::invalid_argument("Ipopt rejected option '" + name + "' = " + describe(value) +
                                   " (unknown name, wrong type or value out of range)");
     }
   }
   parseFdThreads(spec.options);
+  parseFdStep(spec.options);
 }
 
 // Without a console journal Ipopt prints nothing at all (not even its complaints about rejected
@@ -236,6 +249,8 @@ class Tnlp final : public Ipopt::TNLP {
 
   std::exception_ptr error() const { return error_; }
   const FinalPoint& finalPoint() const { return final_; }
+  const FinalPoint& bestFeasiblePoint() const { return best_; }
+  void setFeasibilityTolerance(double tol) { feasibility_tol_ = tol; }
   bool stoppedByUser() const { return stopped_by_user_; }
   long failedEvaluations() const { return failed_evaluations_; }
   long evaluations() const { return modelEvaluations(problem_, cache_.evaluations()); }
@@ -257,7 +272,17 @@ class Tnlp final : public Ipopt::TNLP {
   const NlpEvaluation* at(const Number* x, bool gradients) {
     const NlpEvaluation& e = cache_.get(x, gradients);
     if (!e.ok && cache_.lastWasMiss()) ++failed_evaluations_;
+    if (e.ok && cache_.lastWasMiss()) rememberIfBest(x, e);
     return e.ok ? &e : nullptr;
+  }
+
+  // Ipopt's iterates are not monotone in f; a budget stop keeps the best feasible point seen.
+  void rememberIfBest(const Number* x, const NlpEvaluation& e) {
+    const Eigen::Map<const Eigen::VectorXd> xv(x, bounds_.x_lo.size());
+    const double violation = bounds_.violation(xv, e);
+    if (violation > feasibility_tol_ || !std::isfinite(e.objective)) return;
+    if (best_.set && e.objective >= best_.objective) return;
+    best_ = {true, xv, e.objective, violation};
   }
 
   static bool denseStructure(Index n, Index m, Index* iRow, Index* jCol) {
@@ -275,6 +300,8 @@ class Tnlp final : public Ipopt::TNLP {
   Clock::time_point start_;
   std::vector<HistoryEntry>& history_;
   FinalPoint final_;
+  FinalPoint best_;
+  double feasibility_tol_ = 1e-6;
   std::exception_ptr error_;
   bool stopped_by_user_ = false;
   long failed_evaluations_ = 0;
@@ -347,10 +374,11 @@ SolveResult solveWithIpopt(const NlpProblem& problem, const SolverSpec& spec,
   result.x = problem.startPoint();
 
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication(false);
-  int fd_threads = 1;
+  FiniteDifferenceOptions fd;
   try {
     applyOptions(*app->Options(), spec);
-    fd_threads = parseFdThreads(spec.options);
+    fd.threads = parseFdThreads(spec.options);
+    fd.relative_step = parseFdStep(spec.options);
   } catch (const std::invalid_argument& e) {
     return invalid(result, e.what());
   }
@@ -358,8 +386,9 @@ SolveResult solveWithIpopt(const NlpProblem& problem, const SolverSpec& spec,
   // "" skips the options file: an ipopt.opt in the working directory would override ours.
   if (app->Initialize("") != Ipopt::Solve_Succeeded) return invalid(result, "initialization failed");
 
-  const std::shared_ptr<const NlpProblem> used = withGradients(problem, {fd_threads});
+  const std::shared_ptr<const NlpProblem> used = withGradients(problem, fd);
   Ipopt::SmartPtr<Tnlp> tnlp = new Tnlp(*used, progress, start, result.history);
+  tnlp->setFeasibilityTolerance(spec.max_violation);
   const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(GetRawPtr(tnlp));
   if (tnlp->error()) std::rethrow_exception(tnlp->error());
 
@@ -370,6 +399,16 @@ SolveResult solveWithIpopt(const NlpProblem& problem, const SolverSpec& spec,
     result.x = final.x;
     result.objective = final.objective;
     result.max_violation = final.violation;
+  }
+  const FinalPoint& best = tnlp->bestFeasiblePoint();
+  const bool final_worse = !final.set || final.violation > spec.max_violation ||
+                           !(final.objective <= best.objective);
+  if (result.status != SolveStatus::Solved && best.set && final_worse) {
+    result.x = best.x;
+    result.objective = best.objective;
+    result.max_violation = best.violation;
+    result.status = SolveStatus::Feasible;
+    result.message += "; returned the best feasible point evaluated";
   }
   const Ipopt::SmartPtr<Ipopt::SolveStatistics> stats = app->Statistics();
   result.iterations = IsValid(stats) ? int(stats->IterationCount()) : int(result.history.size());

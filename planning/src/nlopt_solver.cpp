@@ -108,6 +108,7 @@ struct Settings {
   long population = 0;
   double initial_step = 0.0;
   int fd_threads = 1;
+  double fd_step = 0.0;
   LocalSettings local;
   std::map<std::string, double> params;  // nlopt_set_param
 };
@@ -161,6 +162,7 @@ const std::map<std::string, Setter>& setters() {
       {"maxeval", [](Settings& s, const std::string& n, const OptionValue& v) { s.maxeval = count(n, v, 0); }},
       {"population", [](Settings& s, const std::string& n, const OptionValue& v) { s.population = count(n, v, 0); }},
       {"fd_threads", [](Settings& s, const std::string& n, const OptionValue& v) { s.fd_threads = int(count(n, v, 1)); }},
+      {"fd_step", real(&Settings::fd_step)},
       {"local.xtol_rel", local_real(&LocalSettings::xtol_rel)},
       {"local.ftol_rel", local_real(&LocalSettings::ftol_rel)},
       {"local.ftol_abs", local_real(&LocalSettings::ftol_abs)},
@@ -518,7 +520,7 @@ SolveResult solveWithNlopt(const NlpProblem& problem, const SolverSpec& spec,
   const Rows rows = constraintRows(bounds);
   if (const std::string error = capabilityError(algs, rows, bounds); !error.empty()) return invalid(result, error);
 
-  const std::shared_ptr<const NlpProblem> used = withGradients(problem, {settings.fd_threads});
+  const std::shared_ptr<const NlpProblem> used = withGradients(problem, {settings.fd_threads, settings.fd_step});
   Run run(*used, bounds, rows, spec.max_violation, progress, start, result.history);
   OptHandle opt = create(algs.main, problem.numVariables());
   run.opt = opt.get();

@@ -186,7 +186,8 @@ FiniteDifferenceGradients::FiniteDifferenceGradients(std::shared_ptr<const NlpPr
 FiniteDifferenceGradients::Stencil FiniteDifferenceGradients::stencil(int i, double xi) const {
   // cbrt(eps) balances truncation O(h^2) against rounding O(eps/h) for second-order formulas.
   static const double kRelStep = std::cbrt(std::numeric_limits<double>::epsilon());
-  const double h = kRelStep * std::max(1.0, std::abs(xi));
+  const double rel = options_.relative_step > 0.0 ? options_.relative_step : kRelStep;
+  const double h = rel * std::max(1.0, std::abs(xi));
   // Solvers may sample slightly outside the bounds (Ipopt relaxes them by ~1e-8): no room then.
   const double up = std::max(0.0, bounds_.x_hi[i] - xi);
   const double down = std::max(0.0, xi - bounds_.x_lo[i]);

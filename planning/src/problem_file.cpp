@@ -176,10 +176,35 @@ const MapSchema kFlexibleChain{{{"type", true},
                                 {"links", true, Shape::MapList, &kLink},
                                 {"payload", false, Shape::Map, &kPayload}}};
 
+// --- differential_drive
+const MapSchema kDiffDrive{{{"type", true},
+                            {"body_mass", true},
+                            {"body_radius", true},
+                            {"wheel_mass", true},
+                            {"wheel_radius", true},
+                            {"wheel_separation", true},
+                            {"viscous_friction"},
+                            {"rolling_resistance"},
+                            {"rolling_smoothing"},
+                            {"decoupled"}}};
+
 // --- the rest of the document
-const MapSchema kStart{{{"q", true}}};
-// Either {q} or {position, redundancy, elbow}; parseGoal enforces the pairing.
-const MapSchema kGoal{{{"q"}, {"position"}, {"redundancy"}, {"elbow"}}};
+// start.q is required for arms, optional (default 0) for mobile robots; parseProblem decides.
+const MapSchema kStart{{{"q"}, {"pose"}}};
+const MapSchema kTolerance{{{"position"}, {"heading"}}};
+// Arms: either {q} or {position, redundancy, elbow}; mobile robots: {pose, tolerance}.
+// parseGoal enforces the pairing.
+const MapSchema kGoal{{{"q"},
+                       {"position"},
+                       {"redundancy"},
+                       {"elbow"},
+                       {"pose"},
+                       {"tolerance", false, Shape::Map, &kTolerance}}};
+const MapSchema kObstacle{{{"center", true}, {"radius", true}}};
+const MapSchema kEnvironment{{{"obstacles", false, Shape::MapList, &kObstacle},
+                              {"workspace"},
+                              {"clearance"},
+                              {"robot_radius"}}};
 const MapSchema kTrajectory{
     {{"form"}, {"via_points"}, {"segment_durations"}, {"free_durations"}, {"duration_bounds"}}};
 const MapSchema kLimits{{{"q"}, {"qd"}, {"qdd"}, {"tau"}}};
@@ -194,6 +219,7 @@ const MapSchema kRoot{{{"name", true},
                        {"goal", false, Shape::Map, &kGoal},
                        {"trajectory", false, Shape::Map, &kTrajectory},
                        {"limits", false, Shape::Map, &kLimits},
+                       {"environment", false, Shape::Map, &kEnvironment},
                        {"objective", false, Shape::Map, &kObjective},
                        {"simulation", false, Shape::Map, &kSimulation},
                        {"optimizer", false, Shape::Map, &kOptimizer},
@@ -202,7 +228,13 @@ const MapSchema kRoot{{{"name", true},
 // Allowed values of the enumerated keys (also quoted in docs/problem-files.md).
 const std::vector<std::string_view> kTrajectoryForms{"quartic_quintic"};
 const std::vector<std::string_view> kObjectiveTypes{"peak_tip_deflection", "residual_vibration",
-                                                    "rms_tip_deflection", "energy", "duration"};
+                                                    "rms_tip_deflection", "energy", "duration",
+                                                    "path_length", "peak_torque"};
+// The objectives each robot kind can evaluate (checked after the robot is known).
+const std::vector<std::string_view> kArmObjectives{"peak_tip_deflection", "residual_vibration",
+                                                   "rms_tip_deflection", "energy", "duration"};
+const std::vector<std::string_view> kMobileObjectives{"energy", "duration", "path_length",
+                                                      "peak_torque"};
 const std::vector<std::string_view> kGradients{"finite_difference", "sensitivity"};
 const std::vector<std::string_view> kElbows{"up", "down", "free"};
 
@@ -681,6 +713,29 @@ RobotSpec parseFlexibleChain(const MapReader& r) {
   return chain;
 }
 
+RobotSpec parseDiffDrive(const MapReader& r) {
+  DiffDriveRobotSpec robot;
+  DiffDriveParams& p = robot.params;
+  p.body_mass = number(r.required("body_mass"), Bound::Positive);
+  p.body_radius = number(r.required("body_radius"), Bound::NonNegative);
+  p.wheel_mass = number(r.required("wheel_mass"), Bound::NonNegative);
+  p.wheel_radius = number(r.required("wheel_radius"), Bound::Positive);
+  p.wheel_separation = number(r.required("wheel_separation"), Bound::Positive);
+  if (auto v = r.optional("viscous_friction")) p.viscous_friction = number(*v, Bound::NonNegative);
+  if (auto v = r.optional("rolling_resistance")) p.rolling_resistance = number(*v, Bound::NonNegative);
+  if (auto v = r.optional("rolling_smoothing")) p.rolling_smoothing = number(*v, Bound::NonNegative);
+  if (auto v = r.optional("decoupled")) p.decoupled = boolean(*v);
+  try {
+    p.validate();
+  } catch (const std::invalid_argument& e) {
+    std::string detail = e.what();
+    const std::string prefix = "diff drive: ";
+    if (detail.rfind(prefix, 0) == 0) detail.erase(0, prefix.size());
+    r.at().fail(detail);
+  }
+  return robot;
+}
+
 struct RobotType {
   std::string_view name;
   const MapSchema* schema;
@@ -689,6 +744,7 @@ struct RobotType {
 
 const std::vector<RobotType> kRobotTypes{
     {"planar_flexible_chain", &kFlexibleChain, &parseFlexibleChain},
+    {"differential_drive", &kDiffDrive, &parseDiffDrive},
 };
 
 const RobotType* findRobotType(std::string_view name) {
@@ -725,8 +781,38 @@ int jointCount(const RobotSpec& robot) {
 // The other sections.
 // ============================================================================================
 
+bool isMobile(const RobotSpec& robot) { return std::holds_alternative<DiffDriveRobotSpec>(robot); }
+
+/// [x, y, heading].
+Eigen::Vector3d pose3(const At& at) {
+  const std::vector<double> v = numbers(at);
+  requireSize(at, 3, v.size(), "x, y, heading");
+  return {v[0], v[1], v[2]};
+}
+
+GoalSpec parseMobileGoal(const MapReader& r) {
+  for (std::string_view key : {"q", "position", "redundancy", "elbow"}) {
+    if (auto v = r.optional(key)) {
+      v->fail("not allowed for a mobile robot (its goal is a pose: {pose: [x, y, heading]})");
+    }
+  }
+  GoalSpec goal;
+  goal.kind = GoalSpec::Kind::Pose;
+  goal.pose = pose3(r.required("pose"));
+  if (auto t = r.map("tolerance")) {
+    if (auto v = t->optional("position")) goal.position_tolerance = number(*v, Bound::Positive);
+    if (auto v = t->optional("heading")) goal.heading_tolerance = number(*v, Bound::Positive);
+  }
+  return goal;
+}
+
 GoalSpec parseGoal(const MapReader& r, int n) {
   GoalSpec goal;
+  for (std::string_view key : {"pose", "tolerance"}) {
+    if (auto v = r.optional(key)) {
+      v->fail("only allowed for a mobile robot (robot.type differential_drive)");
+    }
+  }
   const bool joint = r.has("q");
   if (joint == r.has("position")) {
     r.at().fail(joint ? "expected either q or position, got both"
@@ -779,6 +865,26 @@ JointLimits parseLimits(const MapReader& r, int n) {
   return limits;
 }
 
+EnvironmentSpec parseEnvironment(const MapReader& r) {
+  EnvironmentSpec env;
+  for (const MapReader& o : r.list("obstacles")) {
+    env.obstacles.push_back(
+        {vector2(o.required("center")), number(o.required("radius"), Bound::Positive)});
+  }
+  if (auto v = r.optional("workspace")) {
+    const std::vector<double> w = numbers(*v);
+    requireSize(*v, 4, w.size(), "[xmin, xmax, ymin, ymax]");
+    if (!(w[0] < w[1]) || !(w[2] < w[3])) {
+      v->fail("expected xmin < xmax and ymin < ymax, got [" + formatNumber(w[0]) + ", " +
+              formatNumber(w[1]) + ", " + formatNumber(w[2]) + ", " + formatNumber(w[3]) + "]");
+    }
+    env.workspace = std::array<double, 4>{w[0], w[1], w[2], w[3]};
+  }
+  if (auto v = r.optional("clearance")) env.clearance = number(*v, Bound::NonNegative);
+  if (auto v = r.optional("robot_radius")) env.robot_radius = number(*v, Bound::Positive);
+  return env;
+}
+
 ObjectiveSpec parseObjective(const MapReader& r) {
   ObjectiveSpec o;
   if (auto v = r.optional("type")) o.type = choice(*v, kObjectiveTypes);
@@ -821,11 +927,42 @@ ProblemSpec parseProblem(const At& root) {
   spec.name = text(r.required("name"));
   spec.robot = parseRobot(r.required("robot"));
   const int n = jointCount(spec.robot);
-  spec.start_q = jointVector(r.map("start")->required("q"), n);
-  if (auto g = r.map("goal")) spec.goal = parseGoal(*g, n);
+  const bool mobile = isMobile(spec.robot);
+  const MapReader start = *r.map("start");
+  if (mobile) {
+    spec.start_q = Eigen::VectorXd::Zero(n);
+    if (auto v = start.optional("q")) spec.start_q = jointVector(*v, n);
+    if (auto v = start.optional("pose")) spec.start_pose = pose3(*v);
+  } else {
+    spec.start_q = jointVector(start.required("q"), n);
+    if (auto v = start.optional("pose")) {
+      v->fail("only allowed for a mobile robot (robot.type differential_drive)");
+    }
+  }
+  if (auto g = r.map("goal")) spec.goal = mobile ? parseMobileGoal(*g) : parseGoal(*g, n);
   spec.trajectory = parseTrajectory(r.map("trajectory"));
   if (auto l = r.map("limits")) spec.limits = parseLimits(*l, n);
-  if (auto o = r.map("objective")) spec.objective = parseObjective(*o);
+  if (auto e = r.map("environment")) {
+    if (!mobile) e->at().fail("only allowed for a mobile robot (robot.type differential_drive)");
+    spec.environment = parseEnvironment(*e);
+  }
+  if (mobile) spec.objective.type = "energy";  // the mobile default; peak_tip_deflection needs an arm
+  if (auto o = r.map("objective")) {
+    const std::string mobile_default = spec.objective.type;
+    spec.objective = parseObjective(*o);
+    if (mobile) {
+      if (!o->has("type")) spec.objective.type = mobile_default;
+      for (std::string_view key : {"window", "settle_time"}) {
+        if (auto v = o->optional(key)) v->fail("only allowed for an arm (robot.type planar_flexible_chain)");
+      }
+    }
+    const auto& allowed = mobile ? kMobileObjectives : kArmObjectives;
+    if (std::find(allowed.begin(), allowed.end(), spec.objective.type) == allowed.end()) {
+      o->required("type").fail("\"" + spec.objective.type + "\" is not available for robot.type " +
+                               (mobile ? "differential_drive" : "planar_flexible_chain") +
+                               " (expected one of " + joinChoices(allowed) + ")");
+    }
+  }
   if (auto s = r.map("simulation")) spec.simulation = parseSimulation(*s);
   if (auto o = r.map("optimizer")) spec.optimizer = parseOptimizer(*o);
   for (const auto& [key, value] : r.freeMap("initial_guess")) {

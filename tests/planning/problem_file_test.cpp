@@ -124,9 +124,9 @@ TEST(ProblemFile, SeedFileLoadsWithTheReconstructedValues) {
 
   EXPECT_EQ(spec.simulation.max_steps, 200000);
   EXPECT_EQ(spec.simulation.gradient, "finite_difference");
-  EXPECT_EQ(spec.optimizer.name, "ipopt");
-  EXPECT_EQ(std::get<long>(spec.optimizer.options.at("max_iter")), 100);
-  EXPECT_DOUBLE_EQ(std::get<double>(spec.optimizer.options.at("tol")), 1e-6);
+  EXPECT_EQ(spec.optimizer.name, "nlopt:LD_SLSQP");
+  EXPECT_EQ(std::get<long>(spec.optimizer.options.at("maxeval")), 40);
+  EXPECT_DOUBLE_EQ(std::get<double>(spec.optimizer.options.at("fd_step")), 1e-3);
   EXPECT_THAT(spec.resolved_yaml, HasSubstr("yue2002-frm3"));
 }
 

@@ -56,6 +56,8 @@ class FlexibleChainModel {
     Eigen::Vector4d shape;    ///< Hermite N1..N4 at the point
   };
   const std::vector<QuadraturePoint>& quadrature() const { return points_; }
+  /// Mass points visited per evaluation: the quadrature points and one lumped point per link tip.
+  int massPointCount() const { return static_cast<int>(points_.size()) + nq_; }
   /// Φ index of element dof k (0..3 = v_a, θ_a, v_b, θ_b), or −1 for the clamped node.
   int elementDof(int link, int element, int k) const;
   /// ∂ψ_i/∂z, constant because ψ is linear in z (nz).
@@ -84,6 +86,8 @@ struct FlexibleChainData {
 
   // Scratch for the kinematic recursion and the solves.
   Eigen::Matrix<double, 2, Eigen::Dynamic> J, J_origin;
+  Eigen::MatrixXd J_stack;            ///< 2P x nz: √m J of every mass point
+  Eigen::VectorXd a_stack, g_stack;   ///< 2P: √m J̇ż and √m g
   Eigen::MatrixXd M_ff;
   Eigen::VectorXd rhs_f, phidd;
   Eigen::VectorXd generalized;

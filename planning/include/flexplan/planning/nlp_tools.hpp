@@ -75,10 +75,13 @@ void evaluateBatch(const NlpProblem& problem, const std::vector<Eigen::VectorXd>
 
 struct FiniteDifferenceOptions {
   int threads = 1;   ///< evaluate the perturbed points on this many threads (1: serial)
+  /// Relative step h_i / max(1, |x_i|); <= 0 means cbrt(eps) ≈ 6e-6, right for smooth,
+  /// exactly computed functions. Functions with adaptive-integrator noise δ need ≈ cbrt(δ).
+  double relative_step = 0.0;
 };
 
 /// Decorator supplying ∇f and ∂g/∂x by finite differences of another problem's values; everything
-/// else is forwarded. Per variable: central differences with h_i = cbrt(eps)·max(1, |x_i|); where a
+/// else is forwarded. Per variable: central differences with h_i = relative_step·max(1, |x_i|); where a
 /// bound leaves less room than h_i on one side, the second-order one-sided formula
 /// (-3F(x) + 4F(x+h) - F(x+2h)) / 2h towards the roomier side; a variable with lo = hi gets 0.
 /// Each perturbed point is evaluated once and serves f and all of g. If one perturbed evaluation

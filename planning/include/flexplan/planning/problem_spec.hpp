@@ -2,6 +2,7 @@
 // A problem file, parsed and validated: plain values, no behaviour. The loader
 // (problem_file.hpp) fills it from YAML; planning problems are built from it.
 // Units: SI, angles in rad. "n" below is the robot's number of joints.
+#include <array>
 #include <map>
 #include <optional>
 #include <string>
@@ -11,22 +12,53 @@
 
 #include <Eigen/Core>
 
+#include "flexplan/dynamics/diff_drive.hpp"
 #include "flexplan/dynamics/flexible_chain_params.hpp"
 #include "flexplan/planning/nlp.hpp"
 
 namespace flexplan {
 
-/// One robot type per alternative; later issues add more (differential drive, hexapod, ...).
-using RobotSpec = std::variant<FlexibleChainParams>;
+/// robot.type differential_drive: the two wheel angles are the joints (1 = right, 2 = left).
+struct DiffDriveRobotSpec {
+  DiffDriveParams params;
+  int joints() const { return 2; }
+};
+
+/// One robot type per alternative; later issues add more (hexapod, ...).
+using RobotSpec = std::variant<FlexibleChainParams, DiffDriveRobotSpec>;
+
+/// A circular obstacle in the plane of motion (m).
+struct ObstacleSpec {
+  Eigen::Vector2d center = Eigen::Vector2d::Zero();
+  double radius = 0.0;
+};
+
+/// The task plane around a mobile robot: what it must keep clear of. Robot types that do not
+/// move in an environment reject a non-empty one (makePlanningProblem).
+struct EnvironmentSpec {
+  std::vector<ObstacleSpec> obstacles;
+  /// [xmin, xmax, ymin, ymax] the whole robot footprint must stay inside; empty = unbounded.
+  std::optional<std::array<double, 4>> workspace;
+  double clearance = 0.0;                      ///< extra margin to obstacles and walls, m (>= 0)
+  /// Radius of the circle enclosing the robot, m (> 0); empty = the robot type's default
+  /// (differential drive: max(body_radius, wheel_separation / 2)).
+  std::optional<double> robot_radius;
+  bool empty() const { return obstacles.empty() && !workspace; }
+};
 
 struct GoalSpec {
-  enum class Kind { None, Joint, Cartesian };
+  enum class Kind { None, Joint, Cartesian, Pose };
   enum class Elbow { Up, Down, Free };
   Kind kind = Kind::None;
   Eigen::VectorXd q;                           ///< n, Kind::Joint
   Eigen::Vector2d position = Eigen::Vector2d::Zero();  ///< endpoint goal, Kind::Cartesian
   std::optional<double> redundancy;            ///< absolute angle of the last link; empty = free
   Elbow elbow = Elbow::Free;
+  /// Kind::Pose (mobile robots): planar pose (x, y, heading) to reach at rest, within
+  /// ‖(x, y) − goal‖ <= position_tolerance and |wrap(heading − goal)| <= heading_tolerance.
+  Eigen::Vector3d pose = Eigen::Vector3d::Zero();
+  double position_tolerance = 0.02;            ///< m (> 0)
+  double heading_tolerance = 0.05;             ///< rad (> 0)
 };
 
 struct TrajectorySpec {
@@ -45,6 +77,7 @@ struct JointLimits {
 
 struct ObjectiveSpec {
   /// peak_tip_deflection | residual_vibration | rms_tip_deflection | energy | duration
+  /// | path_length | peak_torque (which ones a robot type supports: makePlanningProblem)
   std::string type = "peak_tip_deflection";
   std::optional<std::pair<double, double>> window;  ///< [t0, t1] s; empty = whole motion
   double settle_time = 0.0;                    ///< extra simulated time after arrival, s (>= 0)
@@ -64,9 +97,11 @@ struct ProblemSpec {
   std::string source;                          ///< file path it was loaded from
   RobotSpec robot;
   Eigen::VectorXd start_q;                     ///< n
+  Eigen::Vector3d start_pose = Eigen::Vector3d::Zero();  ///< mobile robots: (x, y, heading)
   GoalSpec goal;
   TrajectorySpec trajectory;
   JointLimits limits;
+  EnvironmentSpec environment;
   ObjectiveSpec objective;
   SimulationSpec simulation;
   SolverSpec optimizer;

@@ -1,0 +1,334 @@
+#include "commands.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "flexplan/dynamics/flexible_chain.hpp"
+#include "flexplan/planning/flexible_arm_problem.hpp"
+#include "flexplan/planning/planning_problem.hpp"
+#include "flexplan/planning/problem_file.hpp"
+#include "flexplan/planning/run_output.hpp"
+#include "progress.hpp"
+
+namespace flexplan::cli {
+namespace fs = std::filesystem;
+
+// ---------------------------------------------------------------------------------------------
+// Shared helpers
+
+std::vector<std::string> problemSearchDirs() {
+  std::vector<std::string> dirs;
+  if (const char* env = std::getenv("FLEXPLAN_PROBLEMS_PATH")) {
+    std::string rest = env;
+    for (std::size_t colon; (colon = rest.find(':')) != std::string::npos; rest.erase(0, colon + 1))
+      if (colon > 0) dirs.push_back(rest.substr(0, colon));
+    if (!rest.empty()) dirs.push_back(rest);
+  }
+  dirs.push_back("problems");
+#ifdef FLEXPLAN_SOURCE_PROBLEMS
+  dirs.push_back(FLEXPLAN_SOURCE_PROBLEMS);
+#endif
+#ifdef FLEXPLAN_INSTALLED_PROBLEMS
+  dirs.push_back(FLEXPLAN_INSTALLED_PROBLEMS);
+#endif
+  return dirs;
+}
+
+namespace {
+
+std::string problemPath(const std::string& name_or_path) {
+  try {
+    return findProblem(name_or_path, problemSearchDirs());
+  } catch (const std::runtime_error& e) {
+    throw UsageError(e.what());  // a problem that is not there is bad input, not a failure
+  }
+}
+
+ProblemSpec loadSpec(const std::string& name_or_path, const std::vector<std::string>& overrides) {
+  return loadProblemFile(problemPath(name_or_path), overrides);
+}
+
+/// Loads, checks the optimizer section early (an unknown NLopt algorithm is bad input) and
+/// poses the problem.
+std::unique_ptr<PlanningProblem> buildProblem(const ProblemSpec& spec) {
+  spec.optimizer.validate();
+  return makePlanningProblem(spec);
+}
+
+/// Plain %g, but readable for infinite bounds.
+std::string num(double v) {
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  return fmt::format("{:.6g}", v);
+}
+
+/// "[a, b, c]": round-trip precision for overrides, %g for people.
+std::string listText(const std::vector<double>& values, bool exact = true) {
+  std::string s;
+  for (double v : values) s += (s.empty() ? "" : ", ") + (exact ? fmt::format("{:.17g}", v) : num(v));
+  return "[" + s + "]";
+}
+
+std::vector<double> toStd(const Eigen::VectorXd& v) { return {v.data(), v.data() + v.size()}; }
+
+/// The first comment line of a problem file, else its `name:` value.
+std::string problemDescription(const std::string& path) {
+  std::ifstream in(path);
+  std::string line, name;
+  while (std::getline(in, line)) {
+    const auto first = line.find_first_not_of(" \t");
+    if (first == std::string::npos) continue;
+    if (line[first] == '#') {
+      const auto text = line.find_first_not_of("# \t", first);
+      if (text != std::string::npos) return line.substr(text);
+      continue;
+    }
+    if (name.empty() && line.rfind("name:", 0) == 0) name = line.substr(line.find_first_not_of(" \t", 5));
+  }
+  return name;
+}
+
+fs::path outDir(const std::string& requested, const std::string& problem, const std::string& leaf) {
+  if (!requested.empty()) return requested;
+  std::string safe = leaf;
+  std::replace(safe.begin(), safe.end(), ':', '_');
+  return fs::path("results") / problem / safe;
+}
+
+/// record(x), with an exception from the model turned into a failed record.
+RunRecord recordOf(const PlanningProblem& problem, const Eigen::VectorXd& x) {
+  try {
+    return problem.record(x);
+  } catch (const std::invalid_argument&) {
+    throw;  // bad input (e.g. x out of shape) stays bad input
+  } catch (const std::exception& e) {
+    RunRecord failed;
+    failed.ok = false;
+    failed.message = e.what();
+    return failed;
+  }
+}
+
+void writePlotsReporting(const fs::path& dir, const RunRecord& record, const SolveResult* result) {
+  const PlotReport report = writePlots(dir, record, result);
+  for (const std::string& w : report.warnings) fmt::print(stderr, "flexplan: warning: {}\n", w);
+}
+
+void printMetrics(const RunRecord& record) {
+  for (const auto& [key, value] : record.metrics) fmt::print("  {:<26} {}\n", key, num(value));
+}
+
+void printSimulationStats(const RunRecord& record) {
+  fmt::print("simulation: {} samples, {} steps, {} rhs evaluations, {:.3g} s\n", record.table.rows(),
+             record.stats.steps, record.stats.rhs_evaluations, record.stats.wall_time_s);
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// list, check, modes
+
+int runList() {
+  const std::vector<std::string> dirs = problemSearchDirs();
+  const std::vector<std::string> names = listProblems(dirs);
+  std::size_t width = 0;
+  for (const auto& n : names) width = std::max(width, n.size());
+  for (const auto& n : names) fmt::print("{:<{}}  {}\n", n, width, problemDescription(findProblem(n, dirs)));
+  if (names.empty()) fmt::print(stderr, "flexplan: no problem files found (searched the problems path)\n");
+  return kExitOk;
+}
+
+int runCheck(const ProblemOptions& options) {
+  const ProblemSpec spec = loadSpec(options.problem, options.sets);
+  const auto problem = buildProblem(spec);
+  fmt::print("# {} from {}, hash {}\n{}", spec.name, spec.source, problemHash(spec), spec.resolved_yaml);
+  if (!spec.resolved_yaml.empty() && spec.resolved_yaml.back() != '\n') fmt::print("\n");
+
+  const auto& vars = problem->variables();
+  const Eigen::VectorXd start = problem->startPoint();  // with initial_guess applied
+  std::size_t width = 4;
+  for (const auto& v : vars) width = std::max(width, v.name.size());
+  fmt::print("\ndecision variables: {}\n", vars.size());
+  fmt::print("  {:<{}}  {:<6} {:>12} {:>12} {:>12}\n", "name", width, "unit", "lower", "upper", "start");
+  for (std::size_t i = 0; i < vars.size(); ++i)
+    fmt::print("  {:<{}}  {:<6} {:>12} {:>12} {:>12}\n", vars[i].name, width, vars[i].unit, num(vars[i].lower),
+               num(vars[i].upper), num(start[static_cast<Eigen::Index>(i)]));
+  const auto names = problem->constraintNames();
+  std::string list;
+  for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+  fmt::print("constraints: {}{}\n", problem->numConstraints(), list.empty() ? "" : " (" + list + ")");
+  fmt::print("optimizer: {}\n", spec.optimizer.name);
+  return kExitOk;
+}
+
+int runModes(const ModesOptions& options) {
+  const ProblemSpec spec = loadSpec(options.problem.problem, options.problem.sets);
+  Eigen::VectorXd q = spec.start_q;
+  if (!options.at.empty()) {
+    if (options.at.size() != static_cast<std::size_t>(q.size()))
+      throw UsageError(fmt::format("--at: expected {} joint angles (one per joint), got {}", q.size(),
+                                   options.at.size()));
+    q = Eigen::Map<const Eigen::VectorXd>(options.at.data(), q.size());
+  }
+  const bool free = options.joints == "free";
+  std::vector<double> hz = flexibleChainModes(spec, q, free ? JointCondition::Free : JointCondition::Locked);
+  if (options.count > 0 && hz.size() > static_cast<std::size_t>(options.count))
+    hz.resize(static_cast<std::size_t>(options.count));
+
+  if (options.json) {
+    nlohmann::ordered_json j;
+    j["problem"] = spec.name;
+    j["joints"] = options.joints;
+    j["q"] = toStd(q);
+    j["frequencies_hz"] = hz;
+    fmt::print("{}\n", j.dump(2));
+    return kExitOk;
+  }
+  fmt::print("{}: natural frequencies at q = {} rad, joints {}\n", spec.name, listText(toStd(q), false), options.joints);
+  fmt::print("  mode  frequency [Hz]\n");
+  for (std::size_t i = 0; i < hz.size(); ++i) fmt::print("  {:>4}  {:>14.6g}\n", i + 1, hz[i]);
+  return kExitOk;
+}
+
+// ---------------------------------------------------------------------------------------------
+// simulate
+
+namespace {
+
+/// --to/--duration/--dt as overrides after the user's --set, so they win and the resolved
+/// document (and its hash) says what was simulated.
+std::vector<std::string> simulateOverrides(const SimulateOptions& o) {
+  std::vector<std::string> sets = o.problem.sets;
+  if (!o.to.empty()) {
+    if (!o.duration) throw UsageError("--to needs --duration");
+    if (!(*o.duration > 0)) throw UsageError(fmt::format("--duration: expected a time > 0 s, got {}", *o.duration));
+    const double T = *o.duration;
+    sets.push_back("goal={q: " + listText(o.to) + "}");
+    sets.push_back("trajectory.via_points=0");
+    sets.push_back(fmt::format("trajectory.segment_durations=[{:.17g}]", T));
+    sets.push_back("trajectory.free_durations=false");
+    sets.push_back(fmt::format("objective.window=[0, {:.17g}]", T));
+    sets.push_back("initial_guess=~");  // names of the file's variables (via points) are gone
+  } else if (o.duration) {
+    throw UsageError("--duration is only used with --to");
+  }
+  if (o.dt) sets.push_back(fmt::format("simulation.output_dt={:.17g}", *o.dt));
+  return sets;
+}
+
+Eigen::VectorXd simulatePoint(const PlanningProblem& problem, const std::vector<double>& x) {
+  if (x.empty()) return problem.startPoint();
+  const auto names = problem.variableNames();
+  if (x.size() != names.size()) {
+    std::string list;
+    for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+    throw UsageError(fmt::format("--x: expected {} values ({}), got {}", names.size(),
+                                 list.empty() ? "the problem has no decision variables" : list, x.size()));
+  }
+  return Eigen::Map<const Eigen::VectorXd>(x.data(), static_cast<Eigen::Index>(x.size()));
+}
+
+}  // namespace
+
+int runSimulate(const SimulateOptions& options) {
+  const ProblemSpec spec = loadSpec(options.problem.problem, simulateOverrides(options));
+  const auto problem = makePlanningProblem(spec);
+  const Eigen::VectorXd x = simulatePoint(*problem, options.x);
+  const RunRecord record = recordOf(*problem, x);
+
+  const fs::path dir = outDir(options.out, spec.name, "simulate");
+  const RunContext context = makeRunContext("simulate", spec, problem->variableNames());
+  if (record.table.rows() > 0) writeTrajectoryCsv(dir, record);
+  writeSimulationSummaryJson(dir, context, x, record);
+  writePlotsReporting(dir, record, nullptr);
+
+  fmt::print("{}: {}\n", spec.name, record.ok ? "simulated" : "simulation failed: " + record.message);
+  printSimulationStats(record);
+  printMetrics(record);
+  fmt::print("run folder: {}\n", dir.string());
+  return record.ok ? kExitOk : kExitNotSolved;
+}
+
+// ---------------------------------------------------------------------------------------------
+// solve
+
+namespace {
+
+/// --optimizer and --seed as overrides after the user's --set. optimizer.options belong to one
+/// back-end (the seed file's max_iter is Ipopt's; the GA rejects it), so switching to another
+/// optimizer drops the file's options first; the user's --set optimizer.options.* still apply.
+std::vector<std::string> solveOverrides(const SolveOptions& o, const std::string& path) {
+  std::vector<std::string> sets;
+  if (!o.optimizer.empty() && loadProblemFile(path, o.problem.sets).optimizer.name != o.optimizer)
+    sets = {"optimizer.name=" + o.optimizer, "optimizer.options={}"};
+  sets.insert(sets.end(), o.problem.sets.begin(), o.problem.sets.end());
+  if (!o.optimizer.empty()) sets.push_back("optimizer.name=" + o.optimizer);
+  if (o.seed) sets.push_back(fmt::format("optimizer.seed={}", *o.seed));
+  return sets;
+}
+
+void printResult(const SolveResult& r, const PlanningProblem& problem) {
+  fmt::print("{:<16} {}\n", "status", toString(r.status));
+  if (!r.message.empty()) fmt::print("{:<16} {}\n", "message", r.message);
+  fmt::print("{:<16} {}\n", "optimizer", r.optimizer);
+  fmt::print("{:<16} {}\n", "objective", num(r.objective));
+  fmt::print("{:<16} {}\n", "max violation", num(r.max_violation));
+  fmt::print("{:<16} {}\n", "iterations", r.iterations);
+  fmt::print("{:<16} {} ({} with gradients)\n", "evaluations", r.evaluations, r.gradient_evaluations);
+  fmt::print("{:<16} {:.3f} s\n", "wall time", r.wall_time_s);
+  const auto& vars = problem.variables();
+  if (r.x.size() != static_cast<Eigen::Index>(vars.size())) return;
+  std::size_t width = 1;
+  for (const auto& v : vars) width = std::max(width, v.name.size());
+  fmt::print("x:\n");
+  for (std::size_t i = 0; i < vars.size(); ++i)
+    fmt::print("  {:<{}}  {:>14.8g} {}\n", vars[i].name, width, r.x[static_cast<Eigen::Index>(i)], vars[i].unit);
+}
+
+}  // namespace
+
+int runSolve(const SolveOptions& options) {
+  const std::string path = problemPath(options.problem.problem);
+  const ProblemSpec spec = loadProblemFile(path, solveOverrides(options, path));
+  const auto problem = buildProblem(spec);
+  problem->startPoint();  // an unknown initial_guess name is bad input before any work is done
+
+  SolveResult result;
+  {
+    ProgressReporter progress(!options.quiet);
+    result = solve(*problem, spec.optimizer, [&](const HistoryEntry& e) { return progress.update(e); });
+    progress.finish();
+  }
+  if (result.status == SolveStatus::InvalidProblem) {
+    // Options the back-end rejected are bad input, found only once it started.
+    throw UsageError(fmt::format("optimizer {}: {}", spec.optimizer.name, result.message));
+  }
+
+  RunRecord record;
+  if (result.x.size() == problem->numVariables()) {
+    record = recordOf(*problem, result.x);
+  } else {
+    record.ok = false;
+    record.message = "the solver returned no point to simulate";
+  }
+  const fs::path dir = outDir(options.out, spec.name, spec.optimizer.name);
+  if (record.table.rows() > 0) writeTrajectoryCsv(dir, record);
+  writeHistoryCsv(dir, result);
+  writeSummaryJson(dir, makeRunContext("solve", spec, problem->variableNames()), result, record);
+  writePlotsReporting(dir, record, &result);
+
+  printResult(result, *problem);
+  if (!record.ok) fmt::print("{:<16} failed: {}\n", "simulation", record.message);
+  if (ProgressReporter::interrupted()) fmt::print("{:<16} interrupted by Ctrl-C\n", "note");
+  fmt::print("{:<16} {}\n", "run folder", dir.string());
+  return isSuccess(result.status) ? kExitOk : kExitNotSolved;
+}
+
+}  // namespace flexplan::cli

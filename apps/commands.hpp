@@ -1,0 +1,64 @@
+#pragma once
+// The verbs of the flexplan command (DESIGN.md, "The command"). flexplan.cpp parses the command
+// line into these option structs; each run*() does the work through planning/ and returns the
+// process exit code. Bad input is thrown (UsageError, ProblemFileError, std::invalid_argument)
+// and turned into exit code 2 by main.
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace flexplan::cli {
+
+inline constexpr int kExitOk = 0;         ///< solved / feasible / command succeeded
+inline constexpr int kExitNotSolved = 1;  ///< ran, but not converged, infeasible or failed
+inline constexpr int kExitBadInput = 2;   ///< the input is wrong; the message says where
+
+/// Bad command-line input that CLI11 cannot see (e.g. a vector of the wrong length).
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Options shared by every verb that takes a problem.
+struct ProblemOptions {
+  std::string problem;             ///< name or path
+  std::vector<std::string> sets;   ///< --set key.path=value, in order
+};
+
+struct ModesOptions {
+  ProblemOptions problem;
+  std::vector<double> at;          ///< joint angles; empty: start.q
+  std::string joints = "locked";   ///< locked | free
+  int count = 0;                   ///< 0: all
+  bool json = false;
+};
+
+struct SimulateOptions {
+  ProblemOptions problem;
+  std::vector<double> x;           ///< decision vector; empty: the start point
+  std::vector<double> to;          ///< joint goal of a rest-to-rest quintic; empty: the problem's
+  std::optional<double> duration;  ///< with `to`, s
+  std::optional<double> dt;        ///< simulation.output_dt, s
+  std::string out;                 ///< run folder; empty: results/<name>/simulate
+};
+
+struct SolveOptions {
+  ProblemOptions problem;
+  std::string optimizer;           ///< empty: the problem's
+  std::optional<unsigned long> seed;
+  std::string out;                 ///< run folder; empty: results/<name>/<optimizer>
+  bool quiet = false;
+};
+
+/// Problem directories searched for names, in order: $FLEXPLAN_PROBLEMS_PATH (colon-separated),
+/// ./problems, the source tree's and the installed problems/.
+std::vector<std::string> problemSearchDirs();
+
+int runList();
+int runCheck(const ProblemOptions& options);
+int runModes(const ModesOptions& options);
+int runSimulate(const SimulateOptions& options);
+int runSolve(const SolveOptions& options);
+
+}  // namespace flexplan::cli

@@ -1,0 +1,110 @@
+// flexplan: the command (DESIGN.md, "The command"). Parses the command line with CLI11 and hands
+// over to commands.cpp; everything thrown ends here and becomes a message and an exit code:
+//   0 success, 1 ran but not solved / failed, 2 bad input.
+#include <exception>
+#include <iostream>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include "commands.hpp"
+#include "flexplan/planning/problem_file.hpp"
+#include "flexplan/version.hpp"
+
+namespace {
+
+using namespace flexplan::cli;
+
+void addProblemOptions(CLI::App* cmd, ProblemOptions& o) {
+  cmd->add_option("PROBLEM", o.problem, "problem file, or a name from the problems path")->required();
+  // One value per --set: a repeated option, never swallowing the PROBLEM that may follow it.
+  cmd->add_option("--set", o.sets, "override a value of the problem file: key.path=value (repeatable)")
+      ->allow_extra_args(false)
+      ->type_name("KEY=VALUE");
+}
+
+/// A comma-separated list of numbers as one argument ("--at 0.2,0.8,0.6").
+CLI::Option* addList(CLI::App* cmd, const std::string& name, std::vector<double>& values,
+                     const std::string& help) {
+  return cmd->add_option(name, values, help)->delimiter(',')->allow_extra_args(false)->type_name("V1,V2,...");
+}
+
+std::string errorMessage(const CLI::App*, const CLI::Error& e) {
+  return fmt::format("flexplan: error: {}\nRun with --help for more information.\n", e.what());
+}
+
+int fail(int code, const std::string& message) {
+  fmt::print(stderr, "flexplan: error: {}\n", message);
+  return code;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"flexplan: optimization-based motion planning of flexible redundant manipulators"};
+  app.set_version_flag("--version", std::string("flexplan ") + flexplan::kVersion);
+  app.require_subcommand(1);
+  app.failure_message(errorMessage);
+
+  auto* list = app.add_subcommand("list", "list the named problems in the problems path");
+
+  ProblemOptions check;
+  auto* check_cmd = app.add_subcommand("check", "validate a problem; print it resolved, its variables and constraints");
+  addProblemOptions(check_cmd, check);
+
+  ModesOptions modes;
+  auto* modes_cmd = app.add_subcommand("modes", "natural frequencies (Hz) of the flexible model at a configuration");
+  addProblemOptions(modes_cmd, modes.problem);
+  addList(modes_cmd, "--at", modes.at, "joint angles, rad (default: start.q)");
+  modes_cmd->add_option("--joints", modes.joints, "joint condition")
+      ->check(CLI::IsMember({"locked", "free"}))
+      ->capture_default_str();
+  modes_cmd->add_option("--count", modes.count, "print only the lowest N (default: all)")->check(CLI::NonNegativeNumber);
+  modes_cmd->add_flag("--json", modes.json, "print a JSON object");
+
+  SimulateOptions sim;
+  auto* sim_cmd = app.add_subcommand("simulate", "simulate the start point (or --x, or a quintic --to a joint goal)");
+  addProblemOptions(sim_cmd, sim.problem);
+  auto* x_opt = addList(sim_cmd, "--x", sim.x, "decision vector, in the order `check` lists");
+  auto* to_opt = addList(sim_cmd, "--to", sim.to, "joint goal, rad: a rest-to-rest quintic from start.q");
+  auto* duration_opt = sim_cmd->add_option("--duration", sim.duration, "duration of the --to motion, s");
+  to_opt->needs(duration_opt)->excludes(x_opt);
+  duration_opt->needs(to_opt);
+  sim_cmd->add_option("--dt", sim.dt, "output sampling, s (simulation.output_dt)")->check(CLI::PositiveNumber);
+  sim_cmd->add_option("--out", sim.out, "run folder (default: results/<name>/simulate)");
+
+  SolveOptions solve;
+  auto* solve_cmd = app.add_subcommand("solve", "solve the planning problem and write a run folder");
+  addProblemOptions(solve_cmd, solve.problem);
+  solve_cmd->add_option("--optimizer", solve.optimizer, "ipopt | ga | nlopt:<ALGORITHM> (optimizer.name; another optimizer than the file's drops the file's optimizer.options)");
+  solve_cmd->add_option("--seed", solve.seed, "random seed (optimizer.seed)");
+  solve_cmd->add_option("--out", solve.out, "run folder (default: results/<name>/<optimizer>)");
+  solve_cmd->add_flag("--quiet,-q", solve.quiet, "no progress line");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);  // prints help / version / the error
+    return code == 0 ? kExitOk : kExitBadInput;
+  }
+
+  try {
+    if (list->parsed()) return runList();
+    if (check_cmd->parsed()) return runCheck(check);
+    if (modes_cmd->parsed()) return runModes(modes);
+    if (sim_cmd->parsed()) return runSimulate(sim);
+    if (solve_cmd->parsed()) return runSolve(solve);
+    return fail(kExitBadInput, "no command given");
+  } catch (const flexplan::ProblemFileError& e) {
+    return fail(kExitBadInput, e.what());  // already "file:line:col: key.path: message"
+  } catch (const UsageError& e) {
+    return fail(kExitBadInput, e.what());
+  } catch (const std::invalid_argument& e) {
+    return fail(kExitBadInput, e.what());  // the problem cannot be posed as given
+  } catch (const std::exception& e) {
+    return fail(kExitNotSolved, e.what());
+  } catch (...) {
+    return fail(kExitNotSolved, "unknown exception");
+  }
+}

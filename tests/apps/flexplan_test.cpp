@@ -1,0 +1,263 @@
+// The flexplan command, run as a subprocess (FLEXPLAN_COMMAND) the way a user runs it: exit
+// codes, messages and the run folder. Problems are kept small (1-2 elements per link, 10 ms
+// output) so that the whole suite takes seconds.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CommandRun {
+  int code = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string readFile(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// A fresh temporary directory per test, removed afterwards.
+class FlexplanCommand : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() /
+           ("flexplan_cmd_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  /// Runs `flexplan <args>` in dir_ through the shell (args are shell words, quoted by the
+  /// caller), with the test problems on the search path.
+  CommandRun run(const std::string& args) const {
+    const fs::path err = dir_ / "stderr.txt";
+    const std::string command = "cd '" + dir_.string() + "' && FLEXPLAN_PROBLEMS_PATH='" +
+                                FLEXPLAN_TEST_PROBLEMS + "' '" + FLEXPLAN_COMMAND + "' " + args +
+                                " 2> '" + err.string() + "'";
+    CommandRun r;
+    FILE* pipe = popen(command.c_str(), "r");
+    if (!pipe) return r;
+    std::array<char, 4096> buffer{};
+    while (std::fgets(buffer.data(), static_cast<int>(buffer.size()), pipe)) r.out += buffer.data();
+    const int status = pclose(pipe);
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.err = readFile(err);
+    return r;
+  }
+
+  fs::path dir_;
+};
+
+/// Overrides for a small, fast model of the seed arm.
+std::string elements(int per_link) {
+  std::string s;
+  for (int i = 0; i < 3; ++i) s += " --set 'robot.links[" + std::to_string(i) + "].elements=" + std::to_string(per_link) + "'";
+  return s;
+}
+
+TEST_F(FlexplanCommand, VersionPrintsTheProjectVersion) {
+  const CommandRun r = run("--version");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("flexplan "), std::string::npos) << r.out;
+}
+
+TEST_F(FlexplanCommand, ListShowsTheSeedProblem) {
+  const CommandRun r = run("list");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("yue2002-frm3"), std::string::npos) << r.out;
+}
+
+TEST_F(FlexplanCommand, CheckPrintsResolvedProblemAndVariables) {
+  const CommandRun r = run("check yue2002-frm3");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("name: yue2002-frm3"), std::string::npos);
+  EXPECT_NE(r.out.find("decision variables:"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("via1.q1"), std::string::npos);
+  EXPECT_NE(r.out.find("constraints:"), std::string::npos);
+}
+
+TEST_F(FlexplanCommand, CheckShowsOverriddenValues) {
+  const CommandRun r = run("check yue2002-frm3 --set 'robot.links[1].elements=7'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("elements: 7"), std::string::npos);
+}
+
+std::vector<double> frequencies(const std::string& json_text) {
+  return nlohmann::json::parse(json_text).at("frequencies_hz").get<std::vector<double>>();
+}
+
+TEST_F(FlexplanCommand, ModesLockedAreAscendingPositiveFirstNear2_4Hz) {
+  const CommandRun r = run("modes yue2002-frm3 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["joints"], "locked");
+  EXPECT_EQ(j["q"].size(), 3u);
+  const auto hz = frequencies(r.out);
+  ASSERT_EQ(hz.size(), 24u);  // 3 links x 4 elements x 2 dofs
+  EXPECT_GT(hz[0], 0.0);
+  for (std::size_t i = 1; i < hz.size(); ++i) EXPECT_LE(hz[i - 1], hz[i]);
+  EXPECT_NEAR(hz[0], 2.4, 0.2);
+}
+
+TEST_F(FlexplanCommand, ModesFreeStartWithThreeZeros) {
+  const CommandRun r = run("modes yue2002-frm3 --joints free --json --at 0.1,0.5,-0.3");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto hz = frequencies(r.out);
+  ASSERT_EQ(hz.size(), 27u);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(hz[static_cast<std::size_t>(i)], 0.0, 1e-6);
+  EXPECT_GT(hz[3], 1.0);
+}
+
+TEST_F(FlexplanCommand, ModesCountLimitsTheList) {
+  const CommandRun r = run("modes yue2002-frm3 --json --count 2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(frequencies(r.out).size(), 2u);
+}
+
+TEST_F(FlexplanCommand, ModesAtWrongLengthIsBadInput) {
+  const CommandRun r = run("modes yue2002-frm3 --at 1,2");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("flexplan: error: --at"), std::string::npos) << r.err;
+}
+
+/// ":<line>:", built by appending (GCC 12 -O3 warns falsely on ":" + std::to_string(...)).
+std::string linePosition(int line) {
+  std::string s(1, ':');
+  s.append(std::to_string(line)).push_back(':');
+  return s;
+}
+
+TEST_F(FlexplanCommand, MalformedProblemFileNamesKeyAndLine) {
+  // The seed file with an unknown key right after robot.gravity.
+  std::istringstream seed(readFile(fs::path(FLEXPLAN_TEST_PROBLEMS) / "yue2002-frm3.yaml"));
+  std::string text, line;
+  int bad_line = 0, number = 0;
+  while (std::getline(seed, line)) {
+    text += line + "\n";
+    ++number;
+    if (line.rfind("  gravity:", 0) == 0) {
+      text += "  colour: red\n";
+      bad_line = ++number;
+    }
+  }
+  ASSERT_GT(bad_line, 0);
+  std::ofstream(dir_ / "bad.yaml") << text;
+  const CommandRun r = run("check bad.yaml");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("flexplan: error: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("robot.colour"), std::string::npos) << r.err;
+  const std::string position = linePosition(bad_line);
+  EXPECT_NE(r.err.find(position), std::string::npos) << position << " in " << r.err;
+}
+
+TEST_F(FlexplanCommand, BadOverridePathIsBadInput) {
+  const CommandRun r = run("check yue2002-frm3 --set 'robot.links[9].length=1'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("robot.links[9]"), std::string::npos) << r.err;
+}
+
+TEST_F(FlexplanCommand, UnknownOptimizerIsBadInput) {
+  CommandRun r = run("solve yue2002-frm3 --optimizer simulated_annealing --quiet");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("optimizer.name"), std::string::npos) << r.err;
+  r = run("solve yue2002-frm3 --optimizer nlopt:NO_SUCH_ALGORITHM --quiet");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("NO_SUCH_ALGORITHM"), std::string::npos) << r.err;
+}
+
+TEST_F(FlexplanCommand, UnknownProblemAndBadArgumentsAreBadInput) {
+  EXPECT_EQ(run("check no-such-problem").code, 2);
+  EXPECT_EQ(run("check").code, 2);                      // PROBLEM missing
+  EXPECT_EQ(run("frobnicate").code, 2);                 // no such command
+  EXPECT_EQ(run("modes yue2002-frm3 --joints wobbly").code, 2);
+  const CommandRun r = run("simulate yue2002-frm3 --to 1,2,3");  // --duration missing
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--duration"), std::string::npos) << r.err;
+}
+
+TEST_F(FlexplanCommand, SimulateWithWrongXLengthNamesExpectedCount) {
+  const CommandRun r = run("simulate yue2002-frm3 --x 1,2" + elements(1));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("expected 7"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("got 2"), std::string::npos) << r.err;
+}
+
+TEST_F(FlexplanCommand, SimulateToJointGoalWritesTrajectoryAndSummary) {
+  // Default run folder: results/<name>/simulate under the working directory.
+  const CommandRun r = run("simulate yue2002-frm3 --to 2.0,0.9,0.1 --duration 2 --dt 0.01" + elements(2));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const fs::path folder = dir_ / "results" / "yue2002-frm3" / "simulate";
+  std::istringstream csv(readFile(folder / "trajectory.csv"));
+  std::string header, first, row;
+  std::getline(csv, header);
+  EXPECT_EQ(header, "t,q1,q2,q3,qd1,qd2,qd3,qdd1,qdd2,qdd3,tau1,tau2,tau3,tip_dx,tip_dy,tip_deflection");
+  std::getline(csv, first);
+  EXPECT_EQ(first.rfind("0,0.2,0.8,0.6,", 0), 0u) << first;  // starts at start.q, at rest
+  int rows = 1;
+  std::string last = first;
+  while (std::getline(csv, row)) {
+    ++rows;
+    last = row;
+  }
+  EXPECT_EQ(rows, 201);                                      // 0..2 s every 10 ms
+  EXPECT_EQ(last.rfind("2,2,0.9,0.1,", 0), 0u) << last;      // ends at the goal
+
+  const auto j = nlohmann::json::parse(readFile(folder / "summary.json"));
+  EXPECT_EQ(j["status"], "simulated");
+  EXPECT_TRUE(j["x"].empty());  // a fixed quintic has no decision variables
+  EXPECT_GT(j["metrics"]["peak_abs_tau1"].get<double>(), 0.0);
+  EXPECT_GT(j["metrics"]["peak_tip_deflection"].get<double>(), 0.0);
+  EXPECT_GT(j["simulation"]["steps"].get<long>(), 0);
+  EXPECT_GT(j["simulation"]["rhs_evaluations"].get<long>(), 0);
+  EXPECT_NE(j["options"]["problem_yaml"].get<std::string>().find("via_points: 0"), std::string::npos);
+}
+
+bool haveGnuplot() { return std::system("command -v gnuplot > /dev/null 2>&1") == 0; }
+
+TEST_F(FlexplanCommand, SolveWithTinyGaBudgetWritesTheRunFolder) {
+  const CommandRun r = run("solve yue2002-frm3 --optimizer ga --seed 3 --quiet --out run"
+                    " --set optimizer.options.population=4 --set optimizer.options.generations=1"
+                    " --set optimizer.options.threads=1 --set simulation.output_dt=0.01" +
+                    elements(1));
+  ASSERT_NE(r.code, 2) << r.err;
+  EXPECT_NE(r.out.find("status"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("via1.q1"), std::string::npos) << r.out;
+  const fs::path folder = dir_ / "run";
+  for (const char* name : {"summary.json", "trajectory.csv", "history.csv"})
+    EXPECT_TRUE(fs::exists(folder / name)) << name;
+  if (haveGnuplot()) {
+    for (const char* name : {"joint1.png", "joint2.png", "joint3.png", "tip_deflection.png", "frames.png", "convergence.png"})
+      EXPECT_TRUE(fs::exists(folder / name)) << name;
+  }
+  for (const auto& entry : fs::directory_iterator(folder)) EXPECT_NE(entry.path().extension(), ".tmp");
+
+  const auto j = nlohmann::json::parse(readFile(folder / "summary.json"));
+  EXPECT_EQ(j["optimizer"], "ga");
+  EXPECT_EQ(j["seed"], 3);
+  EXPECT_EQ(j["success"].get<bool>(), r.code == 0);
+  EXPECT_EQ(j["x"].size(), 7u);
+  EXPECT_GE(j["evaluations"].get<long>(), 4);  // at least the initial population
+  EXPECT_EQ(j["problem"]["name"], "yue2002-frm3");
+  EXPECT_EQ(j["problem"]["hash"].get<std::string>().size(), 16u);
+  EXPECT_EQ(readFile(folder / "history.csv").rfind("iteration,objective,violation,evaluations,elapsed_s\n", 0), 0u);
+}
+
+}  // namespace

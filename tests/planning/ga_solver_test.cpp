@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "test_problems.hpp"
+
 #include <atomic>
 #include <cmath>
 #include <stdexcept>
@@ -33,22 +35,7 @@ class Bracken : public NlpProblem {
   }
 };
 
-// Hock–Schittkowski 71 without gradients (see ipopt_solver_test.cpp).
-class Hs71 : public NlpProblem {
- public:
-  std::string name() const override { return "hs071"; }
-  int numVariables() const override { return 4; }
-  int numConstraints() const override { return 2; }
-  Eigen::VectorXd lowerBounds() const override { return Eigen::Vector4d::Constant(1.0); }
-  Eigen::VectorXd upperBounds() const override { return Eigen::Vector4d::Constant(5.0); }
-  Eigen::VectorXd startPoint() const override { return Eigen::Vector4d(1, 5, 5, 1); }
-  Eigen::VectorXd constraintLower() const override { return Eigen::Vector2d(25, 40); }
-  Eigen::VectorXd constraintUpper() const override { return Eigen::Vector2d(kInfinity, 40); }
-  void evaluate(const Eigen::VectorXd& x, bool, NlpEvaluation& out) const override {
-    out.objective = x[0] * x[3] * (x[0] + x[1] + x[2]) + x[2];
-    out.constraints = Eigen::Vector2d(x.prod(), x.squaredNorm());
-  }
-};
+using testing::Hs71;
 
 SolverSpec ga(OptionMap options, unsigned long seed = 1) {
   SolverSpec spec;

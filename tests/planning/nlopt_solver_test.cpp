@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "test_problems.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -10,43 +12,8 @@
 namespace flexplan {
 namespace {
 
-constexpr double kHs71Optimum = 17.0140173;
-
-// Hock–Schittkowski 71 (see ipopt_solver_test.cpp), with switches for the failure tests.
-class Hs71 : public NlpProblem {
- public:
-  bool gradients = true;
-  double fail_above = kInfinity;
-  int throw_at = -1;
-  mutable std::atomic<int> calls{0};
-
-  std::string name() const override { return "hs071"; }
-  int numVariables() const override { return 4; }
-  int numConstraints() const override { return 2; }
-  Eigen::VectorXd lowerBounds() const override { return Eigen::Vector4d::Constant(1.0); }
-  Eigen::VectorXd upperBounds() const override { return Eigen::Vector4d::Constant(5.0); }
-  Eigen::VectorXd startPoint() const override { return Eigen::Vector4d(1, 5, 5, 1); }
-  Eigen::VectorXd constraintLower() const override { return Eigen::Vector2d(25, 40); }
-  Eigen::VectorXd constraintUpper() const override { return Eigen::Vector2d(kInfinity, 40); }
-  bool providesGradients() const override { return gradients; }
-  void evaluate(const Eigen::VectorXd& x, bool want_gradients, NlpEvaluation& out) const override {
-    if (++calls >= throw_at && throw_at > 0) throw std::domain_error("hs071 exploded");
-    if (x[0] > fail_above) {
-      out.ok = false;
-      out.error = "x0 too large";
-      return;
-    }
-    out.objective = x[0] * x[3] * (x[0] + x[1] + x[2]) + x[2];
-    out.constraints = Eigen::Vector2d(x.prod(), x.squaredNorm());
-    if (!want_gradients || !gradients) return;
-    out.has_gradients = true;
-    out.gradient = Eigen::Vector4d(x[3] * (2 * x[0] + x[1] + x[2]), x[0] * x[3], x[0] * x[3] + 1,
-                                   x[0] * (x[0] + x[1] + x[2]));
-    out.jacobian.resize(2, 4);
-    out.jacobian.row(0) << x[1] * x[2] * x[3], x[0] * x[2] * x[3], x[0] * x[1] * x[3], x[0] * x[1] * x[2];
-    out.jacobian.row(1) = 2 * x.transpose();
-  }
-};
+using testing::Hs71;
+using testing::kHs71Optimum;
 
 // Bracken & McCormick: min (x0 - 2)² + (x1 - 1)²  s.t.  x0² - x1 <= 0,  x0 + x1 <= 2 (the default
 // g <= 0 form), box [-3, 3]². Both constraints active at the optimum (1, 1), f = 1.

@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Regenerates results/yue2002-frm3/<optimizer>/ : the seed case solved by each optimizer with the
+# budgets quoted in the README (run after scripts/build.sh).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+fp=./build/flexplan
+out=results/yue2002-frm3
+$fp solve yue2002-frm3 --quiet --out $out/nlopt_LD_SLSQP
+$fp solve yue2002-frm3 --quiet --optimizer ipopt \
+  --set 'optimizer.options={max_iter: 25, fd_step: 1.0e-3, fd_threads: 2, obj_scaling_factor: 100.0}' \
+  --out $out/ipopt
+$fp solve yue2002-frm3 --quiet --optimizer nlopt:LN_COBYLA --set 'optimizer.options={maxeval: 300}' \
+  --out $out/nlopt_LN_COBYLA
+$fp solve yue2002-frm3 --quiet --optimizer ga \
+  --set 'optimizer.options={population: 24, generations: 25, threads: 2}' --out $out/ga

@@ -148,6 +148,20 @@ class HermiteGuide {
   std::vector<double> s_, theta_;
 };
 
+// The minimum of samples of a smooth function, refined by the parabola through the smallest
+// sample and its neighbours (never above the smallest sample). The plain minimum of samples has
+// a derivative that jumps whenever another sample becomes the smallest; the refined one is
+// continuous up to the interpolation error, which the gradient solvers need.
+double refinedMinimum(const std::vector<double>& d) {
+  if (d.empty()) return kInfinity;
+  const std::size_t k = static_cast<std::size_t>(std::min_element(d.begin(), d.end()) - d.begin());
+  if (k == 0 || k + 1 == d.size()) return d[k];
+  const double a = d[k - 1], b = d[k], c = d[k + 1];
+  const double curvature = a - 2 * b + c;
+  if (!(curvature > 0.0)) return b;
+  return b - (c - a) * (c - a) / (8 * curvature);
+}
+
 }  // namespace
 
 IntegrationResult integrateDiffDrivePose(const DiffDriveModel& model, const Eigen::Vector3d& pose0,
@@ -440,27 +454,31 @@ DiffDriveProblem::Values DiffDriveProblem::values(const DiffDriveMotion& m, doub
   // Constraint grid: every stride-th output sample and the last one.
   const int stride = std::max(1, static_cast<int>(std::lround(s.simulation.constraint_dt /
                                                               s.simulation.output_dt)));
-  v.clearance.assign(env.obstacles.size(), kInfinity);
-  v.walls.fill(kInfinity);
+  std::vector<Eigen::Index> grid;
+  for (Eigen::Index k = 0; k < K; k += stride) grid.push_back(k);
+  if (K > 0 && grid.back() != K - 1) grid.push_back(K - 1);
   const double R = footprint_radius_ + env.clearance;
-  auto sample = [&](Eigen::Index k) {
-    v.tau_peak = v.tau_peak.cwiseMax(m.tau.col(k).cwiseAbs());
-    const Eigen::Vector2d p = m.pose.col(k).head<2>();
-    for (std::size_t i = 0; i < env.obstacles.size(); ++i) {
-      const double d = (p - env.obstacles[i].center).norm() - env.obstacles[i].radius - R;
-      v.clearance[i] = std::min(v.clearance[i], d);
+  std::vector<double> d(grid.size());
+  for (std::size_t i = 0; i < env.obstacles.size(); ++i) {
+    for (std::size_t g = 0; g < grid.size(); ++g) {
+      d[g] = (m.pose.col(grid[g]).head<2>() - env.obstacles[i].center).norm() -
+             env.obstacles[i].radius - R;
     }
-    if (env.workspace) {
-      const auto& w = *env.workspace;
-      v.walls[0] = std::min(v.walls[0], p.x() - R - w[0]);
-      v.walls[1] = std::min(v.walls[1], w[1] - p.x() - R);
-      v.walls[2] = std::min(v.walls[2], p.y() - R - w[2]);
-      v.walls[3] = std::min(v.walls[3], w[3] - p.y() - R);
+    v.clearance.push_back(refinedMinimum(d));
+  }
+  if (env.workspace) {
+    const auto& w = *env.workspace;
+    for (int wall = 0; wall < 4; ++wall) {
+      for (std::size_t g = 0; g < grid.size(); ++g) {
+        const Eigen::Vector2d p = m.pose.col(grid[g]).head<2>();
+        const double margins[4] = {p.x() - w[0], w[1] - p.x(), p.y() - w[2], w[3] - p.y()};
+        d[g] = margins[wall] - R;
+      }
+      v.walls[static_cast<std::size_t>(wall)] = refinedMinimum(d);
     }
-  };
-  for (Eigen::Index k = 0; k < K; k += stride) sample(k);
+  }
+  for (const Eigen::Index k : grid) v.tau_peak = v.tau_peak.cwiseMax(m.tau.col(k).cwiseAbs());
   if (K > 0) {
-    sample(K - 1);
     const Eigen::Vector3d end = m.pose.col(K - 1);
     v.goal_distance = (end.head<2>() - s.goal.pose.head<2>()).norm();
     v.goal_heading = wrapAngle(end[2] - s.goal.pose[2]);
@@ -516,7 +534,7 @@ void DiffDriveProblem::evaluate(const Eigen::VectorXd& x, bool /*want_gradients*
     if (s.environment.workspace) {
       for (double w : v.walls) out.constraints[g++] = w;
     }
-    out.objective = v.objective;
+    out.objective = s.objective.scale * v.objective;
     if (!std::isfinite(out.objective) || !out.constraints.allFinite()) {
       out.ok = false;
       out.error = "objective or constraints not finite";
@@ -578,7 +596,7 @@ RunRecord DiffDriveProblem::record(const Eigen::VectorXd& x) const {
   rec.metrics["footprint_radius"] = footprint_radius_;
   if (K > 0) {
     const Values v = values(m, motion_end);
-    rec.metrics["objective"] = v.objective;
+    rec.metrics["objective"] = s.objective.scale * v.objective;  // as the solvers see it
     rec.metrics["energy"] = v.energy;
     rec.metrics["path_length"] = v.path_length;
     rec.metrics["goal_distance"] = v.goal_distance;

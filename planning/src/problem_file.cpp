@@ -208,7 +208,7 @@ const MapSchema kEnvironment{{{"obstacles", false, Shape::MapList, &kObstacle},
 const MapSchema kTrajectory{
     {{"form"}, {"via_points"}, {"segment_durations"}, {"free_durations"}, {"duration_bounds"}}};
 const MapSchema kLimits{{{"q"}, {"qd"}, {"qdd"}, {"tau"}}};
-const MapSchema kObjective{{{"type"}, {"window"}, {"settle_time"}}};
+const MapSchema kObjective{{{"type"}, {"window"}, {"settle_time"}, {"scale"}}};
 const MapSchema kSimulation{
     {{"rtol"}, {"atol"}, {"max_steps"}, {"output_dt"}, {"constraint_dt"}, {"gradient"}}};
 const MapSchema kOptimizer{
@@ -890,6 +890,7 @@ ObjectiveSpec parseObjective(const MapReader& r) {
   if (auto v = r.optional("type")) o.type = choice(*v, kObjectiveTypes);
   if (auto v = r.optional("window")) o.window = interval(*v, Bound::NonNegative);
   if (auto v = r.optional("settle_time")) o.settle_time = number(*v, Bound::NonNegative);
+  if (auto v = r.optional("scale")) o.scale = number(*v, Bound::Positive);
   return o;
 }
 
@@ -955,6 +956,8 @@ ProblemSpec parseProblem(const At& root) {
       for (std::string_view key : {"window", "settle_time"}) {
         if (auto v = o->optional(key)) v->fail("only allowed for an arm (robot.type planar_flexible_chain)");
       }
+    } else if (auto v = o->optional("scale")) {
+      v->fail("only allowed for a mobile robot (robot.type differential_drive) so far");
     }
     const auto& allowed = mobile ? kMobileObjectives : kArmObjectives;
     if (std::find(allowed.begin(), allowed.end(), spec.objective.type) == allowed.end()) {

@@ -126,9 +126,12 @@ TEST(FlexibleArmProblem, InitialGuessNamesAreChecked) {
 // every limit; SLSQP (the default) must cut the peak deflection by 20 % — the seed's finding
 // that the straight line is far from the best.
 struct SolverCase {
+  std::string label;
   std::vector<std::string> overrides;
   double required_ratio;  ///< end objective < ratio x start objective
 };
+
+void PrintTo(const SolverCase& c, std::ostream* os) { *os << c.label; }
 
 class SolverOnSeed : public ::testing::TestWithParam<SolverCase> {};
 
@@ -151,12 +154,13 @@ TEST_P(SolverOnSeed, ImprovesOnTheStraightLineWithinLimits) {
 INSTANTIATE_TEST_SUITE_P(
     Budgets, SolverOnSeed,
     ::testing::Values(
-        SolverCase{{"optimizer.name=ipopt",
+        SolverCase{"ipopt", {"optimizer.name=ipopt",
                     "optimizer.options={max_iter: 10, fd_threads: 2, fd_step: 1.0e-3, obj_scaling_factor: 100.0}"},
                    1.0},
-        SolverCase{{"optimizer.options={maxeval: 60, fd_threads: 2, fd_step: 1.0e-3}"}, 0.8},
-        SolverCase{{"optimizer.name=nlopt:LN_COBYLA", "optimizer.options={maxeval: 100}"}, 1.0},
-        SolverCase{{"optimizer.name=ga", "optimizer.options={population: 16, generations: 10}"}, 1.0}));
+        SolverCase{"slsqp", {"optimizer.options={maxeval: 60, fd_threads: 2, fd_step: 1.0e-3}"}, 0.8},
+        SolverCase{"cobyla", {"optimizer.name=nlopt:LN_COBYLA", "optimizer.options={maxeval: 100}"}, 1.0},
+        SolverCase{"ga", {"optimizer.name=ga", "optimizer.options={population: 16, generations: 10}"}, 1.0}),
+    [](const ::testing::TestParamInfo<SolverCase>& info) { return info.param.label; });
 
 }  // namespace
 }  // namespace flexplan

@@ -81,6 +81,9 @@ struct ObjectiveSpec {
   std::string type = "peak_tip_deflection";
   std::optional<std::pair<double, double>> window;  ///< [t0, t1] s; empty = whole motion
   double settle_time = 0.0;                    ///< extra simulated time after arrival, s (>= 0)
+  /// The solvers minimize scale × objective (> 0): brings tiny objectives (a small robot's
+  /// energy) to O(1) for solvers without their own objective scaling. Mobile robots only so far.
+  double scale = 1.0;
 };
 
 struct SimulationSpec {

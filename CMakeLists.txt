@@ -87,6 +87,11 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/flexplanConfigVersi
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/flexplanConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/flexplanConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/flexplan)
 
+# Before tests/, which registers the Python tests when the module target exists.
+option(FLEXPLAN_BUILD_PYTHON "Build the Python module (pybind11) into <build>/python" ON)
+if(FLEXPLAN_BUILD_PYTHON AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/python/CMakeLists.txt)
+  add_subdirectory(python)
+endif()
 if(FLEXPLAN_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -13,6 +13,7 @@
 
 #include "flexplan/dynamics/flexible_chain.hpp"
 #include "flexplan/planning/flexible_arm_problem.hpp"
+#include "flexplan/planning/gradient_check.hpp"
 #include "flexplan/planning/planning_problem.hpp"
 #include "flexplan/planning/problem_file.hpp"
 #include "flexplan/planning/run_output.hpp"
@@ -145,7 +146,13 @@ int runList() {
   return kExitOk;
 }
 
-int runCheck(const ProblemOptions& options) {
+namespace {
+int runGradientCheck(const CheckOptions& options);
+}  // namespace
+
+int runCheck(const CheckOptions& check) {
+  if (check.gradients) return runGradientCheck(check);
+  const ProblemOptions& options = check.problem;
   const ProblemSpec spec = loadSpec(options.problem, options.sets);
   const auto problem = buildProblem(spec);
   fmt::print("# {} from {}, hash {}\n{}", spec.name, spec.source, problemHash(spec), spec.resolved_yaml);
@@ -205,7 +212,10 @@ namespace {
 /// --to/--duration/--dt as overrides after the user's --set, so they win and the resolved
 /// document (and its hash) says what was simulated.
 std::vector<std::string> simulateOverrides(const SimulateOptions& o) {
-  std::vector<std::string> sets = o.problem.sets;
+  // A simulation looks at the motion x describes: the direct objective, no epigraph bound in x
+  // (a --set objective.form after this still wins).
+  std::vector<std::string> sets = {"objective.form=direct"};
+  sets.insert(sets.end(), o.problem.sets.begin(), o.problem.sets.end());
   if (!o.to.empty()) {
     if (!o.duration) throw UsageError("--to needs --duration");
     if (!(*o.duration > 0)) throw UsageError(fmt::format("--duration: expected a time > 0 s, got {}", *o.duration));
@@ -330,5 +340,38 @@ int runSolve(const SolveOptions& options) {
   fmt::print("{:<16} {}\n", "run folder", dir.string());
   return isSuccess(result.status) ? kExitOk : kExitNotSolved;
 }
+
+// ---------------------------------------------------------------------------------------------
+// check --gradients
+
+namespace {
+
+int runGradientCheck(const CheckOptions& options) {
+  const ProblemSpec spec = loadSpec(options.problem.problem, options.problem.sets);
+  const auto problem = buildProblem(spec);
+  if (!problem->providesGradients()) {
+    throw UsageError(fmt::format(
+        "check --gradients: problem {} provides no gradients of its own (simulation.gradient = {}), so there "
+        "is nothing to compare; where the robot type has them, try --set simulation.gradient=sensitivity",
+        spec.name, spec.simulation.gradient.empty() ? "the robot's default" : spec.simulation.gradient));
+  }
+  const std::vector<Eigen::VectorXd> points =
+      options.random > 0 ? randomPointsInBounds(*problem, options.random, options.seed)
+                         : std::vector<Eigen::VectorXd>{simulatePoint(*problem, options.x)};
+  const GradientCheckOptions check{options.tolerance, 0.0, options.threads};
+  check.validate();
+  fmt::print("# {} from {}, hash {}\n", spec.name, spec.source, problemHash(spec));
+  std::size_t passed = 0;
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    if (points.size() > 1) fmt::print("\npoint {} of {}:\n", k + 1, points.size());
+    const GradientCheckReport report = checkGradients(*problem, points[k], check);
+    fmt::print("{}", formatGradientReport(report));
+    passed += report.passed ? 1 : 0;
+  }
+  if (points.size() > 1) fmt::print("\n{} of {} points passed\n", passed, points.size());
+  return passed == points.size() ? kExitOk : kExitNotSolved;
+}
+
+}  // namespace
 
 }  // namespace flexplan::cli

@@ -26,6 +26,16 @@ struct ProblemOptions {
   std::vector<std::string> sets;   ///< --set key.path=value, in order
 };
 
+struct CheckOptions {
+  ProblemOptions problem;
+  bool gradients = false;          ///< check the gradients instead of printing the problem
+  std::vector<double> x;           ///< point to check; empty: the start point
+  int random = 0;                  ///< > 0: this many random points inside the bounds instead
+  unsigned long seed = 1;          ///< of the random points
+  double tolerance = 1e-5;         ///< largest relative error that passes
+  int threads = 1;                 ///< for the perturbed evaluations
+};
+
 struct ModesOptions {
   ProblemOptions problem;
   std::vector<double> at;          ///< joint angles; empty: start.q
@@ -56,7 +66,10 @@ struct SolveOptions {
 std::vector<std::string> problemSearchDirs();
 
 int runList();
-int runCheck(const ProblemOptions& options);
+/// Without `gradients`: validate and print the resolved problem. With it: compare the problem's
+/// own gradients with finite differences (gradient_check.hpp) at x, the start point or `random`
+/// points; exit 1 when an entry is beyond tolerance, 2 when the problem has no gradients.
+int runCheck(const CheckOptions& options);
 int runModes(const ModesOptions& options);
 int runSimulate(const SimulateOptions& options);
 int runSolve(const SolveOptions& options);

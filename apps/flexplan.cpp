@@ -9,8 +9,10 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
+#include "compare_command.hpp"
 #include "flexplan/planning/problem_file.hpp"
 #include "flexplan/version.hpp"
+#include "sweep_command.hpp"
 
 namespace {
 
@@ -49,9 +51,22 @@ int main(int argc, char** argv) {
 
   auto* list = app.add_subcommand("list", "list the named problems in the problems path");
 
-  ProblemOptions check;
-  auto* check_cmd = app.add_subcommand("check", "validate a problem; print it resolved, its variables and constraints");
-  addProblemOptions(check_cmd, check);
+  CheckOptions check;
+  auto* check_cmd = app.add_subcommand("check", "validate a problem; print it resolved, its variables and constraints (--gradients: check its gradients)");
+  addProblemOptions(check_cmd, check.problem);
+  auto* gradients_flag = check_cmd->add_flag("--gradients", check.gradients,
+      "compare the problem's own gradients with finite differences; exit 1 beyond --tolerance");
+  auto* check_x = addList(check_cmd, "--x", check.x, "point to check, in the order `check` lists (default: the start point)");
+  auto* random_opt = check_cmd->add_option("--random", check.random, "check N random points inside the bounds instead")
+      ->check(CLI::PositiveNumber);
+  auto* seed_opt = check_cmd->add_option("--seed", check.seed, "seed of the --random points")->capture_default_str();
+  auto* tolerance_opt = check_cmd->add_option("--tolerance", check.tolerance, "largest relative error that passes")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  auto* threads_opt = check_cmd->add_option("--threads", check.threads, "threads for the perturbed evaluations")
+      ->check(CLI::Range(1, 1024))->capture_default_str();
+  for (CLI::Option* o : {check_x, random_opt, tolerance_opt, threads_opt}) o->needs(gradients_flag);
+  random_opt->excludes(check_x);
+  seed_opt->needs(random_opt);
 
   ModesOptions modes;
   auto* modes_cmd = app.add_subcommand("modes", "natural frequencies (Hz) of the flexible model at a configuration");
@@ -82,6 +97,12 @@ int main(int argc, char** argv) {
   solve_cmd->add_option("--out", solve.out, "run folder (default: results/<name>/<optimizer>)");
   solve_cmd->add_flag("--quiet,-q", solve.quiet, "no progress line");
 
+  SweepCommandOptions sweep;
+  auto* sweep_cmd = addSweepCommand(app, sweep);
+
+  CompareCommandOptions compare;
+  auto* compare_cmd = addCompareCommand(app, compare);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -95,6 +116,8 @@ int main(int argc, char** argv) {
     if (modes_cmd->parsed()) return runModes(modes);
     if (sim_cmd->parsed()) return runSimulate(sim);
     if (solve_cmd->parsed()) return runSolve(solve);
+    if (sweep_cmd->parsed()) return runSweepCommand(sweep);
+    if (compare_cmd->parsed()) return runCompare(compare);
     return fail(kExitBadInput, "no command given");
   } catch (const flexplan::ProblemFileError& e) {
     return fail(kExitBadInput, e.what());  // already "file:line:col: key.path: message"

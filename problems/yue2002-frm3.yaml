@@ -102,7 +102,7 @@ simulation:
   max_steps: 200000
   output_dt: 0.001           # s
   constraint_dt: 0.01        # s; torque limits are checked on this grid
-  gradient: finite_difference
+  gradient: sensitivity      # exact gradients: CVODES forward sensitivities (README, "Gradients")
 
 # The seed used a genetic algorithm (--optimizer ga). The default here is SLSQP with
 # finite-difference gradients: fd_step 1e-3 (relative) sits above the integrator's noise

@@ -23,3 +23,13 @@ flexplan_layer_tests(apps flexplan::planning nlohmann_json::nlohmann_json)
 if(TARGET apps_tests)
   add_dependencies(apps_tests flexplan)
 endif()
+
+# The Python module's tests (unittest), against the package in the build tree.
+if(TARGET flexplan_python)
+  add_test(NAME python.flexplan
+    COMMAND ${FLEXPLAN_PYTHON_EXECUTABLE} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/python -p "test_*.py" -v)
+  set_tests_properties(python.flexplan PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1"
+    WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
+    TIMEOUT 600)
+endif()

@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "flexible_chain_kinematics.hpp"
+
 namespace flexplan {
 namespace {
 
@@ -32,23 +34,9 @@ Eigen::Matrix4d elementStiffness(double EI, double l) {
   return k * (EI / (l * l * l));
 }
 
-Eigen::Matrix2d rotation(double angle) {
-  const double c = std::cos(angle);
-  const double s = std::sin(angle);
-  Eigen::Matrix2d r;
-  r << c, -s, s, c;
-  return r;
-}
-
-// S a = R(π/2) a: the derivative of R(ψ) is R(ψ) S.
-Eigen::Vector2d perp(const Eigen::Vector2d& a) { return {-a.y(), a.x()}; }
-
-// Lumped mass at the tip of link i: the next joint's drive, plus the payload on the last link.
-double tipMass(const FlexibleChainParams& p, int link) {
-  double m = p.links[link].tip_mass;
-  if (link + 1 == p.joints()) m += p.payload_mass;
-  return m;
-}
+using detail::perp;
+using detail::rotation;
+using detail::tipMass;
 
 void requireSize(const char* what, Eigen::Index actual, Eigen::Index expected) {
   if (actual != expected) {
@@ -253,7 +241,8 @@ void forwardDynamics(const FlexibleChainModel& model, FlexibleChainData& data,
   const auto phid = zd.tail(nf);
   data.generalized = data.gravity_force - data.h;
   data.generalized.head(n) += tau;
-  data.generalized.tail(nf).noalias() -= model.stiffness() * (phi + p.damping_beta * phid);
+  data.phidd = phi + p.damping_beta * phid;  // scratch, so the product needs no temporary
+  data.generalized.tail(nf).noalias() -= model.stiffness() * data.phidd;
   if (p.damping_alpha > 0.0) {
     data.generalized.tail(nf).noalias() -= p.damping_alpha * (data.M.bottomRightCorner(nf, nf) * phid);
   }
@@ -284,7 +273,8 @@ void prescribedMotion(const FlexibleChainModel& model, FlexibleChainData& data,
   data.M_ff = data.M.bottomRightCorner(nf, nf);
   data.rhs_f = data.gravity_force.tail(nf) - data.h.tail(nf);
   data.rhs_f.noalias() -= data.M.bottomLeftCorner(nf, n) * qdd;
-  data.rhs_f.noalias() -= model.stiffness() * (phi + p.damping_beta * phid);
+  data.phidd = phi + p.damping_beta * phid;  // scratch, so the product needs no temporary
+  data.rhs_f.noalias() -= model.stiffness() * data.phidd;
   if (p.damping_alpha > 0.0) data.rhs_f.noalias() -= p.damping_alpha * (data.M_ff * phid);
   data.llt_ff.compute(data.M_ff);
   phidd = data.llt_ff.solve(data.rhs_f);

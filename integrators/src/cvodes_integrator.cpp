@@ -2,10 +2,12 @@
 //
 // Shape: buildSession() owns every SUNDIALS object of one run (RAII, so nothing leaks on any
 // path); marchToSamples() advances to each sample time; the C callbacks never let an exception
-// out, they record it in CallbackState and return -1 so CVODES stops. A future
-// integrateWithSensitivities() reuses buildSession() and adds CVodeSensInit on the same memory.
+// out, they record it in CallbackState and return -1 so CVODES stops. integrateWithSensitivities()
+// runs the same path: prepareSensitivities() checks its extra input, addSensitivities() puts
+// CVodeSensInit on the memory buildSession() made, and marchToSamples() also fetches S.
 #include "flexplan/integrators/cvodes_integrator.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -17,6 +19,7 @@
 #include <string>
 #include <type_traits>
 #include <utility>
+#include <vector>
 
 #include <cvodes/cvodes.h>
 #include <nvector/nvector_serial.h>
@@ -34,9 +37,14 @@ std::string num(double v) {
   return os.str();
 }
 
+[[noreturn]] void badField(const char* object, const char* field, const char* expected,
+                           const std::string& actual) {
+  throw std::invalid_argument(std::string(object) + "." + field + ": expected " + expected +
+                              ", got " + actual);
+}
+
 [[noreturn]] void badOption(const char* field, const char* expected, const std::string& actual) {
-  throw std::invalid_argument(std::string("IntegratorOptions.") + field + ": expected " +
-                              expected + ", got " + actual);
+  badField("IntegratorOptions", field, expected, actual);
 }
 
 // ---- RAII owners for the SUNDIALS handles (all are pointers to opaque structs) ----------------
@@ -46,18 +54,24 @@ struct MatrixFree { void operator()(SUNMatrix m) const noexcept { SUNMatDestroy(
 struct LinSolFree { void operator()(SUNLinearSolver s) const noexcept { SUNLinSolFree(s); } };
 struct CvodeFree { void operator()(void* mem) const noexcept { CVodeFree(&mem); } };
 struct MallocFree { void operator()(char* p) const noexcept { std::free(p); } };
+struct VectorArrayFree {
+  int count = 0;
+  void operator()(N_Vector* v) const noexcept { N_VDestroyVectorArray(v, count); }
+};
 
 using ContextPtr = std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextFree>;
 using VectorPtr = std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorFree>;
 using MatrixPtr = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixFree>;
 using LinSolPtr = std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinSolFree>;
 using CvodePtr = std::unique_ptr<void, CvodeFree>;
+using VectorArrayPtr = std::unique_ptr<N_Vector, VectorArrayFree>;
 
 // Members are destroyed in reverse order: CVODES memory first (it refers to the solver, matrix
 // and vector), the context last (everything else was created from it).
 struct Session {
   ContextPtr ctx;
   VectorPtr y;    // the state: y0 on entry, y(t) after each CVode call
+  VectorArrayPtr yS;  // sensitivities only: Ns columns of S, S0 on entry, S(t) after each sample
   MatrixPtr A;    // Newton matrix I - gamma J
   LinSolPtr ls;
   CvodePtr mem;
@@ -78,7 +92,11 @@ IntegratorStatus statusFromFlag(int flag) {
     case CV_RHSFUNC_FAIL:
     case CV_UNREC_RHSFUNC_ERR:
     case CV_REPTD_RHSFUNC_ERR:
-    case CV_FIRST_RHSFUNC_ERR: return IntegratorStatus::RhsFailure;
+    case CV_FIRST_RHSFUNC_ERR:
+    case CV_SRHSFUNC_FAIL:
+    case CV_UNREC_SRHSFUNC_ERR:
+    case CV_REPTD_SRHSFUNC_ERR:
+    case CV_FIRST_SRHSFUNC_ERR: return IntegratorStatus::RhsFailure;
     default: return IntegratorStatus::SetupFailure;
   }
 }
@@ -92,6 +110,9 @@ struct CallbackState {
   std::string callback_error;      // why a user callback failed; non-empty => run is stopping
   std::string sundials_error;      // last error message CVODES reported to the handler
   std::vector<std::string> warnings;
+  // Exact sensitivity rhs only: contiguous size() x Ns copies of yS and ySdot, sized once per
+  // integration so the callback does not allocate.
+  Eigen::MatrixXd S, Sdot;
   bool callbackFailed() const { return exception || !callback_error.empty(); }
 };
 
@@ -137,12 +158,16 @@ int rhsCallback(sunrealtype t, N_Vector y, N_Vector ydot, void* data) noexcept {
   }
 }
 
-std::string nonFiniteJacobianMessage(const Eigen::Ref<const Eigen::MatrixXd>& J, double t) {
-  for (Eigen::Index j = 0; j < J.cols(); ++j) {
-    for (Eigen::Index i = 0; i < J.rows(); ++i) {
-      if (!std::isfinite(J(i, j))) {
-        return "jacobian returned a non-finite value: J(" + std::to_string(i) + "," +
-               std::to_string(j) + ") = " + num(J(i, j)) + " at t = " + num(t);
+// Empty when every entry of M is finite; otherwise names the first bad entry, e.g.
+// "jacobian returned a non-finite value: J(1,0) = nan at t = 0.5".
+std::string nonFiniteMatrixMessage(const Eigen::Ref<const Eigen::MatrixXd>& M, const char* what,
+                                   const char* name, double t) {
+  for (Eigen::Index j = 0; j < M.cols(); ++j) {
+    for (Eigen::Index i = 0; i < M.rows(); ++i) {
+      if (!std::isfinite(M(i, j))) {
+        return std::string(what) + " returned a non-finite value: " + name + "(" +
+               std::to_string(i) + "," + std::to_string(j) + ") = " + num(M(i, j)) +
+               " at t = " + num(t);
       }
     }
   }
@@ -159,12 +184,33 @@ int jacobianCallback(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void* 
     jac.setZero();  // systems may fill only the non-zero entries
     s.system->jacobian(t, view(y), view(fy), jac);
     if (!jac.allFinite()) {
-      s.callback_error = nonFiniteJacobianMessage(jac, t);
+      s.callback_error = nonFiniteMatrixMessage(jac, "jacobian", "J", t);
       return -1;
     }
     return 0;
   } catch (...) {
     recordException(s, "jacobian", t);
+    return -1;
+  }
+}
+
+// The N_Vector columns of yS are separate allocations; the system sees them as one matrix.
+int sensitivityRhsCallback(int ns, sunrealtype t, N_Vector y, N_Vector ydot, N_Vector* yS,
+                           N_Vector* ySdot, void* data, N_Vector /*tmp1*/,
+                           N_Vector /*tmp2*/) noexcept {
+  auto& s = *static_cast<CallbackState*>(data);
+  try {
+    for (int j = 0; j < ns; ++j) s.S.col(j) = view(yS[j]);
+    s.Sdot.setZero();  // systems may fill only the non-zero entries
+    s.system->sensitivityRhs(t, view(y), view(ydot), s.S, s.Sdot);
+    if (!s.Sdot.allFinite()) {
+      s.callback_error = nonFiniteMatrixMessage(s.Sdot, "sensitivityRhs", "Sdot", t);
+      return -1;
+    }
+    for (int j = 0; j < ns; ++j) view(ySdot[j]) = s.Sdot.col(j);
+    return 0;
+  } catch (...) {
+    recordException(s, "sensitivityRhs", t);
     return -1;
   }
 }
@@ -239,6 +285,143 @@ SetupError buildSession(const IntegratorOptions& opt, bool analytic_jacobian, do
   return {};
 }
 
+// ---- Forward sensitivities --------------------------------------------------------------------
+// integrateWithSensitivities()' extra input, as the caller gave it.
+struct SensitivityRequest {
+  const Eigen::MatrixXd& S0;
+  const SensitivityOptions& options;
+};
+
+// The request checked against the system and resolved, before SUNDIALS runs.
+struct SensitivitySetup {
+  int ns = 0;
+  const Eigen::MatrixXd* S0 = nullptr;
+  const SensitivityOptions* options = nullptr;
+  double* parameters = nullptr;  // DQ only: the system's p, which CVODES perturbs in place
+  std::vector<double> scales;    // DQ only: pbar, Ns entries
+};
+
+// CVODES' DQ writes p_i +- delta into the system's parameters and returns without restoring
+// them when the rhs fails mid-quotient; this puts the entry values back on every path.
+class ParameterRestorer {
+ public:
+  ParameterRestorer() = default;
+  ParameterRestorer(const ParameterRestorer&) = delete;
+  ParameterRestorer& operator=(const ParameterRestorer&) = delete;
+  ~ParameterRestorer() {
+    if (p_) std::copy(saved_.begin(), saved_.end(), p_);
+  }
+  void save(double* p, int ns) {
+    saved_.assign(p, p + ns);
+    p_ = p;
+  }
+
+ private:
+  double* p_ = nullptr;
+  std::vector<double> saved_;
+};
+
+// The DQ-only part of prepareSensitivities(): the parameter values and their scales pbar.
+std::string prepareDifferenceQuotient(OdeSystem& system, const SensitivityOptions& o,
+                                      SensitivitySetup& out) {
+  double* p = system.sensitivityParameters();
+  if (!p) {
+    return "SensitivityRhs::DifferenceQuotient needs the parameter values, but "
+           "system.sensitivityParameters() is nullptr; expose them or use SensitivityRhs::Exact";
+  }
+  for (int i = 0; i < out.ns; ++i) {
+    if (!std::isfinite(p[i])) {
+      return "system.sensitivityParameters()[" + std::to_string(i) + "] = " + num(p[i]) +
+             " is not finite";
+    }
+  }
+  out.parameters = p;
+  out.scales = o.parameter_scales;
+  if (out.scales.empty()) {
+    for (int i = 0; i < out.ns; ++i) out.scales.push_back(std::max(std::abs(p[i]), 1.0));
+  }
+  return {};
+}
+
+// Empty when the request fits the system; otherwise says which value broke which rule.
+std::string prepareSensitivities(OdeSystem& system, double t0, const SensitivityRequest& req,
+                                 SensitivitySetup& out) {
+  try {
+    req.options.validate();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  const int n = system.size();
+  const int ns = system.numSensitivityParameters();
+  if (ns < 1) return "system.numSensitivityParameters() must be >= 1, got " + std::to_string(ns);
+  if (req.S0.rows() != n || req.S0.cols() != ns) {
+    return "S0 is " + std::to_string(req.S0.rows()) + " x " + std::to_string(req.S0.cols()) +
+           ", expected system.size() x system.numSensitivityParameters() = " +
+           std::to_string(n) + " x " + std::to_string(ns);
+  }
+  if (std::string bad = nonFiniteMatrixMessage(req.S0, "initial sensitivity", "S0", t0);
+      !bad.empty()) {
+    return bad;
+  }
+  const auto& scales = req.options.parameter_scales;
+  if (!scales.empty() && scales.size() != static_cast<std::size_t>(ns)) {
+    return "SensitivityOptions.parameter_scales has " + std::to_string(scales.size()) +
+           " entries, expected system.numSensitivityParameters() = " + std::to_string(ns);
+  }
+  out.ns = ns;
+  out.S0 = &req.S0;
+  out.options = &req.options;
+  if (req.options.rhs == SensitivityRhs::DifferenceQuotient) {
+    return prepareDifferenceQuotient(system, req.options, out);
+  }
+  if (!system.hasSensitivityRhs()) {
+    return "SensitivityRhs::Exact needs system.sensitivityRhs(), but system.hasSensitivityRhs() "
+           "is false; implement it or use SensitivityRhs::DifferenceQuotient";
+  }
+  return {};
+}
+
+// Adds forward sensitivities to the memory buildSession() made: S0 into yS, CVodeSensInit with
+// the exact or the DQ rhs, tolerances, error control and (DQ) the parameters.
+SetupError addSensitivities(const IntegratorOptions& opt, const SensitivitySetup& sens,
+                            CallbackState& cb, Session& s) {
+  auto fail = [](int flag, const char* call) { return SetupError{flag, call}; };
+  const SensitivityOptions& o = *sens.options;
+  s.yS = VectorArrayPtr(N_VCloneVectorArray(sens.ns, s.y.get()), VectorArrayFree{sens.ns});
+  if (!s.yS) return fail(CV_MEM_FAIL, "N_VCloneVectorArray");
+  for (int j = 0; j < sens.ns; ++j) view(s.yS.get()[j]) = sens.S0->col(j);
+
+  void* mem = s.mem.get();
+  const bool exact = o.rhs == SensitivityRhs::Exact;
+  const int ism = o.method == SensitivityMethod::Simultaneous ? CV_SIMULTANEOUS : CV_STAGGERED;
+  // A null rhs selects CVODES' internal difference quotient. CVODES hands the user data set by
+  // buildSession() to the exact callback.
+  if (int f = CVodeSensInit(mem, sens.ns, ism, exact ? sensitivityRhsCallback : nullptr,
+                            s.yS.get())) {
+    return fail(f, "CVodeSensInit");
+  }
+  const double rtol = o.rtol > 0.0 ? o.rtol : opt.rtol;
+  std::vector<double> atol(static_cast<std::size_t>(sens.ns), o.atol > 0.0 ? o.atol : opt.atol);
+  if (int f = CVodeSensSStolerances(mem, rtol, atol.data())) {  // CVODES copies atol
+    return fail(f, "CVodeSensSStolerances");
+  }
+  if (int f = CVodeSetSensErrCon(mem, o.error_control ? SUNTRUE : SUNFALSE)) {
+    return fail(f, "CVodeSetSensErrCon");
+  }
+  if (exact) {
+    const Eigen::Index n = view(s.y.get()).size();
+    cb.S.resize(n, sens.ns);
+    cb.Sdot.resize(n, sens.ns);
+    return {};
+  }
+  // CVODES keeps the p pointer (it perturbs the system's own values) and copies pbar.
+  if (int f = CVodeSetSensParams(mem, sens.parameters, const_cast<double*>(sens.scales.data()),
+                                 nullptr)) {
+    return fail(f, "CVodeSetSensParams");
+  }
+  return {};
+}
+
 // ---- Running and reporting --------------------------------------------------------------------
 void collectStats(void* mem, IntegratorStats& st) {
   long v = 0;
@@ -252,6 +435,17 @@ void collectStats(void* mem, IntegratorStats& st) {
   if (CVodeGetNumErrTestFails(mem, &v) == CV_SUCCESS) st.error_test_failures = v;
   if (CVodeGetNumNonlinSolvIters(mem, &v) == CV_SUCCESS) st.nonlinear_iterations = v;
   if (CVodeGetNumNonlinSolvConvFails(mem, &v) == CV_SUCCESS) st.nonlinear_failures = v;
+}
+
+void collectSensitivityStats(void* mem, IntegratorStats& st) {
+  long v = 0;
+  if (CVodeGetSensNumRhsEvals(mem, &v) == CV_SUCCESS) st.sensitivity_rhs_evaluations = v;
+  // f calls made by the DQ sensitivity rhs, so that rhs_evaluations counts every call of f.
+  if (CVodeGetNumRhsEvalsSens(mem, &v) == CV_SUCCESS) st.rhs_evaluations += v;
+  if (CVodeGetSensNumErrTestFails(mem, &v) == CV_SUCCESS) st.sensitivity_error_test_failures = v;
+  if (CVodeGetSensNumNonlinSolvIters(mem, &v) == CV_SUCCESS) {
+    st.sensitivity_nonlinear_iterations = v;
+  }
 }
 
 // A failed CVode call: a user-callback failure wins over the flag CVODES derived from it (a
@@ -274,9 +468,30 @@ void reportRunFailure(const CallbackState& cb, int flag, double t_fail, double t
   }
 }
 
+// Copies y (and S, with sensitivities) into sample k; r was sized for all samples up front.
+void recordSample(const Session& s, std::size_t k, IntegrationResult& r) {
+  r.states.col(static_cast<Eigen::Index>(k)) = view(s.y.get());
+  if (s.yS) {
+    Eigen::MatrixXd& S = r.sensitivities[k];
+    for (Eigen::Index j = 0; j < S.cols(); ++j) S.col(j) = view(s.yS.get()[j]);
+  }
+}
+
+// One CVode call to tout, then (with sensitivities) S at the time reached. Returns the first
+// negative flag, or CV_SUCCESS; tret is the time reached either way.
+int advance(Session& s, double tout, sunrealtype& tret) {
+  if (const int flag = CVode(s.mem.get(), tout, s.y.get(), &tret, CV_NORMAL); flag < 0) {
+    return flag;
+  }
+  if (s.yS) {
+    if (const int flag = CVodeGetSens(s.mem.get(), &tret, s.yS.get()); flag < 0) return flag;
+  }
+  return CV_SUCCESS;
+}
+
 // Advances to each sample in turn. Samples equal to the current time (t0, or a repeat) record the
-// current state without calling CVode, which would reject tout == t0. On failure keeps the
-// columns reached so far and stops.
+// current state (and S: S0 at t0) without calling CVode, which would reject tout == t0. On
+// failure keeps the samples reached so far and stops.
 void marchToSamples(Session& s, CallbackState& cb, double t0, const std::vector<double>& samples,
                     IntegrationResult& r) {
   const Eigen::Index n = r.states.rows();
@@ -285,48 +500,84 @@ void marchToSamples(Session& s, CallbackState& cb, double t0, const std::vector<
     const double tout = samples[k];
     if (tout > t_now) {
       sunrealtype tret = t_now;
-      const int flag = CVode(s.mem.get(), tout, s.y.get(), &tret, CV_NORMAL);
-      if (flag < 0) {
+      if (const int flag = advance(s, tout, tret); flag < 0) {
         r.t_reached = tret;
         reportRunFailure(cb, flag, tret, tout, r);
         r.states.conservativeResize(n, static_cast<Eigen::Index>(r.times.size()));
+        if (s.yS) r.sensitivities.resize(r.times.size());  // shrinks only
         return;
       }
       t_now = tret;
     }
-    r.states.col(static_cast<Eigen::Index>(k)) = view(s.y.get());
+    recordSample(s, k, r);
     r.times.push_back(tout);
     r.t_reached = t_now;
   }
 }
 
+void reportSetupFailure(const SetupError& err, const CallbackState& cb, IntegrationResult& r) {
+  r.status = IntegratorStatus::SetupFailure;
+  r.flag = err.flag;
+  r.flag_name = flagName(err.flag);
+  r.message = "CVODES setup failed in " + err.call + " (" + r.flag_name + ")" +
+              (cb.sundials_error.empty() ? "" : ": " + cb.sundials_error);
+  r.states.resize(r.states.rows(), 0);
+  r.sensitivities.clear();
+}
+
+// integrate() (request == nullptr) and integrateWithSensitivities() share this whole path.
 void runCvodes(const IntegratorOptions& opt, OdeSystem& system, double t0,
                const Eigen::VectorXd& y0, const std::vector<double>& samples,
-               IntegrationResult& r) {
-  if (std::string bad = validateIntegrationInput(system, t0, y0, samples); !bad.empty()) {
+               const SensitivityRequest* request, IntegrationResult& r) {
+  std::string bad = validateIntegrationInput(system, t0, y0, samples);
+  SensitivitySetup sens;
+  if (bad.empty() && request) bad = prepareSensitivities(system, t0, *request, sens);
+  if (!bad.empty()) {
     r.status = IntegratorStatus::InvalidInput;
     r.message = std::move(bad);
     return;
   }
+  ParameterRestorer restorer;
+  if (sens.parameters) restorer.save(sens.parameters, sens.ns);
   r.states.resize(y0.size(), static_cast<Eigen::Index>(samples.size()));
   r.times.reserve(samples.size());
+  if (request) r.sensitivities.assign(samples.size(), Eigen::MatrixXd(y0.size(), sens.ns));
 
   CallbackState cb;
   cb.system = &system;
   Session s;
-  if (const SetupError err = buildSession(opt, system.hasJacobian(), t0, y0, cb, s)) {
-    r.status = IntegratorStatus::SetupFailure;
-    r.flag = err.flag;
-    r.flag_name = flagName(err.flag);
-    r.message = "CVODES setup failed in " + err.call + " (" + r.flag_name + ")" +
-                (cb.sundials_error.empty() ? "" : ": " + cb.sundials_error);
-    r.states.resize(y0.size(), 0);
+  SetupError err = buildSession(opt, system.hasJacobian(), t0, y0, cb, s);
+  if (!err && request) err = addSensitivities(opt, sens, cb, s);
+  if (err) {
+    reportSetupFailure(err, cb, r);
   } else {
     marchToSamples(s, cb, t0, samples, r);
     if (r.ok()) r.flag_name = flagName(CV_SUCCESS);
     collectStats(s.mem.get(), r.stats);
+    if (request) collectSensitivityStats(s.mem.get(), r.stats);
   }
   r.warnings = std::move(cb.warnings);
+}
+
+// The never-throwing, timed shell around runCvodes().
+IntegrationResult runGuarded(const IntegratorOptions& opt, OdeSystem& system, double t0,
+                             const Eigen::VectorXd& y0, const std::vector<double>& samples,
+                             const SensitivityRequest* request) {
+  const auto start = std::chrono::steady_clock::now();
+  IntegrationResult result;
+  result.t_reached = t0;
+  try {
+    runCvodes(opt, system, t0, y0, samples, request, result);
+  } catch (const std::exception& e) {  // e.g. std::bad_alloc sizing the result: report, not throw
+    result.status = IntegratorStatus::SetupFailure;
+    result.message = std::string("integration aborted: ") + e.what();
+  } catch (...) {
+    result.status = IntegratorStatus::SetupFailure;
+    result.message = "integration aborted by an unknown exception";
+  }
+  result.stats.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
 }
 
 }  // namespace
@@ -344,6 +595,30 @@ void IntegratorOptions::validate() const {
   }
   if (max_order < 1 || max_order > 5) {
     badOption("max_order", "an integer in [1, 5]", std::to_string(max_order));
+  }
+}
+
+void SensitivityOptions::validate() const {
+  constexpr const char* kObject = "SensitivityOptions";
+  if (method != SensitivityMethod::Simultaneous && method != SensitivityMethod::Staggered) {
+    badField(kObject, "method", "Simultaneous or Staggered",
+             std::to_string(static_cast<int>(method)));
+  }
+  if (rhs != SensitivityRhs::Exact && rhs != SensitivityRhs::DifferenceQuotient) {
+    badField(kObject, "rhs", "Exact or DifferenceQuotient", std::to_string(static_cast<int>(rhs)));
+  }
+  if (!(std::isfinite(rtol) && rtol >= 0.0)) {
+    badField(kObject, "rtol", "a finite value >= 0 (0 = the state rtol)", num(rtol));
+  }
+  if (!(std::isfinite(atol) && atol >= 0.0)) {
+    badField(kObject, "atol", "a finite value >= 0 (0 = the state atol)", num(atol));
+  }
+  for (std::size_t i = 0; i < parameter_scales.size(); ++i) {
+    const double v = parameter_scales[i];
+    if (!(std::isfinite(v) && v != 0.0)) {
+      const std::string field = "parameter_scales[" + std::to_string(i) + "]";
+      badField(kObject, field.c_str(), "a finite, non-zero value", num(v));
+    }
   }
 }
 
@@ -408,21 +683,14 @@ CvodesIntegrator::CvodesIntegrator(IntegratorOptions options) : options_(options
 IntegrationResult CvodesIntegrator::integrate(OdeSystem& system, double t0,
                                               const Eigen::VectorXd& y0,
                                               const std::vector<double>& sample_times) const {
-  const auto start = std::chrono::steady_clock::now();
-  IntegrationResult result;
-  result.t_reached = t0;
-  try {
-    runCvodes(options_, system, t0, y0, sample_times, result);
-  } catch (const std::exception& e) {  // e.g. std::bad_alloc sizing the result: report, not throw
-    result.status = IntegratorStatus::SetupFailure;
-    result.message = std::string("integration aborted: ") + e.what();
-  } catch (...) {
-    result.status = IntegratorStatus::SetupFailure;
-    result.message = "integration aborted by an unknown exception";
-  }
-  result.stats.wall_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return result;
+  return runGuarded(options_, system, t0, y0, sample_times, nullptr);
+}
+
+IntegrationResult CvodesIntegrator::integrateWithSensitivities(
+    OdeSystem& system, double t0, const Eigen::VectorXd& y0, const Eigen::MatrixXd& S0,
+    const std::vector<double>& sample_times, const SensitivityOptions& sensitivity) const {
+  const SensitivityRequest request{S0, sensitivity};
+  return runGuarded(options_, system, t0, y0, sample_times, &request);
 }
 
 }  // namespace flexplan

@@ -2,6 +2,9 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <utility>
+
+#include "flexplan/dynamics/flexible_chain_derivatives.hpp"
 
 namespace flexplan {
 namespace {
@@ -52,6 +55,62 @@ class ForwardDynamicsOde final : public OdeSystem {
   Eigen::VectorXd tau_;
 };
 
+// y = (Φ, Φ̇) under a parametric motion: ẏ as PrescribedMotionOde at σ (0 unless CVODES perturbs
+// it for difference quotients), Ṡ = (S_Φ̇, ∂Φ̈/∂σ) from the model's exact tangents.
+class PrescribedMotionSensitivityOde final : public OdeSystem {
+ public:
+  PrescribedMotionSensitivityOde(const FlexibleChainModel& model, const ParametricJointMotion& motion)
+      : model_(model), motion_(motion), data_(model), tangent_(model, motion.parameters),
+        q_(model.nq()), qd_(model.nq()), qdd_(model.nq()), dq_(model.nq(), motion.parameters),
+        dqd_(model.nq(), motion.parameters), dqdd_(model.nq(), motion.parameters),
+        phidd_(model.nf()), dphidd_(model.nf(), motion.parameters), no_tau_(0),
+        no_dtau_(model.nq(), 0), sigma_(Eigen::VectorXd::Zero(motion.parameters)) {}
+
+  int size() const override { return 2 * model_.nf(); }
+  int numSensitivityParameters() const override { return motion_.parameters; }
+  bool hasSensitivityRhs() const override { return true; }
+  double* sensitivityParameters() override { return motion_.perturbed ? sigma_.data() : nullptr; }
+
+  void rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
+           Eigen::Ref<Eigen::VectorXd> ydot) override {
+    const int nf = model_.nf();
+    // CVODES' difference quotients perturb σ in place; otherwise it stays 0.
+    if (motion_.perturbed && !sigma_.isZero(0.0)) {
+      motion_.perturbed(sigma_, t, q_, qd_, qdd_);
+    } else {
+      motion_.values(t, q_, qd_, qdd_);
+    }
+    ydot.head(nf) = y.tail(nf);
+    prescribedMotion(model_, data_, q_, qd_, qdd_, y.head(nf), y.tail(nf), ydot.tail(nf), no_tau_);
+  }
+
+  void sensitivityRhs(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
+                      const Eigen::Ref<const Eigen::VectorXd>& /*ydot*/,
+                      const Eigen::Ref<const Eigen::MatrixXd>& S,
+                      Eigen::Ref<Eigen::MatrixXd> Sdot) override {
+    const int nf = model_.nf();
+    motion_.with_derivatives(t, q_, qd_, qdd_, dq_, dqd_, dqdd_);
+    prescribedMotionTangent(model_, data_, tangent_, q_, qd_, qdd_, y.head(nf), y.tail(nf), dq_,
+                            dqd_, dqdd_, S.topRows(nf), S.bottomRows(nf), phidd_, no_tau_,
+                            dphidd_, no_dtau_);
+    Sdot.topRows(nf) = S.bottomRows(nf);
+    Sdot.bottomRows(nf) = dphidd_;
+  }
+
+ private:
+  const FlexibleChainModel& model_;
+  const ParametricJointMotion& motion_;
+  FlexibleChainData data_;
+  FlexibleChainTangentData tangent_;
+  Eigen::VectorXd q_, qd_, qdd_;
+  Eigen::MatrixXd dq_, dqd_, dqdd_;
+  Eigen::VectorXd phidd_;
+  Eigen::MatrixXd dphidd_;
+  Eigen::VectorXd no_tau_;
+  Eigen::MatrixXd no_dtau_;
+  Eigen::VectorXd sigma_;
+};
+
 void recordSamples(const FlexibleChainModel& model, const JointMotionFn& motion,
                    ArmResponse& out) {
   const int n = model.nq();
@@ -80,6 +139,35 @@ void recordSamples(const FlexibleChainModel& model, const JointMotionFn& motion,
   out.integration.states.resize(0, 0);
 }
 
+// ∂q, ∂τ and ∂(tip deflection) with respect to σ at every sample reached.
+void recordSensitivities(const FlexibleChainModel& model, const ParametricJointMotion& motion,
+                         const std::vector<Eigen::MatrixXd>& state_sensitivities,
+                         const ArmResponse& response,
+                         ArmSensitivities& out) {
+  const int n = model.nq();
+  const int nf = model.nf();
+  const int ns = motion.parameters;
+  const std::size_t K = response.times.size();
+  out.dq.assign(K, Eigen::MatrixXd(n, ns));
+  out.dtau.assign(K, Eigen::MatrixXd(n, ns));
+  out.dtip.assign(K, Eigen::Matrix2Xd(2, ns));
+  FlexibleChainData data(model);
+  FlexibleChainTangentData tangent(model, ns);
+  Eigen::VectorXd q(n), qd(n), qdd(n), phidd(nf), tau(n);
+  Eigen::MatrixXd dqd(n, ns), dqdd(n, ns), dphidd(nf, ns);
+  Eigen::Matrix2Xd J_end(2, model.nz()), J_rigid(2, n);
+  for (std::size_t k = 0; k < K; ++k) {
+    const Eigen::MatrixXd& S = state_sensitivities[k];
+    motion.with_derivatives(response.times[k], q, qd, qdd, out.dq[k], dqd, dqdd);
+    prescribedMotionTangent(model, data, tangent, q, qd, qdd, response.phi.col(static_cast<Eigen::Index>(k)),
+                            response.phid.col(static_cast<Eigen::Index>(k)), out.dq[k], dqd, dqdd,
+                            S.topRows(nf), S.bottomRows(nf), phidd, tau, dphidd, out.dtau[k]);
+    endpointJacobian(model, q, response.phi.col(static_cast<Eigen::Index>(k)), J_end);
+    rigidEndpointJacobian(model, q, J_rigid);
+    out.dtip[k] = (J_end.leftCols(n) - J_rigid) * out.dq[k] + J_end.rightCols(nf) * S.topRows(nf);
+  }
+}
+
 }  // namespace
 
 ArmResponse simulatePrescribedMotion(const FlexibleChainModel& model, const JointMotionFn& motion,
@@ -90,6 +178,30 @@ ArmResponse simulatePrescribedMotion(const FlexibleChainModel& model, const Join
   ArmResponse out;
   out.integration = CvodesIntegrator(options).integrate(ode, 0.0, rest, sample_times);
   recordSamples(model, motion, out);
+  return out;
+}
+
+ArmResponse simulatePrescribedMotionWithSensitivities(const FlexibleChainModel& model,
+                                                      const ParametricJointMotion& motion,
+                                                      const std::vector<double>& sample_times,
+                                                      const IntegratorOptions& options,
+                                                      const SensitivityOptions& sensitivity,
+                                                      ArmSensitivities& sensitivities) {
+  if (motion.parameters < 1 || !motion.values || !motion.with_derivatives) {
+    throw std::invalid_argument(
+        "simulatePrescribedMotionWithSensitivities: the motion needs parameters >= 1 (got " +
+        std::to_string(motion.parameters) + "), values and with_derivatives");
+  }
+  PrescribedMotionSensitivityOde ode(model, motion);
+  const Eigen::VectorXd rest = Eigen::VectorXd::Zero(ode.size());
+  const Eigen::MatrixXd S0 = Eigen::MatrixXd::Zero(ode.size(), motion.parameters);
+  ArmResponse out;
+  out.integration = CvodesIntegrator(options).integrateWithSensitivities(ode, 0.0, rest, S0,
+                                                                         sample_times, sensitivity);
+  const std::vector<Eigen::MatrixXd> state_sensitivities = std::move(out.integration.sensitivities);
+  out.integration.sensitivities.clear();
+  recordSamples(model, motion.values, out);
+  recordSensitivities(model, motion, state_sensitivities, out, sensitivities);
   return out;
 }
 

@@ -3,8 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
 #include <string>
+
+#include <fmt/format.h>
 
 #include "flexplan/planning/planar_redundancy.hpp"
 
@@ -12,6 +15,21 @@ namespace flexplan {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
+/// Epigraph constraints 1e6 (d² − s²) are in mm²: O(1)–O(10) for millimetre deflections, so the
+/// solvers' absolute feasibility tolerances mean something.
+constexpr double kEpigraphScale = 1e6;
+constexpr const char* kPeakBoundName = "peak_bound";
+
+SensitivityOptions sensitivityOptions(const SensitivitySpec& spec) {
+  SensitivityOptions o;
+  o.method = spec.method == "simultaneous" ? SensitivityMethod::Simultaneous : SensitivityMethod::Staggered;
+  o.rhs = spec.rhs == "difference_quotient" ? SensitivityRhs::DifferenceQuotient : SensitivityRhs::Exact;
+  o.error_control = spec.error_control;
+  o.rtol = spec.rtol;
+  o.atol = spec.atol;
+  o.validate();
+  return o;
+}
 
 const FlexibleChainParams& chainParams(const ProblemSpec& spec) {
   const auto* params = std::get_if<FlexibleChainParams>(&spec.robot);
@@ -55,7 +73,7 @@ FlexibleArmProblem::FlexibleArmProblem(const ProblemSpec& spec)
   integrator_.atol = sim.atol;
   integrator_.max_steps = sim.max_steps;
   // BDF2 is A-stable on the undamped high-frequency element modes (see IntegratorOptions).
-  integrator_.max_order = 2;
+  integrator_.max_order = sim.max_order;
   integrator_.validate();
   if (spec.goal.kind == GoalSpec::Kind::None) {
     throw std::invalid_argument("goal: planning needs a goal section ({q: [...]} or {position: [x, y]})");
@@ -64,8 +82,57 @@ FlexibleArmProblem::FlexibleArmProblem(const ProblemSpec& spec)
     throw std::invalid_argument(
         "objective.settle_time: residual_vibration needs a settling window > 0 s after arrival");
   }
+  exact_gradients_ = sim.gradient == "sensitivity";
+  sensitivity_ = sensitivityOptions(sim.sensitivity);
   buildVariables();
+  for (int i = 0; i < static_cast<int>(variables_.size()); ++i) {
+    if (i != elbow_index_) sensitivity_variables_.push_back(i);  // the branch is discrete
+  }
+  chooseObjectiveForm();
+  if (form_ == ObjectiveForm::Epigraph) addPeakBoundVariable();
   buildConstraints();
+}
+
+void FlexibleArmProblem::chooseObjectiveForm() {
+  const ProblemSpec& s = spec();
+  const bool peak = s.objective.type == "peak_tip_deflection" || s.objective.type == "residual_vibration";
+  const bool fixed_durations = !s.trajectory.free_durations;
+  if (s.objective.form == "epigraph") {
+    if (!peak) {
+      throw std::invalid_argument("objective.form: epigraph needs a peak objective (peak_tip_deflection or "
+                                  "residual_vibration), got " + s.objective.type);
+    }
+    if (!fixed_durations) {
+      throw std::invalid_argument("objective.form: epigraph needs fixed segment durations "
+                                  "(trajectory.free_durations: false): its sample count must not depend on x");
+    }
+    form_ = ObjectiveForm::Epigraph;
+  } else if (s.objective.form == "auto") {
+    form_ = peak && fixed_durations && usesGradients(s.optimizer.name) ? ObjectiveForm::Epigraph
+                                                                       : ObjectiveForm::Direct;
+  } else {
+    form_ = ObjectiveForm::Direct;
+  }
+  if (form_ != ObjectiveForm::Epigraph) return;
+  const auto& durations = s.trajectory.segment_durations;
+  double motion_end = 0.0;
+  for (double T : durations) motion_end += T;
+  epigraph_times_ = uniformTimes(simulatedEnd(motion_end), s.simulation.output_dt);
+  const auto [t0, t1] = objectiveWindow(motion_end);
+  forWindow(epigraph_times_, t0, t1, [&](std::size_t k) { window_samples_.push_back(static_cast<Eigen::Index>(k)); });
+  torque_samples_ = constraintGridSamples(static_cast<Eigen::Index>(epigraph_times_.size()));
+}
+
+// s starts just above the start point's peak, so the start is feasible for the epigraph rows.
+void FlexibleArmProblem::addPeakBoundVariable() {
+  bound_index_ = static_cast<int>(variables_.size());
+  variables_.push_back({kPeakBoundName, "m", "epigraph bound on the peak tip deflection (minimized)", 0.0,
+                        kInfinity, 0.0});
+  const Eigen::VectorXd x0 = PlanningProblem::startPoint();
+  double start = 1.0;  // fallback when the start cannot be simulated: any s >= 0 is a valid start
+  const ArmResponse r = simulate(x0, epigraph_times_);
+  if (r.ok()) start = 1.01 * objectiveValue(r, trajectoryParameters(x0).durations.sum()) + 1e-9;
+  variables_.back().start = start;
 }
 
 void FlexibleArmProblem::buildVariables() {
@@ -143,23 +210,37 @@ void FlexibleArmProblem::buildConstraints() {
       add(std::string(name) + "_min" + std::to_string(j + 1), l, kInfinity);
     }
   }
-  for (std::size_t j = 0; j < s.limits.tau.size(); ++j) {
-    add("tau_peak" + std::to_string(j + 1), -kInfinity, s.limits.tau[j]);
+  if (form_ == ObjectiveForm::Epigraph) {
+    for (Eigen::Index k : torque_samples_) {
+      const std::string at = fmt::format("@{:.4g}", epigraph_times_[static_cast<std::size_t>(k)]);
+      for (std::size_t j = 0; j < s.limits.tau.size(); ++j) {
+        add("tau" + std::to_string(j + 1) + at, -s.limits.tau[j], s.limits.tau[j]);
+      }
+    }
+  } else {
+    for (std::size_t j = 0; j < s.limits.tau.size(); ++j) {
+      add("tau_peak" + std::to_string(j + 1), -kInfinity, s.limits.tau[j]);
+    }
   }
   if (s.goal.kind == GoalSpec::Kind::Cartesian) add("reach_margin", 0.0, kInfinity);
+  if (form_ == ObjectiveForm::Epigraph) {
+    for (Eigen::Index k : window_samples_) {
+      add(fmt::format("tip_bound@{:.4g}", epigraph_times_[static_cast<std::size_t>(k)]), -kInfinity, 0.0);
+    }
+  }
   g_lower_ = Eigen::Map<Eigen::VectorXd>(lo.data(), static_cast<Eigen::Index>(lo.size()));
   g_upper_ = Eigen::Map<Eigen::VectorXd>(hi.data(), static_cast<Eigen::Index>(hi.size()));
 }
 
 FlexibleArmProblem::GoalPosture FlexibleArmProblem::goalPosture(const Eigen::VectorXd& x) const {
   const GoalSpec& goal = spec().goal;
-  if (goal.kind == GoalSpec::Kind::Joint) return {goal.q, kInfinity};
+  if (goal.kind == GoalSpec::Kind::Joint) return {goal.q, kInfinity, Eigen::VectorXd::Zero(goal.q.size()), 0.0};
   const PlanarRedundantArm arm(linkLengths(model_));
   const double phi = redundancy_index_ >= 0 ? x[redundancy_index_] : goal.redundancy.value_or(0.0);
   ElbowBranch branch = goal.elbow == GoalSpec::Elbow::Down ? ElbowBranch::Down : ElbowBranch::Up;
   if (elbow_index_ >= 0) branch = x[elbow_index_] >= 0.0 ? ElbowBranch::Up : ElbowBranch::Down;
   const PlanarIkResult ik = arm.inverse(goal.position.x(), goal.position.y(), phi, branch);
-  return {ik.q, ik.margin};
+  return {ik.q, ik.margin, ik.dq_dphi, ik.dmargin_dphi};
 }
 
 TrajectoryParameters FlexibleArmProblem::trajectoryParameters(const Eigen::VectorXd& x) const {
@@ -188,10 +269,29 @@ TrajectoryParameters FlexibleArmProblem::trajectoryParameters(const Eigen::Vecto
 }
 
 double FlexibleArmProblem::simulatedDuration(const Eigen::VectorXd& x) const {
-  const double motion = trajectoryParameters(x).durations.sum();
-  double end = motion + spec().objective.settle_time;
+  return simulatedEnd(trajectoryParameters(x).durations.sum());
+}
+
+double FlexibleArmProblem::simulatedEnd(double motion_end) const {
+  double end = motion_end + spec().objective.settle_time;
   if (spec().objective.window) end = std::max(end, spec().objective.window->second);
   return end;
+}
+
+std::pair<double, double> FlexibleArmProblem::objectiveWindow(double motion_end) const {
+  const ObjectiveSpec& obj = spec().objective;
+  if (obj.type == "residual_vibration") return {motion_end, motion_end + obj.settle_time};
+  if (obj.window) return *obj.window;
+  return {0.0, motion_end};
+}
+
+std::vector<Eigen::Index> FlexibleArmProblem::constraintGridSamples(Eigen::Index count) const {
+  const SimulationSpec& sim = spec().simulation;
+  const Eigen::Index stride = std::max<Eigen::Index>(1, std::lround(sim.constraint_dt / sim.output_dt));
+  std::vector<Eigen::Index> samples;
+  for (Eigen::Index k = 0; k < count; k += stride) samples.push_back(k);
+  if (count > 0 && samples.back() != count - 1) samples.push_back(count - 1);
+  return samples;
 }
 
 ArmResponse FlexibleArmProblem::simulate(const Eigen::VectorXd& x,
@@ -217,13 +317,7 @@ double FlexibleArmProblem::objectiveValue(const ArmResponse& r, double motion_en
     }
     return sum;
   }
-  double t0 = 0.0, t1 = motion_end;
-  if (type == "residual_vibration") {
-    t0 = motion_end;
-    t1 = motion_end + obj.settle_time;
-  } else if (obj.window) {
-    std::tie(t0, t1) = *obj.window;
-  }
+  const auto [t0, t1] = objectiveWindow(motion_end);
   double peak = 0.0, sum_sq = 0.0;
   int count = 0;
   forWindow(r.times, t0, t1, [&](std::size_t k) {
@@ -235,56 +329,228 @@ double FlexibleArmProblem::objectiveValue(const ArmResponse& r, double motion_en
   return peak;  // peak_tip_deflection, residual_vibration
 }
 
-void FlexibleArmProblem::evaluate(const Eigen::VectorXd& x, bool /*want_gradients*/,
+// One evaluate() call: the trajectory, its response and, with gradients, ∂p/∂x and the
+// sensitivities of the recorded histories (columns = sensitivity_variables_).
+struct FlexibleArmProblem::Evaluation {
+  const Eigen::VectorXd& x;
+  bool gradients = false;
+  TrajectoryParameters params;
+  double motion_end = 0.0;
+  Eigen::MatrixXd P;  ///< ∂p/∂x, parameterCount() x Ns
+  ArmResponse response;
+  ArmSensitivities sensitivities;
+};
+
+Eigen::MatrixXd FlexibleArmProblem::trajectoryJacobian(const Eigen::VectorXd& x) const {
+  const int n = model_.nq();
+  const TrajectoryParameterLayout layout{n, spec().trajectory.via_points};
+  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(layout.size(), static_cast<Eigen::Index>(sensitivity_variables_.size()));
+  for (Eigen::Index c = 0; c < P.cols(); ++c) {
+    const int i = sensitivity_variables_[static_cast<std::size_t>(c)];
+    if (i == redundancy_index_) {
+      const GoalPosture goal = goalPosture(x);
+      for (int j = 0; j < n; ++j) P(layout.goal(j), c) = goal.dq_dphi[j];
+    } else if (duration_index_ >= 0 && i >= duration_index_) {
+      P(layout.duration(i - duration_index_), c) = 1.0;
+    } else {
+      const int k = (i - via_index_) / (2 * n);
+      const int w = (i - via_index_) % (2 * n);
+      P(w < n ? layout.viaPosition(k, w) : layout.viaVelocity(k, w - n), c) = 1.0;
+    }
+  }
+  return P;
+}
+
+ArmResponse FlexibleArmProblem::simulateWithSensitivities(const TrajectoryParameters& params,
+                                                          const Eigen::MatrixXd& P,
+                                                          const std::vector<double>& times,
+                                                          ArmSensitivities& sensitivities) const {
+  const QuarticQuinticTrajectory trajectory(params);
+  const int n = model_.nq();
+  const TrajectoryParameterLayout layout{n, params.viaPoints()};
+  const Eigen::VectorXd p0 = layout.pack(params);
+  // Scratch reused by every callback of this one simulation (single-threaded, no allocation).
+  Eigen::MatrixXd dq_dp(n, P.rows()), dqd_dp(n, P.rows()), dqdd_dp(n, P.rows());
+  Eigen::VectorXd sigma;
+  std::optional<QuarticQuinticTrajectory> perturbed;
+
+  ParametricJointMotion motion;
+  motion.parameters = static_cast<int>(P.cols());
+  motion.values = [&](double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> qd,
+                      Eigen::Ref<Eigen::VectorXd> qdd) { trajectory.evaluate(t, q, qd, qdd); };
+  motion.with_derivatives = [&](double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> qd,
+                                Eigen::Ref<Eigen::VectorXd> qdd, Eigen::Ref<Eigen::MatrixXd> dq,
+                                Eigen::Ref<Eigen::MatrixXd> dqd, Eigen::Ref<Eigen::MatrixXd> dqdd) {
+    trajectory.evaluateWithDerivatives(t, q, qd, qdd, dq_dp, dqd_dp, dqdd_dp);
+    dq.noalias() = dq_dp * P;
+    dqd.noalias() = dqd_dp * P;
+    dqdd.noalias() = dqdd_dp * P;
+  };
+  // For CVODES' difference quotients: the trajectory at p0 + P σ (rebuilt when σ changes).
+  motion.perturbed = [&](const Eigen::VectorXd& s, double t, Eigen::Ref<Eigen::VectorXd> q,
+                         Eigen::Ref<Eigen::VectorXd> qd, Eigen::Ref<Eigen::VectorXd> qdd) {
+    if (!perturbed || sigma.size() != s.size() || sigma != s) {
+      sigma = s;
+      perturbed.emplace(layout.unpack(p0 + P * s, params.q0));
+    }
+    perturbed->evaluate(t, q, qd, qdd);
+  };
+  return simulatePrescribedMotionWithSensitivities(model_, motion, times, integrator_, sensitivity_,
+                                                   sensitivities);
+}
+
+void FlexibleArmProblem::scatter(const Eigen::Ref<const Eigen::RowVectorXd>& by_column,
+                                 Eigen::Ref<Eigen::RowVectorXd, 0, Eigen::InnerStride<>> by_variable) const {
+  for (Eigen::Index c = 0; c < by_column.size(); ++c) {
+    by_variable[sensitivity_variables_[static_cast<std::size_t>(c)]] += by_column[c];
+  }
+}
+
+void FlexibleArmProblem::evaluateConstraints(Evaluation& e, NlpEvaluation& out) const {
+  const ProblemSpec& s = spec();
+  const int n = model_.nq();
+  const ArmResponse& r = e.response;
+  const ArmSensitivities& ds = e.sensitivities;
+  const std::vector<JointExtrema> extrema = QuarticQuinticTrajectory(e.params).jointExtrema();
+  int g = 0;
+  // value v at row g; with gradients, its derivative over the sensitivity columns
+  const auto put = [&](double v, const auto& by_column) {
+    out.constraints[g] = v;
+    if (e.gradients) scatter(by_column, out.jacobian.row(g));
+    ++g;
+  };
+  const std::pair<const std::vector<std::pair<double, double>>*,
+                  const TrajectoryQuantityExtrema JointExtrema::*>
+      quantities[] = {{&s.limits.q, &JointExtrema::position},
+                      {&s.limits.qd, &JointExtrema::velocity},
+                      {&s.limits.qdd, &JointExtrema::acceleration}};
+  for (const auto& [limits, member] : quantities) {
+    if (limits->empty()) continue;
+    for (int j = 0; j < n; ++j) {
+      const TrajectoryQuantityExtrema& q = extrema[static_cast<std::size_t>(j)].*member;
+      put(q.max.value, e.gradients ? Eigen::RowVectorXd(q.max.gradient.transpose() * e.P) : Eigen::RowVectorXd());
+      put(q.min.value, e.gradients ? Eigen::RowVectorXd(q.min.gradient.transpose() * e.P) : Eigen::RowVectorXd());
+    }
+  }
+  const auto dtau = [&](Eigen::Index k, int j, double sign) {
+    return e.gradients ? Eigen::RowVectorXd(sign * ds.dtau[static_cast<std::size_t>(k)].row(j)) : Eigen::RowVectorXd();
+  };
+  if (!s.limits.tau.empty()) {
+    if (form_ == ObjectiveForm::Epigraph) {
+      for (Eigen::Index k : torque_samples_) {
+        for (int j = 0; j < n; ++j) put(r.tau(j, k), dtau(k, j, 1.0));
+      }
+    } else {
+      const std::vector<Eigen::Index> grid = constraintGridSamples(r.tau.cols());
+      for (int j = 0; j < n; ++j) {
+        Eigen::Index peak = grid.front();
+        for (Eigen::Index k : grid) {
+          if (std::abs(r.tau(j, k)) > std::abs(r.tau(j, peak))) peak = k;
+        }
+        put(std::abs(r.tau(j, peak)), dtau(peak, j, r.tau(j, peak) >= 0.0 ? 1.0 : -1.0));
+      }
+    }
+  }
+  if (s.goal.kind == GoalSpec::Kind::Cartesian) {
+    const GoalPosture goal = goalPosture(e.x);
+    out.constraints[g] = goal.margin;
+    if (e.gradients && redundancy_index_ >= 0) out.jacobian(g, redundancy_index_) = goal.dmargin_dphi;
+    ++g;
+  }
+  if (form_ == ObjectiveForm::Epigraph) {
+    const double bound = e.x[bound_index_];
+    for (Eigen::Index k : window_samples_) {
+      const Eigen::Vector2d d = r.tip_deflection.col(k);
+      put(kEpigraphScale * (d.squaredNorm() - bound * bound),
+          e.gradients ? Eigen::RowVectorXd(2.0 * kEpigraphScale * d.transpose() * ds.dtip[static_cast<std::size_t>(k)])
+                      : Eigen::RowVectorXd());
+      if (e.gradients) out.jacobian(g - 1, bound_index_) = -2.0 * kEpigraphScale * bound;
+    }
+  }
+}
+
+void FlexibleArmProblem::evaluateObjective(Evaluation& e, NlpEvaluation& out) const {
+  if (form_ == ObjectiveForm::Epigraph) {
+    out.objective = e.x[bound_index_];
+    if (e.gradients) out.gradient[bound_index_] = 1.0;
+    return;
+  }
+  const ArmResponse& r = e.response;
+  out.objective = objectiveValue(r, e.motion_end);
+  if (!e.gradients) return;
+  const std::string& type = spec().objective.type;
+  const ArmSensitivities& ds = e.sensitivities;
+  Eigen::RowVectorXd by_column = Eigen::RowVectorXd::Zero(e.P.cols());
+  if (type == "duration") {
+    if (duration_index_ < 0) return;  // fixed durations: the objective is a constant
+    for (int k = 0; k <= spec().trajectory.via_points; ++k) out.gradient[duration_index_ + k] = 1.0;
+    return;
+  }
+  if (type == "energy") {
+    for (std::size_t k = 1; k < r.times.size() && r.times[k] <= e.motion_end + 1e-12; ++k) {
+      const auto kk = static_cast<Eigen::Index>(k);
+      by_column += (r.tau.col(kk).transpose() * ds.dtau[k] + r.tau.col(kk - 1).transpose() * ds.dtau[k - 1]) *
+                   (r.times[k] - r.times[k - 1]);
+    }
+  } else {
+    const auto [t0, t1] = objectiveWindow(e.motion_end);
+    std::vector<std::size_t> window;
+    forWindow(r.times, t0, t1, [&](std::size_t k) { window.push_back(k); });
+    const auto slope = [&](std::size_t k) {  // ∂|δ_k|² / ∂σ
+      return Eigen::RowVectorXd(2.0 * r.tip_deflection.col(static_cast<Eigen::Index>(k)).transpose() * ds.dtip[k]);
+    };
+    if (type == "rms_tip_deflection") {
+      if (!window.empty() && out.objective > 0.0) {
+        for (std::size_t k : window) by_column += slope(k);
+        by_column /= 2.0 * static_cast<double>(window.size()) * out.objective;
+      }
+    } else if (!window.empty()) {  // peak_tip_deflection, residual_vibration: at the argmax
+      std::size_t peak = window.front();
+      for (std::size_t k : window) {
+        if (r.tip_deflection_norm[static_cast<Eigen::Index>(k)] > r.tip_deflection_norm[static_cast<Eigen::Index>(peak)]) peak = k;
+      }
+      const double d = r.tip_deflection_norm[static_cast<Eigen::Index>(peak)];
+      if (d > 0.0) by_column = slope(peak) / (2.0 * d);
+    }
+  }
+  scatter(by_column, out.gradient.transpose());
+}
+
+void FlexibleArmProblem::evaluate(const Eigen::VectorXd& x, bool want_gradients,
                                   NlpEvaluation& out) const {
   out.ok = true;
   out.error.clear();
   out.has_gradients = false;
   out.constraints.resize(numConstraints());
   try {
-    const ProblemSpec& s = spec();
-    const int n = model_.nq();
-    const TrajectoryParameters params = trajectoryParameters(x);
-    const QuarticQuinticTrajectory trajectory(params);
-    const std::vector<JointExtrema> extrema = trajectory.jointExtrema();
-    int g = 0;
-    const std::pair<const std::vector<std::pair<double, double>>*,
-                    const TrajectoryQuantityExtrema JointExtrema::*>
-        quantities[] = {{&s.limits.q, &JointExtrema::position},
-                        {&s.limits.qd, &JointExtrema::velocity},
-                        {&s.limits.qdd, &JointExtrema::acceleration}};
-    for (const auto& [limits, member] : quantities) {
-      if (limits->empty()) continue;
-      for (int j = 0; j < n; ++j) {
-        const TrajectoryQuantityExtrema& e = extrema[static_cast<std::size_t>(j)].*member;
-        out.constraints[g++] = e.max.value;
-        out.constraints[g++] = e.min.value;
-      }
+    Evaluation e{x, want_gradients && exact_gradients_};
+    e.params = trajectoryParameters(x);
+    e.motion_end = e.params.durations.sum();
+    const std::vector<double> times = form_ == ObjectiveForm::Epigraph
+                                          ? epigraph_times_
+                                          : uniformTimes(simulatedEnd(e.motion_end), spec().simulation.output_dt);
+    if (e.gradients) {
+      e.P = trajectoryJacobian(x);
+      e.response = simulateWithSensitivities(e.params, e.P, times, e.sensitivities);
+      out.gradient.setZero(numVariables());
+      out.jacobian.setZero(numConstraints(), numVariables());
+    } else {
+      e.response = simulate(x, times);
     }
-    const double motion_end = params.durations.sum();
-    const ArmResponse r = simulate(x, uniformTimes(simulatedDuration(x), s.simulation.output_dt));
-    if (!r.ok()) {
+    if (!e.response.ok()) {
       out.ok = false;
-      out.error = "simulation failed: " + r.integration.message;
+      out.error = "simulation failed: " + e.response.integration.message;
       return;
     }
-    if (!s.limits.tau.empty()) {
-      // Torque limits on the constraint grid: every stride-th output sample.
-      const int stride = std::max(1, static_cast<int>(std::lround(s.simulation.constraint_dt /
-                                                                  s.simulation.output_dt)));
-      Eigen::VectorXd peak = Eigen::VectorXd::Zero(n);
-      for (Eigen::Index k = 0; k < r.tau.cols(); k += stride) {
-        peak = peak.cwiseMax(r.tau.col(k).cwiseAbs());
-      }
-      peak = peak.cwiseMax(r.tau.rightCols(1).cwiseAbs());
-      for (int j = 0; j < n; ++j) out.constraints[g++] = peak[j];
-    }
-    if (s.goal.kind == GoalSpec::Kind::Cartesian) out.constraints[g++] = goalPosture(x).margin;
-    out.objective = objectiveValue(r, motion_end);
-    if (!std::isfinite(out.objective) || !out.constraints.allFinite()) {
+    evaluateConstraints(e, out);
+    evaluateObjective(e, out);
+    const bool finite_gradients = !e.gradients || (out.gradient.allFinite() && out.jacobian.allFinite());
+    if (!std::isfinite(out.objective) || !out.constraints.allFinite() || !finite_gradients) {
       out.ok = false;
-      out.error = "objective or constraints not finite";
+      out.error = "objective, constraints or their gradients not finite";
+      return;
     }
+    out.has_gradients = e.gradients;
   } catch (const std::exception& e) {
     out.ok = false;
     out.error = e.what();
@@ -339,6 +605,7 @@ RunRecord FlexibleArmProblem::record(const Eigen::VectorXd& x) const {
               [&](std::size_t k) { residual = std::max(residual, r.tip_deflection_norm[static_cast<Eigen::Index>(k)]); });
     rec.metrics["residual_tip_deflection"] = residual;
   }
+  if (bound_index_ >= 0) rec.metrics[kPeakBoundName] = x[bound_index_];
   rec.metrics["motion_duration"] = motion_end;
   rec.metrics["simulated_duration"] = r.times.empty() ? 0.0 : r.times.back();
   const int frames = 9;

@@ -89,6 +89,18 @@ void SolverSpec::validate() const {
   }
 }
 
+bool usesGradients(const std::string& optimizer_name) {
+  if (optimizer_name == "ipopt") return true;
+  if (!isNlopt(optimizer_name)) return false;
+  // "nlopt:LD_SLSQP", "nlopt:AUGLAG:LD_LBFGS", "nlopt:G_MLSL_LDS:LD_MMA": any gradient part.
+  for (std::size_t at = optimizer_name.find(':'); at != std::string::npos;
+       at = optimizer_name.find(':', at + 1)) {
+    const std::string part = optimizer_name.substr(at + 1, 3);
+    if (part == "LD_" || part == "GD_") return true;
+  }
+  return false;
+}
+
 SolveResult solve(const NlpProblem& problem, const SolverSpec& spec, const ProgressCallback& progress) {
   if (spec.name == "ipopt") return solveWithIpopt(problem, spec, progress);
   if (spec.name == "ga") return solveWithGa(problem, spec, progress);

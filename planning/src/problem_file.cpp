@@ -208,9 +208,16 @@ const MapSchema kEnvironment{{{"obstacles", false, Shape::MapList, &kObstacle},
 const MapSchema kTrajectory{
     {{"form"}, {"via_points"}, {"segment_durations"}, {"free_durations"}, {"duration_bounds"}}};
 const MapSchema kLimits{{{"q"}, {"qd"}, {"qdd"}, {"tau"}}};
-const MapSchema kObjective{{{"type"}, {"window"}, {"settle_time"}, {"scale"}}};
-const MapSchema kSimulation{
-    {{"rtol"}, {"atol"}, {"max_steps"}, {"output_dt"}, {"constraint_dt"}, {"gradient"}}};
+const MapSchema kObjective{{{"type"}, {"window"}, {"settle_time"}, {"scale"}, {"form"}}};
+const MapSchema kSensitivity{{{"method"}, {"rhs"}, {"error_control"}, {"rtol"}, {"atol"}}};
+const MapSchema kSimulation{{{"rtol"},
+                             {"atol"},
+                             {"max_steps"},
+                             {"output_dt"},
+                             {"constraint_dt"},
+                             {"gradient"},
+                             {"max_order"},
+                             {"sensitivity", false, Shape::Map, &kSensitivity}}};
 const MapSchema kOptimizer{
     {{"name"}, {"seed"}, {"max_violation"}, {"options", false, Shape::FreeMap}}};
 const MapSchema kRoot{{{"name", true},
@@ -236,6 +243,9 @@ const std::vector<std::string_view> kArmObjectives{"peak_tip_deflection", "resid
 const std::vector<std::string_view> kMobileObjectives{"energy", "duration", "path_length",
                                                       "peak_torque"};
 const std::vector<std::string_view> kGradients{"finite_difference", "sensitivity"};
+const std::vector<std::string_view> kObjectiveForms{"auto", "direct", "epigraph"};
+const std::vector<std::string_view> kSensitivityMethods{"staggered", "simultaneous"};
+const std::vector<std::string_view> kSensitivityRhs{"exact", "difference_quotient"};
 const std::vector<std::string_view> kElbows{"up", "down", "free"};
 
 // ============================================================================================
@@ -891,6 +901,7 @@ ObjectiveSpec parseObjective(const MapReader& r) {
   if (auto v = r.optional("window")) o.window = interval(*v, Bound::NonNegative);
   if (auto v = r.optional("settle_time")) o.settle_time = number(*v, Bound::NonNegative);
   if (auto v = r.optional("scale")) o.scale = number(*v, Bound::Positive);
+  if (auto v = r.optional("form")) o.form = choice(*v, kObjectiveForms);
   return o;
 }
 
@@ -902,6 +913,14 @@ SimulationSpec parseSimulation(const MapReader& r) {
   if (auto v = r.optional("output_dt")) s.output_dt = number(*v, Bound::Positive);
   if (auto v = r.optional("constraint_dt")) s.constraint_dt = number(*v, Bound::Positive);
   if (auto v = r.optional("gradient")) s.gradient = choice(*v, kGradients);
+  if (auto v = r.optional("max_order")) s.max_order = static_cast<int>(integer(*v, 1, 5));
+  if (auto m = r.map("sensitivity")) {
+    if (auto v = m->optional("method")) s.sensitivity.method = choice(*v, kSensitivityMethods);
+    if (auto v = m->optional("rhs")) s.sensitivity.rhs = choice(*v, kSensitivityRhs);
+    if (auto v = m->optional("error_control")) s.sensitivity.error_control = boolean(*v);
+    if (auto v = m->optional("rtol")) s.sensitivity.rtol = number(*v, Bound::NonNegative);
+    if (auto v = m->optional("atol")) s.sensitivity.atol = number(*v, Bound::NonNegative);
+  }
   return s;
 }
 
@@ -956,6 +975,9 @@ ProblemSpec parseProblem(const At& root) {
       for (std::string_view key : {"window", "settle_time"}) {
         if (auto v = o->optional(key)) v->fail("only allowed for an arm (robot.type planar_flexible_chain)");
       }
+      if (spec.objective.form == "epigraph") {
+        o->required("form").fail("epigraph is only available for an arm's peak objectives (expected auto or direct)");
+      }
     } else if (auto v = o->optional("scale")) {
       v->fail("only allowed for a mobile robot (robot.type differential_drive) so far");
     }
@@ -966,7 +988,19 @@ ProblemSpec parseProblem(const At& root) {
                                " (expected one of " + joinChoices(allowed) + ")");
     }
   }
-  if (auto s = r.map("simulation")) spec.simulation = parseSimulation(*s);
+  if (auto s = r.map("simulation")) {
+    spec.simulation = parseSimulation(*s);
+    if (mobile && spec.simulation.gradient == "sensitivity") {
+      s->required("gradient").fail(
+          "sensitivity is not available for robot.type differential_drive yet (expected finite_difference)");
+    }
+    if (mobile) {
+      for (std::string_view key : {"sensitivity", "max_order"}) {
+        if (auto v = s->optional(key)) v->fail("only allowed for an arm (robot.type planar_flexible_chain) so far");
+      }
+    }
+  }
+  if (spec.simulation.gradient.empty()) spec.simulation.gradient = mobile ? "finite_difference" : "sensitivity";
   if (auto o = r.map("optimizer")) spec.optimizer = parseOptimizer(*o);
   for (const auto& [key, value] : r.freeMap("initial_guess")) {
     spec.initial_guess[key] = number(value);

@@ -3,8 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
+#include <random>
 
 #include "flexplan/planning/problem_file.hpp"
 
@@ -23,7 +26,7 @@ ProblemSpec coarseSeed(std::vector<std::string> extra = {}) {
 }
 
 TEST(FlexibleArmProblem, SeedCaseHasSevenVariablesAndTheSeedConstraints) {
-  const FlexibleArmProblem problem(loadProblemFile(kSeed));
+  const FlexibleArmProblem problem(loadProblemFile(kSeed, {"objective.form=direct"}));
   ASSERT_EQ(problem.numVariables(), 7);
   EXPECT_EQ(problem.variableNames().front(), "goal.phi");
   EXPECT_EQ(problem.variableNames()[1], "via1.q1");
@@ -122,6 +125,226 @@ TEST(FlexibleArmProblem, InitialGuessNamesAreChecked) {
   EXPECT_THROW(bad.startPoint(), std::invalid_argument);
 }
 
+// ---------------------------------------------------------------------------------------------
+// Exact gradients (CVODES forward sensitivities) against central differences of the values.
+
+// Central differences of the problem's values, h_i = step · max(1, |x_i|), and for each entry
+// whether the output has a kink at x along that variable (one-sided slopes disagree: e.g. a joint
+// velocity's minimum switching between two candidates), where no derivative exists to check.
+struct Differences {
+  NlpEvaluation central;
+  Eigen::VectorXd gradient_jump;  ///< n: |forward − backward slope| of the objective
+  Eigen::MatrixXd jacobian_jump;  ///< m x n, of the constraints
+};
+
+// Block of an output: the objective, a constraint name up to '@' (all samples of tau1@t form one
+// block), so entries are compared at the scale of their block.
+std::string blockOf(const std::string& name) { return name.substr(0, name.find('@')); }
+
+Differences centralDifferences(const NlpProblem& problem, const Eigen::VectorXd& x, double step) {
+  Differences d;
+  NlpEvaluation base, plus, minus;
+  problem.evaluate(x, false, base);
+  const int n = problem.numVariables(), m = problem.numConstraints();
+  d.central = base;
+  d.central.gradient.resize(n);
+  d.central.jacobian.resize(m, n);
+  Eigen::VectorXd gradient_jump(n);
+  Eigen::MatrixXd jacobian_jump(m, n);  // |forward − backward| one-sided slopes
+  for (int i = 0; i < n; ++i) {
+    const double h = step * std::max(1.0, std::abs(x[i]));
+    Eigen::VectorXd xp = x, xm = x;
+    xp[i] += h;
+    xm[i] -= h;
+    problem.evaluate(xp, false, plus);
+    problem.evaluate(xm, false, minus);
+    EXPECT_TRUE(plus.ok && minus.ok) << plus.error << minus.error;
+    d.central.gradient[i] = (plus.objective - minus.objective) / (2 * h);
+    gradient_jump[i] = std::abs(plus.objective - 2 * base.objective + minus.objective) / h;
+    d.central.jacobian.col(i) = (plus.constraints - minus.constraints) / (2 * h);
+    jacobian_jump.col(i) = (plus.constraints - 2 * base.constraints + minus.constraints).cwiseAbs() / h;
+  }
+  d.gradient_jump = gradient_jump;
+  d.jacobian_jump = jacobian_jump;
+  return d;
+}
+
+struct GradientReport {
+  double worst = 0.0;
+  std::string where;
+  int kinks = 0;             ///< entries skipped: the output has a kink there
+  bool kinks_in_extrema_only = true;
+};
+
+// Worst |exact − fd| relative to the block's largest entry, skipping kinks (one-sided slopes
+// differing by more than 5 % of the block scale: no derivative exists there).
+GradientReport compareGradients(const FlexibleArmProblem& problem, const Eigen::VectorXd& x, double step) {
+  NlpEvaluation exact;
+  problem.evaluate(x, true, exact);
+  EXPECT_TRUE(exact.ok) << exact.error;
+  EXPECT_TRUE(exact.has_gradients);
+  const Differences fd = centralDifferences(problem, x, step);
+  std::vector<std::string> names = {"objective"};
+  for (const auto& c : problem.constraintNames()) names.push_back(c);
+  Eigen::MatrixXd A(names.size(), problem.numVariables()), F(A.rows(), A.cols()), J(A.rows(), A.cols());
+  A << exact.gradient.transpose(), exact.jacobian;
+  F << fd.central.gradient.transpose(), fd.central.jacobian;
+  J << fd.gradient_jump.transpose(), fd.jacobian_jump;
+  std::map<std::string, double> scale;
+  for (Eigen::Index r = 0; r < A.rows(); ++r) {
+    double& s = scale[blockOf(names[static_cast<std::size_t>(r)])];
+    s = std::max({s, A.row(r).cwiseAbs().maxCoeff(), F.row(r).cwiseAbs().maxCoeff()});
+  }
+  // A block that is zero up to round-off (e.g. a velocity maximum pinned at the rest start) is
+  // compared at a floor of 1e-6 of the largest block.
+  double largest = 0.0;
+  for (const auto& [block, s] : scale) largest = std::max(largest, s);
+  GradientReport report;
+  for (Eigen::Index r = 0; r < A.rows(); ++r) {
+    const std::string& name = names[static_cast<std::size_t>(r)];
+    const double s = std::max(scale[blockOf(name)], 1e-6 * largest);
+    if (s == 0.0) continue;
+    for (Eigen::Index i = 0; i < A.cols(); ++i) {
+      if (J(r, i) > 5e-2 * s) {
+        ++report.kinks;
+        // Only the polynomial extrema (max/min over candidate times) have kinks at a generic point.
+        if (name.find("_max") == std::string::npos && name.find("_min") == std::string::npos) {
+          report.kinks_in_extrema_only = false;
+        }
+        continue;
+      }
+      const double e = std::abs(A(r, i) - F(r, i)) / s;
+      if (e > report.worst) {
+        report.worst = e;
+        report.where = name + " / " + problem.variableNames()[static_cast<std::size_t>(i)];
+      }
+    }
+  }
+  return report;
+}
+
+// A point near the start: via values moved by up to 1 % (angles) / 0.5 % (rates) of their
+// range, the redundancy by up to 0.05 rad, free durations by up to 10 % (seeded).
+Eigen::VectorXd randomPointNear(const FlexibleArmProblem& problem, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Eigen::VectorXd x = problem.startPoint();
+  const Eigen::VectorXd lo = problem.lowerBounds(), hi = problem.upperBounds();
+  for (int i = 0; i < problem.numVariables(); ++i) {
+    const std::string& name = problem.variables()[static_cast<std::size_t>(i)].name;
+    const double range = std::isfinite(hi[i] - lo[i]) ? hi[i] - lo[i] : 1.0;
+    if (name.rfind("via", 0) == 0) x[i] += range * u(rng) * (name.find("qd") != std::string::npos ? 0.005 : 0.01);
+    if (name == "goal.phi") x[i] += 0.05 * u(rng);
+    if (name.front() == 'T') x[i] *= 1.0 + 0.1 * u(rng);
+  }
+  const auto& names = problem.variableNames();
+  const auto bound = std::find(names.begin(), names.end(), "peak_bound");
+  if (bound != names.end()) x[bound - names.begin()] = 1.01 * problem.record(x).metrics.at("objective");
+  return x;
+}
+
+// Tight integration (BDF5 pays off there) and light damping, so that central differences are
+// accurate to well below 1e-5. `elements` per link: 1 for speed, 4 for the seed mesh.
+std::vector<std::string> tight(std::vector<std::string> extra = {}, int elements = 1) {
+  std::vector<std::string> overrides = {"simulation.output_dt=0.01", "simulation.rtol=1e-10",
+                                        "simulation.atol=1e-12", "simulation.max_order=5",
+                                        "simulation.max_steps=2000000", "robot.damping={alpha: 0.5, beta: 1.0e-4}"};
+  for (int i = 0; i < 3; ++i) overrides.push_back("robot.links[" + std::to_string(i) + "].elements=" + std::to_string(elements));
+  overrides.insert(overrides.end(), extra.begin(), extra.end());
+  return overrides;
+}
+
+void expectGradientsAgree(const FlexibleArmProblem& problem, const std::vector<unsigned>& seeds) {
+  ASSERT_TRUE(problem.providesGradients());
+  for (unsigned seed : seeds) {
+    const Eigen::VectorXd x = randomPointNear(problem, seed);
+    NlpEvaluation values;
+    problem.evaluate(x, false, values);
+    ASSERT_TRUE(values.ok) << values.error;
+    EXPECT_EQ(maxViolation(problem, x, values), 0.0) << "seed " << seed << ": the point should be feasible";
+    const GradientReport report = compareGradients(problem, x, 1e-4);
+    EXPECT_LE(report.worst, 1e-5) << "seed " << seed << ", worst at " << report.where;
+    EXPECT_TRUE(report.kinks_in_extrema_only) << "seed " << seed << ": " << report.kinks << " kinks";
+  }
+}
+
+struct GradientCase {
+  std::string label;
+  std::vector<std::string> overrides;
+};
+void PrintTo(const GradientCase& c, std::ostream* os) { *os << c.label; }
+
+class SensitivityGradients : public ::testing::TestWithParam<GradientCase> {};
+
+TEST_P(SensitivityGradients, AgreeWithCentralDifferencesAtARandomFeasiblePoint) {
+  expectGradientsAgree(FlexibleArmProblem(loadProblemFile(kSeed, tight(GetParam().overrides))), {1u});
+}
+
+// The seed mesh (4 elements per link, nf = 24) in the default form (epigraph for SLSQP).
+TEST(FlexibleArmProblem, SeedMeshSensitivityGradientsAgreeWithCentralDifferences) {
+  expectGradientsAgree(FlexibleArmProblem(loadProblemFile(kSeed, tight({}, 4))), {1u, 2u});
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Seed, SensitivityGradients,
+    ::testing::Values(
+        GradientCase{"epigraph_peak", {"objective.form=epigraph"}},
+        GradientCase{"direct_peak", {"objective.form=direct"}},
+        GradientCase{"energy", {"objective.type=energy"}},
+        GradientCase{"rms", {"objective.type=rms_tip_deflection"}},
+        GradientCase{"residual", {"objective.type=residual_vibration", "objective.settle_time=0.3",
+                                  "objective.form=direct"}},
+        GradientCase{"free_durations", {"trajectory.free_durations=true"}},
+        GradientCase{"joint_goal_gravity", {"goal={q: [2.0, 0.9, 0.1]}", "robot.gravity=[0, -9.81]"}},
+        GradientCase{"simultaneous", {"simulation.sensitivity.method=simultaneous"}},
+        GradientCase{"difference_quotient_rhs", {"simulation.sensitivity.rhs=difference_quotient"}}),
+    [](const ::testing::TestParamInfo<GradientCase>& info) { return info.param.label; });
+
+TEST(FlexibleArmProblem, EpigraphFormAddsTheBoundAndItsRows) {
+  const FlexibleArmProblem problem(coarseSeed({"objective.form=epigraph"}));
+  ASSERT_EQ(problem.objectiveForm(), FlexibleArmProblem::ObjectiveForm::Epigraph);
+  EXPECT_EQ(problem.numVariables(), 8);
+  EXPECT_EQ(problem.variableNames().back(), "peak_bound");
+  const auto names = problem.constraintNames();
+  // 18 extrema + 3 torques x 201 grid samples + margin + 201 window samples (10 ms output grid).
+  EXPECT_EQ(problem.numConstraints(), 18 + 3 * 201 + 1 + 201);
+  EXPECT_EQ(names[18], "tau1@0");
+  EXPECT_EQ(names.back(), "tip_bound@2");
+  // The start is feasible, s just above the direct peak, and the bound's rows are d² − s² in mm².
+  const Eigen::VectorXd x = problem.startPoint();
+  NlpEvaluation eval;
+  problem.evaluate(x, false, eval);
+  ASSERT_TRUE(eval.ok) << eval.error;
+  EXPECT_EQ(maxViolation(problem, x, eval), 0.0);
+  const double peak = problem.record(x).metrics.at("objective");
+  EXPECT_NEAR(eval.objective, 1.01 * peak, 1e-8);
+  const double worst_row = eval.constraints.tail(201).maxCoeff();
+  EXPECT_NEAR(worst_row, 1e6 * (peak * peak - eval.objective * eval.objective), 1e-9);
+}
+
+TEST(FlexibleArmProblem, AutoFormIsEpigraphOnlyForGradientSolversOnPeaks) {
+  using Form = FlexibleArmProblem::ObjectiveForm;
+  EXPECT_EQ(FlexibleArmProblem(coarseSeed({"optimizer.name=ipopt"})).objectiveForm(), Form::Epigraph);
+  EXPECT_EQ(FlexibleArmProblem(coarseSeed({"optimizer.name=nlopt:LD_SLSQP"})).objectiveForm(), Form::Epigraph);
+  EXPECT_EQ(FlexibleArmProblem(coarseSeed({"optimizer.name=ga"})).objectiveForm(), Form::Direct);
+  EXPECT_EQ(FlexibleArmProblem(coarseSeed({"optimizer.name=nlopt:LN_COBYLA"})).objectiveForm(), Form::Direct);
+  EXPECT_EQ(FlexibleArmProblem(coarseSeed({"objective.type=energy"})).objectiveForm(), Form::Direct);
+  EXPECT_EQ(FlexibleArmProblem(coarseSeed({"trajectory.free_durations=true"})).objectiveForm(), Form::Direct);
+  EXPECT_THROW(FlexibleArmProblem(coarseSeed({"objective.form=epigraph", "objective.type=energy"})),
+               std::invalid_argument);
+  EXPECT_THROW(FlexibleArmProblem(coarseSeed({"objective.form=epigraph", "trajectory.free_durations=true"})),
+               std::invalid_argument);
+}
+
+TEST(FlexibleArmProblem, FiniteDifferenceSettingLeavesGradientsToTheSolvers) {
+  const FlexibleArmProblem problem(coarseSeed({"simulation.gradient=finite_difference"}));
+  EXPECT_FALSE(problem.providesGradients());
+  NlpEvaluation eval;
+  problem.evaluate(problem.startPoint(), true, eval);
+  ASSERT_TRUE(eval.ok) << eval.error;
+  EXPECT_FALSE(eval.has_gradients);
+}
+
 // Each solver, on a small budget, must improve on the straight joint-space line and respect
 // every limit; SLSQP (the default) must cut the peak deflection by 20 % — the seed's finding
 // that the straight line is far from the best.
@@ -137,27 +360,44 @@ class SolverOnSeed : public ::testing::TestWithParam<SolverCase> {};
 
 TEST_P(SolverOnSeed, ImprovesOnTheStraightLineWithinLimits) {
   const FlexibleArmProblem problem(coarseSeed(GetParam().overrides));
+  const Eigen::VectorXd x0 = problem.startPoint();
   NlpEvaluation start;
-  problem.evaluate(problem.startPoint(), false, start);
+  problem.evaluate(x0, false, start);
   ASSERT_TRUE(start.ok);
-  ASSERT_EQ(maxViolation(problem, problem.startPoint(), start), 0.0);
+  ASSERT_EQ(maxViolation(problem, x0, start), 0.0);
+  const double start_peak = problem.record(x0).metrics.at("objective");  // the direct max
   const SolveResult result = solve(problem, problem.spec().optimizer);
-  ASSERT_EQ(result.x.size(), 7);
+  ASSERT_EQ(result.x.size(), problem.numVariables());
   NlpEvaluation end;
   problem.evaluate(result.x, false, end);
   ASSERT_TRUE(end.ok) << end.error;
-  EXPECT_LT(end.objective, GetParam().required_ratio * start.objective) << result.message;
+  const double end_peak = problem.record(result.x).metrics.at("objective");
+  EXPECT_LT(end_peak, GetParam().required_ratio * start_peak) << result.message;
   EXPECT_LE(maxViolation(problem, result.x, end), 1e-5) << result.message;
   EXPECT_NEAR(result.objective, end.objective, 1e-9);
+  if (problem.objectiveForm() == FlexibleArmProblem::ObjectiveForm::Epigraph) {
+    // The bound sits on the peak it bounds (within the solver's feasibility tolerance).
+    EXPECT_NEAR(result.objective, end_peak, 2e-3 * end_peak) << result.message;
+  }
+}
+
+const std::vector<std::string> kFiniteDifferences = {"simulation.gradient=finite_difference",
+                                                     "objective.form=direct"};
+std::vector<std::string> with(std::vector<std::string> a, const std::vector<std::string>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
 }
 
 INSTANTIATE_TEST_SUITE_P(
     Budgets, SolverOnSeed,
     ::testing::Values(
-        SolverCase{"ipopt", {"optimizer.name=ipopt",
-                    "optimizer.options={max_iter: 10, fd_threads: 2, fd_step: 1.0e-3, obj_scaling_factor: 100.0}"},
+        SolverCase{"ipopt_fd", with(kFiniteDifferences, {"optimizer.name=ipopt",
+                    "optimizer.options={max_iter: 10, fd_threads: 2, fd_step: 1.0e-3, obj_scaling_factor: 100.0}"}),
                    1.0},
-        SolverCase{"slsqp", {"optimizer.options={maxeval: 60, fd_threads: 2, fd_step: 1.0e-3}"}, 0.8},
+        SolverCase{"slsqp_fd", with(kFiniteDifferences, {"optimizer.options={maxeval: 60, fd_threads: 2, fd_step: 1.0e-3}"}), 0.8},
+        SolverCase{"ipopt_sensitivity_epigraph", {"optimizer.name=ipopt", "optimizer.options={max_iter: 15}"}, 0.8},
+        SolverCase{"slsqp_sensitivity_epigraph", {"optimizer.options={maxeval: 30}"}, 0.8},
+        SolverCase{"slsqp_sensitivity_direct", {"objective.form=direct", "optimizer.options={maxeval: 30}"}, 1.0},
         SolverCase{"cobyla", {"optimizer.name=nlopt:LN_COBYLA", "optimizer.options={maxeval: 100}"}, 1.0},
         SolverCase{"ga", {"optimizer.name=ga", "optimizer.options={population: 16, generations: 10}"}, 1.0}),
     [](const ::testing::TestParamInfo<SolverCase>& info) { return info.param.label; });

@@ -5,6 +5,8 @@
 // a failed integration is a reported status, never a crash or a throw.
 //
 // Dimensions: n = system.size() >= 1; y0 ∈ R^n; result.states is n x result.times.size().
+// With forward sensitivities (integrateWithSensitivities): Ns = system.numSensitivityParameters()
+// >= 1; S0 is n x Ns; result.sensitivities holds result.times.size() matrices of n x Ns.
 #include <string>
 #include <vector>
 
@@ -31,6 +33,26 @@ struct IntegratorOptions {
   void validate() const;
 };
 
+enum class SensitivityMethod { Simultaneous, Staggered };  // CV_SIMULTANEOUS / CV_STAGGERED
+enum class SensitivityRhs { Exact, DifferenceQuotient };   // system.sensitivityRhs() or CVODES' DQ
+
+/// How CVODES computes S = ∂y/∂p. Simultaneous: one Newton iteration on (y, S) together;
+/// Staggered: S is corrected after y has converged (usually cheaper; the default).
+/// DifferenceQuotient: CVODES' centred quotient of f along (S_i, e_i) in (y, p), 2 rhs calls per
+/// parameter per sensitivity rhs, with a p_i step of sqrt(state rtol) * pbar_i (smaller when S_i
+/// is large); it loses accuracy at very tight tolerances, where Exact does not.
+struct SensitivityOptions {
+  SensitivityMethod method = SensitivityMethod::Staggered;
+  SensitivityRhs rhs = SensitivityRhs::Exact;
+  bool error_control = true;  ///< include S in the local error test (CVodeSetSensErrCon)
+  double rtol = 0.0;          ///< 0: the state rtol (finite, >= 0)
+  double atol = 0.0;          ///< 0: the state atol; same for every component of every S_i
+  /// pbar (Ns entries, finite, non-zero), the typical magnitudes of p for the DQ steps; ignored by
+  /// Exact. Empty: pbar_i = max(|p_i|, 1), p from system.sensitivityParameters().
+  std::vector<double> parameter_scales;
+  void validate() const;  ///< throws std::invalid_argument naming the field
+};
+
 enum class IntegratorStatus { Success, TooMuchWork, ToleranceTooSmall, ErrorTestFailure,
                               ConvergenceFailure, RhsFailure, SetupFailure, InvalidInput };
 
@@ -45,6 +67,16 @@ struct IntegratorStats {
   long error_test_failures = 0;
   long nonlinear_iterations = 0;
   long nonlinear_failures = 0;
+  /// Calls of the sensitivity rhs (all Ns columns per call): of system.sensitivityRhs() for
+  /// Exact, of CVODES' DQ routine for DifferenceQuotient (its 2 Ns rhs calls each are counted in
+  /// rhs_evaluations). 0 without sensitivities.
+  long sensitivity_rhs_evaluations = 0;
+  /// Error-test failures caused by S alone: Staggered with error_control only (Simultaneous
+  /// counts them in error_test_failures). 0 without sensitivities.
+  long sensitivity_error_test_failures = 0;
+  /// Nonlinear iterations of the S corrector: Staggered only (Simultaneous iterates on (y, S)
+  /// together and counts in nonlinear_iterations). 0 without sensitivities.
+  long sensitivity_nonlinear_iterations = 0;
   double wall_time_s = 0.0;
 };
 
@@ -57,6 +89,8 @@ struct IntegrationResult {
   std::string message;       ///< human-readable: what failed, at which t, and why (empty on success)
   std::vector<double> times; ///< sample times reached (a prefix of the requested ones on failure)
   Eigen::MatrixXd states;    ///< size() x times.size(): column k is y(times[k])
+  /// Per sample k: S(times[k]), size() x Ns (empty without sensitivities).
+  std::vector<Eigen::MatrixXd> sensitivities;
   double t_reached = 0.0;    ///< furthest time the integrator got to (last sample on success,
                              ///< the time of failure otherwise)
   std::vector<std::string> warnings;  ///< SUNDIALS warnings (silenced on stderr, kept here; capped)
@@ -78,8 +112,8 @@ std::string nonFiniteMessage(const Eigen::Ref<const Eigen::VectorXd>& v, const c
                              const char* name, double t);
 }  // namespace detail
 
-/// Thread safety: integrate() is const and creates its own SUNDIALS context, so concurrent calls
-/// are safe as long as each uses its own OdeSystem instance.
+/// Thread safety: integrate() and integrateWithSensitivities() are const and each call creates its
+/// own SUNDIALS context, so concurrent calls are safe as long as each uses its own OdeSystem.
 class CvodesIntegrator {
  public:
   /// Throws std::invalid_argument if options.validate() does.
@@ -94,8 +128,17 @@ class CvodesIntegrator {
   IntegrationResult integrate(OdeSystem& system, double t0, const Eigen::VectorXd& y0,
                               const std::vector<double>& sample_times) const;
 
-  // Planned: integrateWithSensitivities(system, t0, y0, sample_times, ...) beside integrate(),
-  // reusing the same CVODES-memory builder in the .cpp plus CVodeSensInit; integrate() stays as is.
+  /// As integrate(), plus S(t_k) = ∂y(t_k)/∂p at every sample, from S(t0) = S0 (size() x Ns,
+  /// Ns = system.numSensitivityParameters() >= 1). Exact: system.hasSensitivityRhs() required
+  /// (else InvalidInput with a message); DifferenceQuotient: system.sensitivityParameters() !=
+  /// nullptr required. Also InvalidInput: S0 of the wrong shape or not finite,
+  /// sensitivity.validate() failing, parameter_scales of the wrong length, non-finite parameter
+  /// values (DQ). A throwing or non-finite sensitivityRhs -> RhsFailure like the rhs. Never
+  /// throws. On failure result.sensitivities keeps the prefix matching result.times.
+  IntegrationResult integrateWithSensitivities(OdeSystem& system, double t0,
+                                               const Eigen::VectorXd& y0, const Eigen::MatrixXd& S0,
+                                               const std::vector<double>& sample_times,
+                                               const SensitivityOptions& sensitivity) const;
 
  private:
   IntegratorOptions options_;

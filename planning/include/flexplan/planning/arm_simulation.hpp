@@ -47,6 +47,45 @@ IntegrationResult simulateForwardDynamics(const FlexibleChainModel& model,
                                           const std::vector<double>& sample_times,
                                           const IntegratorOptions& options);
 
+/// A prescribed joint motion that depends on Ns sensitivity parameters σ, simulated at σ = 0
+/// (e.g. σ = displacement of the decision vector along Ns directions).
+struct ParametricJointMotion {
+  int parameters = 0;     ///< Ns >= 1
+  JointMotionFn values;   ///< q, q̇, q̈ (n) at σ = 0
+  /// q, q̇, q̈ (n) at σ = 0 and their derivatives with respect to σ (n x Ns each) at time t.
+  std::function<void(double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> qd,
+                     Eigen::Ref<Eigen::VectorXd> qdd, Eigen::Ref<Eigen::MatrixXd> dq,
+                     Eigen::Ref<Eigen::MatrixXd> dqd, Eigen::Ref<Eigen::MatrixXd> dqdd)>
+      with_derivatives;
+  /// q, q̇, q̈ at parameters σ (Ns): needed only for CVODES' difference-quotient sensitivities
+  /// (SensitivityRhs::DifferenceQuotient); may be empty otherwise.
+  std::function<void(const Eigen::VectorXd& sigma, double t, Eigen::Ref<Eigen::VectorXd> q,
+                     Eigen::Ref<Eigen::VectorXd> qd, Eigen::Ref<Eigen::VectorXd> qdd)>
+      perturbed;
+};
+
+/// Derivatives with respect to σ of the recorded histories, one matrix per sample k.
+struct ArmSensitivities {
+  std::vector<Eigen::MatrixXd> dq;     ///< n x Ns: joint angles
+  std::vector<Eigen::MatrixXd> dtau;   ///< n x Ns: computed joint torques
+  std::vector<Eigen::Matrix2Xd> dtip;  ///< 2 x Ns: tip deflection (deformed − rigid endpoint)
+};
+
+/// simulatePrescribedMotion() at σ = 0 plus forward sensitivities S = ∂(Φ, Φ̇)/∂σ (CVODES, from
+/// S(0) = 0: the arm starts at rest whatever σ), chained at every sample with the motion's
+/// derivatives and the model's exact tangents into ∂τ/∂σ and ∂(tip deflection)/∂σ:
+///   ∂τ/∂σ = τ_q ∂q/∂σ + τ_q̇ ∂q̇/∂σ + τ_q̈ ∂q̈/∂σ + τ_Φ S_Φ + τ_Φ̇ S_Φ̇  (prescribedMotionTangent)
+///   ∂δ/∂σ = (∂r/∂q − ∂r_rigid/∂q) ∂q/∂σ + ∂r/∂Φ S_Φ                 (endpoint Jacobians)
+/// The sensitivity right-hand side is exact (model tangents) unless sensitivity.rhs asks for
+/// CVODES' difference quotients (then motion.perturbed is required). On failure the response
+/// holds the prefix reached and `sensitivities` as many samples.
+ArmResponse simulatePrescribedMotionWithSensitivities(const FlexibleChainModel& model,
+                                                      const ParametricJointMotion& motion,
+                                                      const std::vector<double>& sample_times,
+                                                      const IntegratorOptions& options,
+                                                      const SensitivityOptions& sensitivity,
+                                                      ArmSensitivities& sensitivities);
+
 /// Uniform grid 0, dt, 2dt, ..., with `end` always included as the last sample.
 std::vector<double> uniformTimes(double end, double dt);
 

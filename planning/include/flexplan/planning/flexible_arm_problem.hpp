@@ -9,7 +9,25 @@
 //        q_max_j ≤ q_hi, q_min_j ≥ q_lo (and for q̇, q̈): exact polynomial extrema
 //        tau_peak_j = max_k |τ_j(t_k)| ≤ τ_max,j on the constraint grid (computed torque)
 //        reach_margin ≥ 0 (Cartesian goal: the wrist inside the sub-arm's annulus)
+//
+// Objective form (objective.form): "direct" poses a peak objective as max_k d_k over the output
+// samples (the GA's form). "epigraph" (smooth, for gradient solvers) appends a variable s
+// ("peak_bound", m), minimizes s and adds, at every output sample t_k of the window,
+//        tip_bound@t_k = 1e6 (d_k² − s²) ≤ 0            (mm²: O(1)–O(10) on the seed case)
+// and poses the torque limits per constraint-grid sample, −τ_max ≤ τ_j(t_k) ≤ τ_max, instead of
+// their max. At any x the smallest feasible s is the direct objective, so both forms have the
+// same optimum on the same grid. "auto" = epigraph when the optimizer uses gradients, the
+// objective is a peak and the durations are fixed (the sample count must not depend on x).
+//
+// Gradients (simulation.gradient = sensitivity): exact, by CVODES forward sensitivities of
+// (Φ, Φ̇) with respect to the decision variables that move the trajectory (all but the elbow
+// branch and s), chained with the trajectory's analytic derivatives (∂p/∂x: identity on via
+// values and durations, the IK's ∂q_goal/∂φ), the torque equation's tangents and the endpoint
+// Jacobians. Polynomial extrema use the envelope theorem; a max over samples (direct form) takes
+// the gradient at its argmax (exact where the max is unique). finite_difference: no gradients
+// here; the solvers wrap the problem in finite differences.
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "flexplan/dynamics/flexible_chain.hpp"
@@ -29,8 +47,13 @@ class FlexibleArmProblem final : public PlanningProblem {
   Eigen::VectorXd constraintLower() const override { return g_lower_; }
   Eigen::VectorXd constraintUpper() const override { return g_upper_; }
   std::vector<std::string> constraintNames() const override { return constraint_names_; }
+  /// True with simulation.gradient = sensitivity.
+  bool providesGradients() const override { return exact_gradients_; }
   void evaluate(const Eigen::VectorXd& x, bool want_gradients, NlpEvaluation& out) const override;
   RunRecord record(const Eigen::VectorXd& x) const override;
+
+  enum class ObjectiveForm { Direct, Epigraph };
+  ObjectiveForm objectiveForm() const { return form_; }
 
   const FlexibleChainModel& model() const { return model_; }
   /// The joint trajectory that x describes (goal posture from the IK when Cartesian).
@@ -44,11 +67,31 @@ class FlexibleArmProblem final : public PlanningProblem {
   struct GoalPosture {
     Eigen::VectorXd q;
     double margin = 0.0;  ///< reachability margin (m); +inf for joint goals
+    Eigen::VectorXd dq_dphi;   ///< n, ∂q_goal/∂φ (zero for joint goals)
+    double dmargin_dphi = 0.0;
   };
+  struct Evaluation;  // one evaluate() call's working state
   GoalPosture goalPosture(const Eigen::VectorXd& x) const;
   void buildVariables();
+  void chooseObjectiveForm();
+  void addPeakBoundVariable();
   void buildConstraints();
   double objectiveValue(const ArmResponse& response, double motion_end) const;
+  /// ∂p/∂x for the sensitivity columns: parameterCount() x sensitivity_variables_.size().
+  Eigen::MatrixXd trajectoryJacobian(const Eigen::VectorXd& x) const;
+  ArmResponse simulateWithSensitivities(const TrajectoryParameters& params, const Eigen::MatrixXd& P,
+                                        const std::vector<double>& times,
+                                        ArmSensitivities& sensitivities) const;
+  double simulatedEnd(double motion_end) const;
+  /// [t0, t1] the objective looks at, for a motion ending at motion_end.
+  std::pair<double, double> objectiveWindow(double motion_end) const;
+  /// Sample indices of the torque-limit grid among `count` output samples (the last included).
+  std::vector<Eigen::Index> constraintGridSamples(Eigen::Index count) const;
+  void evaluateConstraints(Evaluation& e, NlpEvaluation& out) const;
+  void evaluateObjective(Evaluation& e, NlpEvaluation& out) const;
+  /// Adds a row over the sensitivity columns into a row over x.
+  void scatter(const Eigen::Ref<const Eigen::RowVectorXd>& by_column,
+               Eigen::Ref<Eigen::RowVectorXd, 0, Eigen::InnerStride<>> by_variable) const;
 
   FlexibleChainModel model_;
   IntegratorOptions integrator_;
@@ -57,6 +100,14 @@ class FlexibleArmProblem final : public PlanningProblem {
   int elbow_index_ = -1;
   int via_index_ = -1;         ///< first via variable
   int duration_index_ = -1;    ///< first free duration, or −1
+  int bound_index_ = -1;       ///< s of the epigraph form, or −1
+  bool exact_gradients_ = false;
+  ObjectiveForm form_ = ObjectiveForm::Direct;
+  SensitivityOptions sensitivity_;
+  std::vector<int> sensitivity_variables_;  ///< x indices that move the trajectory (columns of S)
+  std::vector<double> epigraph_times_;      ///< the fixed output grid (epigraph form)
+  std::vector<Eigen::Index> window_samples_;  ///< samples of the objective window (epigraph)
+  std::vector<Eigen::Index> torque_samples_;  ///< constraint-grid samples (epigraph torques)
   std::vector<std::string> constraint_names_;
   Eigen::VectorXd g_lower_, g_upper_;
 };

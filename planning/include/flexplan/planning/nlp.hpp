@@ -110,6 +110,11 @@ struct SolverSpec {
 /// with the entry just appended to the history; returning false asks the solver to stop.
 using ProgressCallback = std::function<bool(const HistoryEntry&)>;
 
+/// True when the named optimizer uses gradients: "ipopt", and "nlopt:..." when the algorithm or
+/// its local optimizer is a gradient one (LD_*, GD_*); false for "ga" and derivative-free NLopt
+/// algorithms. Problems use it to pose a smooth form for gradient solvers.
+bool usesGradients(const std::string& optimizer_name);
+
 /// Dispatch by spec.name. Throws std::invalid_argument for an unknown optimizer name (the message
 /// lists the valid ones). Bad options or problem definitions give status InvalidProblem. An
 /// exception thrown by problem.evaluate() propagates out of solve() after the back-end returned.

@@ -84,6 +84,20 @@ struct ObjectiveSpec {
   /// The solvers minimize scale × objective (> 0): brings tiny objectives (a small robot's
   /// energy) to O(1) for solvers without their own objective scaling. Mobile robots only so far.
   double scale = 1.0;
+  /// How a peak objective (peak_tip_deflection, residual_vibration) is posed to the solver:
+  /// "direct" = max over the samples (what the GA minimizes); "epigraph" = an extra variable s,
+  /// minimized, with d_k² ≤ s² at every sample (smooth, for gradient solvers; torque limits are
+  /// then posed per sample too); "auto" = epigraph for gradient-based optimizers, else direct.
+  std::string form = "auto";
+};
+
+/// CVODES forward-sensitivity settings (simulation.gradient = sensitivity).
+struct SensitivitySpec {
+  std::string method = "staggered";  ///< staggered | simultaneous
+  std::string rhs = "exact";         ///< exact (model tangents) | difference_quotient (CVODES')
+  bool error_control = true;         ///< sensitivities in the local error test
+  double rtol = 0.0;                 ///< 0: simulation.rtol
+  double atol = 0.0;                 ///< 0: simulation.atol
 };
 
 struct SimulationSpec {
@@ -92,7 +106,13 @@ struct SimulationSpec {
   long max_steps = 200000;
   double output_dt = 1e-3;                     ///< s, trajectory.csv and objective samples
   double constraint_dt = 0.01;                 ///< s, torque-limit grid
-  std::string gradient = "finite_difference";  ///< finite_difference | sensitivity (later)
+  /// sensitivity | finite_difference; empty = the robot's default (arms: sensitivity, mobile
+  /// robots: finite_difference, the only one they have so far).
+  std::string gradient;
+  SensitivitySpec sensitivity;
+  /// Highest BDF order of CVODES for the arm (1..5). 2 is A-stable on the undamped element modes
+  /// (see IntegratorOptions::max_order); higher orders pay off only at tight tolerances.
+  int max_order = 2;
 };
 
 struct ProblemSpec {

@@ -1,0 +1,599 @@
+// Seed-case benchmarks on problems/yue2002-frm3.yaml (seed 001), each against a baseline measured
+// in the same run; a ratio table follows the Google Benchmark output.
+//   (a) one simulation: problem.evaluate(x0, false) at the start point
+//   (b) simulation + forward sensitivities: evaluate(x0, true) with simulation.gradient = sensitivity
+//   (c) gradient + Jacobian by central finite differences (FiniteDifferenceGradients, relative step
+//       1e-3 = the seed file's fd_step, one thread): 2n + 1 simulations
+//   (d) CVODES BDF2 at the seed tolerances vs fixed-step RK4 at the same maximum error of the tip
+//       deflection history, both measured against a BDF2 reference at rtol 1e-10
+//   (e) the GA with the seed settings (population 24, 200 generations) vs Ipopt with sensitivities
+//       until Ipopt's feasible objective reaches the GA's final one
+// Ratios use CPU time: every measured run is single-threaded (GA: FLEXPLAN_BENCH_THREADS = 1), and
+// on a shared machine the wall time mostly measures the other users. (e) uses the process CPU
+// clock (std::clock) around the GA and up to the Ipopt iteration that reaches F_GA.
+// Counters hold only values >= 1 (scaled units): Google Benchmark 1.7's console garbles smaller ones.
+// Environment: FLEXPLAN_BENCH_QUICK=1 (20 generations in (e)); FLEXPLAN_BENCH_PROBLEM (another
+// flexible-arm problem file); FLEXPLAN_BENCH_THREADS (GA evaluation threads, default 1: the
+// comparison is per core).
+#include <unistd.h>
+
+#include <benchmark/benchmark.h>
+#include <fmt/format.h>
+
+#include <cmath>
+#include <ctime>
+#include <cstdlib>
+#include <exception>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <memory>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include "flexplan/dynamics/flexible_chain.hpp"
+#include "flexplan/integrators/cvodes_integrator.hpp"
+#include "flexplan/integrators/ode_system.hpp"
+#include "flexplan/integrators/rk4_integrator.hpp"
+#include "flexplan/planning/arm_simulation.hpp"
+#include "flexplan/planning/flexible_arm_problem.hpp"
+#include "flexplan/planning/nlp_tools.hpp"
+#include "flexplan/planning/problem_file.hpp"
+#include "flexplan/planning/trajectory.hpp"
+
+namespace {
+
+using namespace flexplan;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// ------------------------------------------------------------------------------------ settings
+
+std::string envOr(const char* name, const std::string& fallback) {
+  const char* value = std::getenv(name);
+  return value != nullptr && *value != '\0' ? value : fallback;
+}
+bool quickMode() { return envOr("FLEXPLAN_BENCH_QUICK", "0") == "1"; }
+std::string problemPath() { return envOr("FLEXPLAN_BENCH_PROBLEM", FLEXPLAN_BENCH_SEED_PROBLEM); }
+long gaThreads() { return std::stol(envOr("FLEXPLAN_BENCH_THREADS", "1")); }
+
+constexpr long kGaPopulation = 24;            // seed GA settings
+long gaGenerations() { return quickMode() ? 20 : 200; }
+constexpr double kFdStep = 1e-3;              // the seed file's fd_step
+constexpr double kReferenceRtol = 1e-10;      // (d) reference
+constexpr double kReferenceAtol = 1e-12;
+
+ProblemSpec seedSpec(const std::vector<std::string>& overrides) {
+  return loadProblemFile(problemPath(), overrides);
+}
+
+/// Runs `body`; an exception becomes the benchmark's error instead of ending the program.
+template <class Body>
+void guarded(benchmark::State& state, Body&& body) {
+  try {
+    body();
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+  }
+}
+
+// ------------------------------------------------------------------ the seed problem, posed twice
+
+struct SeedProblems {
+  std::unique_ptr<FlexibleArmProblem> values;         ///< simulation.gradient = finite_difference
+  std::unique_ptr<FlexibleArmProblem> sensitivities;  ///< = sensitivity (null if not accepted)
+  std::string sensitivity_error;
+};
+
+const SeedProblems& seedProblems() {
+  static const SeedProblems problems = [] {
+    SeedProblems p;
+    p.values = std::make_unique<FlexibleArmProblem>(seedSpec({"simulation.gradient=finite_difference"}));
+    try {
+      p.sensitivities = std::make_unique<FlexibleArmProblem>(seedSpec({"simulation.gradient=sensitivity"}));
+    } catch (const std::exception& e) {
+      p.sensitivity_error = e.what();
+    }
+    return p;
+  }();
+  return problems;
+}
+
+/// Why (b) cannot run, or empty.
+std::string sensitivitiesUnavailable() {
+  const SeedProblems& p = seedProblems();
+  if (!p.sensitivities) return "simulation.gradient = sensitivity rejected: " + p.sensitivity_error;
+  if (!p.sensitivities->providesGradients()) return "the arm problem provides no gradients yet (providesGradients() false)";
+  return {};
+}
+
+// ------------------------------------------------------------------------------- (a), (b), (c)
+
+void BM_A_Simulation(benchmark::State& state) {
+  guarded(state, [&] {
+    const FlexibleArmProblem& p = *seedProblems().values;
+    const Eigen::VectorXd x = p.startPoint();
+    NlpEvaluation e;
+    for (auto _ : state) {
+      p.evaluate(x, false, e);
+      // A pointer: Google Benchmark 1.7's DoNotOptimize(double&) can corrupt the value under GCC
+      // (google/benchmark#903).
+      benchmark::DoNotOptimize(e.constraints.data());
+    }
+    if (!e.ok) state.SkipWithError(("simulation failed: " + e.error).c_str());
+    state.counters["objective_um"] = 1e6 * e.objective;
+  });
+}
+
+void BM_B_SimulationWithSensitivities(benchmark::State& state) {
+  const std::string why = sensitivitiesUnavailable();
+  if (!why.empty()) {
+    state.SkipWithError(("(b) unavailable: " + why).c_str());
+    return;
+  }
+  guarded(state, [&] {
+    const FlexibleArmProblem& p = *seedProblems().sensitivities;
+    const Eigen::VectorXd x = p.startPoint();
+    NlpEvaluation e;
+    for (auto _ : state) {
+      p.evaluate(x, true, e);
+      benchmark::DoNotOptimize(e.gradient.data());
+    }
+    if (!e.ok) state.SkipWithError(("evaluation failed: " + e.error).c_str());
+  });
+}
+
+void BM_C_FiniteDifferenceGradient(benchmark::State& state) {
+  guarded(state, [&] {
+    const FlexibleArmProblem& p = *seedProblems().values;
+    const FiniteDifferenceGradients fd(p, {1, kFdStep});
+    const Eigen::VectorXd x = p.startPoint();
+    NlpEvaluation e;
+    for (auto _ : state) {
+      fd.evaluate(x, true, e);
+      benchmark::DoNotOptimize(e.gradient.data());
+    }
+    if (!e.ok) state.SkipWithError(("evaluation failed: " + e.error).c_str());
+    state.counters["simulations"] = double(fd.innerEvaluations()) / double(state.iterations());
+  });
+}
+
+// ----------------------------------------------------------------------------------------- (d)
+
+/// y = (Φ, Φ̇): ẏ = (Φ̇, Φ̈(t, Φ, Φ̇)), the joints following the motion. The same system as the one
+/// simulatePrescribedMotion() integrates (internal to arm_simulation.cpp), for the RK4 baseline.
+class PrescribedMotionOde final : public OdeSystem {
+ public:
+  PrescribedMotionOde(const FlexibleChainModel& model, const JointMotionFn& motion)
+      : model_(model), motion_(motion), data_(model), q_(model.nq()), qd_(model.nq()), qdd_(model.nq()),
+        no_tau_(0) {}
+  int size() const override { return 2 * model_.nf(); }
+  void rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::VectorXd> ydot) override {
+    const int nf = model_.nf();
+    motion_(t, q_, qd_, qdd_);
+    ydot.head(nf) = y.tail(nf);
+    prescribedMotion(model_, data_, q_, qd_, qdd_, y.head(nf), y.tail(nf), ydot.tail(nf), no_tau_);
+  }
+
+ private:
+  const FlexibleChainModel& model_;
+  const JointMotionFn& motion_;
+  FlexibleChainData data_;
+  Eigen::VectorXd q_, qd_, qdd_, no_tau_;
+};
+
+/// The start point's motion on the seed's output grid, with the seed's integrator settings.
+struct MotionCase {
+  const FlexibleChainModel* model = nullptr;
+  std::unique_ptr<QuarticQuinticTrajectory> trajectory;
+  JointMotionFn motion;
+  std::vector<double> times;
+  IntegratorOptions seed_options;
+};
+
+const MotionCase& motionCase() {
+  static const MotionCase c = [] {
+    const FlexibleArmProblem& p = *seedProblems().values;
+    const Eigen::VectorXd x = p.startPoint();
+    MotionCase m;
+    m.model = &p.model();
+    m.trajectory = std::make_unique<QuarticQuinticTrajectory>(p.trajectoryParameters(x));
+    const QuarticQuinticTrajectory* trajectory = m.trajectory.get();
+    m.motion = [trajectory](double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> qd,
+                            Eigen::Ref<Eigen::VectorXd> qdd) { trajectory->evaluate(t, q, qd, qdd); };
+    m.times = uniformTimes(p.simulatedDuration(x), p.spec().simulation.output_dt);
+    m.seed_options.rtol = p.spec().simulation.rtol;
+    m.seed_options.atol = p.spec().simulation.atol;
+    m.seed_options.max_steps = p.spec().simulation.max_steps;
+    m.seed_options.max_order = 2;  // as FlexibleArmProblem: BDF2, A-stable on the element modes
+    return m;
+  }();
+  return c;
+}
+
+/// Tip deflection (2 x K) from an integration of (Φ, Φ̇), with the same per-sample work as
+/// simulatePrescribedMotion() (q, q̇, q̈, τ and the tip), so both integrators are timed alike.
+Eigen::Matrix2Xd tipHistory(const MotionCase& c, const IntegrationResult& r) {
+  const FlexibleChainModel& model = *c.model;
+  const int n = model.nq(), nf = model.nf();
+  const Eigen::Index K = Eigen::Index(r.times.size());
+  FlexibleChainData data(model);
+  Eigen::VectorXd q(n), qd(n), qdd(n), tau(n), phidd(nf);
+  Eigen::Matrix2Xd tip(2, K);
+  for (Eigen::Index k = 0; k < K; ++k) {
+    c.motion(r.times[std::size_t(k)], q, qd, qdd);
+    const auto phi = r.states.col(k).head(nf);
+    prescribedMotion(model, data, q, qd, qdd, phi, r.states.col(k).tail(nf), phidd, tau);
+    tip.col(k) = endpointPosition(model, q, phi) - rigidEndpointPosition(model, q);
+  }
+  return tip;
+}
+
+struct TipRun {
+  Eigen::Matrix2Xd tip;
+  IntegratorStats stats;
+  bool ok = false;
+};
+
+TipRun runBdf(const MotionCase& c, const IntegratorOptions& options) {
+  const ArmResponse r = simulatePrescribedMotion(*c.model, c.motion, c.times, options);
+  return {r.tip_deflection, r.integration.stats, r.ok()};
+}
+
+TipRun runRk4(const MotionCase& c, double h) {
+  PrescribedMotionOde ode(*c.model, c.motion);
+  Rk4Options options;
+  options.step = h;
+  const IntegrationResult r = Rk4Integrator(options).integrate(ode, 0.0, Eigen::VectorXd::Zero(ode.size()), c.times);
+  return {tipHistory(c, r), r.stats, r.ok()};
+}
+
+/// max_k ‖tip(t_k) − reference(t_k)‖ (m); inf for a failed or diverged run.
+double maxError(const TipRun& run, const Eigen::Matrix2Xd& reference) {
+  if (!run.ok || run.tip.cols() != reference.cols()) return kInf;
+  const double e = (run.tip - reference).colwise().norm().maxCoeff();
+  return std::isfinite(e) ? e : kInf;
+}
+
+struct AccuracyStudy {
+  double reference_peak = 0.0;
+  long reference_steps = 0;
+  double bdf_error = kInf;     ///< the target
+  long bdf_steps = 0;
+  double rk4_step = 0.0;       ///< largest step found with error <= bdf_error
+  double rk4_error = kInf;
+  long rk4_steps = 0;
+  double rk4_failing_step = 0.0;   ///< the bracket's other end (error > target)
+  double rk4_failing_error = kInf;
+  std::vector<std::pair<double, double>> trials;  ///< (h, error) in search order
+  std::string message;         ///< non-empty when the study failed
+};
+
+/// Largest RK4 step whose error is <= target: halving from the output spacing until the error
+/// is met, then 6 bisections on log h (bracket ratio 2 → 2^(1/64)). Above the stability limit of
+/// the undamped element modes (|λ h| ≈ 2.8 on the imaginary axis) RK4 diverges: error inf.
+void searchRk4Step(const MotionCase& c, const Eigen::Matrix2Xd& reference, AccuracyStudy& s) {
+  auto error = [&](double h) {
+    const TipRun run = runRk4(c, h);
+    const double e = maxError(run, reference);
+    s.trials.emplace_back(h, e);
+    return std::make_pair(e, run.stats.steps);
+  };
+  const double target = s.bdf_error;
+  double hi = c.times.size() > 1 ? c.times[1] - c.times[0] : 1e-3;
+  auto [e_lo, steps_lo] = error(hi);
+  double lo = hi, e_hi = e_lo;
+  while (e_lo > target && lo > 1e-7) {
+    hi = lo;
+    e_hi = e_lo;
+    lo = hi / 2.0;
+    std::tie(e_lo, steps_lo) = error(lo);
+  }
+  if (e_lo > target) {
+    s.message = fmt::format("RK4 did not reach the BDF error {:.3g} m down to h = {:.3g} s", target, lo);
+    return;
+  }
+  for (int i = 0; i < 6 && hi > lo; ++i) {
+    const double mid = std::sqrt(lo * hi);
+    const auto [e, steps] = error(mid);
+    if (e <= target) {
+      lo = mid, e_lo = e, steps_lo = steps;
+    } else {
+      hi = mid, e_hi = e;
+    }
+  }
+  s.rk4_step = lo;
+  s.rk4_error = e_lo;
+  s.rk4_steps = steps_lo;
+  s.rk4_failing_step = hi;
+  s.rk4_failing_error = e_hi;
+}
+
+const AccuracyStudy& accuracyStudy() {
+  static const AccuracyStudy study = [] {
+    AccuracyStudy s;
+    const MotionCase& c = motionCase();
+    IntegratorOptions tight = c.seed_options;
+    tight.rtol = kReferenceRtol;
+    tight.atol = kReferenceAtol;
+    const TipRun reference = runBdf(c, tight);
+    if (!reference.ok) {
+      s.message = "the reference simulation failed";
+      return s;
+    }
+    s.reference_peak = reference.tip.colwise().norm().maxCoeff();
+    s.reference_steps = reference.stats.steps;
+    const TipRun bdf = runBdf(c, c.seed_options);
+    s.bdf_error = maxError(bdf, reference.tip);
+    s.bdf_steps = bdf.stats.steps;
+    if (!std::isfinite(s.bdf_error)) {
+      s.message = "the BDF simulation at the seed tolerances failed";
+      return s;
+    }
+    searchRk4Step(c, reference.tip, s);
+    return s;
+  }();
+  return study;
+}
+
+void BM_D_Bdf(benchmark::State& state) {
+  guarded(state, [&] {
+    const AccuracyStudy& s = accuracyStudy();
+    if (!s.message.empty()) return state.SkipWithError(s.message.c_str());
+    const MotionCase& c = motionCase();
+    for (auto _ : state) benchmark::DoNotOptimize(runBdf(c, c.seed_options).tip.data());
+    state.counters["error_nm"] = 1e9 * s.bdf_error;
+    state.counters["steps"] = double(s.bdf_steps);
+  });
+}
+
+void BM_D_Rk4EqualError(benchmark::State& state) {
+  guarded(state, [&] {
+    const AccuracyStudy& s = accuracyStudy();
+    if (!s.message.empty()) return state.SkipWithError(s.message.c_str());
+    const MotionCase& c = motionCase();
+    for (auto _ : state) benchmark::DoNotOptimize(runRk4(c, s.rk4_step).tip.data());
+    state.counters["error_nm"] = 1e9 * s.rk4_error;
+    state.counters["steps"] = double(s.rk4_steps);
+    state.counters["h_us"] = 1e6 * s.rk4_step;
+  });
+}
+
+// ----------------------------------------------------------------------------------------- (e)
+
+double cpuSeconds() { return double(std::clock()) / CLOCKS_PER_SEC; }
+
+struct GaOutcome {
+  bool ran = false;
+  double cpu_s = 0.0;  ///< process CPU time of the run
+  SolveResult result;
+};
+GaOutcome g_ga;
+
+struct IpoptOutcome {
+  bool ran = false;
+  std::string unavailable;
+  bool reached = false;
+  double time_to_target = 0.0;  ///< wall s, from Ipopt's start to the first feasible iterate <= F_GA
+  double cpu_to_target = 0.0;   ///< process CPU s, the same span
+  double objective_at = 0.0;
+  int iteration = 0;
+  SolveResult result;
+};
+IpoptOutcome g_ipopt;
+
+void BM_E_Ga(benchmark::State& state) {
+  guarded(state, [&] {
+    const ProblemSpec spec = seedSpec({"simulation.gradient=finite_difference", "optimizer.name=ga",
+                                       fmt::format("optimizer.options={{population: {}, generations: {}, threads: {}}}",
+                                                   kGaPopulation, gaGenerations(), gaThreads())});
+    const FlexibleArmProblem problem(spec);
+    for (auto _ : state) {
+      const double cpu0 = cpuSeconds();
+      g_ga.result = solve(problem, spec.optimizer);
+      g_ga.cpu_s = cpuSeconds() - cpu0;
+    }
+    g_ga.ran = true;
+    if (!isSuccess(g_ga.result.status))
+      return state.SkipWithError(fmt::format("GA: {}: {}", toString(g_ga.result.status), g_ga.result.message).c_str());
+    state.counters["objective_um"] = 1e6 * g_ga.result.objective;
+    state.counters["evaluations"] = double(g_ga.result.evaluations);
+  });
+}
+
+void BM_E_IpoptToGaObjective(benchmark::State& state) {
+  if (!g_ga.ran || !isSuccess(g_ga.result.status)) {
+    g_ipopt.unavailable = "needs a successful GA run first (BM_E_Ga)";
+    return state.SkipWithError(("(e) " + g_ipopt.unavailable).c_str());
+  }
+  const std::string why = sensitivitiesUnavailable();
+  if (!why.empty()) {
+    g_ipopt.unavailable = "Ipopt with sensitivities: " + why;
+    return state.SkipWithError(("(e) unavailable: " + g_ipopt.unavailable).c_str());
+  }
+  guarded(state, [&] {
+    const ProblemSpec spec = seedSpec({"simulation.gradient=sensitivity", "optimizer.name=ipopt",
+                                       "optimizer.options={max_iter: 300}"});
+    const FlexibleArmProblem problem(spec);
+    const double target = g_ga.result.objective;
+    const double tol = spec.optimizer.max_violation;
+    for (auto _ : state) {
+      g_ipopt.reached = false;
+      const double cpu0 = cpuSeconds();
+      g_ipopt.result = solve(problem, spec.optimizer, [&](const HistoryEntry& e) {
+        if (e.violation <= tol && e.objective <= target) {
+          g_ipopt.reached = true;
+          g_ipopt.time_to_target = e.elapsed_s;
+          g_ipopt.cpu_to_target = cpuSeconds() - cpu0;
+          g_ipopt.objective_at = e.objective;
+          g_ipopt.iteration = e.iteration;
+          return false;  // reached F_GA: the comparison needs no more
+        }
+        return true;
+      });
+    }
+    g_ipopt.ran = true;
+    state.counters["objective_um"] = 1e6 * g_ipopt.result.objective;
+    state.counters["evaluations"] = double(g_ipopt.result.evaluations);
+  });
+}
+
+BENCHMARK(BM_A_Simulation)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_B_SimulationWithSensitivities)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_C_FiniteDifferenceGradient)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_D_Bdf)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_D_Rk4EqualError)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_E_Ga)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
+BENCHMARK(BM_E_IpoptToGaObjective)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
+
+// ------------------------------------------------------------------------------ the ratio table
+
+struct Timing {
+  double seconds = 0.0;  ///< CPU time per iteration (main thread)
+  double real_seconds = 0.0;
+  bool error = false;
+  std::string message;
+};
+
+/// The console output as usual, plus each benchmark's time per iteration by function name.
+class CollectingReporter final : public benchmark::ConsoleReporter {
+ public:
+  // A reporter given to RunSpecifiedBenchmarks() does not see --benchmark_color: colour only on
+  // a terminal, so files written through tee stay plain.
+  CollectingReporter() : ConsoleReporter(isatty(STDOUT_FILENO) ? OO_ColorTabular : OO_Tabular) {}
+
+  void ReportRuns(const std::vector<Run>& runs) override {
+    for (const Run& r : runs) {
+      if (r.run_type != Run::RT_Iteration) continue;
+      Timing& t = timings_[r.run_name.function_name];
+      t.seconds = r.GetAdjustedCPUTime() / benchmark::GetTimeUnitMultiplier(r.time_unit);
+      t.real_seconds = r.GetAdjustedRealTime() / benchmark::GetTimeUnitMultiplier(r.time_unit);
+      t.error = r.error_occurred;
+      t.message = r.error_message;
+    }
+    ConsoleReporter::ReportRuns(runs);
+  }
+  const Timing* find(const std::string& name) const {
+    const auto it = timings_.find(name);
+    return it == timings_.end() || it->second.error ? nullptr : &it->second;
+  }
+  std::string why(const std::string& name) const {
+    const auto it = timings_.find(name);
+    return it == timings_.end() ? "not run" : it->second.message;
+  }
+
+ private:
+  std::map<std::string, Timing> timings_;
+};
+
+std::string cpuModel() {
+  std::ifstream in("/proc/cpuinfo");
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
+  }
+  return "unknown CPU";
+}
+
+std::string ms(const Timing* t) {
+  return t ? fmt::format("{:9.1f} ms CPU ({:.1f} ms wall)", 1e3 * t->seconds, 1e3 * t->real_seconds) : "--";
+}
+std::string ratio(const Timing* a, const Timing* b) {
+  return a && b && b->seconds > 0 ? fmt::format("{:.2f}", a->seconds / b->seconds) : "unavailable";
+}
+
+void printTimings(const CollectingReporter& rep) {
+  const SeedProblems& p = seedProblems();
+  const int n = p.values->numVariables();
+  const Timing* a = rep.find("BM_A_Simulation");
+  const Timing* b = rep.find("BM_B_SimulationWithSensitivities");
+  const Timing* c = rep.find("BM_C_FiniteDifferenceGradient");
+  fmt::print("(a) one simulation, evaluate(x0, false)             {}\n", ms(a));
+  if (b) {
+    fmt::print("(b) simulation + sensitivities, evaluate(x0, true)  {}\n", ms(b));
+  } else {
+    fmt::print("(b) unavailable: {}\n", rep.why("BM_B_SimulationWithSensitivities"));
+  }
+  fmt::print("(c) FD gradient + Jacobian, {} simulations          {}\n", 2 * n + 1, ms(c));
+  fmt::print("    (b)/(a) = {}   (c)/(b) = {}   (c)/(a) = {}\n", ratio(b, a), ratio(c, b), ratio(c, a));
+}
+
+void printAccuracy(const CollectingReporter& rep) {
+  const Timing* bdf = rep.find("BM_D_Bdf");
+  const Timing* rk4 = rep.find("BM_D_Rk4EqualError");
+  if (!bdf || !rk4) {
+    fmt::print("(d) unavailable: {}\n", bdf ? rep.why("BM_D_Rk4EqualError") : rep.why("BM_D_Bdf"));
+    return;
+  }
+  const AccuracyStudy& s = accuracyStudy();
+  const MotionCase& c = motionCase();
+  fmt::print("(d) tip-deflection error, max over the {} samples, against BDF2 rtol {:g} atol {:g} "
+             "(peak {:.4g} mm, {} steps)\n", c.times.size(), kReferenceRtol, kReferenceAtol,
+             1e3 * s.reference_peak, s.reference_steps);
+  fmt::print("    BDF2 rtol {:g} atol {:g}: error {:.3e} m, {} steps, {}\n", c.seed_options.rtol,
+             c.seed_options.atol, s.bdf_error, s.bdf_steps, ms(bdf));
+  fmt::print("    RK4 h = {:.4e} s: error {:.3e} m, {} steps, {}\n", s.rk4_step, s.rk4_error, s.rk4_steps, ms(rk4));
+  const bool diverged = !(s.rk4_failing_error < 1e3 * s.bdf_error);
+  fmt::print("    next step tried h = {:.4e} s: error {:.3e} m{}\n", s.rk4_failing_step, s.rk4_failing_error,
+             diverged ? " (diverges: RK4 is held by its stability limit, not by accuracy)" : "");
+  fmt::print("    RK4 time / BDF time at equal error = {}\n", ratio(rk4, bdf));
+  std::string trials;
+  for (const auto& [h, e] : s.trials) trials += fmt::format(" {:.3e}:{:.2e}", h, e);
+  fmt::print("    search (h s: error m):{}\n", trials);
+}
+
+void printOptimizers() {
+  if (!g_ga.ran) {
+    fmt::print("(e) GA not run\n");
+    return;
+  }
+  const SolveResult& ga = g_ga.result;
+  fmt::print("(e) GA ({} x {} generations, {} thread(s)): {}, F_GA = {:.5g} mm (violation {:.2g}) in {:.1f} s CPU "
+             "({:.1f} s wall), {} evaluations\n", kGaPopulation, gaGenerations(), gaThreads(), toString(ga.status),
+             1e3 * ga.objective, ga.max_violation, g_ga.cpu_s, ga.wall_time_s, ga.evaluations);
+  if (!g_ipopt.ran) {
+    fmt::print("    Ipopt unavailable: {}\n", g_ipopt.unavailable.empty() ? "not run" : g_ipopt.unavailable);
+    return;
+  }
+  const SolveResult& ip = g_ipopt.result;
+  if (g_ipopt.reached) {
+    fmt::print("    Ipopt (sensitivities): feasible objective {:.5g} mm <= F_GA at iteration {}, after {:.2f} s CPU "
+               "({:.2f} s wall), {} evaluations in all\n", 1e3 * g_ipopt.objective_at, g_ipopt.iteration,
+               g_ipopt.cpu_to_target, g_ipopt.time_to_target, ip.evaluations);
+    fmt::print("    GA time / Ipopt time to F_GA = {:.2f} (CPU), {:.2f} (wall)\n", g_ga.cpu_s / g_ipopt.cpu_to_target,
+               ga.wall_time_s / g_ipopt.time_to_target);
+  } else {
+    fmt::print("    Ipopt (sensitivities) did not reach F_GA: {}, objective {:.5g} mm, violation {:.2g}, {} "
+               "iterations, {:.1f} s\n", toString(ip.status), 1e3 * ip.objective, ip.max_violation, ip.iterations,
+               ip.wall_time_s);
+  }
+}
+
+void printSummary(const CollectingReporter& rep) {
+  const SeedProblems& p = seedProblems();
+  fmt::print("\n== seed benchmark: {} ({} variables, {} constraints, start point) ==\n", problemPath(),
+             p.values->numVariables(), p.values->numConstraints());
+  fmt::print("machine: {} hardware threads, {}; mode: {}\n", std::thread::hardware_concurrency(), cpuModel(),
+             quickMode() ? "quick (FLEXPLAN_BENCH_QUICK=1)" : "full");
+  printTimings(rep);
+  printAccuracy(rep);
+  printOptimizers();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  try {
+    seedProblems();  // a bad problem file is reported once, here, not per benchmark
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "seed_benchmark: {}\n", e.what());
+    return 2;
+  }
+  CollectingReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  printSummary(reporter);
+  benchmark::Shutdown();
+  return 0;
+}

@@ -77,6 +77,21 @@ std::string listText(const std::vector<double>& values, bool exact = true) {
   return "[" + s + "]";
 }
 
+/// Names joined by ", ", with a run of per-sample rows ("tau1@0", "tau1@0.01", ...) shown once
+/// as "tau1@t (201 samples)".
+std::string constraintList(const std::vector<std::string>& names) {
+  std::string list;
+  for (std::size_t i = 0; i < names.size();) {
+    const std::string prefix = names[i].substr(0, names[i].find('@'));
+    std::size_t j = i + 1;
+    while (prefix != names[i] && j < names.size() && names[j].substr(0, names[j].find('@')) == prefix) ++j;
+    const std::string item = j - i > 1 ? fmt::format("{}@t ({} samples)", prefix, j - i) : names[i];
+    list += (list.empty() ? "" : ", ") + item;
+    i = j;
+  }
+  return list;
+}
+
 std::vector<double> toStd(const Eigen::VectorXd& v) { return {v.data(), v.data() + v.size()}; }
 
 /// The first comment line of a problem file, else its `name:` value.
@@ -167,11 +182,12 @@ int runCheck(const CheckOptions& check) {
   for (std::size_t i = 0; i < vars.size(); ++i)
     fmt::print("  {:<{}}  {:<6} {:>12} {:>12} {:>12}\n", vars[i].name, width, vars[i].unit, num(vars[i].lower),
                num(vars[i].upper), num(start[static_cast<Eigen::Index>(i)]));
-  const auto names = problem->constraintNames();
-  std::string list;
-  for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+  const std::string list = constraintList(problem->constraintNames());
   fmt::print("constraints: {}{}\n", problem->numConstraints(), list.empty() ? "" : " (" + list + ")");
   fmt::print("optimizer: {}\n", spec.optimizer.name);
+  fmt::print("gradients: {}\n", problem->providesGradients()
+                                     ? "exact (CVODES forward sensitivities)"
+                                     : "finite differences by the gradient solvers (simulation.gradient: finite_difference)");
   return kExitOk;
 }
 

@@ -104,9 +104,11 @@ simulation:
   constraint_dt: 0.01        # s; torque limits are checked on this grid
   gradient: sensitivity      # exact gradients: CVODES forward sensitivities (README, "Gradients")
 
-# The seed used a genetic algorithm (--optimizer ga). The default here is SLSQP with
-# finite-difference gradients: fd_step 1e-3 (relative) sits above the integrator's noise
-# (~1e-5 relative), where the default cbrt(eps) step would differentiate that noise.
+# The seed used a genetic algorithm (--optimizer ga). The default here is SLSQP with exact
+# gradients (simulation.gradient: sensitivity) on the epigraph form of the peak objective
+# (objective.form: auto). fd_step/fd_threads apply only with gradient: finite_difference:
+# fd_step 1e-3 (relative) sits above the integrator's noise (~1e-5 relative), where the default
+# cbrt(eps) step would differentiate that noise.
 # Options belong to the optimizer named here; `flexplan solve --optimizer OTHER` starts OTHER
 # from its own defaults unless options are given with --set optimizer.options={...}.
 optimizer:
@@ -114,6 +116,6 @@ optimizer:
   seed: 1
   max_violation: 1.0e-6
   options:
-    maxeval: 40              # SLSQP iterations (each costs one gradient: 15 simulations)
+    maxeval: 40              # SLSQP iterations (each costs one simulation with sensitivities)
     fd_step: 1.0e-3
     fd_threads: 2

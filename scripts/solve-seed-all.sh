@@ -7,8 +7,13 @@ fp=./build/flexplan
 out=results/yue2002-frm3
 $fp solve yue2002-frm3 --quiet --out $out/nlopt_LD_SLSQP
 $fp solve yue2002-frm3 --quiet --optimizer ipopt \
+  --set 'optimizer.options={max_iter: 25, obj_scaling_factor: 100.0}' --out $out/ipopt
+# The same two gradient solvers with finite-difference gradients, for the README's comparison.
+$fp solve yue2002-frm3 --quiet --set simulation.gradient=finite_difference --set objective.form=direct \
+  --out $out/nlopt_LD_SLSQP_fd
+$fp solve yue2002-frm3 --quiet --optimizer ipopt --set simulation.gradient=finite_difference \
   --set 'optimizer.options={max_iter: 25, fd_step: 1.0e-3, fd_threads: 2, obj_scaling_factor: 100.0}' \
-  --out $out/ipopt
+  --out $out/ipopt_fd
 $fp solve yue2002-frm3 --quiet --optimizer nlopt:LN_COBYLA --set 'optimizer.options={maxeval: 300}' \
   --out $out/nlopt_LN_COBYLA
 $fp solve yue2002-frm3 --quiet --optimizer ga \

@@ -15,9 +15,6 @@ namespace flexplan {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-/// Epigraph constraints 1e6 (d² − s²) are in mm²: O(1)–O(10) for millimetre deflections, so the
-/// solvers' absolute feasibility tolerances mean something.
-constexpr double kEpigraphScale = 1e6;
 constexpr const char* kPeakBoundName = "peak_bound";
 
 SensitivityOptions sensitivityOptions(const SensitivitySpec& spec) {
@@ -108,8 +105,11 @@ void FlexibleArmProblem::chooseObjectiveForm() {
     }
     form_ = ObjectiveForm::Epigraph;
   } else if (s.objective.form == "auto") {
-    form_ = peak && fixed_durations && usesGradients(s.optimizer.name) ? ObjectiveForm::Epigraph
-                                                                       : ObjectiveForm::Direct;
+    // Not for Ipopt: its log barrier over the thousands of epigraph rows pushes s up at every
+    // iterate (measured on the seed: no feasible progress in 25 iterations, while the direct
+    // form with exact gradients reaches 3.64 mm); SLSQP thrives on it (2.55 mm in 40 iterations).
+    const bool nlopt_gradients = s.optimizer.name != "ipopt" && usesGradients(s.optimizer.name);
+    form_ = peak && fixed_durations && nlopt_gradients ? ObjectiveForm::Epigraph : ObjectiveForm::Direct;
   } else {
     form_ = ObjectiveForm::Direct;
   }
@@ -133,6 +133,9 @@ void FlexibleArmProblem::addPeakBoundVariable() {
   const ArmResponse r = simulate(x0, epigraph_times_);
   if (r.ok()) start = 1.01 * objectiveValue(r, trajectoryParameters(x0).durations.sum()) + 1e-9;
   variables_.back().start = start;
+  // Rows (d² − s²)/(2 s_ref) ≈ d − s in metres near the optimum: a feasibility tolerance of 1e-6
+  // then means 1 µm, above the integrator's noise and below any deflection that matters.
+  epigraph_scale_ = 1.0 / (2.0 * start);
 }
 
 void FlexibleArmProblem::buildVariables() {
@@ -461,10 +464,10 @@ void FlexibleArmProblem::evaluateConstraints(Evaluation& e, NlpEvaluation& out) 
     const double bound = e.x[bound_index_];
     for (Eigen::Index k : window_samples_) {
       const Eigen::Vector2d d = r.tip_deflection.col(k);
-      put(kEpigraphScale * (d.squaredNorm() - bound * bound),
-          e.gradients ? Eigen::RowVectorXd(2.0 * kEpigraphScale * d.transpose() * ds.dtip[static_cast<std::size_t>(k)])
+      put(epigraph_scale_ * (d.squaredNorm() - bound * bound),
+          e.gradients ? Eigen::RowVectorXd(2.0 * epigraph_scale_ * d.transpose() * ds.dtip[static_cast<std::size_t>(k)])
                       : Eigen::RowVectorXd());
-      if (e.gradients) out.jacobian(g - 1, bound_index_) = -2.0 * kEpigraphScale * bound;
+      if (e.gradients) out.jacobian(g - 1, bound_index_) = -2.0 * epigraph_scale_ * bound;
     }
   }
 }

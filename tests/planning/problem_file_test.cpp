@@ -123,7 +123,7 @@ TEST(ProblemFile, SeedFileLoadsWithTheReconstructedValues) {
   EXPECT_EQ(*spec.objective.window, (std::pair<double, double>{0, 2}));
 
   EXPECT_EQ(spec.simulation.max_steps, 200000);
-  EXPECT_EQ(spec.simulation.gradient, "finite_difference");
+  EXPECT_EQ(spec.simulation.gradient, "sensitivity");
   EXPECT_EQ(spec.optimizer.name, "nlopt:LD_SLSQP");
   EXPECT_EQ(std::get<long>(spec.optimizer.options.at("maxeval")), 40);
   EXPECT_DOUBLE_EQ(std::get<double>(spec.optimizer.options.at("fd_step")), 1e-3);

@@ -13,10 +13,12 @@
 // Objective form (objective.form): "direct" poses a peak objective as max_k d_k over the output
 // samples (the GA's form). "epigraph" (smooth, for gradient solvers) appends a variable s
 // ("peak_bound", m), minimizes s and adds, at every output sample t_k of the window,
-//        tip_bound@t_k = 1e6 (d_k² − s²) ≤ 0            (mm²: O(1)–O(10) on the seed case)
+//        tip_bound@t_k = (d_k² − s²) / (2 s_0) ≤ 0       (≈ d_k − s in m near the optimum;
+//                                                          s_0 = s's start, fixed)
 // and poses the torque limits per constraint-grid sample, −τ_max ≤ τ_j(t_k) ≤ τ_max, instead of
 // their max. At any x the smallest feasible s is the direct objective, so both forms have the
-// same optimum on the same grid. "auto" = epigraph when the optimizer uses gradients, the
+// same optimum on the same grid. "auto" = epigraph when the optimizer is an NLopt gradient
+// algorithm (SLSQP, MMA, ...; not Ipopt, whose barrier over thousands of rows stalls), the
 // objective is a peak and the durations are fixed (the sample count must not depend on x).
 //
 // Gradients (simulation.gradient = sensitivity): exact, by CVODES forward sensitivities of
@@ -101,6 +103,7 @@ class FlexibleArmProblem final : public PlanningProblem {
   int via_index_ = -1;         ///< first via variable
   int duration_index_ = -1;    ///< first free duration, or −1
   int bound_index_ = -1;       ///< s of the epigraph form, or −1
+  double epigraph_scale_ = 1.0;  ///< 1 / (2 s_0), s_0 = the start value of s
   bool exact_gradients_ = false;
   ObjectiveForm form_ = ObjectiveForm::Direct;
   SensitivityOptions sensitivity_;

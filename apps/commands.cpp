@@ -26,21 +26,14 @@ namespace fs = std::filesystem;
 // Shared helpers
 
 std::vector<std::string> problemSearchDirs() {
-  std::vector<std::string> dirs;
-  if (const char* env = std::getenv("FLEXPLAN_PROBLEMS_PATH")) {
-    std::string rest = env;
-    for (std::size_t colon; (colon = rest.find(':')) != std::string::npos; rest.erase(0, colon + 1))
-      if (colon > 0) dirs.push_back(rest.substr(0, colon));
-    if (!rest.empty()) dirs.push_back(rest);
-  }
-  dirs.push_back("problems");
+  return flexplan::problemSearchDirs({
 #ifdef FLEXPLAN_SOURCE_PROBLEMS
-  dirs.push_back(FLEXPLAN_SOURCE_PROBLEMS);
+      FLEXPLAN_SOURCE_PROBLEMS,
 #endif
 #ifdef FLEXPLAN_INSTALLED_PROBLEMS
-  dirs.push_back(FLEXPLAN_INSTALLED_PROBLEMS);
+      FLEXPLAN_INSTALLED_PROBLEMS,
 #endif
-  return dirs;
+  });
 }
 
 namespace {

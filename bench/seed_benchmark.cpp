@@ -1,28 +1,30 @@
 // Seed-case benchmarks on problems/yue2002-frm3.yaml (seed 001), each against a baseline measured
 // in the same run; a ratio table follows the Google Benchmark output.
 //   (a) one simulation: problem.evaluate(x0, false) at the start point
-//   (b) simulation + forward sensitivities: evaluate(x0, true) with simulation.gradient = sensitivity
-//   (c) gradient + Jacobian by central finite differences (FiniteDifferenceGradients, relative step
+//   (b) simulation + forward sensitivities: evaluate(x0, true) with simulation.gradient =
+//   sensitivity (c) gradient + Jacobian by central finite differences (FiniteDifferenceGradients,
+//   relative step
 //       1e-3 = the seed file's fd_step, one thread): 2n + 1 simulations
 //   (d) CVODES BDF2 at the seed tolerances vs fixed-step RK4 at the same maximum error of the tip
 //       deflection history, both measured against a BDF2 reference at rtol 1e-10
 //   (e) the GA with the seed settings (population 24, 200 generations) vs Ipopt with sensitivities
-//       until Ipopt's feasible objective reaches the GA's final one
+//       (obj_scaling_factor 100) until the best feasible point Ipopt has evaluated reaches the
+//       GA's final objective F_GA
 // Ratios use CPU time: every measured run is single-threaded (GA: FLEXPLAN_BENCH_THREADS = 1), and
 // on a shared machine the wall time mostly measures the other users. (e) uses the process CPU
 // clock (std::clock) around the GA and up to the Ipopt iteration that reaches F_GA.
-// Counters hold only values >= 1 (scaled units): Google Benchmark 1.7's console garbles smaller ones.
-// Environment: FLEXPLAN_BENCH_QUICK=1 (20 generations in (e)); FLEXPLAN_BENCH_PROBLEM (another
-// flexible-arm problem file); FLEXPLAN_BENCH_THREADS (GA evaluation threads, default 1: the
-// comparison is per core).
-#include <unistd.h>
-
+// Counters hold only values >= 1 (scaled units): Google Benchmark 1.7's console garbles smaller
+// ones. Environment: FLEXPLAN_BENCH_QUICK=1 (20 generations in (e)); FLEXPLAN_BENCH_PROBLEM
+// (another flexible-arm problem file); FLEXPLAN_BENCH_THREADS (GA evaluation threads, default 1:
+// the comparison is per core).
 #include <benchmark/benchmark.h>
 #include <fmt/format.h>
+#include <unistd.h>
 
+#include <chrono>
 #include <cmath>
-#include <ctime>
 #include <cstdlib>
+#include <ctime>
 #include <exception>
 #include <fstream>
 #include <limits>
@@ -58,10 +60,10 @@ bool quickMode() { return envOr("FLEXPLAN_BENCH_QUICK", "0") == "1"; }
 std::string problemPath() { return envOr("FLEXPLAN_BENCH_PROBLEM", FLEXPLAN_BENCH_SEED_PROBLEM); }
 long gaThreads() { return std::stol(envOr("FLEXPLAN_BENCH_THREADS", "1")); }
 
-constexpr long kGaPopulation = 24;            // seed GA settings
+constexpr long kGaPopulation = 24;  // seed GA settings
 long gaGenerations() { return quickMode() ? 20 : 200; }
-constexpr double kFdStep = 1e-3;              // the seed file's fd_step
-constexpr double kReferenceRtol = 1e-10;      // (d) reference
+constexpr double kFdStep = 1e-3;          // the seed file's fd_step
+constexpr double kReferenceRtol = 1e-10;  // (d) reference
 constexpr double kReferenceAtol = 1e-12;
 
 ProblemSpec seedSpec(const std::vector<std::string>& overrides) {
@@ -89,9 +91,11 @@ struct SeedProblems {
 const SeedProblems& seedProblems() {
   static const SeedProblems problems = [] {
     SeedProblems p;
-    p.values = std::make_unique<FlexibleArmProblem>(seedSpec({"simulation.gradient=finite_difference"}));
+    p.values =
+        std::make_unique<FlexibleArmProblem>(seedSpec({"simulation.gradient=finite_difference"}));
     try {
-      p.sensitivities = std::make_unique<FlexibleArmProblem>(seedSpec({"simulation.gradient=sensitivity"}));
+      p.sensitivities =
+          std::make_unique<FlexibleArmProblem>(seedSpec({"simulation.gradient=sensitivity"}));
     } catch (const std::exception& e) {
       p.sensitivity_error = e.what();
     }
@@ -104,7 +108,8 @@ const SeedProblems& seedProblems() {
 std::string sensitivitiesUnavailable() {
   const SeedProblems& p = seedProblems();
   if (!p.sensitivities) return "simulation.gradient = sensitivity rejected: " + p.sensitivity_error;
-  if (!p.sensitivities->providesGradients()) return "the arm problem provides no gradients yet (providesGradients() false)";
+  if (!p.sensitivities->providesGradients())
+    return "the arm problem provides no gradients yet (providesGradients() false)";
   return {};
 }
 
@@ -166,10 +171,16 @@ void BM_C_FiniteDifferenceGradient(benchmark::State& state) {
 class PrescribedMotionOde final : public OdeSystem {
  public:
   PrescribedMotionOde(const FlexibleChainModel& model, const JointMotionFn& motion)
-      : model_(model), motion_(motion), data_(model), q_(model.nq()), qd_(model.nq()), qdd_(model.nq()),
+      : model_(model),
+        motion_(motion),
+        data_(model),
+        q_(model.nq()),
+        qd_(model.nq()),
+        qdd_(model.nq()),
         no_tau_(0) {}
   int size() const override { return 2 * model_.nf(); }
-  void rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::VectorXd> ydot) override {
+  void rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
+           Eigen::Ref<Eigen::VectorXd> ydot) override {
     const int nf = model_.nf();
     motion_(t, q_, qd_, qdd_);
     ydot.head(nf) = y.tail(nf);
@@ -201,7 +212,9 @@ const MotionCase& motionCase() {
     m.trajectory = std::make_unique<QuarticQuinticTrajectory>(p.trajectoryParameters(x));
     const QuarticQuinticTrajectory* trajectory = m.trajectory.get();
     m.motion = [trajectory](double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> qd,
-                            Eigen::Ref<Eigen::VectorXd> qdd) { trajectory->evaluate(t, q, qd, qdd); };
+                            Eigen::Ref<Eigen::VectorXd> qdd) {
+      trajectory->evaluate(t, q, qd, qdd);
+    };
     m.times = uniformTimes(p.simulatedDuration(x), p.spec().simulation.output_dt);
     m.seed_options.rtol = p.spec().simulation.rtol;
     m.seed_options.atol = p.spec().simulation.atol;
@@ -245,7 +258,8 @@ TipRun runRk4(const MotionCase& c, double h) {
   PrescribedMotionOde ode(*c.model, c.motion);
   Rk4Options options;
   options.step = h;
-  const IntegrationResult r = Rk4Integrator(options).integrate(ode, 0.0, Eigen::VectorXd::Zero(ode.size()), c.times);
+  const IntegrationResult r =
+      Rk4Integrator(options).integrate(ode, 0.0, Eigen::VectorXd::Zero(ode.size()), c.times);
   return {tipHistory(c, r), r.stats, r.ok()};
 }
 
@@ -259,15 +273,15 @@ double maxError(const TipRun& run, const Eigen::Matrix2Xd& reference) {
 struct AccuracyStudy {
   double reference_peak = 0.0;
   long reference_steps = 0;
-  double bdf_error = kInf;     ///< the target
+  double bdf_error = kInf;  ///< the target
   long bdf_steps = 0;
-  double rk4_step = 0.0;       ///< largest step found with error <= bdf_error
+  double rk4_step = 0.0;  ///< largest step found with error <= bdf_error
   double rk4_error = kInf;
   long rk4_steps = 0;
-  double rk4_failing_step = 0.0;   ///< the bracket's other end (error > target)
+  double rk4_failing_step = 0.0;  ///< the bracket's other end (error > target)
   double rk4_failing_error = kInf;
   std::vector<std::pair<double, double>> trials;  ///< (h, error) in search order
-  std::string message;         ///< non-empty when the study failed
+  std::string message;                            ///< non-empty when the study failed
 };
 
 /// Largest RK4 step whose error is <= target: halving from the output spacing until the error
@@ -291,7 +305,8 @@ void searchRk4Step(const MotionCase& c, const Eigen::Matrix2Xd& reference, Accur
     std::tie(e_lo, steps_lo) = error(lo);
   }
   if (e_lo > target) {
-    s.message = fmt::format("RK4 did not reach the BDF error {:.3g} m down to h = {:.3g} s", target, lo);
+    s.message =
+        fmt::format("RK4 did not reach the BDF error {:.3g} m down to h = {:.3g} s", target, lo);
     return;
   }
   for (int i = 0; i < 6 && hi > lo; ++i) {
@@ -371,23 +386,76 @@ struct GaOutcome {
 };
 GaOutcome g_ga;
 
+/// Forwards to a problem and watches every evaluation for the first feasible point (violation <=
+/// tol) with objective <= target: the solver's best feasible objective reaches the target then,
+/// whether that point became an iterate or was only tried by a line search. Single-threaded use.
+class TargetWatch final : public NlpProblem {
+ public:
+  TargetWatch(const NlpProblem& inner, double target, double tol)
+      : inner_(inner), bounds_(ProblemBounds::of(inner)), target_(target), tol_(tol) {}
+
+  std::string name() const override { return inner_.name(); }
+  int numVariables() const override { return inner_.numVariables(); }
+  int numConstraints() const override { return inner_.numConstraints(); }
+  Eigen::VectorXd lowerBounds() const override { return bounds_.x_lo; }
+  Eigen::VectorXd upperBounds() const override { return bounds_.x_hi; }
+  Eigen::VectorXd startPoint() const override { return inner_.startPoint(); }
+  Eigen::VectorXd constraintLower() const override { return bounds_.g_lo; }
+  Eigen::VectorXd constraintUpper() const override { return bounds_.g_hi; }
+  std::vector<std::string> variableNames() const override { return inner_.variableNames(); }
+  std::vector<std::string> constraintNames() const override { return inner_.constraintNames(); }
+  bool providesGradients() const override { return inner_.providesGradients(); }
+  void evaluate(const Eigen::VectorXd& x, bool want_gradients, NlpEvaluation& out) const override {
+    inner_.evaluate(x, want_gradients, out);
+    ++evaluations_;
+    if (reached_ || !out.ok || out.objective > target_ || bounds_.violation(x, out) > tol_) return;
+    reached_ = true;
+    wall_to_target_ = secondsSince(wall0_);
+    cpu_to_target_ = cpuSeconds() - cpu0_;
+    objective_at_ = out.objective;
+    evaluations_at_ = evaluations_;
+  }
+
+  /// Restarts the clocks (call right before the solve).
+  void start() {
+    wall0_ = std::chrono::steady_clock::now();
+    cpu0_ = cpuSeconds();
+  }
+  bool reached() const { return reached_; }
+  double wallToTarget() const { return wall_to_target_; }
+  double cpuToTarget() const { return cpu_to_target_; }
+  double objectiveAt() const { return objective_at_; }
+  long evaluationsAt() const { return evaluations_at_; }
+
+ private:
+  const NlpProblem& inner_;
+  ProblemBounds bounds_;
+  double target_, tol_;
+  std::chrono::steady_clock::time_point wall0_ = std::chrono::steady_clock::now();
+  double cpu0_ = 0.0;
+  mutable bool reached_ = false;
+  mutable long evaluations_ = 0, evaluations_at_ = 0;
+  mutable double wall_to_target_ = 0.0, cpu_to_target_ = 0.0, objective_at_ = 0.0;
+};
+
 struct IpoptOutcome {
   bool ran = false;
   std::string unavailable;
   bool reached = false;
-  double time_to_target = 0.0;  ///< wall s, from Ipopt's start to the first feasible iterate <= F_GA
+  double time_to_target = 0.0;  ///< wall s, from Ipopt's start to the first feasible point <= F_GA
   double cpu_to_target = 0.0;   ///< process CPU s, the same span
   double objective_at = 0.0;
-  int iteration = 0;
+  long evaluations_at = 0;
   SolveResult result;
 };
 IpoptOutcome g_ipopt;
 
 void BM_E_Ga(benchmark::State& state) {
   guarded(state, [&] {
-    const ProblemSpec spec = seedSpec({"simulation.gradient=finite_difference", "optimizer.name=ga",
-                                       fmt::format("optimizer.options={{population: {}, generations: {}, threads: {}}}",
-                                                   kGaPopulation, gaGenerations(), gaThreads())});
+    const ProblemSpec spec =
+        seedSpec({"simulation.gradient=finite_difference", "optimizer.name=ga",
+                  fmt::format("optimizer.options={{population: {}, generations: {}, threads: {}}}",
+                              kGaPopulation, gaGenerations(), gaThreads())});
     const FlexibleArmProblem problem(spec);
     for (auto _ : state) {
       const double cpu0 = cpuSeconds();
@@ -396,7 +464,8 @@ void BM_E_Ga(benchmark::State& state) {
     }
     g_ga.ran = true;
     if (!isSuccess(g_ga.result.status))
-      return state.SkipWithError(fmt::format("GA: {}: {}", toString(g_ga.result.status), g_ga.result.message).c_str());
+      return state.SkipWithError(
+          fmt::format("GA: {}: {}", toString(g_ga.result.status), g_ga.result.message).c_str());
     state.counters["objective_um"] = 1e6 * g_ga.result.objective;
     state.counters["evaluations"] = double(g_ga.result.evaluations);
   });
@@ -413,27 +482,26 @@ void BM_E_IpoptToGaObjective(benchmark::State& state) {
     return state.SkipWithError(("(e) unavailable: " + g_ipopt.unavailable).c_str());
   }
   guarded(state, [&] {
-    const ProblemSpec spec = seedSpec({"simulation.gradient=sensitivity", "optimizer.name=ipopt",
-                                       "optimizer.options={max_iter: 300}"});
+    // obj_scaling_factor 100 as in the README's Ipopt run of the seed: with Ipopt's default
+    // scaling of the epigraph objective (s ≈ 7e-3 m) it stayed at the start point (measured:
+    // 300 iterations, 4 296 evaluations).
+    const ProblemSpec spec =
+        seedSpec({"simulation.gradient=sensitivity", "optimizer.name=ipopt",
+                  "optimizer.options={max_iter: 100, obj_scaling_factor: 100.0}"});
     const FlexibleArmProblem problem(spec);
-    const double target = g_ga.result.objective;
-    const double tol = spec.optimizer.max_violation;
+    TargetWatch watch(problem, g_ga.result.objective, spec.optimizer.max_violation);
     for (auto _ : state) {
-      g_ipopt.reached = false;
-      const double cpu0 = cpuSeconds();
-      g_ipopt.result = solve(problem, spec.optimizer, [&](const HistoryEntry& e) {
-        if (e.violation <= tol && e.objective <= target) {
-          g_ipopt.reached = true;
-          g_ipopt.time_to_target = e.elapsed_s;
-          g_ipopt.cpu_to_target = cpuSeconds() - cpu0;
-          g_ipopt.objective_at = e.objective;
-          g_ipopt.iteration = e.iteration;
-          return false;  // reached F_GA: the comparison needs no more
-        }
-        return true;
-      });
+      watch.start();
+      // Stops at the first iteration after the target was reached: the comparison needs no more.
+      g_ipopt.result =
+          solve(watch, spec.optimizer, [&](const HistoryEntry&) { return !watch.reached(); });
     }
     g_ipopt.ran = true;
+    g_ipopt.reached = watch.reached();
+    g_ipopt.time_to_target = watch.wallToTarget();
+    g_ipopt.cpu_to_target = watch.cpuToTarget();
+    g_ipopt.objective_at = watch.objectiveAt();
+    g_ipopt.evaluations_at = watch.evaluationsAt();
     state.counters["objective_um"] = 1e6 * g_ipopt.result.objective;
     state.counters["evaluations"] = double(g_ipopt.result.evaluations);
   });
@@ -496,7 +564,8 @@ std::string cpuModel() {
 }
 
 std::string ms(const Timing* t) {
-  return t ? fmt::format("{:9.1f} ms CPU ({:.1f} ms wall)", 1e3 * t->seconds, 1e3 * t->real_seconds) : "--";
+  return t ? fmt::format("{:9.1f} ms CPU ({:.1f} ms wall)", 1e3 * t->seconds, 1e3 * t->real_seconds)
+           : "--";
 }
 std::string ratio(const Timing* a, const Timing* b) {
   return a && b && b->seconds > 0 ? fmt::format("{:.2f}", a->seconds / b->seconds) : "unavailable";
@@ -515,7 +584,8 @@ void printTimings(const CollectingReporter& rep) {
     fmt::print("(b) unavailable: {}\n", rep.why("BM_B_SimulationWithSensitivities"));
   }
   fmt::print("(c) FD gradient + Jacobian, {} simulations          {}\n", 2 * n + 1, ms(c));
-  fmt::print("    (b)/(a) = {}   (c)/(b) = {}   (c)/(a) = {}\n", ratio(b, a), ratio(c, b), ratio(c, a));
+  fmt::print("    (b)/(a) = {}   (c)/(b) = {}   (c)/(a) = {}\n", ratio(b, a), ratio(c, b),
+             ratio(c, a));
 }
 
 void printAccuracy(const CollectingReporter& rep) {
@@ -527,14 +597,17 @@ void printAccuracy(const CollectingReporter& rep) {
   }
   const AccuracyStudy& s = accuracyStudy();
   const MotionCase& c = motionCase();
-  fmt::print("(d) tip-deflection error, max over the {} samples, against BDF2 rtol {:g} atol {:g} "
-             "(peak {:.4g} mm, {} steps)\n", c.times.size(), kReferenceRtol, kReferenceAtol,
-             1e3 * s.reference_peak, s.reference_steps);
+  fmt::print(
+      "(d) tip-deflection error, max over the {} samples, against BDF2 rtol {:g} atol {:g} "
+      "(peak {:.4g} mm, {} steps)\n",
+      c.times.size(), kReferenceRtol, kReferenceAtol, 1e3 * s.reference_peak, s.reference_steps);
   fmt::print("    BDF2 rtol {:g} atol {:g}: error {:.3e} m, {} steps, {}\n", c.seed_options.rtol,
              c.seed_options.atol, s.bdf_error, s.bdf_steps, ms(bdf));
-  fmt::print("    RK4 h = {:.4e} s: error {:.3e} m, {} steps, {}\n", s.rk4_step, s.rk4_error, s.rk4_steps, ms(rk4));
+  fmt::print("    RK4 h = {:.4e} s: error {:.3e} m, {} steps, {}\n", s.rk4_step, s.rk4_error,
+             s.rk4_steps, ms(rk4));
   const bool diverged = !(s.rk4_failing_error < 1e3 * s.bdf_error);
-  fmt::print("    next step tried h = {:.4e} s: error {:.3e} m{}\n", s.rk4_failing_step, s.rk4_failing_error,
+  fmt::print("    next step tried h = {:.4e} s: error {:.3e} m{}\n", s.rk4_failing_step,
+             s.rk4_failing_error,
              diverged ? " (diverges: RK4 is held by its stability limit, not by accuracy)" : "");
   fmt::print("    RK4 time / BDF time at equal error = {}\n", ratio(rk4, bdf));
   std::string trials;
@@ -548,33 +621,42 @@ void printOptimizers() {
     return;
   }
   const SolveResult& ga = g_ga.result;
-  fmt::print("(e) GA ({} x {} generations, {} thread(s)): {}, F_GA = {:.5g} mm (violation {:.2g}) in {:.1f} s CPU "
-             "({:.1f} s wall), {} evaluations\n", kGaPopulation, gaGenerations(), gaThreads(), toString(ga.status),
-             1e3 * ga.objective, ga.max_violation, g_ga.cpu_s, ga.wall_time_s, ga.evaluations);
+  fmt::print(
+      "(e) GA ({} x {} generations, {} thread(s)): {}, F_GA = {:.5g} mm (violation {:.2g}) in "
+      "{:.1f} s CPU "
+      "({:.1f} s wall), {} evaluations\n",
+      kGaPopulation, gaGenerations(), gaThreads(), toString(ga.status), 1e3 * ga.objective,
+      ga.max_violation, g_ga.cpu_s, ga.wall_time_s, ga.evaluations);
   if (!g_ipopt.ran) {
-    fmt::print("    Ipopt unavailable: {}\n", g_ipopt.unavailable.empty() ? "not run" : g_ipopt.unavailable);
+    fmt::print("    Ipopt unavailable: {}\n",
+               g_ipopt.unavailable.empty() ? "not run" : g_ipopt.unavailable);
     return;
   }
   const SolveResult& ip = g_ipopt.result;
   if (g_ipopt.reached) {
-    fmt::print("    Ipopt (sensitivities): feasible objective {:.5g} mm <= F_GA at iteration {}, after {:.2f} s CPU "
-               "({:.2f} s wall), {} evaluations in all\n", 1e3 * g_ipopt.objective_at, g_ipopt.iteration,
-               g_ipopt.cpu_to_target, g_ipopt.time_to_target, ip.evaluations);
-    fmt::print("    GA time / Ipopt time to F_GA = {:.2f} (CPU), {:.2f} (wall)\n", g_ga.cpu_s / g_ipopt.cpu_to_target,
-               ga.wall_time_s / g_ipopt.time_to_target);
+    fmt::print(
+        "    Ipopt (sensitivities): a feasible objective {:.5g} mm <= F_GA at evaluation {}, after "
+        "{:.2f} s CPU "
+        "({:.2f} s wall); stopped at iteration {} with {:.5g} mm (violation {:.2g})\n",
+        1e3 * g_ipopt.objective_at, g_ipopt.evaluations_at, g_ipopt.cpu_to_target,
+        g_ipopt.time_to_target, ip.iterations, 1e3 * ip.objective, ip.max_violation);
+    fmt::print("    GA time / Ipopt time to F_GA = {:.2f} (CPU), {:.2f} (wall)\n",
+               g_ga.cpu_s / g_ipopt.cpu_to_target, ga.wall_time_s / g_ipopt.time_to_target);
   } else {
-    fmt::print("    Ipopt (sensitivities) did not reach F_GA: {}, objective {:.5g} mm, violation {:.2g}, {} "
-               "iterations, {:.1f} s\n", toString(ip.status), 1e3 * ip.objective, ip.max_violation, ip.iterations,
-               ip.wall_time_s);
+    fmt::print(
+        "    Ipopt (sensitivities) did not reach F_GA: {}, objective {:.5g} mm, violation {:.2g}, "
+        "{} "
+        "iterations, {:.1f} s\n",
+        toString(ip.status), 1e3 * ip.objective, ip.max_violation, ip.iterations, ip.wall_time_s);
   }
 }
 
 void printSummary(const CollectingReporter& rep) {
   const SeedProblems& p = seedProblems();
-  fmt::print("\n== seed benchmark: {} ({} variables, {} constraints, start point) ==\n", problemPath(),
-             p.values->numVariables(), p.values->numConstraints());
-  fmt::print("machine: {} hardware threads, {}; mode: {}\n", std::thread::hardware_concurrency(), cpuModel(),
-             quickMode() ? "quick (FLEXPLAN_BENCH_QUICK=1)" : "full");
+  fmt::print("\n== seed benchmark: {} ({} variables, {} constraints, start point) ==\n",
+             problemPath(), p.values->numVariables(), p.values->numConstraints());
+  fmt::print("machine: {} hardware threads, {}; mode: {}\n", std::thread::hardware_concurrency(),
+             cpuModel(), quickMode() ? "quick (FLEXPLAN_BENCH_QUICK=1)" : "full");
   printTimings(rep);
   printAccuracy(rep);
   printOptimizers();

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Regenerates results/yue2002-frm3/compare/ (every optimizer on equal terms: same starts, same
 # tolerance, same wall-clock budget per run) and results/yue2002-frm3/sweep/ (segment duration ×
-# damping, solved by the file's SLSQP with exact gradients), with their tables and plots.
+# payload mass, solved by the file's SLSQP with exact gradients), with their tables and plots.
 # Run after scripts/build.sh. Takes about 15 minutes on 2 cores.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -15,4 +15,4 @@ $fp compare yue2002-frm3 --optimizers ipopt,nlopt:LD_SLSQP,nlopt:LN_COBYLA,ga --
 # 3 × 3 cases, 15 SLSQP iterations each, two cases at a time.
 $fp sweep yue2002-frm3 --quiet -j 2 --plot --set 'optimizer.options={maxeval: 15}' \
   --grid 'trajectory.segment_durations=[0.8, 0.8],[1.0, 1.0],[1.25, 1.25]' \
-  --grid 'robot.damping.beta=0:2e-4:3' --out "$out/sweep"
+  --grid 'robot.payload.mass=0.05,0.1,0.2' --out "$out/sweep"

@@ -18,8 +18,8 @@ and matplotlib from python3-numpy / python3-matplotlib):
         --stiffness 0.5,1,2 --durations 0.8,1,1.25 --maxeval 10 --out results/yue2002-frm3/python-sweep
 
 --maxeval is the optimizer's budget (SLSQP, the file's default: iterations, each one
-finite-difference gradient). The defaults (9 cases, maxeval 10: 170 model evaluations per
-case) took 3.4 CPU-minutes here, about 2 minutes on two idle cores (15 on a loaded machine).
+simulation with exact sensitivity gradients). The defaults (9 cases, maxeval 10) take a few
+minutes on two cores.
 """
 
 import argparse

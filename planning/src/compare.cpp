@@ -15,6 +15,7 @@
 
 #include <fmt/format.h>
 
+#include "flexplan/planning/gnuplot.hpp"
 #include "flexplan/planning/planning_problem.hpp"
 #include "flexplan/planning/problem_file.hpp"
 #include "flexplan/version.hpp"
@@ -688,21 +689,6 @@ constexpr std::array<const char*, 8> kColours{"#1f77b4", "#d62728", "#2ca02c", "
 
 const char* colour(std::size_t s) { return kColours[s % kColours.size()]; }
 
-std::string shellQuoted(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
-std::string gpString(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
-}
-
 /// gnuplot reads "NaN" as an undefined value and breaks the line there.
 std::string gpNumber(double v) {
   return std::isfinite(v) ? fmt::format("{:.10g}", v) : std::string("NaN");
@@ -750,18 +736,7 @@ std::vector<BandRow> band(const std::vector<const CompareRun*>& runs, bool time_
   return rows;
 }
 
-struct Figure {
-  std::string name;    ///< output stem and `figure` selector
-  std::string script;  ///< draws into "<name>.png.tmp"
-};
-
-std::string figureBlock(const Figure& f) {
-  return fmt::format(
-      "if (figure eq \"all\" || figure eq {0}) {{\n  reset\n"
-      "  set terminal pngcairo noenhanced size 900,600 font \"sans,10\"\n  set output {1}\n{2}  "
-      "unset output\n}}\n",
-      gpString(f.name), gpString(f.name + ".png.tmp"), f.script);
-}
+using Figure = GnuplotFigure;
 
 std::vector<std::vector<const CompareRun*>> runsByOptimizer(const CompareReport& report) {
   std::vector<std::vector<const CompareRun*>> out(report.options.optimizers.size());
@@ -869,55 +844,6 @@ Figure profileFigure(const fs::path& dir, const CompareReport& report) {
   return {"compare_profile", script};
 }
 
-std::string gnuplotCommand() {
-  const char* env = std::getenv("FLEXPLAN_GNUPLOT");
-  return env && *env ? env : "gnuplot";
-}
-
-std::pair<int, std::string> runCommand(const std::string& command) {
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (!pipe) return {-1, "cannot start a shell"};
-  std::string output;
-  std::array<char, 512> buffer{};
-  while (std::fgets(buffer.data(), static_cast<int>(buffer.size()), pipe)) output += buffer.data();
-  return {pclose(pipe), output};
-}
-
-PlotReport drawFigures(const fs::path& dir, std::vector<Figure> figures) {
-  PlotReport report;
-  std::erase_if(figures, [](const Figure& f) { return f.name.empty(); });
-  if (figures.empty()) return report;
-  std::string script =
-      "# flexplan compare plots; `gnuplot compare.gp` in this folder redraws them all,\n"
-      "# `gnuplot -e \"figure='compare_profile'\" compare.gp` one of them (as <name>.png.tmp).\n"
-      "if (!exists(\"figure\")) figure = \"all\"\n";
-  for (const Figure& f : figures) script += figureBlock(f);
-  writeFileAtomic(dir, "compare.gp", script);
-
-  const std::string gnuplot = gnuplotCommand();
-  if (runCommand("command -v " + shellQuoted(gnuplot)).first != 0) {
-    report.warnings.push_back(fmt::format("{} not found: no plots written", gnuplot));
-    return report;
-  }
-  for (const Figure& f : figures) {
-    const std::string png = f.name + ".png";
-    const auto [status, output] = runCommand(
-        fmt::format("cd {} && {} -e {} compare.gp", shellQuoted(dir.string()), shellQuoted(gnuplot),
-                    shellQuoted(fmt::format("figure='{}'", f.name))));
-    std::error_code ec;
-    if (status == 0 && fs::exists(dir / (png + ".tmp"))) {
-      fs::rename(dir / (png + ".tmp"), dir / png, ec);
-      if (!ec) {
-        report.files.push_back(png);
-        continue;
-      }
-    }
-    fs::remove(dir / (png + ".tmp"), ec);
-    report.warnings.push_back(fmt::format("gnuplot failed on {}: {}", png, trimmed(output)));
-  }
-  return report;
-}
-
 }  // namespace
 
 PlotReport writeCompareOutputs(const fs::path& dir, const CompareReport& report) {
@@ -925,8 +851,14 @@ PlotReport writeCompareOutputs(const fs::path& dir, const CompareReport& report)
   writeFileAtomic(dir, "compare_history.csv", compareHistoryCsvText(report));
   writeFileAtomic(dir, "compare.md", compareMarkdown(report));
   try {
-    return drawFigures(dir, {convergenceFigure(dir, report, false),
-                             convergenceFigure(dir, report, true), profileFigure(dir, report)});
+    return drawGnuplotFigures(
+        dir,
+        {"compare.gp",
+         "# flexplan compare plots; `gnuplot compare.gp` in this folder redraws them all,\n"
+         "# `gnuplot -e \"figure='compare_profile'\" compare.gp` one of them (as <name>.png.tmp).\n",
+         ""},
+        {convergenceFigure(dir, report, false), convergenceFigure(dir, report, true),
+         profileFigure(dir, report)});
   } catch (const std::exception& e) {
     PlotReport failed;
     failed.warnings.push_back(fmt::format("plots: {}", e.what()));

@@ -1,5 +1,7 @@
 #include "flexplan/planning/gradient_check.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -9,8 +11,6 @@
 #include <random>
 #include <stdexcept>
 
-#include <fmt/format.h>
-
 #include "flexplan/planning/nlp_tools.hpp"
 
 namespace flexplan {
@@ -18,7 +18,7 @@ namespace {
 
 using Stencil = VariableStep::Stencil;
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr int kLadderRungs = 7;          // relative steps 1e-2, 1e-3, ..., 1e-8
+constexpr int kLadderRungs = 7;  // relative steps 1e-2, 1e-3, ..., 1e-8
 constexpr double kLargestRelStep = 1e-2;
 
 // Offsets a, b from x_i at which F is evaluated (central: b ≈ −a; one-sided: b ≈ 2a), already
@@ -54,7 +54,8 @@ Eigen::VectorXd stacked(const NlpEvaluation& e) {
 }
 
 // Derivative from F(x) = f0, F(x + a) = fa, F(x + b) = fb. Central: (fa − fb) / (a − b).
-// One-sided (nodes 0, a, b): the second-order Lagrange weights, (−3 f0 + 4 fa − fb) / 2a for b = 2a.
+// One-sided (nodes 0, a, b): the second-order Lagrange weights, (−3 f0 + 4 fa − fb) / 2a for b =
+// 2a.
 Eigen::VectorXd derivative(const Rung& r, const Eigen::VectorXd& f0, const Eigen::VectorXd& fa,
                            const Eigen::VectorXd& fb) {
   if (r.stencil == Stencil::Central) return (fa - fb) / (r.a - r.b);
@@ -69,12 +70,16 @@ struct Blocks {
   std::vector<int> sizes;
   std::vector<double> value_scale;  ///< V_b: largest |value| or finite |bound| of its rows
 
-  /// The floor of d and e for block b in column i: kGradientCheckFloor · max(S, V_b / max(1, |x_i|)).
+  /// The floor of d and e for block b in column i: kGradientCheckFloor · max(S, V_b / max(1,
+  /// |x_i|)).
   double floor(std::size_t b, double derivative_scale, double xi) const {
-    return std::max(kGradientCheckFloor * std::max(derivative_scale, value_scale[b] / std::max(1.0, std::abs(xi))),
+    return std::max(kGradientCheckFloor *
+                        std::max(derivative_scale, value_scale[b] / std::max(1.0, std::abs(xi))),
                     std::numeric_limits<double>::min());
   }
-  std::size_t of(Eigen::Index row) const { return static_cast<std::size_t>(of_row[static_cast<std::size_t>(row)]); }
+  std::size_t of(Eigen::Index row) const {
+    return static_cast<std::size_t>(of_row[static_cast<std::size_t>(row)]);
+  }
 };
 
 Blocks blocksOf(const std::vector<std::string>& constraint_names) {
@@ -158,7 +163,8 @@ ColumnChoice chooseEstimates(const std::vector<Estimate>& e, const Blocks& block
   std::vector<double> pair(e.size() - 1);  // d(k, k + 1)
   for (Eigen::Index j = 0; j < rows; ++j) {
     const double floor = floors[blocks.of(j)];
-    for (std::size_t k = 0; k + 1 < e.size(); ++k) pair[k] = relativeError(e[k].value[j], e[k + 1].value[j], floor);
+    for (std::size_t k = 0; k + 1 < e.size(); ++k)
+      pair[k] = relativeError(e[k].value[j], e[k + 1].value[j], floor);
     std::pair<double, double> best{kInf, kInf};
     for (std::size_t k = 0; k < e.size(); ++k) {
       const double left = k > 0 ? pair[k - 1] : kInf;
@@ -174,22 +180,24 @@ ColumnChoice chooseEstimates(const std::vector<Estimate>& e, const Blocks& block
   return c;
 }
 
-void requireUsable(const NlpProblem& problem, const Eigen::VectorXd& x, const ProblemBounds& bounds) {
+void requireUsable(const NlpProblem& problem, const Eigen::VectorXd& x,
+                   const ProblemBounds& bounds) {
   if (!problem.providesGradients()) {
-    throw std::invalid_argument("checkGradients: problem " + problem.name() +
-                                " provides no gradients (providesGradients() is false): nothing to check");
+    throw std::invalid_argument(
+        "checkGradients: problem " + problem.name() +
+        " provides no gradients (providesGradients() is false): nothing to check");
   }
   const int n = problem.numVariables();
   if (x.size() != n) {
-    throw std::invalid_argument(fmt::format("checkGradients: x has {} entries, problem {} expects {}",
-                                            x.size(), problem.name(), n));
+    throw std::invalid_argument(fmt::format(
+        "checkGradients: x has {} entries, problem {} expects {}", x.size(), problem.name(), n));
   }
   const std::vector<std::string> names = problem.variableNames();
   for (Eigen::Index i = 0; i < x.size(); ++i) {
     if (x[i] >= bounds.x_lo[i] && x[i] <= bounds.x_hi[i]) continue;
-    throw std::invalid_argument(fmt::format("checkGradients: x[{}] ({}) = {} lies outside its bounds [{}, {}]",
-                                            i, names.at(static_cast<std::size_t>(i)), x[i],
-                                            bounds.x_lo[i], bounds.x_hi[i]));
+    throw std::invalid_argument(
+        fmt::format("checkGradients: x[{}] ({}) = {} lies outside its bounds [{}, {}]", i,
+                    names.at(static_cast<std::size_t>(i)), x[i], bounds.x_lo[i], bounds.x_hi[i]));
   }
 }
 
@@ -199,14 +207,16 @@ struct Plan {
   std::vector<Eigen::VectorXd> points;   ///< two per rung, in the order of `rungs`
 };
 
-Plan planPoints(const Eigen::VectorXd& x, const ProblemBounds& bounds, const GradientCheckOptions& options) {
+Plan planPoints(const Eigen::VectorXd& x, const ProblemBounds& bounds,
+                const GradientCheckOptions& options) {
   Plan plan;
   plan.rungs.resize(static_cast<std::size_t>(x.size()));
   const std::vector<double> rel = relativeSteps(options);
   for (Eigen::Index i = 0; i < x.size(); ++i) {
     if (bounds.x_lo[i] == bounds.x_hi[i]) continue;
     for (double r : rel) {
-      const auto rung = rungFor(x[i], bounds.x_lo[i], bounds.x_hi[i], r * std::max(1.0, std::abs(x[i])));
+      const auto rung =
+          rungFor(x[i], bounds.x_lo[i], bounds.x_hi[i], r * std::max(1.0, std::abs(x[i])));
       if (!rung) continue;
       plan.rungs[static_cast<std::size_t>(i)].push_back(*rung);
       for (double offset : {rung->a, rung->b}) {
@@ -244,8 +254,8 @@ bool differentiateColumn(const std::vector<Rung>& rungs, const NlpEvaluation* ev
     if (ea.ok && eb.ok) {
       estimates.push_back({rungs[r], derivative(rungs[r], f0, stacked(ea), stacked(eb))});
     } else {
-      step.note += fmt::format("{}step {:.1e} failed: {}", step.note.empty() ? "" : "; ", rungs[r].h,
-                               ea.ok ? eb.error : ea.error);
+      step.note += fmt::format("{}step {:.1e} failed: {}", step.note.empty() ? "" : "; ",
+                               rungs[r].h, ea.ok ? eb.error : ea.error);
     }
   }
   if (estimates.empty()) {
@@ -256,7 +266,8 @@ bool differentiateColumn(const std::vector<Rung>& rungs, const NlpEvaluation* ev
   summarizeColumn(estimates, choice, step);
   column = choice.value;
   agreements = choice.agreement;
-  for (Eigen::Index j = 0; j < steps.size(); ++j) steps[j] = estimates[choice.rung[std::size_t(j)]].rung.h;
+  for (Eigen::Index j = 0; j < steps.size(); ++j)
+    steps[j] = estimates[choice.rung[std::size_t(j)]].rung.h;
   return true;
 }
 
@@ -268,11 +279,14 @@ struct Numeric {
 };
 
 /// Every column from the plan's evaluations (in plan order); fills `steps` (n).
-Numeric differentiateAll(const Plan& plan, const std::vector<NlpEvaluation>& evals, const Eigen::VectorXd& x,
-                         const ProblemBounds& bounds, const Eigen::VectorXd& f0, const Blocks& blocks,
-                         const std::vector<std::string>& variable_names, std::vector<VariableStep>& steps) {
+Numeric differentiateAll(const Plan& plan, const std::vector<NlpEvaluation>& evals,
+                         const Eigen::VectorXd& x, const ProblemBounds& bounds,
+                         const Eigen::VectorXd& f0, const Blocks& blocks,
+                         const std::vector<std::string>& variable_names,
+                         std::vector<VariableStep>& steps) {
   const Eigen::Index n = x.size(), rows = f0.size();
-  Numeric num{Eigen::MatrixXd::Zero(rows, n), Eigen::MatrixXd::Zero(rows, n), Eigen::MatrixXd::Zero(rows, n),
+  Numeric num{Eigen::MatrixXd::Zero(rows, n), Eigen::MatrixXd::Zero(rows, n),
+              Eigen::MatrixXd::Zero(rows, n),
               std::vector<bool>(static_cast<std::size_t>(n), false)};
   steps.resize(static_cast<std::size_t>(n));
   const NlpEvaluation* next = evals.data();
@@ -284,8 +298,8 @@ Numeric differentiateAll(const Plan& plan, const std::vector<NlpEvaluation>& eva
       continue;
     }
     const std::vector<Rung>& rungs = plan.rungs[static_cast<std::size_t>(i)];
-    num.complete &= differentiateColumn(rungs, next, x[i], f0, blocks, step, num.value.col(i), num.step.col(i),
-                                        num.agreement.col(i));
+    num.complete &= differentiateColumn(rungs, next, x[i], f0, blocks, step, num.value.col(i),
+                                        num.step.col(i), num.agreement.col(i));
     next += 2 * rungs.size();
     num.differenced[static_cast<std::size_t>(i)] = step.stencil != Stencil::None;
   }
@@ -293,7 +307,8 @@ Numeric differentiateAll(const Plan& plan, const std::vector<NlpEvaluation>& eva
 }
 
 /// S_b of every block over the differenced columns.
-std::vector<double> blockScales(const Eigen::MatrixXd& analytic, const Numeric& num, const Blocks& blocks) {
+std::vector<double> blockScales(const Eigen::MatrixXd& analytic, const Numeric& num,
+                                const Blocks& blocks) {
   std::vector<double> scale(blocks.names.size(), 0.0);
   for (Eigen::Index i = 0; i < analytic.cols(); ++i) {
     if (!num.differenced[static_cast<std::size_t>(i)]) continue;
@@ -321,12 +336,18 @@ void compare(const Eigen::MatrixXd& analytic, const Numeric& num, const Blocks& 
     if (!num.differenced[static_cast<std::size_t>(i)]) continue;
     for (Eigen::Index j = 0; j < analytic.rows(); ++j) {
       GradientBlockReport& block = report.blocks[blocks.of(j)];
-      const double e = relativeError(analytic(j, i), num.value(j, i), blocks.floor(blocks.of(j), block.scale, report.x[i]));
+      const double e = relativeError(analytic(j, i), num.value(j, i),
+                                     blocks.floor(blocks.of(j), block.scale, report.x[i]));
       if (block.worst.column >= 0 && !(e > block.worst.relative_error)) continue;
-      block.worst = {static_cast<int>(j) - 1, static_cast<int>(i),
+      block.worst = {static_cast<int>(j) - 1,
+                     static_cast<int>(i),
                      j == 0 ? "objective" : constraint_names.at(static_cast<std::size_t>(j - 1)),
-                     variable_names.at(static_cast<std::size_t>(i)), analytic(j, i), num.value(j, i), e,
-                     num.step(j, i), num.agreement(j, i)};
+                     variable_names.at(static_cast<std::size_t>(i)),
+                     analytic(j, i),
+                     num.value(j, i),
+                     e,
+                     num.step(j, i),
+                     num.agreement(j, i)};
     }
   }
   for (GradientBlockReport& block : report.blocks) {
@@ -341,12 +362,15 @@ void compare(const Eigen::MatrixXd& analytic, const Numeric& num, const Blocks& 
 
 void GradientCheckOptions::validate() const {
   if (!(std::isfinite(tolerance) && tolerance > 0.0))
-    throw std::invalid_argument(fmt::format("GradientCheckOptions.tolerance: expected a finite value > 0, got {}", tolerance));
+    throw std::invalid_argument(fmt::format(
+        "GradientCheckOptions.tolerance: expected a finite value > 0, got {}", tolerance));
   if (!(std::isfinite(relative_step) && relative_step >= 0.0 && relative_step < 1.0))
     throw std::invalid_argument(fmt::format(
-        "GradientCheckOptions.relative_step: expected 0 (ladder) or a value in (0, 1), got {}", relative_step));
+        "GradientCheckOptions.relative_step: expected 0 (ladder) or a value in (0, 1), got {}",
+        relative_step));
   if (threads < 1)
-    throw std::invalid_argument(fmt::format("GradientCheckOptions.threads: expected an integer >= 1, got {}", threads));
+    throw std::invalid_argument(
+        fmt::format("GradientCheckOptions.threads: expected an integer >= 1, got {}", threads));
 }
 
 GradientCheckReport checkGradients(const NlpProblem& problem, const Eigen::VectorXd& x,
@@ -384,12 +408,14 @@ GradientCheckReport checkGradients(const NlpProblem& problem, const Eigen::Vecto
   setValueScales(blocks, f0, bounds);
   Eigen::MatrixXd analytic(1 + m, n);
   analytic << base.gradient.transpose(), base.jacobian;
-  const Numeric num = differentiateAll(plan, evals, x, bounds, f0, blocks, variable_names, report.steps);
+  const Numeric num =
+      differentiateAll(plan, evals, x, bounds, f0, blocks, variable_names, report.steps);
   compare(analytic, num, blocks, constraint_names, variable_names, report);
   report.numeric_gradient = num.value.row(0).transpose();
   report.numeric_jacobian = num.value.bottomRows(m);
-  report.passed = num.complete && std::all_of(report.blocks.begin(), report.blocks.end(),
-                                                 [](const GradientBlockReport& b) { return b.passed; });
+  report.passed =
+      num.complete && std::all_of(report.blocks.begin(), report.blocks.end(),
+                                  [](const GradientBlockReport& b) { return b.passed; });
   return report;
 }
 
@@ -406,9 +432,12 @@ std::string constraintGroup(const std::string& name) {
 
 std::vector<Eigen::VectorXd> randomPointsInBounds(const NlpProblem& problem, int count,
                                                   unsigned long seed, double spread) {
-  if (count < 0) throw std::invalid_argument(fmt::format("randomPointsInBounds: count must be >= 0, got {}", count));
+  if (count < 0)
+    throw std::invalid_argument(
+        fmt::format("randomPointsInBounds: count must be >= 0, got {}", count));
   if (!(spread > 0.0 && spread <= 1.0))
-    throw std::invalid_argument(fmt::format("randomPointsInBounds: spread must lie in (0, 1], got {}", spread));
+    throw std::invalid_argument(
+        fmt::format("randomPointsInBounds: spread must lie in (0, 1], got {}", spread));
   const ProblemBounds bounds = ProblemBounds::of(problem);
   const Eigen::VectorXd start = problem.startPoint().cwiseMax(bounds.x_lo).cwiseMin(bounds.x_hi);
   // Our own transform of the raw 64-bit draws (the std distributions are implementation-defined).
@@ -431,17 +460,22 @@ std::vector<Eigen::VectorXd> randomPointsInBounds(const NlpProblem& problem, int
 
 const char* toString(VariableStep::Stencil stencil) {
   switch (stencil) {
-    case Stencil::Central: return "central";
-    case Stencil::Forward: return "forward";
-    case Stencil::Backward: return "backward";
-    case Stencil::None: return "none";
+    case Stencil::Central:
+      return "central";
+    case Stencil::Forward:
+      return "forward";
+    case Stencil::Backward:
+      return "backward";
+    case Stencil::None:
+      return "none";
   }
   return "none";
 }
 
 std::string formatGradientReport(const GradientCheckReport& r) {
-  std::string s = fmt::format("gradient check of {}: {} variables, tolerance {:g}, {} evaluations\n",
-                              r.problem, r.x.size(), r.tolerance, r.evaluations);
+  std::string s =
+      fmt::format("gradient check of {}: {} variables, tolerance {:g}, {} evaluations\n", r.problem,
+                  r.x.size(), r.tolerance, r.evaluations);
   if (!r.error.empty()) return s + "  FAILED: " + r.error + "\n";
   std::size_t vw = 8, bw = 9, ow = 6;
   for (const VariableStep& v : r.steps) vw = std::max(vw, v.variable.size());
@@ -449,29 +483,34 @@ std::string formatGradientReport(const GradientCheckReport& r) {
     bw = std::max(bw, b.name.size());
     ow = std::max(ow, b.worst.output.size());
   }
-  s += fmt::format("  {:<{}} {:>14} {:<9} {:>10} {:>9}  {}\n", "variable", vw, "x", "stencil", "step", "agreement", "note");
+  s += fmt::format("  {:<{}} {:>14} {:<9} {:>10} {:>9}  {}\n", "variable", vw, "x", "stencil",
+                   "step", "agreement", "note");
   for (std::size_t i = 0; i < r.steps.size(); ++i) {
     const VariableStep& v = r.steps[i];
-    s += fmt::format("  {:<{}} {:>14.7g} {:<9} {:>10.2e} {:>9.1e}  {}\n", v.variable, vw, r.x[Eigen::Index(i)],
-                     toString(v.stencil), v.step, v.agreement, v.note);
+    s += fmt::format("  {:<{}} {:>14.7g} {:<9} {:>10.2e} {:>9.1e}  {}\n", v.variable, vw,
+                     r.x[Eigen::Index(i)], toString(v.stencil), v.step, v.agreement, v.note);
   }
-  s += fmt::format("  {:<{}} {:>5} {:>10} {:>10}  {:<{}} {:<{}} {:>14} {:>14} {:>9} {:>9}  {}\n", "block", bw,
-                   "rows", "scale", "worst err", "output", ow, "variable", vw, "analytic", "numeric", "step",
-                   "agreement", "result");
+  s += fmt::format("  {:<{}} {:>5} {:>10} {:>10}  {:<{}} {:<{}} {:>14} {:>14} {:>9} {:>9}  {}\n",
+                   "block", bw, "rows", "scale", "worst err", "output", ow, "variable", vw,
+                   "analytic", "numeric", "step", "agreement", "result");
   for (const GradientBlockReport& b : r.blocks) {
-    s += fmt::format("  {:<{}} {:>5} {:>10.3e} {:>10.2e}  {:<{}} {:<{}} {:>14.7g} {:>14.7g} {:>9.1e} {:>9.1e}  {}\n",
-                     b.name, bw, b.outputs, b.scale, b.worst.relative_error, b.worst.output, ow, b.worst.variable,
-                     vw, b.worst.analytic, b.worst.numeric, b.worst.step, b.worst.agreement,
-                     b.passed ? "ok" : "FAILED");
+    s += fmt::format(
+        "  {:<{}} {:>5} {:>10.3e} {:>10.2e}  {:<{}} {:<{}} {:>14.7g} {:>14.7g} {:>9.1e} {:>9.1e}  "
+        "{}\n",
+        b.name, bw, b.outputs, b.scale, b.worst.relative_error, b.worst.output, ow,
+        b.worst.variable, vw, b.worst.analytic, b.worst.numeric, b.worst.step, b.worst.agreement,
+        b.passed ? "ok" : "FAILED");
   }
-  s += fmt::format("  worst: {:.2e} at ({}, {}): analytic {:.9g}, numeric {:.9g}: {}\n", r.worst.relative_error,
-                   r.worst.output, r.worst.variable, r.worst.analytic, r.worst.numeric,
-                   r.passed ? "PASSED" : "FAILED");
+  s += fmt::format("  worst: {:.2e} at ({}, {}): analytic {:.9g}, numeric {:.9g}: {}\n",
+                   r.worst.relative_error, r.worst.output, r.worst.variable, r.worst.analytic,
+                   r.worst.numeric, r.passed ? "PASSED" : "FAILED");
   const bool noisy = std::any_of(r.steps.begin(), r.steps.end(),
                                  [&](const VariableStep& v) { return v.agreement > r.tolerance; });
   if (noisy) {
-    s += "  note: the finite differences themselves disagree between steps by more than the tolerance "
-         "(agreement); for a simulated problem, tighten the integrator (e.g. --set simulation.rtol=1e-10 "
+    s += "  note: the finite differences themselves disagree between steps by more than the "
+         "tolerance "
+         "(agreement); for a simulated problem, tighten the integrator (e.g. --set "
+         "simulation.rtol=1e-10 "
          "--set simulation.atol=1e-12) for a sharper check\n";
   }
   return s;

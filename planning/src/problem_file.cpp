@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -1278,6 +1279,19 @@ ProblemSpec loadProblemText(const std::string& yaml, const std::string& source_n
 
 ProblemSpec loadProblemFile(const std::string& path, const std::vector<std::string>& overrides) {
   return loadProblemText(readFile(path), path, overrides);
+}
+
+std::vector<std::string> problemSearchDirs(const std::vector<std::string>& built_in_dirs) {
+  std::vector<std::string> dirs;
+  if (const char* env = std::getenv("FLEXPLAN_PROBLEMS_PATH")) {
+    std::string rest = env;
+    for (std::size_t colon; (colon = rest.find(':')) != std::string::npos; rest.erase(0, colon + 1))
+      if (colon > 0) dirs.push_back(rest.substr(0, colon));
+    if (!rest.empty()) dirs.push_back(rest);
+  }
+  dirs.push_back("problems");
+  dirs.insert(dirs.end(), built_in_dirs.begin(), built_in_dirs.end());
+  return dirs;
 }
 
 std::vector<std::string> listProblems(const std::vector<std::string>& search_dirs) {

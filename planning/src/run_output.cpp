@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "flexplan/planning/gnuplot.hpp"
 #include "flexplan/planning/problem_file.hpp"
 #include "flexplan/version.hpp"
 
@@ -215,23 +216,6 @@ void writeSimulationSummaryJson(const fs::path& dir, const RunContext& context,
 
 namespace {
 
-/// Single-quoted for the shell.
-std::string shellQuoted(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
-/// Double-quoted gnuplot string (backslash escapes are processed inside "").
-std::string gpString(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
-}
-
 int columnIndex(const RunRecord& record, const std::string& name) {
   const auto it = std::find(record.columns.begin(), record.columns.end(), name);
   return it == record.columns.end() ? -1 : static_cast<int>(it - record.columns.begin());
@@ -244,19 +228,7 @@ int jointCount(const RunRecord& record) {
   return n;
 }
 
-struct Figure {
-  std::string name;    ///< output file stem, also the `figure` selector
-  std::string script;  ///< gnuplot commands that draw it into "<name>.png.tmp"
-  int width = 900;     ///< pixels
-  int height = 600;
-};
-
-std::string figureBlock(const Figure& f) {
-  return fmt::format(
-      "if (figure eq \"all\" || figure eq {0}) {{\n  reset\n  set datafile separator \",\"\n"
-      "  set terminal pngcairo noenhanced size {3},{4} font \"sans,10\"\n  set output {1}\n{2}  unset output\n}}\n",
-      gpString(f.name), gpString(f.name + ".png.tmp"), f.script, f.width, f.height);
-}
+using Figure = GnuplotFigure;
 
 /// Dashed horizontal lines at the finite bounds of `column`'s limits, as extra plot clauses.
 std::string limitClauses(const RunRecord& record, const std::string& column) {
@@ -420,27 +392,6 @@ Figure convergenceFigure(const SolveResult& result) {
   return {"convergence", s, 900, 800};
 }
 
-std::string gnuplotCommand() {
-  const char* env = std::getenv("FLEXPLAN_GNUPLOT");
-  return env && *env ? env : "gnuplot";
-}
-
-/// Runs `command` through the shell; returns (exit status, combined output).
-std::pair<int, std::string> runCommand(const std::string& command) {
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (!pipe) return {-1, "cannot start a shell"};
-  std::string output;
-  std::array<char, 512> buffer{};
-  while (std::fgets(buffer.data(), static_cast<int>(buffer.size()), pipe)) output += buffer.data();
-  const int status = pclose(pipe);
-  return {status, output};
-}
-
-std::string trimmed(std::string s) {
-  while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
-  return s;
-}
-
 }  // namespace
 
 PlotReport writePlots(const fs::path& dir, const RunRecord& record, const SolveResult* result) {
@@ -453,37 +404,13 @@ PlotReport writePlots(const fs::path& dir, const RunRecord& record, const SolveR
     }
     figures.push_back(framesFigure(dir, record));
     if (result) figures.push_back(convergenceFigure(*result));
-    std::erase_if(figures, [](const Figure& f) { return f.name.empty(); });
-    if (figures.empty()) return report;
-
-    std::string script =
-        "# flexplan plots; `gnuplot plots.gp` in this folder redraws them all,\n"
-        "# `gnuplot -e \"figure='joint1'\" plots.gp` one of them (as <name>.png.tmp).\n"
-        "if (!exists(\"figure\")) figure = \"all\"\n";
-    for (const Figure& f : figures) script += figureBlock(f);
-    writeFileAtomic(dir, "plots.gp", script);
-
-    const std::string gnuplot = gnuplotCommand();
-    if (runCommand("command -v " + shellQuoted(gnuplot)).first != 0) {
-      report.warnings.push_back(fmt::format("{} not found: no plots written", gnuplot));
-      return report;
-    }
-    for (const Figure& f : figures) {
-      const std::string png = f.name + ".png";
-      const auto [status, output] =
-          runCommand(fmt::format("cd {} && {} -e {} plots.gp", shellQuoted(dir.string()), shellQuoted(gnuplot),
-                                 shellQuoted(fmt::format("figure='{}'", f.name))));
-      std::error_code ec;
-      if (status == 0 && fs::exists(dir / (png + ".tmp"))) {
-        fs::rename(dir / (png + ".tmp"), dir / png, ec);
-        if (!ec) {
-          report.files.push_back(png);
-          continue;
-        }
-      }
-      fs::remove(dir / (png + ".tmp"), ec);
-      report.warnings.push_back(fmt::format("gnuplot failed on {}: {}", png, trimmed(output)));
-    }
+    report = drawGnuplotFigures(
+        dir,
+        {"plots.gp",
+         "# flexplan plots; `gnuplot plots.gp` in this folder redraws them all,\n"
+         "# `gnuplot -e \"figure='joint1'\" plots.gp` one of them (as <name>.png.tmp).\n",
+         "  set datafile separator \",\"\n"},
+        std::move(figures));
   } catch (const std::exception& e) {
     report.warnings.push_back(fmt::format("plots: {}", e.what()));
   }

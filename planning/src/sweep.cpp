@@ -25,6 +25,7 @@
 #include <thread>
 #include <utility>
 
+#include "flexplan/planning/gnuplot.hpp"
 #include "flexplan/planning/nlp_tools.hpp"
 #include "flexplan/planning/planning_problem.hpp"
 #include "flexplan/planning/problem_file.hpp"
@@ -879,31 +880,6 @@ SweepReport runSweep(const std::string& problem_path,
 
 namespace {
 
-std::string shellQuoted(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
-/// Double-quoted gnuplot string.
-std::string gpString(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c == '\n' ? ' ' : c;
-  }
-  return out + "\"";
-}
-
-std::pair<int, std::string> runCommand(const std::string& command) {
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (!pipe) return {-1, "cannot start a shell"};
-  std::string output;
-  std::array<char, 512> buffer{};
-  while (std::fgets(buffer.data(), static_cast<int>(buffer.size()), pipe)) output += buffer.data();
-  return {pclose(pipe), output};
-}
-
 /// Positions of an axis's values on the plot: the numbers themselves when every value is one,
 /// else 0, 1, 2, ... with the values as tick labels.
 struct PlotAxis {
@@ -1030,24 +1006,15 @@ PlotReport writeSweepPlot(const SweepReport& report, const std::vector<SweepAxis
         gpString(title), body);
     writeFileAtomic(dir, "sweep_plot.dat", data);
     writeFileAtomic(dir, "sweep.gp", script);
-    const char* env = std::getenv("FLEXPLAN_GNUPLOT");
-    const std::string gnuplot = env && *env ? env : "gnuplot";
-    if (runCommand("command -v " + shellQuoted(gnuplot)).first != 0) {
+    const std::string gnuplot = gnuplotCommand();
+    if (!gnuplotFound(gnuplot)) {
       out.warnings.push_back(fmt::format("{} not found: no sweep.png written", gnuplot));
       return out;
     }
-    const auto [status, output] = runCommand(
-        fmt::format("cd {} && {} sweep.gp", shellQuoted(dir.string()), shellQuoted(gnuplot)));
-    std::error_code ec;
-    if (status == 0 && fs::exists(dir / "sweep.png.tmp")) {
-      fs::rename(dir / "sweep.png.tmp", dir / "sweep.png", ec);
-      if (!ec) {
-        out.files.push_back("sweep.png");
-        return out;
-      }
-    }
-    fs::remove(dir / "sweep.png.tmp", ec);
-    out.warnings.push_back(fmt::format("gnuplot failed on sweep.png: {}", output));
+    if (const auto failure = renderGnuplotPng(dir, gnuplot, "sweep.gp", "sweep.png", ""))
+      out.warnings.push_back(fmt::format("gnuplot failed on sweep.png: {}", *failure));
+    else
+      out.files.push_back("sweep.png");
   } catch (const std::exception& e) {
     out.warnings.push_back(fmt::format("--plot: {}", e.what()));
   }

@@ -279,19 +279,19 @@ TEST(CompareOptimizers, TheSameOptionsGiveTheSameStartsAndGaResults) {
 }
 
 TEST(CompareOptimizers, ExtraVariablesOfOneFormKeepTheirOwnStart) {
-  // The seed arm, small: Ipopt gets the epigraph form (an extra "peak_bound"), COBYLA the direct
-  // max. Run 1 must share the common variables by name and leave peak_bound to Ipopt's problem.
+  // The seed arm, small: SLSQP gets the epigraph form (an extra "peak_bound"), COBYLA the direct
+  // max. Run 1 must share the common variables by name and leave peak_bound to SLSQP's problem.
   std::vector<std::string> sets = {"simulation.output_dt=0.01"};
   for (int i = 0; i < 3; ++i) sets.push_back("robot.links[" + std::to_string(i) + "].elements=1");
   const ProblemSpec spec = loadProblemFile(kSeedArm, sets);
   CompareOptions o;
-  o.optimizers = {"ipopt", "nlopt:LN_COBYLA"};
+  o.optimizers = {"nlopt:LD_SLSQP", "nlopt:LN_COBYLA"};
   o.runs = 2;
   o.budget = CompareBudget::parse("evaluations=1");  // only the start and its first gradient
   const CompareReport report = compareOptimizers(spec, o);
   ASSERT_EQ(report.runs.size(), 4u);
 
-  const CompareRun& ipopt = findRun(report, "ipopt", 1);
+  const CompareRun& ipopt = findRun(report, "nlopt:LD_SLSQP", 1);
   const CompareRun& cobyla = findRun(report, "nlopt:LN_COBYLA", 1);
   std::vector<std::string> shared;
   for (const std::string& name : cobyla.variable_names) {
@@ -299,15 +299,15 @@ TEST(CompareOptimizers, ExtraVariablesOfOneFormKeepTheirOwnStart) {
         ipopt.variable_names.end())
       shared.push_back(name);
   }
-  ASSERT_EQ(shared.size(), cobyla.variable_names.size());  // COBYLA's variables are all in Ipopt's
-  ASSERT_GT(ipopt.variable_names.size(), shared.size());   // and Ipopt has its epigraph bound too
+  ASSERT_EQ(shared.size(), cobyla.variable_names.size());  // COBYLA's variables are all in SLSQP's
+  ASSERT_GT(ipopt.variable_names.size(), shared.size());   // and SLSQP has its epigraph bound too
   EXPECT_EQ(valuesByName(ipopt, shared), valuesByName(cobyla, shared));
-  EXPECT_NE(valuesByName(ipopt, shared), valuesByName(findRun(report, "ipopt", 0), shared));
+  EXPECT_NE(valuesByName(ipopt, shared), valuesByName(findRun(report, "nlopt:LD_SLSQP", 0), shared));
   for (std::size_t i = 0; i < ipopt.variable_names.size(); ++i) {
     const std::string& name = ipopt.variable_names[i];
     if (std::find(shared.begin(), shared.end(), name) != shared.end()) continue;
     // Not perturbed: the same as in run 0, the problem's own start.
-    EXPECT_EQ(ipopt.start[Eigen::Index(i)], findRun(report, "ipopt", 0).start[Eigen::Index(i)])
+    EXPECT_EQ(ipopt.start[Eigen::Index(i)], findRun(report, "nlopt:LD_SLSQP", 0).start[Eigen::Index(i)])
         << name;
   }
 }

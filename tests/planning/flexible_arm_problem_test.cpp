@@ -313,7 +313,7 @@ INSTANTIATE_TEST_SUITE_P(
         GradientCase{"free_durations", {"trajectory.free_durations=true"}},
         GradientCase{"joint_goal_gravity", {"goal={q: [2.0, 0.9, 0.1]}", "robot.gravity=[0, -9.81]"}},
         GradientCase{"simultaneous", {"simulation.sensitivity.method=simultaneous"}}),
-    [](const ::testing::TestParamInfo<GradientCase>& info) { return info.param.label; });
+    [](const ::testing::TestParamInfo<GradientCase>& c) { return c.param.label; });
 
 // CVODES' own difference-quotient sensitivity rhs (kept for comparison) gives the same gradients.
 TEST(FlexibleArmProblem, DifferenceQuotientSensitivitiesAgreeWithExactOnes) {
@@ -436,7 +436,7 @@ INSTANTIATE_TEST_SUITE_P(
         SolverCase{"slsqp_sensitivity_direct", {"objective.form=direct", "optimizer.options={maxeval: 30}"}, 1.0},
         SolverCase{"cobyla", {"optimizer.name=nlopt:LN_COBYLA", "optimizer.options={maxeval: 100}"}, 1.0},
         SolverCase{"ga", {"optimizer.name=ga", "optimizer.options={population: 16, generations: 10}"}, 1.0}),
-    [](const ::testing::TestParamInfo<SolverCase>& info) { return info.param.label; });
+    [](const ::testing::TestParamInfo<SolverCase>& c) { return c.param.label; });
 
 }  // namespace
 }  // namespace flexplan

@@ -21,7 +21,8 @@ using testing::Hs71;
 /// the analytic derivatives (row −1: ∇f, else ∂g_row/∂x).
 class Altered final : public NlpProblem {
  public:
-  explicit Altered(const NlpProblem& inner) : inner_(inner), lo_(inner.lowerBounds()), hi_(inner.upperBounds()) {}
+  explicit Altered(const NlpProblem& inner)
+      : inner_(inner), lo_(inner.lowerBounds()), hi_(inner.upperBounds()) {}
   int row = 0, column = 0;
   double error = 0.0;
   Eigen::VectorXd lo_override, hi_override;
@@ -74,7 +75,7 @@ TEST(GradientCheck, Hs71AnalyticGradientsPassAtOneEMinus8) {
 TEST(GradientCheck, AWrongEntryFailsAndIsNamed) {
   Hs71 hs;
   Altered p(hs);
-  p.row = 1;        // ∂(norm)/∂x2 = 2 x2 = 8 at x below, made 8.01
+  p.row = 1;  // ∂(norm)/∂x2 = 2 x2 = 8 at x below, made 8.01
   p.column = 2;
   p.error = 0.01;
   const Eigen::Vector4d x(1.5, 4, 4, 1.5);
@@ -144,7 +145,8 @@ TEST(GradientCheck, StencilsStayInsideTheBounds) {
   EXPECT_EQ(r.steps[2].stencil, VariableStep::Stencil::Backward);
   EXPECT_EQ(r.steps[3].stencil, VariableStep::Stencil::Forward);
   // Near (not at) a bound, the central stencil is used while it fits.
-  const GradientCheckReport near = checkGradients(p, Eigen::Vector4d(1.0 + 5e-4, 4, 4, 2), {1e-8, 1e-3, 1});
+  const GradientCheckReport near =
+      checkGradients(p, Eigen::Vector4d(1.0 + 5e-4, 4, 4, 2), {1e-8, 1e-3, 1});
   EXPECT_EQ(near.steps[0].stencil, VariableStep::Stencil::Forward);
   EXPECT_EQ(near.steps[1].stencil, VariableStep::Stencil::Central);
   EXPECT_TRUE(near.passed) << formatGradientReport(near);
@@ -173,7 +175,8 @@ TEST(GradientCheck, FailedPerturbedPointsDropTheirRungs) {
   EXPECT_LE(r.steps[0].step, 1.5e-4);
   EXPECT_NE(r.steps[0].note.find("x0 too large"), std::string::npos) << r.steps[0].note;
   p.fail_above = 1.5;  // every x0 + h fails: the column cannot be checked, which fails the check
-  const GradientCheckReport none = checkGradients(p, Eigen::Vector4d(1.5, 4, 4, 1.5), {1e-8, 0.0, 1});
+  const GradientCheckReport none =
+      checkGradients(p, Eigen::Vector4d(1.5, 4, 4, 1.5), {1e-8, 0.0, 1});
   EXPECT_FALSE(none.passed);
   EXPECT_EQ(none.steps[0].stencil, VariableStep::Stencil::None);
 }
@@ -219,7 +222,8 @@ TEST(GradientCheck, FiniteDifferenceGradientsOfTheParkingProblemPassLoosely) {
                       {"simulation.output_dt=0.05", "simulation.constraint_dt=0.05"}));
   // The decorator's step sits above the integrator's noise (rtol 1e-9), like the solvers' fd_step.
   const FiniteDifferenceGradients fd(*problem, {1, 1e-3});
-  // Near the start, not at it: the start arrives at the goal, where goal_distance (a norm) has its kink.
+  // Near the start, not at it: the start arrives at the goal, where goal_distance (a norm) has its
+  // kink.
   const Eigen::VectorXd x = randomPointsInBounds(fd, 1, 5, 0.02).front();
   const GradientCheckReport r = checkGradients(fd, x, {5e-2, 0.0, 2});
   EXPECT_TRUE(r.passed) << formatGradientReport(r);

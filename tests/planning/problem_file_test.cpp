@@ -5,9 +5,11 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -626,6 +628,20 @@ TEST(ProblemFile, MobileKeysAreRejectedForAnArm) {
   EXPECT_EQ(objective.key_path, "objective.type");
   EXPECT_THAT(objective.detail, HasSubstr("planar_flexible_chain"));
   EXPECT_EQ(loadError(minimalPlus("objective: {scale: 10}\n")).key_path, "objective.scale");
+}
+
+
+TEST(ProblemFile, SearchDirsAreEnvThenWorkingDirThenBuiltIn) {
+  const char* old = std::getenv("FLEXPLAN_PROBLEMS_PATH");
+  const std::optional<std::string> previous = old ? std::optional<std::string>(old) : std::nullopt;
+  ::setenv("FLEXPLAN_PROBLEMS_PATH", "/a::/b/c:", 1);  // empty entries are skipped
+  const std::vector<std::string> with_env = problemSearchDirs({"/src/problems", "/share/problems"});
+  ::unsetenv("FLEXPLAN_PROBLEMS_PATH");
+  const std::vector<std::string> without_env = problemSearchDirs({"/src/problems"});
+  if (previous) ::setenv("FLEXPLAN_PROBLEMS_PATH", previous->c_str(), 1);
+  EXPECT_EQ(with_env,
+            (std::vector<std::string>{"/a", "/b/c", "problems", "/src/problems", "/share/problems"}));
+  EXPECT_EQ(without_env, (std::vector<std::string>{"problems", "/src/problems"}));
 }
 
 }  // namespace

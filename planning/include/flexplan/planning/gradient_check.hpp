@@ -29,10 +29,9 @@
 //   scale: round-off or integrator noise on an entry that is zero does not explode, and a block
 //   of exact zeros (q̇_min of a rest-to-rest motion) does not fail on noise. NaN or inf: e = inf.
 // Blocks: the objective, then the constraints grouped by name prefix (constraintGroup()).
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "flexplan/planning/nlp.hpp"
 
@@ -51,14 +50,14 @@ struct GradientCheckOptions {
 
 /// One compared entry of [∇f; ∂g/∂x].
 struct GradientEntry {
-  int row = -1;                ///< -1: the objective; else the constraint index
-  int column = -1;             ///< variable index; -1 when nothing was compared
-  std::string output;          ///< "objective" or the constraint's name
-  std::string variable;        ///< the variable's name
+  int row = -1;          ///< -1: the objective; else the constraint index
+  int column = -1;       ///< variable index; -1 when nothing was compared
+  std::string output;    ///< "objective" or the constraint's name
+  std::string variable;  ///< the variable's name
   double analytic = 0.0;
   double numeric = 0.0;
-  double relative_error = 0.0; ///< e above
-  double step = 0.0;           ///< h the numeric value was taken with
+  double relative_error = 0.0;  ///< e above
+  double step = 0.0;            ///< h the numeric value was taken with
   /// d of the numeric value against its better-agreeing ladder neighbour: its own relative
   /// uncertainty (0 with a single rung). An error near it is finite-difference noise, not a wrong
   /// gradient.
@@ -67,10 +66,10 @@ struct GradientEntry {
 
 /// The worst entry of one output block.
 struct GradientBlockReport {
-  std::string name;            ///< "objective" or the constraint group, e.g. "tau_peak"
-  int outputs = 0;             ///< rows in the block
-  double scale = 0.0;          ///< S_b
-  double value_scale = 0.0;    ///< V_b
+  std::string name;          ///< "objective" or the constraint group, e.g. "tau_peak"
+  int outputs = 0;           ///< rows in the block
+  double scale = 0.0;        ///< S_b
+  double value_scale = 0.0;  ///< V_b
   GradientEntry worst;
   bool passed = true;
 };
@@ -80,22 +79,23 @@ struct VariableStep {
   enum class Stencil { Central, Forward, Backward, None };
   std::string variable;
   Stencil stencil = Stencil::None;  ///< of the rung kept by most rows
-  double step = 0.0;           ///< h (absolute) kept by most rows; 0 with Stencil::None
-  double agreement = 0.0;      ///< median over the rows of the kept values' agreement d
-  std::string note;            ///< why not differenced, or which rungs failed
+  double step = 0.0;                ///< h (absolute) kept by most rows; 0 with Stencil::None
+  double agreement = 0.0;           ///< median over the rows of the kept values' agreement d
+  std::string note;                 ///< why not differenced, or which rungs failed
 };
 
 struct GradientCheckReport {
-  std::string problem;                  ///< problem.name()
-  Eigen::VectorXd x;                    ///< n
+  std::string problem;  ///< problem.name()
+  Eigen::VectorXd x;    ///< n
   double tolerance = 0.0;
-  std::string error;                    ///< the evaluation at x failed (nothing compared)
-  std::vector<VariableStep> steps;      ///< n
+  std::string error;                        ///< the evaluation at x failed (nothing compared)
+  std::vector<VariableStep> steps;          ///< n
   std::vector<GradientBlockReport> blocks;  ///< objective first, then constraint groups
-  GradientEntry worst;                  ///< worst over all blocks
+  GradientEntry worst;                      ///< worst over all blocks
   Eigen::VectorXd analytic_gradient, numeric_gradient;  ///< n
-  Eigen::MatrixXd analytic_jacobian, numeric_jacobian;  ///< m x n (numeric: 0 in undifferenced columns)
-  long evaluations = 0;                 ///< evaluate() calls made by the check
+  Eigen::MatrixXd analytic_jacobian,
+      numeric_jacobian;  ///< m x n (numeric: 0 in undifferenced columns)
+  long evaluations = 0;  ///< evaluate() calls made by the check
   /// Every compared entry within tolerance, the evaluation at x succeeded and every variable not
   /// fixed by its bounds could be differenced (a failed perturbed evaluation fails the check).
   bool passed = false;

@@ -166,34 +166,6 @@ void BM_C_FiniteDifferenceGradient(benchmark::State& state) {
 
 // ----------------------------------------------------------------------------------------- (d)
 
-/// y = (Φ, Φ̇): ẏ = (Φ̇, Φ̈(t, Φ, Φ̇)), the joints following the motion. The same system as the one
-/// simulatePrescribedMotion() integrates (internal to arm_simulation.cpp), for the RK4 baseline.
-class PrescribedMotionOde final : public OdeSystem {
- public:
-  PrescribedMotionOde(const FlexibleChainModel& model, const JointMotionFn& motion)
-      : model_(model),
-        motion_(motion),
-        data_(model),
-        q_(model.nq()),
-        qd_(model.nq()),
-        qdd_(model.nq()),
-        no_tau_(0) {}
-  int size() const override { return 2 * model_.nf(); }
-  void rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
-           Eigen::Ref<Eigen::VectorXd> ydot) override {
-    const int nf = model_.nf();
-    motion_(t, q_, qd_, qdd_);
-    ydot.head(nf) = y.tail(nf);
-    prescribedMotion(model_, data_, q_, qd_, qdd_, y.head(nf), y.tail(nf), ydot.tail(nf), no_tau_);
-  }
-
- private:
-  const FlexibleChainModel& model_;
-  const JointMotionFn& motion_;
-  FlexibleChainData data_;
-  Eigen::VectorXd q_, qd_, qdd_, no_tau_;
-};
-
 /// The start point's motion on the seed's output grid, with the seed's integrator settings.
 struct MotionCase {
   const FlexibleChainModel* model = nullptr;

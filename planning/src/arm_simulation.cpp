@@ -7,31 +7,20 @@
 #include "flexplan/dynamics/flexible_chain_derivatives.hpp"
 
 namespace flexplan {
+
+PrescribedMotionOde::PrescribedMotionOde(const FlexibleChainModel& model, const JointMotionFn& motion)
+    : model_(model), motion_(motion), data_(model), q_(model.nq()), qd_(model.nq()), qdd_(model.nq()),
+      no_tau_(0) {}
+
+void PrescribedMotionOde::rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
+                              Eigen::Ref<Eigen::VectorXd> ydot) {
+  const int nf = model_.nf();
+  motion_(t, q_, qd_, qdd_);
+  ydot.head(nf) = y.tail(nf);
+  prescribedMotion(model_, data_, q_, qd_, qdd_, y.head(nf), y.tail(nf), ydot.tail(nf), no_tau_);
+}
+
 namespace {
-
-// y = (Φ, Φ̇): ẏ = (Φ̇, Φ̈(t, Φ, Φ̇)) with the joints following the prescribed motion.
-class PrescribedMotionOde final : public OdeSystem {
- public:
-  PrescribedMotionOde(const FlexibleChainModel& model, const JointMotionFn& motion)
-      : model_(model), motion_(motion), data_(model), q_(model.nq()), qd_(model.nq()),
-        qdd_(model.nq()), no_tau_(0) {}
-
-  int size() const override { return 2 * model_.nf(); }
-
-  void rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
-           Eigen::Ref<Eigen::VectorXd> ydot) override {
-    const int nf = model_.nf();
-    motion_(t, q_, qd_, qdd_);
-    ydot.head(nf) = y.tail(nf);
-    prescribedMotion(model_, data_, q_, qd_, qdd_, y.head(nf), y.tail(nf), ydot.tail(nf), no_tau_);
-  }
-
- private:
-  const FlexibleChainModel& model_;
-  const JointMotionFn& motion_;
-  FlexibleChainData data_;
-  Eigen::VectorXd q_, qd_, qdd_, no_tau_;
-};
 
 class ForwardDynamicsOde final : public OdeSystem {
  public:

@@ -335,6 +335,7 @@ double FlexibleArmProblem::objectiveValue(const ArmResponse& r, double motion_en
 // One evaluate() call: the trajectory, its response and, with gradients, ∂p/∂x and the
 // sensitivities of the recorded histories (columns = sensitivity_variables_).
 struct FlexibleArmProblem::Evaluation {
+  Evaluation(const Eigen::VectorXd& point, bool with_gradients) : x(point), gradients(with_gradients) {}
   const Eigen::VectorXd& x;
   bool gradients = false;
   TrajectoryParameters params;
@@ -526,7 +527,7 @@ void FlexibleArmProblem::evaluate(const Eigen::VectorXd& x, bool want_gradients,
   out.has_gradients = false;
   out.constraints.resize(numConstraints());
   try {
-    Evaluation e{x, want_gradients && exact_gradients_};
+    Evaluation e(x, want_gradients && exact_gradients_);
     e.params = trajectoryParameters(x);
     e.motion_end = e.params.durations.sum();
     const std::vector<double> times = form_ == ObjectiveForm::Epigraph

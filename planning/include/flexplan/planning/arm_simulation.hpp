@@ -20,6 +20,24 @@ using JointMotionFn = std::function<void(double t, Eigen::Ref<Eigen::VectorXd> q
 /// τ (n) at time t.
 using JointTorqueFn = std::function<void(double t, Eigen::Ref<Eigen::VectorXd> tau)>;
 
+/// y = (Φ, Φ̇) ∈ R^(2 nf): ẏ = (Φ̇, Φ̈(t, Φ, Φ̇)) with the joints following the prescribed motion
+/// (prescribedMotion() of flexible_chain.hpp). What simulatePrescribedMotion() integrates; public
+/// so that other integrators (the RK4 baseline of the benchmarks) can integrate the same system.
+/// The model and the motion must outlive it; one instance per thread.
+class PrescribedMotionOde final : public OdeSystem {
+ public:
+  PrescribedMotionOde(const FlexibleChainModel& model, const JointMotionFn& motion);
+  int size() const override { return 2 * model_.nf(); }
+  void rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
+           Eigen::Ref<Eigen::VectorXd> ydot) override;
+
+ private:
+  const FlexibleChainModel& model_;
+  const JointMotionFn& motion_;
+  FlexibleChainData data_;
+  Eigen::VectorXd q_, qd_, qdd_, no_tau_;
+};
+
 /// Time histories at the sample times; K = times.size() columns. On an integration failure
 /// they hold the prefix reached (integration.status says why).
 struct ArmResponse {

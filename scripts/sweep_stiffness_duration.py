@@ -82,6 +82,7 @@ def solve_case(base, factor, duration, args):
     overrides = {f"robot.links[{i}].youngs_modulus": factor * base.get(f"robot.links[{i}].youngs_modulus")
                  for i in range(links)}
     overrides["trajectory.segment_durations"] = [duration] * segments
+    overrides["objective.window"] = None  # the whole motion, whatever its duration (the file says [0, 2])
     problem = base.with_overrides(overrides)
     start = problem.simulate()
     out = None

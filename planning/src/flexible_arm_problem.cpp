@@ -246,11 +246,20 @@ FlexibleArmProblem::GoalPosture FlexibleArmProblem::goalPosture(const Eigen::Vec
   return {ik.q, ik.margin, ik.dq_dphi, ik.dmargin_dphi};
 }
 
-TrajectoryParameters FlexibleArmProblem::trajectoryParameters(const Eigen::VectorXd& x) const {
+void FlexibleArmProblem::checkSize(const Eigen::VectorXd& x) const {
   if (x.size() != numVariables()) {
     throw std::invalid_argument("decision vector: expected " + std::to_string(numVariables()) +
                                 " entries, got " + std::to_string(x.size()));
   }
+}
+
+TrajectoryParameters FlexibleArmProblem::trajectoryParameters(const Eigen::VectorXd& x) const {
+  checkSize(x);
+  return trajectoryParameters(x, goalPosture(x));
+}
+
+TrajectoryParameters FlexibleArmProblem::trajectoryParameters(const Eigen::VectorXd& x,
+                                                              const GoalPosture& goal) const {
   const ProblemSpec& s = spec();
   const int n = model_.nq();
   const int vias = s.trajectory.via_points;
@@ -262,7 +271,7 @@ TrajectoryParameters FlexibleArmProblem::trajectoryParameters(const Eigen::Vecto
     p.via_q.col(k) = x.segment(via_index_ + 2 * n * k, n);
     p.via_qd.col(k) = x.segment(via_index_ + 2 * n * k + n, n);
   }
-  p.q_goal = goalPosture(x).q;
+  p.q_goal = goal.q;
   p.durations.resize(vias + 1);
   for (int k = 0; k <= vias; ++k) {
     p.durations[k] = duration_index_ >= 0 ? x[duration_index_ + k]
@@ -338,6 +347,7 @@ struct FlexibleArmProblem::Evaluation {
   Evaluation(const Eigen::VectorXd& point, bool with_gradients) : x(point), gradients(with_gradients) {}
   const Eigen::VectorXd& x;
   bool gradients = false;
+  GoalPosture goal;  ///< the IK at x, computed once
   TrajectoryParameters params;
   double motion_end = 0.0;
   Eigen::MatrixXd P;  ///< ∂p/∂x, parameterCount() x Ns
@@ -345,14 +355,13 @@ struct FlexibleArmProblem::Evaluation {
   ArmSensitivities sensitivities;
 };
 
-Eigen::MatrixXd FlexibleArmProblem::trajectoryJacobian(const Eigen::VectorXd& x) const {
+Eigen::MatrixXd FlexibleArmProblem::trajectoryJacobian(const GoalPosture& goal) const {
   const int n = model_.nq();
   const TrajectoryParameterLayout layout{n, spec().trajectory.via_points};
   Eigen::MatrixXd P = Eigen::MatrixXd::Zero(layout.size(), static_cast<Eigen::Index>(sensitivity_variables_.size()));
   for (Eigen::Index c = 0; c < P.cols(); ++c) {
     const int i = sensitivity_variables_[static_cast<std::size_t>(c)];
     if (i == redundancy_index_) {
-      const GoalPosture goal = goalPosture(x);
       for (int j = 0; j < n; ++j) P(layout.goal(j), c) = goal.dq_dphi[j];
     } else if (duration_index_ >= 0 && i >= duration_index_) {
       P(layout.duration(i - duration_index_), c) = 1.0;
@@ -456,9 +465,8 @@ void FlexibleArmProblem::evaluateConstraints(Evaluation& e, NlpEvaluation& out) 
     }
   }
   if (s.goal.kind == GoalSpec::Kind::Cartesian) {
-    const GoalPosture goal = goalPosture(e.x);
-    out.constraints[g] = goal.margin;
-    if (e.gradients && redundancy_index_ >= 0) out.jacobian(g, redundancy_index_) = goal.dmargin_dphi;
+    out.constraints[g] = e.goal.margin;
+    if (e.gradients && redundancy_index_ >= 0) out.jacobian(g, redundancy_index_) = e.goal.dmargin_dphi;
     ++g;
   }
   if (form_ == ObjectiveForm::Epigraph) {
@@ -527,14 +535,16 @@ void FlexibleArmProblem::evaluate(const Eigen::VectorXd& x, bool want_gradients,
   out.has_gradients = false;
   out.constraints.resize(numConstraints());
   try {
+    checkSize(x);
     Evaluation e(x, want_gradients && exact_gradients_);
-    e.params = trajectoryParameters(x);
+    e.goal = goalPosture(x);
+    e.params = trajectoryParameters(x, e.goal);
     e.motion_end = e.params.durations.sum();
     const std::vector<double> times = form_ == ObjectiveForm::Epigraph
                                           ? epigraph_times_
                                           : uniformTimes(simulatedEnd(e.motion_end), spec().simulation.output_dt);
     if (e.gradients) {
-      e.P = trajectoryJacobian(x);
+      e.P = trajectoryJacobian(e.goal);
       e.response = simulateWithSensitivities(e.params, e.P, times, e.sensitivities);
       out.gradient.setZero(numVariables());
       out.jacobian.setZero(numConstraints(), numVariables());

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "test_arms.hpp"
+
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -12,27 +14,8 @@
 namespace flexplan {
 namespace {
 
-FlexibleLinkParams aluminiumStrip(double length, int elements) {
-  FlexibleLinkParams link;
-  link.length = length;
-  link.elements = elements;
-  link.youngs_modulus = 7.1e10;
-  link.shear_modulus = 2.7e10;
-  link.density = 2700;
-  link.setRectangle(0.004, 0.012);
-  return link;
-}
-
-// The robot of problems/yue2002-frm3.yaml (4 elements per link: nf = 24).
-FlexibleChainParams seedArm() {
-  FlexibleChainParams p;
-  p.hub_inertia = {2.0e-3, 1.0e-3, 0.5e-3};
-  for (int i = 0; i < 3; ++i) p.links.push_back(aluminiumStrip(0.25, 4));
-  p.links[0].tip_mass = 0.14;
-  p.links[1].tip_mass = 0.14;
-  p.payload_mass = 0.10;
-  return p;
-}
+using testing::aluminiumStrip;
+using testing::seedArm;
 
 // Unequal links, element counts and rotary inertias, so index or ordering slips cannot cancel.
 FlexibleChainParams irregularArm() {

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "test_arms.hpp"
+
 #include <Eigen/Eigenvalues>
 
 #include <cmath>
@@ -14,26 +16,8 @@
 namespace flexplan {
 namespace {
 
-FlexibleLinkParams aluminiumStrip(double length, int elements) {
-  FlexibleLinkParams link;
-  link.length = length;
-  link.elements = elements;
-  link.youngs_modulus = 7.1e10;
-  link.shear_modulus = 2.7e10;
-  link.density = 2700;
-  link.setRectangle(0.004, 0.012);
-  return link;
-}
-
-FlexibleChainParams seedArm(int elements = 4) {
-  FlexibleChainParams p;
-  p.hub_inertia = {2.0e-3, 1.0e-3, 0.5e-3};
-  for (int i = 0; i < 3; ++i) p.links.push_back(aluminiumStrip(0.25, elements));
-  p.links[0].tip_mass = 0.14;
-  p.links[1].tip_mass = 0.14;
-  p.payload_mass = 0.10;
-  return p;
-}
+using testing::aluminiumStrip;
+using testing::seedArm;
 
 FlexibleChainParams singleLink(int elements) {
   FlexibleChainParams p;

@@ -12,28 +12,13 @@
 
 #include <gtest/gtest.h>
 
+#include "scoped_env.hpp"
+
 namespace flexplan {
 namespace {
 namespace fs = std::filesystem;
 
-/// Sets an environment variable for one scope, restoring the previous value after.
-class ScopedEnv {
- public:
-  ScopedEnv(const char* name, const char* value) : name_(name) {
-    if (const char* old = std::getenv(name)) previous_ = old;
-    ::setenv(name, value, 1);
-  }
-  ~ScopedEnv() {
-    if (previous_) ::setenv(name_, previous_->c_str(), 1);
-    else ::unsetenv(name_);
-  }
-  ScopedEnv(const ScopedEnv&) = delete;
-  ScopedEnv& operator=(const ScopedEnv&) = delete;
-
- private:
-  const char* name_;
-  std::optional<std::string> previous_;
-};
+using testing::ScopedEnv;
 
 class GnuplotTest : public ::testing::Test {
  protected:

@@ -2,6 +2,8 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include "scoped_env.hpp"
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -632,13 +634,15 @@ TEST(ProblemFile, MobileKeysAreRejectedForAnArm) {
 
 
 TEST(ProblemFile, SearchDirsAreEnvThenWorkingDirThenBuiltIn) {
-  const char* old = std::getenv("FLEXPLAN_PROBLEMS_PATH");
-  const std::optional<std::string> previous = old ? std::optional<std::string>(old) : std::nullopt;
-  ::setenv("FLEXPLAN_PROBLEMS_PATH", "/a::/b/c:", 1);  // empty entries are skipped
-  const std::vector<std::string> with_env = problemSearchDirs({"/src/problems", "/share/problems"});
-  ::unsetenv("FLEXPLAN_PROBLEMS_PATH");
-  const std::vector<std::string> without_env = problemSearchDirs({"/src/problems"});
-  if (previous) ::setenv("FLEXPLAN_PROBLEMS_PATH", previous->c_str(), 1);
+  std::vector<std::string> with_env, without_env;
+  {
+    const testing::ScopedEnv env("FLEXPLAN_PROBLEMS_PATH", "/a::/b/c:");  // empty entries are skipped
+    with_env = problemSearchDirs({"/src/problems", "/share/problems"});
+  }
+  {
+    const testing::ScopedEnv env("FLEXPLAN_PROBLEMS_PATH", nullptr);
+    without_env = problemSearchDirs({"/src/problems"});
+  }
   EXPECT_EQ(with_env,
             (std::vector<std::string>{"/a", "/b/c", "problems", "/src/problems", "/share/problems"}));
   EXPECT_EQ(without_env, (std::vector<std::string>{"problems", "/src/problems"}));

@@ -12,6 +12,8 @@
 #include <unistd.h>
 
 #include <gtest/gtest.h>
+
+#include "scoped_env.hpp"
 #include <nlohmann/json.hpp>
 
 #include "flexplan/version.hpp"
@@ -203,24 +205,7 @@ TEST_F(RunOutputTest, WriteIntoAFileThrowsAndLeavesNoTmp) {
   EXPECT_FALSE(anyTmpLeft());
 }
 
-/// Sets an environment variable for one scope, restoring the previous value after.
-class ScopedEnv {
- public:
-  ScopedEnv(const char* name, const char* value) : name_(name) {
-    if (const char* old = std::getenv(name)) previous_ = old;
-    ::setenv(name, value, 1);
-  }
-  ~ScopedEnv() {
-    if (previous_) ::setenv(name_, previous_->c_str(), 1);
-    else ::unsetenv(name_);
-  }
-  ScopedEnv(const ScopedEnv&) = delete;
-  ScopedEnv& operator=(const ScopedEnv&) = delete;
-
- private:
-  const char* name_;
-  std::optional<std::string> previous_;
-};
+using testing::ScopedEnv;
 
 bool haveGnuplot() { return std::system("command -v gnuplot > /dev/null 2>&1") == 0; }
 

@@ -80,7 +80,11 @@ class FlexibleArmProblem final : public PlanningProblem {
   void buildConstraints();
   double objectiveValue(const ArmResponse& response, double motion_end) const;
   /// ∂p/∂x for the sensitivity columns: parameterCount() x sensitivity_variables_.size().
-  Eigen::MatrixXd trajectoryJacobian(const Eigen::VectorXd& x) const;
+  Eigen::MatrixXd trajectoryJacobian(const GoalPosture& goal) const;
+  /// Throws std::invalid_argument unless x has numVariables() entries.
+  void checkSize(const Eigen::VectorXd& x) const;
+  /// trajectoryParameters(x) with the goal posture already solved for x.
+  TrajectoryParameters trajectoryParameters(const Eigen::VectorXd& x, const GoalPosture& goal) const;
   ArmResponse simulateWithSensitivities(const TrajectoryParameters& params, const Eigen::MatrixXd& P,
                                         const std::vector<double>& times,
                                         ArmSensitivities& sensitivities) const;

@@ -414,7 +414,10 @@ TEST_P(SolverOnSeed, ImprovesOnTheStraightLineWithinLimits) {
   EXPECT_LE(maxViolation(problem, result.x, end), 1e-5) << result.message;
   // With sensitivities the solver's values may come from a run whose steps the sensitivities'
   // error control chose: the same x then agrees to the integration tolerance, not bitwise.
-  EXPECT_NEAR(result.objective, end.objective, 1e-3 * std::abs(end.objective));
+  // Without sensitivities the same x gives the same simulation, bit for bit.
+  const bool sensitivities = problem.providesGradients() && usesGradients(problem.spec().optimizer.name);
+  const double agreement = sensitivities ? 1e-3 * std::abs(end.objective) : 1e-9;
+  EXPECT_NEAR(result.objective, end.objective, agreement);
   if (problem.objectiveForm() == FlexibleArmProblem::ObjectiveForm::Epigraph) {
     // The bound sits on the peak it bounds (within the solver's feasibility tolerance).
     EXPECT_NEAR(result.objective, end_peak, 2e-3 * end_peak) << result.message;

@@ -30,23 +30,23 @@ pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 add_library(flexplan_warnings INTERFACE)
 target_compile_options(flexplan_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
 
-# Each layer is a library of the sources in <layer>/src with public headers in <layer>/include.
+# Each layer is a library of the sources below its folder (sub-folders included), with the
+# headers beside them. Includes name the path from the repository root ("planning/nlp/nlp.hpp"),
+# which is also the installed layout below include/flexplan.
 function(flexplan_layer name)
   cmake_parse_arguments(ARG "" "" "PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
-  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/src/*.cpp)
-  if(NOT sources)  # a layer still being written: keep the build configurable
-    set(sources ${CMAKE_CURRENT_BINARY_DIR}/generated/empty_${name}.cpp)
-    file(WRITE ${sources} "")
-  endif()
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp)
   add_library(flexplan_${name} ${sources})
   add_library(flexplan::${name} ALIAS flexplan_${name})
   set_target_properties(flexplan_${name} PROPERTIES EXPORT_NAME ${name} OUTPUT_NAME flexplan_${name})
   target_include_directories(flexplan_${name} PUBLIC
-    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/${name}/include>
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
     $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/flexplan>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(flexplan_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS} $<BUILD_INTERFACE:flexplan_warnings>)
-  install(DIRECTORY ${name}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(DIRECTORY ${name}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/flexplan/${name}
+    FILES_MATCHING PATTERN "*.hpp")
 endfunction()
 
 configure_file(cmake/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/flexplan/version.hpp @ONLY)

@@ -11,12 +11,12 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "flexplan/dynamics/flexible_chain.hpp"
-#include "flexplan/planning/flexible_arm_problem.hpp"
-#include "flexplan/planning/gradient_check.hpp"
-#include "flexplan/planning/planning_problem.hpp"
-#include "flexplan/planning/problem_file.hpp"
-#include "flexplan/planning/run_output.hpp"
+#include "dynamics/flexible_chain/flexible_chain.hpp"
+#include "planning/nlp/gradient_check.hpp"
+#include "planning/robots/planning_problem.hpp"
+#include "planning/robots/robot_kind.hpp"
+#include "planning/io/problem_file.hpp"
+#include "planning/io/run_output.hpp"
 #include "progress.hpp"
 
 namespace flexplan::cli {
@@ -46,9 +46,13 @@ std::string problemPath(const std::string& name_or_path) {
   }
 }
 
+}  // namespace
+
 ProblemSpec loadSpec(const std::string& name_or_path, const std::vector<std::string>& overrides) {
   return loadProblemFile(problemPath(name_or_path), overrides);
 }
+
+namespace {
 
 /// Loads, checks the optimizer section early (an unknown NLopt algorithm is bad input) and
 /// poses the problem.
@@ -193,8 +197,12 @@ int runModes(const ModesOptions& options) {
                                    options.at.size()));
     q = Eigen::Map<const Eigen::VectorXd>(options.at.data(), q.size());
   }
-  const bool free = options.joints == "free";
-  std::vector<double> hz = flexibleChainModes(spec, q, free ? JointCondition::Free : JointCondition::Locked);
+  const RobotKind& kind = robotKind(spec.robot_type);
+  if (!kind.modes) {
+    throw UsageError(fmt::format("modes: robot.type {} has no flexible modes (kinds with modes: {})", kind.name,
+                                 robotKindsWith([](const RobotKind& k) { return bool(k.modes); })));
+  }
+  std::vector<double> hz = kind.modes(spec, {q, options.joints == "free"});
   if (options.count > 0 && hz.size() > static_cast<std::size_t>(options.count))
     hz.resize(static_cast<std::size_t>(options.count));
 

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "planning/io/problem_spec.hpp"
+
 namespace flexplan::cli {
 
 inline constexpr int kExitOk = 0;         ///< solved / feasible / command succeeded
@@ -64,6 +66,9 @@ struct SolveOptions {
 /// Problem directories searched for names, in order: $FLEXPLAN_PROBLEMS_PATH (colon-separated),
 /// ./problems, the source tree's and the installed problems/.
 std::vector<std::string> problemSearchDirs();
+
+/// The problem named or at `name_or_path`, with overrides applied (UsageError when not found).
+flexplan::ProblemSpec loadSpec(const std::string& name_or_path, const std::vector<std::string>& overrides);
 
 int runList();
 /// Without `gradients`: validate and print the resolved problem. With it: compare the problem's

@@ -6,8 +6,8 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
-#include "flexplan/planning/compare.hpp"
-#include "flexplan/planning/problem_file.hpp"
+#include "planning/studies/compare.hpp"
+#include "planning/io/problem_file.hpp"
 #include "progress.hpp"
 
 namespace flexplan::cli {

@@ -10,7 +10,8 @@
 
 #include "commands.hpp"
 #include "compare_command.hpp"
-#include "flexplan/planning/problem_file.hpp"
+#include "inspect_command.hpp"
+#include "planning/io/problem_file.hpp"
 #include "flexplan/version.hpp"
 #include "sweep_command.hpp"
 
@@ -97,6 +98,10 @@ int main(int argc, char** argv) {
   solve_cmd->add_option("--out", solve.out, "run folder (default: results/<name>/<optimizer>)");
   solve_cmd->add_flag("--quiet,-q", solve.quiet, "no progress line");
 
+  InspectOptions kinematics, dynamics;
+  auto* kinematics_cmd = addKinematicsCommand(app, kinematics);
+  auto* dynamics_cmd = addDynamicsCommand(app, dynamics);
+
   SweepCommandOptions sweep;
   auto* sweep_cmd = addSweepCommand(app, sweep);
 
@@ -114,6 +119,8 @@ int main(int argc, char** argv) {
     if (list->parsed()) return runList();
     if (check_cmd->parsed()) return runCheck(check);
     if (modes_cmd->parsed()) return runModes(modes);
+    if (kinematics_cmd->parsed()) return runKinematics(kinematics);
+    if (dynamics_cmd->parsed()) return runDynamics(dynamics);
     if (sim_cmd->parsed()) return runSimulate(sim);
     if (solve_cmd->parsed()) return runSolve(solve);
     if (sweep_cmd->parsed()) return runSweepCommand(sweep);

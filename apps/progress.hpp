@@ -7,7 +7,7 @@
 #include <chrono>
 #include <csignal>
 
-#include "flexplan/planning/nlp.hpp"
+#include "planning/nlp/nlp.hpp"
 
 namespace flexplan::cli {
 

@@ -12,8 +12,8 @@
 #include <cstdio>
 #include <stdexcept>
 
-#include "flexplan/planning/problem_file.hpp"
-#include "flexplan/planning/sweep.hpp"
+#include "planning/io/problem_file.hpp"
+#include "planning/studies/sweep.hpp"
 
 namespace flexplan::cli {
 namespace {

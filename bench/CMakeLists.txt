@@ -1,4 +1,4 @@
-# Google Benchmark programs (DESIGN.md, "Performance stance"): each prints ratios against a
+# Google Benchmark programs: each prints ratios against a
 # baseline measured in the same run. Not tests: no thresholds, run by scripts/run-benchmarks.sh.
 find_package(benchmark CONFIG)
 if(NOT benchmark_FOUND)
@@ -10,3 +10,12 @@ add_executable(seed_benchmark seed_benchmark.cpp)
 target_link_libraries(seed_benchmark PRIVATE flexplan::planning benchmark::benchmark fmt::fmt flexplan_warnings)
 target_compile_definitions(seed_benchmark PRIVATE
   FLEXPLAN_BENCH_SEED_PROBLEM="${PROJECT_SOURCE_DIR}/problems/yue2002-frm3.yaml")
+
+# Our RNEA against Orocos KDL's ChainIdSolver_RNE on the same chain and states.
+find_package(orocos_kdl CONFIG)
+if(orocos_kdl_FOUND AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/serial_chain_benchmark.cpp)
+  add_executable(serial_chain_benchmark serial_chain_benchmark.cpp)
+  target_include_directories(serial_chain_benchmark SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+  target_link_libraries(serial_chain_benchmark PRIVATE flexplan::dynamics ${orocos_kdl_LIBRARIES}
+    benchmark::benchmark flexplan_warnings)
+endif()

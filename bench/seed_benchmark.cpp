@@ -35,15 +35,15 @@
 #include <utility>
 #include <vector>
 
-#include "flexplan/dynamics/flexible_chain.hpp"
-#include "flexplan/integrators/cvodes_integrator.hpp"
-#include "flexplan/integrators/ode_system.hpp"
-#include "flexplan/integrators/rk4_integrator.hpp"
-#include "flexplan/planning/arm_simulation.hpp"
-#include "flexplan/planning/flexible_arm_problem.hpp"
-#include "flexplan/planning/nlp_tools.hpp"
-#include "flexplan/planning/problem_file.hpp"
-#include "flexplan/planning/trajectory.hpp"
+#include "dynamics/flexible_chain/flexible_chain.hpp"
+#include "integrators/cvodes_integrator.hpp"
+#include "integrators/ode_system.hpp"
+#include "integrators/rk4_integrator.hpp"
+#include "planning/robots/planar_flexible_chain/arm_simulation.hpp"
+#include "planning/robots/planar_flexible_chain/flexible_arm_problem.hpp"
+#include "planning/nlp/nlp_tools.hpp"
+#include "planning/io/problem_file.hpp"
+#include "planning/trajectory/trajectory.hpp"
 
 namespace {
 

@@ -18,9 +18,9 @@
 #include <string>
 #include <vector>
 
-#include "flexplan/planning/nlp.hpp"
-#include "flexplan/planning/planning_problem.hpp"
-#include "flexplan/planning/problem_spec.hpp"
+#include "planning/nlp/nlp.hpp"
+#include "planning/robots/planning_problem.hpp"
+#include "planning/io/problem_spec.hpp"
 
 namespace flexplan::python {
 

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "bindings.hpp"
-#include "flexplan/planning/compare.hpp"
+#include "planning/studies/compare.hpp"
 
 namespace flexplan::python {
 namespace {

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "bindings.hpp"
-#include "flexplan/planning/problem_file.hpp"
+#include "planning/io/problem_file.hpp"
 #include "flexplan/version.hpp"
 
 namespace flexplan::python {

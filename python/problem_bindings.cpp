@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "bindings.hpp"
-#include "flexplan/planning/nlp_tools.hpp"
-#include "flexplan/planning/problem_file.hpp"
+#include "planning/nlp/nlp_tools.hpp"
+#include "planning/io/problem_file.hpp"
 
 namespace flexplan::python {
 
@@ -360,8 +360,8 @@ void bindTrajectory(py::module_& m) {
             py::list out;
             for (const RobotFrame& f : t.record->frames) {
               py::list lines;
-              for (const Eigen::Matrix2Xd& l : f.polylines)
-                lines.append(toNumpy(Eigen::MatrixXd(l)));
+              for (const Eigen::Matrix3Xd& l : f.polylines)
+                lines.append(toNumpy(t.record->planar ? Eigen::MatrixXd(l.topRows<2>()) : Eigen::MatrixXd(l)));
               py::dict d;
               d["t"] = f.t;
               d["polylines"] = lines;
@@ -369,25 +369,33 @@ void bindTrajectory(py::module_& m) {
             }
             return out;
           },
-          "Drawings at a few instants: [{'t': s, 'polylines': [2 x K arrays (x; y), ...]}].")
+          "Drawings at a few instants: [{'t': s, 'polylines': [2 x K arrays (x; y) for planar robots,\n"
+          "3 x K (x; y; z) otherwise, ...]}].")
       .def_property_readonly(
           "obstacles",
           [](const Trajectory& t) {
             py::list out;
-            for (const Circle& c : t.record->obstacles)
-              out.append(py::make_tuple(c.center.x(), c.center.y(), c.radius));
+            for (const ObstacleSpec& o : t.record->obstacles) {
+              py::dict d;
+              d["shape"] = toString(o.shape);
+              d["center"] = py::make_tuple(o.center.x(), o.center.y(), o.center.z());
+              d["radius"] = o.radius;
+              d["half_extents"] = py::make_tuple(o.half_extents.x(), o.half_extents.y(), o.half_extents.z());
+              out.append(d);
+            }
             return out;
           },
-          "Circular obstacles as (x, y, radius) in m.")
+          "Obstacles: [{'shape': 'sphere' | 'box' | 'cylinder', 'center': (x, y, z), 'radius': r,\n"
+          "'half_extents': (hx, hy, hz)}] in m.")
       .def_property_readonly(
           "targets",
           [](const Trajectory& t) {
             py::list out;
-            for (const Eigen::Vector2d& p : t.record->targets)
-              out.append(py::make_tuple(p.x(), p.y()));
+            for (const Eigen::Vector3d& p : t.record->targets)
+              out.append(t.record->planar ? py::make_tuple(p.x(), p.y()) : py::make_tuple(p.x(), p.y(), p.z()));
             return out;
           },
-          "Points to mark in drawings (start, goal) as (x, y) in m.")
+          "Points to mark in drawings (start, goal): (x, y) for planar robots, else (x, y, z), in m.")
       .def("__getitem__",
            [](const Trajectory& t, const std::string& c) { return column(*t.record, c); })
       .def("__contains__",

@@ -16,8 +16,8 @@
 #include <vector>
 
 #include "bindings.hpp"
-#include "flexplan/planning/problem_file.hpp"
-#include "flexplan/planning/run_output.hpp"
+#include "planning/io/problem_file.hpp"
+#include "planning/io/run_output.hpp"
 
 namespace flexplan::python {
 namespace {

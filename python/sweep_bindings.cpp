@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "bindings.hpp"
-#include "flexplan/planning/sweep.hpp"
+#include "planning/studies/sweep.hpp"
 
 namespace flexplan::python {
 namespace {

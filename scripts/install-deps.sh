@@ -10,6 +10,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   pybind11-dev python3-dev python3-numpy python3-matplotlib
   gnuplot-nox
+  liborocos-kdl-dev
 )
 
 missing=()

@@ -1,5 +1,5 @@
 // Tests of CvodesIntegrator against analytic solutions and of its failure reporting.
-#include "flexplan/integrators/cvodes_integrator.hpp"
+#include "integrators/cvodes_integrator.hpp"
 
 #include <algorithm>
 #include <array>

@@ -1,6 +1,6 @@
 // Tests of the fixed-step RK4 baseline: accuracy, 4th-order convergence, landing on samples,
 // and the same failure reporting as the CVODES back-end.
-#include "flexplan/integrators/rk4_integrator.hpp"
+#include "integrators/rk4_integrator.hpp"
 
 #include <cmath>
 #include <functional>

@@ -1,0 +1,394 @@
+#include "dynamics/flexible_chain/flexible_chain.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+#include "dynamics/flexible_chain/flexible_chain_kinematics.hpp"
+
+namespace flexplan {
+namespace {
+
+// 4-point Gauss–Legendre on [0, 1]: exact for polynomials of degree <= 7.
+constexpr double kGaussNodes[4] = {0.0694318442029737, 0.3300094782075719, 0.6699905217924281,
+                                   0.9305681557970263};
+constexpr double kGaussWeights[4] = {0.1739274225687269, 0.3260725774312731, 0.3260725774312731,
+                                     0.1739274225687269};
+
+Eigen::Vector4d hermiteShape(double xi, double l) {
+  const double xi2 = xi * xi;
+  const double xi3 = xi2 * xi;
+  return {1.0 - 3.0 * xi2 + 2.0 * xi3, l * (xi - 2.0 * xi2 + xi3), 3.0 * xi2 - 2.0 * xi3,
+          l * (-xi2 + xi3)};
+}
+
+Eigen::Matrix4d elementStiffness(double EI, double l) {
+  Eigen::Matrix4d k;
+  k << 12, 6 * l, -12, 6 * l,  //
+      6 * l, 4 * l * l, -6 * l, 2 * l * l,  //
+      -12, -6 * l, 12, -6 * l,  //
+      6 * l, 2 * l * l, -6 * l, 4 * l * l;
+  return k * (EI / (l * l * l));
+}
+
+using detail::perp;
+using detail::rotation;
+using detail::tipMass;
+
+void requireSize(const char* what, Eigen::Index actual, Eigen::Index expected) {
+  if (actual != expected) {
+    throw std::invalid_argument(std::string("flexible chain: ") + what + " must have " +
+                                std::to_string(expected) + " entries, got " +
+                                std::to_string(actual));
+  }
+}
+
+// Transverse displacement and its rate at a quadrature point of `link`'s element.
+struct LocalDeflection {
+  double v = 0.0;
+  double vd = 0.0;
+};
+
+LocalDeflection deflectionAt(const FlexibleChainModel& model, const FlexibleChainModel::QuadraturePoint& pt,
+                             const Eigen::Ref<const Eigen::VectorXd>& phi,
+                             const Eigen::Ref<const Eigen::VectorXd>& phid) {
+  LocalDeflection d;
+  for (int k = 0; k < 4; ++k) {
+    const int dof = model.elementDof(pt.link, pt.element, k);
+    if (dof < 0) continue;
+    d.v += pt.shape[k] * phi[dof];
+    d.vd += pt.shape[k] * phid[dof];
+  }
+  return d;
+}
+
+// Visits every mass point of the chain with its mass, its Jacobian J = ∂r/∂z and its acceleration
+// bias J̇ż, walking the kinematic recursion from the base: `visit(m, r, J, a_bias)`. A point of
+// link i depends only on q and on Φ_1..Φ_i, the first `active` coordinates of z, so J is passed
+// as its 2 x active leading block (the rest is zero) — about half the work of the full block.
+template <class Visitor>
+void sweepMassPoints(const FlexibleChainModel& model, FlexibleChainData& data,
+                     const Eigen::Ref<const Eigen::VectorXd>& z,
+                     const Eigen::Ref<const Eigen::VectorXd>& zd, Visitor&& visit) {
+  const int n = model.nq();
+  const auto phi = z.tail(model.nf());
+  const auto phid = zd.tail(model.nf());
+  Eigen::Vector2d origin = Eigen::Vector2d::Zero();
+  Eigen::Vector2d origin_bias = Eigen::Vector2d::Zero();
+  data.J_origin.setZero();
+  const auto& points = model.quadrature();
+  std::size_t next_point = 0;  // points are stored link by link, base first
+  int active = n;
+  auto point_kinematics = [&](const Eigen::Matrix2d& R, const Eigen::RowVectorXd& dpsi,
+                              double psid, const Eigen::Vector2d& p, double vd,
+                              Eigen::Vector2d& r, Eigen::Vector2d& bias) {
+    const Eigen::Vector2d Rp = R * p;
+    r = origin + Rp;
+    data.J.leftCols(active).noalias() =
+        data.J_origin.leftCols(active) + perp(Rp) * dpsi.head(active);
+    // r̈ bias: Ö_bias − R p ψ̇² + 2 ψ̇ R S ṗ, with ṗ = (0, v̇) so R S ṗ = −v̇ R e_x.
+    bias = origin_bias - Rp * (psid * psid) - 2.0 * psid * vd * R.col(0);
+  };
+  for (int i = 0; i < n; ++i) {
+    const Eigen::RowVectorXd& dpsi = model.frameAngleGradient(i);
+    active = n + model.elasticOffset(i) + model.elasticCount(i);
+    const double psi = dpsi.dot(z);
+    const double psid = dpsi.dot(zd);
+    const Eigen::Matrix2d R = rotation(psi);
+    const Eigen::Vector2d normal = R.col(1);
+    Eigen::Vector2d r, bias;
+    for (; next_point < points.size() && points[next_point].link == i; ++next_point) {
+      const auto& pt = points[next_point];
+      const LocalDeflection d = deflectionAt(model, pt, phi, phid);
+      point_kinematics(R, dpsi, psid, {pt.x, d.v}, d.vd, r, bias);
+      for (int k = 0; k < 4; ++k) {
+        const int dof = model.elementDof(i, pt.element, k);
+        if (dof >= 0) data.J.col(n + dof) += normal * pt.shape[k];
+      }
+      visit(pt.weight, r, data.J.leftCols(active), bias);
+    }
+    const int tip = model.tipDisplacementIndex(i);
+    point_kinematics(R, dpsi, psid, {model.params().links[i].length, phi[tip]}, phid[tip], r, bias);
+    data.J.col(n + tip) += normal;
+    visit(tipMass(model.params(), i), r, data.J.leftCols(active), bias);
+    origin = r;
+    origin_bias = bias;
+    data.J_origin.leftCols(active) = data.J.leftCols(active);
+  }
+}
+
+}  // namespace
+
+FlexibleChainModel::FlexibleChainModel(FlexibleChainParams params) : params_(std::move(params)) {
+  params_.validate();
+  nq_ = params_.joints();
+  link_offset_.resize(nq_);
+  nf_ = 0;
+  for (int i = 0; i < nq_; ++i) {
+    link_offset_[i] = nf_;
+    nf_ += 2 * params_.links[i].elements;
+  }
+  K_ = Eigen::MatrixXd::Zero(nf_, nf_);
+  for (int i = 0; i < nq_; ++i) {
+    const FlexibleLinkParams& link = params_.links[i];
+    const double l = link.length / link.elements;
+    const Eigen::Matrix4d ke = elementStiffness(link.bendingStiffness(), l);
+    for (int e = 0; e < link.elements; ++e) {
+      for (int a = 0; a < 4; ++a) {
+        const int ra = elementDof(i, e, a);
+        if (ra < 0) continue;
+        for (int b = 0; b < 4; ++b) {
+          const int rb = elementDof(i, e, b);
+          if (rb >= 0) K_(ra, rb) += ke(a, b);
+        }
+      }
+      for (int g = 0; g < 4; ++g) {
+        const double xi = kGaussNodes[g];
+        points_.push_back({i, e, (e + xi) * l, link.massPerLength() * kGaussWeights[g] * l,
+                           hermiteShape(xi, l)});
+      }
+    }
+  }
+  dpsi_dz_.assign(nq_, Eigen::RowVectorXd::Zero(nz()));
+  for (int i = 0; i < nq_; ++i) {
+    if (i > 0) {
+      dpsi_dz_[i] = dpsi_dz_[i - 1];
+      dpsi_dz_[i][nq_ + tipSlopeIndex(i - 1)] += 1.0;
+    }
+    dpsi_dz_[i][i] += 1.0;
+  }
+  M_rotary_ = Eigen::MatrixXd::Zero(nz(), nz());
+  for (int i = 0; i < nq_; ++i) {
+    M_rotary_ += params_.hub_inertia[i] * dpsi_dz_[i].transpose() * dpsi_dz_[i];
+    double tip_inertia = params_.links[i].tip_inertia;
+    if (i + 1 == nq_) tip_inertia += params_.payload_inertia;
+    Eigen::RowVectorXd tip_angle = dpsi_dz_[i];
+    tip_angle[nq_ + tipSlopeIndex(i)] += 1.0;
+    M_rotary_ += tip_inertia * tip_angle.transpose() * tip_angle;
+  }
+}
+
+int FlexibleChainModel::elementDof(int link, int element, int k) const {
+  // Element e spans nodes e and e + 1; node j >= 1 owns Φ entries 2(j−1) (v) and 2(j−1)+1 (θ).
+  const int node = element + (k >= 2 ? 1 : 0);
+  if (node == 0) return -1;
+  return link_offset_[link] + 2 * (node - 1) + (k % 2);
+}
+
+FlexibleChainData::FlexibleChainData(const FlexibleChainModel& model)
+    : M(model.nz(), model.nz()),
+      h(model.nz()),
+      gravity_force(model.nz()),
+      J(2, model.nz()),
+      J_stack(2 * model.massPointCount(), model.nz()),
+      a_stack(2 * model.massPointCount()),
+      g_stack(2 * model.massPointCount()),
+      J_origin(2, model.nz()),
+      M_ff(model.nf(), model.nf()),
+      rhs_f(model.nf()),
+      phidd(model.nf()),
+      generalized(model.nz()),
+      z(model.nz()),
+      zd(model.nz()),
+      llt_full(model.nz()),
+      llt_ff(model.nf()) {}
+
+void computeDynamicsTerms(const FlexibleChainModel& model, FlexibleChainData& data,
+                          const Eigen::Ref<const Eigen::VectorXd>& z,
+                          const Eigen::Ref<const Eigen::VectorXd>& zd) {
+  requireSize("z", z.size(), model.nz());
+  requireSize("zd", zd.size(), model.nz());
+  const Eigen::Vector2d g = model.params().gravity;
+  const bool has_gravity = g.squaredNorm() > 0.0;
+  data.M.setZero();
+  data.h.setZero();
+  data.gravity_force.setZero();
+  data.potential_energy = 0.0;
+  // Stack √m·J of every mass point into one (2P x nz) matrix, so M = Σ m JᵀJ is one symmetric
+  // rank-2P update (a single optimized kernel call instead of P small ones: 60 % of the time).
+  data.J_stack.setZero();
+  Eigen::Index row = 0;
+  sweepMassPoints(model, data, z, zd,
+                  [&](double m, const Eigen::Vector2d& r, const auto& J, const Eigen::Vector2d& a) {
+                    const double root = std::sqrt(m);
+                    data.J_stack.block(row, 0, 2, J.cols()) = root * J;
+                    data.a_stack.segment<2>(row) = root * a;
+                    data.g_stack.segment<2>(row) = root * g;
+                    if (has_gravity) data.potential_energy -= m * g.dot(r);
+                    row += 2;
+                  });
+  data.M.selfadjointView<Eigen::Lower>().rankUpdate(data.J_stack.transpose());
+  data.h.noalias() = data.J_stack.transpose() * data.a_stack;
+  if (has_gravity) data.gravity_force.noalias() = data.J_stack.transpose() * data.g_stack;
+  data.M.triangularView<Eigen::StrictlyUpper>() = data.M.transpose();
+  data.M += model.rotaryMass();
+}
+
+void forwardDynamics(const FlexibleChainModel& model, FlexibleChainData& data,
+                     const Eigen::Ref<const Eigen::VectorXd>& z,
+                     const Eigen::Ref<const Eigen::VectorXd>& zd,
+                     const Eigen::Ref<const Eigen::VectorXd>& tau, Eigen::Ref<Eigen::VectorXd> zdd) {
+  requireSize("tau", tau.size(), model.nq());
+  requireSize("zdd", zdd.size(), model.nz());
+  computeDynamicsTerms(model, data, z, zd);
+  const int n = model.nq();
+  const int nf = model.nf();
+  const auto& p = model.params();
+  const auto phi = z.tail(nf);
+  const auto phid = zd.tail(nf);
+  data.generalized = data.gravity_force - data.h;
+  data.generalized.head(n) += tau;
+  data.phidd = phi + p.damping_beta * phid;  // scratch, so the product needs no temporary
+  data.generalized.tail(nf).noalias() -= model.stiffness() * data.phidd;
+  if (p.damping_alpha > 0.0) {
+    data.generalized.tail(nf).noalias() -= p.damping_alpha * (data.M.bottomRightCorner(nf, nf) * phid);
+  }
+  data.llt_full.compute(data.M);
+  zdd = data.llt_full.solve(data.generalized);
+}
+
+void prescribedMotion(const FlexibleChainModel& model, FlexibleChainData& data,
+                      const Eigen::Ref<const Eigen::VectorXd>& q,
+                      const Eigen::Ref<const Eigen::VectorXd>& qd,
+                      const Eigen::Ref<const Eigen::VectorXd>& qdd,
+                      const Eigen::Ref<const Eigen::VectorXd>& phi,
+                      const Eigen::Ref<const Eigen::VectorXd>& phid,
+                      Eigen::Ref<Eigen::VectorXd> phidd, Eigen::Ref<Eigen::VectorXd> tau) {
+  const int n = model.nq();
+  const int nf = model.nf();
+  requireSize("q", q.size(), n);
+  requireSize("qd", qd.size(), n);
+  requireSize("qdd", qdd.size(), n);
+  requireSize("phi", phi.size(), nf);
+  requireSize("phid", phid.size(), nf);
+  requireSize("phidd", phidd.size(), nf);
+  if (tau.size() != 0) requireSize("tau", tau.size(), n);
+  data.z << q, phi;
+  data.zd << qd, phid;
+  computeDynamicsTerms(model, data, data.z, data.zd);
+  const auto& p = model.params();
+  data.M_ff = data.M.bottomRightCorner(nf, nf);
+  data.rhs_f = data.gravity_force.tail(nf) - data.h.tail(nf);
+  data.rhs_f.noalias() -= data.M.bottomLeftCorner(nf, n) * qdd;
+  data.phidd = phi + p.damping_beta * phid;  // scratch, so the product needs no temporary
+  data.rhs_f.noalias() -= model.stiffness() * data.phidd;
+  if (p.damping_alpha > 0.0) data.rhs_f.noalias() -= p.damping_alpha * (data.M_ff * phid);
+  data.llt_ff.compute(data.M_ff);
+  phidd = data.llt_ff.solve(data.rhs_f);
+  if (tau.size() == 0) return;
+  tau.noalias() = data.M.topLeftCorner(n, n) * qdd;
+  tau.noalias() += data.M.topRightCorner(n, nf) * phidd;
+  tau += data.h.head(n) - data.gravity_force.head(n);
+}
+
+Eigen::Matrix2Xd armShape(const FlexibleChainModel& model,
+                          const Eigen::Ref<const Eigen::VectorXd>& q,
+                          const Eigen::Ref<const Eigen::VectorXd>& phi, int per_element) {
+  requireSize("q", q.size(), model.nq());
+  requireSize("phi", phi.size(), model.nf());
+  per_element = std::max(per_element, 1);
+  const auto& p = model.params();
+  int total = 1;
+  for (const auto& link : p.links) total += link.elements * per_element;
+  Eigen::Matrix2Xd pts(2, total);
+  Eigen::Vector2d origin = Eigen::Vector2d::Zero();
+  double psi = 0.0;
+  int col = 0;
+  pts.col(col++) = origin;
+  for (int i = 0; i < model.nq(); ++i) {
+    psi += q[i] + (i > 0 ? phi[model.tipSlopeIndex(i - 1)] : 0.0);
+    const Eigen::Matrix2d R = rotation(psi);
+    const double l = p.links[i].length / p.links[i].elements;
+    for (int e = 0; e < p.links[i].elements; ++e) {
+      for (int s = 1; s <= per_element; ++s) {
+        const double xi = static_cast<double>(s) / per_element;
+        const Eigen::Vector4d shape = hermiteShape(xi, l);
+        double v = 0.0;
+        for (int k = 0; k < 4; ++k) {
+          const int dof = model.elementDof(i, e, k);
+          if (dof >= 0) v += shape[k] * phi[dof];
+        }
+        pts.col(col++) = origin + R * Eigen::Vector2d((e + xi) * l, v);
+      }
+    }
+    origin = pts.col(col - 1);
+  }
+  return pts;
+}
+
+Eigen::Matrix2Xd jointPositions(const FlexibleChainModel& model,
+                                const Eigen::Ref<const Eigen::VectorXd>& q,
+                                const Eigen::Ref<const Eigen::VectorXd>& phi) {
+  requireSize("q", q.size(), model.nq());
+  requireSize("phi", phi.size(), model.nf());
+  Eigen::Matrix2Xd pts(2, model.nq() + 1);
+  pts.col(0).setZero();
+  double psi = 0.0;
+  for (int i = 0; i < model.nq(); ++i) {
+    psi += q[i] + (i > 0 ? phi[model.tipSlopeIndex(i - 1)] : 0.0);
+    const Eigen::Vector2d local(model.params().links[i].length, phi[model.tipDisplacementIndex(i)]);
+    pts.col(i + 1) = pts.col(i) + rotation(psi) * local;
+  }
+  return pts;
+}
+
+Eigen::Vector2d endpointPosition(const FlexibleChainModel& model,
+                                 const Eigen::Ref<const Eigen::VectorXd>& q,
+                                 const Eigen::Ref<const Eigen::VectorXd>& phi) {
+  return jointPositions(model, q, phi).col(model.nq());
+}
+
+Eigen::Vector2d rigidEndpointPosition(const FlexibleChainModel& model,
+                                      const Eigen::Ref<const Eigen::VectorXd>& q) {
+  return endpointPosition(model, q, Eigen::VectorXd::Zero(model.nf()));
+}
+
+ChainEnergy energy(const FlexibleChainModel& model, FlexibleChainData& data,
+                   const Eigen::Ref<const Eigen::VectorXd>& z,
+                   const Eigen::Ref<const Eigen::VectorXd>& zd) {
+  computeDynamicsTerms(model, data, z, zd);
+  const auto phi = z.tail(model.nf());
+  ChainEnergy e;
+  e.kinetic = 0.5 * zd.dot(data.M * zd);
+  e.elastic = 0.5 * phi.dot(model.stiffness() * phi);
+  e.potential = data.potential_energy;
+  return e;
+}
+
+std::vector<double> naturalFrequencies(const FlexibleChainModel& model,
+                                       const Eigen::Ref<const Eigen::VectorXd>& q,
+                                       JointCondition condition) {
+  requireSize("q", q.size(), model.nq());
+  FlexibleChainData data(model);
+  Eigen::VectorXd z = Eigen::VectorXd::Zero(model.nz());
+  z.head(model.nq()) = q;
+  computeDynamicsTerms(model, data, z, Eigen::VectorXd::Zero(model.nz()));
+  const int nf = model.nf();
+  Eigen::MatrixXd stiffness, mass;
+  if (condition == JointCondition::Locked) {
+    stiffness = model.stiffness();
+    mass = data.M.bottomRightCorner(nf, nf);
+  } else {
+    stiffness = Eigen::MatrixXd::Zero(model.nz(), model.nz());
+    stiffness.bottomRightCorner(nf, nf) = model.stiffness();
+    mass = data.M;
+  }
+  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> solver(stiffness, mass,
+                                                                    Eigen::EigenvaluesOnly);
+  if (solver.info() != Eigen::Success) {
+    throw std::runtime_error("flexible chain: generalized eigenproblem K φ = ω² M φ failed");
+  }
+  std::vector<double> hz;
+  for (Eigen::Index k = 0; k < solver.eigenvalues().size(); ++k) {
+    // Round-off can leave a rigid-body eigenvalue slightly negative: it is a zero mode.
+    const double omega2 = std::max(solver.eigenvalues()[k], 0.0);
+    hz.push_back(std::sqrt(omega2) / (2.0 * std::numbers::pi));
+  }
+  std::sort(hz.begin(), hz.end());
+  return hz;
+}
+
+}  // namespace flexplan

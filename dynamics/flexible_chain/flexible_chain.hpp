@@ -1,0 +1,158 @@
+#pragma once
+// Planar chain of n revolute joints and n flexible Euler–Bernoulli links (seed 001's FE model).
+//
+// Coordinates  z = [q; Φ] ∈ R^nz,  nz = n + nf.  q ∈ R^n joint angles; Φ = [Φ_1; …; Φ_n], where
+// Φ_i ∈ R^(2 e_i) holds (v, θ = ∂v/∂x) at nodes 1…e_i of link i's e_i cubic Hermite elements,
+// in the link's floating frame, which is clamped at the joint (node 0: v = θ = 0).
+//
+// Kinematics (rotor-beam coupling: the next frame follows the deformed tip in position AND slope):
+//   ψ_1 = q_1,  ψ_{i+1} = ψ_i + θ_i(L_i) + q_{i+1}            absolute frame angle of link i
+//   O_1 = 0,    O_{i+1} = O_i + R(ψ_i) [L_i, v_i(L_i)]ᵀ        joint positions
+//   r_i(x) = O_i + R(ψ_i) [x, v_i(x)]ᵀ                          a point of link i's neutral axis
+// Mass: distributed ρA on every link (no cross-section rotary inertia); lumped tip mass and rotary
+// inertia at each link end; hub i rotates with ψ_i; payload (mass, inertia) at the endpoint.
+//
+// Equations of motion (virtual power, Jourdain):
+//   M(z) z̈ + h(z, ż) = Q_g(z) + [τ; −K Φ − C Φ̇],     C = α M_ff(z) + β K   (Rayleigh)
+//   M = Σ ∫ ρA JᵀJ dx + Σ m J_pᵀJ_p + Σ I j_kᵀj_k,   h = Σ ∫ ρA Jᵀ(J̇ż) dx + Σ m J_pᵀ(J̇_p ż)
+// with J = ∂r/∂z. Integrals by 4-point Gauss–Legendre per element (exact: degree ≤ 6).
+// The damping mass term uses M_ff at the current configuration (it reduces to the usual constant
+// consistent mass for a single link).
+#include <vector>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include "dynamics/flexible_chain/flexible_chain_params.hpp"
+
+namespace flexplan {
+
+class FlexibleChainModel {
+ public:
+  /// Validates params (std::invalid_argument naming the field) and precomputes K and the
+  /// quadrature points.
+  explicit FlexibleChainModel(FlexibleChainParams params);
+
+  const FlexibleChainParams& params() const { return params_; }
+  int nq() const { return nq_; }              ///< joints n
+  int nf() const { return nf_; }              ///< elastic coordinates
+  int nz() const { return nq_ + nf_; }
+  /// Offset of link i's block Φ_i inside Φ (0-based link index).
+  int elasticOffset(int link) const { return link_offset_[link]; }
+  int elasticCount(int link) const { return 2 * params_.links[link].elements; }
+  /// Index inside Φ of the transverse displacement / slope at link i's tip node.
+  int tipDisplacementIndex(int link) const { return link_offset_[link] + elasticCount(link) - 2; }
+  int tipSlopeIndex(int link) const { return link_offset_[link] + elasticCount(link) - 1; }
+
+  const Eigen::MatrixXd& stiffness() const { return K_; }  ///< K, nf x nf, block diagonal
+  /// Rotary inertias' constant contribution to M (hubs, tip and payload inertias), nz x nz.
+  const Eigen::MatrixXd& rotaryMass() const { return M_rotary_; }
+
+  struct QuadraturePoint {
+    int link;
+    int element;              ///< 0-based within the link
+    double x;                 ///< distance from the joint along the undeformed link, m
+    double weight;            ///< ρA × Gauss weight × element length, kg
+    Eigen::Vector4d shape;    ///< Hermite N1..N4 at the point
+  };
+  const std::vector<QuadraturePoint>& quadrature() const { return points_; }
+  /// Mass points visited per evaluation: the quadrature points and one lumped point per link tip.
+  int massPointCount() const { return static_cast<int>(points_.size()) + nq_; }
+  /// Φ index of element dof k (0..3 = v_a, θ_a, v_b, θ_b), or −1 for the clamped node.
+  int elementDof(int link, int element, int k) const;
+  /// ∂ψ_i/∂z, constant because ψ is linear in z (nz).
+  const Eigen::RowVectorXd& frameAngleGradient(int link) const { return dpsi_dz_[link]; }
+
+ private:
+  FlexibleChainParams params_;
+  int nq_ = 0;
+  int nf_ = 0;
+  std::vector<int> link_offset_;
+  Eigen::MatrixXd K_;
+  Eigen::MatrixXd M_rotary_;
+  std::vector<QuadraturePoint> points_;
+  std::vector<Eigen::RowVectorXd> dpsi_dz_;
+};
+
+/// Workspace for one thread: made once from a model, reused for every evaluation (no allocation
+/// in the hot path). Members after computeDynamicsTerms() hold the terms at the last (z, ż).
+struct FlexibleChainData {
+  explicit FlexibleChainData(const FlexibleChainModel& model);
+
+  Eigen::MatrixXd M;              ///< nz x nz, symmetric positive definite
+  Eigen::VectorXd h;              ///< nz, velocity-product (Coriolis/centrifugal) terms
+  Eigen::VectorXd gravity_force;  ///< nz, Q_g
+  double potential_energy = 0.0;  ///< gravitational, −Σ m g·r
+
+  // Scratch for the kinematic recursion and the solves.
+  Eigen::Matrix<double, 2, Eigen::Dynamic> J, J_origin;
+  Eigen::MatrixXd J_stack;            ///< 2P x nz: √m J of every mass point
+  Eigen::VectorXd a_stack, g_stack;   ///< 2P: √m J̇ż and √m g
+  Eigen::MatrixXd M_ff;
+  Eigen::VectorXd rhs_f, phidd;
+  Eigen::VectorXd generalized;
+  Eigen::VectorXd z, zd;
+  Eigen::LLT<Eigen::MatrixXd> llt_full, llt_ff;
+};
+
+/// Fills data.M, data.h, data.gravity_force, data.potential_energy at (z, ż), both nz.
+void computeDynamicsTerms(const FlexibleChainModel& model, FlexibleChainData& data,
+                          const Eigen::Ref<const Eigen::VectorXd>& z,
+                          const Eigen::Ref<const Eigen::VectorXd>& zd);
+
+/// Forward dynamics: z̈ (nz) from z, ż (nz) and joint torques τ (n).
+void forwardDynamics(const FlexibleChainModel& model, FlexibleChainData& data,
+                     const Eigen::Ref<const Eigen::VectorXd>& z,
+                     const Eigen::Ref<const Eigen::VectorXd>& zd,
+                     const Eigen::Ref<const Eigen::VectorXd>& tau, Eigen::Ref<Eigen::VectorXd> zdd);
+
+/// Prescribed joint motion (seed eqs. 1–2): given q, q̇, q̈ (n) and Φ, Φ̇ (nf), returns
+///   Φ̈ = M_ff⁻¹ (Q_g,f − M_fq q̈ − h_f − KΦ − CΦ̇)                       (nf)
+///   τ  = M_qq q̈ + M_qf Φ̈ + h_q − Q_g,q                                   (n)
+/// tau may be an empty Ref-able vector of size 0 to skip the torque.
+void prescribedMotion(const FlexibleChainModel& model, FlexibleChainData& data,
+                      const Eigen::Ref<const Eigen::VectorXd>& q,
+                      const Eigen::Ref<const Eigen::VectorXd>& qd,
+                      const Eigen::Ref<const Eigen::VectorXd>& qdd,
+                      const Eigen::Ref<const Eigen::VectorXd>& phi,
+                      const Eigen::Ref<const Eigen::VectorXd>& phid,
+                      Eigen::Ref<Eigen::VectorXd> phidd, Eigen::Ref<Eigen::VectorXd> tau);
+
+/// Endpoint r_n(L_n) of the deformed arm (q: n, phi: nf).
+Eigen::Vector2d endpointPosition(const FlexibleChainModel& model,
+                                 const Eigen::Ref<const Eigen::VectorXd>& q,
+                                 const Eigen::Ref<const Eigen::VectorXd>& phi);
+/// Endpoint of the rigid arm (Φ = 0) at the same joint angles.
+Eigen::Vector2d rigidEndpointPosition(const FlexibleChainModel& model,
+                                      const Eigen::Ref<const Eigen::VectorXd>& q);
+/// Joint positions O_1..O_n and the endpoint (n + 1 points, columns) of the deformed arm.
+Eigen::Matrix2Xd jointPositions(const FlexibleChainModel& model,
+                                const Eigen::Ref<const Eigen::VectorXd>& q,
+                                const Eigen::Ref<const Eigen::VectorXd>& phi);
+/// Points of the deformed neutral axes, `per_element` samples per element plus the joints, for
+/// drawing the arm (columns, from the base to the endpoint).
+Eigen::Matrix2Xd armShape(const FlexibleChainModel& model,
+                          const Eigen::Ref<const Eigen::VectorXd>& q,
+                          const Eigen::Ref<const Eigen::VectorXd>& phi, int per_element = 4);
+
+struct ChainEnergy {
+  double kinetic = 0.0;    ///< ½ żᵀ M ż
+  double elastic = 0.0;    ///< ½ Φᵀ K Φ
+  double potential = 0.0;  ///< gravitational
+  double total() const { return kinetic + elastic + potential; }
+};
+ChainEnergy energy(const FlexibleChainModel& model, FlexibleChainData& data,
+                   const Eigen::Ref<const Eigen::VectorXd>& z,
+                   const Eigen::Ref<const Eigen::VectorXd>& zd);
+
+enum class JointCondition { Locked, Free };
+
+/// Linearized natural frequencies (Hz, ascending) about (q, Φ = 0, at rest):
+///   locked:  K φ = ω² M_ff(q, 0) φ                        (nf values)
+///   free:    blockdiag(0, K) φ = ω² M(q, 0) φ             (nz values, n of them zero)
+/// Gravity's geometric stiffness is not included.
+std::vector<double> naturalFrequencies(const FlexibleChainModel& model,
+                                       const Eigen::Ref<const Eigen::VectorXd>& q,
+                                       JointCondition condition);
+
+}  // namespace flexplan

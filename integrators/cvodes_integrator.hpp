@@ -1,0 +1,147 @@
+#pragma once
+// SUNDIALS CVODES (variable-order BDF, Newton with dense direct linear solver) behind the
+// OdeSystem contract. Returns the state at the requested sample times and a status that carries
+// SUNDIALS' own flag name and message on failure. Never aborts, never lets an exception through:
+// a failed integration is a reported status, never a crash or a throw.
+//
+// Dimensions: n = system.size() >= 1; y0 ∈ R^n; result.states is n x result.times.size().
+// With forward sensitivities (integrateWithSensitivities): Ns = system.numSensitivityParameters()
+// >= 1; S0 is n x Ns; result.sensitivities holds result.times.size() matrices of n x Ns.
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "integrators/ode_system.hpp"
+
+namespace flexplan {
+
+struct IntegratorOptions {
+  double rtol = 1e-6;          ///< relative tolerance (finite, > 0)
+  double atol = 1e-9;          ///< absolute tolerance (finite, > 0), same for every component
+  long max_steps = 200000;     ///< max internal steps between two sample times (> 0)
+  double max_step = 0.0;       ///< max internal step size, 0 = unlimited (finite, >= 0)
+  /// Highest BDF order (1..5). Undamped structural models have eigenvalues on the imaginary
+  /// axis far beyond the resolved band; BDF orders 3–5 are not A-stable there and CVODES then
+  /// crawls at the stability limit (measured: 280 000 steps for 2 s of the seed arm at order 5,
+  /// 4 300 at order 2). Choose 2 (A-stable) for such models.
+  int max_order = 5;
+  /// CVODES' BDF stability-limit detection (useful when max_order > 2 with oscillatory modes).
+  bool stability_limit_detection = false;
+  double initial_step = 0.0;   ///< first step size, 0 = CVODES' estimate (finite, >= 0)
+  /// Throws std::invalid_argument naming the field, expected and actual value.
+  void validate() const;
+};
+
+enum class SensitivityMethod { Simultaneous, Staggered };  // CV_SIMULTANEOUS / CV_STAGGERED
+enum class SensitivityRhs { Exact, DifferenceQuotient };   // system.sensitivityRhs() or CVODES' DQ
+
+/// How CVODES computes S = ∂y/∂p. Simultaneous: one Newton iteration on (y, S) together;
+/// Staggered: S is corrected after y has converged (usually cheaper; the default).
+/// DifferenceQuotient: CVODES' centred quotient of f along (S_i, e_i) in (y, p), 2 rhs calls per
+/// parameter per sensitivity rhs, with a p_i step of sqrt(state rtol) * pbar_i (smaller when S_i
+/// is large); it loses accuracy at very tight tolerances, where Exact does not.
+struct SensitivityOptions {
+  SensitivityMethod method = SensitivityMethod::Staggered;
+  SensitivityRhs rhs = SensitivityRhs::Exact;
+  bool error_control = true;  ///< include S in the local error test (CVodeSetSensErrCon)
+  double rtol = 0.0;          ///< 0: the state rtol (finite, >= 0)
+  double atol = 0.0;          ///< 0: the state atol; same for every component of every S_i
+  /// pbar (Ns entries, finite, non-zero), the typical magnitudes of p for the DQ steps; ignored by
+  /// Exact. Empty: pbar_i = max(|p_i|, 1), p from system.sensitivityParameters().
+  std::vector<double> parameter_scales;
+  void validate() const;  ///< throws std::invalid_argument naming the field
+};
+
+enum class IntegratorStatus { Success, TooMuchWork, ToleranceTooSmall, ErrorTestFailure,
+                              ConvergenceFailure, RhsFailure, SetupFailure, InvalidInput };
+
+/// The enumerator's name, e.g. "TooMuchWork". Never null.
+const char* toString(IntegratorStatus status);
+
+struct IntegratorStats {
+  long steps = 0;             ///< internal steps taken
+  long rhs_evaluations = 0;   ///< calls of f (including difference-quotient Jacobian calls)
+  long jacobian_evaluations = 0;  ///< Jacobian evaluations (analytic or difference-quotient)
+  long linear_setups = 0;
+  long error_test_failures = 0;
+  long nonlinear_iterations = 0;
+  long nonlinear_failures = 0;
+  /// Calls of the sensitivity rhs (all Ns columns per call): of system.sensitivityRhs() for
+  /// Exact, of CVODES' DQ routine for DifferenceQuotient (its 2 Ns rhs calls each are counted in
+  /// rhs_evaluations). 0 without sensitivities.
+  long sensitivity_rhs_evaluations = 0;
+  /// Error-test failures caused by S alone: Staggered with error_control only (Simultaneous
+  /// counts them in error_test_failures). 0 without sensitivities.
+  long sensitivity_error_test_failures = 0;
+  /// Nonlinear iterations of the S corrector: Staggered only (Simultaneous iterates on (y, S)
+  /// together and counts in nonlinear_iterations). 0 without sensitivities.
+  long sensitivity_nonlinear_iterations = 0;
+  double wall_time_s = 0.0;
+};
+
+struct IntegrationResult {
+  IntegratorStatus status = IntegratorStatus::Success;
+  int flag = 0;              ///< the SUNDIALS return flag (0 on success; 0 for InvalidInput,
+                             ///< which is detected before SUNDIALS runs)
+  std::string flag_name;     ///< e.g. "CV_TOO_MUCH_WORK" (CVodeGetReturnFlagName); "CV_SUCCESS"
+                             ///< on success; empty when SUNDIALS never ran (InvalidInput, RK4)
+  std::string message;       ///< human-readable: what failed, at which t, and why (empty on success)
+  std::vector<double> times; ///< sample times reached (a prefix of the requested ones on failure)
+  Eigen::MatrixXd states;    ///< size() x times.size(): column k is y(times[k])
+  /// Per sample k: S(times[k]), size() x Ns (empty without sensitivities).
+  std::vector<Eigen::MatrixXd> sensitivities;
+  double t_reached = 0.0;    ///< furthest time the integrator got to (last sample on success,
+                             ///< the time of failure otherwise)
+  std::vector<std::string> warnings;  ///< SUNDIALS warnings (silenced on stderr, kept here; capped)
+  IntegratorStats stats;
+  bool ok() const { return status == IntegratorStatus::Success; }
+};
+
+/// Checks what every integrator back-end requires of its input: system.size() >= 1,
+/// y0.size() == system.size(), t0 and y0 finite, sample_times finite, >= t0 and non-decreasing.
+/// Returns an empty string when valid, else a message saying which value broke which rule.
+std::string validateIntegrationInput(const OdeSystem& system, double t0, const Eigen::VectorXd& y0,
+                                     const std::vector<double>& sample_times);
+
+namespace detail {
+/// Empty when every entry of v is finite; otherwise names the first bad entry, e.g.
+/// "rhs returned a non-finite value: ydot[1] = nan at t = 1.25". Shared by the back-ends so
+/// they report the same text.
+std::string nonFiniteMessage(const Eigen::Ref<const Eigen::VectorXd>& v, const char* what,
+                             const char* name, double t);
+}  // namespace detail
+
+/// Thread safety: integrate() and integrateWithSensitivities() are const and each call creates its
+/// own SUNDIALS context, so concurrent calls are safe as long as each uses its own OdeSystem.
+class CvodesIntegrator {
+ public:
+  /// Throws std::invalid_argument if options.validate() does.
+  explicit CvodesIntegrator(IntegratorOptions options = {});
+  const IntegratorOptions& options() const { return options_; }
+
+  /// Integrates from (t0, y0) and records y at each of sample_times (non-decreasing, >= t0;
+  /// a sample equal to t0 records y0). y0 has system.size() entries.
+  /// Uses system.jacobian() when system.hasJacobian(), else CVODES' difference quotients.
+  /// Bad input -> status InvalidInput. A throwing or non-finite rhs/jacobian -> RhsFailure with
+  /// the exception text (or the bad component) in message. Never throws.
+  IntegrationResult integrate(OdeSystem& system, double t0, const Eigen::VectorXd& y0,
+                              const std::vector<double>& sample_times) const;
+
+  /// As integrate(), plus S(t_k) = ∂y(t_k)/∂p at every sample, from S(t0) = S0 (size() x Ns,
+  /// Ns = system.numSensitivityParameters() >= 1). Exact: system.hasSensitivityRhs() required
+  /// (else InvalidInput with a message); DifferenceQuotient: system.sensitivityParameters() !=
+  /// nullptr required. Also InvalidInput: S0 of the wrong shape or not finite,
+  /// sensitivity.validate() failing, parameter_scales of the wrong length, non-finite parameter
+  /// values (DQ). A throwing or non-finite sensitivityRhs -> RhsFailure like the rhs. Never
+  /// throws. On failure result.sensitivities keeps the prefix matching result.times.
+  IntegrationResult integrateWithSensitivities(OdeSystem& system, double t0,
+                                               const Eigen::VectorXd& y0, const Eigen::MatrixXd& S0,
+                                               const std::vector<double>& sample_times,
+                                               const SensitivityOptions& sensitivity) const;
+
+ private:
+  IntegratorOptions options_;
+};
+
+}  // namespace flexplan

@@ -1,0 +1,570 @@
+#include "planning/io/problem_file.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <string_view>
+
+#include "planning/io/schema.hpp"
+#include "planning/robots/robot_kind.hpp"
+
+namespace flexplan {
+namespace {
+
+using namespace schema;
+
+// ============================================================================================
+// The document's tables. The robot section's table comes from its kind (robot_kind.hpp).
+// ============================================================================================
+
+const MapSchema* robotSchema(std::string_view type) {
+  const RobotKind* kind = findRobotKind(type);
+  return kind ? kind->schema : nullptr;
+}
+
+std::vector<const MapSchema*> allRobotSchemas() {
+  std::vector<const MapSchema*> out;
+  for (const RobotKind& kind : robotKinds()) out.push_back(kind.schema);
+  return out;
+}
+
+const TypedSchema kRobot{&robotSchema, &allRobotSchemas};
+const MapSchema kStart{{{"q"}, {"pose"}}};
+const MapSchema kTolerance{{{"position"}, {"heading"}}};
+// The goal forms (ProblemRules::goals): {q} | {position, redundancy, elbow} | {pose, tolerance};
+// parseGoal enforces the pairing.
+const MapSchema kGoal{{{"q"},
+                       {"position"},
+                       {"redundancy"},
+                       {"elbow"},
+                       {"pose"},
+                       {"tolerance", false, Shape::Map, &kTolerance}}};
+const MapSchema kObstacle{{{"shape"}, {"center", true}, {"radius"}, {"size"}, {"z_range"}}};
+const MapSchema kEnvironment{{{"obstacles", false, Shape::MapList, &kObstacle},
+                              {"workspace"},
+                              {"clearance"},
+                              {"robot_radius"}}};
+const MapSchema kTrajectory{
+    {{"form"}, {"via_points"}, {"segment_durations"}, {"free_durations"}, {"duration_bounds"}}};
+const MapSchema kLimits{{{"q"}, {"qd"}, {"qdd"}, {"tau"}}};
+const MapSchema kObjective{{{"type"}, {"window"}, {"settle_time"}, {"scale"}, {"form"}}};
+const MapSchema kSensitivity{{{"method"}, {"rhs"}, {"error_control"}, {"rtol"}, {"atol"}}};
+const MapSchema kSimulation{{{"rtol"},
+                             {"atol"},
+                             {"max_steps"},
+                             {"output_dt"},
+                             {"constraint_dt"},
+                             {"gradient"},
+                             {"max_order"},
+                             {"sensitivity", false, Shape::Map, &kSensitivity}}};
+const MapSchema kOptimizer{
+    {{"name"}, {"seed"}, {"max_violation"}, {"options", false, Shape::FreeMap}}};
+const MapSchema kRoot{{{"name", true},
+                       {"robot", true, Shape::Typed, nullptr, &kRobot},
+                       {"start", true, Shape::Map, &kStart},
+                       {"goal", false, Shape::Map, &kGoal},
+                       {"trajectory", false, Shape::Map, &kTrajectory},
+                       {"limits", false, Shape::Map, &kLimits},
+                       {"environment", false, Shape::Map, &kEnvironment},
+                       {"objective", false, Shape::Map, &kObjective},
+                       {"simulation", false, Shape::Map, &kSimulation},
+                       {"optimizer", false, Shape::Map, &kOptimizer},
+                       {"initial_guess", false, Shape::FreeMap}}};
+
+// Allowed values of the enumerated keys (also quoted in docs/problem-files.md). Which objectives
+// and gradients a robot supports is its kind's (ProblemRules).
+const std::vector<std::string_view> kTrajectoryForms{"quartic_quintic"};
+const std::vector<std::string_view> kObjectiveTypes{"peak_tip_deflection", "residual_vibration",
+                                                    "rms_tip_deflection", "energy", "duration",
+                                                    "path_length", "peak_torque"};
+const std::vector<std::string_view> kGradients{"finite_difference", "sensitivity"};
+const std::vector<std::string_view> kObjectiveForms{"auto", "direct", "epigraph"};
+const std::vector<std::string_view> kSensitivityMethods{"staggered", "simultaneous"};
+const std::vector<std::string_view> kSensitivityRhs{"exact", "difference_quotient"};
+const std::vector<std::string_view> kElbows{"up", "down", "free"};
+const std::vector<std::string_view> kObstacleShapes{"sphere", "box", "cylinder"};
+
+bool contains(const std::vector<std::string>& list, const std::string& s) {
+  return std::find(list.begin(), list.end(), s) != list.end();
+}
+
+std::vector<std::string_view> views(const std::vector<std::string>& list) {
+  return {list.begin(), list.end()};
+}
+
+/// "not available for robot.type X (available for: Y, Z)".
+std::string notAvailable(const RobotKind& kind, const std::function<bool(const RobotKind&)>& has) {
+  const std::string others = robotKindsWith(has);
+  return "not available for robot.type " + kind.name +
+         (others.empty() ? std::string() : " (available for: " + others + ")");
+}
+
+// ============================================================================================
+// The robot section.
+// ============================================================================================
+
+const RobotKind& robotKindOf(const At& robot) {
+  if (!robot.node.IsMap()) robot.expected("a mapping");
+  for (const auto& kv : robot.node) {
+    if (!kv.first.IsScalar() || kv.first.Scalar() != "type") continue;
+    const At type(kv.second, joinPath(robot.path, "type"), robot.src);
+    std::vector<std::string_view> names;
+    for (const RobotKind& k : robotKinds()) names.push_back(k.name);
+    if (!type.node.IsScalar() || !findRobotKind(type.node.Scalar())) {
+      type.expected("a registered robot kind (" + joinChoices(names) + ")");
+    }
+    return *findRobotKind(type.node.Scalar());
+  }
+  failAt(*robot.src, robot.node.Mark(), joinPath(robot.path, "type"), "missing required key \"type\"");
+}
+
+// ============================================================================================
+// The other sections.
+// ============================================================================================
+
+/// [x, y, heading] (planar) or [x, y, z, alpha, beta, gamma].
+Pose6 pose6(const At& at) {
+  const std::vector<double> v = numbers(at);
+  Pose6 p = Pose6::Zero();
+  if (v.size() == 3) {
+    p << v[0], v[1], 0.0, v[2], 0.0, 0.0;
+  } else if (v.size() == 6) {
+    p << v[0], v[1], v[2], v[3], v[4], v[5];
+  } else {
+    at.fail("expected 3 entries (x, y, heading) or 6 (x, y, z, alpha, beta, gamma), got " +
+            std::to_string(v.size()));
+  }
+  return p;
+}
+
+/// [x, y] (z = 0) or [x, y, z].
+Eigen::Vector3d point(const At& at) {
+  const std::vector<double> v = numbers(at);
+  if (v.size() != 2 && v.size() != 3) {
+    at.fail("expected 2 entries (x, y) or 3 (x, y, z), got " + std::to_string(v.size()));
+  }
+  return {v[0], v[1], v.size() == 3 ? v[2] : 0.0};
+}
+
+/// The goal form the section uses: "q", "position" or "pose" (one the kind accepts).
+std::string goalForm(const MapReader& r, const RobotKind& kind) {
+  std::vector<std::string> forms;
+  for (const char* f : {"q", "position", "pose"}) {
+    if (!r.has(f)) continue;
+    if (!contains(kind.rules.goals, f)) {
+      r.required(f).fail(std::string("a ") + f + " goal is " + notAvailable(kind, [&](const RobotKind& k) {
+                           return contains(k.rules.goals, f);
+                         }));
+    }
+    forms.push_back(f);
+  }
+  if (forms.size() > 1) r.at().fail("expected one of q, position or pose, got " + forms[0] + " and " + forms[1]);
+  if (forms.empty() && kind.rules.goals.size() == 1) r.required(kind.rules.goals.front());
+  if (forms.empty()) {
+    r.at().fail("expected one of " + joinChoices(views(kind.rules.goals)) + " (the goal forms of robot.type " +
+                kind.name + ")");
+  }
+  return forms.front();
+}
+
+GoalSpec parseGoal(const MapReader& r, int n, const RobotKind& kind) {
+  const std::string form = goalForm(r, kind);
+  GoalSpec goal;
+  if (form != "position") r.refuse({"redundancy", "elbow"}, "only allowed with an endpoint goal (position)");
+  if (form != "pose") r.refuse({"tolerance"}, "only allowed with a pose goal (pose)");
+  if (form == "q") {
+    goal.kind = GoalSpec::Kind::Joint;
+    goal.q = jointVector(r.required("q"), n);
+  } else if (form == "position") {
+    goal.kind = GoalSpec::Kind::Cartesian;
+    goal.position = point(r.required("position"));
+    if (auto v = r.optional("redundancy")) goal.redundancy = numberOrFree(*v);
+    if (auto v = r.optional("elbow")) {
+      const std::string e = choice(*v, kElbows);
+      goal.elbow = e == "up" ? GoalSpec::Elbow::Up : e == "down" ? GoalSpec::Elbow::Down : GoalSpec::Elbow::Free;
+    }
+  } else {
+    goal.kind = GoalSpec::Kind::Pose;
+    goal.pose = pose6(r.required("pose"));
+    if (auto t = r.map("tolerance")) {
+      if (auto v = t->optional("position")) goal.position_tolerance = number(*v, Bound::Positive);
+      if (auto v = t->optional("heading")) goal.heading_tolerance = number(*v, Bound::Positive);
+    }
+  }
+  return goal;
+}
+
+TrajectorySpec parseTrajectory(const std::optional<MapReader>& r) {
+  TrajectorySpec t;
+  if (r) {
+    if (auto v = r->optional("form")) t.form = choice(*v, kTrajectoryForms);
+    if (auto v = r->optional("via_points")) t.via_points = static_cast<int>(integer(*v, 0, 1000));
+  }
+  const std::size_t segments = static_cast<std::size_t>(t.via_points) + 1;
+  t.segment_durations.assign(segments, 1.0);  // default: 1 s per segment
+  if (!r) return t;
+  if (auto v = r->optional("segment_durations")) {
+    t.segment_durations = numbers(*v, Bound::Positive);
+    requireSize(*v, segments, t.segment_durations.size(), "via_points + 1");
+  }
+  if (auto v = r->optional("free_durations")) t.free_durations = boolean(*v);
+  if (auto v = r->optional("duration_bounds")) t.duration_bounds = interval(*v, Bound::Positive);
+  return t;
+}
+
+JointLimits parseLimits(const MapReader& r, int n) {
+  JointLimits limits;
+  if (auto v = r.optional("q")) limits.q = jointIntervals(*v, n);
+  if (auto v = r.optional("qd")) limits.qd = jointIntervals(*v, n);
+  if (auto v = r.optional("qdd")) limits.qdd = jointIntervals(*v, n);
+  if (auto v = r.optional("tau")) limits.tau = jointNumbers(*v, n, Bound::Positive);
+  return limits;
+}
+
+ObstacleSpec::Shape obstacleShape(const MapReader& o, bool planar_center) {
+  if (auto v = o.optional("shape")) {
+    const std::string s = choice(*v, kObstacleShapes);
+    return s == "sphere" ? ObstacleSpec::Shape::Sphere
+           : s == "box"  ? ObstacleSpec::Shape::Box
+                         : ObstacleSpec::Shape::Cylinder;
+  }
+  // Default: a circle [x, y] is a vertical cylinder, a point [x, y, z] a sphere.
+  return planar_center ? ObstacleSpec::Shape::Cylinder : ObstacleSpec::Shape::Sphere;
+}
+
+ObstacleSpec parseObstacle(const MapReader& o) {
+  ObstacleSpec obstacle;
+  const At center = o.required("center");
+  obstacle.center = point(center);
+  obstacle.shape = obstacleShape(o, center.node.size() == 2);
+  if (obstacle.shape == ObstacleSpec::Shape::Box) {
+    o.refuse({"radius", "z_range"}, "not a key of a box (expected center and size)");
+    const Eigen::Vector3d size = vector3(o.required("size"), "size along x, y, z");
+    if (!(size.minCoeff() > 0.0)) o.required("size").fail("expected sizes > 0");
+    obstacle.half_extents = 0.5 * size;
+    return obstacle;
+  }
+  o.refuse({"size"}, std::string("not a key of a ") + toString(obstacle.shape) + " (expected center and radius)");
+  obstacle.radius = number(o.required("radius"), Bound::Positive);
+  if (auto v = o.optional("z_range")) {
+    if (obstacle.shape != ObstacleSpec::Shape::Cylinder) v->fail("only allowed for a cylinder");
+    obstacle.z_range = interval(*v);
+  }
+  return obstacle;
+}
+
+EnvironmentSpec parseEnvironment(const MapReader& r) {
+  EnvironmentSpec env;
+  for (const MapReader& o : r.list("obstacles")) env.obstacles.push_back(parseObstacle(o));
+  if (auto v = r.optional("workspace")) {
+    const std::vector<double> w = numbers(*v);
+    requireSize(*v, 4, w.size(), "[xmin, xmax, ymin, ymax]");
+    if (!(w[0] < w[1]) || !(w[2] < w[3])) {
+      v->fail("expected xmin < xmax and ymin < ymax, got [" + formatNumber(w[0]) + ", " +
+              formatNumber(w[1]) + ", " + formatNumber(w[2]) + ", " + formatNumber(w[3]) + "]");
+    }
+    env.workspace = std::array<double, 4>{w[0], w[1], w[2], w[3]};
+  }
+  if (auto v = r.optional("clearance")) env.clearance = number(*v, Bound::NonNegative);
+  if (auto v = r.optional("robot_radius")) env.robot_radius = number(*v, Bound::Positive);
+  return env;
+}
+
+ObjectiveSpec parseObjective(const MapReader& r, const RobotKind& kind) {
+  ObjectiveSpec o;
+  o.type = kind.rules.objectives.front();
+  if (auto v = r.optional("type")) {
+    o.type = choice(*v, kObjectiveTypes);
+    if (!contains(kind.rules.objectives, o.type)) {
+      v->fail("\"" + o.type + "\" is not available for robot.type " + kind.name + " (expected one of " +
+              joinChoices(views(kind.rules.objectives)) + ")");
+    }
+  }
+  if (auto v = r.optional("window")) o.window = interval(*v, Bound::NonNegative);
+  if (auto v = r.optional("settle_time")) o.settle_time = number(*v, Bound::NonNegative);
+  if (auto v = r.optional("scale")) o.scale = number(*v, Bound::Positive);
+  if (auto v = r.optional("form")) o.form = choice(*v, kObjectiveForms);
+  return o;
+}
+
+SimulationSpec parseSimulation(const MapReader& r, const RobotKind& kind) {
+  SimulationSpec s;
+  if (auto v = r.optional("rtol")) s.rtol = number(*v, Bound::Positive);
+  if (auto v = r.optional("atol")) s.atol = number(*v, Bound::Positive);
+  if (auto v = r.optional("max_steps")) s.max_steps = integer(*v, 1);
+  if (auto v = r.optional("output_dt")) s.output_dt = number(*v, Bound::Positive);
+  if (auto v = r.optional("constraint_dt")) s.constraint_dt = number(*v, Bound::Positive);
+  if (auto v = r.optional("gradient")) {
+    s.gradient = choice(*v, kGradients);
+    if (!contains(kind.rules.gradients, s.gradient)) {
+      v->fail(s.gradient + " is not available for robot.type " + kind.name + " (expected " +
+              joinChoices(views(kind.rules.gradients)) + ")");
+    }
+  }
+  if (auto v = r.optional("max_order")) s.max_order = static_cast<int>(integer(*v, 1, 5));
+  if (auto m = r.map("sensitivity")) {
+    if (auto v = m->optional("method")) s.sensitivity.method = choice(*v, kSensitivityMethods);
+    if (auto v = m->optional("rhs")) s.sensitivity.rhs = choice(*v, kSensitivityRhs);
+    if (auto v = m->optional("error_control")) s.sensitivity.error_control = boolean(*v);
+    if (auto v = m->optional("rtol")) s.sensitivity.rtol = number(*v, Bound::NonNegative);
+    if (auto v = m->optional("atol")) s.sensitivity.atol = number(*v, Bound::NonNegative);
+  }
+  return s;
+}
+
+/// "ipopt", "ga" or "nlopt:<ALGORITHM>"; the back-end checks the algorithm itself.
+std::string optimizerName(const At& at) {
+  const std::string name = at.node.IsScalar() ? at.node.Scalar() : "";
+  const bool nlopt = name.rfind("nlopt:", 0) == 0 && name.size() > 6;
+  if (name != "ipopt" && name != "ga" && !nlopt) at.expected("ipopt | ga | nlopt:<ALGORITHM>");
+  return name;
+}
+
+SolverSpec parseOptimizer(const MapReader& r) {
+  SolverSpec s;
+  if (auto v = r.optional("name")) s.name = optimizerName(*v);
+  if (auto v = r.optional("seed")) s.seed = static_cast<unsigned long>(integer(*v, 0));
+  if (auto v = r.optional("max_violation")) s.max_violation = number(*v, Bound::Positive);
+  for (const auto& [key, value] : r.freeMap("options")) s.options[key] = optionValue(value);
+  return s;
+}
+
+/// The node at a dotted document path ("objective.window"), if present and not null.
+std::optional<At> nodeAt(const At& root, const std::string& path) {
+  YAML::Node node;
+  node.reset(root.node);
+  std::size_t begin = 0;
+  while (begin <= path.size()) {
+    const std::size_t end = std::min(path.find('.', begin), path.size());
+    const std::string key = path.substr(begin, end - begin);
+    if (!node.IsMap()) return std::nullopt;
+    YAML::Node next;
+    bool found = false;
+    for (const auto& kv : node) {
+      if (kv.first.IsScalar() && kv.first.Scalar() == key) {
+        next.reset(kv.second);
+        found = true;
+      }
+    }
+    if (!found || next.IsNull()) return std::nullopt;
+    node.reset(next);
+    begin = end + 1;
+  }
+  return At(node, path, root.src);
+}
+
+/// Keys the kind does not use are errors that name the kinds that do.
+void refuseUnusedKeys(const At& root, const RobotKind& kind) {
+  for (const std::string& key : kind.rules.unused_keys) {
+    if (auto v = nodeAt(root, key)) {
+      v->fail(notAvailable(kind, [&](const RobotKind& k) { return !contains(k.rules.unused_keys, key); }));
+    }
+  }
+}
+
+void parseStart(const MapReader& start, const RobotKind& kind, int n, ProblemSpec& spec) {
+  spec.start_q = Eigen::VectorXd::Zero(n);
+  if (kind.rules.start_q_required) {
+    spec.start_q = jointVector(start.required("q"), n);
+  } else if (auto v = start.optional("q")) {
+    spec.start_q = jointVector(*v, n);
+  }
+  if (auto v = start.optional("pose")) {
+    if (!kind.rules.start_pose) {
+      v->fail(notAvailable(kind, [](const RobotKind& k) { return k.rules.start_pose; }));
+    }
+    spec.start_pose = pose6(*v);
+  }
+}
+
+/// The kind's cross-section checks: "key.path: message" becomes an error at that key.
+void validateWithKind(const At& root, const RobotKind& kind, const ProblemSpec& spec) {
+  if (!kind.validate) return;
+  try {
+    kind.validate(spec);
+  } catch (const std::invalid_argument& e) {
+    const std::string message = e.what();
+    const std::size_t colon = message.find(": ");
+    const std::string path = colon == std::string::npos ? "" : message.substr(0, colon);
+    const std::optional<At> at = path.empty() ? std::nullopt : nodeAt(root, path);
+    if (at) at->fail(message.substr(colon + 2));
+    failAt(*root.src, root.node.Mark(), path, colon == std::string::npos ? message : message.substr(colon + 2));
+  }
+}
+
+ProblemSpec parseProblem(const At& root) {
+  const MapReader r(root, kRoot);
+  ProblemSpec spec;
+  spec.name = text(r.required("name"));
+  const At robot = r.required("robot");
+  const RobotKind& kind = robotKindOf(robot);
+  spec.robot_type = kind.name;
+  spec.robot = kind.parse(MapReader(robot, *kind.schema));
+  const int n = spec.robot->joints();
+  refuseUnusedKeys(root, kind);
+  parseStart(*r.map("start"), kind, n, spec);
+  if (auto g = r.map("goal")) spec.goal = parseGoal(*g, n, kind);
+  spec.trajectory = parseTrajectory(r.map("trajectory"));
+  if (auto l = r.map("limits")) spec.limits = parseLimits(*l, n);
+  if (auto e = r.map("environment")) {
+    if (!kind.rules.environment) {
+      e->at().fail(notAvailable(kind, [](const RobotKind& k) { return k.rules.environment; }));
+    }
+    spec.environment = parseEnvironment(*e);
+  }
+  spec.objective.type = kind.rules.objectives.front();
+  if (auto o = r.map("objective")) spec.objective = parseObjective(*o, kind);
+  if (auto s = r.map("simulation")) spec.simulation = parseSimulation(*s, kind);
+  if (spec.simulation.gradient.empty()) spec.simulation.gradient = kind.rules.gradients.front();
+  if (auto o = r.map("optimizer")) spec.optimizer = parseOptimizer(*o);
+  for (const auto& [key, value] : r.freeMap("initial_guess")) {
+    spec.initial_guess[key] = number(value);
+  }
+  validateWithKind(root, kind, spec);
+  return spec;
+}
+
+// ============================================================================================
+// Loading.
+// ============================================================================================
+
+YAML::Node parseDocument(const std::string& yaml, const Source& src) {
+  try {
+    return YAML::Load(yaml);
+  } catch (const YAML::Exception& e) {
+    failAt(src, e.mark, "", "invalid YAML: " + e.msg);
+  }
+}
+
+std::string emit(const YAML::Node& root) {
+  YAML::Emitter out;
+  out << root;
+  return std::string(out.c_str()) + "\n";
+}
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ProblemFileError(path, 0, 0, "", "cannot open the file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::string formatMessage(const std::string& file, int line, int column, const std::string& path,
+                          const std::string& detail) {
+  std::string out = file;
+  if (line > 0) out += ":" + std::to_string(line) + ":" + std::to_string(column);
+  out += ": ";
+  if (!path.empty()) out += path + ": ";
+  return out + detail;
+}
+
+}  // namespace
+
+ProblemFileError::ProblemFileError(std::string file_name, int line_number, int column_number,
+                                   std::string path, std::string message)
+    : std::runtime_error(formatMessage(file_name, line_number, column_number, path, message)),
+      file(std::move(file_name)),
+      line(line_number),
+      column(column_number),
+      key_path(std::move(path)),
+      detail(std::move(message)) {}
+
+ProblemSpec loadProblemText(const std::string& yaml, const std::string& source_name,
+                            const std::vector<std::string>& overrides) {
+  Source src{source_name, {}};
+  YAML::Node root = parseDocument(yaml, src);
+  if (!root.IsMap()) At(root, "", &src).expected("a mapping at the top level");
+  for (const std::string& text : overrides) {
+    src.overrides.push_back({text, applyOverride(root, text, kRoot)});
+  }
+  ProblemSpec spec = parseProblem(At(root, "", &src));
+  spec.source = source_name;
+  spec.resolved_yaml = emit(root);
+  return spec;
+}
+
+ProblemSpec loadProblemFile(const std::string& path, const std::vector<std::string>& overrides) {
+  return loadProblemText(readFile(path), path, overrides);
+}
+
+std::vector<std::string> problemSearchDirs(const std::vector<std::string>& built_in_dirs) {
+  std::vector<std::string> dirs;
+  if (const char* env = std::getenv("FLEXPLAN_PROBLEMS_PATH")) {
+    std::string rest = env;
+    for (std::size_t colon; (colon = rest.find(':')) != std::string::npos; rest.erase(0, colon + 1))
+      if (colon > 0) dirs.push_back(rest.substr(0, colon));
+    if (!rest.empty()) dirs.push_back(rest);
+  }
+  dirs.push_back("problems");
+  dirs.insert(dirs.end(), built_in_dirs.begin(), built_in_dirs.end());
+  return dirs;
+}
+
+std::vector<std::string> listProblems(const std::vector<std::string>& search_dirs) {
+  std::set<std::string> names;
+  for (const std::string& dir : search_dirs) {
+    std::error_code ec;
+    for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+      if (entry.is_regular_file() && entry.path().extension() == ".yaml") {
+        names.insert(entry.path().stem().string());
+      }
+    }
+  }
+  return {names.begin(), names.end()};
+}
+
+std::string findProblem(const std::string& name_or_path,
+                        const std::vector<std::string>& search_dirs) {
+  namespace fs = std::filesystem;
+  if (fs::is_regular_file(name_or_path)) return name_or_path;
+  std::string searched = name_or_path + " (as a path)";
+  for (const std::string& dir : search_dirs) {
+    const fs::path candidate = fs::path(dir) / (name_or_path + ".yaml");
+    if (fs::is_regular_file(candidate)) return candidate.string();
+    searched += ", " + candidate.string();
+  }
+  std::string available;
+  for (const std::string& name : listProblems(search_dirs)) {
+    available += (available.empty() ? "" : ", ") + name;
+  }
+  throw std::runtime_error("problem \"" + name_or_path + "\" not found; searched: " + searched +
+                           "; available: " + (available.empty() ? "(none)" : available));
+}
+
+std::string problemHash(const ProblemSpec& spec) {
+  std::uint64_t hash = 14695981039346656037ull;  // FNV-1a 64 offset basis
+  for (const unsigned char c : spec.resolved_yaml) {
+    hash ^= c;
+    hash *= 1099511628211ull;  // FNV-1a 64 prime
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(hash));
+  return hex;
+}
+
+const char* toString(ObstacleSpec::Shape shape) {
+  switch (shape) {
+    case ObstacleSpec::Shape::Sphere:
+      return "sphere";
+    case ObstacleSpec::Shape::Box:
+      return "box";
+    default:
+      return "cylinder";
+  }
+}
+
+std::vector<std::string> schemaKeyPaths() {
+  std::vector<std::string> paths;
+  collectPaths(kRoot, "", paths);
+  return paths;
+}
+
+}  // namespace flexplan

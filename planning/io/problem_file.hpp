@@ -1,0 +1,63 @@
+#pragma once
+// Problem files: YAML documents describing one planning problem (docs/problem-files.md).
+// The loader checks the whole document against one schema and reports every problem with the
+// key path and the line:column it comes from, because yaml-cpp alone says only "bad conversion"
+// (type errors) or nothing at all (missing keys). yaml-cpp stays out of this header.
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "planning/io/problem_spec.hpp"
+
+namespace flexplan {
+
+/// A problem file that cannot be used. what() reads like a compiler message:
+///   problems/x.yaml:12:7: robot.links[1].elements: expected an integer >= 1, got "abc"
+/// Errors caused by a --set override have file "--set" and line = column = 0, and the detail
+/// names the override.
+class ProblemFileError : public std::runtime_error {
+ public:
+  ProblemFileError(std::string file_name, int line_number, int column_number, std::string path,
+                   std::string message);
+
+  std::string file;      ///< source name (file path, or "--set")
+  int line = 0;          ///< 1-based; 0 when there is no position (overrides, unreadable file)
+  int column = 0;        ///< 1-based; 0 when there is no position
+  std::string key_path;  ///< e.g. "robot.links[1].elements"; empty for document-level errors
+  std::string detail;    ///< the message without location and key path
+};
+
+/// Reads, overrides and validates a problem file. `overrides` are "key.path[i].sub=value" strings
+/// (the command line's --set); each value is parsed as YAML and applied, in order, before
+/// validation. Throws ProblemFileError.
+ProblemSpec loadProblemFile(const std::string& path,
+                            const std::vector<std::string>& overrides = {});
+
+/// As loadProblemFile, from text; `source_name` is used in messages and ProblemSpec::source.
+ProblemSpec loadProblemText(const std::string& yaml, const std::string& source_name,
+                            const std::vector<std::string>& overrides = {});
+
+/// `name_or_path` if it names an existing file, else the first "<dir>/<name>.yaml" in
+/// `search_dirs`. Throws std::runtime_error listing the places searched and the names available.
+std::string findProblem(const std::string& name_or_path,
+                        const std::vector<std::string>& search_dirs);
+
+/// Where findProblem looks, in order: the entries of $FLEXPLAN_PROBLEMS_PATH (colon-separated,
+/// empty entries skipped), then "problems" (relative to the working directory), then
+/// `built_in_dirs` (the caller's compile-time source and install directories).
+std::vector<std::string> problemSearchDirs(const std::vector<std::string>& built_in_dirs);
+
+/// Names (file stems) of the *.yaml files in `search_dirs`, sorted, without duplicates.
+std::vector<std::string> listProblems(const std::vector<std::string>& search_dirs);
+
+/// FNV-1a 64 of ProblemSpec::resolved_yaml as 16 hex digits: equal for equal resolved
+/// documents (comments and formatting of the source do not matter), different after an
+/// override that changes a value.
+std::string problemHash(const ProblemSpec& spec);
+
+/// Every key path the loader accepts, generated from the parser's own schema tables, in a
+/// normalized form: list elements as "[]" ("robot.links[].section.in_plane"), free-form maps
+/// as ".*" ("optimizer.options.*"). Intermediate mappings are listed too ("robot.links").
+std::vector<std::string> schemaKeyPaths();
+
+}  // namespace flexplan

@@ -1,0 +1,659 @@
+#include "planning/robots/differential_drive/diff_drive_problem.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+#include <Eigen/LU>
+
+#include "planning/robots/differential_drive/differential_drive_kind.hpp"
+#include "planning/robots/planar_flexible_chain/arm_simulation.hpp"  // uniformTimes
+
+namespace flexplan {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+const DiffDriveParams& driveParams(const ProblemSpec& spec) {
+  return robotSpecAs<DiffDriveRobotSpec>(spec, "differential_drive").params;
+}
+
+std::string wheel(const char* prefix, int j) { return prefix + std::to_string(j + 1); }
+
+double wrapAngle(double a) { return std::atan2(std::sin(a), std::cos(a)); }
+
+// ---- pose ODE ---------------------------------------------------------------------------------
+
+class PoseOde final : public OdeSystem {
+ public:
+  PoseOde(const DiffDriveModel& model, const WheelRateFn& rates) : model_(model), rates_(rates) {}
+  int size() const override { return 3; }
+  void rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
+           Eigen::Ref<Eigen::VectorXd> ydot) override {
+    ydot = model_.poseRate(y, rates_(t));
+  }
+  bool hasJacobian() const override { return true; }
+  void jacobian(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
+                const Eigen::Ref<const Eigen::VectorXd>& /*fy*/,
+                Eigen::Ref<Eigen::MatrixXd> J) override {
+    J = model_.poseRateJacobianPose(y, rates_(t));
+  }
+
+ private:
+  const DiffDriveModel& model_;
+  const WheelRateFn& rates_;
+};
+
+// ---- start-point construction -------------------------------------------------------------------
+
+// Normalized timing σ(t) ∈ [0, 1] and σ̇: speed ramps up (smoothstep) over the first segment,
+// cruises, ramps down over the last one; a single segment uses the rest-to-rest quintic.
+struct RampTiming {
+  std::vector<double> durations;
+  double total() const {
+    double s = 0.0;
+    for (double d : durations) s += d;
+    return s;
+  }
+  // Unnormalized distance and speed for a cruise speed of 1.
+  std::pair<double, double> raw(double t) const {
+    const double T = total();
+    t = std::clamp(t, 0.0, T);
+    if (durations.size() == 1) {
+      const double tau = t / T;
+      return {T * tau * tau * tau * (10 - 15 * tau + 6 * tau * tau),
+              30 * tau * tau * (1 - tau) * (1 - tau)};
+    }
+    const double d0 = durations.front(), d1 = durations.back();
+    const double full = d0 / 2 + (T - d0 - d1) + d1 / 2;
+    auto ramp = [](double a) { return a * a * a - a * a * a * a / 2; };  // ∫ smoothstep
+    auto step = [](double a) { return 3 * a * a - 2 * a * a * a; };
+    if (t < d0) return {d0 * ramp(t / d0), step(t / d0)};
+    if (t > T - d1) {
+      const double b = (T - t) / d1;
+      return {full - d1 * ramp(b), step(b)};
+    }
+    return {d0 / 2 + (t - d0), 1.0};
+  }
+  double sigma(double t) const {
+    const auto [s, v] = raw(t);
+    return s / raw(total()).first;
+  }
+  double sigmaRate(double t) const { return raw(t).second / raw(total()).first; }
+};
+
+// A cubic Hermite curve from the start to the goal pose, with its arc length and unwrapped
+// heading (relative to the start heading) tabulated against the curve parameter u ∈ [0, 1].
+class HermiteGuide {
+ public:
+  HermiteGuide(const Eigen::Vector3d& start, const Eigen::Vector3d& goal) {
+    p0_ = start.head<2>();
+    p1_ = goal.head<2>();
+    const double d = (p1_ - p0_).norm();
+    spin_ = d < 1e-9;
+    m0_ = d * Eigen::Vector2d(std::cos(start[2]), std::sin(start[2]));
+    m1_ = d * Eigen::Vector2d(std::cos(goal[2]), std::sin(goal[2]));
+    spin_angle_ = wrapAngle(goal[2] - start[2]);
+    if (spin_) return;
+    s_.assign(kN + 1, 0.0);
+    theta_.assign(kN + 1, 0.0);
+    for (int i = 1; i <= kN; ++i) {
+      // Simpson on each sub-interval.
+      const double a = double(i - 1) / kN, b = double(i) / kN, m = (a + b) / 2;
+      s_[i] = s_[i - 1] + (b - a) / 6 * (speed(a) + 4 * speed(m) + speed(b));
+      theta_[i] = theta_[i - 1] + (b - a) / 6 * (turn(a) + 4 * turn(m) + turn(b));
+    }
+  }
+  // Arc length, relative heading and their u-derivatives at u.
+  void at(double u, double& s, double& theta, double& ds, double& dtheta) const {
+    u = std::clamp(u, 0.0, 1.0);
+    if (spin_) {
+      s = ds = 0.0;
+      theta = spin_angle_ * u;
+      dtheta = spin_angle_;
+      return;
+    }
+    const double f = u * kN;
+    const int i = std::min(kN - 1, static_cast<int>(f));
+    const double w = f - i;
+    s = (1 - w) * s_[i] + w * s_[i + 1];
+    theta = (1 - w) * theta_[i] + w * theta_[i + 1];
+    ds = speed(u);
+    dtheta = turn(u);
+  }
+
+ private:
+  static constexpr int kN = 400;
+  Eigen::Vector2d d1(double u) const {
+    return (6 * u * u - 6 * u) * p0_ + (3 * u * u - 4 * u + 1) * m0_ + (-6 * u * u + 6 * u) * p1_ +
+           (3 * u * u - 2 * u) * m1_;
+  }
+  Eigen::Vector2d d2(double u) const {
+    return (12 * u - 6) * p0_ + (6 * u - 4) * m0_ + (-12 * u + 6) * p1_ + (6 * u - 2) * m1_;
+  }
+  double speed(double u) const { return d1(u).norm(); }
+  double turn(double u) const {
+    const Eigen::Vector2d a = d1(u), b = d2(u);
+    const double n2 = a.squaredNorm();
+    return n2 > 1e-18 ? (a.x() * b.y() - a.y() * b.x()) / n2 : 0.0;
+  }
+  Eigen::Vector2d p0_, p1_, m0_, m1_;
+  bool spin_ = false;
+  double spin_angle_ = 0.0;
+  std::vector<double> s_, theta_;
+};
+
+// The minimum of samples of a smooth function, refined by the parabola through the smallest
+// sample and its neighbours (never above the smallest sample). The plain minimum of samples has
+// a derivative that jumps whenever another sample becomes the smallest; the refined one is
+// continuous up to the interpolation error, which the gradient solvers need.
+double refinedMinimum(const std::vector<double>& d) {
+  if (d.empty()) return kInfinity;
+  const std::size_t k = static_cast<std::size_t>(std::min_element(d.begin(), d.end()) - d.begin());
+  if (k == 0 || k + 1 == d.size()) return d[k];
+  const double a = d[k - 1], b = d[k], c = d[k + 1];
+  const double curvature = a - 2 * b + c;
+  if (!(curvature > 0.0)) return b;
+  return b - (c - a) * (c - a) / (8 * curvature);
+}
+
+}  // namespace
+
+IntegrationResult integrateDiffDrivePose(const DiffDriveModel& model, const Eigen::Vector3d& pose0,
+                                         const WheelRateFn& wheel_rates,
+                                         const std::vector<double>& times,
+                                         const IntegratorOptions& options) {
+  PoseOde ode(model, wheel_rates);
+  return CvodesIntegrator(options).integrate(ode, 0.0, pose0, times);
+}
+
+// ---- construction ---------------------------------------------------------------------------------
+
+DiffDriveProblem::DiffDriveProblem(const ProblemSpec& spec, const Formulation& /*formulation: no peak objectives*/)
+    : PlanningProblem(spec),
+      model_(driveParams(spec)),
+      start_pose_(planarPose(spec.start_pose)),
+      goal_pose_(planarPose(spec.goal.pose)) {
+  const SimulationSpec& sim = spec.simulation;
+  integrator_.rtol = sim.rtol;
+  integrator_.atol = sim.atol;
+  integrator_.max_steps = sim.max_steps;
+  integrator_.validate();
+  if (spec.goal.kind != GoalSpec::Kind::Pose) {
+    throw std::invalid_argument("goal: a differential-drive problem needs a pose goal ({pose: [x, y, heading]})");
+  }
+  const std::string& type = spec.objective.type;
+  if (type != "energy" && type != "duration" && type != "path_length" && type != "peak_torque") {
+    throw std::invalid_argument("objective.type: " + type +
+                                " is not available for a differential drive (energy | duration | "
+                                "path_length | peak_torque)");
+  }
+  if (type == "duration" && !spec.trajectory.free_durations) {
+    throw std::invalid_argument("objective.type: duration needs trajectory.free_durations: true");
+  }
+  if (spec.start_q.size() != 2) {
+    throw std::invalid_argument("start.q: expected 2 wheel angles, got " +
+                                std::to_string(spec.start_q.size()));
+  }
+  const DiffDriveParams& p = model_.params();
+  footprint_radius_ =
+      spec.environment.robot_radius.value_or(std::max(p.body_radius, p.wheel_separation / 2));
+  buildVariables();
+  buildConstraints();
+  refineStart();
+}
+
+void DiffDriveProblem::buildVariables() {
+  const ProblemSpec& s = spec();
+  const int vias = s.trajectory.via_points;
+  const std::vector<double>& fixed = s.trajectory.segment_durations;
+  // Latest time each via (and the goal) can be reached: the bounds' reach.
+  std::vector<double> latest(static_cast<std::size_t>(vias) + 1, 0.0);
+  double t = 0.0;
+  for (int k = 0; k <= vias; ++k) {
+    t += s.trajectory.free_durations ? s.trajectory.duration_bounds.second
+                                     : fixed[static_cast<std::size_t>(k)];
+    latest[static_cast<std::size_t>(k)] = t;
+  }
+  Eigen::Vector2d speed_bound = Eigen::Vector2d::Constant(kDefaultWheelSpeed);
+  std::array<std::pair<double, double>, 2> rate_interval{
+      std::pair{-kDefaultWheelSpeed, kDefaultWheelSpeed},
+      std::pair{-kDefaultWheelSpeed, kDefaultWheelSpeed}};
+  if (!s.limits.qd.empty()) {
+    for (int j = 0; j < 2; ++j) {
+      rate_interval[static_cast<std::size_t>(j)] = s.limits.qd[static_cast<std::size_t>(j)];
+      speed_bound[j] = std::max(std::abs(s.limits.qd[static_cast<std::size_t>(j)].first),
+                                std::abs(s.limits.qd[static_cast<std::size_t>(j)].second));
+    }
+  }
+
+  // Start guess along the Hermite guide, sampled at the (start) via times.
+  std::vector<double> start_durations = fixed;
+  if (s.trajectory.free_durations) {
+    for (double& d : start_durations) {
+      d = std::clamp(d, s.trajectory.duration_bounds.first, s.trajectory.duration_bounds.second);
+    }
+  }
+  const RampTiming timing{start_durations};
+  const HermiteGuide guide(start_pose_, goal_pose_);
+  const double r = model_.params().wheel_radius, L = model_.params().wheel_separation;
+  auto wheels = [&](double time, Eigen::Vector2d& q, Eigen::Vector2d& qd) {
+    const double u = timing.sigma(time), ud = timing.sigmaRate(time);
+    double arc = 0, th = 0, darc = 0, dth = 0;
+    guide.at(u, arc, th, darc, dth);
+    q = s.start_q + Eigen::Vector2d(arc + th * L / 2, arc - th * L / 2) / r;
+    qd = Eigen::Vector2d(darc + dth * L / 2, darc - dth * L / 2) * ud / r;
+  };
+
+  via_index_ = static_cast<int>(variables_.size());
+  double t_via = 0.0;
+  for (int k = 0; k < vias; ++k) {
+    t_via += start_durations[static_cast<std::size_t>(k)];
+    Eigen::Vector2d q, qd;
+    wheels(t_via, q, qd);
+    const std::string via = "via" + std::to_string(k + 1) + ".";
+    const double reach = latest[static_cast<std::size_t>(k)];
+    for (int j = 0; j < 2; ++j) {
+      const double lo = s.start_q[j] - speed_bound[j] * reach, hi = s.start_q[j] + speed_bound[j] * reach;
+      variables_.push_back({via + wheel("q", j), "rad",
+                            std::string("wheel angle at via point (") + (j == 0 ? "right" : "left") + ")",
+                            lo, hi, std::clamp(q[j], lo, hi)});
+    }
+    for (int j = 0; j < 2; ++j) {
+      const auto [lo, hi] = rate_interval[static_cast<std::size_t>(j)];
+      variables_.push_back({via + wheel("qd", j), "rad/s",
+                            std::string("wheel rate at via point (") + (j == 0 ? "right" : "left") + ")",
+                            lo, hi, std::clamp(qd[j], lo, hi)});
+    }
+  }
+  goal_index_ = static_cast<int>(variables_.size());
+  {
+    Eigen::Vector2d q, qd;
+    wheels(timing.total(), q, qd);
+    const double reach = latest.back();
+    for (int j = 0; j < 2; ++j) {
+      const double lo = s.start_q[j] - speed_bound[j] * reach, hi = s.start_q[j] + speed_bound[j] * reach;
+      variables_.push_back({"goal." + wheel("q", j), "rad",
+                            std::string("final wheel angle (") + (j == 0 ? "right" : "left") +
+                                "); free, the goal is a pose",
+                            lo, hi, std::clamp(q[j], lo, hi)});
+    }
+  }
+  if (s.trajectory.free_durations) {
+    duration_index_ = static_cast<int>(variables_.size());
+    const auto [lo, hi] = s.trajectory.duration_bounds;
+    for (int k = 0; k <= vias; ++k) {
+      variables_.push_back({"T" + std::to_string(k + 1), "s", "segment duration", lo, hi,
+                            start_durations[static_cast<std::size_t>(k)]});
+    }
+  }
+}
+
+void DiffDriveProblem::buildConstraints() {
+  const ProblemSpec& s = spec();
+  std::vector<double> lo, hi;
+  auto add = [&](std::string name, double l, double h) {
+    constraint_names_.push_back(std::move(name));
+    lo.push_back(l);
+    hi.push_back(h);
+  };
+  const std::pair<const char*, const std::vector<std::pair<double, double>>*> quantities[] = {
+      {"q", &s.limits.q}, {"qd", &s.limits.qd}, {"qdd", &s.limits.qdd}};
+  for (const auto& [name, limits] : quantities) {
+    if (limits->empty()) continue;
+    for (int j = 0; j < 2; ++j) {
+      const auto [l, h] = (*limits)[static_cast<std::size_t>(j)];
+      add(std::string(name) + "_max" + std::to_string(j + 1), -kInfinity, h);
+      add(std::string(name) + "_min" + std::to_string(j + 1), l, kInfinity);
+    }
+  }
+  for (std::size_t j = 0; j < s.limits.tau.size(); ++j) {
+    add("tau_peak" + std::to_string(j + 1), -kInfinity, s.limits.tau[j]);
+  }
+  add("goal_distance", -kInfinity, s.goal.position_tolerance);
+  add("goal_heading", -s.goal.heading_tolerance, s.goal.heading_tolerance);
+  for (std::size_t i = 0; i < s.environment.obstacles.size(); ++i) {
+    add("clearance" + std::to_string(i + 1), 0.0, kInfinity);
+  }
+  if (s.environment.workspace) {
+    for (const char* wall : {"workspace_xmin", "workspace_xmax", "workspace_ymin", "workspace_ymax"}) {
+      add(wall, 0.0, kInfinity);
+    }
+  }
+  g_lower_ = Eigen::Map<Eigen::VectorXd>(lo.data(), static_cast<Eigen::Index>(lo.size()));
+  g_upper_ = Eigen::Map<Eigen::VectorXd>(hi.data(), static_cast<Eigen::Index>(hi.size()));
+}
+
+// Minimum-norm Gauss–Newton on the final pose error over the wheel variables (durations held),
+// so that the default start arrives. Keeps the guide's start where a step does not help.
+void DiffDriveProblem::refineStart() {
+  const ProblemSpec& s = spec();
+  const int nw = goal_index_ + 2;  // via and goal variables
+  Eigen::VectorXd x(numVariables());
+  for (int i = 0; i < numVariables(); ++i) x[i] = variables_[static_cast<std::size_t>(i)].start;
+  const Eigen::VectorXd lo = lowerBounds(), hi = upperBounds();
+  auto residual = [&](const Eigen::VectorXd& xx, Eigen::Vector3d& res) {
+    const double T = trajectoryParameters(xx).durations.sum();
+    const DiffDriveMotion m = simulate(xx, {T});
+    if (!m.ok || m.pose.cols() == 0) return false;
+    res.head<2>() = m.pose.col(0).head<2>() - goal_pose_.head<2>();
+    res[2] = wrapAngle(m.pose(2, 0) - goal_pose_[2]);
+    return res.allFinite();
+  };
+  Eigen::Vector3d res;
+  if (!residual(x, res)) return;
+  auto size = [&](const Eigen::Vector3d& v) {
+    return std::max(v.head<2>().norm() / s.goal.position_tolerance,
+                    std::abs(v[2]) / s.goal.heading_tolerance);
+  };
+  for (int iter = 0; iter < 10 && size(res) > 0.05; ++iter) {
+    Eigen::MatrixXd J(3, nw);
+    for (int i = 0; i < nw; ++i) {
+      const double h = 1e-6 * std::max(1.0, std::abs(x[i]));
+      Eigen::VectorXd xp = x;
+      xp[i] += h;
+      Eigen::Vector3d rp;
+      if (!residual(xp, rp)) return;
+      J.col(i) = (rp - res) / h;
+    }
+    const Eigen::Matrix3d JJt = J * J.transpose() + 1e-12 * Eigen::Matrix3d::Identity();
+    const Eigen::VectorXd step = -J.transpose() * JJt.fullPivLu().solve(res);
+    bool improved = false;
+    for (double a = 1.0; a > 1e-3 && !improved; a /= 2) {
+      Eigen::VectorXd xt = x;
+      xt.head(nw) += a * step;
+      xt = xt.cwiseMax(lo).cwiseMin(hi);
+      Eigen::Vector3d rt;
+      if (residual(xt, rt) && size(rt) < size(res)) {
+        x = xt;
+        res = rt;
+        improved = true;
+      }
+    }
+    if (!improved) break;
+  }
+  for (int i = 0; i < nw; ++i) variables_[static_cast<std::size_t>(i)].start = x[i];
+}
+
+// ---- evaluation -------------------------------------------------------------------------------------
+
+TrajectoryParameters DiffDriveProblem::trajectoryParameters(const Eigen::VectorXd& x) const {
+  if (x.size() != numVariables()) {
+    throw std::invalid_argument("decision vector: expected " + std::to_string(numVariables()) +
+                                " entries, got " + std::to_string(x.size()));
+  }
+  const ProblemSpec& s = spec();
+  const int vias = s.trajectory.via_points;
+  TrajectoryParameters p;
+  p.q0 = s.start_q;
+  p.via_q.resize(2, vias);
+  p.via_qd.resize(2, vias);
+  for (int k = 0; k < vias; ++k) {
+    p.via_q.col(k) = x.segment(via_index_ + 4 * k, 2);
+    p.via_qd.col(k) = x.segment(via_index_ + 4 * k + 2, 2);
+  }
+  p.q_goal = x.segment(goal_index_, 2);
+  p.durations.resize(vias + 1);
+  for (int k = 0; k <= vias; ++k) {
+    p.durations[k] = duration_index_ >= 0 ? x[duration_index_ + k]
+                                          : s.trajectory.segment_durations[static_cast<std::size_t>(k)];
+  }
+  return p;
+}
+
+std::vector<double> DiffDriveProblem::outputTimes(const Eigen::VectorXd& x) const {
+  return uniformTimes(trajectoryParameters(x).durations.sum(), spec().simulation.output_dt);
+}
+
+DiffDriveMotion DiffDriveProblem::simulate(const Eigen::VectorXd& x,
+                                           const std::vector<double>& times) const {
+  DiffDriveMotion m;
+  const QuarticQuinticTrajectory trajectory(trajectoryParameters(x));
+  const WheelRateFn rates = [&trajectory](double t) {
+    Eigen::Vector2d q, qd, qdd;
+    trajectory.evaluate(t, q, qd, qdd);
+    return qd;
+  };
+  const IntegrationResult r = integrateDiffDrivePose(model_, start_pose_, rates, times, integrator_);
+  m.ok = r.ok();
+  m.message = r.message;
+  m.stats = r.stats;
+  m.times = r.times;
+  m.pose = r.states;
+  const Eigen::Index K = static_cast<Eigen::Index>(m.times.size());
+  m.q.resize(2, K);
+  m.qd.resize(2, K);
+  m.qdd.resize(2, K);
+  m.tau.resize(2, K);
+  for (Eigen::Index k = 0; k < K; ++k) {
+    Eigen::Vector2d q, qd, qdd;
+    trajectory.evaluate(m.times[static_cast<std::size_t>(k)], q, qd, qdd);
+    m.q.col(k) = q;
+    m.qd.col(k) = qd;
+    m.qdd.col(k) = qdd;
+    m.tau.col(k) = model_.inverseDynamics(qd, qdd);
+  }
+  return m;
+}
+
+DiffDriveProblem::Values DiffDriveProblem::values(const DiffDriveMotion& m, double motion_end) const {
+  const ProblemSpec& s = spec();
+  const EnvironmentSpec& env = s.environment;
+  Values v;
+  v.duration = motion_end;
+  const Eigen::Index K = static_cast<Eigen::Index>(m.times.size());
+  for (Eigen::Index k = 1; k < K; ++k) {
+    const double dt = m.times[static_cast<std::size_t>(k)] - m.times[static_cast<std::size_t>(k - 1)];
+    v.energy += 0.5 * (m.tau.col(k).squaredNorm() + m.tau.col(k - 1).squaredNorm()) * dt;
+    v.path_length += 0.5 *
+                     (std::abs(model_.bodyVelocity(m.qd.col(k))[0]) +
+                      std::abs(model_.bodyVelocity(m.qd.col(k - 1))[0])) * dt;
+  }
+  // Constraint grid: every stride-th output sample and the last one.
+  const int stride = std::max(1, static_cast<int>(std::lround(s.simulation.constraint_dt /
+                                                              s.simulation.output_dt)));
+  std::vector<Eigen::Index> grid;
+  for (Eigen::Index k = 0; k < K; k += stride) grid.push_back(k);
+  if (K > 0 && grid.back() != K - 1) grid.push_back(K - 1);
+  const double R = footprint_radius_ + env.clearance;
+  std::vector<double> d(grid.size());
+  for (std::size_t i = 0; i < env.obstacles.size(); ++i) {
+    for (std::size_t g = 0; g < grid.size(); ++g) {
+      d[g] = (m.pose.col(grid[g]).head<2>() - env.obstacles[i].center.head<2>()).norm() -
+             env.obstacles[i].radius - R;
+    }
+    v.clearance.push_back(refinedMinimum(d));
+  }
+  if (env.workspace) {
+    const auto& w = *env.workspace;
+    for (int wall = 0; wall < 4; ++wall) {
+      for (std::size_t g = 0; g < grid.size(); ++g) {
+        const Eigen::Vector2d p = m.pose.col(grid[g]).head<2>();
+        const double margins[4] = {p.x() - w[0], w[1] - p.x(), p.y() - w[2], w[3] - p.y()};
+        d[g] = margins[wall] - R;
+      }
+      v.walls[static_cast<std::size_t>(wall)] = refinedMinimum(d);
+    }
+  }
+  for (const Eigen::Index k : grid) v.tau_peak = v.tau_peak.cwiseMax(m.tau.col(k).cwiseAbs());
+  if (K > 0) {
+    const Eigen::Vector3d end = m.pose.col(K - 1);
+    v.goal_distance = (end.head<2>() - goal_pose_.head<2>()).norm();
+    v.goal_heading = wrapAngle(end[2] - goal_pose_[2]);
+  }
+  v.peak_torque = v.tau_peak.maxCoeff();
+  const std::string& type = s.objective.type;
+  v.objective = type == "duration"      ? v.duration
+                : type == "path_length" ? v.path_length
+                : type == "peak_torque" ? v.peak_torque
+                                        : v.energy;
+  return v;
+}
+
+void DiffDriveProblem::evaluate(const Eigen::VectorXd& x, bool /*want_gradients*/,
+                                NlpEvaluation& out) const {
+  out.ok = true;
+  out.error.clear();
+  out.has_gradients = false;
+  out.constraints.resize(numConstraints());
+  try {
+    const ProblemSpec& s = spec();
+    const TrajectoryParameters params = trajectoryParameters(x);
+    const QuarticQuinticTrajectory trajectory(params);
+    int g = 0;
+    if (!s.limits.q.empty() || !s.limits.qd.empty() || !s.limits.qdd.empty()) {
+      const std::vector<JointExtrema> extrema = trajectory.jointExtrema();
+      const std::pair<const std::vector<std::pair<double, double>>*,
+                      const TrajectoryQuantityExtrema JointExtrema::*>
+          quantities[] = {{&s.limits.q, &JointExtrema::position},
+                          {&s.limits.qd, &JointExtrema::velocity},
+                          {&s.limits.qdd, &JointExtrema::acceleration}};
+      for (const auto& [limits, member] : quantities) {
+        if (limits->empty()) continue;
+        for (int j = 0; j < 2; ++j) {
+          const TrajectoryQuantityExtrema& e = extrema[static_cast<std::size_t>(j)].*member;
+          out.constraints[g++] = e.max.value;
+          out.constraints[g++] = e.min.value;
+        }
+      }
+    }
+    const double motion_end = params.durations.sum();
+    const DiffDriveMotion m = simulate(x, uniformTimes(motion_end, s.simulation.output_dt));
+    if (!m.ok) {
+      out.ok = false;
+      out.error = "pose integration failed: " + m.message;
+      return;
+    }
+    const Values v = values(m, motion_end);
+    for (std::size_t j = 0; j < s.limits.tau.size(); ++j) out.constraints[g++] = v.tau_peak[static_cast<Eigen::Index>(j)];
+    out.constraints[g++] = v.goal_distance;
+    out.constraints[g++] = v.goal_heading;
+    for (double c : v.clearance) out.constraints[g++] = c;
+    if (s.environment.workspace) {
+      for (double w : v.walls) out.constraints[g++] = w;
+    }
+    out.objective = s.objective.scale * v.objective;
+    if (!std::isfinite(out.objective) || !out.constraints.allFinite()) {
+      out.ok = false;
+      out.error = "objective or constraints not finite";
+    }
+  } catch (const std::exception& e) {
+    out.ok = false;
+    out.error = e.what();
+  }
+}
+
+// ---- run record ---------------------------------------------------------------------------------------
+
+namespace {
+
+Eigen::Matrix2Xd circlePolyline(const Eigen::Vector2d& c, double radius, int segments = 36) {
+  Eigen::Matrix2Xd out(2, segments + 1);
+  for (int i = 0; i <= segments; ++i) {
+    const double a = 2 * kPi * i / segments;
+    out.col(i) = c + radius * Eigen::Vector2d(std::cos(a), std::sin(a));
+  }
+  return out;
+}
+
+}  // namespace
+
+RunRecord DiffDriveProblem::record(const Eigen::VectorXd& x) const {
+  const ProblemSpec& s = spec();
+  RunRecord rec;
+  const TrajectoryParameters params = trajectoryParameters(x);
+  const double motion_end = params.durations.sum();
+  const DiffDriveMotion m = simulate(x, uniformTimes(motion_end, s.simulation.output_dt));
+  rec.ok = m.ok;
+  rec.message = m.message;
+  rec.stats = m.stats;
+  rec.columns = {"t", "q1", "q2", "qd1", "qd2", "qdd1", "qdd2", "tau1", "tau2", "x", "y", "heading"};
+  const Eigen::Index K = static_cast<Eigen::Index>(m.times.size());
+  rec.table.resize(K, static_cast<Eigen::Index>(rec.columns.size()));
+  for (Eigen::Index k = 0; k < K; ++k) {
+    rec.table(k, 0) = m.times[static_cast<std::size_t>(k)];
+    rec.table.block(k, 1, 1, 2) = m.q.col(k).transpose();
+    rec.table.block(k, 3, 1, 2) = m.qd.col(k).transpose();
+    rec.table.block(k, 5, 1, 2) = m.qdd.col(k).transpose();
+    rec.table.block(k, 7, 1, 2) = m.tau.col(k).transpose();
+    rec.table.block(k, 9, 1, 3) = m.pose.col(k).transpose();
+  }
+  for (int j = 0; j < 2; ++j) {
+    const auto lim = [&](const std::vector<std::pair<double, double>>& v, const char* p) {
+      if (!v.empty()) rec.column_limits[wheel(p, j)] = v[static_cast<std::size_t>(j)];
+    };
+    lim(s.limits.q, "q");
+    lim(s.limits.qd, "qd");
+    lim(s.limits.qdd, "qdd");
+    if (!s.limits.tau.empty()) {
+      const double t = s.limits.tau[static_cast<std::size_t>(j)];
+      rec.column_limits[wheel("tau", j)] = {-t, t};
+    }
+  }
+  rec.metrics["motion_duration"] = motion_end;
+  rec.metrics["footprint_radius"] = footprint_radius_;
+  if (K > 0) {
+    const Values v = values(m, motion_end);
+    rec.metrics["objective"] = s.objective.scale * v.objective;  // as the solvers see it
+    rec.metrics["energy"] = v.energy;
+    rec.metrics["path_length"] = v.path_length;
+    rec.metrics["goal_distance"] = v.goal_distance;
+    rec.metrics["goal_heading_error"] = v.goal_heading;
+    rec.metrics["final_x"] = m.pose(0, K - 1);
+    rec.metrics["final_y"] = m.pose(1, K - 1);
+    rec.metrics["final_heading"] = m.pose(2, K - 1);
+    for (int j = 0; j < 2; ++j) {
+      rec.metrics["peak_abs_" + wheel("tau", j)] = m.tau.row(j).cwiseAbs().maxCoeff();
+      rec.metrics["peak_abs_" + wheel("qd", j)] = m.qd.row(j).cwiseAbs().maxCoeff();
+    }
+    // On every output sample (finer than the constraint grid): what a reviewer checks.
+    for (std::size_t i = 0; i < s.environment.obstacles.size(); ++i) {
+      const ObstacleSpec& o = s.environment.obstacles[i];
+      double d = kInfinity;
+      for (Eigen::Index k = 0; k < K; ++k) d = std::min(d, (m.pose.col(k).head<2>() - o.center.head<2>()).norm());
+      rec.metrics["min_distance_obstacle" + std::to_string(i + 1)] = d;
+      rec.metrics["clearance" + std::to_string(i + 1)] = d - o.radius - footprint_radius_ - s.environment.clearance;
+    }
+    // Drawings: footprint circle, heading tick and wheel axle at several instants; the path
+    // (and the workspace) with the last one.
+    const int frames = 7;
+    for (int f = 0; f < frames; ++f) {
+      const double t = motion_end * f / (frames - 1);
+      const auto it = std::lower_bound(m.times.begin(), m.times.end(), t - 1e-12);
+      if (it == m.times.end()) break;
+      const Eigen::Index k = it - m.times.begin();
+      const Eigen::Vector3d pose = m.pose.col(k);
+      const Eigen::Vector2d c = pose.head<2>();
+      RobotFrame frame;
+      frame.t = m.times[static_cast<std::size_t>(k)];
+      frame.polylines.push_back(planarPolyline(circlePolyline(c, footprint_radius_)));
+      Eigen::Matrix2Xd tick(2, 2);
+      tick.col(0) = c;
+      tick.col(1) = c + footprint_radius_ * 1.5 * Eigen::Vector2d(std::cos(pose[2]), std::sin(pose[2]));
+      frame.polylines.push_back(planarPolyline(tick));
+      Eigen::Matrix2Xd axle(2, 2);
+      axle.col(0) = model_.wheelPosition(pose, DiffDriveWheel::Right);
+      axle.col(1) = model_.wheelPosition(pose, DiffDriveWheel::Left);
+      frame.polylines.push_back(planarPolyline(axle));
+      if (f == frames - 1) {
+        Eigen::Matrix2Xd path = m.pose.topRows(2);
+        frame.polylines.push_back(planarPolyline(path));
+        if (s.environment.workspace) {
+          const auto& w = *s.environment.workspace;
+          Eigen::Matrix2Xd box(2, 5);
+          box << w[0], w[1], w[1], w[0], w[0], w[2], w[2], w[3], w[3], w[2];
+          frame.polylines.push_back(planarPolyline(box));
+        }
+      }
+      rec.frames.push_back(std::move(frame));
+    }
+  }
+  rec.obstacles = s.environment.obstacles;
+  rec.targets.push_back(planarPoint(start_pose_.head<2>()));
+  rec.targets.push_back(planarPoint(goal_pose_.head<2>()));
+  return rec;
+}
+
+}  // namespace flexplan

@@ -1,0 +1,225 @@
+#include "planning/robots/planar_flexible_chain/arm_simulation.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <utility>
+
+#include "dynamics/flexible_chain/flexible_chain_derivatives.hpp"
+
+namespace flexplan {
+
+PrescribedMotionOde::PrescribedMotionOde(const FlexibleChainModel& model, const JointMotionFn& motion)
+    : model_(model), motion_(motion), data_(model), q_(model.nq()), qd_(model.nq()), qdd_(model.nq()),
+      no_tau_(0) {}
+
+void PrescribedMotionOde::rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
+                              Eigen::Ref<Eigen::VectorXd> ydot) {
+  const int nf = model_.nf();
+  motion_(t, q_, qd_, qdd_);
+  ydot.head(nf) = y.tail(nf);
+  prescribedMotion(model_, data_, q_, qd_, qdd_, y.head(nf), y.tail(nf), ydot.tail(nf), no_tau_);
+}
+
+namespace {
+
+class ForwardDynamicsOde final : public OdeSystem {
+ public:
+  ForwardDynamicsOde(const FlexibleChainModel& model, const JointTorqueFn& torque)
+      : model_(model), torque_(torque), data_(model), tau_(model.nq()) {}
+
+  int size() const override { return 2 * model_.nz(); }
+
+  void rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
+           Eigen::Ref<Eigen::VectorXd> ydot) override {
+    const int nz = model_.nz();
+    torque_(t, tau_);
+    ydot.head(nz) = y.tail(nz);
+    forwardDynamics(model_, data_, y.head(nz), y.tail(nz), tau_, ydot.tail(nz));
+  }
+
+ private:
+  const FlexibleChainModel& model_;
+  const JointTorqueFn& torque_;
+  FlexibleChainData data_;
+  Eigen::VectorXd tau_;
+};
+
+// y = (Φ, Φ̇) under a parametric motion: ẏ as PrescribedMotionOde at σ (0 unless CVODES perturbs
+// it for difference quotients), Ṡ = (S_Φ̇, ∂Φ̈/∂σ) from the model's exact tangents.
+class PrescribedMotionSensitivityOde final : public OdeSystem {
+ public:
+  PrescribedMotionSensitivityOde(const FlexibleChainModel& model, const ParametricJointMotion& motion)
+      : model_(model), motion_(motion), data_(model), tangent_(model, motion.parameters),
+        q_(model.nq()), qd_(model.nq()), qdd_(model.nq()), dq_(model.nq(), motion.parameters),
+        dqd_(model.nq(), motion.parameters), dqdd_(model.nq(), motion.parameters),
+        phidd_(model.nf()), dphidd_(model.nf(), motion.parameters), no_tau_(0),
+        no_dtau_(model.nq(), 0), sigma_(Eigen::VectorXd::Zero(motion.parameters)) {}
+
+  int size() const override { return 2 * model_.nf(); }
+  int numSensitivityParameters() const override { return motion_.parameters; }
+  bool hasSensitivityRhs() const override { return true; }
+  double* sensitivityParameters() override { return motion_.perturbed ? sigma_.data() : nullptr; }
+
+  void rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
+           Eigen::Ref<Eigen::VectorXd> ydot) override {
+    const int nf = model_.nf();
+    // CVODES' difference quotients perturb σ in place; otherwise it stays 0.
+    if (motion_.perturbed && !sigma_.isZero(0.0)) {
+      motion_.perturbed(sigma_, t, q_, qd_, qdd_);
+    } else {
+      motion_.values(t, q_, qd_, qdd_);
+    }
+    ydot.head(nf) = y.tail(nf);
+    prescribedMotion(model_, data_, q_, qd_, qdd_, y.head(nf), y.tail(nf), ydot.tail(nf), no_tau_);
+  }
+
+  void sensitivityRhs(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
+                      const Eigen::Ref<const Eigen::VectorXd>& /*ydot*/,
+                      const Eigen::Ref<const Eigen::MatrixXd>& S,
+                      Eigen::Ref<Eigen::MatrixXd> Sdot) override {
+    const int nf = model_.nf();
+    motion_.with_derivatives(t, q_, qd_, qdd_, dq_, dqd_, dqdd_);
+    prescribedMotionTangent(model_, data_, tangent_, q_, qd_, qdd_, y.head(nf), y.tail(nf), dq_,
+                            dqd_, dqdd_, S.topRows(nf), S.bottomRows(nf), phidd_, no_tau_,
+                            dphidd_, no_dtau_);
+    Sdot.topRows(nf) = S.bottomRows(nf);
+    Sdot.bottomRows(nf) = dphidd_;
+  }
+
+ private:
+  const FlexibleChainModel& model_;
+  const ParametricJointMotion& motion_;
+  FlexibleChainData data_;
+  FlexibleChainTangentData tangent_;
+  Eigen::VectorXd q_, qd_, qdd_;
+  Eigen::MatrixXd dq_, dqd_, dqdd_;
+  Eigen::VectorXd phidd_;
+  Eigen::MatrixXd dphidd_;
+  Eigen::VectorXd no_tau_;
+  Eigen::MatrixXd no_dtau_;
+  Eigen::VectorXd sigma_;
+};
+
+void recordSamples(const FlexibleChainModel& model, const JointMotionFn& motion,
+                   ArmResponse& out) {
+  const int n = model.nq();
+  const int nf = model.nf();
+  const int K = static_cast<int>(out.integration.times.size());
+  out.times = out.integration.times;
+  out.q.resize(n, K);
+  out.qd.resize(n, K);
+  out.qdd.resize(n, K);
+  out.tau.resize(n, K);
+  out.phi = out.integration.states.topRows(nf);
+  out.phid = out.integration.states.bottomRows(nf);
+  out.tip_deflection.resize(2, K);
+  out.tip_deflection_norm.resize(K);
+  FlexibleChainData data(model);
+  Eigen::VectorXd phidd(nf), tau(n);
+  for (int k = 0; k < K; ++k) {
+    motion(out.times[k], out.q.col(k), out.qd.col(k), out.qdd.col(k));
+    prescribedMotion(model, data, out.q.col(k), out.qd.col(k), out.qdd.col(k), out.phi.col(k),
+                     out.phid.col(k), phidd, tau);
+    out.tau.col(k) = tau;
+    out.tip_deflection.col(k) = endpointPosition(model, out.q.col(k), out.phi.col(k)) -
+                                rigidEndpointPosition(model, out.q.col(k));
+    out.tip_deflection_norm[k] = out.tip_deflection.col(k).norm();
+  }
+  out.integration.states.resize(0, 0);
+}
+
+// ∂q, ∂τ and ∂(tip deflection) with respect to σ at every sample reached.
+void recordSensitivities(const FlexibleChainModel& model, const ParametricJointMotion& motion,
+                         const std::vector<Eigen::MatrixXd>& state_sensitivities,
+                         const ArmResponse& response,
+                         ArmSensitivities& out) {
+  const int n = model.nq();
+  const int nf = model.nf();
+  const int ns = motion.parameters;
+  const std::size_t K = response.times.size();
+  out.dq.assign(K, Eigen::MatrixXd(n, ns));
+  out.dtau.assign(K, Eigen::MatrixXd(n, ns));
+  out.dtip.assign(K, Eigen::Matrix2Xd(2, ns));
+  FlexibleChainData data(model);
+  FlexibleChainTangentData tangent(model, ns);
+  Eigen::VectorXd q(n), qd(n), qdd(n), phidd(nf), tau(n);
+  Eigen::MatrixXd dqd(n, ns), dqdd(n, ns), dphidd(nf, ns);
+  Eigen::Matrix2Xd J_end(2, model.nz()), J_rigid(2, n);
+  for (std::size_t k = 0; k < K; ++k) {
+    const Eigen::MatrixXd& S = state_sensitivities[k];
+    motion.with_derivatives(response.times[k], q, qd, qdd, out.dq[k], dqd, dqdd);
+    prescribedMotionTangent(model, data, tangent, q, qd, qdd, response.phi.col(static_cast<Eigen::Index>(k)),
+                            response.phid.col(static_cast<Eigen::Index>(k)), out.dq[k], dqd, dqdd,
+                            S.topRows(nf), S.bottomRows(nf), phidd, tau, dphidd, out.dtau[k]);
+    endpointJacobian(model, q, response.phi.col(static_cast<Eigen::Index>(k)), J_end);
+    rigidEndpointJacobian(model, q, J_rigid);
+    out.dtip[k] = (J_end.leftCols(n) - J_rigid) * out.dq[k] + J_end.rightCols(nf) * S.topRows(nf);
+  }
+}
+
+}  // namespace
+
+ArmResponse simulatePrescribedMotion(const FlexibleChainModel& model, const JointMotionFn& motion,
+                                     const std::vector<double>& sample_times,
+                                     const IntegratorOptions& options) {
+  PrescribedMotionOde ode(model, motion);
+  const Eigen::VectorXd rest = Eigen::VectorXd::Zero(ode.size());
+  ArmResponse out;
+  out.integration = CvodesIntegrator(options).integrate(ode, 0.0, rest, sample_times);
+  recordSamples(model, motion, out);
+  return out;
+}
+
+ArmResponse simulatePrescribedMotionWithSensitivities(const FlexibleChainModel& model,
+                                                      const ParametricJointMotion& motion,
+                                                      const std::vector<double>& sample_times,
+                                                      const IntegratorOptions& options,
+                                                      const SensitivityOptions& sensitivity,
+                                                      ArmSensitivities& sensitivities) {
+  if (motion.parameters < 1 || !motion.values || !motion.with_derivatives) {
+    throw std::invalid_argument(
+        "simulatePrescribedMotionWithSensitivities: the motion needs parameters >= 1 (got " +
+        std::to_string(motion.parameters) + "), values and with_derivatives");
+  }
+  PrescribedMotionSensitivityOde ode(model, motion);
+  const Eigen::VectorXd rest = Eigen::VectorXd::Zero(ode.size());
+  const Eigen::MatrixXd S0 = Eigen::MatrixXd::Zero(ode.size(), motion.parameters);
+  ArmResponse out;
+  out.integration = CvodesIntegrator(options).integrateWithSensitivities(ode, 0.0, rest, S0,
+                                                                         sample_times, sensitivity);
+  const std::vector<Eigen::MatrixXd> state_sensitivities = std::move(out.integration.sensitivities);
+  out.integration.sensitivities.clear();
+  recordSamples(model, motion.values, out);
+  recordSensitivities(model, motion, state_sensitivities, out, sensitivities);
+  return out;
+}
+
+IntegrationResult simulateForwardDynamics(const FlexibleChainModel& model,
+                                          const JointTorqueFn& torque, const Eigen::VectorXd& z0,
+                                          const Eigen::VectorXd& zd0,
+                                          const std::vector<double>& sample_times,
+                                          const IntegratorOptions& options) {
+  if (z0.size() != model.nz() || zd0.size() != model.nz()) {
+    throw std::invalid_argument("simulateForwardDynamics: z0 and zd0 must have nz = " +
+                                std::to_string(model.nz()) + " entries, got " +
+                                std::to_string(z0.size()) + " and " + std::to_string(zd0.size()));
+  }
+  ForwardDynamicsOde ode(model, torque);
+  Eigen::VectorXd y0(ode.size());
+  y0 << z0, zd0;
+  return CvodesIntegrator(options).integrate(ode, 0.0, y0, sample_times);
+}
+
+std::vector<double> uniformTimes(double end, double dt) {
+  if (!(dt > 0.0) || !(end >= 0.0) || !std::isfinite(end)) {
+    throw std::invalid_argument("uniformTimes: need end >= 0 and dt > 0, got end = " +
+                                std::to_string(end) + ", dt = " + std::to_string(dt));
+  }
+  std::vector<double> t;
+  const long count = static_cast<long>(std::floor(end / dt + 1e-9));
+  for (long k = 0; k <= count; ++k) t.push_back(k * dt);
+  if (end - t.back() > 1e-9 * dt) t.push_back(end);
+  return t;
+}
+
+}  // namespace flexplan

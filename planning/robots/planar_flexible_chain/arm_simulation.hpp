@@ -1,0 +1,110 @@
+#pragma once
+// Simulated response of a flexible chain (flexible_chain.hpp) to a prescribed joint motion
+// (seed 001 eqs. 1–2): the elastic state y = (Φ, Φ̇) ∈ R^(2 nf) is integrated by CVODES BDF,
+// the joint torques τ(t) follow algebraically at every sample. Also a torque-driven forward
+// simulation (state (z, ż) ∈ R^(2 nz)) for cross-checks.
+#include <functional>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "dynamics/flexible_chain/flexible_chain.hpp"
+#include "integrators/cvodes_integrator.hpp"
+
+namespace flexplan {
+
+/// q, q̇, q̈ (n each) at time t. Must be safe to call with any t >= 0.
+using JointMotionFn = std::function<void(double t, Eigen::Ref<Eigen::VectorXd> q,
+                                         Eigen::Ref<Eigen::VectorXd> qd,
+                                         Eigen::Ref<Eigen::VectorXd> qdd)>;
+/// τ (n) at time t.
+using JointTorqueFn = std::function<void(double t, Eigen::Ref<Eigen::VectorXd> tau)>;
+
+/// y = (Φ, Φ̇) ∈ R^(2 nf): ẏ = (Φ̇, Φ̈(t, Φ, Φ̇)) with the joints following the prescribed motion
+/// (prescribedMotion() of flexible_chain.hpp). What simulatePrescribedMotion() integrates; public
+/// so that other integrators (the RK4 baseline of the benchmarks) can integrate the same system.
+/// The model and the motion must outlive it; one instance per thread.
+class PrescribedMotionOde final : public OdeSystem {
+ public:
+  PrescribedMotionOde(const FlexibleChainModel& model, const JointMotionFn& motion);
+  int size() const override { return 2 * model_.nf(); }
+  void rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
+           Eigen::Ref<Eigen::VectorXd> ydot) override;
+
+ private:
+  const FlexibleChainModel& model_;
+  const JointMotionFn& motion_;
+  FlexibleChainData data_;
+  Eigen::VectorXd q_, qd_, qdd_, no_tau_;
+};
+
+/// Time histories at the sample times; K = times.size() columns. On an integration failure
+/// they hold the prefix reached (integration.status says why).
+struct ArmResponse {
+  IntegrationResult integration;   ///< status, SUNDIALS flag, statistics (states cleared)
+  std::vector<double> times;       ///< K
+  Eigen::MatrixXd q, qd, qdd, tau; ///< n x K
+  Eigen::MatrixXd phi, phid;       ///< nf x K
+  Eigen::Matrix2Xd tip_deflection; ///< 2 x K, deformed minus rigid endpoint, m
+  Eigen::VectorXd tip_deflection_norm;  ///< K
+  bool ok() const { return integration.ok(); }
+};
+
+/// Integrates Φ from rest (Φ = Φ̇ = 0 at t = sample_times.front() or 0) under the prescribed
+/// motion, and records q, q̇, q̈, τ, Φ and the tip deflection at sample_times (non-decreasing,
+/// >= 0; t0 = 0).
+ArmResponse simulatePrescribedMotion(const FlexibleChainModel& model, const JointMotionFn& motion,
+                                     const std::vector<double>& sample_times,
+                                     const IntegratorOptions& options);
+
+/// Forward dynamics from (z0, ż0) (nz each) under τ(t); returns the state (2 nz x K) at the
+/// samples, as CVODES gives it.
+IntegrationResult simulateForwardDynamics(const FlexibleChainModel& model,
+                                          const JointTorqueFn& torque, const Eigen::VectorXd& z0,
+                                          const Eigen::VectorXd& zd0,
+                                          const std::vector<double>& sample_times,
+                                          const IntegratorOptions& options);
+
+/// A prescribed joint motion that depends on Ns sensitivity parameters σ, simulated at σ = 0
+/// (e.g. σ = displacement of the decision vector along Ns directions).
+struct ParametricJointMotion {
+  int parameters = 0;     ///< Ns >= 1
+  JointMotionFn values;   ///< q, q̇, q̈ (n) at σ = 0
+  /// q, q̇, q̈ (n) at σ = 0 and their derivatives with respect to σ (n x Ns each) at time t.
+  std::function<void(double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> qd,
+                     Eigen::Ref<Eigen::VectorXd> qdd, Eigen::Ref<Eigen::MatrixXd> dq,
+                     Eigen::Ref<Eigen::MatrixXd> dqd, Eigen::Ref<Eigen::MatrixXd> dqdd)>
+      with_derivatives;
+  /// q, q̇, q̈ at parameters σ (Ns): needed only for CVODES' difference-quotient sensitivities
+  /// (SensitivityRhs::DifferenceQuotient); may be empty otherwise.
+  std::function<void(const Eigen::VectorXd& sigma, double t, Eigen::Ref<Eigen::VectorXd> q,
+                     Eigen::Ref<Eigen::VectorXd> qd, Eigen::Ref<Eigen::VectorXd> qdd)>
+      perturbed;
+};
+
+/// Derivatives with respect to σ of the recorded histories, one matrix per sample k.
+struct ArmSensitivities {
+  std::vector<Eigen::MatrixXd> dq;     ///< n x Ns: joint angles
+  std::vector<Eigen::MatrixXd> dtau;   ///< n x Ns: computed joint torques
+  std::vector<Eigen::Matrix2Xd> dtip;  ///< 2 x Ns: tip deflection (deformed − rigid endpoint)
+};
+
+/// simulatePrescribedMotion() at σ = 0 plus forward sensitivities S = ∂(Φ, Φ̇)/∂σ (CVODES, from
+/// S(0) = 0: the arm starts at rest whatever σ), chained at every sample with the motion's
+/// derivatives and the model's exact tangents into ∂τ/∂σ and ∂(tip deflection)/∂σ:
+///   ∂τ/∂σ = τ_q ∂q/∂σ + τ_q̇ ∂q̇/∂σ + τ_q̈ ∂q̈/∂σ + τ_Φ S_Φ + τ_Φ̇ S_Φ̇  (prescribedMotionTangent)
+///   ∂δ/∂σ = (∂r/∂q − ∂r_rigid/∂q) ∂q/∂σ + ∂r/∂Φ S_Φ                 (endpoint Jacobians)
+/// The sensitivity right-hand side is exact (model tangents) unless sensitivity.rhs asks for
+/// CVODES' difference quotients (then motion.perturbed is required). On failure the response
+/// holds the prefix reached and `sensitivities` as many samples.
+ArmResponse simulatePrescribedMotionWithSensitivities(const FlexibleChainModel& model,
+                                                      const ParametricJointMotion& motion,
+                                                      const std::vector<double>& sample_times,
+                                                      const IntegratorOptions& options,
+                                                      const SensitivityOptions& sensitivity,
+                                                      ArmSensitivities& sensitivities);
+
+/// Uniform grid 0, dt, 2dt, ..., with `end` always included as the last sample.
+std::vector<double> uniformTimes(double end, double dt);
+
+}  // namespace flexplan

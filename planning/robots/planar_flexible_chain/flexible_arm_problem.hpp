@@ -1,0 +1,124 @@
+#pragma once
+// Seed 001's planning problem for a planar flexible chain:
+//   x = [φ_goal (redundancy, when the goal is Cartesian and free) | elbow (when free)
+//        | via_k.q_j, via_k.qd_j (k = 1..m_p, j = 1..n) | T_k (when durations are free)]
+//   → quartic/quintic joint trajectory from start (rest) through the via points to the goal (rest)
+//   → prescribed-motion response of the FE model (CVODES BDF2)
+//   → objective: peak_tip_deflection | residual_vibration | rms_tip_deflection | energy | duration
+//   → constraints g(x), each with bounds:
+//        q_max_j ≤ q_hi, q_min_j ≥ q_lo (and for q̇, q̈): exact polynomial extrema
+//        tau_peak_j = max_k |τ_j(t_k)| ≤ τ_max,j on the constraint grid (computed torque)
+//        reach_margin ≥ 0 (Cartesian goal: the wrist inside the sub-arm's annulus)
+//
+// Objective form (objective.form): "direct" poses a peak objective as max_k d_k over the output
+// samples (the GA's form). "epigraph" (smooth, for gradient solvers) appends a variable s
+// ("peak_bound", m), minimizes s and adds, at every output sample t_k of the window,
+//        tip_bound@t_k = (d_k² − s²) / (2 s_0) ≤ 0       (≈ d_k − s in m near the optimum;
+//                                                          s_0 = s's start, fixed)
+// and poses the torque limits per constraint-grid sample, −τ_max ≤ τ_j(t_k) ≤ τ_max, instead of
+// their max. At any x the smallest feasible s is the direct objective, so both forms have the
+// same optimum on the same grid. "auto" = epigraph when the Formulation asks for smooth peaks
+// (the solver registry: SQP-type NLopt algorithms, not Ipopt, whose barrier over thousands of
+// rows stalls), the objective is a peak and the durations are fixed (the sample count must not
+// depend on x).
+//
+// Gradients (simulation.gradient = sensitivity): exact, by CVODES forward sensitivities of
+// (Φ, Φ̇) with respect to the decision variables that move the trajectory (all but the elbow
+// branch and s), chained with the trajectory's analytic derivatives (∂p/∂x: identity on via
+// values and durations, the IK's ∂q_goal/∂φ), the torque equation's tangents and the endpoint
+// Jacobians. Polynomial extrema use the envelope theorem; a max over samples (direct form) takes
+// the gradient at its argmax (exact where the max is unique). finite_difference: no gradients
+// here; the solvers wrap the problem in finite differences.
+#include <memory>
+#include <utility>
+#include <vector>
+
+#include "dynamics/flexible_chain/flexible_chain.hpp"
+#include "planning/robots/planar_flexible_chain/arm_simulation.hpp"
+#include "planning/robots/planning_problem.hpp"
+#include "planning/trajectory/trajectory.hpp"
+
+namespace flexplan {
+
+class FlexibleArmProblem final : public PlanningProblem {
+ public:
+  /// Throws std::invalid_argument when the spec is not a flexible chain or has no goal.
+  explicit FlexibleArmProblem(const ProblemSpec& spec, const Formulation& formulation = {});
+
+  const std::vector<DecisionVariable>& variables() const override { return variables_; }
+  int numConstraints() const override { return static_cast<int>(constraint_names_.size()); }
+  Eigen::VectorXd constraintLower() const override { return g_lower_; }
+  Eigen::VectorXd constraintUpper() const override { return g_upper_; }
+  std::vector<std::string> constraintNames() const override { return constraint_names_; }
+  /// True with simulation.gradient = sensitivity.
+  bool providesGradients() const override { return exact_gradients_; }
+  void evaluate(const Eigen::VectorXd& x, bool want_gradients, NlpEvaluation& out) const override;
+  RunRecord record(const Eigen::VectorXd& x) const override;
+
+  enum class ObjectiveForm { Direct, Epigraph };
+  ObjectiveForm objectiveForm() const { return form_; }
+
+  const FlexibleChainModel& model() const { return model_; }
+  /// The joint trajectory that x describes (goal posture from the IK when Cartesian).
+  TrajectoryParameters trajectoryParameters(const Eigen::VectorXd& x) const;
+  /// Simulates x on the given sample times.
+  ArmResponse simulate(const Eigen::VectorXd& x, const std::vector<double>& times) const;
+  /// End of the simulated interval: max(motion + settle_time, objective window end).
+  double simulatedDuration(const Eigen::VectorXd& x) const;
+
+ private:
+  struct GoalPosture {
+    Eigen::VectorXd q;
+    double margin = 0.0;  ///< reachability margin (m); +inf for joint goals
+    Eigen::VectorXd dq_dphi;   ///< n, ∂q_goal/∂φ (zero for joint goals)
+    double dmargin_dphi = 0.0;
+  };
+  struct Evaluation;  // one evaluate() call's working state
+  GoalPosture goalPosture(const Eigen::VectorXd& x) const;
+  void buildVariables();
+  void chooseObjectiveForm(const Formulation& formulation);
+  void addPeakBoundVariable();
+  void buildConstraints();
+  double objectiveValue(const ArmResponse& response, double motion_end) const;
+  /// ∂p/∂x for the sensitivity columns: parameterCount() x sensitivity_variables_.size().
+  Eigen::MatrixXd trajectoryJacobian(const GoalPosture& goal) const;
+  /// Throws std::invalid_argument unless x has numVariables() entries.
+  void checkSize(const Eigen::VectorXd& x) const;
+  /// trajectoryParameters(x) with the goal posture already solved for x.
+  TrajectoryParameters trajectoryParameters(const Eigen::VectorXd& x, const GoalPosture& goal) const;
+  ArmResponse simulateWithSensitivities(const TrajectoryParameters& params, const Eigen::MatrixXd& P,
+                                        const std::vector<double>& times,
+                                        ArmSensitivities& sensitivities) const;
+  double simulatedEnd(double motion_end) const;
+  /// [t0, t1] the objective looks at, for a motion ending at motion_end.
+  std::pair<double, double> objectiveWindow(double motion_end) const;
+  /// Sample indices of the torque-limit grid among `count` output samples (the last included).
+  std::vector<Eigen::Index> constraintGridSamples(Eigen::Index count) const;
+  void evaluateConstraints(Evaluation& e, NlpEvaluation& out) const;
+  void evaluateObjective(Evaluation& e, NlpEvaluation& out) const;
+  /// Adds a row over the sensitivity columns into a row over x.
+  void scatter(const Eigen::Ref<const Eigen::RowVectorXd>& by_column,
+               Eigen::Ref<Eigen::RowVectorXd, 0, Eigen::InnerStride<>> by_variable) const;
+
+  FlexibleChainModel model_;
+  IntegratorOptions integrator_;
+  std::vector<DecisionVariable> variables_;
+  int redundancy_index_ = -1;  ///< index of φ_goal in x, or −1
+  int elbow_index_ = -1;
+  int via_index_ = -1;         ///< first via variable
+  int duration_index_ = -1;    ///< first free duration, or −1
+  int bound_index_ = -1;       ///< s of the epigraph form, or −1
+  double epigraph_scale_ = 1.0;  ///< 1 / (2 s_0), s_0 = the start value of s
+  bool exact_gradients_ = false;
+  ObjectiveForm form_ = ObjectiveForm::Direct;
+  SensitivityOptions sensitivity_;
+  std::vector<int> sensitivity_variables_;  ///< x indices that move the trajectory (columns of S)
+  std::vector<double> epigraph_times_;      ///< the fixed output grid (epigraph form)
+  std::vector<Eigen::Index> window_samples_;  ///< samples of the objective window (epigraph)
+  std::vector<Eigen::Index> torque_samples_;  ///< constraint-grid samples (epigraph torques)
+  std::vector<std::string> constraint_names_;
+  Eigen::VectorXd g_lower_, g_upper_;
+};
+
+
+}  // namespace flexplan

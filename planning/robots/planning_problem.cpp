@@ -1,0 +1,61 @@
+#include "planning/robots/planning_problem.hpp"
+
+#include <stdexcept>
+
+#include "planning/solvers/solver_registry.hpp"
+
+namespace flexplan {
+
+Eigen::VectorXd PlanningProblem::lowerBounds() const {
+  const auto& vars = variables();
+  Eigen::VectorXd lo(static_cast<Eigen::Index>(vars.size()));
+  for (std::size_t i = 0; i < vars.size(); ++i) lo[static_cast<Eigen::Index>(i)] = vars[i].lower;
+  return lo;
+}
+
+Eigen::VectorXd PlanningProblem::upperBounds() const {
+  const auto& vars = variables();
+  Eigen::VectorXd hi(static_cast<Eigen::Index>(vars.size()));
+  for (std::size_t i = 0; i < vars.size(); ++i) hi[static_cast<Eigen::Index>(i)] = vars[i].upper;
+  return hi;
+}
+
+std::vector<std::string> PlanningProblem::variableNames() const {
+  std::vector<std::string> names;
+  for (const auto& v : variables()) names.push_back(v.name);
+  return names;
+}
+
+Eigen::VectorXd PlanningProblem::startPoint() const {
+  const auto& vars = variables();
+  Eigen::VectorXd x(static_cast<Eigen::Index>(vars.size()));
+  for (std::size_t i = 0; i < vars.size(); ++i) x[static_cast<Eigen::Index>(i)] = vars[i].start;
+  for (const auto& [name, value] : spec_.initial_guess) {
+    std::size_t i = 0;
+    while (i < vars.size() && vars[i].name != name) ++i;
+    if (i == vars.size()) {
+      std::string valid;
+      for (const auto& v : vars) valid += (valid.empty() ? "" : ", ") + v.name;
+      throw std::invalid_argument("initial_guess." + name + ": no decision variable of that name; " +
+                                  "the variables are: " + (valid.empty() ? "(none)" : valid));
+    }
+    x[static_cast<Eigen::Index>(i)] = value;
+  }
+  return x;
+}
+
+Eigen::Matrix3Xd planarPolyline(const Eigen::Matrix2Xd& xy) {
+  Eigen::Matrix3Xd out = Eigen::Matrix3Xd::Zero(3, xy.cols());
+  out.topRows<2>() = xy;
+  return out;
+}
+
+std::unique_ptr<PlanningProblem> makePlanningProblem(const ProblemSpec& spec, const Formulation& formulation) {
+  return robotKind(spec.robot_type).makeProblem(spec, formulation);
+}
+
+std::unique_ptr<PlanningProblem> makePlanningProblem(const ProblemSpec& spec) {
+  return makePlanningProblem(spec, formulationFor(spec.optimizer.name));
+}
+
+}  // namespace flexplan

@@ -1,0 +1,15 @@
+// The robot kinds built into flexplan. Adding a kind: include its header and add one line.
+#include "planning/robots/differential_drive/differential_drive_kind.hpp"
+#include "planning/robots/planar_flexible_chain/planar_flexible_chain_kind.hpp"
+#include "planning/robots/robot_kind.hpp"
+
+namespace flexplan {
+
+std::vector<RobotKind> builtInRobotKinds() {
+  return {
+      planarFlexibleChainKind(),
+      differentialDriveKind(),
+  };
+}
+
+}  // namespace flexplan

@@ -1,0 +1,90 @@
+#pragma once
+// Robot kinds: everything generic code (the problem-file loader, --set, the commands, compare,
+// sweep, Python) needs to know about one value of robot.type, in one registered descriptor.
+// Generic code never branches on a kind; it asks the registry:
+//
+//   robot section   schema (its key table) + parse (MapReader → the kind's RobotSpec)
+//   the document    rules: which goals, start poses, environments, objectives, gradients and
+//                   keys the kind accepts (the loader checks them and names the kinds that do)
+//   planning        makeProblem (ProblemSpec + Formulation → PlanningProblem)
+//   inspection      optional verbs: kinematics, dynamics, modes (absent = "not available")
+//   run folders     recordColumns (the documented trajectory.csv header)
+//
+// Adding a kind: its folders (dynamics/<model>/, planning/robots/<kind>/, tests/robots/<kind>/),
+// a function returning its RobotKind, and one line in registered_kinds.cpp.
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "planning/io/problem_spec.hpp"
+#include "planning/robots/inspection.hpp"
+
+namespace flexplan {
+
+class PlanningProblem;
+namespace schema {
+struct MapSchema;
+class MapReader;
+}  // namespace schema
+
+/// How the chosen solver would like the problem posed (from the solver registry's abilities,
+/// solver_registry.hpp). Problems read this, never optimizer.name.
+struct Formulation {
+  /// objective.form auto poses peak objectives in the smooth epigraph form.
+  bool smooth_peaks = false;
+};
+
+/// What a kind accepts in the rest of the document besides its robot section.
+struct ProblemRules {
+  /// Goal forms: "q" (joint goal), "position" (endpoint goal, with redundancy/elbow for planar
+  /// redundant arms), "pose" (pose goal with tolerances). Empty: no goal section.
+  std::vector<std::string> goals;
+  bool start_q_required = true;   ///< else start.q defaults to zeros
+  bool start_pose = false;        ///< start.pose allowed (a mobile base's pose)
+  bool environment = false;       ///< environment section allowed
+  std::vector<std::string> objectives;  ///< objective.type values; the first is the default
+  std::vector<std::string> gradients;   ///< simulation.gradient values; the first is the default
+  /// Document key paths the kind does not use ("objective.window", "simulation.max_order"):
+  /// present in a file, they are an error naming the kinds that do use them.
+  std::vector<std::string> unused_keys;
+  bool planar = false;            ///< moves in the x–y plane: 2-D drawings, [x, y] positions
+};
+
+struct RobotKind {
+  std::string name;      ///< robot.type
+  std::string summary;   ///< one line for listings and docs
+  const schema::MapSchema* schema = nullptr;  ///< the robot section's keys ("type" included)
+  std::function<std::shared_ptr<const RobotSpec>(const schema::MapReader&)> parse;
+  ProblemRules rules;
+  /// Cross-section checks after the whole document is read; throws std::invalid_argument with
+  /// "key.path: message" (the loader turns it into a located problem-file error). Optional.
+  std::function<void(const ProblemSpec&)> validate;
+  std::function<std::unique_ptr<PlanningProblem>(const ProblemSpec&, const Formulation&)> makeProblem;
+  /// trajectory.csv columns of a record (first "t"), for the docs and the contract tests.
+  std::function<std::vector<std::string>(const ProblemSpec&)> recordColumns;
+  // Optional inspection verbs (throw std::invalid_argument for a bad query).
+  std::function<InspectionReport(const ProblemSpec&, const KinematicsQuery&)> kinematics;
+  std::function<InspectionReport(const ProblemSpec&, const DynamicsQuery&)> dynamics;
+  std::function<std::vector<double>(const ProblemSpec&, const ModesQuery&)> modes;  ///< Hz, ascending
+};
+
+/// The registered kinds, in registration order (registered_kinds.cpp).
+const std::vector<RobotKind>& robotKinds();
+/// The kind named `name`, or nullptr.
+const RobotKind* findRobotKind(std::string_view name);
+/// The kind named `name`; throws std::invalid_argument listing the registered kinds.
+const RobotKind& robotKind(std::string_view name);
+/// "a | b | c" of the registered kinds.
+std::string robotKindNames();
+/// The names of the kinds for which `has` is true, "a, b" (for "available for ..." messages).
+std::string robotKindsWith(const std::function<bool(const RobotKind&)>& has);
+
+/// The kinds built into flexplan: defined in registered_kinds.cpp, one line per kind.
+std::vector<RobotKind> builtInRobotKinds();
+
+}  // namespace flexplan

@@ -1,0 +1,126 @@
+#include "planning/solvers/solver_registry.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "planning/solvers/ga_solver.hpp"
+#include "planning/solvers/ipopt_solver.hpp"
+#include "planning/solvers/nlopt_solver.hpp"
+
+namespace flexplan {
+namespace {
+
+constexpr const char* kNloptPrefix = "nlopt:";
+
+bool isNlopt(const std::string& name) { return name.rfind(kNloptPrefix, 0) == 0 && name.size() > 6; }
+
+/// "nlopt:LD_SLSQP", "nlopt:AUGLAG:LD_LBFGS", "nlopt:G_MLSL_LDS:LD_MMA": any gradient part.
+bool nloptUsesGradients(const std::string& name) {
+  for (std::size_t at = name.find(':'); at != std::string::npos; at = name.find(':', at + 1)) {
+    const std::string part = name.substr(at + 1, 3);
+    if (part == "LD_" || part == "GD_") return true;
+  }
+  return false;
+}
+
+SolverBackend ipoptBackend() {
+  SolverBackend b;
+  b.family = "ipopt";
+  b.pattern = "ipopt";
+  b.matches = [](const std::string& name) { return name == "ipopt"; };
+  b.abilities = [](const std::string&) { return SolverAbilities{true, false, true, false}; };
+  b.validate = [](const SolverSpec& spec) { validateIpoptOptions(spec.options); };
+  b.solve = &solveWithIpopt;
+  b.set_threads = [](SolverSpec& spec, long threads) { spec.options["fd_threads"] = threads; };
+  b.lift_limits = [](SolverSpec& spec) { spec.options["max_iter"] = 100000000L; };
+  return b;
+}
+
+SolverBackend gaBackend() {
+  SolverBackend b;
+  b.family = "ga";
+  b.pattern = "ga";
+  b.matches = [](const std::string& name) { return name == "ga"; };
+  b.abilities = [](const std::string&) { return SolverAbilities{false, false, true, true}; };
+  b.validate = [](const SolverSpec& spec) { GaOptions::fromOptions(spec.options); };
+  b.solve = &solveWithGa;
+  b.set_threads = [](SolverSpec& spec, long threads) { spec.options["threads"] = threads; };
+  b.lift_limits = [](SolverSpec& spec) { spec.options["generations"] = 1000000000L; };
+  return b;
+}
+
+SolverBackend nloptBackend() {
+  SolverBackend b;
+  b.family = "nlopt";
+  b.pattern = "nlopt:<ALGORITHM>";
+  b.matches = &isNlopt;
+  b.abilities = [](const std::string& name) {
+    const bool gradients = nloptUsesGradients(name);
+    const bool stochastic = name.rfind("nlopt:G", 0) == 0;  // GN_*, GD_*, G_MLSL*
+    return SolverAbilities{gradients, gradients, nloptTakesEqualities(name), stochastic};
+  };
+  b.validate = &validateNloptSpec;  // throws for an unknown algorithm as well
+  b.solve = &solveWithNlopt;
+  b.set_threads = [](SolverSpec& spec, long threads) { spec.options["fd_threads"] = threads; };
+  b.lift_limits = [](SolverSpec& spec) {
+    spec.options["maxeval"] = 0L;
+    spec.options["maxtime"] = 0.0;
+  };
+  return b;
+}
+
+std::string validNames() {
+  std::string names = "ipopt, ga, nlopt:<ALGORITHM> with <ALGORITHM> one of";
+  for (const std::string& a : nloptAlgorithmNames()) names += " " + a;
+  return names + " (AUGLAG, AUGLAG_EQ, G_MLSL and G_MLSL_LDS take a local one: nlopt:AUGLAG:LD_LBFGS)";
+}
+
+}  // namespace
+
+const std::vector<SolverBackend>& solverBackends() {
+  static const std::vector<SolverBackend> backends{ipoptBackend(), nloptBackend(), gaBackend()};
+  return backends;
+}
+
+const SolverBackend& solverBackend(const std::string& name) {
+  for (const SolverBackend& b : solverBackends()) {
+    if (b.matches(name)) return b;
+  }
+  throw std::invalid_argument("unknown optimizer '" + name + "'; valid names: " + validNames());
+}
+
+SolverAbilities solverAbilities(const std::string& name) { return solverBackend(name).abilities(name); }
+
+Formulation formulationFor(const std::string& optimizer_name) {
+  Formulation f;
+  f.smooth_peaks = solverAbilities(optimizer_name).prefers_epigraph;
+  return f;
+}
+
+void runSingleThreaded(SolverSpec& spec) { setSolverThreads(spec, 1); }
+
+void setSolverThreads(SolverSpec& spec, long threads) { solverBackend(spec.name).set_threads(spec, threads); }
+
+void liftSolverLimits(SolverSpec& spec) { solverBackend(spec.name).lift_limits(spec); }
+
+void SolverSpec::validate() const {
+  if (!(max_violation >= 0.0) || !std::isfinite(max_violation)) {
+    throw std::invalid_argument("solver '" + name + "': max_violation must be finite and >= 0, got " +
+                                std::to_string(max_violation));
+  }
+  solverBackend(name).validate(*this);
+}
+
+bool usesGradients(const std::string& optimizer_name) {
+  const SolverBackend* backend = nullptr;
+  for (const SolverBackend& b : solverBackends()) {
+    if (b.matches(optimizer_name)) backend = &b;
+  }
+  return backend && backend->abilities(optimizer_name).uses_gradients;
+}
+
+SolveResult solve(const NlpProblem& problem, const SolverSpec& spec, const ProgressCallback& progress) {
+  return solverBackend(spec.name).solve(problem, spec, progress);
+}
+
+}  // namespace flexplan

@@ -1,0 +1,58 @@
+#pragma once
+// The solver registry: every optimizer back-end registers a name pattern, a factory (its solve
+// function) and the abilities generic code asks about. The command, compare, sweep and Python
+// choose solvers and pose problems through it; no problem and no study branches on a name.
+//
+//   name             ipopt | ga | nlopt:<ALGORITHM>[:<LOCAL>]
+//   abilities        uses_gradients, prefers_epigraph (smooth peak forms pay off), handles
+//                    equalities, stochastic (results depend on the seed)
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "planning/nlp/nlp.hpp"
+#include "planning/robots/robot_kind.hpp"
+
+namespace flexplan {
+
+struct SolverAbilities {
+  bool uses_gradients = false;
+  /// The epigraph form of a peak objective (thousands of smooth rows) helps it: SQP-type
+  /// methods. Ipopt's log barrier over those rows stalls, so it is false there.
+  bool prefers_epigraph = false;
+  bool handles_equalities = true;
+  bool stochastic = false;
+};
+
+struct SolverBackend {
+  std::string family;   ///< "ipopt", "ga", "nlopt"
+  std::string pattern;  ///< the accepted names, for messages ("nlopt:<ALGORITHM>")
+  std::function<bool(const std::string& name)> matches;
+  /// Throws std::invalid_argument for an unknown algorithm name.
+  std::function<SolverAbilities(const std::string& name)> abilities;
+  /// Throws std::invalid_argument for bad options (SolverSpec::validate()).
+  std::function<void(const SolverSpec&)> validate;
+  std::function<SolveResult(const NlpProblem&, const SolverSpec&, const ProgressCallback&)> solve;
+  /// Sets the options that make the run use `threads` threads (evaluations in parallel).
+  std::function<void(SolverSpec&, long threads)> set_threads;
+  /// Lifts the back-end's own iteration/evaluation/time limits, so that an outside budget (a
+  /// progress callback) is what stops the run.
+  std::function<void(SolverSpec&)> lift_limits;
+};
+
+/// The registered back-ends, in registration order.
+const std::vector<SolverBackend>& solverBackends();
+/// The back-end for `name`; throws std::invalid_argument listing the valid names.
+const SolverBackend& solverBackend(const std::string& name);
+/// Abilities of the named optimizer; throws std::invalid_argument for an unknown name.
+SolverAbilities solverAbilities(const std::string& name);
+/// How a problem should be posed for the named optimizer.
+Formulation formulationFor(const std::string& optimizer_name);
+/// Makes spec's run single-threaded (its back-end's thread options set to 1).
+void runSingleThreaded(SolverSpec& spec);
+/// Sets spec's thread options to `threads` (> 0).
+void setSolverThreads(SolverSpec& spec, long threads);
+/// Lifts spec's back-end limits (see SolverBackend::lift_limits).
+void liftSolverLimits(SolverSpec& spec);
+
+}  // namespace flexplan

@@ -1,0 +1,654 @@
+#include "planning/io/problem_file.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "planning/robots/differential_drive/differential_drive_kind.hpp"
+#include "planning/robots/planar_flexible_chain/planar_flexible_chain_kind.hpp"
+#include "support/scoped_env.hpp"
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace flexplan {
+namespace {
+
+using ::testing::HasSubstr;
+
+const std::string kSeedFile = std::string(FLEXPLAN_TEST_PROBLEMS) + "/yue2002-frm3.yaml";
+
+std::string readText(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// A small valid problem whose line numbers the error tests rely on (line 1 is "name: t").
+// Link 0 uses the rectangle section form, link 1 the explicit one.
+const std::vector<std::string> kMinimalLines = {
+    "name: t",                                                // 1
+    "robot:",                                                 // 2
+    "  type: planar_flexible_chain",                          // 3
+    "  joints:",                                              // 4
+    "    - {hub_inertia: 0.001}",                             // 5
+    "    - {hub_inertia: 0.001}",                             // 6
+    "  links:",                                               // 7
+    "    - length: 0.25",                                     // 8
+    "      youngs_modulus: 7.1e10",                           // 9
+    "      density: 2700",                                    // 10
+    "      section: {in_plane: 0.004, out_of_plane: 0.012}",  // 11
+    "    - length: 0.25",                                     // 12
+    "      elements: 3",                                      // 13
+    "      youngs_modulus: 7.1e10",                           // 14
+    "      density: 2700",                                    // 15
+    "      section: {area: 4.8e-5, second_moment: 6.4e-11}",  // 16
+    "start:",                                                 // 17
+    "  q: [0.1, 0.2]",                                        // 18
+};
+
+/// The minimal document with line `line` (1-based) replaced; an empty replacement deletes it.
+std::string minimalWith(int line, const std::string& replacement) {
+  std::string out;
+  for (int i = 1; i <= static_cast<int>(kMinimalLines.size()); ++i) {
+    const std::string& text = i == line ? replacement : kMinimalLines[i - 1];
+    if (!(i == line && replacement.empty())) out += text + "\n";
+  }
+  return out;
+}
+
+std::string minimal() { return minimalWith(0, ""); }
+
+std::string minimalPlus(const std::string& extra) { return minimal() + extra; }
+
+ProblemFileError loadError(const std::string& yaml,
+                           const std::vector<std::string>& overrides = {}) {
+  try {
+    loadProblemText(yaml, "t.yaml", overrides);
+  } catch (const ProblemFileError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "expected a ProblemFileError";
+  return ProblemFileError("", 0, 0, "", "");
+}
+
+// --------------------------------------------------------------------------------------------
+// The seed file.
+
+TEST(ProblemFile, SeedFileLoadsWithTheReconstructedValues) {
+  const ProblemSpec spec = loadProblemFile(kSeedFile);
+  EXPECT_EQ(spec.name, "yue2002-frm3");
+  EXPECT_EQ(spec.source, kSeedFile);
+  const auto& robot = flexibleChainParams(spec);
+  ASSERT_EQ(robot.joints(), 3);
+  EXPECT_EQ(robot.hub_inertia, (std::vector<double>{2.0e-3, 1.0e-3, 0.5e-3}));
+  for (const FlexibleLinkParams& link : robot.links) {
+    EXPECT_DOUBLE_EQ(link.length, 0.25);
+    EXPECT_EQ(link.elements, 4);
+    EXPECT_DOUBLE_EQ(link.youngs_modulus, 7.1e10);
+    EXPECT_DOUBLE_EQ(link.shear_modulus, 2.7e10);
+    EXPECT_DOUBLE_EQ(link.density, 2700);
+    EXPECT_NEAR(link.area, 4.8e-5, 1e-18);
+    EXPECT_NEAR(link.second_moment, 6.4e-11, 1e-24);
+  }
+  EXPECT_DOUBLE_EQ(robot.links[0].tip_mass, 0.14);
+  EXPECT_DOUBLE_EQ(robot.links[1].tip_mass, 0.14);
+  EXPECT_DOUBLE_EQ(robot.links[2].tip_mass, 0.0);
+  EXPECT_DOUBLE_EQ(robot.payload_mass, 0.10);
+  EXPECT_TRUE(robot.gravity.isZero());
+  EXPECT_EQ(robot.damping_alpha, 0.0);
+
+  EXPECT_TRUE(spec.start_q.isApprox(Eigen::Vector3d(0.2, 0.8, 0.6)));
+  EXPECT_EQ(spec.goal.kind, GoalSpec::Kind::Cartesian);
+  EXPECT_TRUE(spec.goal.position.isApprox(Eigen::Vector3d(-0.30, 0.50, 0.0)));
+  EXPECT_FALSE(spec.goal.redundancy.has_value());
+  EXPECT_EQ(spec.goal.elbow, GoalSpec::Elbow::Up);
+
+  EXPECT_EQ(spec.trajectory.form, "quartic_quintic");
+  EXPECT_EQ(spec.trajectory.via_points, 1);
+  EXPECT_EQ(spec.trajectory.segment_durations, (std::vector<double>{1.0, 1.0}));
+  EXPECT_FALSE(spec.trajectory.free_durations);
+
+  ASSERT_EQ(spec.limits.q.size(), 3u);
+  EXPECT_DOUBLE_EQ(spec.limits.q[2].first, -std::numbers::pi);
+  EXPECT_DOUBLE_EQ(spec.limits.q[2].second, std::numbers::pi);
+  EXPECT_EQ(spec.limits.qd[1], (std::pair<double, double>{-8, 8}));
+  EXPECT_EQ(spec.limits.qdd[0], (std::pair<double, double>{-40, 40}));
+  EXPECT_EQ(spec.limits.tau, (std::vector<double>{3.5, 2.5, 1.0}));
+
+  EXPECT_EQ(spec.objective.type, "peak_tip_deflection");
+  ASSERT_TRUE(spec.objective.window.has_value());
+  EXPECT_EQ(*spec.objective.window, (std::pair<double, double>{0, 2}));
+
+  EXPECT_EQ(spec.simulation.max_steps, 200000);
+  EXPECT_EQ(spec.simulation.gradient, "sensitivity");
+  EXPECT_EQ(spec.optimizer.name, "nlopt:LD_SLSQP");
+  EXPECT_EQ(std::get<long>(spec.optimizer.options.at("maxeval")), 40);
+  EXPECT_DOUBLE_EQ(std::get<double>(spec.optimizer.options.at("fd_step")), 1e-3);
+  EXPECT_THAT(spec.resolved_yaml, HasSubstr("yue2002-frm3"));
+}
+
+TEST(ProblemFile, SeedFileSaysItsValuesAreReconstructed) {
+  const std::string text = readText(kSeedFile);
+  EXPECT_THAT(text, HasSubstr("RECONSTRUCTED"));
+  EXPECT_THAT(text, HasSubstr("Yue, Henrich, Xu, Tso, IASTED MIC 2002"));
+}
+
+// --------------------------------------------------------------------------------------------
+// The key reference.
+
+TEST(ProblemFile, SchemaKeyPathsUseTheNormalizedForm) {
+  const std::vector<std::string> paths = schemaKeyPaths();
+  for (const char* expected :
+       {"name", "robot.type", "robot.links[].section.in_plane", "robot.joints[].hub_inertia",
+        "optimizer.options.*", "initial_guess.*", "goal.elbow", "limits.tau"}) {
+    EXPECT_NE(std::find(paths.begin(), paths.end(), expected), paths.end()) << expected;
+  }
+}
+
+// Fails when the loader accepts a key that docs/problem-files.md does not document.
+TEST(ProblemFile, ReferenceDocumentsEveryAcceptedKey) {
+  const std::string doc = readText(std::string(FLEXPLAN_DOCS_DIR) + "/problem-files.md");
+  ASSERT_FALSE(doc.empty());
+  for (const std::string& path : schemaKeyPaths()) {
+    EXPECT_THAT(doc, HasSubstr("`" + path + "`")) << "undocumented key " << path;
+  }
+}
+
+/// Structural equality of two YAML trees (scalars by text, style ignored).
+bool sameTree(const YAML::Node& a, const YAML::Node& b) {
+  if (a.Type() != b.Type()) return false;
+  if (a.IsScalar()) return a.Scalar() == b.Scalar();
+  if (a.size() != b.size()) return false;
+  if (a.IsSequence()) {
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      if (!sameTree(a[i], b[i])) return false;
+    }
+    return true;
+  }
+  auto ia = a.begin();
+  for (auto ib = b.begin(); ib != b.end(); ++ia, ++ib) {
+    if (ia->first.Scalar() != ib->first.Scalar() || !sameTree(ia->second, ib->second)) return false;
+  }
+  return true;
+}
+
+TEST(ProblemFile, ReferenceExampleIsTheSeedFile) {
+  const std::string doc = readText(std::string(FLEXPLAN_DOCS_DIR) + "/problem-files.md");
+  const std::size_t section = doc.find("## Example");
+  ASSERT_NE(section, std::string::npos);
+  const std::size_t begin = doc.find("```yaml\n", section);
+  ASSERT_NE(begin, std::string::npos);
+  const std::size_t end = doc.find("```", begin + 8);
+  const std::string example = doc.substr(begin + 8, end - begin - 8);
+  EXPECT_TRUE(sameTree(YAML::Load(example), YAML::LoadFile(kSeedFile)))
+      << "the example in docs/problem-files.md differs from " << kSeedFile;
+}
+
+// --------------------------------------------------------------------------------------------
+// Structure and type errors.
+
+TEST(ProblemFile, MinimalDocumentLoadsWithDefaults) {
+  const ProblemSpec spec = loadProblemText(minimal(), "t.yaml");
+  const auto& robot = flexibleChainParams(spec);
+  EXPECT_EQ(robot.links[0].elements, 4);
+  EXPECT_EQ(spec.goal.kind, GoalSpec::Kind::None);
+  EXPECT_EQ(spec.trajectory.segment_durations, (std::vector<double>{1.0, 1.0}));
+  EXPECT_TRUE(spec.limits.q.empty());
+  EXPECT_FALSE(spec.objective.window.has_value());
+  EXPECT_EQ(spec.optimizer.name, "ipopt");
+  EXPECT_EQ(spec.simulation.rtol, 1e-6);
+}
+
+TEST(ProblemFile, BothSectionFormsGiveAreaAndSecondMoment) {
+  const auto robot = flexibleChainParams(loadProblemText(minimal(), "t.yaml"));
+  EXPECT_NEAR(robot.links[0].area, 4.8e-5, 1e-18);  // rectangle form
+  EXPECT_NEAR(robot.links[0].second_moment, 6.4e-11, 1e-24);
+  EXPECT_DOUBLE_EQ(robot.links[1].area, 4.8e-5);  // explicit form
+  EXPECT_DOUBLE_EQ(robot.links[1].second_moment, 6.4e-11);
+  EXPECT_EQ(robot.links[1].elements, 3);
+}
+
+TEST(ProblemFile, SectionFormsCannotBeMixedOrHalfGiven) {
+  const auto mixed = loadError(minimalWith(11, "      section: {in_plane: 0.004, area: 1e-5}"));
+  EXPECT_EQ(mixed.key_path, "robot.links[0].section");
+  EXPECT_EQ(mixed.line, 11);
+  EXPECT_THAT(mixed.detail, HasSubstr("either {in_plane, out_of_plane}"));
+
+  const auto half = loadError(minimalWith(11, "      section: {in_plane: 0.004}"));
+  EXPECT_EQ(half.key_path, "robot.links[0].section.out_of_plane");
+  EXPECT_EQ(half.line, 11);
+}
+
+TEST(ProblemFile, UnknownKeyNamesItsPathAndLine) {
+  const auto e = loadError(minimalWith(9, "      colour: red\n      youngs_modulus: 7.1e10"));
+  EXPECT_EQ(e.key_path, "robot.links[0].colour");
+  EXPECT_EQ(e.line, 9);
+  EXPECT_EQ(e.column, 7);
+  EXPECT_THAT(e.what(), HasSubstr("t.yaml:9:7: robot.links[0].colour: unknown key \"colour\""));
+
+  const auto top = loadError(minimalPlus("optimiser: {name: ga}\n"));
+  EXPECT_EQ(top.key_path, "optimiser");
+  EXPECT_EQ(top.line, 19);
+}
+
+TEST(ProblemFile, WrongTypeNamesPathPositionExpectedAndActual) {
+  const auto e = loadError(minimalWith(13, "      elements: abc"));
+  EXPECT_EQ(e.key_path, "robot.links[1].elements");
+  EXPECT_EQ(e.line, 13);
+  EXPECT_EQ(e.column, 17);
+  EXPECT_STREQ(e.what(),
+               "t.yaml:13:17: robot.links[1].elements: expected an integer >= 1, got \"abc\"");
+
+  const auto seq = loadError(minimalWith(10, "      density: [1, 2]"));
+  EXPECT_EQ(seq.key_path, "robot.links[0].density");
+  EXPECT_EQ(seq.detail, "expected a number > 0, got a sequence");
+
+  const auto negative = loadError(minimalPlus("simulation: {rtol: -1}\n"));
+  EXPECT_EQ(negative.key_path, "simulation.rtol");
+  EXPECT_EQ(negative.line, 19);
+  EXPECT_EQ(negative.column, 20);
+  EXPECT_THAT(negative.detail, HasSubstr("expected a number > 0, got \"-1\""));
+
+  const auto choice = loadError(minimalPlus("objective: {type: wobble}\n"));
+  EXPECT_EQ(choice.key_path, "objective.type");
+  EXPECT_THAT(choice.detail, HasSubstr("peak_tip_deflection | residual_vibration"));
+}
+
+TEST(ProblemFile, MissingRequiredKeyPointsAtTheParentMapping) {
+  const auto e = loadError(minimalWith(10, ""));  // link 0 loses its density
+  EXPECT_EQ(e.key_path, "robot.links[0].density");
+  EXPECT_EQ(e.line, 8);  // the link's mapping starts at "length"
+  EXPECT_EQ(e.column, 7);
+  EXPECT_THAT(e.detail, HasSubstr("missing required key \"density\""));
+
+  std::string no_start = minimal();
+  no_start.erase(no_start.find("start:"));
+  const auto top = loadError(no_start);
+  EXPECT_EQ(top.key_path, "start");
+  EXPECT_EQ(top.line, 1);
+}
+
+TEST(ProblemFile, DimensionMismatchesSayExpectedAndActual) {
+  const auto start = loadError(minimalWith(18, "  q: [0.1, 0.2, 0.3]"));
+  EXPECT_EQ(start.key_path, "start.q");
+  EXPECT_EQ(start.line, 18);
+  EXPECT_EQ(start.detail, "expected 2 entries (one per joint), got 3");
+
+  const auto joints = loadError(minimalWith(6, ""));
+  EXPECT_EQ(joints.key_path, "robot.joints");
+  EXPECT_EQ(joints.detail, "expected 2 entries (one per link), got 1");
+
+  const auto tau = loadError(minimalPlus("limits: {tau: [1]}\n"));
+  EXPECT_EQ(tau.key_path, "limits.tau");
+  EXPECT_EQ(tau.detail, "expected 2 entries (one per joint), got 1");
+
+  const auto q = loadError(minimalPlus("limits: {q: [[-1, 1], [-1, 1], [-1, 1]]}\n"));
+  EXPECT_EQ(q.key_path, "limits.q");
+  EXPECT_EQ(q.detail, "expected 2 [lo, hi] pairs (one per joint), got 3");
+
+  const auto goal = loadError(minimalPlus("goal: {q: [1]}\n"));
+  EXPECT_EQ(goal.key_path, "goal.q");
+  EXPECT_THAT(goal.detail, HasSubstr("expected 2 entries"));
+
+  const auto durations =
+      loadError(minimalPlus("trajectory: {via_points: 2, segment_durations: [1, 1]}\n"));
+  EXPECT_EQ(durations.key_path, "trajectory.segment_durations");
+  EXPECT_EQ(durations.detail, "expected 3 entries (via_points + 1), got 2");
+}
+
+TEST(ProblemFile, ValidateErrorsBecomeProblemFileErrors) {
+  const auto e = loadError(minimalWith(13, "      elements: 500"));
+  EXPECT_EQ(e.key_path, "robot.links[1].elements");
+  EXPECT_EQ(e.line, 13);
+  EXPECT_THAT(e.detail, HasSubstr("[1, 200]"));
+}
+
+TEST(ProblemFile, LimitsTakeOnePairOrOnePerJointAndPi) {
+  const ProblemSpec spec = loadProblemText(
+      minimalPlus("limits: {q: [-pi/2, 2*pi], qd: [[-1, 1], [-2, 2]], tau: [1, 2]}\n"), "t.yaml");
+  ASSERT_EQ(spec.limits.q.size(), 2u);
+  EXPECT_DOUBLE_EQ(spec.limits.q[1].first, -std::numbers::pi / 2);
+  EXPECT_DOUBLE_EQ(spec.limits.q[1].second, 2 * std::numbers::pi);
+  EXPECT_EQ(spec.limits.qd[1], (std::pair<double, double>{-2, 2}));
+
+  const auto reversed = loadError(minimalPlus("limits: {qd: [1, -1]}\n"));
+  EXPECT_EQ(reversed.key_path, "limits.qd");
+  EXPECT_THAT(reversed.detail, HasSubstr("lo < hi"));
+}
+
+TEST(ProblemFile, GoalFormsAreExclusive) {
+  const auto both = loadError(minimalPlus("goal: {q: [0, 0], position: [0.1, 0.2]}\n"));
+  EXPECT_EQ(both.key_path, "goal");
+  const auto elbow = loadError(minimalPlus("goal: {q: [0, 0], elbow: up}\n"));
+  EXPECT_EQ(elbow.key_path, "goal.elbow");
+
+  const ProblemSpec spec =
+      loadProblemText(minimalPlus("goal: {position: [0.1, 0.2], redundancy: 0.5}\n"), "t.yaml");
+  EXPECT_EQ(spec.goal.kind, GoalSpec::Kind::Cartesian);
+  EXPECT_EQ(spec.goal.redundancy, 0.5);
+  EXPECT_EQ(spec.goal.elbow, GoalSpec::Elbow::Free);
+}
+
+TEST(ProblemFile, OptionsMapScalarsToOptionValues) {
+  const ProblemSpec spec = loadProblemText(
+      minimalPlus("optimizer:\n  options: {i: 3, d: 0.5, b: true, s: adaptive, y: yes, "
+                  "q: \"5\"}\ninitial_guess: {via1.q1: 0.3, redundancy: pi}\n"),
+      "t.yaml");
+  const OptionMap& o = spec.optimizer.options;
+  EXPECT_EQ(std::get<long>(o.at("i")), 3);
+  EXPECT_EQ(std::get<double>(o.at("d")), 0.5);
+  EXPECT_EQ(std::get<bool>(o.at("b")), true);
+  EXPECT_EQ(std::get<std::string>(o.at("s")), "adaptive");
+  EXPECT_EQ(std::get<std::string>(o.at("y")), "yes");  // Ipopt's yes/no options stay strings
+  EXPECT_EQ(std::get<std::string>(o.at("q")), "5");    // quoted: the user asked for a string
+  EXPECT_EQ(spec.initial_guess.at("via1.q1"), 0.3);
+  EXPECT_DOUBLE_EQ(spec.initial_guess.at("redundancy"), std::numbers::pi);
+}
+
+TEST(ProblemFile, NullOptionalKeyMeansDefaultNullRequiredKeyIsAnError) {
+  EXPECT_EQ(loadProblemText(minimalPlus("goal: ~\n"), "t.yaml").goal.kind, GoalSpec::Kind::None);
+  const auto e = loadError(minimalWith(18, "  q: ~"));
+  EXPECT_EQ(e.key_path, "start.q");
+  EXPECT_THAT(e.detail, HasSubstr("got null"));
+}
+
+TEST(ProblemFile, DuplicateKeysAndBadYamlAreErrors) {
+  const auto dup = loadError(minimalPlus("name: again\n"));
+  EXPECT_EQ(dup.key_path, "name");
+  EXPECT_EQ(dup.line, 19);
+  EXPECT_THAT(dup.detail, HasSubstr("duplicate"));
+
+  const auto syntax = loadError(minimalPlus("goal: [1, 2\n"));
+  EXPECT_GT(syntax.line, 0);
+  EXPECT_THAT(syntax.detail, HasSubstr("invalid YAML"));
+}
+
+TEST(ProblemFile, UnreadableFileIsAnError) {
+  EXPECT_THROW(loadProblemFile("/nonexistent/x.yaml"), ProblemFileError);
+}
+
+// --------------------------------------------------------------------------------------------
+// Overrides.
+
+TEST(ProblemFile, OverridesAreAppliedBeforeValidation) {
+  const ProblemSpec spec = loadProblemFile(
+      kSeedFile, {"optimizer.name=ga", "robot.links[1].elements=6", "limits.tau=[1,1,1]"});
+  EXPECT_EQ(spec.optimizer.name, "ga");
+  const auto& robot = flexibleChainParams(spec);
+  EXPECT_EQ(robot.links[1].elements, 6);
+  EXPECT_EQ(robot.links[0].elements, 4);
+  EXPECT_EQ(spec.limits.tau, (std::vector<double>{1, 1, 1}));
+  EXPECT_THAT(spec.resolved_yaml, HasSubstr("ga"));
+  // The resolved document is itself a valid problem file with the overridden values.
+  const ProblemSpec again = loadProblemText(spec.resolved_yaml, "resolved");
+  EXPECT_EQ(flexibleChainParams(again).links[1].elements, 6);
+  EXPECT_EQ(again.optimizer.name, "ga");
+}
+
+TEST(ProblemFile, OverridesMayAddKeysTheSchemaKnows) {
+  const ProblemSpec spec = loadProblemText(
+      minimal(), "t.yaml",
+      {"robot.payload.mass=0.2", "robot.damping={alpha: 0.1}", "optimizer.options.print_level=0",
+       "initial_guess.via1.q1=0.3", "goal={position: [0.1, 0.2]}", "limits.q=[[-3, 3], [-3, 3]]",
+       "limits.q[1]=[-1, 1]"});
+  const auto& robot = flexibleChainParams(spec);
+  EXPECT_EQ(robot.payload_mass, 0.2);
+  EXPECT_EQ(robot.damping_alpha, 0.1);
+  EXPECT_EQ(std::get<long>(spec.optimizer.options.at("print_level")), 0);
+  EXPECT_EQ(spec.initial_guess.at("via1.q1"), 0.3);
+  EXPECT_EQ(spec.goal.kind, GoalSpec::Kind::Cartesian);
+  EXPECT_EQ(spec.limits.q[1], (std::pair<double, double>{-1, 1}));
+}
+
+TEST(ProblemFile, InvalidOverriddenValueIsReportedAgainstTheOverride) {
+  const auto e = loadError(minimal(), {"robot.links[1].elements=abc"});
+  EXPECT_EQ(e.file, "--set");
+  EXPECT_EQ(e.line, 0);
+  EXPECT_EQ(e.key_path, "robot.links[1].elements");
+  EXPECT_THAT(e.what(), HasSubstr("robot.links[1].elements=abc"));
+  EXPECT_THAT(e.what(), HasSubstr("expected an integer >= 1"));
+
+  const auto unknown = loadError(minimal(), {"robot.damping={alpha: 1, gamma: 2}"});
+  EXPECT_EQ(unknown.key_path, "robot.damping.gamma");
+  EXPECT_EQ(unknown.file, "--set");
+
+  // An error about a mapping of the file that an override changed keeps its file position and
+  // names the override.
+  const auto mixed = loadError(minimal(), {"robot.links[0].section.area=1e-5"});
+  EXPECT_EQ(mixed.key_path, "robot.links[0].section");
+  EXPECT_EQ(mixed.line, 11);
+  EXPECT_THAT(mixed.detail, HasSubstr("after --set robot.links[0].section.area=1e-5"));
+}
+
+TEST(ProblemFile, BadOverridePathsAreRejectedWithThePath) {
+  struct Case {
+    std::string override_text, key_path, detail;
+  };
+  const std::vector<Case> cases = {
+      {"robot.links[7].length=1", "robot.links[7]", "index 7 is out of range"},
+      {"robot.nosuch=1", "robot.nosuch", "unknown key \"nosuch\""},
+      {"start.q.x=1", "start.q.x", "not a mapping"},
+      {"start.q[0].x=1", "start.q[0].x", "not a mapping"},
+      {"optimizer.name", "optimizer.name", "expected key.path=value"},
+      {"limits.tau[0]=1", "limits.tau", "does not exist"},
+      {"optimizer..name=ga", "optimizer", "malformed"},
+      {"=1", "", "empty key path"},
+  };
+  for (const Case& c : cases) {
+    const auto e = loadError(minimal(), {c.override_text});
+    EXPECT_EQ(e.file, "--set") << c.override_text;
+    EXPECT_EQ(e.line, 0) << c.override_text;
+    EXPECT_EQ(e.key_path, c.key_path) << c.override_text;
+    EXPECT_THAT(e.detail, HasSubstr(c.detail)) << c.override_text;
+    EXPECT_THAT(e.what(), HasSubstr(c.override_text)) << c.override_text;
+  }
+}
+
+// --------------------------------------------------------------------------------------------
+// Finding problems, hashing.
+
+class ProblemDirs : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    root_ = std::filesystem::temp_directory_path() /
+            ("flexplan_problem_file_test_" +
+             std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
+    std::filesystem::create_directories(root_ / "a");
+    std::filesystem::create_directories(root_ / "b");
+    write("a/zeta.yaml");
+    write("a/alpha.yaml");
+    write("b/alpha.yaml");
+    write("b/notes.txt");
+  }
+  void TearDown() override { std::filesystem::remove_all(root_); }
+  void write(const std::string& rel) { std::ofstream((root_ / rel).string()) << minimal(); }
+  std::string dir(const char* name) const { return (root_ / name).string(); }
+
+  std::filesystem::path root_;
+};
+
+TEST_F(ProblemDirs, FindProblemTakesAPathOrTheFirstDirectoryThatHasTheName) {
+  EXPECT_EQ(findProblem("alpha", {dir("a"), dir("b")}), dir("a") + "/alpha.yaml");
+  EXPECT_EQ(findProblem("alpha", {dir("b"), dir("a")}), dir("b") + "/alpha.yaml");
+  EXPECT_EQ(findProblem("zeta", {dir("b"), dir("a")}), dir("a") + "/zeta.yaml");
+  EXPECT_EQ(findProblem(kSeedFile, {}), kSeedFile);
+  EXPECT_EQ(findProblem("yue2002-frm3", {FLEXPLAN_TEST_PROBLEMS}),
+            std::string(FLEXPLAN_TEST_PROBLEMS) + "/yue2002-frm3.yaml");
+}
+
+TEST_F(ProblemDirs, FindProblemFailureListsDirectoriesAndNames) {
+  try {
+    findProblem("nosuch", {dir("a"), dir("b")});
+    FAIL() << "expected std::runtime_error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr(dir("a") + "/nosuch.yaml"));
+    EXPECT_THAT(e.what(), HasSubstr(dir("b") + "/nosuch.yaml"));
+    EXPECT_THAT(e.what(), HasSubstr("alpha, zeta"));
+  }
+}
+
+TEST_F(ProblemDirs, ListProblemsIsSortedAndUnique) {
+  EXPECT_EQ(listProblems({dir("a"), dir("b"), dir("missing")}),
+            (std::vector<std::string>{"alpha", "zeta"}));
+  const auto shipped = listProblems({FLEXPLAN_TEST_PROBLEMS});
+  EXPECT_NE(std::find(shipped.begin(), shipped.end(), "yue2002-frm3"), shipped.end());
+}
+
+TEST(ProblemFile, HashIsStableAndChangesWithAnOverride) {
+  const std::string base = problemHash(loadProblemFile(kSeedFile));
+  EXPECT_EQ(base.size(), 16u);
+  EXPECT_EQ(base, problemHash(loadProblemFile(kSeedFile)));
+  // Comments do not change the problem.
+  EXPECT_EQ(base, problemHash(loadProblemText("# a comment\n" + readText(kSeedFile), "copy")));
+  const std::string changed =
+      problemHash(loadProblemFile(kSeedFile, {"robot.links[1].elements=6"}));
+  EXPECT_NE(base, changed);
+  EXPECT_EQ(changed, problemHash(loadProblemFile(kSeedFile, {"robot.links[1].elements=6"})));
+}
+
+// --------------------------------------------------------------------------------------------
+// Differential drive (issue 6).
+
+const std::string kDiffDriveFile = std::string(FLEXPLAN_TEST_PROBLEMS) + "/diffdrive-parking.yaml";
+
+// A minimal differential-drive document: everything optional left out.
+const std::string kMinimalDrive =
+    "name: d\n"
+    "robot: {type: differential_drive, body_mass: 0.9, body_radius: 0.07, wheel_mass: 0.03,\n"
+    "        wheel_radius: 0.033, wheel_separation: 0.16}\n"
+    "start: {pose: [0.5, -0.5, 0.1]}\n"
+    "goal: {pose: [1, 1, pi]}\n";
+
+TEST(ProblemFile, DiffDriveParkingFileLoads) {
+  const ProblemSpec spec = loadProblemFile(kDiffDriveFile);
+  const auto& robot = robotSpecAs<DiffDriveRobotSpec>(spec, "differential_drive");
+  EXPECT_EQ(robot.joints(), 2);
+  EXPECT_DOUBLE_EQ(robot.params.wheel_radius, 0.033);
+  EXPECT_DOUBLE_EQ(robot.params.wheel_separation, 0.160);
+  EXPECT_DOUBLE_EQ(robot.params.rolling_smoothing, 0.05);
+  EXPECT_FALSE(robot.params.decoupled);
+  EXPECT_EQ(spec.start_q, Eigen::Vector2d::Zero());
+  EXPECT_EQ(planarPose(spec.start_pose), Eigen::Vector3d::Zero());
+  ASSERT_EQ(spec.goal.kind, GoalSpec::Kind::Pose);
+  EXPECT_DOUBLE_EQ(spec.goal.pose[3], std::numbers::pi / 2);
+  EXPECT_DOUBLE_EQ(spec.goal.position_tolerance, 0.02);
+  EXPECT_DOUBLE_EQ(spec.goal.heading_tolerance, 0.05);
+  ASSERT_EQ(spec.environment.obstacles.size(), 2u);
+  EXPECT_DOUBLE_EQ(spec.environment.obstacles[1].center.x(), 1.4);
+  ASSERT_TRUE(spec.environment.workspace.has_value());
+  EXPECT_DOUBLE_EQ((*spec.environment.workspace)[3], 1.5);
+  EXPECT_DOUBLE_EQ(spec.environment.clearance, 0.02);
+  EXPECT_FALSE(spec.environment.robot_radius.has_value());
+  EXPECT_EQ(spec.objective.type, "energy");
+  EXPECT_DOUBLE_EQ(spec.objective.scale, 1000.0);
+  ASSERT_EQ(spec.limits.qd.size(), 2u);
+  EXPECT_DOUBLE_EQ(spec.limits.qd[1].second, 6.67);
+  EXPECT_EQ(spec.limits.tau, (std::vector<double>{0.06, 0.06}));
+  const auto shipped = listProblems({FLEXPLAN_TEST_PROBLEMS});
+  EXPECT_NE(std::find(shipped.begin(), shipped.end(), "diffdrive-parking"), shipped.end());
+}
+
+TEST(ProblemFile, DiffDriveMinimalDocumentGetsMobileDefaults) {
+  const ProblemSpec spec = loadProblemText(kMinimalDrive, "d.yaml");
+  EXPECT_EQ(spec.start_q, Eigen::Vector2d::Zero());
+  EXPECT_EQ(planarPose(spec.start_pose), Eigen::Vector3d(0.5, -0.5, 0.1));
+  EXPECT_DOUBLE_EQ(spec.goal.pose[3], std::numbers::pi);
+  EXPECT_DOUBLE_EQ(spec.goal.position_tolerance, 0.02);
+  EXPECT_DOUBLE_EQ(spec.goal.heading_tolerance, 0.05);
+  EXPECT_TRUE(spec.environment.empty());
+  EXPECT_EQ(spec.objective.type, "energy");
+  EXPECT_DOUBLE_EQ(spec.objective.scale, 1.0);
+  const auto& p = robotSpecAs<DiffDriveRobotSpec>(spec, "differential_drive").params;
+  EXPECT_DOUBLE_EQ(p.viscous_friction, 0.0);
+  EXPECT_DOUBLE_EQ(p.rolling_resistance, 0.0);
+
+  const ProblemSpec full = loadProblemText(
+      kMinimalDrive +
+          "environment:\n  obstacles: [{center: [1, 0], radius: 0.2}]\n  robot_radius: 0.1\n"
+          "objective: {type: path_length}\n",
+      "d.yaml", {"goal.tolerance.heading=0.1", "start.q=[1, 2]"});
+  EXPECT_DOUBLE_EQ(full.goal.heading_tolerance, 0.1);
+  EXPECT_EQ(full.start_q, Eigen::Vector2d(1, 2));
+  EXPECT_EQ(full.environment.robot_radius, 0.1);
+  EXPECT_EQ(full.objective.type, "path_length");
+}
+
+TEST(ProblemFile, DiffDriveKeysAreCheckedWithPathAndLine) {
+  const auto missing = loadError(
+      "name: d\nrobot: {type: differential_drive, body_mass: 1, body_radius: 0.07,\n"
+      "        wheel_radius: 0.033, wheel_separation: 0.16}\nstart: {}\ngoal: {pose: [1, 1, 0]}\n");
+  EXPECT_EQ(missing.key_path, "robot.wheel_mass");
+  EXPECT_THAT(missing.detail, HasSubstr("missing required key"));
+
+  const auto validated = loadError(kMinimalDrive, {"robot.wheel_mass=0", "robot.body_radius=0"});
+  EXPECT_THAT(validated.detail, HasSubstr("wheel_mass or body_radius"));
+
+  const auto pose_size = loadError(kMinimalDrive, {"goal.pose=[1, 2]"});
+  EXPECT_EQ(pose_size.key_path, "goal.pose");
+  EXPECT_THAT(pose_size.detail, HasSubstr("x, y, heading"));
+
+  const auto joint_goal = loadError(kMinimalDrive, {"goal.q=[1, 1]"});
+  EXPECT_EQ(joint_goal.key_path, "goal.q");
+  EXPECT_THAT(joint_goal.detail, HasSubstr("not available for robot.type differential_drive"));
+
+  std::string no_goal_pose = kMinimalDrive;
+  no_goal_pose.replace(no_goal_pose.find("goal: {pose: [1, 1, pi]}"), 24, "goal: {tolerance: {position: 0.1}}");
+  EXPECT_EQ(loadError(no_goal_pose).key_path, "goal.pose");
+
+  const auto workspace = loadError(kMinimalDrive + "environment: {workspace: [1, 0, 0, 1]}\n");
+  EXPECT_EQ(workspace.key_path, "environment.workspace");
+  EXPECT_EQ(workspace.line, 6);
+  EXPECT_THAT(workspace.detail, HasSubstr("xmin < xmax"));
+
+  const auto radius = loadError(kMinimalDrive + "environment: {obstacles: [{center: [1, 0]}]}\n");
+  EXPECT_EQ(radius.key_path, "environment.obstacles[0].radius");
+
+  const auto tip = loadError(kMinimalDrive + "objective: {type: peak_tip_deflection}\n");
+  EXPECT_EQ(tip.key_path, "objective.type");
+  EXPECT_THAT(tip.detail, HasSubstr("energy | duration | path_length | peak_torque"));
+
+  const auto window = loadError(kMinimalDrive + "objective: {window: [0, 1]}\n");
+  EXPECT_EQ(window.key_path, "objective.window");
+}
+
+TEST(ProblemFile, MobileKeysAreRejectedForAnArm) {
+  const auto pose = loadError(minimalPlus("goal: {pose: [1, 1, 0]}\n"));
+  EXPECT_EQ(pose.key_path, "goal.pose");
+  EXPECT_THAT(pose.detail, HasSubstr("available for: differential_drive"));
+  const auto start = loadError(minimalWith(18, "  q: [0.1, 0.2]\n  pose: [0, 0, 0]"));
+  EXPECT_EQ(start.key_path, "start.pose");
+  const auto env = loadError(minimalPlus("environment: {clearance: 0.1}\n"));
+  EXPECT_EQ(env.key_path, "environment");
+  const auto objective = loadError(minimalPlus("objective: {type: path_length}\n"));
+  EXPECT_EQ(objective.key_path, "objective.type");
+  EXPECT_THAT(objective.detail, HasSubstr("planar_flexible_chain"));
+  EXPECT_EQ(loadError(minimalPlus("objective: {scale: 10}\n")).key_path, "objective.scale");
+}
+
+
+TEST(ProblemFile, SearchDirsAreEnvThenWorkingDirThenBuiltIn) {
+  std::vector<std::string> with_env, without_env;
+  {
+    const testing::ScopedEnv env("FLEXPLAN_PROBLEMS_PATH", "/a::/b/c:");  // empty entries are skipped
+    with_env = problemSearchDirs({"/src/problems", "/share/problems"});
+  }
+  {
+    const testing::ScopedEnv env("FLEXPLAN_PROBLEMS_PATH", nullptr);
+    without_env = problemSearchDirs({"/src/problems"});
+  }
+  EXPECT_EQ(with_env,
+            (std::vector<std::string>{"/a", "/b/c", "problems", "/src/problems", "/share/problems"}));
+  EXPECT_EQ(without_env, (std::vector<std::string>{"problems", "/src/problems"}));
+}
+
+}  // namespace
+}  // namespace flexplan

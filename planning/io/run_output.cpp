@@ -459,7 +459,7 @@ Figure framesFigure(const fs::path& dir, const RunRecord& record) {
             900, 700};
   }
   return {"frames",
-          "  set datafile separator whitespace\n  set view equal xyz\n  set view 60, 30\n  set grid\n"
+          "  set datafile separator whitespace\n  set view equal xyz\n  set view 60, 30\n  set xyplane at 0\n  set grid\n"
           "  set key outside right top\n  set xlabel \"x [m]\"\n  set ylabel \"y [m]\"\n  set zlabel \"z [m]\"\n"
           "  set title \"Robot at several instants\"\n"
           "  splot " + frameClauses(record) + spatialExtras(dir, record) + "\n",

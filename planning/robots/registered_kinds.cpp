@@ -2,6 +2,7 @@
 #include "planning/robots/differential_drive/differential_drive_kind.hpp"
 #include "planning/robots/planar_flexible_chain/planar_flexible_chain_kind.hpp"
 #include "planning/robots/robot_kind.hpp"
+#include "planning/robots/serial_chain/serial_chain_kind.hpp"
 
 namespace flexplan {
 
@@ -9,6 +10,7 @@ std::vector<RobotKind> builtInRobotKinds() {
   return {
       planarFlexibleChainKind(),
       differentialDriveKind(),
+      serialChainKind(),
   };
 }
 

@@ -16,8 +16,9 @@
 //                     continuously around edges and corners: at p - c = (2, 2, 2) from the unit
 //                     cube h = (1, 1, 1), d = sqrt(3) with gradient (1, 1, 1)/sqrt(3)); not
 //                     differentiable on the box's edges and corners themselves (d = 0 there) and
-//                     inside on the medial planes where two faces are equally near (the gradient is
-//                     the first such axis' face normal, x before y before z, and 0 at p_i = c_i).
+//                     inside on the medial planes where two faces are equally near; at both the
+//                     gradient is the first such axis' face normal (x before y before z), and 0 at
+//                     p_i = c_i on that axis.
 //   VerticalCylinder  outside C¹, including around the rim circles (there d = sqrt(d_r² + d_z²));
 //                     not differentiable on the rim itself, inside on the cone where side and cap are
 //                     equally near (the side's radial gradient is taken) and on the axis (radial

@@ -9,7 +9,7 @@
 #include <Eigen/LU>
 
 #include "planning/robots/differential_drive/differential_drive_kind.hpp"
-#include "planning/robots/planar_flexible_chain/arm_simulation.hpp"  // uniformTimes
+#include "planning/trajectory/sampling.hpp"
 
 namespace flexplan {
 namespace {

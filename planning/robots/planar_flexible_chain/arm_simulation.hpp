@@ -6,6 +6,8 @@
 #include <functional>
 #include <vector>
 
+#include "planning/trajectory/sampling.hpp"
+
 #include <Eigen/Core>
 
 #include "dynamics/flexible_chain/flexible_chain.hpp"
@@ -104,7 +106,5 @@ ArmResponse simulatePrescribedMotionWithSensitivities(const FlexibleChainModel& 
                                                       const SensitivityOptions& sensitivity,
                                                       ArmSensitivities& sensitivities);
 
-/// Uniform grid 0, dt, 2dt, ..., with `end` always included as the last sample.
-std::vector<double> uniformTimes(double end, double dt);
 
 }  // namespace flexplan

@@ -865,7 +865,7 @@ TEST_P(TermContract, HandComputedValues) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllTerms, TermContract, ::testing::ValuesIn(caseNames()),
-                         [](const ::testing::TestParamInfo<std::string>& info) { return info.param; });
+                         [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
 
 }  // namespace
 }  // namespace flexplan

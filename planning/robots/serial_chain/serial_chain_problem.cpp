@@ -1,0 +1,250 @@
+#include "planning/robots/serial_chain/serial_chain_problem.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "planning/robots/environment.hpp"
+#include "planning/robots/serial_chain/serial_chain_kind.hpp"
+#include "planning/robots/serial_chain/serial_chain_simulation.hpp"
+#include "planning/terms/energy.hpp"
+#include "planning/trajectory/sampling.hpp"
+
+namespace flexplan {
+namespace {
+
+std::string joint(const char* prefix, int j) { return prefix + std::to_string(j + 1); }
+
+std::pair<double, double> limitOr(const std::vector<std::pair<double, double>>& limits, int j,
+                                  std::pair<double, double> fallback) {
+  return limits.empty() ? fallback : limits[static_cast<std::size_t>(j)];
+}
+
+// Rest-to-rest quintic timing s(τ), τ ∈ [0, 1]: the straight joint-space line used as the start.
+double quinticShape(double tau) { return tau * tau * tau * (10 - 15 * tau + 6 * tau * tau); }
+double quinticShapeRate(double tau) { return 30 * tau * tau * (1 - tau) * (1 - tau); }
+
+std::vector<double> torqueBounds(const JointLimits& limits, int n) {
+  if (limits.tau.empty()) return std::vector<double>(static_cast<std::size_t>(n), kInfinity);
+  return limits.tau;
+}
+
+const SerialChainParams& checkedParams(const ProblemSpec& spec) {
+  const SerialChainParams& params = serialChainParams(spec);
+  if (spec.goal.kind != GoalSpec::Kind::Joint) {
+    throw std::invalid_argument("goal: a serial-chain problem needs a joint goal ({q: [...]})");
+  }
+  return params;
+}
+
+}  // namespace
+
+SerialChainProblem::SerialChainProblem(const ProblemSpec& spec, const Formulation& /*no peak objectives*/)
+    : PlanningProblem(spec),
+      model_(checkedParams(spec)),
+      limits_(model_.joints(), spec.limits.q, spec.limits.qd, spec.limits.qdd),
+      torque_peaks_("tau_peak", torqueBounds(spec.limits, model_.joints())),
+      clearance_(clearanceObstacles(spec.environment), spec.environment.robot_radius.value_or(0.0),
+                 spec.environment.clearance) {
+  const SimulationSpec& sim = spec.simulation;
+  integrator_.rtol = sim.rtol;
+  integrator_.atol = sim.atol;
+  integrator_.max_steps = sim.max_steps;
+  integrator_.validate();
+  buildVariables();
+  buildConstraints();
+}
+
+void SerialChainProblem::buildVariables() {
+  const ProblemSpec& s = spec();
+  const int n = model_.joints();
+  const int m = s.trajectory.via_points;
+  const auto& T = s.trajectory.segment_durations;
+  double total = 0.0;
+  for (double d : T) total += d;
+  double t = 0.0;
+  for (int k = 0; k < m; ++k) {
+    t += T[static_cast<std::size_t>(k)];
+    const double tau = t / total;
+    for (int j = 0; j < n; ++j) {
+      const double dq = s.goal.q[j] - s.start_q[j];
+      const auto [lo, hi] = limitOr(s.limits.q, j, {-kInfinity, kInfinity});
+      variables_.push_back({"via" + std::to_string(k + 1) + "." + joint("q", j), "rad or m",
+                            "via point position", lo, hi, s.start_q[j] + quinticShape(tau) * dq});
+    }
+    for (int j = 0; j < n; ++j) {
+      const double dq = s.goal.q[j] - s.start_q[j];
+      const auto [lo, hi] = limitOr(s.limits.qd, j, {-kInfinity, kInfinity});
+      variables_.push_back({"via" + std::to_string(k + 1) + "." + joint("qd", j), "rad/s or m/s",
+                            "via point velocity", lo, hi, quinticShapeRate(tau) * dq / total});
+    }
+  }
+  if (!s.trajectory.free_durations) return;
+  duration_index_ = static_cast<int>(variables_.size());
+  for (std::size_t k = 0; k < T.size(); ++k) {
+    variables_.push_back({"T" + std::to_string(k + 1), "s", "segment duration", s.trajectory.duration_bounds.first,
+                          s.trajectory.duration_bounds.second, T[k]});
+  }
+}
+
+void SerialChainProblem::buildConstraints() {
+  std::vector<double> lower, upper;
+  appendRows(limits_.rows(), constraint_names_, lower, upper);
+  if (!spec().limits.tau.empty()) appendRows(torque_peaks_.rows(), constraint_names_, lower, upper);
+  appendRows(clearance_.rows(), constraint_names_, lower, upper);
+  g_lower_ = Eigen::Map<const Eigen::VectorXd>(lower.data(), static_cast<Eigen::Index>(lower.size()));
+  g_upper_ = Eigen::Map<const Eigen::VectorXd>(upper.data(), static_cast<Eigen::Index>(upper.size()));
+}
+
+TrajectoryParameters SerialChainProblem::trajectoryParameters(const Eigen::VectorXd& x) const {
+  const ProblemSpec& s = spec();
+  if (x.size() != numVariables()) {
+    throw std::invalid_argument("serial chain problem: x has " + std::to_string(x.size()) + " entries, expected " +
+                                std::to_string(numVariables()));
+  }
+  const int n = model_.joints();
+  const int m = s.trajectory.via_points;
+  TrajectoryParameters p;
+  p.q0 = s.start_q;
+  p.q_goal = s.goal.q;
+  p.via_q.resize(n, m);
+  p.via_qd.resize(n, m);
+  for (int k = 0; k < m; ++k) {
+    p.via_q.col(k) = x.segment(2 * n * k, n);
+    p.via_qd.col(k) = x.segment(2 * n * k + n, n);
+  }
+  p.durations = Eigen::Map<const Eigen::VectorXd>(s.trajectory.segment_durations.data(), m + 1);
+  if (duration_index_ >= 0) p.durations = x.segment(duration_index_, m + 1);
+  return p;
+}
+
+SerialChainMotion SerialChainProblem::sample(const Eigen::VectorXd& x) const {
+  const QuarticQuinticTrajectory trajectory(trajectoryParameters(x));
+  const int n = model_.joints();
+  SerialChainMotion m;
+  m.times = uniformTimes(trajectory.duration(), spec().simulation.output_dt);
+  const auto K = static_cast<Eigen::Index>(m.times.size());
+  m.q.resize(n, K);
+  m.qd.resize(n, K);
+  m.qdd.resize(n, K);
+  m.tau.resize(n, K);
+  m.tool.resize(3, K);
+  SerialChainData data(model_);
+  for (Eigen::Index k = 0; k < K; ++k) {
+    trajectory.evaluate(m.times[static_cast<std::size_t>(k)], m.q.col(k), m.qd.col(k), m.qdd.col(k));
+    inverseDynamics(model_, data, m.q.col(k), m.qd.col(k), m.qdd.col(k), m.tau.col(k));
+    forwardKinematics(model_, data, m.q.col(k));
+    m.tool.col(k) = data.tool_position;
+  }
+  return m;
+}
+
+double SerialChainProblem::objectiveValue(const SerialChainMotion& m) const {
+  const std::string& type = spec().objective.type;
+  if (type == "duration") return m.times.back();
+  if (type == "peak_torque") return m.tau.cwiseAbs().maxCoeff();
+  double energy = 0.0;
+  EnergyTerm().evaluate(SampledSignal(m.times, viewOf(m.tau)), m.times.back(), objectiveOutput(energy, nullptr));
+  return energy;
+}
+
+void SerialChainProblem::evaluate(const Eigen::VectorXd& x, bool /*want_gradients: none of its own*/,
+                                  NlpEvaluation& out) const {
+  out.has_gradients = false;
+  out.constraints.resize(numConstraints());
+  try {
+    const SerialChainMotion m = sample(x);
+    out.objective = spec().objective.scale * objectiveValue(m);
+    const QuarticQuinticTrajectory trajectory(trajectoryParameters(x));
+    const std::vector<Eigen::Index> grid = constraintGrid(static_cast<Eigen::Index>(m.times.size()),
+                                                          spec().simulation.constraint_dt, spec().simulation.output_dt);
+    int row = 0;
+    limits_.evaluate(trajectory.jointExtrema(), TermOutput(out.constraints.segment(row, limits_.size())));
+    row += limits_.size();
+    if (!spec().limits.tau.empty()) {
+      torque_peaks_.evaluate(SampledSignal(m.times, viewOf(m.tau)), grid,
+                             TermOutput(out.constraints.segment(row, torque_peaks_.size())));
+      row += torque_peaks_.size();
+    }
+    clearance_.evaluate(SampledSignal(m.times, viewOf(m.tool)), grid,
+                        TermOutput(out.constraints.segment(row, clearance_.size())));
+    out.ok = out.constraints.allFinite() && std::isfinite(out.objective);
+    if (!out.ok) out.error = "serial chain: the motion gives a value that is not finite";
+  } catch (const std::exception& e) {
+    out.ok = false;
+    out.error = e.what();
+  }
+}
+
+RunRecord SerialChainProblem::record(const Eigen::VectorXd& x) const {
+  const ProblemSpec& s = spec();
+  const int n = model_.joints();
+  const SerialChainMotion m = sample(x);
+  const auto K = static_cast<Eigen::Index>(m.times.size());
+  RunRecord rec;
+  rec.planar = false;
+  rec.columns = serialChainRecordColumns(n);
+  rec.table.resize(K, static_cast<Eigen::Index>(rec.columns.size()));
+  for (Eigen::Index k = 0; k < K; ++k) {
+    rec.table(k, 0) = m.times[static_cast<std::size_t>(k)];
+    rec.table.block(k, 1, 1, n) = m.q.col(k).transpose();
+    rec.table.block(k, 1 + n, 1, n) = m.qd.col(k).transpose();
+    rec.table.block(k, 1 + 2 * n, 1, n) = m.qdd.col(k).transpose();
+    rec.table.block(k, 1 + 3 * n, 1, n) = m.tau.col(k).transpose();
+    rec.table.block(k, 1 + 4 * n, 1, 3) = m.tool.col(k).transpose();
+  }
+  for (int j = 0; j < n; ++j) {
+    const auto lim = [&](const std::vector<std::pair<double, double>>& v, const char* p) {
+      if (!v.empty()) rec.column_limits[joint(p, j)] = v[static_cast<std::size_t>(j)];
+    };
+    lim(s.limits.q, "q");
+    lim(s.limits.qd, "qd");
+    lim(s.limits.qdd, "qdd");
+    if (!s.limits.tau.empty()) rec.column_limits[joint("tau", j)] = {-s.limits.tau[static_cast<std::size_t>(j)], s.limits.tau[static_cast<std::size_t>(j)]};
+    rec.metrics["peak_abs_" + joint("tau", j)] = m.tau.row(j).cwiseAbs().maxCoeff();
+  }
+  rec.metrics["objective"] = objectiveValue(m);
+  rec.metrics["motion_duration"] = m.times.back();
+  std::vector<Eigen::Index> every(static_cast<std::size_t>(K));
+  for (Eigen::Index k = 0; k < K; ++k) every[static_cast<std::size_t>(k)] = k;
+  Eigen::VectorXd clearance(clearance_.size());
+  clearance_.evaluate(SampledSignal(m.times, viewOf(m.tool)), every, TermOutput(clearance));
+  for (int i = 0; i < clearance_.size(); ++i) rec.metrics[clearance_.rows().names[static_cast<std::size_t>(i)]] = clearance[i];
+
+  // Inverse → forward dynamics: the computed torques, replayed by CVODES, give the motion back.
+  const QuarticQuinticTrajectory trajectory(trajectoryParameters(x));
+  SerialChainData replay_data(model_);
+  Eigen::VectorXd q(n), qd(n), qdd(n);
+  const SerialTorqueFn computed = [&](double t, const Eigen::Ref<const Eigen::VectorXd>&,
+                                      const Eigen::Ref<const Eigen::VectorXd>&, Eigen::Ref<Eigen::VectorXd> tau) {
+    trajectory.evaluate(t, q, qd, qdd);
+    inverseDynamics(model_, replay_data, q, qd, qdd, tau);
+  };
+  const IntegrationResult replay = simulateSerialChain(model_, computed, s.start_q, Eigen::VectorXd::Zero(n), m.times, integrator_);
+  rec.stats = replay.stats;
+  if (replay.ok()) {
+    rec.metrics["replay_error"] = (replay.states.topRows(n) - m.q).cwiseAbs().maxCoeff();
+  } else {
+    rec.message = "forward-dynamics replay: " + replay.message;
+  }
+
+  SerialChainData data(model_);
+  const int frames = 9;
+  for (int f = 0; f < frames; ++f) {
+    const auto k = static_cast<Eigen::Index>(std::lround(static_cast<double>(K - 1) * f / (frames - 1)));
+    forwardKinematics(model_, data, m.q.col(k));
+    Eigen::Matrix3Xd arm(3, n + 2);
+    arm.col(0).setZero();
+    for (int i = 0; i < n; ++i) arm.col(i + 1) = data.links[static_cast<std::size_t>(i)].origin;
+    arm.col(n + 1) = data.tool_position;
+    rec.frames.push_back({m.times[static_cast<std::size_t>(k)], {arm}});
+  }
+  rec.frames.back().polylines.push_back(m.tool);  // the tool path
+  rec.obstacles = s.environment.obstacles;
+  rec.targets.push_back(m.tool.col(0));
+  rec.targets.push_back(m.tool.col(K - 1));
+  return rec;
+}
+
+}  // namespace flexplan

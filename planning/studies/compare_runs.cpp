@@ -1,0 +1,190 @@
+// Running the contenders: TracedProblem (counts evaluations against the budget and traces the
+// best feasible objective), each optimizer's problem and options (its limits lifted under a
+// budget), the shared start points, and one run of one optimizer.
+#include "planning/studies/compare.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <random>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "planning/robots/planning_problem.hpp"
+#include "planning/solvers/solver_registry.hpp"
+#include "planning/studies/compare_internal.hpp"
+
+namespace flexplan {
+using compare_detail::Contender;
+using compare_detail::RunContextLocal;
+
+// ------------------------------------------------------------------------------ TracedProblem
+
+TracedProblem::TracedProblem(const NlpProblem& inner, Eigen::VectorXd start, double max_violation)
+    : inner_(inner),
+      start_(std::move(start)),
+      bounds_(ProblemBounds::of(inner)),
+      max_violation_(max_violation),
+      clock_start_(std::chrono::steady_clock::now()) {
+  if (start_.size() != inner_.numVariables())
+    throw std::invalid_argument(
+        fmt::format("TracedProblem '{}': start point has {} values, expected {}", inner_.name(),
+                    start_.size(), inner_.numVariables()));
+  trace_.reserve(64);
+}
+
+void TracedProblem::evaluate(const Eigen::VectorXd& x, bool want_gradients,
+                             NlpEvaluation& out) const {
+  inner_.evaluate(x, want_gradients, out);
+  const double violation = bounds_.violation(x, out);
+  const bool usable = out.ok && std::isfinite(out.objective) && violation <= max_violation_;
+  const std::lock_guard<std::mutex> lock(mutex_);
+  ++evaluations_;
+  if (usable && (trace_.empty() || out.objective < trace_.back().objective))
+    trace_.push_back({evaluations_, secondsSince(clock_start_), out.objective});
+}
+
+long TracedProblem::evaluations() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return evaluations_;
+}
+
+double TracedProblem::elapsedSeconds() const { return secondsSince(clock_start_); }
+
+std::vector<CompareTracePoint> TracedProblem::trace() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return trace_;
+}
+
+// ------------------------------------------------------------------------------ the contenders
+
+namespace {
+
+SolverSpec contenderSpec(const ProblemSpec& spec, const std::string& name,
+                         const CompareOptions& o) {
+  SolverSpec s;
+  s.name = name;
+  s.max_violation = spec.optimizer.max_violation;
+  if (name == spec.optimizer.name) s.options = spec.optimizer.options;
+  if (o.threads > 0) setSolverThreads(s, long(o.threads));
+  if (const auto it = o.optimizer_options.find(name); it != o.optimizer_options.end())
+    for (const auto& [key, value] : it->second) s.options[key] = value;
+  if (o.budget.kind != CompareBudget::Kind::None) liftSolverLimits(s);
+  s.validate();
+  return s;
+}
+
+/// [0, 1) from the top 53 bits, as the GA does: the same numbers on every platform.
+double unitDraw(std::mt19937_64& engine) { return double(engine() >> 11) * 0x1.0p-53; }
+
+}  // namespace
+
+std::vector<Contender> compare_detail::contenders(const ProblemSpec& spec,
+                                                  const CompareOptions& o) {
+  std::vector<Contender> list;
+  for (const std::string& name : o.optimizers) {
+    Contender c;
+    c.name = name;
+    c.spec = contenderSpec(spec, name, o);
+    ProblemSpec copy = spec;
+    copy.optimizer = c.spec;
+    c.problem = makePlanningProblem(copy);
+    c.problem->startPoint();  // an unknown initial_guess name is bad input before any work
+    c.stochastic = isStochasticOptimizer(name);
+    list.push_back(std::move(c));
+  }
+  return list;
+}
+
+std::set<std::string> compare_detail::sharedVariables(const ProblemSpec& spec,
+                                                      const std::vector<Contender>& list) {
+  ProblemSpec plain = spec;
+  plain.optimizer.name = "ga";
+  plain.optimizer.options.clear();
+  const std::vector<std::string> names = makePlanningProblem(plain)->variableNames();
+  std::set<std::string> shared(names.begin(), names.end());
+  for (const Contender& c : list) {
+    const std::vector<std::string> own = c.problem->variableNames();
+    const std::set<std::string> mine(own.begin(), own.end());
+    std::erase_if(shared, [&](const std::string& name) { return !mine.count(name); });
+  }
+  return shared;
+}
+
+std::map<std::string, double> compare_detail::drawStart(const PlanningProblem& reference,
+                                                        const std::set<std::string>& shared,
+                                                        double perturbation, unsigned long seed) {
+  std::mt19937_64 engine(seed);
+  const auto& vars = reference.variables();
+  const Eigen::VectorXd x0 = reference.startPoint();
+  std::map<std::string, double> start;
+  for (std::size_t i = 0; i < vars.size(); ++i) {
+    const double lo = vars[i].lower, hi = vars[i].upper, xi = x0[Eigen::Index(i)];
+    const double range = hi - lo;
+    const double h = perturbation * (std::isfinite(range) ? range : std::max(1.0, std::abs(xi)));
+    const double a = std::max(lo, xi - h), b = std::min(hi, xi + h);
+    const double u = unitDraw(engine);  // drawn for every variable: the stream never shifts
+    if (shared.count(vars[i].name))
+      start[vars[i].name] = b > a ? a + u * (b - a) : std::clamp(xi, lo, hi);
+  }
+  return start;
+}
+
+Eigen::VectorXd compare_detail::startFor(const PlanningProblem& problem,
+                                         const std::map<std::string, double>& shared) {
+  Eigen::VectorXd x = problem.startPoint();
+  const auto& vars = problem.variables();
+  for (std::size_t i = 0; i < vars.size(); ++i) {
+    if (const auto it = shared.find(vars[i].name); it != shared.end())
+      x[Eigen::Index(i)] = std::clamp(it->second, vars[i].lower, vars[i].upper);
+  }
+  return x;
+}
+
+CompareRun compare_detail::runOnce(const Contender& c, int r, unsigned long seed,
+                                   Eigen::VectorXd start, bool perturbed, RunContextLocal& ctx) {
+  CompareRun run;
+  run.optimizer = c.name;
+  run.run = r;
+  run.seed = seed;
+  run.stochastic = c.stochastic;
+  run.perturbed_start = perturbed;
+  run.variable_names = c.problem->variableNames();
+  run.start = start;
+
+  TracedProblem traced(*c.problem, std::move(start), ctx.max_violation);
+  SolverSpec spec = c.spec;
+  spec.seed = seed;
+  const ProgressCallback progress = [&](const HistoryEntry& e) {
+    if (ctx.callbacks.progress && !ctx.callbacks.progress(c.name, r, e)) {
+      ctx.stopped = true;
+      return false;
+    }
+    return !ctx.options.budget.exhausted(traced.evaluations(), traced.elapsedSeconds());
+  };
+  try {
+    run.result = solve(traced, spec, progress);
+  } catch (const std::exception& e) {
+    // A model that throws is this run's failure; the finished runs stay usable.
+    run.result = SolveResult{};
+    run.result.status = SolveStatus::SolverError;
+    run.result.optimizer = c.name;
+    run.result.message = std::string("exception: ") + e.what();
+    run.result.evaluations = traced.evaluations();
+    run.result.wall_time_s = traced.elapsedSeconds();
+  }
+  if (run.result.status == SolveStatus::InvalidProblem)
+    throw std::invalid_argument(fmt::format("optimizer {}: {}", c.name, run.result.message));
+  run.trace = traced.trace();
+  run.evaluations = traced.evaluations();
+  run.elapsed_s = traced.elapsedSeconds();
+  return run;
+}
+
+}  // namespace flexplan

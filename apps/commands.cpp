@@ -116,21 +116,7 @@ fs::path outDir(const std::string& requested, const std::string& problem, const 
 }
 
 /// record(x), with an exception from the model turned into a failed record.
-RunRecord recordOf(const PlanningProblem& problem, const Eigen::VectorXd& x) {
-  try {
-    return problem.record(x);
-  } catch (const std::invalid_argument&) {
-    throw;  // bad input (e.g. x out of shape) stays bad input
-  } catch (const std::exception& e) {
-    RunRecord failed;
-    failed.ok = false;
-    failed.message = e.what();
-    return failed;
-  }
-}
-
-void writePlotsReporting(const fs::path& dir, const RunRecord& record, const SolveResult* result) {
-  const PlotReport report = writePlots(dir, record, result);
+void reportPlots(const PlotReport& report) {
   for (const std::string& w : report.warnings) fmt::print(stderr, "flexplan: warning: {}\n", w);
 }
 
@@ -268,13 +254,13 @@ int runSimulate(const SimulateOptions& options) {
   const ProblemSpec spec = loadSpec(options.problem.problem, simulateOverrides(options));
   const auto problem = makePlanningProblem(spec);
   const Eigen::VectorXd x = simulatePoint(*problem, options.x);
-  const RunRecord record = recordOf(*problem, x);
+  const RunRecord record = recordAt(*problem, x);
 
   const fs::path dir = outDir(options.out, spec.name, "simulate");
   const RunContext context = makeRunContext("simulate", spec, problem->variableNames());
   if (record.table.rows() > 0) writeTrajectoryCsv(dir, record);
   writeSimulationSummaryJson(dir, context, x, record);
-  writePlotsReporting(dir, record, nullptr);
+  reportPlots(writePlots(dir, record, nullptr));
 
   fmt::print("{}: {}\n", spec.name, record.ok ? "simulated" : "simulation failed: " + record.message);
   printSimulationStats(record);
@@ -338,18 +324,9 @@ int runSolve(const SolveOptions& options) {
     throw UsageError(fmt::format("optimizer {}: {}", spec.optimizer.name, result.message));
   }
 
-  RunRecord record;
-  if (result.x.size() == problem->numVariables()) {
-    record = recordOf(*problem, result.x);
-  } else {
-    record.ok = false;
-    record.message = "the solver returned no point to simulate";
-  }
+  const RunRecord record = recordOfResult(*problem, result);
   const fs::path dir = outDir(options.out, spec.name, spec.optimizer.name);
-  if (record.table.rows() > 0) writeTrajectoryCsv(dir, record);
-  writeHistoryCsv(dir, result);
-  writeSummaryJson(dir, makeRunContext("solve", spec, problem->variableNames()), result, record);
-  writePlotsReporting(dir, record, &result);
+  reportPlots(writeSolveRunFolder(dir, spec, *problem, result, record, true));
 
   printResult(result, *problem);
   if (!record.ok) fmt::print("{:<16} failed: {}\n", "simulation", record.message);

@@ -62,11 +62,7 @@ std::vector<std::string> solveOverrides(const LoadedProblem& p,
 
 void writeRunFolder(SolveOutcome& o, const PlanningProblem& problem, bool plots) {
   const std::filesystem::path dir = o.out;
-  const RunRecord& record = *o.trajectory.record;
-  if (record.table.rows() > 0) writeTrajectoryCsv(dir, record);
-  writeHistoryCsv(dir, o.result);
-  writeSummaryJson(dir, makeRunContext("solve", o.spec, problem.variableNames()), o.result, record);
-  if (plots) o.plots = writePlots(dir, record, &o.result);
+  o.plots = writeSolveRunFolder(dir, o.spec, problem, o.result, *o.trajectory.record, plots);
 }
 
 std::shared_ptr<SolveOutcome> solveProblem(const LoadedProblem& base,

@@ -527,4 +527,34 @@ PlotReport writePlots(const fs::path& dir, const RunRecord& record, const SolveR
   return report;
 }
 
+RunRecord recordAt(const PlanningProblem& problem, const Eigen::VectorXd& x) {
+  try {
+    return problem.record(x);
+  } catch (const std::invalid_argument&) {
+    throw;  // bad input (e.g. x out of shape) stays bad input
+  } catch (const std::exception& e) {
+    RunRecord failed;
+    failed.ok = false;
+    failed.message = e.what();
+    return failed;
+  }
+}
+
+RunRecord recordOfResult(const PlanningProblem& problem, const SolveResult& result) {
+  if (result.x.size() == problem.numVariables()) return recordAt(problem, result.x);
+  RunRecord record;
+  record.ok = false;
+  record.message = "the solver returned no point to simulate";
+  return record;
+}
+
+PlotReport writeSolveRunFolder(const std::filesystem::path& dir, const ProblemSpec& spec,
+                               const PlanningProblem& problem, const SolveResult& result,
+                               const RunRecord& record, bool plots) {
+  if (record.table.rows() > 0) writeTrajectoryCsv(dir, record);
+  writeHistoryCsv(dir, result);
+  writeSummaryJson(dir, makeRunContext("solve", spec, problem.variableNames()), result, record);
+  return plots ? writePlots(dir, record, &result) : PlotReport{};
+}
+
 }  // namespace flexplan

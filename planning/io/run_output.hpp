@@ -72,4 +72,21 @@ struct PlotReport {
 PlotReport writePlots(const std::filesystem::path& dir, const RunRecord& record,
                       const SolveResult* result);
 
+// ---------------------------------------------------------------------------------------------
+// The one pipeline solve → record → run folder, shared by the command, sweep, compare and Python.
+
+/// problem.record(x); a failed record (ok = false, message) when the simulation throws anything
+/// but std::invalid_argument (bad input stays an exception).
+RunRecord recordAt(const PlanningProblem& problem, const Eigen::VectorXd& x);
+
+/// The record of a solver's result: recordAt(result.x), or a failed record when the solver
+/// returned no point of the problem's size.
+RunRecord recordOfResult(const PlanningProblem& problem, const SolveResult& result);
+
+/// A solve's run folder: trajectory.csv (when the record has samples), history.csv, summary.json
+/// and, with `plots`, the figures (their report returned; empty without).
+PlotReport writeSolveRunFolder(const std::filesystem::path& dir, const ProblemSpec& spec,
+                               const PlanningProblem& problem, const SolveResult& result,
+                               const RunRecord& record, bool plots);
+
 }  // namespace flexplan

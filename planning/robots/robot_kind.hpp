@@ -65,6 +65,10 @@ struct RobotKind {
   /// "key.path: message" (the loader turns it into a located problem-file error). Optional.
   std::function<void(const ProblemSpec&)> validate;
   std::function<std::unique_ptr<PlanningProblem>(const ProblemSpec&, const Formulation&)> makeProblem;
+  /// --set overrides that make a problem of this kind cheap to check derivatives on (a coarser
+  /// model, tight integration), for the contract tests and `flexplan check --gradients` users.
+  /// Optional: none needed when the kind has no gradients of its own.
+  std::function<std::vector<std::string>(const ProblemSpec&)> gradientCheckOverrides;
   /// trajectory.csv columns of a record (first "t"), for the docs and the contract tests.
   std::function<std::vector<std::string>(const ProblemSpec&)> recordColumns;
   // Optional inspection verbs (throw std::invalid_argument for a bad query).

@@ -35,9 +35,11 @@ namespace {
 // =============================================================================================
 // One case
 
-RunRecord recordOf(const PlanningProblem& problem, const Eigen::VectorXd& x) {
+/// A case's record never stops the sweep: even bad input becomes a failed record of that case.
+template <class Record>
+RunRecord recordOrFailure(Record&& record) {
   try {
-    return problem.record(x);
+    return record();
   } catch (const std::exception& e) {
     RunRecord failed;
     failed.ok = false;
@@ -85,7 +87,7 @@ RunRecord simulateInto(const fs::path& folder, const PlanningProblem& problem,
   const Eigen::VectorXd x = problem.startPoint();
   NlpEvaluation eval;
   problem.evaluate(x, false, eval);
-  RunRecord record = recordOf(problem, x);
+  RunRecord record = recordOrFailure([&] { return recordAt(problem, x); });
   row.objective = eval.ok ? eval.objective : std::numeric_limits<double>::quiet_NaN();
   row.violation = maxViolation(problem, x, eval);
   row.evaluations = 1;
@@ -100,20 +102,12 @@ RunRecord simulateInto(const fs::path& folder, const PlanningProblem& problem,
 /// fills row's numbers.
 RunRecord recordSolve(const fs::path& folder, const PlanningProblem& problem,
                       const ProblemSpec& spec, const SolveResult& result, SweepRow& row) {
-  RunRecord record;
-  if (result.x.size() == problem.numVariables()) {
-    record = recordOf(problem, result.x);
-  } else {
-    record.ok = false;
-    record.message = "the solver returned no point to simulate";
-  }
+  RunRecord record = recordOrFailure([&] { return recordOfResult(problem, result); });
   row.objective = result.objective;
   row.violation = result.max_violation;
   row.evaluations = result.evaluations;
   row.status = toString(result.status);
-  if (record.table.rows() > 0) writeTrajectoryCsv(folder, record);
-  writeHistoryCsv(folder, result);
-  writeSummaryJson(folder, makeRunContext("solve", spec, problem.variableNames()), result, record);
+  writeSolveRunFolder(folder, spec, problem, result, record, false);  // plots after the row
   return record;
 }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace flexplan {
 namespace {
@@ -71,7 +72,8 @@ SignedDistance halfSpaceDistance(const HalfSpace& h, const Eigen::Vector3d& p) {
 }
 
 void requireNonNegative(const std::string& who, const char* what, double value) {
-  if (!(value >= 0.0)) throw std::invalid_argument(who + ": " + what + " must be >= 0, got " + std::to_string(value));
+  if (!(value >= 0.0))
+    throw std::invalid_argument(who + ": " + what + " must be >= 0, got " + std::to_string(value));
 }
 
 // The i-th obstacle's name and its validated shape.
@@ -92,15 +94,16 @@ double inflationOf(const char* who, double point_radius, double clearance) {
 void checkIndices(const char* who, std::span<const Eigen::Index> samples, Eigen::Index count) {
   for (const Eigen::Index k : samples) {
     if (k < 0 || k >= count) {
-      throw std::invalid_argument(std::string(who) + ": sample index " + std::to_string(k) + " outside 0.." +
-                                  std::to_string(count - 1));
+      throw std::invalid_argument(std::string(who) + ": sample index " + std::to_string(k) +
+                                  " outside 0.." + std::to_string(count - 1));
     }
   }
 }
 
 void checkPoints(const char* who, const SampledSignal& points, const TermOutput& out) {
   if (points.channels() != 2 && points.channels() != 3) {
-    throw std::invalid_argument(std::string(who) + ": points have " + std::to_string(points.channels()) +
+    throw std::invalid_argument(std::string(who) + ": points have " +
+                                std::to_string(points.channels()) +
                                 " channels, expected 2 (x, y) or 3 (x, y, z)");
   }
   points.check(who, points.channels(), out.withJacobian(), out.columns());
@@ -114,8 +117,8 @@ Eigen::Vector3d pointAt(const SampledSignal& points, Eigen::Index k) {
 
 // row (=|+=) weight (∂d/∂p)ᵀ ∂p_k/∂x over the point's channels.
 template <class Row>
-void chain(const SampledSignal& points, Eigen::Index k, const Eigen::Vector3d& gradient, double weight, Row&& row,
-           bool accumulate) {
+void chain(const SampledSignal& points, Eigen::Index k, const Eigen::Vector3d& gradient,
+           double weight, Row&& row, bool accumulate) {
   const MatrixView J = points.jacobians.at(k);
   const Eigen::Index c = points.channels();
   if (accumulate) {
@@ -162,8 +165,8 @@ void validateShape(const Shape& shape, const std::string& who) {
       finite("cylinder axis", c.center.allFinite());
       requireNonNegative(who, "cylinder radius", c.radius);
       if (std::isnan(c.z_min) || std::isnan(c.z_max) || c.z_min > c.z_max) {
-        throw std::invalid_argument(who + ": cylinder needs z_min <= z_max, got " + std::to_string(c.z_min) + " > " +
-                                    std::to_string(c.z_max));
+        throw std::invalid_argument(who + ": cylinder needs z_min <= z_max, got " +
+                                    std::to_string(c.z_min) + " > " + std::to_string(c.z_max));
       }
     }
     void operator()(const HalfSpace& h) const {
@@ -177,7 +180,7 @@ void validateShape(const Shape& shape, const std::string& who) {
   std::visit(Visit{who}, shape);
 }
 
-// ---- ClearanceTerm --------------------------------------------------------------------------------
+// ---- ClearanceTerm ------------------------------------------------------------------------------
 
 ClearanceTerm::ClearanceTerm(std::vector<Obstacle> obstacles, double point_radius, double clearance,
                              Minimum minimum)
@@ -187,16 +190,19 @@ ClearanceTerm::ClearanceTerm(std::vector<Obstacle> obstacles, double point_radiu
   for (const Obstacle& o : obstacles_) rows_.add(o.name, 0.0, kInfinity);
 }
 
-void ClearanceTerm::evaluate(const SampledSignal& points, std::span<const Eigen::Index> grid, TermOutput out) const {
+void ClearanceTerm::evaluate(const SampledSignal& points, std::span<const Eigen::Index> grid,
+                             TermOutput out) const {
   out.check("clearance", size());
   checkPoints("clearance", points, out);
   checkIndices("clearance", grid, points.samples());
-  for (int i = 0; i < size(); ++i) obstacleRow(obstacles_[static_cast<std::size_t>(i)].shape, points, grid, i, out);
+  for (int i = 0; i < size(); ++i)
+    obstacleRow(obstacles_[static_cast<std::size_t>(i)].shape, points, grid, i, out);
 }
 
 // The minimum (plain or refined) over the grid for one obstacle, into row `row`.
-void ClearanceTerm::obstacleRow(const Shape& shape, const SampledSignal& points, std::span<const Eigen::Index> grid,
-                                int row, TermOutput& out) const {
+void ClearanceTerm::obstacleRow(const Shape& shape, const SampledSignal& points,
+                                std::span<const Eigen::Index> grid, int row,
+                                TermOutput& out) const {
   const auto clearanceAt = [&](std::size_t g) {
     return signedDistance(shape, pointAt(points, grid[g])).distance - inflation_;
   };
@@ -214,13 +220,16 @@ void ClearanceTerm::obstacleRow(const Shape& shape, const SampledSignal& points,
       at = g;
     }
   }
-  const auto gradientAt = [&](std::size_t g) { return signedDistance(shape, pointAt(points, grid[g])).gradient; };
+  const auto gradientAt = [&](std::size_t g) {
+    return signedDistance(shape, pointAt(points, grid[g])).gradient;
+  };
   const bool interior = at > 0 && at + 1 < grid.size();
   const double a = interior ? clearanceAt(at - 1) : 0.0, c = interior ? clearanceAt(at + 1) : 0.0;
   const double curvature = a - 2 * b + c;
   if (minimum_ == Minimum::Sampled || !interior || !(curvature > 0.0)) {
     out.value()[row] = b;
-    if (out.withJacobian()) chain(points, grid[at], gradientAt(at), 1.0, out.jacobian().row(row), false);
+    if (out.withJacobian())
+      chain(points, grid[at], gradientAt(at), 1.0, out.jacobian().row(row), false);
     return;
   }
   // m = b - u² / (8 w), u = c - a, w = a - 2b + c: the vertex of the parabola through the three.
@@ -228,23 +237,26 @@ void ClearanceTerm::obstacleRow(const Shape& shape, const SampledSignal& points,
   if (!out.withJacobian()) return;
   const double u = c - a, w = curvature;
   const double q = u * u / (8 * w * w);
-  const double weights[3] = {u / (4 * w) + q, 1.0 - 2.0 * q, -u / (4 * w) + q};  // ∂m/∂a, ∂m/∂b, ∂m/∂c
+  const double weights[3] = {u / (4 * w) + q, 1.0 - 2.0 * q,
+                             -u / (4 * w) + q};  // ∂m/∂a, ∂m/∂b, ∂m/∂c
   for (int i = 0; i < 3; ++i) {
     const std::size_t g = at - 1 + static_cast<std::size_t>(i);
     chain(points, grid[g], gradientAt(g), weights[i], out.jacobian().row(row), true);
   }
 }
 
-// ---- SampleClearanceTerm --------------------------------------------------------------------------
+// ---- SampleClearanceTerm ------------------------------------------------------------------------
 
-SampleClearanceTerm::SampleClearanceTerm(std::vector<Obstacle> obstacles, double point_radius, double clearance,
-                                         std::vector<Eigen::Index> samples, std::span<const double> times)
+SampleClearanceTerm::SampleClearanceTerm(std::vector<Obstacle> obstacles, double point_radius,
+                                         double clearance, std::vector<Eigen::Index> samples,
+                                         std::span<const double> times)
     : obstacles_(namedObstacles(std::move(obstacles), "sample_clearance")),
       inflation_(inflationOf("sample_clearance", point_radius, clearance)),
       samples_(std::move(samples)) {
   checkIndices("sample_clearance", samples_, static_cast<Eigen::Index>(times.size()));
   for (const Eigen::Index k : samples_) {
-    for (const Obstacle& o : obstacles_) rows_.add(sampleRowName(o.name, times[static_cast<std::size_t>(k)]), 0.0, kInfinity);
+    for (const Obstacle& o : obstacles_)
+      rows_.add(sampleRowName(o.name, times[static_cast<std::size_t>(k)]), 0.0, kInfinity);
   }
 }
 

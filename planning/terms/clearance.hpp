@@ -20,18 +20,18 @@
 //                     gradient is the first such axis' face normal (x before y before z), and 0 at
 //                     p_i = c_i on that axis.
 //   VerticalCylinder  outside C¹, including around the rim circles (there d = sqrt(d_r² + d_z²));
-//                     not differentiable on the rim itself, inside on the cone where side and cap are
-//                     equally near (the side's radial gradient is taken) and on the axis (radial
-//                     gradient 0).
+//                     not differentiable on the rim itself, inside on the cone where side and cap
+//                     are equally near (the side's radial gradient is taken) and on the axis
+//                     (radial gradient 0).
 //   HalfSpace         smooth (gradient n).
 // A point with a radius r (a ball around it, e.g. a robot's enclosing circle) is clear by d - r.
 //
 // ClearanceTerm: one row per obstacle, min over a sample grid of (d(p_k) - R) >= 0 with
-// R = point_radius + clearance. Sampled: the plain minimum, Jacobian at the first argmin (non-smooth
-// where the argmin switches). Refined: the parabola through the smallest sample and its neighbours
-// (never above it), continuous up to interpolation error as the argmin switches; its Jacobian is
-// exact for the parabola (kinks remain where the argmin moves, where it is the first or last grid
-// sample, or the curvature changes sign). An empty grid gives +inf (no constraint).
+// R = point_radius + clearance. Sampled: the plain minimum, Jacobian at the first argmin
+// (non-smooth where the argmin switches). Refined: the parabola through the smallest sample and its
+// neighbours (never above it), continuous up to interpolation error as the argmin switches; its
+// Jacobian is exact for the parabola (kinks remain where the argmin moves, where it is the first or
+// last grid sample, or the curvature changes sign). An empty grid gives +inf (no constraint).
 // SampleClearanceTerm: one row per sample of a fixed set and obstacle, d(p_k) - R >= 0.
 #include <span>
 #include <string>
@@ -56,8 +56,8 @@ struct AlignedBox {
 
 struct VerticalCylinder {
   Eigen::Vector2d center = Eigen::Vector2d::Zero();  ///< axis at (x, y)
-  double radius = 0.0;                                ///< m, >= 0
-  double z_min = -kInfinity;                          ///< m, <= z_max; ±inf for an open end
+  double radius = 0.0;                               ///< m, >= 0
+  double z_min = -kInfinity;                         ///< m, <= z_max; ±inf for an open end
   double z_max = kInfinity;
 };
 
@@ -88,7 +88,8 @@ struct Obstacle {
   std::string name;
 };
 
-/// Rows <name_i> = min_{k in grid} d_i(p_k) - R >= 0 (bounds 0 .. +inf), one per obstacle, in order.
+/// Rows <name_i> = min_{k in grid} d_i(p_k) - R >= 0 (bounds 0 .. +inf), one per obstacle, in
+/// order.
 class ClearanceTerm {
  public:
   enum class Minimum { Sampled, Refined };
@@ -100,11 +101,12 @@ class ClearanceTerm {
   double inflation() const { return inflation_; }
 
   /// points: 2 (x, y; z = 0) or 3 channels, Jacobians c x n with a Jacobian; grid indices < K.
-  void evaluate(const SampledSignal& points, std::span<const Eigen::Index> grid, TermOutput out) const;
+  void evaluate(const SampledSignal& points, std::span<const Eigen::Index> grid,
+                TermOutput out) const;
 
  private:
-  void obstacleRow(const Shape& shape, const SampledSignal& points, std::span<const Eigen::Index> grid, int row,
-                   TermOutput& out) const;
+  void obstacleRow(const Shape& shape, const SampledSignal& points,
+                   std::span<const Eigen::Index> grid, int row, TermOutput& out) const;
   std::vector<Obstacle> obstacles_;
   double inflation_ = 0.0;
   Minimum minimum_ = Minimum::Sampled;

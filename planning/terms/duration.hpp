@@ -15,10 +15,11 @@ class DurationTerm {
  public:
   /// Free durations at x[indices] (>= 0, distinct). The sum is formed like
   /// TrajectoryParameters::durations.sum(), so it equals the problems' motion end bit for bit.
-  explicit DurationTerm(std::vector<int> indices, const std::string& name = "duration", double upper = kInfinity);
+  explicit DurationTerm(std::vector<int> indices, const std::string& name = "duration",
+                        double upper = kInfinity);
   /// Fixed durations: the value is their sum (as an Eigen::VectorXd sum), the Jacobian zero.
-  static DurationTerm fixed(const std::vector<double>& durations, const std::string& name = "duration",
-                            double upper = kInfinity);
+  static DurationTerm fixed(const std::vector<double>& durations,
+                            const std::string& name = "duration", double upper = kInfinity);
 
   const TermRows& rows() const { return rows_; }
   int size() const { return 1; }
@@ -26,6 +27,7 @@ class DurationTerm {
   const std::vector<int>& indices() const { return indices_; }
 
   /// x: more entries than the largest index (not read when fixed); Jacobian 1 x n, n = x.size().
+  /// Allocates only beyond 64 free durations (the gathered sum's storage).
   void evaluate(const Eigen::Ref<const Eigen::VectorXd>& x, TermOutput out) const;
 
  private:

@@ -11,7 +11,9 @@ namespace {
 // Number of trapezoid intervals: k = 1.. while t_k <= end + 1e-12 (the problems' rule).
 Eigen::Index intervals(std::span<const double> times, double end) {
   Eigen::Index k = 1;
-  while (k < static_cast<Eigen::Index>(times.size()) && times[static_cast<std::size_t>(k)] <= end + 1e-12) ++k;
+  while (k < static_cast<Eigen::Index>(times.size()) &&
+         times[static_cast<std::size_t>(k)] <= end + 1e-12)
+    ++k;
   return k - 1;
 }
 
@@ -40,7 +42,8 @@ class RowPair {
   std::vector<double> heap_;
 };
 
-void energyGradient(const SampledSignal& tau, Eigen::Index count, Eigen::Ref<Eigen::MatrixXd>& jacobian) {
+void energyGradient(const SampledSignal& tau, Eigen::Index count,
+                    Eigen::Ref<Eigen::MatrixXd>& jacobian) {
   jacobian.setZero();
   if (count == 0) return;
   RowPair scratch(jacobian.cols());
@@ -50,16 +53,19 @@ void energyGradient(const SampledSignal& tau, Eigen::Index count, Eigen::Ref<Eig
   for (Eigen::Index k = 1; k <= count; ++k) {
     current.noalias() = tau.values.col(k).transpose() * tau.jacobians.at(k);
     const double h = dt(tau.times, k);
-    for (Eigen::Index c = 0; c < jacobian.cols(); ++c) jacobian(0, c) += (current[c] + previous[c]) * h;
+    for (Eigen::Index c = 0; c < jacobian.cols(); ++c)
+      jacobian(0, c) += (current[c] + previous[c]) * h;
     previous = current;
   }
 }
 
 }  // namespace
 
-// ---- EnergyTerm -----------------------------------------------------------------------------------
+// ---- EnergyTerm ---------------------------------------------------------------------------------
 
-EnergyTerm::EnergyTerm(const std::string& name, double upper) { rows_.add(name, -kInfinity, upper); }
+EnergyTerm::EnergyTerm(const std::string& name, double upper) {
+  rows_.add(name, -kInfinity, upper);
+}
 
 void EnergyTerm::evaluate(const SampledSignal& tau, double end, TermOutput out) const {
   out.check("energy", 1);
@@ -67,15 +73,18 @@ void EnergyTerm::evaluate(const SampledSignal& tau, double end, TermOutput out) 
   const Eigen::Index count = intervals(tau.times, end);
   double sum = 0.0;
   for (Eigen::Index k = 1; k <= count; ++k) {
-    sum += 0.5 * (tau.values.col(k).squaredNorm() + tau.values.col(k - 1).squaredNorm()) * dt(tau.times, k);
+    sum += 0.5 * (tau.values.col(k).squaredNorm() + tau.values.col(k - 1).squaredNorm()) *
+           dt(tau.times, k);
   }
   out.value()[0] = sum;
   if (out.withJacobian()) energyGradient(tau, count, out.jacobian());
 }
 
-// ---- AbsIntegralTerm ------------------------------------------------------------------------------
+// ---- AbsIntegralTerm ----------------------------------------------------------------------------
 
-AbsIntegralTerm::AbsIntegralTerm(const std::string& name, double upper) { rows_.add(name, -kInfinity, upper); }
+AbsIntegralTerm::AbsIntegralTerm(const std::string& name, double upper) {
+  rows_.add(name, -kInfinity, upper);
+}
 
 void AbsIntegralTerm::evaluate(const SampledSignal& v, double end, TermOutput out) const {
   out.check("abs_integral", 1);
@@ -87,7 +96,8 @@ void AbsIntegralTerm::evaluate(const SampledSignal& v, double end, TermOutput ou
     return a;
   };
   double sum = 0.0;
-  for (Eigen::Index k = 1; k <= count; ++k) sum += 0.5 * (magnitude(k) + magnitude(k - 1)) * dt(v.times, k);
+  for (Eigen::Index k = 1; k <= count; ++k)
+    sum += 0.5 * (magnitude(k) + magnitude(k - 1)) * dt(v.times, k);
   out.value()[0] = sum;
   if (!out.withJacobian()) return;
   auto row = out.jacobian().row(0);
@@ -96,27 +106,31 @@ void AbsIntegralTerm::evaluate(const SampledSignal& v, double end, TermOutput ou
     const double half = 0.5 * dt(v.times, k);
     for (const Eigen::Index i : {k - 1, k}) {
       const MatrixView J = v.jacobians.at(i);
-      for (Eigen::Index c = 0; c < v.channels(); ++c) row += (half * sign(v.values(c, i))) * J.row(c);
+      for (Eigen::Index c = 0; c < v.channels(); ++c)
+        row += (half * sign(v.values(c, i))) * J.row(c);
     }
   }
 }
 
-// ---- AbsolutePowerTerm ----------------------------------------------------------------------------
+// ---- AbsolutePowerTerm --------------------------------------------------------------------------
 
-AbsolutePowerTerm::AbsolutePowerTerm(const std::string& name, double upper) { rows_.add(name, -kInfinity, upper); }
+AbsolutePowerTerm::AbsolutePowerTerm(const std::string& name, double upper) {
+  rows_.add(name, -kInfinity, upper);
+}
 
 void AbsolutePowerTerm::evaluate(const SampledSignal& tau, const SampledSignal& qd, double end,
                                  TermOutput out) const {
   out.check("absolute_power", 1);
   tau.check("absolute_power", -1, out.withJacobian(), out.columns());
   if (qd.samples() != tau.samples()) {
-    throw std::invalid_argument("absolute_power: qd has " + std::to_string(qd.samples()) + " samples, expected " +
-                                std::to_string(tau.samples()) + " (tau's)");
+    throw std::invalid_argument("absolute_power: qd has " + std::to_string(qd.samples()) +
+                                " samples, expected " + std::to_string(tau.samples()) + " (tau's)");
   }
   const MatrixView qd_values = qd.values;
   if (qd_values.rows() != tau.channels()) {
     throw std::invalid_argument("absolute_power: qd has " + std::to_string(qd_values.rows()) +
-                                " channels, expected " + std::to_string(tau.channels()) + " (tau's)");
+                                " channels, expected " + std::to_string(tau.channels()) +
+                                " (tau's)");
   }
   if (out.withJacobian()) {
     const SampledSignal rates(tau.times, qd.values, qd.jacobians);
@@ -125,11 +139,13 @@ void AbsolutePowerTerm::evaluate(const SampledSignal& tau, const SampledSignal& 
   const Eigen::Index count = intervals(tau.times, end);
   const auto power = [&](Eigen::Index k) {
     double p = 0.0;
-    for (Eigen::Index j = 0; j < tau.channels(); ++j) p += std::abs(tau.values(j, k) * qd_values(j, k));
+    for (Eigen::Index j = 0; j < tau.channels(); ++j)
+      p += std::abs(tau.values(j, k) * qd_values(j, k));
     return p;
   };
   double sum = 0.0;
-  for (Eigen::Index k = 1; k <= count; ++k) sum += 0.5 * (power(k) + power(k - 1)) * dt(tau.times, k);
+  for (Eigen::Index k = 1; k <= count; ++k)
+    sum += 0.5 * (power(k) + power(k - 1)) * dt(tau.times, k);
   out.value()[0] = sum;
   if (!out.withJacobian()) return;
   auto row = out.jacobian().row(0);

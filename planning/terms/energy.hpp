@@ -18,7 +18,9 @@
 
 namespace flexplan {
 
-/// One row <name> = ∫ τᵀτ dt (trapezoid). Jacobian Σ_k (τ_kᵀ ∂τ_k/∂x + τ_{k-1}ᵀ ∂τ_{k-1}/∂x)(t_k - t_{k-1}).
+/// One row <name> = ∫ τᵀτ dt (trapezoid). Jacobian
+///   Σ_k (τ_kᵀ ∂τ_k/∂x + τ_{k-1}ᵀ ∂τ_{k-1}/∂x)(t_k - t_{k-1}).
+/// Its two scratch rows live on the stack up to n = 256 Jacobian columns (one allocation beyond).
 class EnergyTerm {
  public:
   explicit EnergyTerm(const std::string& name = "energy", double upper = kInfinity);
@@ -52,7 +54,8 @@ class AbsolutePowerTerm {
   const TermRows& rows() const { return rows_; }
   int size() const { return 1; }
   /// tau and qd: the same channels and sample times (qd.times is not read).
-  void evaluate(const SampledSignal& tau, const SampledSignal& qd, double end, TermOutput out) const;
+  void evaluate(const SampledSignal& tau, const SampledSignal& qd, double end,
+                TermOutput out) const;
 
  private:
   TermRows rows_;

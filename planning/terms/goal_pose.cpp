@@ -17,15 +17,17 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
 
 void checkTolerance(const char* who, const char* what, double tolerance) {
   if (!(tolerance >= 0.0)) {
-    throw std::invalid_argument(std::string(who) + ": " + what + " must be >= 0, got " + std::to_string(tolerance));
+    throw std::invalid_argument(std::string(who) + ": " + what + " must be >= 0, got " +
+                                std::to_string(tolerance));
   }
 }
 
-void checkJacobian(const char* who, const Eigen::Ref<const Eigen::MatrixXd>& J, Eigen::Index rows, Eigen::Index n) {
+void checkJacobian(const char* who, const Eigen::Ref<const Eigen::MatrixXd>& J, Eigen::Index rows,
+                   Eigen::Index n) {
   if (J.rows() != rows || J.cols() != n) {
-    throw std::invalid_argument(std::string(who) + ": pose Jacobian is " + std::to_string(J.rows()) + "x" +
-                                std::to_string(J.cols()) + ", expected " + std::to_string(rows) + "x" +
-                                std::to_string(n));
+    throw std::invalid_argument(std::string(who) + ": pose Jacobian is " +
+                                std::to_string(J.rows()) + "x" + std::to_string(J.cols()) +
+                                ", expected " + std::to_string(rows) + "x" + std::to_string(n));
   }
 }
 
@@ -71,27 +73,32 @@ Eigen::Matrix3d rotationExp(const Eigen::Vector3d& phi) {
   const double theta = phi.norm();
   const Eigen::Matrix3d K = skew(phi);
   if (theta < 1e-8) return Eigen::Matrix3d::Identity() + K + 0.5 * K * K;
-  return Eigen::Matrix3d::Identity() + (std::sin(theta) / theta) * K + ((1.0 - std::cos(theta)) / (theta * theta)) * K * K;
+  return Eigen::Matrix3d::Identity() + (std::sin(theta) / theta) * K +
+         ((1.0 - std::cos(theta)) / (theta * theta)) * K * K;
 }
 
 Eigen::Matrix3d rotationLogJacobian(const Eigen::Vector3d& phi) {
   const double theta = phi.norm();
   const double t2 = theta * theta;
-  const double c = theta < 1e-3 ? 1.0 / 12.0 + t2 / 720.0 + t2 * t2 / 30240.0
-                                 : 1.0 / t2 - std::cos(0.5 * theta) / (2.0 * theta * std::sin(0.5 * theta));
+  const double c = theta < 1e-3
+                       ? 1.0 / 12.0 + t2 / 720.0 + t2 * t2 / 30240.0
+                       : 1.0 / t2 - std::cos(0.5 * theta) / (2.0 * theta * std::sin(0.5 * theta));
   const Eigen::Matrix3d K = skew(phi);
   return Eigen::Matrix3d::Identity() - 0.5 * K + c * K * K;
 }
 
-// ---- GoalPoseTerm ---------------------------------------------------------------------------------
+// ---- GoalPoseTerm -------------------------------------------------------------------------------
 
-GoalPoseTerm::GoalPoseTerm(const Pose3& goal, const Options& options) : goal_(goal), options_(options) {
+GoalPoseTerm::GoalPoseTerm(const Pose3& goal, const Options& options)
+    : goal_(goal), options_(options) {
   checkTolerance("goal_pose", "position_tolerance", options.position_tolerance);
   checkTolerance("goal_pose", "orientation_tolerance", options.orientation_tolerance);
   const Eigen::Matrix3d& R = goal.rotation;
-  if (!goal.position.allFinite() || !((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() < 1e-9) ||
+  if (!goal.position.allFinite() ||
+      !((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() < 1e-9) ||
       !(R.determinant() > 0.0)) {
-    throw std::invalid_argument("goal_pose: the goal needs a finite position and a rotation matrix (RᵀR = I, det R = +1)");
+    throw std::invalid_argument(
+        "goal_pose: the goal needs a finite position and a rotation matrix (RᵀR = I, det R = +1)");
   }
   const double tp = options.position_tolerance, tr = options.orientation_tolerance;
   if (options.position == PositionError::Components) {
@@ -107,11 +114,14 @@ GoalPoseTerm::GoalPoseTerm(const Pose3& goal, const Options& options) : goal_(go
 }
 
 void GoalPoseTerm::evaluate(const Pose3& reached, TermOutput out) const {
-  if (out.withJacobian()) throw std::invalid_argument("goal_pose: a Jacobian needs the pose Jacobian (the other evaluate())");
+  if (out.withJacobian())
+    throw std::invalid_argument(
+        "goal_pose: a Jacobian needs the pose Jacobian (the other evaluate())");
   evaluate(reached, Eigen::MatrixXd(), out);
 }
 
-void GoalPoseTerm::evaluate(const Pose3& reached, const Eigen::Ref<const Eigen::MatrixXd>& pose_jacobian,
+void GoalPoseTerm::evaluate(const Pose3& reached,
+                            const Eigen::Ref<const Eigen::MatrixXd>& pose_jacobian,
                             TermOutput out) const {
   out.check("goal_pose", size());
   if (out.withJacobian()) checkJacobian("goal_pose", pose_jacobian, 6, out.columns());
@@ -119,7 +129,8 @@ void GoalPoseTerm::evaluate(const Pose3& reached, const Eigen::Ref<const Eigen::
   if (options_.position != PositionError::None) {
     const Eigen::Vector3d e = reached.position - goal_.position;
     const Eigen::Ref<const Eigen::MatrixXd> dp = pose_jacobian.topRows(out.withJacobian() ? 3 : 0);
-    r = positionRows<3>(options_.position == PositionError::Distance, e, out.withJacobian() ? &dp : nullptr, out, r);
+    r = positionRows<3>(options_.position == PositionError::Distance, e,
+                        out.withJacobian() ? &dp : nullptr, out, r);
   }
   if (options_.orientation == OrientationError::None) return;
   const Eigen::Vector3d phi = rotationLog(goal_.rotation.transpose() * reached.rotation);
@@ -143,9 +154,10 @@ void GoalPoseTerm::evaluate(const Pose3& reached, const Eigen::Ref<const Eigen::
   }
 }
 
-// ---- PlanarGoalTerm -------------------------------------------------------------------------------
+// ---- PlanarGoalTerm -----------------------------------------------------------------------------
 
-PlanarGoalTerm::PlanarGoalTerm(const Eigen::Vector3d& goal, const Options& options) : goal_(goal), options_(options) {
+PlanarGoalTerm::PlanarGoalTerm(const Eigen::Vector3d& goal, const Options& options)
+    : goal_(goal), options_(options) {
   checkTolerance("planar_goal", "position_tolerance", options.position_tolerance);
   checkTolerance("planar_goal", "heading_tolerance", options.heading_tolerance);
   if (!goal.allFinite()) throw std::invalid_argument("planar_goal: the goal pose must be finite");
@@ -160,18 +172,21 @@ PlanarGoalTerm::PlanarGoalTerm(const Eigen::Vector3d& goal, const Options& optio
 }
 
 void PlanarGoalTerm::evaluate(const Eigen::Vector3d& reached, TermOutput out) const {
-  if (out.withJacobian()) throw std::invalid_argument("planar_goal: a Jacobian needs the pose Jacobian (the other evaluate())");
+  if (out.withJacobian())
+    throw std::invalid_argument(
+        "planar_goal: a Jacobian needs the pose Jacobian (the other evaluate())");
   evaluate(reached, Eigen::MatrixXd(), out);
 }
 
-void PlanarGoalTerm::evaluate(const Eigen::Vector3d& reached, const Eigen::Ref<const Eigen::MatrixXd>& pose_jacobian,
+void PlanarGoalTerm::evaluate(const Eigen::Vector3d& reached,
+                              const Eigen::Ref<const Eigen::MatrixXd>& pose_jacobian,
                               TermOutput out) const {
   out.check("planar_goal", size());
   if (out.withJacobian()) checkJacobian("planar_goal", pose_jacobian, 3, out.columns());
   const Eigen::Vector2d e = reached.head<2>() - goal_.head<2>();
   const Eigen::Ref<const Eigen::MatrixXd> dp = pose_jacobian.topRows(out.withJacobian() ? 2 : 0);
-  const int r = positionRows<2>(options_.position == PositionError::Distance, e, out.withJacobian() ? &dp : nullptr,
-                                out, 0);
+  const int r = positionRows<2>(options_.position == PositionError::Distance, e,
+                                out.withJacobian() ? &dp : nullptr, out, 0);
   const double a = reached[2] - goal_[2];
   out.value()[r] = std::atan2(std::sin(a), std::cos(a));
   if (out.withJacobian()) out.jacobian().row(r) = pose_jacobian.row(2);

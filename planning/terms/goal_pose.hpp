@@ -12,8 +12,9 @@
 // δ(R_goalᵀ R) = [R_goalᵀ ω]x R_goalᵀ R is a left perturbation; ∂|e|/∂x = eᵀ ∂e/∂x / |e|.
 //
 // PlanarGoalTerm (x, y, heading θ): the reached pose (3) and its Jacobian (3 x n). Rows:
-//   position    Components: goal_x, goal_y in [-tol_p, tol_p]; Distance: goal_distance in (-inf, tol_p]
-//   heading     goal_heading = wrap(θ - θ_goal) = atan2(sin, cos) of the difference, in [-tol_θ, tol_θ]
+//   position    Components: goal_x, goal_y                              in [-tol_p, tol_p]
+//               Distance:   goal_distance = |(x, y) - (x, y)_goal|      in (-inf, tol_p]
+//   heading     goal_heading = wrap(θ - θ_goal) = atan2(sin a, cos a)    in [-tol_θ, tol_θ]
 //
 // Non-smooth spots: the distance and the angle at 0 (zero gradient there); φ jumps to -φ where the
 // error rotation crosses a half turn (|φ| = π), and the heading wraps at ±π (the Jacobian is the
@@ -65,7 +66,8 @@ class GoalPoseTerm {
   /// Values only.
   void evaluate(const Pose3& reached, TermOutput out) const;
   /// pose_jacobian: 6 x n (n = out.columns()), [∂p/∂x; ω]; ignored without a Jacobian.
-  void evaluate(const Pose3& reached, const Eigen::Ref<const Eigen::MatrixXd>& pose_jacobian, TermOutput out) const;
+  void evaluate(const Pose3& reached, const Eigen::Ref<const Eigen::MatrixXd>& pose_jacobian,
+                TermOutput out) const;
 
  private:
   Pose3 goal_;
@@ -90,8 +92,8 @@ class PlanarGoalTerm {
   /// Values only. reached: (x, y, θ).
   void evaluate(const Eigen::Vector3d& reached, TermOutput out) const;
   /// pose_jacobian: 3 x n (n = out.columns()), ∂(x, y, θ)/∂x; ignored without a Jacobian.
-  void evaluate(const Eigen::Vector3d& reached, const Eigen::Ref<const Eigen::MatrixXd>& pose_jacobian,
-                TermOutput out) const;
+  void evaluate(const Eigen::Vector3d& reached,
+                const Eigen::Ref<const Eigen::MatrixXd>& pose_jacobian, TermOutput out) const;
 
  private:
   Eigen::Vector3d goal_;

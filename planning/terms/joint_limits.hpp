@@ -36,8 +36,8 @@ class JointLimitsTerm {
   void evaluate(const std::vector<JointExtrema>& extrema, TermOutput out) const;
   /// With out.withJacobian(), also the Jacobian; dp_dx is parameterCount() x n with n =
   /// out.columns() (ignored without a Jacobian).
-  void evaluate(const std::vector<JointExtrema>& extrema, const Eigen::Ref<const Eigen::MatrixXd>& dp_dx,
-                TermOutput out) const;
+  void evaluate(const std::vector<JointExtrema>& extrema,
+                const Eigen::Ref<const Eigen::MatrixXd>& dp_dx, TermOutput out) const;
 
  private:
   int joints_ = 0;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace flexplan {
 namespace {
@@ -11,16 +12,16 @@ namespace {
 void checkIndices(const char* who, std::span<const Eigen::Index> samples, Eigen::Index count) {
   for (const Eigen::Index k : samples) {
     if (k < 0 || k >= count) {
-      throw std::invalid_argument(std::string(who) + ": sample index " + std::to_string(k) + " outside 0.." +
-                                  std::to_string(count - 1));
+      throw std::invalid_argument(std::string(who) + ": sample index " + std::to_string(k) +
+                                  " outside 0.." + std::to_string(count - 1));
     }
   }
 }
 
 void checkScalar(const char* who, const char* what, double value, bool positive) {
   if (!(positive ? value > 0.0 : value >= 0.0)) {
-    throw std::invalid_argument(std::string(who) + ": " + what + " must be " + (positive ? "> 0" : ">= 0") +
-                                ", got " + std::to_string(value));
+    throw std::invalid_argument(std::string(who) + ": " + what + " must be " +
+                                (positive ? "> 0" : ">= 0") + ", got " + std::to_string(value));
   }
 }
 
@@ -29,12 +30,12 @@ void checkScalar(const char* who, const char* what, double value, bool positive)
 // Vector2d x Matrix2Xd, whose rounding differs from the general (gemv) product when alpha is not
 // a power of two.
 template <class Dst>
-void normSlope(double alpha, const MatrixView& values, Eigen::Index k, const MatrixView& J, Dst&& dst,
-               bool accumulate) {
+void normSlope(double alpha, const MatrixView& values, Eigen::Index k, const MatrixView& J,
+               Dst&& dst, bool accumulate) {
   if (values.rows() == 2) {
     const Eigen::Vector2d d = values.col(k);
-    const Eigen::Map<const Eigen::Matrix2Xd, 0, Eigen::OuterStride<>> J2(J.data(), 2, J.cols(),
-                                                                         Eigen::OuterStride<>(J.outerStride()));
+    const Eigen::Map<const Eigen::Matrix2Xd, 0, Eigen::OuterStride<>> J2(
+        J.data(), 2, J.cols(), Eigen::OuterStride<>(J.outerStride()));
     if (accumulate) {
       dst.noalias() += alpha * d.transpose() * J2;
     } else {
@@ -51,16 +52,18 @@ void normSlope(double alpha, const MatrixView& values, Eigen::Index k, const Mat
 
 }  // namespace
 
-// ---- PeakAbsTerm ----------------------------------------------------------------------------------
+// ---- PeakAbsTerm --------------------------------------------------------------------------------
 
 PeakAbsTerm::PeakAbsTerm(const std::string& name, std::vector<double> bounds) {
   for (std::size_t c = 0; c < bounds.size(); ++c) {
-    if (std::isnan(bounds[c])) throw std::invalid_argument("peak: bound " + std::to_string(c + 1) + " is NaN");
+    if (std::isnan(bounds[c]))
+      throw std::invalid_argument("peak: bound " + std::to_string(c + 1) + " is NaN");
     rows_.add(name + std::to_string(c + 1), -kInfinity, bounds[c]);
   }
 }
 
-void PeakAbsTerm::evaluate(const SampledSignal& v, std::span<const Eigen::Index> grid, TermOutput out) const {
+void PeakAbsTerm::evaluate(const SampledSignal& v, std::span<const Eigen::Index> grid,
+                           TermOutput out) const {
   out.check("peak", size());
   v.check("peak", size(), out.withJacobian(), out.columns());
   checkIndices("peak", grid, v.samples());
@@ -82,17 +85,18 @@ void PeakAbsTerm::evaluate(const SampledSignal& v, std::span<const Eigen::Index>
   }
 }
 
-// ---- SampleBoundsTerm -----------------------------------------------------------------------------
+// ---- SampleBoundsTerm ---------------------------------------------------------------------------
 
 SampleBoundsTerm::SampleBoundsTerm(const std::string& name, std::vector<double> bounds,
                                    std::vector<Eigen::Index> samples, std::span<const double> times)
     : channels_(static_cast<int>(bounds.size())), samples_(std::move(samples)) {
   checkIndices("sample_bounds", samples_, static_cast<Eigen::Index>(times.size()));
-  for (std::size_t c = 0; c < bounds.size(); ++c) checkScalar("sample_bounds", "bound", bounds[c], false);
+  for (std::size_t c = 0; c < bounds.size(); ++c)
+    checkScalar("sample_bounds", "bound", bounds[c], false);
   for (const Eigen::Index k : samples_) {
     for (std::size_t c = 0; c < bounds.size(); ++c) {
-      rows_.add(sampleRowName(name + std::to_string(c + 1), times[static_cast<std::size_t>(k)]), -bounds[c],
-                bounds[c]);
+      rows_.add(sampleRowName(name + std::to_string(c + 1), times[static_cast<std::size_t>(k)]),
+                -bounds[c], bounds[c]);
     }
   }
 }
@@ -110,11 +114,14 @@ void SampleBoundsTerm::evaluate(const SampledSignal& v, TermOutput out) const {
   }
 }
 
-// ---- NormPeakTerm ---------------------------------------------------------------------------------
+// ---- NormPeakTerm -------------------------------------------------------------------------------
 
-NormPeakTerm::NormPeakTerm(const std::string& name, double upper) { rows_.add(name, -kInfinity, upper); }
+NormPeakTerm::NormPeakTerm(const std::string& name, double upper) {
+  rows_.add(name, -kInfinity, upper);
+}
 
-void NormPeakTerm::evaluate(const SampledSignal& v, std::span<const Eigen::Index> window, TermOutput out) const {
+void NormPeakTerm::evaluate(const SampledSignal& v, std::span<const Eigen::Index> window,
+                            TermOutput out) const {
   out.check("norm_peak", 1);
   v.check("norm_peak", -1, out.withJacobian(), out.columns());
   checkIndices("norm_peak", window, v.samples());
@@ -138,11 +145,14 @@ void NormPeakTerm::evaluate(const SampledSignal& v, std::span<const Eigen::Index
   out.jacobian().row(0) /= 2.0 * d;
 }
 
-// ---- NormRmsTerm ----------------------------------------------------------------------------------
+// ---- NormRmsTerm --------------------------------------------------------------------------------
 
-NormRmsTerm::NormRmsTerm(const std::string& name, double upper) { rows_.add(name, -kInfinity, upper); }
+NormRmsTerm::NormRmsTerm(const std::string& name, double upper) {
+  rows_.add(name, -kInfinity, upper);
+}
 
-void NormRmsTerm::evaluate(const SampledSignal& v, std::span<const Eigen::Index> window, TermOutput out) const {
+void NormRmsTerm::evaluate(const SampledSignal& v, std::span<const Eigen::Index> window,
+                           TermOutput out) const {
   out.check("norm_rms", 1);
   v.check("norm_rms", -1, out.withJacobian(), out.columns());
   checkIndices("norm_rms", window, v.samples());
@@ -157,19 +167,23 @@ void NormRmsTerm::evaluate(const SampledSignal& v, std::span<const Eigen::Index>
   if (!out.withJacobian()) return;
   out.jacobian().setZero();
   if (window.empty() || !(value > 0.0)) return;
-  for (const Eigen::Index k : window) normSlope(2.0, v.values, k, v.jacobians.at(k), out.jacobian().row(0), true);
+  for (const Eigen::Index k : window)
+    normSlope(2.0, v.values, k, v.jacobians.at(k), out.jacobian().row(0), true);
   out.jacobian().row(0) /= 2.0 * static_cast<double>(window.size()) * value;
 }
 
-// ---- NormEpigraphTerm -----------------------------------------------------------------------------
+// ---- NormEpigraphTerm ---------------------------------------------------------------------------
 
 NormEpigraphTerm::NormEpigraphTerm(const std::string& name, std::vector<Eigen::Index> samples,
                                    std::span<const double> times, double scale, int s_column)
     : samples_(std::move(samples)), scale_(scale), s_column_(s_column) {
   checkIndices("norm_epigraph", samples_, static_cast<Eigen::Index>(times.size()));
   checkScalar("norm_epigraph", "scale", scale, true);
-  if (s_column < 0) throw std::invalid_argument("norm_epigraph: s_column must be >= 0, got " + std::to_string(s_column));
-  for (const Eigen::Index k : samples_) rows_.add(sampleRowName(name, times[static_cast<std::size_t>(k)]), -kInfinity, 0.0);
+  if (s_column < 0)
+    throw std::invalid_argument("norm_epigraph: s_column must be >= 0, got " +
+                                std::to_string(s_column));
+  for (const Eigen::Index k : samples_)
+    rows_.add(sampleRowName(name, times[static_cast<std::size_t>(k)]), -kInfinity, 0.0);
 }
 
 void NormEpigraphTerm::evaluate(const SampledSignal& v, double s, TermOutput out) const {
@@ -177,8 +191,9 @@ void NormEpigraphTerm::evaluate(const SampledSignal& v, double s, TermOutput out
   const Eigen::Index nv = v.check("norm_epigraph", -1, out.withJacobian(), -1);
   checkIndices("norm_epigraph", samples_, v.samples());
   if (out.withJacobian() && (nv > out.columns() || s_column_ >= out.columns())) {
-    throw std::invalid_argument("norm_epigraph: Jacobian block has " + std::to_string(out.columns()) +
-                                " columns, expected at least " + std::to_string(std::max<Eigen::Index>(nv, s_column_ + 1)) +
+    throw std::invalid_argument("norm_epigraph: Jacobian block has " +
+                                std::to_string(out.columns()) + " columns, expected at least " +
+                                std::to_string(std::max<Eigen::Index>(nv, s_column_ + 1)) +
                                 " (signal Jacobians' columns and s_column)");
   }
   const double slope_factor = 2.0 * scale_;

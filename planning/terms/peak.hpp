@@ -45,8 +45,8 @@ class PeakAbsTerm {
 class SampleBoundsTerm {
  public:
   /// bounds: one per channel, >= 0; samples index `times` (the fixed sample grid).
-  SampleBoundsTerm(const std::string& name, std::vector<double> bounds, std::vector<Eigen::Index> samples,
-                   std::span<const double> times);
+  SampleBoundsTerm(const std::string& name, std::vector<double> bounds,
+                   std::vector<Eigen::Index> samples, std::span<const double> times);
   const TermRows& rows() const { return rows_; }
   int size() const { return rows_.size(); }
   const std::vector<Eigen::Index>& samples() const { return samples_; }
@@ -86,9 +86,9 @@ class NormRmsTerm {
   TermRows rows_;
 };
 
-/// Rows <name>@<t_k> = scale (||v_k||² - s²) <= 0 (bounds -inf .. 0) for every k of `samples`, where s
-/// is the decision variable x[s_column] bounding the peak. With scale = 1 / (2 s_0) a row is about
-/// ||v_k|| - s near ||v_k|| = s = s_0, in the units of v. Jacobian:
+/// Rows <name>@<t_k> = scale (||v_k||² - s²) <= 0 (bounds -inf .. 0) for every k of `samples`,
+/// where s is the decision variable x[s_column] bounding the peak. With scale = 1 / (2 s_0) a row
+/// is about ||v_k|| - s near ||v_k|| = s = s_0, in the units of v. Jacobian:
 ///   ∂row/∂x = 2 scale v_kᵀ ∂v_k/∂x   on the signal Jacobians' n_v columns,
 ///   ∂row/∂s = -2 scale s             at column s_column.
 /// The signal Jacobians may have fewer columns than the output (n_v <= n): they cover x's first
@@ -96,8 +96,8 @@ class NormRmsTerm {
 class NormEpigraphTerm {
  public:
   /// scale > 0, s_column >= 0; samples index `times`.
-  NormEpigraphTerm(const std::string& name, std::vector<Eigen::Index> samples, std::span<const double> times,
-                   double scale, int s_column);
+  NormEpigraphTerm(const std::string& name, std::vector<Eigen::Index> samples,
+                   std::span<const double> times, double scale, int s_column);
   const TermRows& rows() const { return rows_; }
   int size() const { return rows_.size(); }
   double scale() const { return scale_; }

@@ -20,8 +20,10 @@ Eigen::Map<Eigen::MatrixXd> noMatrix() { return Eigen::Map<Eigen::MatrixXd>(null
 
 namespace detail {
 void throwNonContiguousRows(Eigen::Index row_stride) {
-  throw std::invalid_argument("viewOf: the rows of a multi-row block must be contiguous (row stride 1, "
-                              "column-major), got row stride " + std::to_string(row_stride));
+  throw std::invalid_argument(
+      "viewOf: the rows of a multi-row block must be contiguous (row stride 1, "
+      "column-major), got row stride " +
+      std::to_string(row_stride));
 }
 }  // namespace detail
 
@@ -35,14 +37,16 @@ void TermRows::add(std::string name, double lo, double hi) {
 }
 
 void TermRows::append(const TermRows& other) {
-  for (int r = 0; r < other.size(); ++r) add(other.names[static_cast<std::size_t>(r)], other.lower[r], other.upper[r]);
+  for (int r = 0; r < other.size(); ++r)
+    add(other.names[static_cast<std::size_t>(r)], other.lower[r], other.upper[r]);
 }
 
 int appendRows(const TermRows& rows, std::vector<std::string>& names, std::vector<double>& lower,
                std::vector<double>& upper) {
   if (names.size() != lower.size() || names.size() != upper.size()) {
-    throw std::invalid_argument("appendRows: names, lower and upper have " + std::to_string(names.size()) +
-                                ", " + std::to_string(lower.size()) + " and " + std::to_string(upper.size()) +
+    throw std::invalid_argument("appendRows: names, lower and upper have " +
+                                std::to_string(names.size()) + ", " + std::to_string(lower.size()) +
+                                " and " + std::to_string(upper.size()) +
                                 " entries, expected equal counts");
   }
   const int offset = static_cast<int>(names.size());
@@ -62,8 +66,9 @@ TermOutput::TermOutput(Eigen::Ref<Eigen::VectorXd> value, Eigen::Ref<Eigen::Matr
 
 void TermOutput::check(const char* who, int rows) const {
   if (value_.size() != rows) {
-    throw std::invalid_argument(std::string(who) + ": value block has " + std::to_string(value_.size()) +
-                                " entries, expected " + std::to_string(rows));
+    throw std::invalid_argument(std::string(who) + ": value block has " +
+                                std::to_string(value_.size()) + " entries, expected " +
+                                std::to_string(rows));
   }
   if (with_jacobian_ && jacobian_.rows() != rows) {
     throw std::invalid_argument(std::string(who) + ": Jacobian block is " +
@@ -88,13 +93,14 @@ TermOutput TermValue::output(int rows, Eigen::Index n, bool with_jacobian) {
   return TermOutput(value, jacobian);
 }
 
-void scatterColumns(const Eigen::Ref<const Eigen::MatrixXd>& by_column, std::span<const int> columns,
-                    Eigen::Ref<Eigen::MatrixXd> by_variable) {
+void scatterColumns(const Eigen::Ref<const Eigen::MatrixXd>& by_column,
+                    std::span<const int> columns, Eigen::Ref<Eigen::MatrixXd> by_variable) {
   if (by_column.rows() != by_variable.rows() ||
       by_column.cols() != static_cast<Eigen::Index>(columns.size())) {
-    throw std::invalid_argument("scatterColumns: by_column is " + shape(by_column.rows(), by_column.cols()) +
-                                ", expected " + std::to_string(by_variable.rows()) + "x" +
-                                std::to_string(columns.size()) + " (rows of by_variable x columns)");
+    throw std::invalid_argument(
+        "scatterColumns: by_column is " + shape(by_column.rows(), by_column.cols()) +
+        ", expected " + std::to_string(by_variable.rows()) + "x" + std::to_string(columns.size()) +
+        " (rows of by_variable x columns)");
   }
   for (std::size_t c = 0; c < columns.size(); ++c) {
     const int to = columns[c];
@@ -106,13 +112,28 @@ void scatterColumns(const Eigen::Ref<const Eigen::MatrixXd>& by_column, std::spa
   }
 }
 
+SampleJacobians::SampleJacobians(MatrixView stacked, int channels)
+    : source_(Stacked{stacked, channels}) {
+  if (channels < 1 || stacked.rows() % channels != 0) {
+    throw std::invalid_argument(
+        "SampleJacobians: a stacked matrix of " + std::to_string(stacked.rows()) +
+        " rows does not hold whole samples of " + std::to_string(channels) + " channels");
+  }
+}
+
 Eigen::Index SampleJacobians::samples() const {
   struct Count {
     Eigen::Index operator()(std::monostate) const { return 0; }
-    Eigen::Index operator()(const std::vector<Eigen::MatrixXd>* v) const { return static_cast<Eigen::Index>(v->size()); }
-    Eigen::Index operator()(const std::vector<Eigen::Matrix2Xd>* v) const { return static_cast<Eigen::Index>(v->size()); }
-    Eigen::Index operator()(const std::vector<Eigen::Matrix3Xd>* v) const { return static_cast<Eigen::Index>(v->size()); }
-    Eigen::Index operator()(const Stacked& s) const { return s.channels > 0 ? s.matrix.rows() / s.channels : 0; }
+    Eigen::Index operator()(const std::vector<Eigen::MatrixXd>* v) const {
+      return static_cast<Eigen::Index>(v->size());
+    }
+    Eigen::Index operator()(const std::vector<Eigen::Matrix2Xd>* v) const {
+      return static_cast<Eigen::Index>(v->size());
+    }
+    Eigen::Index operator()(const std::vector<Eigen::Matrix3Xd>* v) const {
+      return static_cast<Eigen::Index>(v->size());
+    }
+    Eigen::Index operator()(const Stacked& s) const { return s.matrix.rows() / s.channels; }
   };
   return std::visit(Count{}, source_);
 }
@@ -120,10 +141,18 @@ Eigen::Index SampleJacobians::samples() const {
 MatrixView SampleJacobians::at(Eigen::Index k) const {
   struct At {
     Eigen::Index k;
-    MatrixView operator()(std::monostate) const { return MatrixView(nullptr, 0, 0, Eigen::OuterStride<>(0)); }
-    MatrixView operator()(const std::vector<Eigen::MatrixXd>* v) const { return viewOf((*v)[static_cast<std::size_t>(k)]); }
-    MatrixView operator()(const std::vector<Eigen::Matrix2Xd>* v) const { return viewOf((*v)[static_cast<std::size_t>(k)]); }
-    MatrixView operator()(const std::vector<Eigen::Matrix3Xd>* v) const { return viewOf((*v)[static_cast<std::size_t>(k)]); }
+    MatrixView operator()(std::monostate) const {
+      return MatrixView(nullptr, 0, 0, Eigen::OuterStride<>(0));
+    }
+    MatrixView operator()(const std::vector<Eigen::MatrixXd>* v) const {
+      return viewOf((*v)[static_cast<std::size_t>(k)]);
+    }
+    MatrixView operator()(const std::vector<Eigen::Matrix2Xd>* v) const {
+      return viewOf((*v)[static_cast<std::size_t>(k)]);
+    }
+    MatrixView operator()(const std::vector<Eigen::Matrix3Xd>* v) const {
+      return viewOf((*v)[static_cast<std::size_t>(k)]);
+    }
     MatrixView operator()(const Stacked& s) const {
       return MatrixView(s.matrix.data() + k * s.channels, s.channels, s.matrix.cols(),
                         Eigen::OuterStride<>(s.matrix.outerStride()));
@@ -138,12 +167,12 @@ Eigen::Index SampledSignal::check(const char* who, Eigen::Index want_channels, b
   const auto name = [who] { return std::string(who); };
   const Eigen::Index K = samples();
   if (static_cast<Eigen::Index>(times.size()) != K) {
-    throw std::invalid_argument(name() + ": signal has " + std::to_string(times.size()) + " times for " +
-                                std::to_string(K) + " samples (value columns)");
+    throw std::invalid_argument(name() + ": signal has " + std::to_string(times.size()) +
+                                " times for " + std::to_string(K) + " samples (value columns)");
   }
   if (want_channels >= 0 && channels() != want_channels) {
-    throw std::invalid_argument(name() + ": signal has " + std::to_string(channels()) + " channels, expected " +
-                                std::to_string(want_channels));
+    throw std::invalid_argument(name() + ": signal has " + std::to_string(channels()) +
+                                " channels, expected " + std::to_string(want_channels));
   }
   if (!want_jacobian) return 0;
   if (jacobians.samples() != K) {
@@ -156,13 +185,15 @@ Eigen::Index SampledSignal::check(const char* who, Eigen::Index want_channels, b
     if (cols < 0) cols = J.cols();
     if (J.rows() != channels() || J.cols() != cols) {
       throw std::invalid_argument(name() + ": Jacobian of sample " + std::to_string(k) + " is " +
-                                  shape(J.rows(), J.cols()) + ", expected " + shape(channels(), cols));
+                                  shape(J.rows(), J.cols()) + ", expected " +
+                                  shape(channels(), cols));
     }
   }
   return std::max<Eigen::Index>(cols, 0);
 }
 
-std::vector<Eigen::Index> constraintGrid(Eigen::Index count, double constraint_dt, double output_dt) {
+std::vector<Eigen::Index> constraintGrid(Eigen::Index count, double constraint_dt,
+                                         double output_dt) {
   const Eigen::Index stride = std::max<Eigen::Index>(1, std::lround(constraint_dt / output_dt));
   std::vector<Eigen::Index> samples;
   for (Eigen::Index k = 0; k < count; k += stride) samples.push_back(k);
@@ -173,7 +204,8 @@ std::vector<Eigen::Index> constraintGrid(Eigen::Index count, double constraint_d
 std::vector<Eigen::Index> samplesInWindow(std::span<const double> times, double t0, double t1) {
   std::vector<Eigen::Index> samples;
   for (std::size_t k = 0; k < times.size(); ++k) {
-    if (times[k] >= t0 - 1e-12 && times[k] <= t1 + 1e-12) samples.push_back(static_cast<Eigen::Index>(k));
+    if (times[k] >= t0 - 1e-12 && times[k] <= t1 + 1e-12)
+      samples.push_back(static_cast<Eigen::Index>(k));
   }
   return samples;
 }

@@ -45,8 +45,8 @@ struct TermRows {
 int appendRows(const TermRows& rows, std::vector<std::string>& names, std::vector<double>& lower,
                std::vector<double>& upper);
 
-/// Where one evaluation goes: value (m) and, when withJacobian(), jacobian (m x n). Typically blocks
-/// of a problem's constraint vector and Jacobian at the term's row offset g:
+/// Where one evaluation goes: value (m) and, when withJacobian(), jacobian (m x n). Typically
+/// blocks of a problem's constraint vector and Jacobian at the term's row offset g:
 ///   TermOutput(out.constraints.segment(g, m), out.jacobian.middleRows(g, m))
 /// or, for an objective, objectiveOutput(out.objective, &out.gradient).
 class TermOutput {
@@ -88,8 +88,8 @@ struct TermValue {
 /// by_variable(:, columns[c]) += by_column(:, c) for c = 0..columns.size()-1: a Jacobian over a
 /// subset of x's columns added into one over all of x (equal rows). Throws std::invalid_argument
 /// for a size mismatch or a column outside by_variable.
-void scatterColumns(const Eigen::Ref<const Eigen::MatrixXd>& by_column, std::span<const int> columns,
-                    Eigen::Ref<Eigen::MatrixXd> by_variable);
+void scatterColumns(const Eigen::Ref<const Eigen::MatrixXd>& by_column,
+                    std::span<const int> columns, Eigen::Ref<Eigen::MatrixXd> by_variable);
 
 /// Read-only view of a column-major block whose rows are contiguous (a matrix, a range of its rows
 /// or columns, a Map). Nothing is copied: the data must outlive the view.
@@ -104,8 +104,9 @@ namespace detail {
 /// multi-row block whose rows are not contiguous (row-major storage).
 template <class Derived>
 MatrixView viewOf(const Eigen::DenseBase<Derived>& m) {
-  static_assert(bool(Derived::Flags & Eigen::DirectAccessBit),
-                "viewOf: needs a matrix, a block of one or a Map (direct access), not an expression");
+  static_assert(
+      bool(Derived::Flags & Eigen::DirectAccessBit),
+      "viewOf: needs a matrix, a block of one or a Map (direct access), not an expression");
   const Derived& d = m.derived();
   const Eigen::Index rows = d.rows(), cols = d.cols();
   const Eigen::Index row_stride = rows > 1 ? d.rowStride() : 1;
@@ -126,7 +127,8 @@ class SampleJacobians {
   SampleJacobians(const std::vector<Eigen::MatrixXd>& per_sample) : source_(&per_sample) {}
   SampleJacobians(const std::vector<Eigen::Matrix2Xd>& per_sample) : source_(&per_sample) {}
   SampleJacobians(const std::vector<Eigen::Matrix3Xd>& per_sample) : source_(&per_sample) {}
-  SampleJacobians(MatrixView stacked, int channels) : source_(Stacked{stacked, channels}) {}
+  /// Throws std::invalid_argument unless channels >= 1 divides stacked.rows().
+  SampleJacobians(MatrixView stacked, int channels);
 
   bool empty() const { return std::holds_alternative<std::monostate>(source_); }
   /// K (0 when empty).
@@ -144,8 +146,8 @@ class SampleJacobians {
       source_;
 };
 
-/// A signal v(t) with c channels sampled at K times, and optionally its Jacobians. Values are c x K,
-/// one column per sample, as the simulations record them (ArmResponse::tau is n x K, the diff
+/// A signal v(t) with c channels sampled at K times, and optionally its Jacobians. Values are c x
+/// K, one column per sample, as the simulations record them (ArmResponse::tau is n x K, the diff
 /// drive's pose 3 x K): a view, so passing a history costs nothing.
 struct SampledSignal {
   SampledSignal(std::span<const double> sample_times, MatrixView sample_values,
@@ -161,12 +163,14 @@ struct SampledSignal {
   /// Throws std::invalid_argument naming `who` unless times has K entries, values `channels` rows
   /// (when channels >= 0) and, with want_jacobian, the Jacobians are K matrices c x n
   /// (n >= 0; with n < 0 any common column count). Returns the Jacobians' column count (0 without).
-  Eigen::Index check(const char* who, Eigen::Index channels, bool want_jacobian, Eigen::Index n) const;
+  Eigen::Index check(const char* who, Eigen::Index channels, bool want_jacobian,
+                     Eigen::Index n) const;
 };
 
 /// The problems' constraint grid over `count` samples: every stride-th index from 0 and the last
 /// one, stride = max(1, round(constraint_dt / output_dt)). Empty for count = 0.
-std::vector<Eigen::Index> constraintGrid(Eigen::Index count, double constraint_dt, double output_dt);
+std::vector<Eigen::Index> constraintGrid(Eigen::Index count, double constraint_dt,
+                                         double output_dt);
 
 /// Indices k with t0 - 1e-12 <= times[k] <= t1 + 1e-12 (ascending): an objective window.
 std::vector<Eigen::Index> samplesInWindow(std::span<const double> times, double t0, double t1);

@@ -216,6 +216,13 @@ RobotKind planarFlexibleChainKind() {
   kind.makeProblem = [](const ProblemSpec& spec, const Formulation& formulation) -> std::unique_ptr<PlanningProblem> {
     return std::make_unique<FlexibleArmProblem>(spec, formulation);
   };
+  kind.gradientCheckOverrides = [](const ProblemSpec& spec) {
+    // One element per link and BDF5 at tight tolerances: central differences then resolve every
+    // entry, in seconds rather than minutes.
+    std::vector<std::string> sets{"simulation.rtol=1e-10", "simulation.atol=1e-12", "simulation.max_order=5"};
+    for (int i = 0; i < spec.robot->joints(); ++i) sets.push_back("robot.links[" + std::to_string(i) + "].elements=1");
+    return sets;
+  };
   kind.recordColumns = &armColumns;
   kind.kinematics = &armKinematics;
   kind.dynamics = &armDynamics;

@@ -36,16 +36,19 @@ void checkRegions(const Shape& shape, const std::vector<RegionCase>& cases) {
     if (!c.smooth) continue;
     for (int i = 0; i < 3; ++i) {
       const Vector3d h = 1e-7 * Vector3d::Unit(i);
-      const double fd = (signedDistance(shape, c.p + h).distance - signedDistance(shape, c.p - h).distance) / 2e-7;
+      const double fd =
+          (signedDistance(shape, c.p + h).distance - signedDistance(shape, c.p - h).distance) /
+          2e-7;
       EXPECT_NEAR(d.gradient[i], fd, 1e-7) << c.region << ", axis " << i;
     }
   }
 }
 
 TEST(SignedDistance, Sphere) {
-  checkRegions(Sphere{Vector3d::Zero(), 1.0}, {{"outside", {3, 0, 0}, 2.0, {1, 0, 0}, true},
-                                               {"inside", {0, -0.5, 0}, -0.5, {0, -1, 0}, true},
-                                               {"centre: subgradient 0", {0, 0, 0}, -1.0, {0, 0, 0}, false}});
+  checkRegions(Sphere{Vector3d::Zero(), 1.0},
+               {{"outside", {3, 0, 0}, 2.0, {1, 0, 0}, true},
+                {"inside", {0, -0.5, 0}, -0.5, {0, -1, 0}, true},
+                {"centre: subgradient 0", {0, 0, 0}, -1.0, {0, 0, 0}, false}});
 }
 
 TEST(SignedDistance, AlignedBoxFacesEdgesCornersAndInside) {
@@ -77,21 +80,27 @@ TEST(SignedDistance, VerticalCylinderSideCapsRimAndInside) {
 
 TEST(SignedDistance, HalfSpaceAndInflatedPoints) {
   const HalfSpace floor{Vector3d::UnitZ(), -1.0};
-  checkRegions(floor, {{"above", {5, 5, 2}, 3.0, {0, 0, 1}, true}, {"below", {0, 0, -3}, -2.0, {0, 0, 1}, true}});
+  checkRegions(floor, {{"above", {5, 5, 2}, 3.0, {0, 0, 1}, true},
+                       {"below", {0, 0, -3}, -2.0, {0, 0, 1}, true}});
   EXPECT_EQ(signedDistance(floor, Vector3d(0, 0, 2), 0.5).distance, 2.5);
   EXPECT_EQ(signedDistance(Sphere{Vector3d::Zero(), 1.0}, Vector3d(3, 0, 0), 0.25).distance, 1.75);
 }
 
 TEST(ValidateShape, NamesTheProblem) {
   EXPECT_THROW(validateShape(Sphere{Vector3d::Zero(), -1.0}, "o"), std::invalid_argument);
-  EXPECT_THROW(validateShape(AlignedBox{Vector3d::Zero(), Vector3d(1, -1, 1)}, "o"), std::invalid_argument);
-  EXPECT_THROW(validateShape(VerticalCylinder{Vector2d::Zero(), 1.0, 2.0, 1.0}, "o"), std::invalid_argument);
+  EXPECT_THROW(validateShape(AlignedBox{Vector3d::Zero(), Vector3d(1, -1, 1)}, "o"),
+               std::invalid_argument);
+  EXPECT_THROW(validateShape(VerticalCylinder{Vector2d::Zero(), 1.0, 2.0, 1.0}, "o"),
+               std::invalid_argument);
   EXPECT_THROW(validateShape(HalfSpace{Vector3d(0, 0, 2), 0.0}, "o"), std::invalid_argument);
   try {
     ClearanceTerm({{Sphere{Vector3d::Zero(), -0.5}, "pillar"}}, 0.0, 0.0);
     FAIL() << "expected an error";
   } catch (const std::invalid_argument& e) {
-    EXPECT_EQ(std::string(e.what()).rfind("clearance: obstacle pillar: sphere radius must be >= 0", 0), 0u) << e.what();
+    EXPECT_EQ(
+        std::string(e.what()).rfind("clearance: obstacle pillar: sphere radius must be >= 0", 0),
+        0u)
+        << e.what();
   }
   EXPECT_THROW(ClearanceTerm({}, -1.0, 0.0), std::invalid_argument);
 }
@@ -112,15 +121,19 @@ TEST(ClearanceTerm, RefinedMinimumIsExactForAParabola) {
   const SampledSignal signal(times, viewOf(points), jacobians);
   const std::vector<Obstacle> floor{{HalfSpace{Vector3d::UnitZ(), 0.0}, "floor"}};
   TermValue refined, sampled;
-  ClearanceTerm(floor, 0.25, 0.05, ClearanceTerm::Minimum::Refined).evaluate(signal, grid, refined.output(1, 9, true));
-  ClearanceTerm(floor, 0.25, 0.05, ClearanceTerm::Minimum::Sampled).evaluate(signal, grid, sampled.output(1, 9, true));
+  ClearanceTerm(floor, 0.25, 0.05, ClearanceTerm::Minimum::Refined)
+      .evaluate(signal, grid, refined.output(1, 9, true));
+  ClearanceTerm(floor, 0.25, 0.05, ClearanceTerm::Minimum::Sampled)
+      .evaluate(signal, grid, sampled.output(1, 9, true));
   EXPECT_NEAR(refined.value[0], 0.1, 1e-15);
   EXPECT_NEAR(sampled.value[0], 0.0009 + 0.1, 1e-15);
   EXPECT_NEAR(refined.jacobian.sum(), 1.0, 1e-14);  // shifting all samples shifts the vertex
-  EXPECT_EQ((refined.jacobian.array() != 0.0).count(), 3);  // the argmin (t = 0.4) and its neighbours
+  EXPECT_EQ((refined.jacobian.array() != 0.0).count(),
+            3);  // the argmin (t = 0.4) and its neighbours
   EXPECT_EQ(sampled.jacobian(0, 4), 1.0);
   const std::vector<Eigen::Index> none;
-  ClearanceTerm(floor, 0.0, 0.0, ClearanceTerm::Minimum::Refined).evaluate(signal, none, refined.output(1, 9, true));
+  ClearanceTerm(floor, 0.0, 0.0, ClearanceTerm::Minimum::Refined)
+      .evaluate(signal, none, refined.output(1, 9, true));
   EXPECT_EQ(refined.value[0], kInfinity);
   EXPECT_EQ(refined.jacobian.norm(), 0.0);
 }
@@ -139,7 +152,8 @@ double refinedMinimum(const std::vector<double>& d) {
 TEST(ClearanceTerm, ReproducesTheDiffDriveClearanceAndWorkspaceRowsBitForBit) {
   std::mt19937 rng(11);
   std::normal_distribution<double> N(0.0, 1.0);
-  const std::vector<std::pair<Vector2d, double>> circles{{{1.0, 0.5}, 0.3}, {{-0.5, 1.2}, 0.4}, {{2.0, -1.0}, 0.25}};
+  const std::vector<std::pair<Vector2d, double>> circles{
+      {{1.0, 0.5}, 0.3}, {{-0.5, 1.2}, 0.4}, {{2.0, -1.0}, 0.25}};
   const std::array<double, 4> w{-3.0, 3.5, -2.0, 2.5};  // xmin, xmax, ymin, ymax
   const double footprint = 0.21, margin = 0.05, R = footprint + margin;
   for (const int K : {0, 1, 2, 3, 57, 100}) {
@@ -155,7 +169,8 @@ TEST(ClearanceTerm, ReproducesTheDiffDriveClearanceAndWorkspaceRowsBitForBit) {
     const std::vector<Eigen::Index> grid = constraintGrid(K, 0.05, 0.01);
     std::vector<double> expected, d(grid.size());
     for (const auto& [center, radius] : circles) {
-      for (std::size_t g = 0; g < grid.size(); ++g) d[g] = (pose.col(grid[g]).head<2>() - center).norm() - radius - R;
+      for (std::size_t g = 0; g < grid.size(); ++g)
+        d[g] = (pose.col(grid[g]).head<2>() - center).norm() - radius - R;
       expected.push_back(refinedMinimum(d));
     }
     for (int wall = 0; wall < 4; ++wall) {
@@ -167,31 +182,37 @@ TEST(ClearanceTerm, ReproducesTheDiffDriveClearanceAndWorkspaceRowsBitForBit) {
       expected.push_back(refinedMinimum(d));
     }
     std::vector<Obstacle> obstacles;
-    for (const auto& [center, radius] : circles) obstacles.push_back({VerticalCylinder{center, radius}, ""});
+    for (const auto& [center, radius] : circles)
+      obstacles.push_back({VerticalCylinder{center, radius}, ""});
     obstacles.push_back({HalfSpace{Vector3d::UnitX(), w[0]}, "workspace_xmin"});
     obstacles.push_back({HalfSpace{-Vector3d::UnitX(), -w[1]}, "workspace_xmax"});
     obstacles.push_back({HalfSpace{Vector3d::UnitY(), w[2]}, "workspace_ymin"});
     obstacles.push_back({HalfSpace{-Vector3d::UnitY(), -w[3]}, "workspace_ymax"});
     const ClearanceTerm term(obstacles, footprint, margin, ClearanceTerm::Minimum::Refined);
-    EXPECT_EQ(term.rows().names, (std::vector<std::string>{"clearance1", "clearance2", "clearance3", "workspace_xmin",
-                                                            "workspace_xmax", "workspace_ymin", "workspace_ymax"}));
+    EXPECT_EQ(term.rows().names,
+              (std::vector<std::string>{"clearance1", "clearance2", "clearance3", "workspace_xmin",
+                                        "workspace_xmax", "workspace_ymin", "workspace_ymax"}));
     EXPECT_EQ(term.rows().lower[0], 0.0);
     EXPECT_EQ(term.rows().upper[6], kInfinity);
     TermValue v;
-    term.evaluate(SampledSignal(times, viewOf(pose.topRows(2))), grid, v.output(term.size(), 0, false));
+    term.evaluate(SampledSignal(times, viewOf(pose.topRows(2))), grid,
+                  v.output(term.size(), 0, false));
     for (int r = 0; r < term.size(); ++r) {
-      EXPECT_EQ(std::bit_cast<std::uint64_t>(v.value[r]), std::bit_cast<std::uint64_t>(expected[static_cast<std::size_t>(r)]))
-          << "K = " << K << ", " << term.rows().names[static_cast<std::size_t>(r)] << ": " << v.value[r] << " vs "
-          << expected[static_cast<std::size_t>(r)];
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(v.value[r]),
+                std::bit_cast<std::uint64_t>(expected[static_cast<std::size_t>(r)]))
+          << "K = " << K << ", " << term.rows().names[static_cast<std::size_t>(r)] << ": "
+          << v.value[r] << " vs " << expected[static_cast<std::size_t>(r)];
     }
   }
 }
 
 TEST(SampleClearanceTerm, RowsAreSampleMajorWithTimes) {
   const std::vector<double> times{0.0, 0.5, 1.0};
-  const SampleClearanceTerm term({{Sphere{Vector3d::Zero(), 1.0}, ""}, {HalfSpace{Vector3d::UnitZ(), 0.0}, "floor"}}, 0.1,
-                                 0.0, {0, 2}, times);
-  EXPECT_EQ(term.rows().names, (std::vector<std::string>{"clearance1@0", "floor@0", "clearance1@1", "floor@1"}));
+  const SampleClearanceTerm term(
+      {{Sphere{Vector3d::Zero(), 1.0}, ""}, {HalfSpace{Vector3d::UnitZ(), 0.0}, "floor"}}, 0.1, 0.0,
+      {0, 2}, times);
+  EXPECT_EQ(term.rows().names,
+            (std::vector<std::string>{"clearance1@0", "floor@0", "clearance1@1", "floor@1"}));
   MatrixXd points(3, 3);
   points << 2, 0, 0, 0, 0, 0, 1, 0, 3;
   TermValue v;
@@ -201,7 +222,8 @@ TEST(SampleClearanceTerm, RowsAreSampleMajorWithTimes) {
   EXPECT_NEAR(v.value[2], 2.0 - 0.1, 1e-15);
   EXPECT_NEAR(v.value[3], 2.9, 1e-15);
   const MatrixXd four(4, 3);
-  EXPECT_THROW(term.evaluate(SampledSignal(times, viewOf(four)), v.output(4, 0, false)), std::invalid_argument);
+  EXPECT_THROW(term.evaluate(SampledSignal(times, viewOf(four)), v.output(4, 0, false)),
+               std::invalid_argument);
 }
 
 }  // namespace

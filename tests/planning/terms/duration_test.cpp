@@ -29,8 +29,10 @@ TEST(DurationTerm, FreeSumEqualsTheTrajectoryDurationsSumBitForBit) {
       double value = 0.0;
       VectorXd gradient(x.size());
       DurationTerm(indices).evaluate(x, objectiveOutput(value, &gradient));
-      EXPECT_EQ(std::bit_cast<std::uint64_t>(value), std::bit_cast<std::uint64_t>(durations.sum())) << segments;
-      for (Eigen::Index i = 0; i < x.size(); ++i) EXPECT_EQ(gradient[i], i >= first && i < first + segments ? 1.0 : 0.0);
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(value), std::bit_cast<std::uint64_t>(durations.sum()))
+          << segments;
+      for (Eigen::Index i = 0; i < x.size(); ++i)
+        EXPECT_EQ(gradient[i], i >= first && i < first + segments ? 1.0 : 0.0);
     }
   }
 }
@@ -45,7 +47,8 @@ TEST(DurationTerm, FixedValueIsTheSumAndHasNoGradient) {
   double value = 0.0;
   VectorXd gradient = VectorXd::Constant(3, 9.0);
   term.evaluate(VectorXd::Zero(3), objectiveOutput(value, &gradient));
-  EXPECT_EQ(std::bit_cast<std::uint64_t>(value), std::bit_cast<std::uint64_t>(VectorXd(as_vector).sum()));
+  EXPECT_EQ(std::bit_cast<std::uint64_t>(value),
+            std::bit_cast<std::uint64_t>(VectorXd(as_vector).sum()));
   EXPECT_EQ(gradient, VectorXd::Zero(3));
 }
 
@@ -54,10 +57,12 @@ TEST(DurationTerm, RejectsBadIndices) {
   EXPECT_THROW(DurationTerm({1, -1}), std::invalid_argument);
   EXPECT_THROW(DurationTerm({2, 2}), std::invalid_argument);
   double value = 0.0;
-  EXPECT_THROW(DurationTerm({4}).evaluate(VectorXd::Zero(4), objectiveOutput(value, nullptr)), std::invalid_argument);
-  VectorXd short_gradient(2);
-  EXPECT_THROW(DurationTerm({1}).evaluate(VectorXd::Zero(4), objectiveOutput(value, &short_gradient)),
+  EXPECT_THROW(DurationTerm({4}).evaluate(VectorXd::Zero(4), objectiveOutput(value, nullptr)),
                std::invalid_argument);
+  VectorXd short_gradient(2);
+  EXPECT_THROW(
+      DurationTerm({1}).evaluate(VectorXd::Zero(4), objectiveOutput(value, &short_gradient)),
+      std::invalid_argument);
 }
 
 }  // namespace

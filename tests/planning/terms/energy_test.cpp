@@ -36,7 +36,8 @@ struct Torques {
     for (int k = 0; k + 1 < K; ++k) times.push_back(0.01 * k);
     times.push_back(0.01 * (K - 2) + 0.0037);
     tau = MatrixXd::NullaryExpr(n, K, [&] { return 3.0 * N(rng); });
-    for (int k = 0; k < K; ++k) dtau.push_back(MatrixXd::NullaryExpr(n, Ns, [&] { return N(rng); }));
+    for (int k = 0; k < K; ++k)
+      dtau.push_back(MatrixXd::NullaryExpr(n, Ns, [&] { return N(rng); }));
   }
 };
 
@@ -46,7 +47,8 @@ double armEnergy(const Torques& r, double motion_end) {
   double sum = 0.0;
   for (std::size_t k = 1; k < r.times.size() && r.times[k] <= motion_end + 1e-12; ++k) {
     const auto kk = static_cast<Eigen::Index>(k);
-    sum += 0.5 * (r.tau.col(kk).squaredNorm() + r.tau.col(kk - 1).squaredNorm()) * (r.times[k] - r.times[k - 1]);
+    sum += 0.5 * (r.tau.col(kk).squaredNorm() + r.tau.col(kk - 1).squaredNorm()) *
+           (r.times[k] - r.times[k - 1]);
   }
   return sum;
 }
@@ -55,8 +57,9 @@ Eigen::RowVectorXd armEnergyGradient(const Torques& r, double motion_end, Eigen:
   Eigen::RowVectorXd by_column = Eigen::RowVectorXd::Zero(Ns);
   for (std::size_t k = 1; k < r.times.size() && r.times[k] <= motion_end + 1e-12; ++k) {
     const auto kk = static_cast<Eigen::Index>(k);
-    by_column += (r.tau.col(kk).transpose() * r.dtau[k] + r.tau.col(kk - 1).transpose() * r.dtau[k - 1]) *
-                 (r.times[k] - r.times[k - 1]);
+    by_column +=
+        (r.tau.col(kk).transpose() * r.dtau[k] + r.tau.col(kk - 1).transpose() * r.dtau[k - 1]) *
+        (r.times[k] - r.times[k - 1]);
   }
   return by_column;
 }
@@ -71,7 +74,8 @@ TEST(EnergyTerm, ReproducesTheArmProblemsEnergyObjectiveBitForBit) {
         const EnergyTerm term;
         double value = 0.0;
         VectorXd gradient(Ns);
-        term.evaluate(SampledSignal(r.times, viewOf(r.tau), r.dtau), end, objectiveOutput(value, &gradient));
+        term.evaluate(SampledSignal(r.times, viewOf(r.tau), r.dtau), end,
+                      objectiveOutput(value, &gradient));
         expectBitwiseEqual(value, armEnergy(r, end));
         expectBitwiseEqual(gradient.transpose(), armEnergyGradient(r, end, Ns));
       }
@@ -84,11 +88,13 @@ TEST(EnergyTerm, ReproducesTheDiffDriveEnergyBitForBit) {
   const Torques r(2, 120, 1, 3);
   double energy = 0.0;
   for (Eigen::Index k = 1; k < r.tau.cols(); ++k) {
-    const double dt = r.times[static_cast<std::size_t>(k)] - r.times[static_cast<std::size_t>(k - 1)];
+    const double dt =
+        r.times[static_cast<std::size_t>(k)] - r.times[static_cast<std::size_t>(k - 1)];
     energy += 0.5 * (r.tau.col(k).squaredNorm() + r.tau.col(k - 1).squaredNorm()) * dt;
   }
   double value = 0.0;
-  EnergyTerm().evaluate(SampledSignal(r.times, viewOf(r.tau)), kInfinity, objectiveOutput(value, nullptr));
+  EnergyTerm().evaluate(SampledSignal(r.times, viewOf(r.tau)), kInfinity,
+                        objectiveOutput(value, nullptr));
   expectBitwiseEqual(value, energy);
 }
 
@@ -103,11 +109,13 @@ TEST(AbsIntegralTerm, ReproducesTheDiffDrivePathLengthBitForBit) {
   Eigen::RowVectorXd v(wheels.tau.cols());
   for (Eigen::Index k = 0; k < v.size(); ++k) v[k] = speed(k);
   for (Eigen::Index k = 1; k < v.size(); ++k) {
-    const double dt = wheels.times[static_cast<std::size_t>(k)] - wheels.times[static_cast<std::size_t>(k - 1)];
+    const double dt =
+        wheels.times[static_cast<std::size_t>(k)] - wheels.times[static_cast<std::size_t>(k - 1)];
     path_length += 0.5 * (std::abs(speed(k)) + std::abs(speed(k - 1))) * dt;
   }
   double value = 0.0;
-  AbsIntegralTerm("path_length").evaluate(SampledSignal(wheels.times, viewOf(v)), kInfinity, objectiveOutput(value, nullptr));
+  AbsIntegralTerm("path_length")
+      .evaluate(SampledSignal(wheels.times, viewOf(v)), kInfinity, objectiveOutput(value, nullptr));
   expectBitwiseEqual(value, path_length);
 }
 
@@ -124,7 +132,8 @@ TEST(AbsolutePowerTerm, AtRestJointsContributeNoGradient) {
   dqd[0](1, 3) = 1.0;   // ∂q̇_2(t0)/∂x3: |τ_2| ∂|q̇_2| has no sign at 0
   double value = 0.0;
   VectorXd gradient(4);
-  AbsolutePowerTerm().evaluate(SampledSignal(times, viewOf(tau), dtau), SampledSignal(times, viewOf(qd), dqd), kInfinity,
+  AbsolutePowerTerm().evaluate(SampledSignal(times, viewOf(tau), dtau),
+                               SampledSignal(times, viewOf(qd), dqd), kInfinity,
                                objectiveOutput(value, &gradient));
   EXPECT_EQ(value, 0.5 * (3.0 + 2.0));
   EXPECT_EQ(gradient[0], 0.5 * 3.0);   // sign(3) q̇ = 3, weight 0.5
@@ -140,8 +149,9 @@ TEST(EnergyTerms, RejectMismatchedInputs) {
   EXPECT_THROW(EnergyTerm().evaluate(SampledSignal(r.times, viewOf(r.tau), r.dtau), kInfinity,
                                      objectiveOutput(value, &gradient)),
                std::invalid_argument);
-  EXPECT_THROW(AbsolutePowerTerm().evaluate(SampledSignal(r.times, viewOf(r.tau)), SampledSignal(q.times, viewOf(q.tau)),
-                                            kInfinity, objectiveOutput(value, nullptr)),
+  EXPECT_THROW(AbsolutePowerTerm().evaluate(SampledSignal(r.times, viewOf(r.tau)),
+                                            SampledSignal(q.times, viewOf(q.tau)), kInfinity,
+                                            objectiveOutput(value, nullptr)),
                std::invalid_argument);
 }
 

@@ -21,7 +21,9 @@ using Eigen::MatrixXd;
 using Eigen::Vector3d;
 using std::numbers::pi;
 
-Matrix3d turn(double angle, const Vector3d& axis) { return Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix(); }
+Matrix3d turn(double angle, const Vector3d& axis) {
+  return Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
+}
 
 TEST(RotationLog, RecoversRotationVectorsFromTinyToAlmostAHalfTurn) {
   const Vector3d axis = Vector3d(1.0, -2.0, 0.5).normalized();
@@ -33,10 +35,12 @@ TEST(RotationLog, RecoversRotationVectorsFromTinyToAlmostAHalfTurn) {
 }
 
 TEST(RotationLog, AHalfTurnHasAngleExactlyPi) {
-  for (const Vector3d& axis : std::vector<Vector3d>{Vector3d::UnitX(), Vector3d::UnitZ(), Vector3d(1, 1, 0).normalized()}) {
+  for (const Vector3d& axis : std::vector<Vector3d>{Vector3d::UnitX(), Vector3d::UnitZ(),
+                                                    Vector3d(1, 1, 0).normalized()}) {
     const Vector3d phi = rotationLog(turn(pi, axis));
     EXPECT_NEAR(phi.norm(), pi, 1e-15);
-    EXPECT_NEAR(std::abs(phi.normalized().dot(axis)), 1.0, 1e-15);  // either sign: both are a half turn
+    EXPECT_NEAR(std::abs(phi.normalized().dot(axis)), 1.0,
+                1e-15);  // either sign: both are a half turn
   }
 }
 
@@ -48,7 +52,8 @@ TEST(RotationLogJacobian, MatchesDifferencesOfTheLogUnderLeftPerturbations) {
     const double h = 1e-7;
     for (int i = 0; i < 3; ++i) {
       const Vector3d d = h * Vector3d::Unit(i);
-      const Vector3d fd = (rotationLog(rotationExp(d) * R) - rotationLog(rotationExp(-d) * R)) / (2.0 * h);
+      const Vector3d fd =
+          (rotationLog(rotationExp(d) * R) - rotationLog(rotationExp(-d) * R)) / (2.0 * h);
       EXPECT_LT((J.col(i) - fd).norm(), 1e-7) << "angle " << angle << ", column " << i;
     }
   }
@@ -65,8 +70,8 @@ TEST(GoalPoseTerm, RowsByErrorForm) {
   o.position_tolerance = 0.01;
   o.orientation_tolerance = 0.05;
   const GoalPoseTerm full(Pose3{}, o);
-  EXPECT_EQ(full.rows().names,
-            (std::vector<std::string>{"goal_x", "goal_y", "goal_z", "goal_rx", "goal_ry", "goal_rz"}));
+  EXPECT_EQ(full.rows().names, (std::vector<std::string>{"goal_x", "goal_y", "goal_z", "goal_rx",
+                                                         "goal_ry", "goal_rz"}));
   EXPECT_EQ(full.rows().lower[0], -0.01);
   EXPECT_EQ(full.rows().upper[5], 0.05);
   o.position = GoalPoseTerm::PositionError::Distance;
@@ -83,7 +88,8 @@ TEST(GoalPoseTerm, ErrorIsTheRotationVectorInTheGoalFrame) {
   goal.rotation = turn(0.8, Vector3d::UnitZ());
   Pose3 reached;
   reached.rotation = goal.rotation * turn(0.2, Vector3d::UnitX());  // 0.2 rad about the goal's x
-  const GoalPoseTerm term(goal, {GoalPoseTerm::PositionError::None, GoalPoseTerm::OrientationError::RotationVector, 0, 0});
+  const GoalPoseTerm term(goal, {GoalPoseTerm::PositionError::None,
+                                 GoalPoseTerm::OrientationError::RotationVector, 0, 0});
   TermValue v;
   term.evaluate(reached, v.output(3, 0, false));
   EXPECT_LT((v.value - Eigen::Vector3d(0.2, 0.0, 0.0)).norm(), 1e-15);
@@ -98,12 +104,14 @@ TEST(GoalPoseTerm, RejectsBadGoalsAndShapes) {
   EXPECT_THROW(GoalPoseTerm(Pose3{}, negative), std::invalid_argument);
   const GoalPoseTerm term(Pose3{}, {});
   TermValue v;
-  EXPECT_THROW(term.evaluate(Pose3{}, MatrixXd::Zero(3, 2), v.output(6, 2, true)), std::invalid_argument);
+  EXPECT_THROW(term.evaluate(Pose3{}, MatrixXd::Zero(3, 2), v.output(6, 2, true)),
+               std::invalid_argument);
   EXPECT_THROW(term.evaluate(Pose3{}, v.output(6, 2, true)), std::invalid_argument);
 }
 
 TEST(PlanarGoalTerm, ReproducesTheDiffDriveGoalRowsBitForBit) {
-  // DiffDriveProblem::values: goal_distance = |(x, y)(T) - goal|, goal_heading = wrap(θ(T) - θ_goal).
+  // DiffDriveProblem::values: goal_distance = |(x, y)(T) - goal|, goal_heading = wrap(θ(T) -
+  // θ_goal).
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-4.0, 4.0);
   for (int i = 0; i < 200; ++i) {
@@ -117,7 +125,8 @@ TEST(PlanarGoalTerm, ReproducesTheDiffDriveGoalRowsBitForBit) {
     EXPECT_EQ(std::bit_cast<std::uint64_t>(v.value[0]), std::bit_cast<std::uint64_t>(distance));
     EXPECT_EQ(std::bit_cast<std::uint64_t>(v.value[1]), std::bit_cast<std::uint64_t>(heading));
   }
-  const PlanarGoalTerm term(Eigen::Vector3d::Zero(), {PlanarGoalTerm::PositionError::Distance, 0.05, 0.1});
+  const PlanarGoalTerm term(Eigen::Vector3d::Zero(),
+                            {PlanarGoalTerm::PositionError::Distance, 0.05, 0.1});
   EXPECT_EQ(term.rows().names, (std::vector<std::string>{"goal_distance", "goal_heading"}));
   EXPECT_EQ(term.rows().lower[0], -kInfinity);
   EXPECT_EQ(term.rows().upper[0], 0.05);
@@ -125,7 +134,8 @@ TEST(PlanarGoalTerm, ReproducesTheDiffDriveGoalRowsBitForBit) {
 }
 
 TEST(PlanarGoalTerm, DistanceGradientIsZeroAtTheGoal) {
-  const PlanarGoalTerm term(Eigen::Vector3d(1.0, 2.0, 0.0), {PlanarGoalTerm::PositionError::Distance, 0.05, 0.1});
+  const PlanarGoalTerm term(Eigen::Vector3d(1.0, 2.0, 0.0),
+                            {PlanarGoalTerm::PositionError::Distance, 0.05, 0.1});
   TermValue v;
   term.evaluate(Eigen::Vector3d(1.0, 2.0, 0.3), MatrixXd::Identity(3, 3), v.output(2, 3, true));
   EXPECT_EQ(v.value[0], 0.0);

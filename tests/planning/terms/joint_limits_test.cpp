@@ -40,8 +40,9 @@ TrajectoryParameters randomTrajectory(int n, int vias, unsigned seed) {
 
 TEST(JointLimitsTerm, RowsFollowTheProblemsOrderAndNames) {
   const JointLimitsTerm t(2, {{-1, 1}, {-2, 2}}, {}, {{-5, 6}, {-7, 8}});
-  EXPECT_EQ(t.rows().names, (std::vector<std::string>{"q_max1", "q_min1", "q_max2", "q_min2", "qdd_max1", "qdd_min1",
-                                                       "qdd_max2", "qdd_min2"}));
+  EXPECT_EQ(t.rows().names,
+            (std::vector<std::string>{"q_max1", "q_min1", "q_max2", "q_min2", "qdd_max1",
+                                      "qdd_min1", "qdd_max2", "qdd_min2"}));
   EXPECT_EQ(t.rows().upper[0], 1.0);
   EXPECT_EQ(t.rows().lower[0], -kInfinity);
   EXPECT_EQ(t.rows().lower[1], -1.0);
@@ -63,23 +64,29 @@ TEST(JointLimitsTerm, RejectsLimitsOfTheWrongSizeOrOrder) {
   const std::vector<JointExtrema> one(1);
   TermValue v;
   EXPECT_THROW(t.evaluate(one, v.output(4, 0, false)), std::invalid_argument);
-  const std::vector<JointExtrema> extrema = QuarticQuinticTrajectory(randomTrajectory(2, 1, 3)).jointExtrema();
-  EXPECT_THROW(t.evaluate(extrema, MatrixXd::Zero(8, 3), v.output(4, 4, true)), std::invalid_argument);
-  EXPECT_THROW(t.evaluate(extrema, MatrixXd::Zero(7, 4), v.output(4, 4, true)), std::invalid_argument);
+  const std::vector<JointExtrema> extrema =
+      QuarticQuinticTrajectory(randomTrajectory(2, 1, 3)).jointExtrema();
+  EXPECT_THROW(t.evaluate(extrema, MatrixXd::Zero(8, 3), v.output(4, 4, true)),
+               std::invalid_argument);
+  EXPECT_THROW(t.evaluate(extrema, MatrixXd::Zero(7, 4), v.output(4, 4, true)),
+               std::invalid_argument);
 }
 
 // FlexibleArmProblem::evaluateConstraints' joint-limit rows, transcribed: row values, and their
 // gradients over the sensitivity columns (qᵀ P, P = ∂p/∂σ) scattered into the variables.
-void armJointRows(const std::vector<JointExtrema>& extrema, const std::vector<const Limits*>& limits, const MatrixXd& P,
-                  const std::vector<int>& sensitivity_variables, int n, VectorXd& g_out, MatrixXd& J_out) {
+void armJointRows(const std::vector<JointExtrema>& extrema,
+                  const std::vector<const Limits*>& limits, const MatrixXd& P,
+                  const std::vector<int>& sensitivity_variables, int n, VectorXd& g_out,
+                  MatrixXd& J_out) {
   int g = 0;
   const auto put = [&](double v, const Eigen::RowVectorXd& by_column) {
     g_out[g] = v;
-    for (Eigen::Index c = 0; c < by_column.size(); ++c) J_out(g, sensitivity_variables[static_cast<std::size_t>(c)]) += by_column[c];
+    for (Eigen::Index c = 0; c < by_column.size(); ++c)
+      J_out(g, sensitivity_variables[static_cast<std::size_t>(c)]) += by_column[c];
     ++g;
   };
-  const TrajectoryQuantityExtrema JointExtrema::* members[] = {&JointExtrema::position, &JointExtrema::velocity,
-                                                               &JointExtrema::acceleration};
+  const TrajectoryQuantityExtrema JointExtrema::*members[] = {
+      &JointExtrema::position, &JointExtrema::velocity, &JointExtrema::acceleration};
   for (int i = 0; i < 3; ++i) {
     if (limits[static_cast<std::size_t>(i)]->empty()) continue;
     for (int j = 0; j < n; ++j) {
@@ -100,9 +107,11 @@ TEST(JointLimitsTerm, ReproducesTheArmProblemBitForBit) {
     std::mt19937 rng(5);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     const int Ns = 2 * n * vias + 1 + 2;  // some sensitivity columns, a few more variables
-    const MatrixXd P = MatrixXd::NullaryExpr(trajectory.parameterCount(), Ns, [&] { return u(rng); });
+    const MatrixXd P =
+        MatrixXd::NullaryExpr(trajectory.parameterCount(), Ns, [&] { return u(rng); });
     std::vector<int> sensitivity_variables;
-    for (int c = 0; c < Ns; ++c) sensitivity_variables.push_back(c + (c >= 1 ? 1 : 0));  // variable 1 is not one
+    for (int c = 0; c < Ns; ++c)
+      sensitivity_variables.push_back(c + (c >= 1 ? 1 : 0));  // variable 1 is not one
     const int nx = Ns + 1;
     const JointLimitsTerm term(n, q, none, qdd);
 
@@ -122,7 +131,8 @@ TEST(JointLimitsTerm, ReproducesTheArmProblemBitForBit) {
 
 TEST(JointLimitsTerm, ValuesEqualTheDiffDriveProblemsRows) {
   // DiffDriveProblem::evaluate writes e.max.value, e.min.value per wheel and limited quantity.
-  const std::vector<JointExtrema> extrema = QuarticQuinticTrajectory(randomTrajectory(2, 2, 77)).jointExtrema();
+  const std::vector<JointExtrema> extrema =
+      QuarticQuinticTrajectory(randomTrajectory(2, 2, 77)).jointExtrema();
   const JointLimitsTerm term(2, {}, {{-4, 4}, {-4, 4}}, {{-20, 20}, {-20, 20}});
   TermValue v;
   term.evaluate(extrema, v.output(term.size(), 0, false));

@@ -55,7 +55,8 @@ struct ArmData {
   }
   // scatter() of the arm problem.
   void scatter(const Eigen::RowVectorXd& by_column, MatrixXd& J, int row) const {
-    for (Eigen::Index c = 0; c < by_column.size(); ++c) J(row, sensitivity_variables[static_cast<std::size_t>(c)]) += by_column[c];
+    for (Eigen::Index c = 0; c < by_column.size(); ++c)
+      J(row, sensitivity_variables[static_cast<std::size_t>(c)]) += by_column[c];
   }
 };
 
@@ -98,7 +99,8 @@ TEST(PeakAbsTerm, EmptyGridGivesZeroAndFirstArgmaxWinsTies) {
   const std::vector<double> times{0.0, 1.0, 2.0};
   MatrixXd v(1, 3);
   v << -2.0, 2.0, 1.0;
-  const std::vector<MatrixXd> J{MatrixXd::Constant(1, 1, 1.0), MatrixXd::Constant(1, 1, 2.0), MatrixXd::Constant(1, 1, 3.0)};
+  const std::vector<MatrixXd> J{MatrixXd::Constant(1, 1, 1.0), MatrixXd::Constant(1, 1, 2.0),
+                                MatrixXd::Constant(1, 1, 3.0)};
   const PeakAbsTerm term("p", {kInfinity});
   TermValue out;
   const std::vector<Eigen::Index> all{0, 1, 2}, none;
@@ -109,7 +111,8 @@ TEST(PeakAbsTerm, EmptyGridGivesZeroAndFirstArgmaxWinsTies) {
   EXPECT_EQ(out.value[0], 0.0);
   EXPECT_EQ(out.jacobian(0, 0), 0.0);
   const std::vector<Eigen::Index> outside{3};
-  EXPECT_THROW(term.evaluate(SampledSignal(times, viewOf(v), J), outside, out.output(1, 1, true)), std::invalid_argument);
+  EXPECT_THROW(term.evaluate(SampledSignal(times, viewOf(v), J), outside, out.output(1, 1, true)),
+               std::invalid_argument);
 }
 
 TEST(SampleBoundsTerm, ReproducesTheArmProblemsEpigraphTorqueRowsBitForBit) {
@@ -151,7 +154,8 @@ TEST(NormEpigraphTerm, ReproducesTheArmProblemsTipBoundRowsBitForBit) {
   for (const Eigen::Index k : window) {
     const Eigen::Vector2d d = r.tip.col(k);
     g_ref[row] = scale * (d.squaredNorm() - bound * bound);
-    r.scatter(Eigen::RowVectorXd(2.0 * scale * d.transpose() * r.dtip[static_cast<std::size_t>(k)]), J_ref, row);
+    r.scatter(Eigen::RowVectorXd(2.0 * scale * d.transpose() * r.dtip[static_cast<std::size_t>(k)]),
+              J_ref, row);
     J_ref(row, r.bound_index) = -2.0 * scale * bound;
     ++row;
   }
@@ -177,15 +181,18 @@ struct ArmObjective {
 
 ArmObjective armPeak(const ArmData& r, const std::vector<std::size_t>& window) {
   ArmObjective o;
-  for (std::size_t k : window) o.value = std::max(o.value, r.tip_norm[static_cast<Eigen::Index>(k)]);
+  for (std::size_t k : window)
+    o.value = std::max(o.value, r.tip_norm[static_cast<Eigen::Index>(k)]);
   Eigen::RowVectorXd by_column = Eigen::RowVectorXd::Zero(r.Ns);
   const auto slope = [&](std::size_t k) {
-    return Eigen::RowVectorXd(2.0 * r.tip.col(static_cast<Eigen::Index>(k)).transpose() * r.dtip[k]);
+    return Eigen::RowVectorXd(2.0 * r.tip.col(static_cast<Eigen::Index>(k)).transpose() *
+                              r.dtip[k]);
   };
   if (!window.empty()) {
     std::size_t peak = window.front();
     for (std::size_t k : window) {
-      if (r.tip_norm[static_cast<Eigen::Index>(k)] > r.tip_norm[static_cast<Eigen::Index>(peak)]) peak = k;
+      if (r.tip_norm[static_cast<Eigen::Index>(k)] > r.tip_norm[static_cast<Eigen::Index>(peak)])
+        peak = k;
     }
     const double d = r.tip_norm[static_cast<Eigen::Index>(peak)];
     if (d > 0.0) by_column = slope(peak) / (2.0 * d);
@@ -208,7 +215,8 @@ ArmObjective armRms(const ArmData& r, const std::vector<std::size_t>& window) {
   Eigen::RowVectorXd by_column = Eigen::RowVectorXd::Zero(r.Ns);
   if (!window.empty() && o.value > 0.0) {
     for (std::size_t k : window) {
-      by_column += Eigen::RowVectorXd(2.0 * r.tip.col(static_cast<Eigen::Index>(k)).transpose() * r.dtip[k]);
+      by_column +=
+          Eigen::RowVectorXd(2.0 * r.tip.col(static_cast<Eigen::Index>(k)).transpose() * r.dtip[k]);
     }
     by_column /= 2.0 * static_cast<double>(window.size()) * o.value;
   }
@@ -219,13 +227,16 @@ ArmObjective armRms(const ArmData& r, const std::vector<std::size_t>& window) {
 }
 
 template <class Term>
-ArmObjective termObjective(const Term& term, const ArmData& r, const std::vector<Eigen::Index>& window) {
+ArmObjective termObjective(const Term& term, const ArmData& r,
+                           const std::vector<Eigen::Index>& window) {
   ArmObjective o;
   MatrixXd by_column(1, r.Ns), J = MatrixXd::Zero(1, r.nx);
-  term.evaluate(SampledSignal(r.times, viewOf(r.tip), r.dtip), window, objectiveOutput(o.value, nullptr));
+  term.evaluate(SampledSignal(r.times, viewOf(r.tip), r.dtip), window,
+                objectiveOutput(o.value, nullptr));
   double again = 0.0;
   Eigen::VectorXd column_gradient(r.Ns);
-  term.evaluate(SampledSignal(r.times, viewOf(r.tip), r.dtip), window, objectiveOutput(again, &column_gradient));
+  term.evaluate(SampledSignal(r.times, viewOf(r.tip), r.dtip), window,
+                objectiveOutput(again, &column_gradient));
   EXPECT_EQ(again, o.value);
   scatterColumns(column_gradient.transpose(), r.sensitivity_variables, J);
   o.gradient = J.row(0).transpose();
@@ -238,7 +249,8 @@ TEST(NormPeakTerm, ReproducesTheArmProblemsPeakObjectiveBitForBit) {
     for (const auto& [t0, t1] : {std::pair{0.0, 0.4}, {0.1, 0.25}, {0.5, 0.6}}) {
       const std::vector<Eigen::Index> window = samplesInWindow(r.times, t0, t1);
       const std::vector<std::size_t> arm_window(window.begin(), window.end());
-      const ArmObjective ref = armPeak(r, arm_window), mine = termObjective(NormPeakTerm("peak"), r, window);
+      const ArmObjective ref = armPeak(r, arm_window),
+                         mine = termObjective(NormPeakTerm("peak"), r, window);
       EXPECT_EQ(std::bit_cast<std::uint64_t>(mine.value), std::bit_cast<std::uint64_t>(ref.value));
       expectBitwiseEqual(mine.gradient, ref.gradient);
     }
@@ -251,7 +263,8 @@ TEST(NormRmsTerm, ReproducesTheArmProblemsRmsObjectiveBitForBit) {
     for (const auto& [t0, t1] : {std::pair{0.0, 0.4}, {0.1, 0.25}, {0.5, 0.6}}) {
       const std::vector<Eigen::Index> window = samplesInWindow(r.times, t0, t1);
       const std::vector<std::size_t> arm_window(window.begin(), window.end());
-      const ArmObjective ref = armRms(r, arm_window), mine = termObjective(NormRmsTerm("rms"), r, window);
+      const ArmObjective ref = armRms(r, arm_window),
+                         mine = termObjective(NormRmsTerm("rms"), r, window);
       EXPECT_EQ(std::bit_cast<std::uint64_t>(mine.value), std::bit_cast<std::uint64_t>(ref.value));
       expectBitwiseEqual(mine.gradient, ref.gradient);
     }
@@ -262,13 +275,15 @@ TEST(NormEpigraphTerm, SmallestFeasibleBoundIsTheDirectPeak) {
   const ArmData r(9);
   const std::vector<Eigen::Index> window = samplesInWindow(r.times, 0.0, 0.4);
   double peak = 0.0;
-  NormPeakTerm("peak").evaluate(SampledSignal(r.times, viewOf(r.tip)), window, objectiveOutput(peak, nullptr));
+  NormPeakTerm("peak").evaluate(SampledSignal(r.times, viewOf(r.tip)), window,
+                                objectiveOutput(peak, nullptr));
   const NormEpigraphTerm term("tip_bound", window, r.times, 100.0, 0);
   TermValue v;
   term.evaluate(SampledSignal(r.times, viewOf(r.tip)), peak, v.output(term.size(), 0, false));
   EXPECT_LE(v.value.maxCoeff(), 1e-18);
   EXPECT_GT(v.value.maxCoeff(), -1e-18);  // the peak's own row is zero
-  term.evaluate(SampledSignal(r.times, viewOf(r.tip)), 0.999 * peak, v.output(term.size(), 0, false));
+  term.evaluate(SampledSignal(r.times, viewOf(r.tip)), 0.999 * peak,
+                v.output(term.size(), 0, false));
   EXPECT_GT(v.value.maxCoeff(), 0.0);
 }
 
@@ -282,7 +297,8 @@ TEST(PeakTerms, RejectBadConstructionAndInputs) {
   const std::vector<MatrixXd> J(2, MatrixXd::Zero(2, 3));
   const NormEpigraphTerm term("tip", {0, 1}, times, 1.0, 2);
   TermValue out;
-  EXPECT_THROW(term.evaluate(SampledSignal(times, viewOf(v), J), 0.1, out.output(2, 2, true)), std::invalid_argument);
+  EXPECT_THROW(term.evaluate(SampledSignal(times, viewOf(v), J), 0.1, out.output(2, 2, true)),
+               std::invalid_argument);
   EXPECT_NO_THROW(term.evaluate(SampledSignal(times, viewOf(v), J), 0.1, out.output(2, 3, true)));
   const PeakAbsTerm peak("p", {1.0});
   const std::vector<Eigen::Index> all{0, 1};

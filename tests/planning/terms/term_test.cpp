@@ -119,6 +119,8 @@ TEST(SampleJacobians, PerSampleAndStackedLayoutsAgree) {
   const SampleJacobians a(per_sample), b(viewOf(stacked), 2), c(fixed), none;
   EXPECT_TRUE(none.empty());
   EXPECT_EQ(none.samples(), 0);
+  EXPECT_THROW(SampleJacobians(viewOf(stacked), 4),
+               std::invalid_argument);  // 6 rows, not whole samples
   for (const SampleJacobians* s : {&a, &b, &c}) {
     ASSERT_EQ(s->samples(), 3);
     for (int k = 0; k < 3; ++k) EXPECT_EQ(s->at(k), per_sample[static_cast<std::size_t>(k)]);
@@ -146,7 +148,8 @@ TEST(SampledSignal, CheckNamesTheTermAndTheMismatch) {
   const SampledSignal no_jacobians(times, viewOf(values));
   EXPECT_THROW(no_jacobians.check("peak", 2, true, 5), std::invalid_argument);
   const std::vector<double> two_times{0.0, 0.1};
-  EXPECT_THROW(SampledSignal(two_times, viewOf(values)).check("peak", 2, false, 0), std::invalid_argument);
+  EXPECT_THROW(SampledSignal(two_times, viewOf(values)).check("peak", 2, false, 0),
+               std::invalid_argument);
 }
 
 // The grids as FlexibleArmProblem::constraintGridSamples and DiffDriveProblem::values build them.
@@ -168,7 +171,8 @@ std::vector<Eigen::Index> diffDriveGrid(Eigen::Index K, double constraint_dt, do
 
 TEST(ConstraintGrid, EqualsBothProblemsGrids) {
   for (const Eigen::Index count : {0, 1, 2, 7, 100, 101}) {
-    for (const auto& [c, o] : {std::pair{0.01, 0.01}, {0.05, 0.01}, {0.02, 0.005}, {0.001, 0.01}, {0.033, 0.01}}) {
+    for (const auto& [c, o] :
+         {std::pair{0.01, 0.01}, {0.05, 0.01}, {0.02, 0.005}, {0.001, 0.01}, {0.033, 0.01}}) {
       EXPECT_EQ(constraintGrid(count, c, o), armGrid(count, c, o));
       EXPECT_EQ(constraintGrid(count, c, o), diffDriveGrid(count, c, o));
     }

@@ -85,7 +85,8 @@ constexpr int kPoints = 20;           // random points per term
 // ones zero).
 class SineSignal {
  public:
-  SineSignal(int channels, int samples, int uses, int columns, unsigned seed, double amplitude = 1.0)
+  SineSignal(int channels, int samples, int uses, int columns, unsigned seed,
+             double amplitude = 1.0)
       : c_(channels), K_(samples), columns_(columns), amplitude_(amplitude) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> u(-1.0, 1.0), step(0.05, 0.15);
@@ -124,14 +125,30 @@ class SineSignal {
   MatrixXd offsets_;
 };
 
-// A signal's storage at one x, and its view.
+// A signal's storage at one x, and its view: per-sample Jacobians, or (stacked) one (K c) x n
+// matrix.
 struct SignalValues {
   MatrixXd values;
   std::vector<MatrixXd> jacobians;
+  bool stacked = false;
+  MatrixXd stacked_jacobians;
 };
 
 SampledSignal view(const SineSignal& s, const SignalValues& v) {
+  if (v.stacked)
+    return SampledSignal(s.times(), viewOf(v.values),
+                         SampleJacobians(viewOf(v.stacked_jacobians), s.channels()));
   return SampledSignal(s.times(), viewOf(v.values), v.jacobians);
+}
+
+void stack(SignalValues& v) {
+  if (!v.stacked || v.jacobians.empty()) return;
+  const Eigen::Index c = v.jacobians.front().rows();
+  v.stacked_jacobians.resize(c * static_cast<Eigen::Index>(v.jacobians.size()),
+                             v.jacobians.front().cols());
+  for (std::size_t k = 0; k < v.jacobians.size(); ++k) {
+    v.stacked_jacobians.middleRows(c * static_cast<Eigen::Index>(k), c) = v.jacobians[k];
+  }
 }
 
 Matrix3d rotZ(double a) { return Eigen::AngleAxisd(a, Vector3d::UnitZ()).toRotationMatrix(); }
@@ -159,7 +176,8 @@ class MovingPose {
     pose.rotation = rotZ(e[0]) * rotY(e[1]) * rotX(e[2]);
     jacobian.resize(6, A_.cols());
     jacobian.topRows(3) = 0.5 * phase.array().cos().matrix().asDiagonal() * A_;
-    const MatrixXd de = spread_ * angle_phase.array().cos().matrix().asDiagonal() * C_;  // ∂(α, β, γ)/∂x
+    const MatrixXd de =
+        spread_ * angle_phase.array().cos().matrix().asDiagonal() * C_;  // ∂(α, β, γ)/∂x
     const Vector3d axis_a = Vector3d::UnitZ(), axis_b = rotZ(e[0]) * Vector3d::UnitY(),
                    axis_c = rotZ(e[0]) * rotY(e[1]) * Vector3d::UnitX();
     jacobian.bottomRows(3) = axis_a * de.row(0) + axis_b * de.row(1) + axis_c * de.row(2);
@@ -190,7 +208,7 @@ struct MovingTrajectory {
   TrajectoryParameters at(const VectorXd& x) const { return layout.unpack(p0 + B * x, q0); }
 };
 
-// ---- the factory ---------------------------------------------------------------------------------
+// ---- the factory --------------------------------------------------------------------------------
 
 struct HandCheck {
   std::string what;
@@ -253,7 +271,9 @@ TermCase jointLimitsCase() {
   // The extrema carry round-off of a few 1e-14 (roots refined by bisection, values up to ~10):
   // a larger step keeps that noise out of the differences.
   c.step = 1e-6;
-  c.prepare = [=](const VectorXd& x) { QuarticQuinticTrajectory(traj->at(x)).jointExtrema(*extrema); };
+  c.prepare = [=](const VectorXd& x) {
+    QuarticQuinticTrajectory(traj->at(x)).jointExtrema(*extrema);
+  };
   c.run = [=](TermOutput out) {
     if (out.withJacobian()) {
       term->evaluate(*extrema, traj->B, out);
@@ -280,12 +300,17 @@ TermCase jointLimitsCase() {
 
 // The common shape of the sampled-signal cases: one SineSignal, the term called on its view.
 template <class Run>
-TermCase signalCase(const TermRows& rows, int n, std::shared_ptr<SineSignal> signal, Run run) {
+TermCase signalCase(const TermRows& rows, int n, std::shared_ptr<SineSignal> signal, Run run,
+                    bool stacked = false) {
   auto values = std::make_shared<SignalValues>();
+  values->stacked = stacked;
   TermCase c;
   c.rows = rows;
   c.n = n;
-  c.prepare = [=](const VectorXd& x) { signal->evaluate(x, values->values, values->jacobians); };
+  c.prepare = [=](const VectorXd& x) {
+    signal->evaluate(x, values->values, values->jacobians);
+    stack(*values);
+  };
   c.run = [=](TermOutput out) { run(view(*signal, *values), out); };
   return c;
 }
@@ -309,7 +334,9 @@ TermCase peakAbsCase() {
   auto signal = std::make_shared<SineSignal>(3, 15, 6, 6, 21);
   const std::vector<Eigen::Index> grid = constraintGrid(15, 0.02, 0.01);
   auto term = std::make_shared<PeakAbsTerm>("tau_peak", std::vector<double>{1.0, 2.0, kInfinity});
-  TermCase c = signalCase(term->rows(), 6, signal, [=](const SampledSignal& s, TermOutput out) { term->evaluate(s, grid, out); });
+  TermCase c = signalCase(term->rows(), 6, signal, [=](const SampledSignal& s, TermOutput out) {
+    term->evaluate(s, grid, out);
+  });
   c.kink = [=](const VectorXd& x) {
     const MatrixXd v = valuesAt(*signal, x);
     double gap = kInfinity;
@@ -335,11 +362,14 @@ TermCase peakAbsCase() {
   return c;
 }
 
+// The Jacobians come stacked, (K c) x n.
 TermCase sampleBoundsCase() {
   auto signal = std::make_shared<SineSignal>(2, 10, 6, 6, 22);
-  auto term = std::make_shared<SampleBoundsTerm>("tau", std::vector<double>{1.5, 3.0},
-                                                 std::vector<Eigen::Index>{1, 4, 9}, signal->times());
-  TermCase c = signalCase(term->rows(), 6, signal, [=](const SampledSignal& s, TermOutput out) { term->evaluate(s, out); });
+  auto term = std::make_shared<SampleBoundsTerm>(
+      "tau", std::vector<double>{1.5, 3.0}, std::vector<Eigen::Index>{1, 4, 9}, signal->times());
+  TermCase c = signalCase(
+      term->rows(), 6, signal,
+      [=](const SampledSignal& s, TermOutput out) { term->evaluate(s, out); }, true);
   c.hand = [] {
     const std::vector<double> times{0.0, 0.25, 0.5};
     FixedSignal f{times, MatrixXd(2, 3), std::vector<MatrixXd>(3, MatrixXd::Zero(2, 1))};
@@ -347,7 +377,8 @@ TermCase sampleBoundsCase() {
     const SampleBoundsTerm t("tau", {1.0, 1.0}, {2}, times);
     TermValue v;
     t.evaluate(f.signal(), v.output(2, 1, false));
-    return std::vector<HandCheck>{{"tau1@0.5", v.value[0], 3.0, 0.0}, {"tau2@0.5", v.value[1], 6.0, 0.0}};
+    return std::vector<HandCheck>{{"tau1@0.5", v.value[0], 3.0, 0.0},
+                                  {"tau2@0.5", v.value[1], 6.0, 0.0}};
   };
   return c;
 }
@@ -357,7 +388,9 @@ TermCase normPeakCase(int channels) {
   std::vector<Eigen::Index> window;
   for (Eigen::Index k = 2; k <= 10; ++k) window.push_back(k);
   auto term = std::make_shared<NormPeakTerm>("peak_tip_deflection");
-  TermCase c = signalCase(term->rows(), 6, signal, [=](const SampledSignal& s, TermOutput out) { term->evaluate(s, window, out); });
+  TermCase c = signalCase(term->rows(), 6, signal, [=](const SampledSignal& s, TermOutput out) {
+    term->evaluate(s, window, out);
+  });
   c.kink = [=](const VectorXd& x) {
     const MatrixXd v = valuesAt(*signal, x);
     std::vector<double> norms;
@@ -381,7 +414,9 @@ TermCase normRmsCase() {
   auto signal = std::make_shared<SineSignal>(2, 9, 6, 6, 26);
   std::vector<Eigen::Index> window{0, 1, 2, 3, 4, 5, 6, 7, 8};
   auto term = std::make_shared<NormRmsTerm>("rms_tip_deflection");
-  TermCase c = signalCase(term->rows(), 6, signal, [=](const SampledSignal& s, TermOutput out) { term->evaluate(s, window, out); });
+  TermCase c = signalCase(term->rows(), 6, signal, [=](const SampledSignal& s, TermOutput out) {
+    term->evaluate(s, window, out);
+  });
   c.hand = [] {
     FixedSignal f{{0.0, 1.0}, MatrixXd::Zero(2, 2), std::vector<MatrixXd>(2, MatrixXd::Zero(2, 1))};
     f.values.col(0) << 3, 4;
@@ -397,8 +432,8 @@ TermCase normRmsCase() {
 // s = x[6]; with narrow = true the signal's Jacobians have 6 columns (s beyond them), else 7.
 TermCase normEpigraphCase(int channels, bool narrow) {
   auto signal = std::make_shared<SineSignal>(channels, 10, 6, narrow ? 6 : 7, 27 + channels, 0.3);
-  auto term = std::make_shared<NormEpigraphTerm>("tip_bound", std::vector<Eigen::Index>{0, 3, 5, 8}, signal->times(),
-                                                 0.7, 6);
+  auto term = std::make_shared<NormEpigraphTerm>("tip_bound", std::vector<Eigen::Index>{0, 3, 5, 8},
+                                                 signal->times(), 0.7, 6);
   auto values = std::make_shared<SignalValues>();
   auto s = std::make_shared<double>(0.0);
   TermCase c;
@@ -416,7 +451,8 @@ TermCase normEpigraphCase(int channels, bool narrow) {
     const NormEpigraphTerm t("tip_bound", {0}, times, 0.5, 1);
     TermValue v;
     t.evaluate(f.signal(), 2.0, v.output(1, 2, true));
-    return std::vector<HandCheck>{{"0.5 (25 - 4)", v.value[0], 10.5, 0.0}, {"∂/∂s = -2 0.5 2", v.jacobian(0, 1), -2.0, 0.0}};
+    return std::vector<HandCheck>{{"0.5 (25 - 4)", v.value[0], 10.5, 0.0},
+                                  {"∂/∂s = -2 0.5 2", v.jacobian(0, 1), -2.0, 0.0}};
   };
   return c;
 }
@@ -425,7 +461,9 @@ TermCase energyCase(bool whole) {
   auto signal = std::make_shared<SineSignal>(3, 12, 6, 6, 31);
   const double end = whole ? kInfinity : signal->times()[7];
   auto term = std::make_shared<EnergyTerm>();
-  TermCase c = signalCase(term->rows(), 6, signal, [=](const SampledSignal& s, TermOutput out) { term->evaluate(s, end, out); });
+  TermCase c = signalCase(
+      term->rows(), 6, signal,
+      [=](const SampledSignal& s, TermOutput out) { term->evaluate(s, end, out); }, whole);
   c.hand = [] {
     // τ = t on 0, 0.5, 1: trapezoid of t² = 0.5 (0 + 0.25) 0.5 + 0.5 (0.25 + 1) 0.5 = 0.375.
     FixedSignal f{{0.0, 0.5, 1.0}, MatrixXd(1, 3), std::vector<MatrixXd>(3, MatrixXd::Zero(1, 1))};
@@ -444,8 +482,12 @@ TermCase absIntegralCase() {
   auto signal = std::make_shared<SineSignal>(2, 12, 6, 6, 32);
   const double end = signal->times()[9];
   auto term = std::make_shared<AbsIntegralTerm>("path_length");
-  TermCase c = signalCase(term->rows(), 6, signal, [=](const SampledSignal& s, TermOutput out) { term->evaluate(s, end, out); });
-  c.kink = [=](const VectorXd& x) { return valuesAt(*signal, x).leftCols(10).cwiseAbs().minCoeff(); };
+  TermCase c = signalCase(term->rows(), 6, signal, [=](const SampledSignal& s, TermOutput out) {
+    term->evaluate(s, end, out);
+  });
+  c.kink = [=](const VectorXd& x) {
+    return valuesAt(*signal, x).leftCols(10).cwiseAbs().minCoeff();
+  };
   c.hand = [] {
     FixedSignal f{{0.0, 1.0, 2.0}, MatrixXd(1, 3), std::vector<MatrixXd>(3, MatrixXd::Zero(1, 1))};
     f.values << 1.0, -1.0, 2.0;
@@ -458,7 +500,8 @@ TermCase absIntegralCase() {
 }
 
 TermCase absolutePowerCase() {
-  auto tau = std::make_shared<SineSignal>(3, 12, 6, 6, 33), qd = std::make_shared<SineSignal>(3, 12, 6, 6, 34);
+  auto tau = std::make_shared<SineSignal>(3, 12, 6, 6, 33),
+       qd = std::make_shared<SineSignal>(3, 12, 6, 6, 34);
   auto term = std::make_shared<AbsolutePowerTerm>();
   auto tv = std::make_shared<SignalValues>(), qv = std::make_shared<SignalValues>();
   TermCase c;
@@ -469,7 +512,9 @@ TermCase absolutePowerCase() {
     qd->evaluate(x, qv->values, qv->jacobians);
   };
   c.run = [=](TermOutput out) { term->evaluate(view(*tau, *tv), view(*tau, *qv), kInfinity, out); };
-  c.kink = [=](const VectorXd& x) { return valuesAt(*tau, x).cwiseProduct(valuesAt(*qd, x)).cwiseAbs().minCoeff(); };
+  c.kink = [=](const VectorXd& x) {
+    return valuesAt(*tau, x).cwiseProduct(valuesAt(*qd, x)).cwiseAbs().minCoeff();
+  };
   c.hand = [] {
     const std::vector<double> times{0.0, 2.0};
     FixedSignal t{times, MatrixXd(1, 2), std::vector<MatrixXd>(2, MatrixXd::Zero(1, 1))}, w = t;
@@ -483,7 +528,8 @@ TermCase absolutePowerCase() {
 }
 
 TermCase durationCase(bool fixed) {
-  auto term = std::make_shared<DurationTerm>(fixed ? DurationTerm::fixed({1.0, 2.5}) : DurationTerm({1, 3, 4}));
+  auto term = std::make_shared<DurationTerm>(fixed ? DurationTerm::fixed({1.0, 2.5})
+                                                   : DurationTerm({1, 3, 4}));
   auto x = std::make_shared<VectorXd>();
   TermCase c;
   c.rows = term->rows();
@@ -494,7 +540,8 @@ TermCase durationCase(bool fixed) {
     VectorXd at(6);
     at << 0.0, 0.5, 0.0, 1.25, 2.0, 0.0;
     TermValue v;
-    (fixed ? DurationTerm::fixed({1.0, 2.5}) : DurationTerm({1, 3, 4})).evaluate(at, v.output(1, 6, true));
+    (fixed ? DurationTerm::fixed({1.0, 2.5}) : DurationTerm({1, 3, 4}))
+        .evaluate(at, v.output(1, 6, true));
     return std::vector<HandCheck>{{"duration", v.value[0], fixed ? 3.5 : 3.75, 0.0},
                                   {"∂/∂x3", v.jacobian(0, 3), fixed ? 0.0 : 1.0, 0.0}};
   };
@@ -561,7 +608,8 @@ TermCase goalPoseHalfTurnCase() {
   Pose3 goal;
   MatrixXd J0;
   pose->evaluate(VectorXd::Zero(6), goal, J0);
-  goal.rotation = goal.rotation * Eigen::AngleAxisd(3.05, Vector3d(2, -1, 2) / 3.0).toRotationMatrix();
+  goal.rotation =
+      goal.rotation * Eigen::AngleAxisd(3.05, Vector3d(2, -1, 2) / 3.0).toRotationMatrix();
   auto term = std::make_shared<GoalPoseTerm>(goal, GoalPoseTerm::Options{});
   auto reached = std::make_shared<Pose3>();
   auto J = std::make_shared<MatrixXd>();
@@ -580,7 +628,8 @@ TermCase goalPoseHalfTurnCase() {
     // A half turn about z: |φ| = π along ±z.
     Pose3 at;
     at.rotation = rotZ(pi);
-    const GoalPoseTerm t(Pose3{}, {GoalPoseTerm::PositionError::None, GoalPoseTerm::OrientationError::Angle, 0.0, 0.1});
+    const GoalPoseTerm t(Pose3{}, {GoalPoseTerm::PositionError::None,
+                                   GoalPoseTerm::OrientationError::Angle, 0.0, 0.1});
     TermValue v;
     t.evaluate(at, v.output(1, 0, false));
     return std::vector<HandCheck>{{"goal_angle of a half turn", v.value[0], pi, 1e-15}};
@@ -592,7 +641,8 @@ TermCase planarGoalCase(bool components) {
   auto pose = std::make_shared<SineSignal>(3, 1, 6, 6, 42);
   const Eigen::Vector3d goal(0.2, -0.1, 2.9);
   PlanarGoalTerm::Options options;
-  options.position = components ? PlanarGoalTerm::PositionError::Components : PlanarGoalTerm::PositionError::Distance;
+  options.position = components ? PlanarGoalTerm::PositionError::Components
+                                : PlanarGoalTerm::PositionError::Distance;
   options.position_tolerance = 0.01;
   options.heading_tolerance = 0.02;
   auto term = std::make_shared<PlanarGoalTerm>(goal, options);
@@ -605,13 +655,16 @@ TermCase planarGoalCase(bool components) {
   c.kink = [=](const VectorXd& x) {
     const Eigen::Vector3d p = valuesAt(*pose, x).col(0);
     const double a = p[2] - goal[2];
-    return std::min(pi - std::abs(std::atan2(std::sin(a), std::cos(a))), (p.head<2>() - goal.head<2>()).norm());
+    return std::min(pi - std::abs(std::atan2(std::sin(a), std::cos(a))),
+                    (p.head<2>() - goal.head<2>()).norm());
   };
   c.hand = [] {
-    const PlanarGoalTerm t(Eigen::Vector3d(0.0, 0.0, -pi + 0.1), {PlanarGoalTerm::PositionError::Distance, 1.0, 1.0});
+    const PlanarGoalTerm t(Eigen::Vector3d(0.0, 0.0, -pi + 0.1),
+                           {PlanarGoalTerm::PositionError::Distance, 1.0, 1.0});
     TermValue v;
     t.evaluate(Eigen::Vector3d(3.0, 4.0, pi - 0.1), v.output(2, 0, false));
-    return std::vector<HandCheck>{{"goal_distance", v.value[0], 5.0, 0.0}, {"goal_heading wraps", v.value[1], -0.2, 1e-12}};
+    return std::vector<HandCheck>{{"goal_distance", v.value[0], 5.0, 0.0},
+                                  {"goal_heading wraps", v.value[1], -0.2, 1e-12}};
   };
   return c;
 }
@@ -634,18 +687,21 @@ Vector3d pointOf(const MatrixXd& values, Eigen::Index k) {
   return p;
 }
 
-TermCase clearanceCase(std::vector<Obstacle> obstacles, int channels, ClearanceTerm::Minimum minimum,
-                       const Vector3d& through, unsigned seed) {
+TermCase clearanceCase(std::vector<Obstacle> obstacles, int channels,
+                       ClearanceTerm::Minimum minimum, const Vector3d& through, unsigned seed) {
   auto signal = pointSignal(channels, through, seed);
   const std::vector<Eigen::Index> grid = constraintGrid(12, 0.02, 0.01);
   auto term = std::make_shared<ClearanceTerm>(obstacles, 0.25, 0.05, minimum);
-  TermCase c = signalCase(term->rows(), 6, signal, [=](const SampledSignal& s, TermOutput out) { term->evaluate(s, grid, out); });
+  TermCase c = signalCase(term->rows(), 6, signal, [=](const SampledSignal& s, TermOutput out) {
+    term->evaluate(s, grid, out);
+  });
   c.kink = [=](const VectorXd& x) {
     const MatrixXd v = valuesAt(*signal, x);
     double gap = kInfinity;
     for (const Obstacle& o : obstacles) {
       std::vector<double> d;  // minus the clearance, so that the top gap is the argmin's
-      for (const Eigen::Index k : grid) d.push_back(-signedDistance(o.shape, pointOf(v, k)).distance);
+      for (const Eigen::Index k : grid)
+        d.push_back(-signedDistance(o.shape, pointOf(v, k)).distance);
       gap = std::min(gap, topGap(d));
       const auto at = static_cast<std::size_t>(std::max_element(d.begin(), d.end()) - d.begin());
       for (std::size_t g = at == 0 ? 0 : at - 1; g <= std::min(at + 1, d.size() - 1); ++g) {
@@ -670,24 +726,29 @@ TermCase clearanceCase(std::vector<Obstacle> obstacles, int channels, ClearanceT
     const std::vector<Eigen::Index> both{0, 1}, second{1};
     t.evaluate(f.signal(), both, v.output(3, 1, false));
     t.evaluate(f.signal(), second, far.output(3, 1, false));
-    const double rim0 = std::sqrt(std::pow(std::sqrt(8.0) - 1.0, 2) + 1.0);  // radial sqrt(8) - 1, axial 1
-    return std::vector<HandCheck>{{"sphere: 2 sqrt(3) - 1 - R", v.value[0], 2.0 * std::sqrt(3.0) - 1.0 - 0.3, 1e-15},
-                                  {"box corner: sqrt(3) - R", v.value[1], std::sqrt(3.0) - 0.3, 1e-15},
-                                  {"cylinder rim at sample 0", v.value[2], rim0 - 0.3, 1e-15},
-                                  {"cylinder rim at (3, 4, 5): sqrt(4² + 4²) - R", far.value[2], std::sqrt(32.0) - 0.3, 1e-14}};
+    const double rim0 =
+        std::sqrt(std::pow(std::sqrt(8.0) - 1.0, 2) + 1.0);  // radial sqrt(8) - 1, axial 1
+    return std::vector<HandCheck>{
+        {"sphere: 2 sqrt(3) - 1 - R", v.value[0], 2.0 * std::sqrt(3.0) - 1.0 - 0.3, 1e-15},
+        {"box corner: sqrt(3) - R", v.value[1], std::sqrt(3.0) - 0.3, 1e-15},
+        {"cylinder rim at sample 0", v.value[2], rim0 - 0.3, 1e-15},
+        {"cylinder rim at (3, 4, 5): sqrt(4² + 4²) - R", far.value[2], std::sqrt(32.0) - 0.3,
+         1e-14}};
   };
   return c;
 }
 
 TermCase sampleClearanceCase() {
-  const std::vector<Obstacle> obstacles{{Sphere{Vector3d(0.2, 0.1, 0.0), 0.6}, ""},
-                                        {AlignedBox{Vector3d(-0.3, 0.0, 0.1), Vector3d(0.5, 0.4, 0.3)}, ""},
-                                        {VerticalCylinder{Eigen::Vector2d(0.5, -0.2), 0.4, -0.2, 0.3}, ""},
-                                        {HalfSpace{Vector3d(0.0, 0.6, 0.8), -0.5}, "floor"}};
+  const std::vector<Obstacle> obstacles{
+      {Sphere{Vector3d(0.2, 0.1, 0.0), 0.6}, ""},
+      {AlignedBox{Vector3d(-0.3, 0.0, 0.1), Vector3d(0.5, 0.4, 0.3)}, ""},
+      {VerticalCylinder{Eigen::Vector2d(0.5, -0.2), 0.4, -0.2, 0.3}, ""},
+      {HalfSpace{Vector3d(0.0, 0.6, 0.8), -0.5}, "floor"}};
   auto signal = pointSignal(3, Vector3d(0.0, 0.0, 0.0), 51);
-  auto term = std::make_shared<SampleClearanceTerm>(obstacles, 0.1, 0.0, std::vector<Eigen::Index>{0, 2, 5, 6, 7, 11},
-                                                    signal->times());
-  TermCase c = signalCase(term->rows(), 6, signal, [=](const SampledSignal& s, TermOutput out) { term->evaluate(s, out); });
+  auto term = std::make_shared<SampleClearanceTerm>(
+      obstacles, 0.1, 0.0, std::vector<Eigen::Index>{0, 2, 5, 6, 7, 11}, signal->times());
+  TermCase c = signalCase(term->rows(), 6, signal,
+                          [=](const SampledSignal& s, TermOutput out) { term->evaluate(s, out); });
   c.kink = [=](const VectorXd& x) {
     const MatrixXd v = valuesAt(*signal, x);
     double gap = kInfinity;
@@ -709,7 +770,8 @@ TermCase sampleClearanceCase() {
     t.evaluate(f.signal(), v.output(3, 1, false));
     return std::vector<HandCheck>{{"inside box", v.value[0], -0.5, 0.0},
                                   {"floor", v.value[1], 1.0, 0.0},
-                                  {"infinite cylinder: |(2.5, 4)| - 1", v.value[2], std::sqrt(2.5 * 2.5 + 4.0 * 4.0) - 1.0, 1e-15}};
+                                  {"infinite cylinder: |(2.5, 4)| - 1", v.value[2],
+                                   std::sqrt(2.5 * 2.5 + 4.0 * 4.0) - 1.0, 1e-15}};
   };
   return c;
 }
@@ -736,19 +798,23 @@ const std::map<std::string, Factory>& factories() {
       {"goal_pose_half_turn", [] { return goalPoseHalfTurnCase(); }},
       {"planar_goal_distance", [] { return planarGoalCase(false); }},
       {"planar_goal_components", [] { return planarGoalCase(true); }},
-      {"clearance_sphere", [] {
-         return clearanceCase({{Sphere{Vector3d(0.1, 0.0, 0.1), 0.5}, ""}}, 3, ClearanceTerm::Minimum::Sampled,
-                              Vector3d(0.0, 0.2, 0.0), 61);
+      {"clearance_sphere",
+       [] {
+         return clearanceCase({{Sphere{Vector3d(0.1, 0.0, 0.1), 0.5}, ""}}, 3,
+                              ClearanceTerm::Minimum::Sampled, Vector3d(0.0, 0.2, 0.0), 61);
        }},
-      {"clearance_box", [] {
-         return clearanceCase({{AlignedBox{Vector3d(0.0, 0.1, 0.0), Vector3d(0.6, 0.3, 0.4)}, ""}}, 3,
-                              ClearanceTerm::Minimum::Sampled, Vector3d(0.1, 0.0, 0.0), 62);
+      {"clearance_box",
+       [] {
+         return clearanceCase({{AlignedBox{Vector3d(0.0, 0.1, 0.0), Vector3d(0.6, 0.3, 0.4)}, ""}},
+                              3, ClearanceTerm::Minimum::Sampled, Vector3d(0.1, 0.0, 0.0), 62);
        }},
-      {"clearance_cylinder_refined", [] {
-         return clearanceCase({{VerticalCylinder{Eigen::Vector2d(0.2, 0.1), 0.4, -0.3, 0.2}, ""}}, 3,
-                              ClearanceTerm::Minimum::Refined, Vector3d(0.0, 0.0, 0.0), 63);
+      {"clearance_cylinder_refined",
+       [] {
+         return clearanceCase({{VerticalCylinder{Eigen::Vector2d(0.2, 0.1), 0.4, -0.3, 0.2}, ""}},
+                              3, ClearanceTerm::Minimum::Refined, Vector3d(0.0, 0.0, 0.0), 63);
        }},
-      {"clearance_planar_refined", [] {
+      {"clearance_planar_refined",
+       [] {
          return clearanceCase({{VerticalCylinder{Eigen::Vector2d(0.3, 0.0), 0.3}, ""},
                                {VerticalCylinder{Eigen::Vector2d(-0.6, 0.5), 0.2}, ""},
                                {HalfSpace{Vector3d::UnitX(), -1.0}, "workspace_xmin"},
@@ -766,7 +832,7 @@ std::vector<std::string> caseNames() {
   return names;
 }
 
-// ---- the contract --------------------------------------------------------------------------------
+// ---- the contract -------------------------------------------------------------------------------
 
 class TermContract : public ::testing::TestWithParam<std::string> {
  protected:
@@ -827,12 +893,15 @@ TEST_P(TermContract, JacobianMatchesCentralDifferences) {
       VectorXd xp = x, xm = x;
       xp[j] += term_.step;
       xm[j] -= term_.step;
-      const VectorXd fd = (evaluate(xp, false).value - evaluate(xm, false).value) / (2.0 * term_.step);
+      const VectorXd fd =
+          (evaluate(xp, false).value - evaluate(xm, false).value) / (2.0 * term_.step);
       for (Eigen::Index r = 0; r < fd.size(); ++r) {
-        const double error = std::abs(at.jacobian(r, j) - fd[r]) / std::max(1.0, std::abs(at.jacobian(r, j)));
+        const double error =
+            std::abs(at.jacobian(r, j) - fd[r]) / std::max(1.0, std::abs(at.jacobian(r, j)));
         worst = std::max(worst, error);
-        EXPECT_LE(error, kTolerance) << term_.rows.names[static_cast<std::size_t>(r)] << " / x" << j << ": analytic "
-                                     << at.jacobian(r, j) << ", central difference " << fd[r];
+        EXPECT_LE(error, kTolerance)
+            << term_.rows.names[static_cast<std::size_t>(r)] << " / x" << j << ": analytic "
+            << at.jacobian(r, j) << ", central difference " << fd[r];
       }
     }
     ++checked;

@@ -290,6 +290,8 @@ struct KdlCase {
   SerialChainParams params;
 };
 
+void PrintTo(const KdlCase& test_case, std::ostream* out) { *out << test_case.name; }
+
 class SerialChainAgainstKdl : public ::testing::TestWithParam<KdlCase> {};
 
 TEST_P(SerialChainAgainstKdl, ToolPoseJacobianAndTorquesAgree) {

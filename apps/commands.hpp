@@ -1,5 +1,5 @@
 #pragma once
-// The verbs of the flexplan command (DESIGN.md, "The command"). flexplan.cpp parses the command
+// The verbs of the flexplan command. flexplan.cpp parses the command
 // line into these option structs; each run*() does the work through planning/ and returns the
 // process exit code. Bad input is thrown (UsageError, ProblemFileError, std::invalid_argument)
 // and turned into exit code 2 by main.

@@ -1,4 +1,4 @@
-// flexplan: the command (DESIGN.md, "The command"). Parses the command line with CLI11 and hands
+// flexplan: the command. Parses the command line with CLI11 and hands
 // over to commands.cpp; everything thrown ends here and becomes a message and an exit code:
 //   0 success, 1 ran but not solved / failed, 2 bad input.
 #include <exception>

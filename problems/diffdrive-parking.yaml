@@ -1,9 +1,9 @@
-# Seed 004: a differential two-wheeled mobile robot (Kardoš 2014, written out in
-# ../shared/reference/diffdrive.md) parked pose to pose, from (0, 0, 0) to (2, 1, pi/2), around
+# Seed 004: a differential two-wheeled mobile robot (Kardoš 2014, Lagrangian dynamics in the
+# wheel frame) parked pose to pose, from (0, 0, 0) to (2, 1, pi/2), around
 # two round obstacles placed on the straight line between start and goal.
 #
 # The robot is a ROBOTIS TurtleBot3 Burger (DiffDriveParams::turtlebot3Burger(), its values and
-# sources are documented in dynamics/include/flexplan/dynamics/diff_drive.hpp); the limits are
+# sources are documented in dynamics/diff_drive/diff_drive.hpp); the limits are
 # DiffDriveLimits::turtlebot3Burger(). Joints are the wheel angles: q1 = right, q2 = left.
 #
 # Key reference: docs/problem-files.md. Change any value from the command line with --set,

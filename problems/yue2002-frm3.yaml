@@ -1,13 +1,13 @@
 # Seed case 001: a three-link planar flexible redundant manipulator moved from rest to rest
 # with as little tip vibration as possible.
 #
-# Seed: Yue, Henrich, Xu, Tso, IASTED MIC 2002 (seeds/001_ccb37dcfb28a161f.txt).
+# Seed: Yue, Henrich, Xu, Tso, IASTED MIC 2002.
 #
 # RECONSTRUCTED VALUES. Our copy of the seed paper lost many of its digits. Every value below
 # is either kept from the seed where the number survived, or reconstructed so that it agrees with
 # the digits that did survive and gives plausible dynamics (small deformations, torque limits
 # that can become active within the acceleration limits). The reasoning behind each choice is in
-# the project's seed-case notes (yue2002-frm3.md); the comment on each value says where it comes
+# docs/yue2002-frm3.md; the comment on each value says where it comes
 # from. Treat results from this file as results for this reconstruction, not as the paper's.
 #
 # Key reference: docs/problem-files.md. Change any value from the command line with --set,
@@ -58,7 +58,7 @@ robot:
 
   payload: {mass: 0.10, inertia: 0}  # kg at the endpoint; seed "?0 g", reconstructed as 100 g
 
-# Start posture, at rest, as given in the seed-case notes; the endpoint is near (0.373, 0.510) m.
+# Start posture, at rest, as in docs/yue2002-frm3.md; the endpoint is near (0.373, 0.510) m.
 start:
   q: [0.2, 0.8, 0.6]         # rad
 
@@ -66,7 +66,7 @@ start:
 # one redundant degree of freedom, left to the optimizer. The elbow keeps the start's branch
 # (q2 = 0.8 >= 0 is "up").
 goal:
-  position: [-0.30, 0.50]    # m; as given in the seed-case notes
+  position: [-0.30, 0.50]    # m; as in docs/yue2002-frm3.md
   redundancy: free           # seed: chosen by the optimizer
   elbow: up                  # same branch as the start posture
 

@@ -19,7 +19,7 @@ $fp solve yue2002-frm3 --quiet --optimizer nlopt:LN_COBYLA --set 'optimizer.opti
 $fp solve yue2002-frm3 --quiet --optimizer ga \
   --set 'optimizer.options={population: 24, generations: 25, threads: 2}' --out $out/ga
 
-# The differential-drive parking case (issue 6), one run folder per optimizer.
+# The differential-drive parking case, one run folder per optimizer.
 $fp solve diffdrive-parking --quiet --out results/diffdrive-parking/ipopt
 $fp solve diffdrive-parking --quiet --optimizer nlopt:LD_SLSQP --out results/diffdrive-parking/nlopt_LD_SLSQP
 $fp solve diffdrive-parking --quiet --optimizer ga \

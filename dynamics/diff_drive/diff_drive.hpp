@@ -1,6 +1,6 @@
 #pragma once
-// Differential two-wheeled mobile robot in the joint frame (seed 004, Kardoš 2014;
-// written out in /work/shared/reference/diffdrive.md).
+// Differential two-wheeled mobile robot in the joint frame (Kardoš 2014, Lagrangian dynamics in
+// the wheel frame).
 //
 // Generalized coordinates are the two wheel angles q = (q1, q2): index 0 / wheel 1 = RIGHT,
 // index 1 / wheel 2 = LEFT. The planar pose p = (x, y, θ) of the body centre C follows from

@@ -1,5 +1,5 @@
 #pragma once
-// The run folder (DESIGN.md, "The command"): trajectory.csv, history.csv, summary.json and PNG
+// The run folder: trajectory.csv, history.csv, summary.json and PNG
 // plots, written from a RunRecord (and a SolveResult for solve). Robot-agnostic: everything
 // comes from the record's columns, metrics and drawings.
 //

@@ -22,6 +22,7 @@
 #include <Eigen/Core>
 
 #include "planning/io/problem_spec.hpp"
+#include "planning/nlp/formulation.hpp"
 #include "planning/robots/inspection.hpp"
 
 namespace flexplan {
@@ -31,13 +32,6 @@ namespace schema {
 struct MapSchema;
 class MapReader;
 }  // namespace schema
-
-/// How the chosen solver would like the problem posed (from the solver registry's abilities,
-/// solver_registry.hpp). Problems read this, never optimizer.name.
-struct Formulation {
-  /// objective.form auto poses peak objectives in the smooth epigraph form.
-  bool smooth_peaks = false;
-};
 
 /// What a kind accepts in the rest of the document besides its robot section.
 struct ProblemRules {

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "planning/nlp/nlp.hpp"
-#include "planning/robots/robot_kind.hpp"
+#include "planning/nlp/formulation.hpp"
 
 namespace flexplan {
 

@@ -1,5 +1,5 @@
 #pragma once
-// flexplan compare: several optimizers on one planning problem, on equal terms (DESIGN.md, "The
+// flexplan compare: several optimizers on one planning problem, on equal terms (the "compare" verb of the
 // command"). Every optimizer gets
 //   - its own PlanningProblem built from a copy of the spec whose `optimizer` is that optimizer's
 //     SolverSpec (the objective form may depend on the optimizer, e.g. an epigraph variable for

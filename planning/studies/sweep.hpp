@@ -1,5 +1,5 @@
 #pragma once
-// Parameter sweeps (DESIGN.md, `flexplan sweep`): one problem file solved (or simulated at its
+// Parameter sweeps (`flexplan sweep`): one problem file solved (or simulated at its
 // start point) once per case, a case being one value for each swept key path, applied as a
 // --set override after the base overrides.
 //

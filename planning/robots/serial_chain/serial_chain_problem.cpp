@@ -25,6 +25,10 @@ std::pair<double, double> limitOr(const std::vector<std::pair<double, double>>& 
 double quinticShape(double tau) { return tau * tau * tau * (10 - 15 * tau + 6 * tau * tau); }
 double quinticShapeRate(double tau) { return 30 * tau * tau * (1 - tau) * (1 - tau); }
 
+bool isPrismatic(const SerialChainModel& model, int j) {
+  return model.link(j).type == SerialJointParams::Type::Prismatic;
+}
+
 std::vector<double> torqueBounds(const JointLimits& limits, int n) {
   if (limits.tau.empty()) return std::vector<double>(static_cast<std::size_t>(n), kInfinity);
   return limits.tau;
@@ -70,13 +74,13 @@ void SerialChainProblem::buildVariables() {
     for (int j = 0; j < n; ++j) {
       const double dq = s.goal.q[j] - s.start_q[j];
       const auto [lo, hi] = limitOr(s.limits.q, j, {-kInfinity, kInfinity});
-      variables_.push_back({"via" + std::to_string(k + 1) + "." + joint("q", j), "rad or m",
+      variables_.push_back({"via" + std::to_string(k + 1) + "." + joint("q", j), isPrismatic(model_, j) ? "m" : "rad",
                             "via point position", lo, hi, s.start_q[j] + quinticShape(tau) * dq});
     }
     for (int j = 0; j < n; ++j) {
       const double dq = s.goal.q[j] - s.start_q[j];
       const auto [lo, hi] = limitOr(s.limits.qd, j, {-kInfinity, kInfinity});
-      variables_.push_back({"via" + std::to_string(k + 1) + "." + joint("qd", j), "rad/s or m/s",
+      variables_.push_back({"via" + std::to_string(k + 1) + "." + joint("qd", j), isPrismatic(model_, j) ? "m/s" : "rad/s",
                             "via point velocity", lo, hi, quinticShapeRate(tau) * dq / total});
     }
   }

@@ -516,7 +516,7 @@ TEST(ProblemFile, HashIsStableAndChangesWithAnOverride) {
 }
 
 // --------------------------------------------------------------------------------------------
-// Differential drive (issue 6).
+// Differential drive.
 
 const std::string kDiffDriveFile = std::string(FLEXPLAN_TEST_PROBLEMS) + "/diffdrive-parking.yaml";
 

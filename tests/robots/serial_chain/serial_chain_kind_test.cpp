@@ -1,0 +1,145 @@
+// The serial_chain robot kind on the planning side: its robot section, inverse kinematics, the
+// inspection verbs and the point-to-point problem of problems/puma-point-to-point.yaml.
+#include "planning/robots/serial_chain/serial_chain_kind.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <random>
+#include <string>
+
+#include "planning/io/problem_file.hpp"
+#include "planning/robots/planning_problem.hpp"
+#include "planning/robots/serial_chain/serial_chain_problem.hpp"
+#include "planning/trajectory/pose.hpp"
+
+namespace flexplan {
+namespace {
+
+using ::testing::HasSubstr;
+
+const std::string kPuma = std::string(FLEXPLAN_TEST_PROBLEMS) + "/puma-point-to-point.yaml";
+
+ProblemFileError loadError(const std::vector<std::string>& sets) {
+  try {
+    loadProblemFile(kPuma, sets);
+  } catch (const ProblemFileError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "no error";
+  return ProblemFileError("", 0, 0, "", "");
+}
+
+TEST(SerialChainKind, ReadsTheDhTableOfTheProblemFile) {
+  const ProblemSpec spec = loadProblemFile(kPuma);
+  const SerialChainParams& p = serialChainParams(spec);
+  ASSERT_EQ(p.jointCount(), 6);
+  EXPECT_EQ(p.convention, SerialChainParams::Convention::Standard);
+  EXPECT_DOUBLE_EQ(p.joints[1].a, 0.4318);
+  EXPECT_DOUBLE_EQ(p.joints[2].alpha, -std::numbers::pi / 2);
+  EXPECT_DOUBLE_EQ(p.joints[1].mass, 17.4);
+  EXPECT_DOUBLE_EQ(p.joints[1].com.x(), -0.3638);
+  EXPECT_DOUBLE_EQ(p.joints[1].inertia[2], 0.539);
+  EXPECT_DOUBLE_EQ(p.joints[0].viscous, 0.5);
+  EXPECT_DOUBLE_EQ(p.tool_position.z(), 0.1);
+  EXPECT_EQ(spec.environment.obstacles.front().shape, ObstacleSpec::Shape::Sphere);
+}
+
+TEST(SerialChainKind, BadRobotSectionsNameTheKey) {
+  EXPECT_EQ(loadError({"robot.convention=craig"}).key_path, "robot.convention");
+  EXPECT_EQ(loadError({"robot.joints[0].type=spherical"}).key_path, "robot.joints[0].type");
+  const auto inertia = loadError({"robot.joints[1].inertia=[1, 2, 3]"});
+  EXPECT_EQ(inertia.key_path, "robot.joints[1].inertia");
+  EXPECT_THAT(inertia.detail, HasSubstr("ixx, iyy, izz, ixy, ixz, iyz"));
+  const auto mass = loadError({"robot.joints[2].mass=-1"});
+  EXPECT_EQ(mass.key_path, "robot.joints[2].mass");
+  EXPECT_EQ(loadError({"robot.joints[0].friction.dry=1"}).key_path, "robot.joints[0].friction.dry");
+  const auto window = loadError({"objective.window=[0, 1]"});
+  EXPECT_EQ(window.key_path, "objective.window");
+  EXPECT_THAT(window.detail, HasSubstr("not available for robot.type serial_chain"));
+  EXPECT_EQ(loadError({"objective.type=peak_tip_deflection"}).key_path, "objective.type");
+  EXPECT_EQ(loadError({"simulation.gradient=sensitivity"}).key_path, "simulation.gradient");
+}
+
+TEST(SerialChainKind, InverseKinematicsRecoversRandomPostures) {
+  const SerialChainModel model(serialChainParams(loadProblemFile(kPuma)));
+  SerialChainData data(model);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> angle(-1.0, 1.0), nudge(-0.2, 0.2);
+  for (int trial = 0; trial < 10; ++trial) {
+    Eigen::VectorXd q(6);
+    for (int j = 0; j < 6; ++j) q[j] = angle(rng);
+    q[4] += 0.6;  // away from the wrist singularity q5 = 0
+    forwardKinematics(model, data, q);
+    Pose6 pose;
+    pose << data.tool_position, zyxFromRotation(data.tool_rotation);
+    Eigen::VectorXd guess = q;
+    for (int j = 0; j < 6; ++j) guess[j] += nudge(rng);
+    const SerialChainIkResult ik = serialChainInverseKinematics(model, pose, guess);
+    ASSERT_TRUE(ik.converged) << "trial " << trial;
+    forwardKinematics(model, data, ik.q);
+    EXPECT_LT((data.tool_position - pose.head<3>()).norm(), 1e-9);
+    EXPECT_LT((data.tool_rotation - rotationFromZYX(pose.tail<3>())).norm(), 1e-9);
+  }
+}
+
+TEST(SerialChainKind, KinematicsReportHasPoseJacobianAndMassMatrix) {
+  const ProblemSpec spec = loadProblemFile(kPuma);
+  const RobotKind& kind = robotKind("serial_chain");
+  KinematicsQuery query;
+  query.q = spec.start_q;
+  const InspectionReport fk = kind.kinematics(spec, query);
+  EXPECT_EQ(fk.at("jacobian").value.rows(), 6);
+  EXPECT_EQ(fk.at("jacobian").value.cols(), 6);
+  EXPECT_EQ(fk.at("mass_matrix").value.rows(), 6);
+  const Eigen::MatrixXd pose = fk.at("pose").value;
+  // The inverse from that pose gives the same posture's tool pose back.
+  KinematicsQuery inverse;
+  inverse.pose = Pose6(pose);
+  const InspectionReport ik = kind.kinematics(spec, inverse);
+  EXPECT_LT((ik.at("pose").value - pose).norm(), 1e-9);
+}
+
+TEST(SerialChainKind, DynamicsSplitsIntoInertialGravityAndFriction) {
+  const ProblemSpec spec = loadProblemFile(kPuma);
+  DynamicsQuery query;
+  query.q = spec.start_q;
+  query.qd = Eigen::VectorXd::Constant(6, 0.3);
+  query.qdd = Eigen::VectorXd::Constant(6, -0.5);
+  const InspectionReport r = robotKind("serial_chain").dynamics(spec, query);
+  const Eigen::MatrixXd sum = r.at("inertial").value + r.at("gravity").value + r.at("friction").value;
+  EXPECT_LT((r.at("tau").value - sum).norm(), 1e-9);
+  EXPECT_GT(r.at("gravity").value.norm(), 1.0);       // the PUMA holds its arm against gravity
+  EXPECT_NEAR(r.at("friction").value(0), 0.5 * 0.3, 1e-3);  // viscous 0.5 N m s/rad (tanh ≈ 1 term is 0)
+}
+
+TEST(SerialChainProblem, StartIsTheStraightLineAndTheObstacleBlocksIt) {
+  const ProblemSpec spec = loadProblemFile(kPuma);
+  const auto problem = makePlanningProblem(spec);
+  EXPECT_EQ(problem->numVariables(), 12);
+  const RunRecord start = problem->record(problem->startPoint());
+  ASSERT_TRUE(start.ok);
+  EXPECT_LT(start.metrics.at("clearance1"), 0.0) << "the file places the sphere across the straight path";
+  // Computed torques replayed through CVODES forward dynamics give the motion back.
+  EXPECT_LT(start.metrics.at("replay_error"), 1e-5);
+  EXPECT_FALSE(start.planar);
+}
+
+TEST(SerialChainProblem, SlsqpFindsAFeasibleMotionAroundTheObstacle) {
+  const ProblemSpec spec = loadProblemFile(kPuma, {"optimizer.options={maxeval: 150}"});
+  const auto problem = makePlanningProblem(spec);
+  NlpEvaluation start_eval;
+  problem->evaluate(problem->startPoint(), false, start_eval);
+  const SolveResult result = solve(*problem, spec.optimizer);
+  ASSERT_TRUE(isSuccess(result.status)) << result.message;
+  EXPECT_LE(result.max_violation, 1e-6);
+  const RunRecord rec = problem->record(result.x);
+  EXPECT_GE(rec.metrics.at("clearance1"), -1e-6);
+  for (int j = 1; j <= 6; ++j) {
+    EXPECT_LE(rec.metrics.at("peak_abs_tau" + std::to_string(j)), spec.limits.tau[static_cast<std::size_t>(j - 1)] + 1e-6);
+  }
+  EXPECT_LT(rec.metrics.at("replay_error"), 1e-5);
+}
+
+}  // namespace
+}  // namespace flexplan

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Regenerates results/yue2002-frm3/<optimizer>/ : the seed case solved by each optimizer with the
+# Regenerates results/<problem>/<optimizer>/ : the named problems solved by each optimizer with the
 # budgets quoted in the README (run after scripts/build.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -25,3 +25,12 @@ $fp solve diffdrive-parking --quiet --optimizer nlopt:LD_SLSQP --out results/dif
 $fp solve diffdrive-parking --quiet --optimizer ga \
   --set 'optimizer.options={population: 40, generations: 60, mutation: gaussian, gaussian_sigma: 0.002}' \
   --out results/diffdrive-parking/ga
+
+# The PUMA-like serial chain: min ∫τᵀτ dt around a sphere, one run folder per optimizer.
+out=results/puma-point-to-point
+$fp solve puma-point-to-point --quiet --out $out/nlopt_LD_SLSQP
+$fp solve puma-point-to-point --quiet --optimizer ipopt --set 'optimizer.options={max_iter: 200}' --out $out/ipopt
+$fp solve puma-point-to-point --quiet --optimizer nlopt:LN_COBYLA --set 'optimizer.options={maxeval: 2000}' \
+  --out $out/nlopt_LN_COBYLA
+$fp solve puma-point-to-point --quiet --optimizer ga \
+  --set 'optimizer.options={population: 40, generations: 200, threads: 2}' --out $out/ga

@@ -16,55 +16,14 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "support/flexplan_command.hpp"
+
 namespace {
 
+using flexplan::test::CommandRun;
+using flexplan::test::FlexplanCommand;
+using flexplan::test::readFile;
 namespace fs = std::filesystem;
-
-struct CommandRun {
-  int code = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string readFile(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-/// A fresh temporary directory per test, removed afterwards.
-class FlexplanCommand : public ::testing::Test {
- protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("flexplan_cmd_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  /// Runs `flexplan <args>` in dir_ through the shell (args are shell words, quoted by the
-  /// caller), with the test problems on the search path.
-  CommandRun run(const std::string& args) const {
-    const fs::path err = dir_ / "stderr.txt";
-    const std::string command = "cd '" + dir_.string() + "' && FLEXPLAN_PROBLEMS_PATH='" +
-                                FLEXPLAN_TEST_PROBLEMS + "' '" + FLEXPLAN_COMMAND + "' " + args +
-                                " 2> '" + err.string() + "'";
-    CommandRun r;
-    FILE* pipe = popen(command.c_str(), "r");
-    if (!pipe) return r;
-    std::array<char, 4096> buffer{};
-    while (std::fgets(buffer.data(), static_cast<int>(buffer.size()), pipe)) r.out += buffer.data();
-    const int status = pclose(pipe);
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.err = readFile(err);
-    return r;
-  }
-
-  fs::path dir_;
-};
 
 /// Overrides for a small, fast model of the seed arm.
 std::string elements(int per_link) {

@@ -23,8 +23,8 @@ struct IntegratorOptions {
   double max_step = 0.0;       ///< max internal step size, 0 = unlimited (finite, >= 0)
   /// Highest BDF order (1..5). Undamped structural models have eigenvalues on the imaginary
   /// axis far beyond the resolved band; BDF orders 3–5 are not A-stable there and CVODES then
-  /// crawls at the stability limit (measured: 280 000 steps for 2 s of the seed arm at order 5,
-  /// 4 300 at order 2). Choose 2 (A-stable) for such models.
+  /// crawls at the stability limit (the seed arm's step counts at orders 5 and 2 are in the
+  /// README). Choose 2 (A-stable) for such models.
   int max_order = 5;
   /// CVODES' BDF stability-limit detection (useful when max_order > 2 with oscillatory modes).
   bool stability_limit_detection = false;

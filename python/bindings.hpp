@@ -61,8 +61,10 @@ std::string yamlText(const py::handle& value, const std::string& what);
 std::vector<std::string> overrideList(const py::object& overrides);
 
 /// A 1-D float array (any sequence of numbers) of exactly n values as a vector; py::value_error
-/// saying expected vs actual for another shape. `what` names the argument.
-Eigen::VectorXd vectorArg(const py::handle& x, Eigen::Index n, const std::string& what);
+/// saying expected vs actual for another shape. `what` names the argument, `per` what each
+/// value stands for ("expected 6 values (one per joint), got shape (3)").
+Eigen::VectorXd vectorArg(const py::handle& x, Eigen::Index n, const std::string& what,
+                          const std::string& per = "decision variable");
 /// A copy as a 1-D numpy array.
 py::array_t<double> toNumpy(const Eigen::VectorXd& v);
 /// A copy as a 2-D numpy array (rows x cols, C order).
@@ -137,5 +139,7 @@ void bindProblem(py::module_& m);
 void bindSolve(py::module_& m);
 void bindCompare(py::module_& m);
 void bindSweep(py::module_& m);
+/// After bindProblem: robot_kinds() and the inspection verbs on Problem.
+void bindInspect(py::module_& m);
 
 }  // namespace flexplan::python

@@ -1,7 +1,8 @@
 // The compiled part of `import flexplan` (flexplan._flexplan): errors and the module itself.
-// The bindings live in problem_bindings.cpp (load, Problem, Trajectory), solve_bindings.cpp
-// (solve, Result), compare_bindings.cpp and sweep_bindings.cpp; flexplan/__init__.py re-exports
-// everything under `flexplan`.
+// The bindings live in problem_bindings.cpp (load, Problem, Trajectory), inspect_bindings.cpp
+// (robot_kinds, Problem.kinematics/dynamics/modes), solve_bindings.cpp (solve, Result),
+// compare_bindings.cpp and sweep_bindings.cpp; flexplan/__init__.py re-exports everything under
+// `flexplan`.
 #include <stdexcept>
 #include <string>
 
@@ -71,12 +72,15 @@ void bindErrors(py::module_& m) {
 PYBIND11_MODULE(_flexplan, m) {
   namespace fp = flexplan::python;
   m.doc() =
-      "flexplan: optimization-based motion planning for flexible manipulators and mobile robots.\n"
-      "load() a problem file, evaluate()/simulate() decision vectors, solve() with Ipopt, NLopt\n"
-      "or the genetic algorithm, compare() optimizers on equal terms, sweep() parameters.";
+      "flexplan: optimization-based motion planning for flexible manipulators, serial robots and\n"
+      "mobile robots; the robot kinds (robot.type) are plug-ins, listed by robot_kinds().\n"
+      "load() a problem file, evaluate()/simulate() decision vectors, inspect its robot with\n"
+      "kinematics()/dynamics()/modes() where the kind has them, solve() with Ipopt, NLopt or\n"
+      "the genetic algorithm, compare() optimizers on equal terms, sweep() parameters.";
   m.attr("__version__") = flexplan::kVersion;
   fp::bindErrors(m);
   fp::bindProblem(m);
+  fp::bindInspect(m);
   fp::bindSolve(m);
   fp::bindCompare(m);
   fp::bindSweep(m);

@@ -164,7 +164,8 @@ std::vector<std::string> overrideList(const py::object& overrides) {
 // ---------------------------------------------------------------------------------------------
 // numpy and option conversions
 
-Eigen::VectorXd vectorArg(const py::handle& x, Eigen::Index n, const std::string& what) {
+Eigen::VectorXd vectorArg(const py::handle& x, Eigen::Index n, const std::string& what,
+                          const std::string& per) {
   using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
   const Array a = Array::ensure(x);
   if (!a) {
@@ -176,7 +177,7 @@ Eigen::VectorXd vectorArg(const py::handle& x, Eigen::Index n, const std::string
     for (py::ssize_t d = 0; d < a.ndim(); ++d)
       shape += (d ? ", " : "") + std::to_string(a.shape(d));
     throw py::value_error(what + ": expected " + std::to_string(n) +
-                          " values (one per decision variable), got shape (" + shape + ")");
+                          " values (one per " + per + "), got shape (" + shape + ")");
   }
   return Eigen::Map<const Eigen::VectorXd>(a.data(), n);
 }

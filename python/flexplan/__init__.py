@@ -1,4 +1,6 @@
-"""flexplan: optimization-based motion planning for flexible manipulators and mobile robots.
+"""flexplan: optimization-based motion planning for flexible manipulators, serial robots and
+mobile robots. The robot kinds (robot.type: planar_flexible_chain, differential_drive,
+serial_chain, ...) are plug-ins; robot_kinds() lists them with the inspection verbs each has.
 
 From a build tree (no installation needed)::
 
@@ -17,6 +19,15 @@ Typical use::
     s = flexplan.sweep(p, {"robot.damping.beta": [0, 1e-4, 1e-3]}, out="out/sweep", jobs=2)
     s.rows                                     # one dict per case; pandas.DataFrame(s.rows)
 
+Inspecting the robot of a problem (where its kind has the verb; robot_kinds()[i]["verbs"])::
+
+    flexplan.robot_kinds()                     # [{name, summary, goals, ..., verbs}]
+    puma = flexplan.load("puma-point-to-point")
+    k = puma.kinematics()                      # at start.q: k["pose"], k["jacobian"] (6 x n)
+    puma.kinematics(pose=k["pose"])["q"]       # inverse kinematics
+    d = puma.dynamics(q=..., qd=..., qdd=...)  # d["tau"] = inertial + gravity + friction
+    p.modes()["frequencies_hz"]                # natural frequencies of the flexible arm, Hz
+
 Everything is implemented in the compiled module flexplan._flexplan; this package re-exports it.
 """
 
@@ -34,6 +45,7 @@ from ._flexplan import (  # noqa: F401  (the public API)
     list_problems,
     load,
     problem_search_dirs,
+    robot_kinds,
     solve,
     sweep,
     yaml_value,
@@ -52,6 +64,7 @@ __all__ = [
     "list_problems",
     "load",
     "problem_search_dirs",
+    "robot_kinds",
     "solve",
     "sweep",
     "yaml_value",

@@ -432,5 +432,126 @@ class SweepTest(unittest.TestCase):
                                progress=progress)
 
 
+class InspectTest(unittest.TestCase):
+    """robot_kinds() and the inspection verbs on a loaded problem, generic over the kinds."""
+
+    PROBLEMS = ("yue2002-frm3", "diffdrive-parking", "puma-point-to-point")
+
+    @classmethod
+    def setUpClass(cls):
+        cls.puma = flexplan.load("puma-point-to-point")
+        cls.arm = flexplan.load("yue2002-frm3")
+        cls.drive = flexplan.load("diffdrive-parking")
+
+    def test_robot_kinds_lists_the_three_kinds_with_their_verbs(self):
+        kinds = {k["name"]: k for k in flexplan.robot_kinds()}
+        self.assertLessEqual({"planar_flexible_chain", "differential_drive", "serial_chain"},
+                             set(kinds))
+        for k in kinds.values():
+            self.assertEqual(set(k), {"name", "summary", "goals", "objectives", "gradients",
+                                      "planar", "verbs"})
+            self.assertTrue(k["summary"])
+            self.assertTrue(k["objectives"])
+            self.assertTrue(set(k["verbs"]) <= {"kinematics", "dynamics", "modes"})
+            self.assertIsInstance(k["planar"], bool)
+        self.assertEqual(kinds["planar_flexible_chain"]["verbs"], ["kinematics", "dynamics", "modes"])
+        self.assertNotIn("modes", kinds["differential_drive"]["verbs"])
+        self.assertFalse(kinds["serial_chain"]["planar"])
+        self.assertEqual(self.puma.robot_type, "serial_chain")
+
+    def test_every_kinematics_report_has_pose_rotation_and_jacobian(self):
+        kinds = {k["name"]: k for k in flexplan.robot_kinds()}
+        for name in self.PROBLEMS:
+            p = flexplan.load(name)
+            if "kinematics" not in kinds[p.robot_type]["verbs"]:
+                continue
+            with self.subTest(problem=name):
+                k = p.kinematics()
+                self.assertEqual(set(k["pose"]), {"x", "y", "z", "alpha", "beta", "gamma"})
+                self.assertTrue(all(isinstance(v, float) for v in k["pose"].values()))
+                self.assertEqual(k["rotation"].shape, (3, 3))
+                self.assertEqual(k["jacobian"].ndim, 2)
+                self.assertEqual(k["jacobian"].shape[0], 6)
+
+    def test_puma_kinematics_at_start_and_its_pose_round_trip(self):
+        k = self.puma.kinematics()
+        np.testing.assert_array_equal(k["q"], self.puma.get("start.q"))
+        self.assertEqual(k["jacobian"].shape, (6, 6))
+        self.assertEqual(k["mass_matrix"].shape, (6, 6))
+        self.assertIsInstance(k["jacobian_condition"], float)
+        np.testing.assert_allclose(k["rotation"] @ k["rotation"].T, np.eye(3), atol=1e-12)
+        explicit = self.puma.kinematics(q=self.puma.get("start.q"))
+        self.assertEqual(explicit["pose"], k["pose"])
+
+        back = self.puma.kinematics(pose=k["pose"])
+        for field, value in k["pose"].items():
+            self.assertAlmostEqual(back["pose"][field], value, delta=1e-9)
+        # A pose away from start.q: inverse kinematics has to iterate; the pose it finds (a
+        # dict, or 6 numbers) is the one asked for.
+        q = np.asarray(self.puma.get("start.q")) + [0.2, -0.1, 0.15, 0.1, -0.2, 0.3]
+        target = self.puma.kinematics(q=q)["pose"]
+        for pose in (target, [target[f] for f in ("x", "y", "z", "alpha", "beta", "gamma")]):
+            ik = self.puma.kinematics(pose=pose)
+            self.assertGreater(ik["ik_iterations"], 0)
+            forward = self.puma.kinematics(q=ik["q"])["pose"]
+            for field, value in target.items():
+                self.assertAlmostEqual(forward[field], value, delta=1e-9)
+
+    def test_dynamics_tau_is_inertial_plus_gravity_plus_friction(self):
+        for p in (self.puma, self.arm, self.drive):
+            with self.subTest(problem=p.name):
+                n = len(p.kinematics()["q"])
+                rng = np.random.default_rng(7)
+                d = p.dynamics(q=p.kinematics()["q"], qd=rng.uniform(-1, 1, n),
+                               qdd=rng.uniform(-1, 1, n))
+                for part in ("tau", "inertial", "gravity", "friction"):
+                    self.assertEqual(d[part].shape, (n,))
+                np.testing.assert_allclose(d["tau"], d["inertial"] + d["gravity"] + d["friction"],
+                                           rtol=1e-10, atol=1e-12)
+        self.assertGreater(np.abs(self.puma.dynamics(q=np.zeros(6), qd=np.zeros(6),
+                                                     qdd=np.zeros(6))["gravity"]).max(), 0)
+
+    def test_flexible_arm_modes(self):
+        m = self.arm.modes()
+        np.testing.assert_array_equal(m["q"], self.arm.get("start.q"))
+        self.assertEqual(m["joints"], "locked")
+        hz = m["frequencies_hz"]
+        self.assertEqual(hz.ndim, 1)
+        self.assertAlmostEqual(hz[0], 2.44, delta=0.05)
+        self.assertTrue(np.all(np.diff(hz) >= 0))
+        self.assertEqual(self.arm.modes(q=[0.2, 0.8, 0.6])["frequencies_hz"][0], hz[0])
+        free = self.arm.modes(joints="free")["frequencies_hz"]
+        self.assertNotAlmostEqual(free[0], hz[0], delta=1e-6)
+        with self.assertRaisesRegex(ValueError, "locked.*free"):
+            self.arm.modes(joints="clamped")
+
+    def test_a_kind_without_a_verb_names_the_kinds_with_it(self):
+        with_modes = [k["name"] for k in flexplan.robot_kinds() if "modes" in k["verbs"]]
+        with self.assertRaises(ValueError) as caught:
+            self.drive.modes()
+        message = str(caught.exception)
+        self.assertIn("differential_drive", message)
+        for name in with_modes:
+            self.assertIn(name, message)
+
+    def test_bad_arguments_are_value_errors(self):
+        with self.assertRaisesRegex(ValueError, r"q: expected 6 values \(one per joint\), got shape \(3\)"):
+            self.puma.kinematics(q=[0.0, 0.1, 0.2])
+        with self.assertRaisesRegex(ValueError, "qd: expected 6 values"):
+            self.puma.dynamics(q=np.zeros(6), qd=np.zeros(5), qdd=np.zeros(6))
+        with self.assertRaisesRegex(ValueError, "q: expected 3 values"):
+            self.arm.modes(q=[0.1, 0.2])
+        with self.assertRaisesRegex(ValueError, "pose: expected 6 values"):
+            self.puma.kinematics(pose=[0.5, 0.0, 0.7])
+        with self.assertRaisesRegex(ValueError, "unknown field \"yaw\""):
+            self.puma.kinematics(pose={"x": 0.5, "yaw": 0.1})
+        with self.assertRaisesRegex(ValueError, "not both"):
+            self.puma.kinematics(q=np.zeros(6), pose=[0.5, 0, 0.7, 0, 0, 0])
+        with self.assertRaises(ValueError):  # the kind's own rule: no inverse kinematics
+            self.drive.kinematics(pose=[1, 0, 0, 0, 0, 0])
+        with self.assertRaises(ValueError):  # the kind's own rule: it needs q, qd and qdd
+            self.puma.dynamics(q=np.zeros(6))
+
+
 if __name__ == "__main__":
     unittest.main()

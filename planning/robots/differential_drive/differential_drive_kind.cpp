@@ -91,7 +91,7 @@ InspectionReport driveKinematics(const ProblemSpec& spec, const KinematicsQuery&
 }
 
 InspectionReport driveDynamics(const ProblemSpec& spec, const DynamicsQuery& query) {
-  if (!query.qd || !query.qdd) throw std::invalid_argument("dynamics: differential_drive needs --qd and --qdd");
+  if (!query.qd || !query.qdd) throw std::invalid_argument("dynamics: differential_drive needs the wheel rates qd and accelerations qdd (--qd, --qdd)");
   const DiffDriveModel model(params(spec));
   const DiffDriveModel::Vector2 qd = *query.qd, qdd = *query.qdd;
   InspectionReport report;

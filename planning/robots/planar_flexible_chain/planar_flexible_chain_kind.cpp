@@ -169,7 +169,7 @@ InspectionReport armKinematics(const ProblemSpec& spec, const KinematicsQuery& q
 
 InspectionReport armDynamics(const ProblemSpec& spec, const DynamicsQuery& query) {
   if (!query.q || !query.qd || !query.qdd) {
-    throw std::invalid_argument("dynamics: planar_flexible_chain needs --q, --qd and --qdd");
+    throw std::invalid_argument("dynamics: planar_flexible_chain needs the joint motion q, qd and qdd (--q, --qd, --qdd)");
   }
   const FlexibleChainModel model(flexibleChainParams(spec));
   FlexibleChainData data(model);

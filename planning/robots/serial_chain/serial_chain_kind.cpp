@@ -117,7 +117,7 @@ InspectionReport chainKinematics(const ProblemSpec& spec, const KinematicsQuery&
 }
 
 InspectionReport chainDynamics(const ProblemSpec& spec, const DynamicsQuery& query) {
-  if (!query.q || !query.qd || !query.qdd) throw std::invalid_argument("dynamics: serial_chain needs --q, --qd and --qdd");
+  if (!query.q || !query.qd || !query.qdd) throw std::invalid_argument("dynamics: serial_chain needs the joint motion q, qd and qdd (--q, --qd, --qdd)");
   const SerialChainModel model(serialChainParams(spec));
   SerialChainData data(model);
   const int n = model.joints();

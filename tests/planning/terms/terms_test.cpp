@@ -30,37 +30,7 @@
 #include "planning/terms/term.hpp"
 #include "planning/trajectory/trajectory.hpp"
 
-// Heap allocations are counted by interposing the C allocator (operator new and Eigen's dynamic
-// matrices both end there); counting is on only around the measured evaluate() calls.
-#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__)
-#define FLEXPLAN_TERMS_COUNT_ALLOCATIONS 1
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-void noteAllocation() {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-}
-}  // namespace
-extern "C" {
-void* __libc_malloc(std::size_t size);
-void* __libc_calloc(std::size_t count, std::size_t size);
-void* __libc_realloc(void* pointer, std::size_t size);
-void* malloc(std::size_t size) noexcept {
-  noteAllocation();
-  return __libc_malloc(size);
-}
-void* calloc(std::size_t count, std::size_t size) noexcept {
-  noteAllocation();
-  return __libc_calloc(count, size);
-}
-void* realloc(void* pointer, std::size_t size) noexcept {
-  noteAllocation();
-  return __libc_realloc(pointer, size);
-}
-}
-#else
-#define FLEXPLAN_TERMS_COUNT_ALLOCATIONS 0
-#endif
+#include "support/allocation_counter.hpp"
 
 namespace flexplan {
 namespace {
@@ -912,7 +882,7 @@ TEST_P(TermContract, JacobianMatchesCentralDifferences) {
 }
 
 TEST_P(TermContract, EvaluateDoesNotAllocate) {
-#if FLEXPLAN_TERMS_COUNT_ALLOCATIONS
+#if FLEXPLAN_COUNTS_ALLOCATIONS
   std::mt19937 rng(5);
   term_.prepare(randomPoint(rng));
   for (const bool with_jacobian : {false, true}) {

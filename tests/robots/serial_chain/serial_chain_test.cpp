@@ -24,37 +24,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
-// Heap allocations are counted by interposing the C allocator, which both operator new and
-// Eigen's dynamic matrices use; counting is switched on only around the measured calls.
-#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__)
-#define FLEXPLAN_COUNTS_ALLOCATIONS 1
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-void noteAllocation() {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-}
-}  // namespace
-extern "C" {
-void* __libc_malloc(std::size_t size);
-void* __libc_calloc(std::size_t count, std::size_t size);
-void* __libc_realloc(void* pointer, std::size_t size);
-void* malloc(std::size_t size) noexcept {
-  noteAllocation();
-  return __libc_malloc(size);
-}
-void* calloc(std::size_t count, std::size_t size) noexcept {
-  noteAllocation();
-  return __libc_calloc(count, size);
-}
-void* realloc(void* pointer, std::size_t size) noexcept {
-  noteAllocation();
-  return __libc_realloc(pointer, size);
-}
-}
-#else
-#define FLEXPLAN_COUNTS_ALLOCATIONS 0
-#endif
+#include "support/allocation_counter.hpp"
 
 namespace flexplan {
 namespace {

@@ -1,0 +1,38 @@
+#pragma once
+// Counts heap allocations for the "no allocation in the hot path" tests by interposing the C
+// allocator, which both operator new and Eigen's dynamic matrices end in. Counting is on only
+// while g_counting is true (around the measured calls). It replaces malloc for the whole test
+// program: include this header in exactly one test file per test program. Off (and
+// FLEXPLAN_COUNTS_ALLOCATIONS 0) without glibc or under AddressSanitizer, which has its own.
+#include <atomic>
+#include <cstddef>
+
+#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__)
+#define FLEXPLAN_COUNTS_ALLOCATIONS 1
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_allocations{0};
+void noteAllocation() {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
+}
+}  // namespace
+extern "C" {
+void* __libc_malloc(std::size_t size);
+void* __libc_calloc(std::size_t count, std::size_t size);
+void* __libc_realloc(void* pointer, std::size_t size);
+void* malloc(std::size_t size) noexcept {
+  noteAllocation();
+  return __libc_malloc(size);
+}
+void* calloc(std::size_t count, std::size_t size) noexcept {
+  noteAllocation();
+  return __libc_calloc(count, size);
+}
+void* realloc(void* pointer, std::size_t size) noexcept {
+  noteAllocation();
+  return __libc_realloc(pointer, size);
+}
+}
+#else
+#define FLEXPLAN_COUNTS_ALLOCATIONS 0
+#endif

@@ -1,6 +1,7 @@
 #include "planning/robots/differential_drive/diff_drive_problem.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -145,18 +146,31 @@ class HermiteGuide {
   std::vector<double> s_, theta_;
 };
 
-// The minimum of samples of a smooth function, refined by the parabola through the smallest
-// sample and its neighbours (never above the smallest sample). The plain minimum of samples has
-// a derivative that jumps whenever another sample becomes the smallest; the refined one is
-// continuous up to the interpolation error, which the gradient solvers need.
-double refinedMinimum(const std::vector<double>& d) {
-  if (d.empty()) return kInfinity;
-  const std::size_t k = static_cast<std::size_t>(std::min_element(d.begin(), d.end()) - d.begin());
-  if (k == 0 || k + 1 == d.size()) return d[k];
-  const double a = d[k - 1], b = d[k], c = d[k + 1];
-  const double curvature = a - 2 * b + c;
-  if (!(curvature > 0.0)) return b;
-  return b - (c - a) * (c - a) / (8 * curvature);
+// The circle enclosing the robot (the wheels stick out of the body) unless the problem gives it.
+double enclosingRadius(const ProblemSpec& spec, const DiffDriveParams& p) {
+  return spec.environment.robot_radius.value_or(std::max(p.body_radius, p.wheel_separation / 2));
+}
+
+// The peak_torque objective needs both peaks even without torque limits.
+std::vector<double> torqueBounds(const std::vector<double>& tau) {
+  return tau.empty() ? std::vector<double>{kInfinity, kInfinity} : tau;
+}
+
+// Obstacles are planar circles whatever their shape (the robot moves in the plane z = 0); the
+// workspace's walls are half-planes, free inside the room.
+std::vector<Obstacle> planarObstacles(const EnvironmentSpec& env) {
+  std::vector<Obstacle> obstacles;
+  for (const ObstacleSpec& o : env.obstacles) {
+    obstacles.push_back({VerticalCylinder{o.center.head<2>(), o.radius}, ""});
+  }
+  if (env.workspace) {
+    const auto& w = *env.workspace;
+    obstacles.push_back({HalfSpace{Eigen::Vector3d(1, 0, 0), w[0]}, "workspace_xmin"});
+    obstacles.push_back({HalfSpace{Eigen::Vector3d(-1, 0, 0), -w[1]}, "workspace_xmax"});
+    obstacles.push_back({HalfSpace{Eigen::Vector3d(0, 1, 0), w[2]}, "workspace_ymin"});
+    obstacles.push_back({HalfSpace{Eigen::Vector3d(0, -1, 0), -w[3]}, "workspace_ymax"});
+  }
+  return obstacles;
 }
 
 }  // namespace
@@ -175,7 +189,16 @@ DiffDriveProblem::DiffDriveProblem(const ProblemSpec& spec, const Formulation& /
     : PlanningProblem(spec),
       model_(driveParams(spec)),
       start_pose_(planarPose(spec.start_pose)),
-      goal_pose_(planarPose(spec.goal.pose)) {
+      goal_pose_(planarPose(spec.goal.pose)),
+      footprint_radius_(enclosingRadius(spec, model_.params())),
+      joint_limits_(2, spec.limits.q, spec.limits.qd, spec.limits.qdd),
+      torque_peaks_("tau_peak", torqueBounds(spec.limits.tau)),
+      goal_(goal_pose_, {PlanarGoalTerm::PositionError::Distance, spec.goal.position_tolerance,
+                         spec.goal.heading_tolerance}),
+      // The refined minimum moves continuously as the closest sample changes: the gradient
+      // solvers need that.
+      clearance_(planarObstacles(spec.environment), footprint_radius_, spec.environment.clearance,
+                 ClearanceTerm::Minimum::Refined) {
   const SimulationSpec& sim = spec.simulation;
   integrator_.rtol = sim.rtol;
   integrator_.atol = sim.atol;
@@ -197,9 +220,6 @@ DiffDriveProblem::DiffDriveProblem(const ProblemSpec& spec, const Formulation& /
     throw std::invalid_argument("start.q: expected 2 wheel angles, got " +
                                 std::to_string(spec.start_q.size()));
   }
-  const DiffDriveParams& p = model_.params();
-  footprint_radius_ =
-      spec.environment.robot_radius.value_or(std::max(p.body_radius, p.wheel_separation / 2));
   buildVariables();
   buildConstraints();
   refineStart();
@@ -291,37 +311,13 @@ void DiffDriveProblem::buildVariables() {
   }
 }
 
+// Rows: joint limits, torque peaks, goal distance and heading, clearances, walls.
 void DiffDriveProblem::buildConstraints() {
-  const ProblemSpec& s = spec();
   std::vector<double> lo, hi;
-  auto add = [&](std::string name, double l, double h) {
-    constraint_names_.push_back(std::move(name));
-    lo.push_back(l);
-    hi.push_back(h);
-  };
-  const std::pair<const char*, const std::vector<std::pair<double, double>>*> quantities[] = {
-      {"q", &s.limits.q}, {"qd", &s.limits.qd}, {"qdd", &s.limits.qdd}};
-  for (const auto& [name, limits] : quantities) {
-    if (limits->empty()) continue;
-    for (int j = 0; j < 2; ++j) {
-      const auto [l, h] = (*limits)[static_cast<std::size_t>(j)];
-      add(std::string(name) + "_max" + std::to_string(j + 1), -kInfinity, h);
-      add(std::string(name) + "_min" + std::to_string(j + 1), l, kInfinity);
-    }
-  }
-  for (std::size_t j = 0; j < s.limits.tau.size(); ++j) {
-    add("tau_peak" + std::to_string(j + 1), -kInfinity, s.limits.tau[j]);
-  }
-  add("goal_distance", -kInfinity, s.goal.position_tolerance);
-  add("goal_heading", -s.goal.heading_tolerance, s.goal.heading_tolerance);
-  for (std::size_t i = 0; i < s.environment.obstacles.size(); ++i) {
-    add("clearance" + std::to_string(i + 1), 0.0, kInfinity);
-  }
-  if (s.environment.workspace) {
-    for (const char* wall : {"workspace_xmin", "workspace_xmax", "workspace_ymin", "workspace_ymax"}) {
-      add(wall, 0.0, kInfinity);
-    }
-  }
+  appendRows(joint_limits_.rows(), constraint_names_, lo, hi);
+  if (!spec().limits.tau.empty()) appendRows(torque_peaks_.rows(), constraint_names_, lo, hi);
+  appendRows(goal_.rows(), constraint_names_, lo, hi);
+  appendRows(clearance_.rows(), constraint_names_, lo, hi);
   g_lower_ = Eigen::Map<Eigen::VectorXd>(lo.data(), static_cast<Eigen::Index>(lo.size()));
   g_upper_ = Eigen::Map<Eigen::VectorXd>(hi.data(), static_cast<Eigen::Index>(hi.size()));
 }
@@ -440,49 +436,22 @@ DiffDriveMotion DiffDriveProblem::simulate(const Eigen::VectorXd& x,
 
 DiffDriveProblem::Values DiffDriveProblem::values(const DiffDriveMotion& m, double motion_end) const {
   const ProblemSpec& s = spec();
-  const EnvironmentSpec& env = s.environment;
   Values v;
   v.duration = motion_end;
   const Eigen::Index K = static_cast<Eigen::Index>(m.times.size());
-  for (Eigen::Index k = 1; k < K; ++k) {
-    const double dt = m.times[static_cast<std::size_t>(k)] - m.times[static_cast<std::size_t>(k - 1)];
-    v.energy += 0.5 * (m.tau.col(k).squaredNorm() + m.tau.col(k - 1).squaredNorm()) * dt;
-    v.path_length += 0.5 *
-                     (std::abs(model_.bodyVelocity(m.qd.col(k))[0]) +
-                      std::abs(model_.bodyVelocity(m.qd.col(k - 1))[0])) * dt;
-  }
-  // Constraint grid: every stride-th output sample and the last one.
-  const int stride = std::max(1, static_cast<int>(std::lround(s.simulation.constraint_dt /
-                                                              s.simulation.output_dt)));
-  std::vector<Eigen::Index> grid;
-  for (Eigen::Index k = 0; k < K; k += stride) grid.push_back(k);
-  if (K > 0 && grid.back() != K - 1) grid.push_back(K - 1);
-  const double R = footprint_radius_ + env.clearance;
-  std::vector<double> d(grid.size());
-  for (std::size_t i = 0; i < env.obstacles.size(); ++i) {
-    for (std::size_t g = 0; g < grid.size(); ++g) {
-      d[g] = (m.pose.col(grid[g]).head<2>() - env.obstacles[i].center.head<2>()).norm() -
-             env.obstacles[i].radius - R;
-    }
-    v.clearance.push_back(refinedMinimum(d));
-  }
-  if (env.workspace) {
-    const auto& w = *env.workspace;
-    for (int wall = 0; wall < 4; ++wall) {
-      for (std::size_t g = 0; g < grid.size(); ++g) {
-        const Eigen::Vector2d p = m.pose.col(grid[g]).head<2>();
-        const double margins[4] = {p.x() - w[0], w[1] - p.x(), p.y() - w[2], w[3] - p.y()};
-        d[g] = margins[wall] - R;
-      }
-      v.walls[static_cast<std::size_t>(wall)] = refinedMinimum(d);
-    }
-  }
-  for (const Eigen::Index k : grid) v.tau_peak = v.tau_peak.cwiseMax(m.tau.col(k).cwiseAbs());
-  if (K > 0) {
-    const Eigen::Vector3d end = m.pose.col(K - 1);
-    v.goal_distance = (end.head<2>() - goal_pose_.head<2>()).norm();
-    v.goal_heading = wrapAngle(end[2] - goal_pose_[2]);
-  }
+  const SampledSignal tau(m.times, viewOf(m.tau));
+  energy_.evaluate(tau, kInfinity, objectiveOutput(v.energy, nullptr));
+  Eigen::RowVectorXd speed(K);  // of the body centre, along the heading
+  for (Eigen::Index k = 0; k < K; ++k) speed[k] = model_.bodyVelocity(m.qd.col(k))[0];
+  path_length_.evaluate(SampledSignal(m.times, viewOf(speed)), kInfinity,
+                        objectiveOutput(v.path_length, nullptr));
+  const std::vector<Eigen::Index> grid =
+      constraintGrid(K, s.simulation.constraint_dt, s.simulation.output_dt);
+  v.clearance.resize(clearance_.size());
+  clearance_.evaluate(SampledSignal(m.times, viewOf(m.pose.topRows(2))), grid,
+                      TermOutput(v.clearance));
+  torque_peaks_.evaluate(tau, grid, TermOutput(v.tau_peak));
+  if (K > 0) goal_.evaluate(m.pose.col(K - 1), TermOutput(v.goal));
   v.peak_torque = v.tau_peak.maxCoeff();
   const std::string& type = s.objective.type;
   v.objective = type == "duration"      ? v.duration
@@ -501,23 +470,11 @@ void DiffDriveProblem::evaluate(const Eigen::VectorXd& x, bool /*want_gradients*
   try {
     const ProblemSpec& s = spec();
     const TrajectoryParameters params = trajectoryParameters(x);
-    const QuarticQuinticTrajectory trajectory(params);
     int g = 0;
-    if (!s.limits.q.empty() || !s.limits.qd.empty() || !s.limits.qdd.empty()) {
-      const std::vector<JointExtrema> extrema = trajectory.jointExtrema();
-      const std::pair<const std::vector<std::pair<double, double>>*,
-                      const TrajectoryQuantityExtrema JointExtrema::*>
-          quantities[] = {{&s.limits.q, &JointExtrema::position},
-                          {&s.limits.qd, &JointExtrema::velocity},
-                          {&s.limits.qdd, &JointExtrema::acceleration}};
-      for (const auto& [limits, member] : quantities) {
-        if (limits->empty()) continue;
-        for (int j = 0; j < 2; ++j) {
-          const TrajectoryQuantityExtrema& e = extrema[static_cast<std::size_t>(j)].*member;
-          out.constraints[g++] = e.max.value;
-          out.constraints[g++] = e.min.value;
-        }
-      }
+    if (joint_limits_.size() > 0) {
+      joint_limits_.evaluate(QuarticQuinticTrajectory(params).jointExtrema(),
+                             TermOutput(out.constraints.segment(g, joint_limits_.size())));
+      g += joint_limits_.size();
     }
     const double motion_end = params.durations.sum();
     const DiffDriveMotion m = simulate(x, uniformTimes(motion_end, s.simulation.output_dt));
@@ -527,13 +484,13 @@ void DiffDriveProblem::evaluate(const Eigen::VectorXd& x, bool /*want_gradients*
       return;
     }
     const Values v = values(m, motion_end);
-    for (std::size_t j = 0; j < s.limits.tau.size(); ++j) out.constraints[g++] = v.tau_peak[static_cast<Eigen::Index>(j)];
-    out.constraints[g++] = v.goal_distance;
-    out.constraints[g++] = v.goal_heading;
-    for (double c : v.clearance) out.constraints[g++] = c;
-    if (s.environment.workspace) {
-      for (double w : v.walls) out.constraints[g++] = w;
+    if (!s.limits.tau.empty()) {
+      out.constraints.segment<2>(g) = v.tau_peak;
+      g += 2;
     }
+    out.constraints.segment<2>(g) = v.goal;
+    g += 2;
+    out.constraints.segment(g, v.clearance.size()) = v.clearance;
     out.objective = s.objective.scale * v.objective;
     if (!std::isfinite(out.objective) || !out.constraints.allFinite()) {
       out.ok = false;
@@ -599,8 +556,8 @@ RunRecord DiffDriveProblem::record(const Eigen::VectorXd& x) const {
     rec.metrics["objective"] = s.objective.scale * v.objective;  // as the solvers see it
     rec.metrics["energy"] = v.energy;
     rec.metrics["path_length"] = v.path_length;
-    rec.metrics["goal_distance"] = v.goal_distance;
-    rec.metrics["goal_heading_error"] = v.goal_heading;
+    rec.metrics["goal_distance"] = v.goal[0];
+    rec.metrics["goal_heading_error"] = v.goal[1];
     rec.metrics["final_x"] = m.pose(0, K - 1);
     rec.metrics["final_y"] = m.pose(1, K - 1);
     rec.metrics["final_heading"] = m.pose(2, K - 1);

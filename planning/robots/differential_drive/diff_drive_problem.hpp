@@ -1,6 +1,6 @@
 #pragma once
 // Seed 004's differential-drive robot planned pose to pose through the same PlanningProblem
-// interface as the flexible arm (issue 6):
+// interface as the flexible arm:
 //   x = [via_k.q_j, via_k.qd_j (k = 1..m_p, j = 1 right, 2 left) | goal.q_j (final wheel angles,
 //        free: the goal is a pose) | T_k (when durations are free)]
 //   → quartic/quintic wheel-angle trajectory from start (rest) through the vias to goal.q (rest)
@@ -27,7 +27,6 @@
 // headings, length = the distance), timed with a smooth ramp-cruise-ramp law, sampled at the via
 // times into wheel angles and rates; then a few minimum-norm Gauss–Newton steps on the final pose
 // error, so that the start arrives at the goal (it does not know the obstacles).
-#include <array>
 #include <functional>
 #include <string>
 #include <vector>
@@ -37,6 +36,11 @@
 #include "dynamics/diff_drive/diff_drive.hpp"
 #include "integrators/cvodes_integrator.hpp"
 #include "planning/robots/planning_problem.hpp"
+#include "planning/terms/clearance.hpp"
+#include "planning/terms/energy.hpp"
+#include "planning/terms/goal_pose.hpp"
+#include "planning/terms/joint_limits.hpp"
+#include "planning/terms/peak.hpp"
 #include "planning/trajectory/trajectory.hpp"
 
 namespace flexplan {
@@ -92,9 +96,8 @@ class DiffDriveProblem final : public PlanningProblem {
   struct Values {
     double objective = 0.0;
     double energy = 0.0, path_length = 0.0, peak_torque = 0.0, duration = 0.0;
-    double goal_distance = 0.0, goal_heading = 0.0;
-    std::vector<double> clearance;  ///< per obstacle
-    std::array<double, 4> walls{};  ///< xmin, xmax, ymin, ymax margins
+    Eigen::Vector2d goal = Eigen::Vector2d::Zero();  ///< goal_distance, goal_heading
+    Eigen::VectorXd clearance;  ///< per obstacle, then the walls xmin, xmax, ymin, ymax
     Eigen::Vector2d tau_peak = Eigen::Vector2d::Zero();
   };
   void buildVariables();
@@ -112,6 +115,12 @@ class DiffDriveProblem final : public PlanningProblem {
   int duration_index_ = -1;  ///< first free duration, or −1
   std::vector<std::string> constraint_names_;
   Eigen::VectorXd g_lower_, g_upper_;
+  JointLimitsTerm joint_limits_;
+  PeakAbsTerm torque_peaks_;  ///< rows only with limits.tau; the peak_torque objective always
+  PlanarGoalTerm goal_;
+  ClearanceTerm clearance_;  ///< obstacles, then the workspace walls
+  EnergyTerm energy_;
+  AbsIntegralTerm path_length_{"path_length"};
 };
 
 }  // namespace flexplan

@@ -4,10 +4,9 @@
 #include <cmath>
 #include <numbers>
 #include <optional>
+#include <span>
 #include <stdexcept>
 #include <string>
-
-#include <fmt/format.h>
 
 #include "planning/robots/planar_flexible_chain/planar_flexible_chain_kind.hpp"
 #include "planning/robots/planar_flexible_chain/planar_redundancy.hpp"
@@ -46,18 +45,18 @@ Eigen::VectorXd linkLengths(const FlexibleChainModel& model) {
   return lengths;
 }
 
-// Samples of `values` at times within [t0, t1].
-template <class Fn>
-void forWindow(const std::vector<double>& times, double t0, double t1, Fn&& fn) {
-  for (std::size_t k = 0; k < times.size(); ++k) {
-    if (times[k] >= t0 - 1e-12 && times[k] <= t1 + 1e-12) fn(k);
-  }
+// The objective's gradient, n entries, as the 1 x n Jacobian a scatter adds into.
+Eigen::Map<Eigen::MatrixXd> gradientRow(Eigen::VectorXd& gradient) {
+  return Eigen::Map<Eigen::MatrixXd>(gradient.data(), 1, gradient.size());
 }
 
 }  // namespace
 
 FlexibleArmProblem::FlexibleArmProblem(const ProblemSpec& spec, const Formulation& formulation)
-    : PlanningProblem(spec), model_(flexibleChainParams(spec)) {
+    : PlanningProblem(spec),
+      model_(flexibleChainParams(spec)),
+      joint_limits_(model_.nq(), spec.limits.q, spec.limits.qd, spec.limits.qdd),
+      torque_peaks_("tau_peak", spec.limits.tau) {
   const SimulationSpec& sim = spec.simulation;
   integrator_.rtol = sim.rtol;
   integrator_.atol = sim.atol;
@@ -81,8 +80,9 @@ FlexibleArmProblem::FlexibleArmProblem(const ProblemSpec& spec, const Formulatio
   for (int i = 0; i < static_cast<int>(variables_.size()); ++i) {
     if (i != elbow_index_) sensitivity_variables_.push_back(i);  // the branch is discrete
   }
+  buildObjective();
   chooseObjectiveForm(formulation);
-  if (form_ == ObjectiveForm::Epigraph) addPeakBoundVariable();
+  if (form_ == ObjectiveForm::Epigraph) buildEpigraph();
   buildConstraints();
 }
 
@@ -107,29 +107,59 @@ void FlexibleArmProblem::chooseObjectiveForm(const Formulation& formulation) {
   } else {
     form_ = ObjectiveForm::Direct;
   }
-  if (form_ != ObjectiveForm::Epigraph) return;
-  const auto& durations = s.trajectory.segment_durations;
+}
+
+void FlexibleArmProblem::buildObjective() {
+  const ProblemSpec& s = spec();
+  const std::string& type = s.objective.type;
+  if (type == "energy") {
+    objective_ = EnergyTerm();
+  } else if (type == "rms_tip_deflection") {
+    objective_ = NormRmsTerm(type);
+  } else if (type == "duration") {
+    std::vector<int> indices;
+    for (int k = 0; duration_index_ >= 0 && k <= s.trajectory.via_points; ++k) {
+      indices.push_back(duration_index_ + k);
+    }
+    objective_ = indices.empty() ? DurationTerm::fixed(s.trajectory.segment_durations)
+                                 : DurationTerm(indices);
+  } else {
+    objective_ = NormPeakTerm(type);  // peak_tip_deflection, residual_vibration
+  }
+}
+
+// The durations are fixed here, so the output grid, the objective window and the torque grid are
+// too: the rows can be named once.
+void FlexibleArmProblem::buildEpigraph() {
+  const ProblemSpec& s = spec();
   double motion_end = 0.0;
-  for (double T : durations) motion_end += T;
+  for (double T : s.trajectory.segment_durations) motion_end += T;
   epigraph_times_ = uniformTimes(simulatedEnd(motion_end), s.simulation.output_dt);
   const auto [t0, t1] = objectiveWindow(motion_end);
-  forWindow(epigraph_times_, t0, t1, [&](std::size_t k) { window_samples_.push_back(static_cast<Eigen::Index>(k)); });
-  torque_samples_ = constraintGridSamples(static_cast<Eigen::Index>(epigraph_times_.size()));
+  const double scale = addPeakBoundVariable();
+  epigraph_columns_ = sensitivity_variables_;
+  epigraph_columns_.push_back(bound_index_);
+  const auto samples = static_cast<Eigen::Index>(epigraph_times_.size());
+  const SimulationSpec& sim = s.simulation;
+  torque_samples_.emplace("tau", s.limits.tau,
+                          constraintGrid(samples, sim.constraint_dt, sim.output_dt), epigraph_times_);
+  tip_bound_.emplace("tip_bound", samplesInWindow(epigraph_times_, t0, t1), epigraph_times_, scale,
+                     static_cast<int>(sensitivity_variables_.size()));
 }
 
 // s starts just above the start point's peak, so the start is feasible for the epigraph rows.
-void FlexibleArmProblem::addPeakBoundVariable() {
+double FlexibleArmProblem::addPeakBoundVariable() {
   bound_index_ = static_cast<int>(variables_.size());
   variables_.push_back({kPeakBoundName, "m", "epigraph bound on the peak tip deflection (minimized)", 0.0,
                         kInfinity, 0.0});
   const Eigen::VectorXd x0 = PlanningProblem::startPoint();
   double start = 1.0;  // fallback when the start cannot be simulated: any s >= 0 is a valid start
   const ArmResponse r = simulate(x0, epigraph_times_);
-  if (r.ok()) start = 1.01 * objectiveValue(r, trajectoryParameters(x0).durations.sum()) + 1e-9;
+  if (r.ok()) start = 1.01 * objectiveValue(x0, r, trajectoryParameters(x0).durations.sum()) + 1e-9;
   variables_.back().start = start;
   // Rows (d² − s²)/(2 s_ref) ≈ d − s in metres near the optimum: a feasibility tolerance of 1e-6
   // then means 1 µm, above the integrator's noise and below any deflection that matters.
-  epigraph_scale_ = 1.0 / (2.0 * start);
+  return 1.0 / (2.0 * start);
 }
 
 void FlexibleArmProblem::buildVariables() {
@@ -188,43 +218,20 @@ void FlexibleArmProblem::buildVariables() {
   }
 }
 
+// Rows: joint limits, torques (per sample or their peaks), reach margin, tip bounds.
 void FlexibleArmProblem::buildConstraints() {
-  const ProblemSpec& s = spec();
-  const int n = model_.nq();
   std::vector<double> lo, hi;
-  auto add = [&](std::string name, double l, double h) {
-    constraint_names_.push_back(std::move(name));
-    lo.push_back(l);
-    hi.push_back(h);
-  };
-  const std::pair<const char*, const std::vector<std::pair<double, double>>*> quantities[] = {
-      {"q", &s.limits.q}, {"qd", &s.limits.qd}, {"qdd", &s.limits.qdd}};
-  for (const auto& [name, limits] : quantities) {
-    if (limits->empty()) continue;
-    for (int j = 0; j < n; ++j) {
-      const auto [l, h] = (*limits)[static_cast<std::size_t>(j)];
-      add(std::string(name) + "_max" + std::to_string(j + 1), -kInfinity, h);
-      add(std::string(name) + "_min" + std::to_string(j + 1), l, kInfinity);
-    }
+  const TermRows& torques = torque_samples_ ? torque_samples_->rows() : torque_peaks_.rows();
+  appendRows(joint_limits_.rows(), constraint_names_, lo, hi);
+  appendRows(torques, constraint_names_, lo, hi);
+  if (spec().goal.kind == GoalSpec::Kind::Cartesian) {
+    constraint_names_.push_back("reach_margin");
+    lo.push_back(0.0);
+    hi.push_back(kInfinity);
   }
-  if (form_ == ObjectiveForm::Epigraph) {
-    for (Eigen::Index k : torque_samples_) {
-      const std::string at = fmt::format("@{:.4g}", epigraph_times_[static_cast<std::size_t>(k)]);
-      for (std::size_t j = 0; j < s.limits.tau.size(); ++j) {
-        add("tau" + std::to_string(j + 1) + at, -s.limits.tau[j], s.limits.tau[j]);
-      }
-    }
-  } else {
-    for (std::size_t j = 0; j < s.limits.tau.size(); ++j) {
-      add("tau_peak" + std::to_string(j + 1), -kInfinity, s.limits.tau[j]);
-    }
-  }
-  if (s.goal.kind == GoalSpec::Kind::Cartesian) add("reach_margin", 0.0, kInfinity);
-  if (form_ == ObjectiveForm::Epigraph) {
-    for (Eigen::Index k : window_samples_) {
-      add(fmt::format("tip_bound@{:.4g}", epigraph_times_[static_cast<std::size_t>(k)]), -kInfinity, 0.0);
-    }
-  }
+  const int tip_rows = tip_bound_ ? tip_bound_->size() : 0;
+  if (tip_bound_) appendRows(tip_bound_->rows(), constraint_names_, lo, hi);
+  scratch_rows_ = std::max({1, joint_limits_.size(), torques.size(), tip_rows});
   g_lower_ = Eigen::Map<Eigen::VectorXd>(lo.data(), static_cast<Eigen::Index>(lo.size()));
   g_upper_ = Eigen::Map<Eigen::VectorXd>(hi.data(), static_cast<Eigen::Index>(hi.size()));
 }
@@ -291,15 +298,6 @@ std::pair<double, double> FlexibleArmProblem::objectiveWindow(double motion_end)
   return {0.0, motion_end};
 }
 
-std::vector<Eigen::Index> FlexibleArmProblem::constraintGridSamples(Eigen::Index count) const {
-  const SimulationSpec& sim = spec().simulation;
-  const Eigen::Index stride = std::max<Eigen::Index>(1, std::lround(sim.constraint_dt / sim.output_dt));
-  std::vector<Eigen::Index> samples;
-  for (Eigen::Index k = 0; k < count; k += stride) samples.push_back(k);
-  if (count > 0 && samples.back() != count - 1) samples.push_back(count - 1);
-  return samples;
-}
-
 ArmResponse FlexibleArmProblem::simulate(const Eigen::VectorXd& x,
                                          const std::vector<double>& times) const {
   const QuarticQuinticTrajectory trajectory(trajectoryParameters(x));
@@ -311,28 +309,31 @@ ArmResponse FlexibleArmProblem::simulate(const Eigen::VectorXd& x,
   return simulatePrescribedMotion(model_, motion, times, integrator_);
 }
 
-double FlexibleArmProblem::objectiveValue(const ArmResponse& r, double motion_end) const {
-  const ObjectiveSpec& obj = spec().objective;
-  const std::string& type = obj.type;
-  if (type == "duration") return motion_end;
-  if (type == "energy") {
-    double sum = 0.0;
-    for (std::size_t k = 1; k < r.times.size() && r.times[k] <= motion_end + 1e-12; ++k) {
-      sum += 0.5 * (r.tau.col(k).squaredNorm() + r.tau.col(k - 1).squaredNorm()) *
-             (r.times[k] - r.times[k - 1]);
-    }
-    return sum;
+double FlexibleArmProblem::objectiveValue(const Eigen::VectorXd& x, const ArmResponse& r,
+                                          double motion_end) const {
+  double value = 0.0;
+  if (const auto* duration = std::get_if<DurationTerm>(&objective_)) {
+    duration->evaluate(x, objectiveOutput(value, nullptr));
+  } else {
+    responseObjective(r, ArmSensitivities{}, motion_end, objectiveOutput(value, nullptr));
+  }
+  return value;
+}
+
+void FlexibleArmProblem::responseObjective(const ArmResponse& r, const ArmSensitivities& ds,
+                                           double motion_end, TermOutput out) const {
+  if (const auto* energy = std::get_if<EnergyTerm>(&objective_)) {
+    energy->evaluate(SampledSignal(r.times, viewOf(r.tau), ds.dtau), motion_end, out);
+    return;
   }
   const auto [t0, t1] = objectiveWindow(motion_end);
-  double peak = 0.0, sum_sq = 0.0;
-  int count = 0;
-  forWindow(r.times, t0, t1, [&](std::size_t k) {
-    peak = std::max(peak, r.tip_deflection_norm[static_cast<Eigen::Index>(k)]);
-    sum_sq += std::pow(r.tip_deflection_norm[static_cast<Eigen::Index>(k)], 2);
-    ++count;
-  });
-  if (type == "rms_tip_deflection") return count > 0 ? std::sqrt(sum_sq / count) : 0.0;
-  return peak;  // peak_tip_deflection, residual_vibration
+  const std::vector<Eigen::Index> window = samplesInWindow(r.times, t0, t1);
+  const SampledSignal tip(r.times, viewOf(r.tip_deflection), ds.dtip);
+  if (const auto* rms = std::get_if<NormRmsTerm>(&objective_)) {
+    rms->evaluate(tip, window, out);
+  } else {
+    std::get<NormPeakTerm>(objective_).evaluate(tip, window, out);
+  }
 }
 
 // One evaluate() call: the trajectory, its response and, with gradients, ∂p/∂x and the
@@ -347,6 +348,8 @@ struct FlexibleArmProblem::Evaluation {
   Eigen::MatrixXd P;  ///< ∂p/∂x, parameterCount() x Ns
   ArmResponse response;
   ArmSensitivities sensitivities;
+  /// One term's Jacobian over the sensitivity columns (and s) before it is scattered into x's.
+  Eigen::MatrixXd scratch;
 };
 
 Eigen::MatrixXd FlexibleArmProblem::trajectoryJacobian(const GoalPosture& goal) const {
@@ -406,72 +409,48 @@ ArmResponse FlexibleArmProblem::simulateWithSensitivities(const TrajectoryParame
                                                    sensitivities);
 }
 
-void FlexibleArmProblem::scatter(const Eigen::Ref<const Eigen::RowVectorXd>& by_column,
-                                 Eigen::Ref<Eigen::RowVectorXd, 0, Eigen::InnerStride<>> by_variable) const {
-  for (Eigen::Index c = 0; c < by_column.size(); ++c) {
-    by_variable[sensitivity_variables_[static_cast<std::size_t>(c)]] += by_column[c];
-  }
-}
-
 void FlexibleArmProblem::evaluateConstraints(Evaluation& e, NlpEvaluation& out) const {
-  const ProblemSpec& s = spec();
-  const int n = model_.nq();
   const ArmResponse& r = e.response;
   const ArmSensitivities& ds = e.sensitivities;
-  const std::vector<JointExtrema> extrema = QuarticQuinticTrajectory(e.params).jointExtrema();
   int g = 0;
-  // value v at row g; with gradients, its derivative over the sensitivity columns
-  const auto put = [&](double v, const auto& by_column) {
-    out.constraints[g] = v;
-    if (e.gradients) scatter(by_column, out.jacobian.row(g));
-    ++g;
-  };
-  const std::pair<const std::vector<std::pair<double, double>>*,
-                  const TrajectoryQuantityExtrema JointExtrema::*>
-      quantities[] = {{&s.limits.q, &JointExtrema::position},
-                      {&s.limits.qd, &JointExtrema::velocity},
-                      {&s.limits.qdd, &JointExtrema::acceleration}};
-  for (const auto& [limits, member] : quantities) {
-    if (limits->empty()) continue;
-    for (int j = 0; j < n; ++j) {
-      const TrajectoryQuantityExtrema& q = extrema[static_cast<std::size_t>(j)].*member;
-      put(q.max.value, e.gradients ? Eigen::RowVectorXd(q.max.gradient.transpose() * e.P) : Eigen::RowVectorXd());
-      put(q.min.value, e.gradients ? Eigen::RowVectorXd(q.min.gradient.transpose() * e.P) : Eigen::RowVectorXd());
-    }
-  }
-  const auto dtau = [&](Eigen::Index k, int j, double sign) {
-    return e.gradients ? Eigen::RowVectorXd(sign * ds.dtau[static_cast<std::size_t>(k)].row(j)) : Eigen::RowVectorXd();
-  };
-  if (!s.limits.tau.empty()) {
-    if (form_ == ObjectiveForm::Epigraph) {
-      for (Eigen::Index k : torque_samples_) {
-        for (int j = 0; j < n; ++j) put(r.tau(j, k), dtau(k, j, 1.0));
-      }
+  // A term's m rows at row g; with gradients, its Jacobian over `columns` scattered into x's.
+  const auto term = [&](int m, std::span<const int> columns, const auto& evaluate) {
+    if (m == 0) return;
+    auto value = out.constraints.segment(g, m);
+    if (e.gradients) {
+      auto by_column = e.scratch.topLeftCorner(m, static_cast<Eigen::Index>(columns.size()));
+      evaluate(TermOutput(value, by_column));
+      scatterColumns(by_column, columns, out.jacobian.middleRows(g, m));
     } else {
-      const std::vector<Eigen::Index> grid = constraintGridSamples(r.tau.cols());
-      for (int j = 0; j < n; ++j) {
-        Eigen::Index peak = grid.front();
-        for (Eigen::Index k : grid) {
-          if (std::abs(r.tau(j, k)) > std::abs(r.tau(j, peak))) peak = k;
-        }
-        put(std::abs(r.tau(j, peak)), dtau(peak, j, r.tau(j, peak) >= 0.0 ? 1.0 : -1.0));
-      }
+      evaluate(TermOutput(value));
     }
+    g += m;
+  };
+  if (joint_limits_.size() > 0) {
+    const std::vector<JointExtrema> extrema = QuarticQuinticTrajectory(e.params).jointExtrema();
+    term(joint_limits_.size(), sensitivity_variables_,
+         [&](TermOutput o) { joint_limits_.evaluate(extrema, e.P, o); });
   }
-  if (s.goal.kind == GoalSpec::Kind::Cartesian) {
+  const SampledSignal tau(r.times, viewOf(r.tau), ds.dtau);
+  if (torque_samples_) {
+    term(torque_samples_->size(), sensitivity_variables_,
+         [&](TermOutput o) { torque_samples_->evaluate(tau, o); });
+  } else if (torque_peaks_.size() > 0) {
+    const SimulationSpec& sim = spec().simulation;
+    const std::vector<Eigen::Index> grid =
+        constraintGrid(r.tau.cols(), sim.constraint_dt, sim.output_dt);
+    term(torque_peaks_.size(), sensitivity_variables_,
+         [&](TermOutput o) { torque_peaks_.evaluate(tau, grid, o); });
+  }
+  if (spec().goal.kind == GoalSpec::Kind::Cartesian) {
     out.constraints[g] = e.goal.margin;
     if (e.gradients && redundancy_index_ >= 0) out.jacobian(g, redundancy_index_) = e.goal.dmargin_dphi;
     ++g;
   }
-  if (form_ == ObjectiveForm::Epigraph) {
-    const double bound = e.x[bound_index_];
-    for (Eigen::Index k : window_samples_) {
-      const Eigen::Vector2d d = r.tip_deflection.col(k);
-      put(epigraph_scale_ * (d.squaredNorm() - bound * bound),
-          e.gradients ? Eigen::RowVectorXd(2.0 * epigraph_scale_ * d.transpose() * ds.dtip[static_cast<std::size_t>(k)])
-                      : Eigen::RowVectorXd());
-      if (e.gradients) out.jacobian(g - 1, bound_index_) = -2.0 * epigraph_scale_ * bound;
-    }
+  if (tip_bound_) {
+    const SampledSignal tip(r.times, viewOf(r.tip_deflection), ds.dtip);
+    term(tip_bound_->size(), epigraph_columns_,
+         [&](TermOutput o) { tip_bound_->evaluate(tip, e.x[bound_index_], o); });
   }
 }
 
@@ -481,45 +460,19 @@ void FlexibleArmProblem::evaluateObjective(Evaluation& e, NlpEvaluation& out) co
     if (e.gradients) out.gradient[bound_index_] = 1.0;
     return;
   }
-  const ArmResponse& r = e.response;
-  out.objective = objectiveValue(r, e.motion_end);
-  if (!e.gradients) return;
-  const std::string& type = spec().objective.type;
-  const ArmSensitivities& ds = e.sensitivities;
-  Eigen::RowVectorXd by_column = Eigen::RowVectorXd::Zero(e.P.cols());
-  if (type == "duration") {
-    if (duration_index_ < 0) return;  // fixed durations: the objective is a constant
-    for (int k = 0; k <= spec().trajectory.via_points; ++k) out.gradient[duration_index_ + k] = 1.0;
+  if (!e.gradients) {
+    out.objective = objectiveValue(e.x, e.response, e.motion_end);
     return;
   }
-  if (type == "energy") {
-    for (std::size_t k = 1; k < r.times.size() && r.times[k] <= e.motion_end + 1e-12; ++k) {
-      const auto kk = static_cast<Eigen::Index>(k);
-      by_column += (r.tau.col(kk).transpose() * ds.dtau[k] + r.tau.col(kk - 1).transpose() * ds.dtau[k - 1]) *
-                   (r.times[k] - r.times[k - 1]);
-    }
-  } else {
-    const auto [t0, t1] = objectiveWindow(e.motion_end);
-    std::vector<std::size_t> window;
-    forWindow(r.times, t0, t1, [&](std::size_t k) { window.push_back(k); });
-    const auto slope = [&](std::size_t k) {  // ∂|δ_k|² / ∂σ
-      return Eigen::RowVectorXd(2.0 * r.tip_deflection.col(static_cast<Eigen::Index>(k)).transpose() * ds.dtip[k]);
-    };
-    if (type == "rms_tip_deflection") {
-      if (!window.empty() && out.objective > 0.0) {
-        for (std::size_t k : window) by_column += slope(k);
-        by_column /= 2.0 * static_cast<double>(window.size()) * out.objective;
-      }
-    } else if (!window.empty()) {  // peak_tip_deflection, residual_vibration: at the argmax
-      std::size_t peak = window.front();
-      for (std::size_t k : window) {
-        if (r.tip_deflection_norm[static_cast<Eigen::Index>(k)] > r.tip_deflection_norm[static_cast<Eigen::Index>(peak)]) peak = k;
-      }
-      const double d = r.tip_deflection_norm[static_cast<Eigen::Index>(peak)];
-      if (d > 0.0) by_column = slope(peak) / (2.0 * d);
-    }
+  if (const auto* duration = std::get_if<DurationTerm>(&objective_)) {
+    duration->evaluate(e.x, objectiveOutput(out.objective, &out.gradient));
+    return;
   }
-  scatter(by_column, out.gradient.transpose());
+  const auto Ns = static_cast<Eigen::Index>(sensitivity_variables_.size());
+  auto by_column = e.scratch.topLeftCorner(1, Ns);
+  responseObjective(e.response, e.sensitivities, e.motion_end,
+                    TermOutput(Eigen::Map<Eigen::VectorXd>(&out.objective, 1), by_column));
+  scatterColumns(by_column, sensitivity_variables_, gradientRow(out.gradient));
 }
 
 void FlexibleArmProblem::evaluate(const Eigen::VectorXd& x, bool want_gradients,
@@ -542,6 +495,7 @@ void FlexibleArmProblem::evaluate(const Eigen::VectorXd& x, bool want_gradients,
       e.response = simulateWithSensitivities(e.params, e.P, times, e.sensitivities);
       out.gradient.setZero(numVariables());
       out.jacobian.setZero(numConstraints(), numVariables());
+      e.scratch.resize(scratch_rows_, static_cast<Eigen::Index>(sensitivity_variables_.size()) + 1);
     } else {
       e.response = simulate(x, times);
     }
@@ -607,10 +561,12 @@ RunRecord FlexibleArmProblem::record(const Eigen::VectorXd& x) const {
   if (K > 0) {
     for (int j = 0; j < n; ++j) rec.metrics["peak_abs_" + joint("tau", j)] = r.tau.row(j).cwiseAbs().maxCoeff();
     rec.metrics["peak_tip_deflection"] = r.tip_deflection_norm.maxCoeff();
-    rec.metrics["objective"] = objectiveValue(r, motion_end);
+    rec.metrics["objective"] = objectiveValue(x, r, motion_end);
     double residual = 0.0;
-    forWindow(r.times, motion_end, r.times.back(),
-              [&](std::size_t k) { residual = std::max(residual, r.tip_deflection_norm[static_cast<Eigen::Index>(k)]); });
+    NormPeakTerm("residual_tip_deflection")
+        .evaluate(SampledSignal(r.times, viewOf(r.tip_deflection)),
+                  samplesInWindow(r.times, motion_end, r.times.back()),
+                  objectiveOutput(residual, nullptr));
     rec.metrics["residual_tip_deflection"] = residual;
   }
   if (bound_index_ >= 0) rec.metrics[kPeakBoundName] = x[bound_index_];

@@ -30,12 +30,18 @@
 // the gradient at its argmax (exact where the max is unique). finite_difference: no gradients
 // here; the solvers wrap the problem in finite differences.
 #include <memory>
+#include <optional>
 #include <utility>
+#include <variant>
 #include <vector>
 
 #include "dynamics/flexible_chain/flexible_chain.hpp"
 #include "planning/robots/planar_flexible_chain/arm_simulation.hpp"
 #include "planning/robots/planning_problem.hpp"
+#include "planning/terms/duration.hpp"
+#include "planning/terms/energy.hpp"
+#include "planning/terms/joint_limits.hpp"
+#include "planning/terms/peak.hpp"
 #include "planning/trajectory/trajectory.hpp"
 
 namespace flexplan {
@@ -77,9 +83,18 @@ class FlexibleArmProblem final : public PlanningProblem {
   GoalPosture goalPosture(const Eigen::VectorXd& x) const;
   void buildVariables();
   void chooseObjectiveForm(const Formulation& formulation);
-  void addPeakBoundVariable();
+  void buildObjective();
+  void buildEpigraph();
+  /// Appends s and returns the epigraph rows' scale 1 / (2 s_0).
+  double addPeakBoundVariable();
   void buildConstraints();
-  double objectiveValue(const ArmResponse& response, double motion_end) const;
+  /// The direct objective's value at x, whose response is `response`.
+  double objectiveValue(const Eigen::VectorXd& x, const ArmResponse& response,
+                        double motion_end) const;
+  /// A response objective (energy, the tip deflection's peak or RMS) into out; its Jacobian is
+  /// over the sensitivity columns (from `sensitivities`, read only with out.withJacobian()).
+  void responseObjective(const ArmResponse& response, const ArmSensitivities& sensitivities,
+                         double motion_end, TermOutput out) const;
   /// ∂p/∂x for the sensitivity columns: parameterCount() x sensitivity_variables_.size().
   Eigen::MatrixXd trajectoryJacobian(const GoalPosture& goal) const;
   /// Throws std::invalid_argument unless x has numVariables() entries.
@@ -92,13 +107,8 @@ class FlexibleArmProblem final : public PlanningProblem {
   double simulatedEnd(double motion_end) const;
   /// [t0, t1] the objective looks at, for a motion ending at motion_end.
   std::pair<double, double> objectiveWindow(double motion_end) const;
-  /// Sample indices of the torque-limit grid among `count` output samples (the last included).
-  std::vector<Eigen::Index> constraintGridSamples(Eigen::Index count) const;
   void evaluateConstraints(Evaluation& e, NlpEvaluation& out) const;
   void evaluateObjective(Evaluation& e, NlpEvaluation& out) const;
-  /// Adds a row over the sensitivity columns into a row over x.
-  void scatter(const Eigen::Ref<const Eigen::RowVectorXd>& by_column,
-               Eigen::Ref<Eigen::RowVectorXd, 0, Eigen::InnerStride<>> by_variable) const;
 
   FlexibleChainModel model_;
   IntegratorOptions integrator_;
@@ -108,14 +118,19 @@ class FlexibleArmProblem final : public PlanningProblem {
   int via_index_ = -1;         ///< first via variable
   int duration_index_ = -1;    ///< first free duration, or −1
   int bound_index_ = -1;       ///< s of the epigraph form, or −1
-  double epigraph_scale_ = 1.0;  ///< 1 / (2 s_0), s_0 = the start value of s
   bool exact_gradients_ = false;
   ObjectiveForm form_ = ObjectiveForm::Direct;
   SensitivityOptions sensitivity_;
   std::vector<int> sensitivity_variables_;  ///< x indices that move the trajectory (columns of S)
+  std::vector<int> epigraph_columns_;       ///< sensitivity_variables_ and s (tip-bound rows)
   std::vector<double> epigraph_times_;      ///< the fixed output grid (epigraph form)
-  std::vector<Eigen::Index> window_samples_;  ///< samples of the objective window (epigraph)
-  std::vector<Eigen::Index> torque_samples_;  ///< constraint-grid samples (epigraph torques)
+  JointLimitsTerm joint_limits_;
+  PeakAbsTerm torque_peaks_;                        ///< direct form
+  std::optional<SampleBoundsTerm> torque_samples_;  ///< epigraph form
+  std::optional<NormEpigraphTerm> tip_bound_;       ///< epigraph form
+  /// The direct objective (objective.type); residual_vibration is a peak on its window.
+  std::variant<EnergyTerm, NormPeakTerm, NormRmsTerm, DurationTerm> objective_;
+  int scratch_rows_ = 1;  ///< rows of the widest term with a Jacobian over the sensitivity columns
   std::vector<std::string> constraint_names_;
   Eigen::VectorXd g_lower_, g_upper_;
 };

@@ -44,6 +44,28 @@ Eigen::VectorXd PlanningProblem::startPoint() const {
   return x;
 }
 
+std::string jointName(const char* prefix, int j) { return prefix + std::to_string(j + 1); }
+
+std::pair<double, double> limitOr(const std::vector<std::pair<double, double>>& limits, int j,
+                                  std::pair<double, double> fallback) {
+  return limits.empty() ? fallback : limits[static_cast<std::size_t>(j)];
+}
+
+void addJointColumnLimits(const JointLimits& limits, int n, RunRecord& record) {
+  for (int j = 0; j < n; ++j) {
+    const auto add = [&](const std::vector<std::pair<double, double>>& v, const char* prefix) {
+      if (!v.empty()) record.column_limits[jointName(prefix, j)] = v[static_cast<std::size_t>(j)];
+    };
+    add(limits.q, "q");
+    add(limits.qd, "qd");
+    add(limits.qdd, "qdd");
+    if (!limits.tau.empty()) {
+      const double t = limits.tau[static_cast<std::size_t>(j)];
+      record.column_limits[jointName("tau", j)] = {-t, t};
+    }
+  }
+}
+
 Eigen::Matrix3Xd planarPolyline(const Eigen::Matrix2Xd& xy) {
   Eigen::Matrix3Xd out = Eigen::Matrix3Xd::Zero(3, xy.cols());
   out.topRows<2>() = xy;

@@ -80,6 +80,17 @@ class PlanningProblem : public NlpProblem {
   ProblemSpec spec_;
 };
 
+/// "q1", "tau3": a per-joint column or variable name (j from 0).
+std::string jointName(const char* prefix, int j);
+
+/// limits[j], or `fallback` when the quantity has no limits (an empty list).
+std::pair<double, double> limitOr(const std::vector<std::pair<double, double>>& limits, int j,
+                                  std::pair<double, double> fallback);
+
+/// record.column_limits of the joint columns q<j>, qd<j>, qdd<j>, tau<j> (the plots' dashed lines)
+/// from the problem's limits, n joints.
+void addJointColumnLimits(const JointLimits& limits, int n, RunRecord& record);
+
 /// Builds the planning problem of spec.robot_type's kind, posed as `formulation` asks. Throws
 /// std::invalid_argument when the spec cannot be posed (e.g. no goal), naming the section.
 std::unique_ptr<PlanningProblem> makePlanningProblem(const ProblemSpec& spec, const Formulation& formulation);

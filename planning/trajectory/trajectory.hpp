@@ -75,6 +75,11 @@ struct JointExtrema {
   TrajectoryQuantityExtrema position, velocity, acceleration;
 };
 
+/// Rest-to-rest quintic timing s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ on τ ∈ [0, 1] and its rate ds/dτ: the
+/// straight joint-space line the planning problems start from (via points placed on it).
+inline double restToRestShape(double tau) { return tau * tau * tau * (10 - 15 * tau + 6 * tau * tau); }
+inline double restToRestShapeRate(double tau) { return 30 * tau * tau * (1 - tau) * (1 - tau); }
+
 class QuarticQuinticTrajectory {
  public:
   /// Polynomial coefficients a0..a5 of θ(τ) = Σ a_i τ^i in a segment's local time.

@@ -21,7 +21,6 @@ const DiffDriveParams& driveParams(const ProblemSpec& spec) {
   return robotSpecAs<DiffDriveRobotSpec>(spec, "differential_drive").params;
 }
 
-std::string wheel(const char* prefix, int j) { return prefix + std::to_string(j + 1); }
 
 double wrapAngle(double a) { return std::atan2(std::sin(a), std::cos(a)); }
 
@@ -277,13 +276,13 @@ void DiffDriveProblem::buildVariables() {
     const double reach = latest[static_cast<std::size_t>(k)];
     for (int j = 0; j < 2; ++j) {
       const double lo = s.start_q[j] - speed_bound[j] * reach, hi = s.start_q[j] + speed_bound[j] * reach;
-      variables_.push_back({via + wheel("q", j), "rad",
+      variables_.push_back({via + jointName("q", j), "rad",
                             std::string("wheel angle at via point (") + (j == 0 ? "right" : "left") + ")",
                             lo, hi, std::clamp(q[j], lo, hi)});
     }
     for (int j = 0; j < 2; ++j) {
       const auto [lo, hi] = rate_interval[static_cast<std::size_t>(j)];
-      variables_.push_back({via + wheel("qd", j), "rad/s",
+      variables_.push_back({via + jointName("qd", j), "rad/s",
                             std::string("wheel rate at via point (") + (j == 0 ? "right" : "left") + ")",
                             lo, hi, std::clamp(qd[j], lo, hi)});
     }
@@ -295,7 +294,7 @@ void DiffDriveProblem::buildVariables() {
     const double reach = latest.back();
     for (int j = 0; j < 2; ++j) {
       const double lo = s.start_q[j] - speed_bound[j] * reach, hi = s.start_q[j] + speed_bound[j] * reach;
-      variables_.push_back({"goal." + wheel("q", j), "rad",
+      variables_.push_back({"goal." + jointName("q", j), "rad",
                             std::string("final wheel angle (") + (j == 0 ? "right" : "left") +
                                 "); free, the goal is a pose",
                             lo, hi, std::clamp(q[j], lo, hi)});
@@ -537,18 +536,7 @@ RunRecord DiffDriveProblem::record(const Eigen::VectorXd& x) const {
     rec.table.block(k, 7, 1, 2) = m.tau.col(k).transpose();
     rec.table.block(k, 9, 1, 3) = m.pose.col(k).transpose();
   }
-  for (int j = 0; j < 2; ++j) {
-    const auto lim = [&](const std::vector<std::pair<double, double>>& v, const char* p) {
-      if (!v.empty()) rec.column_limits[wheel(p, j)] = v[static_cast<std::size_t>(j)];
-    };
-    lim(s.limits.q, "q");
-    lim(s.limits.qd, "qd");
-    lim(s.limits.qdd, "qdd");
-    if (!s.limits.tau.empty()) {
-      const double t = s.limits.tau[static_cast<std::size_t>(j)];
-      rec.column_limits[wheel("tau", j)] = {-t, t};
-    }
-  }
+  addJointColumnLimits(s.limits, 2, rec);
   rec.metrics["motion_duration"] = motion_end;
   rec.metrics["footprint_radius"] = footprint_radius_;
   if (K > 0) {
@@ -562,8 +550,8 @@ RunRecord DiffDriveProblem::record(const Eigen::VectorXd& x) const {
     rec.metrics["final_y"] = m.pose(1, K - 1);
     rec.metrics["final_heading"] = m.pose(2, K - 1);
     for (int j = 0; j < 2; ++j) {
-      rec.metrics["peak_abs_" + wheel("tau", j)] = m.tau.row(j).cwiseAbs().maxCoeff();
-      rec.metrics["peak_abs_" + wheel("qd", j)] = m.qd.row(j).cwiseAbs().maxCoeff();
+      rec.metrics["peak_abs_" + jointName("tau", j)] = m.tau.row(j).cwiseAbs().maxCoeff();
+      rec.metrics["peak_abs_" + jointName("qd", j)] = m.qd.row(j).cwiseAbs().maxCoeff();
     }
     // On every output sample (finer than the constraint grid): what a reviewer checks.
     for (std::size_t i = 0; i < s.environment.obstacles.size(); ++i) {

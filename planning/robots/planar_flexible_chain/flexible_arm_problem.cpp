@@ -28,16 +28,6 @@ SensitivityOptions sensitivityOptions(const SensitivitySpec& spec) {
   return o;
 }
 
-std::string joint(const char* prefix, int j) { return prefix + std::to_string(j + 1); }
-
-std::pair<double, double> limitOr(const std::vector<std::pair<double, double>>& limits, int j,
-                                  std::pair<double, double> fallback) {
-  return limits.empty() ? fallback : limits[static_cast<std::size_t>(j)];
-}
-
-// Rest-to-rest quintic timing s(τ), τ ∈ [0, 1]: the straight joint-space line used as the start.
-double quinticShape(double tau) { return tau * tau * tau * (10 - 15 * tau + 6 * tau * tau); }
-double quinticShapeRate(double tau) { return 30 * tau * tau * (1 - tau) * (1 - tau); }
 
 Eigen::VectorXd linkLengths(const FlexibleChainModel& model) {
   Eigen::VectorXd lengths(model.nq());
@@ -197,14 +187,14 @@ void FlexibleArmProblem::buildVariables() {
     const std::string via = "via" + std::to_string(k + 1) + ".";
     for (int j = 0; j < n; ++j) {
       const auto [lo, hi] = limitOr(s.limits.q, j, {-2 * kPi, 2 * kPi});
-      const double start = s.start_q[j] + (q_goal[j] - s.start_q[j]) * quinticShape(tau);
-      variables_.push_back({via + joint("q", j), "rad", "joint angle at via point", lo, hi,
+      const double start = s.start_q[j] + (q_goal[j] - s.start_q[j]) * restToRestShape(tau);
+      variables_.push_back({via + jointName("q", j), "rad", "joint angle at via point", lo, hi,
                             std::clamp(start, lo, hi)});
     }
     for (int j = 0; j < n; ++j) {
       const auto [lo, hi] = limitOr(s.limits.qd, j, {-10.0, 10.0});
-      const double start = (q_goal[j] - s.start_q[j]) * quinticShapeRate(tau) / total;
-      variables_.push_back({via + joint("qd", j), "rad/s", "joint velocity at via point", lo, hi,
+      const double start = (q_goal[j] - s.start_q[j]) * restToRestShapeRate(tau) / total;
+      variables_.push_back({via + jointName("qd", j), "rad/s", "joint velocity at via point", lo, hi,
                             std::clamp(start, lo, hi)});
     }
   }
@@ -531,7 +521,7 @@ RunRecord FlexibleArmProblem::record(const Eigen::VectorXd& x) const {
   rec.stats = r.integration.stats;
   rec.columns = {"t"};
   for (const char* prefix : {"q", "qd", "qdd", "tau"}) {
-    for (int j = 0; j < n; ++j) rec.columns.push_back(joint(prefix, j));
+    for (int j = 0; j < n; ++j) rec.columns.push_back(jointName(prefix, j));
   }
   for (const char* c : {"tip_dx", "tip_dy", "tip_deflection"}) rec.columns.push_back(c);
   const Eigen::Index K = static_cast<Eigen::Index>(r.times.size());
@@ -546,20 +536,9 @@ RunRecord FlexibleArmProblem::record(const Eigen::VectorXd& x) const {
     rec.table(k, 2 + 4 * n) = r.tip_deflection(1, k);
     rec.table(k, 3 + 4 * n) = r.tip_deflection_norm[k];
   }
-  for (int j = 0; j < n; ++j) {
-    const auto lim = [&](const std::vector<std::pair<double, double>>& v, const char* p) {
-      if (!v.empty()) rec.column_limits[joint(p, j)] = v[static_cast<std::size_t>(j)];
-    };
-    lim(s.limits.q, "q");
-    lim(s.limits.qd, "qd");
-    lim(s.limits.qdd, "qdd");
-    if (!s.limits.tau.empty()) {
-      const double t = s.limits.tau[static_cast<std::size_t>(j)];
-      rec.column_limits[joint("tau", j)] = {-t, t};
-    }
-  }
+  addJointColumnLimits(s.limits, n, rec);
   if (K > 0) {
-    for (int j = 0; j < n; ++j) rec.metrics["peak_abs_" + joint("tau", j)] = r.tau.row(j).cwiseAbs().maxCoeff();
+    for (int j = 0; j < n; ++j) rec.metrics["peak_abs_" + jointName("tau", j)] = r.tau.row(j).cwiseAbs().maxCoeff();
     rec.metrics["peak_tip_deflection"] = r.tip_deflection_norm.maxCoeff();
     rec.metrics["objective"] = objectiveValue(x, r, motion_end);
     double residual = 0.0;

@@ -14,16 +14,6 @@
 namespace flexplan {
 namespace {
 
-std::string joint(const char* prefix, int j) { return prefix + std::to_string(j + 1); }
-
-std::pair<double, double> limitOr(const std::vector<std::pair<double, double>>& limits, int j,
-                                  std::pair<double, double> fallback) {
-  return limits.empty() ? fallback : limits[static_cast<std::size_t>(j)];
-}
-
-// Rest-to-rest quintic timing s(τ), τ ∈ [0, 1]: the straight joint-space line used as the start.
-double quinticShape(double tau) { return tau * tau * tau * (10 - 15 * tau + 6 * tau * tau); }
-double quinticShapeRate(double tau) { return 30 * tau * tau * (1 - tau) * (1 - tau); }
 
 bool isPrismatic(const SerialChainModel& model, int j) {
   return model.link(j).type == SerialJointParams::Type::Prismatic;
@@ -74,14 +64,14 @@ void SerialChainProblem::buildVariables() {
     for (int j = 0; j < n; ++j) {
       const double dq = s.goal.q[j] - s.start_q[j];
       const auto [lo, hi] = limitOr(s.limits.q, j, {-kInfinity, kInfinity});
-      variables_.push_back({"via" + std::to_string(k + 1) + "." + joint("q", j), isPrismatic(model_, j) ? "m" : "rad",
-                            "via point position", lo, hi, s.start_q[j] + quinticShape(tau) * dq});
+      variables_.push_back({"via" + std::to_string(k + 1) + "." + jointName("q", j), isPrismatic(model_, j) ? "m" : "rad",
+                            "via point position", lo, hi, s.start_q[j] + restToRestShape(tau) * dq});
     }
     for (int j = 0; j < n; ++j) {
       const double dq = s.goal.q[j] - s.start_q[j];
       const auto [lo, hi] = limitOr(s.limits.qd, j, {-kInfinity, kInfinity});
-      variables_.push_back({"via" + std::to_string(k + 1) + "." + joint("qd", j), isPrismatic(model_, j) ? "m/s" : "rad/s",
-                            "via point velocity", lo, hi, quinticShapeRate(tau) * dq / total});
+      variables_.push_back({"via" + std::to_string(k + 1) + "." + jointName("qd", j), isPrismatic(model_, j) ? "m/s" : "rad/s",
+                            "via point velocity", lo, hi, restToRestShapeRate(tau) * dq / total});
     }
   }
   if (!s.trajectory.free_durations) return;
@@ -198,16 +188,8 @@ RunRecord SerialChainProblem::record(const Eigen::VectorXd& x) const {
     rec.table.block(k, 1 + 3 * n, 1, n) = m.tau.col(k).transpose();
     rec.table.block(k, 1 + 4 * n, 1, 3) = m.tool.col(k).transpose();
   }
-  for (int j = 0; j < n; ++j) {
-    const auto lim = [&](const std::vector<std::pair<double, double>>& v, const char* p) {
-      if (!v.empty()) rec.column_limits[joint(p, j)] = v[static_cast<std::size_t>(j)];
-    };
-    lim(s.limits.q, "q");
-    lim(s.limits.qd, "qd");
-    lim(s.limits.qdd, "qdd");
-    if (!s.limits.tau.empty()) rec.column_limits[joint("tau", j)] = {-s.limits.tau[static_cast<std::size_t>(j)], s.limits.tau[static_cast<std::size_t>(j)]};
-    rec.metrics["peak_abs_" + joint("tau", j)] = m.tau.row(j).cwiseAbs().maxCoeff();
-  }
+  addJointColumnLimits(s.limits, n, rec);
+  for (int j = 0; j < n; ++j) rec.metrics["peak_abs_" + jointName("tau", j)] = m.tau.row(j).cwiseAbs().maxCoeff();
   rec.metrics["objective"] = objectiveValue(m);
   rec.metrics["motion_duration"] = m.times.back();
   std::vector<Eigen::Index> every(static_cast<std::size_t>(K));

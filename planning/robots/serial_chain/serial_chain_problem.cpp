@@ -114,7 +114,10 @@ TrajectoryParameters SerialChainProblem::trajectoryParameters(const Eigen::Vecto
 }
 
 SerialChainMotion SerialChainProblem::sample(const Eigen::VectorXd& x) const {
-  const QuarticQuinticTrajectory trajectory(trajectoryParameters(x));
+  return sample(QuarticQuinticTrajectory(trajectoryParameters(x)));
+}
+
+SerialChainMotion SerialChainProblem::sample(const QuarticQuinticTrajectory& trajectory) const {
   const int n = model_.joints();
   SerialChainMotion m;
   m.times = uniformTimes(trajectory.duration(), spec().simulation.output_dt);
@@ -148,9 +151,9 @@ void SerialChainProblem::evaluate(const Eigen::VectorXd& x, bool /*want_gradient
   out.has_gradients = false;
   out.constraints.resize(numConstraints());
   try {
-    const SerialChainMotion m = sample(x);
-    out.objective = spec().objective.scale * objectiveValue(m);
     const QuarticQuinticTrajectory trajectory(trajectoryParameters(x));
+    const SerialChainMotion m = sample(trajectory);
+    out.objective = spec().objective.scale * objectiveValue(m);
     const std::vector<Eigen::Index> grid = constraintGrid(static_cast<Eigen::Index>(m.times.size()),
                                                           spec().simulation.constraint_dt, spec().simulation.output_dt);
     int row = 0;
@@ -174,7 +177,8 @@ void SerialChainProblem::evaluate(const Eigen::VectorXd& x, bool /*want_gradient
 RunRecord SerialChainProblem::record(const Eigen::VectorXd& x) const {
   const ProblemSpec& s = spec();
   const int n = model_.joints();
-  const SerialChainMotion m = sample(x);
+  const QuarticQuinticTrajectory trajectory(trajectoryParameters(x));
+  const SerialChainMotion m = sample(trajectory);
   const auto K = static_cast<Eigen::Index>(m.times.size());
   RunRecord rec;
   rec.planar = false;
@@ -199,7 +203,6 @@ RunRecord SerialChainProblem::record(const Eigen::VectorXd& x) const {
   for (int i = 0; i < clearance_.size(); ++i) rec.metrics[clearance_.rows().names[static_cast<std::size_t>(i)]] = clearance[i];
 
   // Inverse → forward dynamics: the computed torques, replayed by CVODES, give the motion back.
-  const QuarticQuinticTrajectory trajectory(trajectoryParameters(x));
   SerialChainData replay_data(model_);
   Eigen::VectorXd q(n), qd(n), qdd(n);
   const SerialTorqueFn computed = [&](double t, const Eigen::Ref<const Eigen::VectorXd>&,

@@ -53,6 +53,7 @@ class SerialChainProblem final : public PlanningProblem {
   SerialChainMotion sample(const Eigen::VectorXd& x) const;
 
  private:
+  SerialChainMotion sample(const QuarticQuinticTrajectory& trajectory) const;
   void buildVariables();
   void buildConstraints();
   double objectiveValue(const SerialChainMotion& m) const;

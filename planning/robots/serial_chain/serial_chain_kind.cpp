@@ -189,12 +189,12 @@ RobotKind serialChainKind() {
   kind.summary = "rigid spatial serial robot from a DH table (standard or modified; revolute and prismatic joints)";
   kind.schema = &kSerialChain;
   kind.parse = &parseSerialChain;
-  kind.rules.goals = {"q"};
+  kind.rules.goals = {"q", "pose"};
   kind.rules.environment = true;
   kind.rules.objectives = {"energy", "duration", "peak_torque"};
   kind.rules.gradients = {"finite_difference"};
   kind.rules.unused_keys = {"objective.window", "objective.settle_time", "simulation.sensitivity",
-                            "simulation.max_order", "environment.workspace"};
+                            "simulation.max_order", "environment.workspace", "goal.tolerance"};
   kind.validate = &validateChainProblem;
   kind.makeProblem = [](const ProblemSpec& spec, const Formulation& formulation) -> std::unique_ptr<PlanningProblem> {
     return std::make_unique<SerialChainProblem>(spec, formulation);

@@ -24,19 +24,27 @@ std::vector<double> torqueBounds(const JointLimits& limits, int n) {
   return limits.tau;
 }
 
-const SerialChainParams& checkedParams(const ProblemSpec& spec) {
-  const SerialChainParams& params = serialChainParams(spec);
-  if (spec.goal.kind != GoalSpec::Kind::Joint) {
-    throw std::invalid_argument("goal: a serial-chain problem needs a joint goal ({q: [...]})");
+/// The joint goal: goal.q, or the inverse kinematics of goal.pose from start.q.
+Eigen::VectorXd jointGoal(const ProblemSpec& spec, const SerialChainModel& model) {
+  if (spec.goal.kind == GoalSpec::Kind::Joint) return spec.goal.q;
+  if (spec.goal.kind != GoalSpec::Kind::Pose) {
+    throw std::invalid_argument("goal: a serial-chain problem needs a joint goal ({q: [...]}) or a tool pose ({pose: [...]})");
   }
-  return params;
+  const SerialChainIkResult ik = serialChainInverseKinematics(model, spec.goal.pose, spec.start_q);
+  if (!ik.converged) {
+    throw std::invalid_argument("goal.pose: the inverse kinematics from start.q did not converge (position error " +
+                                std::to_string(ik.position_error) + " m, orientation error " +
+                                std::to_string(ik.orientation_error) + " rad): out of reach or singular");
+  }
+  return ik.q;
 }
 
 }  // namespace
 
 SerialChainProblem::SerialChainProblem(const ProblemSpec& spec, const Formulation& /*no peak objectives*/)
     : PlanningProblem(spec),
-      model_(checkedParams(spec)),
+      model_(serialChainParams(spec)),
+      q_goal_(jointGoal(spec, model_)),
       limits_(model_.joints(), spec.limits.q, spec.limits.qd, spec.limits.qdd),
       torque_peaks_("tau_peak", torqueBounds(spec.limits, model_.joints())),
       clearance_(clearanceObstacles(spec.environment), spec.environment.robot_radius.value_or(0.0),
@@ -62,13 +70,13 @@ void SerialChainProblem::buildVariables() {
     t += T[static_cast<std::size_t>(k)];
     const double tau = t / total;
     for (int j = 0; j < n; ++j) {
-      const double dq = s.goal.q[j] - s.start_q[j];
+      const double dq = q_goal_[j] - s.start_q[j];
       const auto [lo, hi] = limitOr(s.limits.q, j, {-kInfinity, kInfinity});
       variables_.push_back({"via" + std::to_string(k + 1) + "." + jointName("q", j), isPrismatic(model_, j) ? "m" : "rad",
                             "via point position", lo, hi, s.start_q[j] + restToRestShape(tau) * dq});
     }
     for (int j = 0; j < n; ++j) {
-      const double dq = s.goal.q[j] - s.start_q[j];
+      const double dq = q_goal_[j] - s.start_q[j];
       const auto [lo, hi] = limitOr(s.limits.qd, j, {-kInfinity, kInfinity});
       variables_.push_back({"via" + std::to_string(k + 1) + "." + jointName("qd", j), isPrismatic(model_, j) ? "m/s" : "rad/s",
                             "via point velocity", lo, hi, restToRestShapeRate(tau) * dq / total});
@@ -101,7 +109,7 @@ TrajectoryParameters SerialChainProblem::trajectoryParameters(const Eigen::Vecto
   const int m = s.trajectory.via_points;
   TrajectoryParameters p;
   p.q0 = s.start_q;
-  p.q_goal = s.goal.q;
+  p.q_goal = q_goal_;
   p.via_q.resize(n, m);
   p.via_qd.resize(n, m);
   for (int k = 0; k < m; ++k) {

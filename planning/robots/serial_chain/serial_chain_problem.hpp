@@ -2,7 +2,7 @@
 // Point-to-point planning for a rigid serial chain (robot.type serial_chain):
 //   x = [via_k.q_j, via_k.qd_j (k = 1..m_p, j = 1..n) | T_k (when durations are free)]
 //   → quartic/quintic joint trajectory from start (rest) through the via points to the joint
-//     goal (rest)
+//     goal (rest): goal.q, or the posture that reaches goal.pose (inverse kinematics from start.q)
 //   → computed torques τ(t_k) = M q̈ + c + g + f by recursive Newton–Euler on the output grid
 //     (a rigid chain needs no integration to plan: its inverse dynamics is algebraic)
 //   → objective (terms/): energy ∫ τᵀτ dt | duration | peak_torque
@@ -36,7 +36,8 @@ struct SerialChainMotion {
 
 class SerialChainProblem final : public PlanningProblem {
  public:
-  /// Throws std::invalid_argument when the spec is not a serial chain or has no joint goal.
+  /// Throws std::invalid_argument when the spec is not a serial chain, has no goal, or its pose
+  /// goal cannot be reached.
   SerialChainProblem(const ProblemSpec& spec, const Formulation& formulation);
 
   const std::vector<DecisionVariable>& variables() const override { return variables_; }
@@ -59,6 +60,7 @@ class SerialChainProblem final : public PlanningProblem {
   double objectiveValue(const SerialChainMotion& m) const;
 
   SerialChainModel model_;
+  Eigen::VectorXd q_goal_;  ///< n: goal.q, or the inverse kinematics of goal.pose
   IntegratorOptions integrator_;
   std::vector<DecisionVariable> variables_;
   int duration_index_ = -1;  ///< first free duration, or −1

@@ -125,6 +125,25 @@ TEST(SerialChainProblem, StartIsTheStraightLineAndTheObstacleBlocksIt) {
   EXPECT_FALSE(start.planar);
 }
 
+TEST(SerialChainProblem, APoseGoalIsReachedThroughTheInverseKinematics) {
+  const ProblemSpec joint = loadProblemFile(kPuma);
+  const SerialChainModel model(serialChainParams(joint));
+  SerialChainData data(model);
+  forwardKinematics(model, data, joint.goal.q);
+  char pose[256];
+  const Eigen::Vector3d abg = zyxFromRotation(data.tool_rotation);
+  std::snprintf(pose, sizeof pose, "goal={pose: [%.17g, %.17g, %.17g, %.17g, %.17g, %.17g]}", data.tool_position.x(),
+                data.tool_position.y(), data.tool_position.z(), abg[0], abg[1], abg[2]);
+  const auto by_pose = makePlanningProblem(loadProblemFile(kPuma, {pose}));
+  const RunRecord rec = by_pose->record(by_pose->startPoint());
+  const Eigen::Index last = rec.table.rows() - 1;
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_NEAR(rec.table(last, rec.table.cols() - 3 + c), data.tool_position[c], 1e-9);  // tool_x, tool_y, tool_z
+  }
+  EXPECT_THROW(makePlanningProblem(loadProblemFile(kPuma, {"goal={pose: [3, 3, 3, 0, 0, 0]}"})), std::invalid_argument);
+  EXPECT_EQ(loadError({"goal={pose: [0.5, 0.2, 0.5, 0, 0, 0], tolerance: {position: 0.01}}"}).key_path, "goal.tolerance");
+}
+
 TEST(SerialChainProblem, SlsqpFindsAFeasibleMotionAroundTheObstacle) {
   const ProblemSpec spec = loadProblemFile(kPuma, {"optimizer.options={maxeval: 150}"});
   const auto problem = makePlanningProblem(spec);

@@ -80,7 +80,7 @@ const MapSchema kRoot{{{"name", true},
 
 // Allowed values of the enumerated keys (also quoted in docs/problem-files.md). Which objectives
 // and gradients a robot supports is its kind's (ProblemRules).
-const std::vector<std::string_view> kTrajectoryForms{"quartic_quintic"};
+const std::vector<std::string_view> kTrajectoryForms{"quartic_quintic", "task_space"};
 const std::vector<std::string_view> kObjectiveTypes{"peak_tip_deflection", "residual_vibration",
                                                     "rms_tip_deflection", "energy", "duration",
                                                     "path_length", "peak_torque"};
@@ -201,10 +201,17 @@ GoalSpec parseGoal(const MapReader& r, int n, const RobotKind& kind) {
   return goal;
 }
 
-TrajectorySpec parseTrajectory(const std::optional<MapReader>& r) {
+TrajectorySpec parseTrajectory(const std::optional<MapReader>& r, const RobotKind& kind) {
   TrajectorySpec t;
   if (r) {
-    if (auto v = r->optional("form")) t.form = choice(*v, kTrajectoryForms);
+    if (auto v = r->optional("form")) {
+      t.form = choice(*v, kTrajectoryForms);
+      if (!contains(kind.rules.trajectory_forms, t.form)) {
+        v->fail(t.form + " is " + notAvailable(kind, [&](const RobotKind& k) {
+                  return contains(k.rules.trajectory_forms, t.form);
+                }));
+      }
+    }
     if (auto v = r->optional("via_points")) t.via_points = static_cast<int>(integer(*v, 0, 1000));
   }
   const std::size_t segments = static_cast<std::size_t>(t.via_points) + 1;
@@ -411,7 +418,7 @@ ProblemSpec parseProblem(const At& root) {
   refuseUnusedKeys(root, kind);
   parseStart(*r.map("start"), kind, n, spec);
   if (auto g = r.map("goal")) spec.goal = parseGoal(*g, n, kind);
-  spec.trajectory = parseTrajectory(r.map("trajectory"));
+  spec.trajectory = parseTrajectory(r.map("trajectory"), kind);
   if (auto l = r.map("limits")) spec.limits = parseLimits(*l, n);
   if (auto e = r.map("environment")) {
     if (!kind.rules.environment) {

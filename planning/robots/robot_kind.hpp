@@ -38,6 +38,9 @@ struct ProblemRules {
   /// Goal forms: "q" (joint goal), "position" (endpoint goal, with redundancy/elbow for planar
   /// redundant arms), "pose" (pose goal with tolerances). Empty: no goal section.
   std::vector<std::string> goals;
+  /// trajectory.form values: quartic_quintic (joint space) and, for kinds planned in task space,
+  /// task_space (the same timing on the pose coordinates of the end effector).
+  std::vector<std::string> trajectory_forms{"quartic_quintic"};
   bool start_q_required = true;   ///< else start.q defaults to zeros
   bool start_pose = false;        ///< start.pose allowed (a mobile base's pose)
   bool environment = false;       ///< environment section allowed

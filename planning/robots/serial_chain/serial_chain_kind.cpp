@@ -190,6 +190,7 @@ RobotKind serialChainKind() {
   kind.schema = &kSerialChain;
   kind.parse = &parseSerialChain;
   kind.rules.goals = {"q", "pose"};
+  kind.rules.trajectory_forms = {"quartic_quintic", "task_space"};
   kind.rules.environment = true;
   kind.rules.objectives = {"energy", "duration", "peak_torque"};
   kind.rules.gradients = {"finite_difference"};

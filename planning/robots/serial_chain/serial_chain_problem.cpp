@@ -2,13 +2,18 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
+#include <numbers>
 #include <stdexcept>
 #include <string>
+
+#include <Eigen/LU>
 
 #include "planning/robots/environment.hpp"
 #include "planning/robots/serial_chain/serial_chain_kind.hpp"
 #include "planning/robots/serial_chain/serial_chain_simulation.hpp"
 #include "planning/terms/energy.hpp"
+#include "planning/trajectory/pose.hpp"
 #include "planning/trajectory/sampling.hpp"
 
 namespace flexplan {
@@ -45,6 +50,7 @@ SerialChainProblem::SerialChainProblem(const ProblemSpec& spec, const Formulatio
     : PlanningProblem(spec),
       model_(serialChainParams(spec)),
       q_goal_(jointGoal(spec, model_)),
+      task_space_(spec.trajectory.form == "task_space"),
       limits_(model_.joints(), spec.limits.q, spec.limits.qd, spec.limits.qdd),
       torque_peaks_("tau_peak", torqueBounds(spec.limits, model_.joints())),
       clearance_(clearanceObstacles(spec.environment), spec.environment.robot_radius.value_or(0.0),
@@ -54,11 +60,69 @@ SerialChainProblem::SerialChainProblem(const ProblemSpec& spec, const Formulatio
   integrator_.atol = sim.atol;
   integrator_.max_steps = sim.max_steps;
   integrator_.validate();
+  if (task_space_) choosePoseCoordinates();
   buildVariables();
   buildConstraints();
 }
 
+// The tool's pose coordinates at the start and the goal, the goal's angles unwrapped to lie
+// within π of the start's so that the interpolation turns the short way.
+void SerialChainProblem::choosePoseCoordinates() {
+  if (model_.joints() != 6) {
+    throw std::invalid_argument("trajectory.form: task_space needs a 6-joint chain (one joint per pose coordinate), got " +
+                                std::to_string(model_.joints()));
+  }
+  SerialChainData data(model_);
+  const auto coordinates = [&](const Eigen::VectorXd& q) {
+    forwardKinematics(model_, data, q);
+    PoseCoordinates c;
+    c << data.tool_position, zyxFromRotation(data.tool_rotation);
+    return c;
+  };
+  start_pose_ = coordinates(spec().start_q);
+  goal_pose_ = coordinates(q_goal_);
+  for (int i = 3; i < 6; ++i) {
+    goal_pose_[i] = start_pose_[i] + std::remainder(goal_pose_[i] - start_pose_[i], 2 * std::numbers::pi);
+  }
+}
+
 void SerialChainProblem::buildVariables() {
+  if (task_space_) {
+    buildPoseVariables();
+  } else {
+    buildJointVariables();
+  }
+  addDurationVariables();
+}
+
+// Via poses start on the straight line between the start and goal poses (quintic timing), with
+// the line's rates; positions may move 0.5 m and angles π/2 beyond the box the two poses span.
+void SerialChainProblem::buildPoseVariables() {
+  static const char* const kNames[] = {"x", "y", "z", "alpha", "beta", "gamma"};
+  const auto& T = spec().trajectory.segment_durations;
+  double total = 0.0;
+  for (double d : T) total += d;
+  double t = 0.0;
+  for (int k = 0; k < spec().trajectory.via_points; ++k) {
+    t += T[static_cast<std::size_t>(k)];
+    const double tau = t / total;
+    const std::string via = "via" + std::to_string(k + 1) + ".";
+    for (int i = 0; i < 6; ++i) {
+      const double margin = i < 3 ? 0.5 : std::numbers::pi / 2;
+      const double a = start_pose_[i], b = goal_pose_[i];
+      variables_.push_back({via + kNames[i], i < 3 ? "m" : "rad", "tool pose coordinate at the via point",
+                            std::min(a, b) - margin, std::max(a, b) + margin, a + restToRestShape(tau) * (b - a)});
+    }
+    for (int i = 0; i < 6; ++i) {
+      const double rate = restToRestShapeRate(tau) * (goal_pose_[i] - start_pose_[i]) / total;
+      const double bound = 3.0 * std::abs(goal_pose_[i] - start_pose_[i]) / total + (i < 3 ? 0.5 : 1.0);
+      variables_.push_back({via + kNames[i] + "d", i < 3 ? "m/s" : "rad/s", "tool pose rate at the via point", -bound,
+                            bound, rate});
+    }
+  }
+}
+
+void SerialChainProblem::buildJointVariables() {
   const ProblemSpec& s = spec();
   const int n = model_.joints();
   const int m = s.trajectory.via_points;
@@ -82,6 +146,11 @@ void SerialChainProblem::buildVariables() {
                             "via point velocity", lo, hi, restToRestShapeRate(tau) * dq / total});
     }
   }
+}
+
+void SerialChainProblem::addDurationVariables() {
+  const ProblemSpec& s = spec();
+  const auto& T = s.trajectory.segment_durations;
   if (!s.trajectory.free_durations) return;
   duration_index_ = static_cast<int>(variables_.size());
   for (std::size_t k = 0; k < T.size(); ++k) {
@@ -108,8 +177,8 @@ TrajectoryParameters SerialChainProblem::trajectoryParameters(const Eigen::Vecto
   const int n = model_.joints();
   const int m = s.trajectory.via_points;
   TrajectoryParameters p;
-  p.q0 = s.start_q;
-  p.q_goal = q_goal_;
+  p.q0 = task_space_ ? Eigen::VectorXd(start_pose_) : s.start_q;
+  p.q_goal = task_space_ ? Eigen::VectorXd(goal_pose_) : q_goal_;
   p.via_q.resize(n, m);
   p.via_qd.resize(n, m);
   for (int k = 0; k < m; ++k) {
@@ -122,27 +191,90 @@ TrajectoryParameters SerialChainProblem::trajectoryParameters(const Eigen::Vecto
 }
 
 SerialChainMotion SerialChainProblem::sample(const Eigen::VectorXd& x) const {
-  return sample(QuarticQuinticTrajectory(trajectoryParameters(x)));
+  return task_space_ ? sampleTaskSpace(TaskSpaceTrajectory(trajectoryParameters(x)))
+                     : sampleJointSpace(QuarticQuinticTrajectory(trajectoryParameters(x)));
 }
 
-SerialChainMotion SerialChainProblem::sample(const QuarticQuinticTrajectory& trajectory) const {
+SerialChainMotion SerialChainProblem::emptyMotion(double duration) const {
   const int n = model_.joints();
   SerialChainMotion m;
-  m.times = uniformTimes(trajectory.duration(), spec().simulation.output_dt);
+  m.times = uniformTimes(duration, spec().simulation.output_dt);
   const auto K = static_cast<Eigen::Index>(m.times.size());
   m.q.resize(n, K);
   m.qd.resize(n, K);
   m.qdd.resize(n, K);
   m.tau.resize(n, K);
   m.tool.resize(3, K);
+  return m;
+}
+
+void SerialChainProblem::taskSpaceJoints(const TaskSpaceTrajectory& trajectory, double t, SerialChainData& data,
+                                         Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> qd,
+                                         Eigen::Ref<Eigen::VectorXd> qdd) const {
+  TaskSpaceState state;
+  trajectory.evaluate(t, state);
+  const SerialChainIkResult ik = serialChainInverseKinematics(model_, state.s, q, 50);
+  if (!ik.converged) {
+    throw std::runtime_error("task-space motion: inverse kinematics failed at t = " + std::to_string(t) +
+                             " s (position error " + std::to_string(ik.position_error) + " m)");
+  }
+  q = ik.q;
+  Eigen::Matrix<double, 6, 6> J;
+  toolJacobian(model_, data, q, J);
+  const Eigen::PartialPivLU<Eigen::Matrix<double, 6, 6>> lu(J);
+  Eigen::Matrix<double, 6, 1> twist, acceleration;
+  twist << state.velocity, state.angular_velocity;
+  qd = lu.solve(twist);
+  acceleration << state.acceleration, state.angular_acceleration;
+  qdd = lu.solve(acceleration - toolAccelerationBias(model_, data, q, qd));
+}
+
+SerialChainMotion SerialChainProblem::sampleJointSpace(const QuarticQuinticTrajectory& trajectory) const {
+  SerialChainMotion m = emptyMotion(trajectory.duration());
   SerialChainData data(model_);
-  for (Eigen::Index k = 0; k < K; ++k) {
+  for (Eigen::Index k = 0; k < m.q.cols(); ++k) {
     trajectory.evaluate(m.times[static_cast<std::size_t>(k)], m.q.col(k), m.qd.col(k), m.qdd.col(k));
     inverseDynamics(model_, data, m.q.col(k), m.qd.col(k), m.qdd.col(k), m.tau.col(k));
     forwardKinematics(model_, data, m.q.col(k));
     m.tool.col(k) = data.tool_position;
   }
+  m.extrema = trajectory.jointExtrema();
   return m;
+}
+
+// Joints follow the tool pose: q by inverse kinematics warm-started at the previous sample,
+// q̇ = J⁻¹ (v, ω), q̈ = J⁻¹ ((a, ω̇) − J̇ q̇). Limits are then checked on the samples.
+SerialChainMotion SerialChainProblem::sampleTaskSpace(const TaskSpaceTrajectory& trajectory) const {
+  SerialChainMotion m = emptyMotion(trajectory.duration());
+  SerialChainData data(model_);
+  Eigen::VectorXd q = spec().start_q;
+  for (Eigen::Index k = 0; k < m.q.cols(); ++k) {
+    taskSpaceJoints(trajectory, m.times[static_cast<std::size_t>(k)], data, q, m.qd.col(k), m.qdd.col(k));
+    m.q.col(k) = q;
+    inverseDynamics(model_, data, m.q.col(k), m.qd.col(k), m.qdd.col(k), m.tau.col(k));
+    forwardKinematics(model_, data, m.q.col(k));
+    m.tool.col(k) = data.tool_position;
+  }
+  m.extrema = sampledExtrema(m);
+  return m;
+}
+
+std::vector<JointExtrema> SerialChainProblem::sampledExtrema(const SerialChainMotion& m) const {
+  std::vector<JointExtrema> extrema(static_cast<std::size_t>(model_.joints()));
+  const auto fill = [&](const Eigen::MatrixXd& values, int j, TrajectoryQuantityExtrema& out) {
+    Eigen::Index hi = 0, lo = 0;
+    out.max.value = values.row(j).maxCoeff(&hi);
+    out.min.value = values.row(j).minCoeff(&lo);
+    out.max.time = m.times[static_cast<std::size_t>(hi)];
+    out.min.time = m.times[static_cast<std::size_t>(lo)];
+  };
+  for (int j = 0; j < model_.joints(); ++j) {
+    JointExtrema& e = extrema[static_cast<std::size_t>(j)];
+    fill(m.q, j, e.position);
+    fill(m.qd, j, e.velocity);
+    fill(m.qdd, j, e.acceleration);
+  }
+  return extrema;
 }
 
 double SerialChainProblem::objectiveValue(const SerialChainMotion& m) const {
@@ -159,13 +291,12 @@ void SerialChainProblem::evaluate(const Eigen::VectorXd& x, bool /*want_gradient
   out.has_gradients = false;
   out.constraints.resize(numConstraints());
   try {
-    const QuarticQuinticTrajectory trajectory(trajectoryParameters(x));
-    const SerialChainMotion m = sample(trajectory);
+    const SerialChainMotion m = sample(x);
     out.objective = spec().objective.scale * objectiveValue(m);
     const std::vector<Eigen::Index> grid = constraintGrid(static_cast<Eigen::Index>(m.times.size()),
                                                           spec().simulation.constraint_dt, spec().simulation.output_dt);
     int row = 0;
-    limits_.evaluate(trajectory.jointExtrema(), TermOutput(out.constraints.segment(row, limits_.size())));
+    limits_.evaluate(m.extrema, TermOutput(out.constraints.segment(row, limits_.size())));
     row += limits_.size();
     if (!spec().limits.tau.empty()) {
       torque_peaks_.evaluate(SampledSignal(m.times, viewOf(m.tau)), grid,
@@ -185,8 +316,7 @@ void SerialChainProblem::evaluate(const Eigen::VectorXd& x, bool /*want_gradient
 RunRecord SerialChainProblem::record(const Eigen::VectorXd& x) const {
   const ProblemSpec& s = spec();
   const int n = model_.joints();
-  const QuarticQuinticTrajectory trajectory(trajectoryParameters(x));
-  const SerialChainMotion m = sample(trajectory);
+  const SerialChainMotion m = sample(x);
   const auto K = static_cast<Eigen::Index>(m.times.size());
   RunRecord rec;
   rec.planar = false;
@@ -211,11 +341,23 @@ RunRecord SerialChainProblem::record(const Eigen::VectorXd& x) const {
   for (int i = 0; i < clearance_.size(); ++i) rec.metrics[clearance_.rows().names[static_cast<std::size_t>(i)]] = clearance[i];
 
   // Inverse → forward dynamics: the computed torques, replayed by CVODES, give the motion back.
+  const TrajectoryParameters params = trajectoryParameters(x);
+  std::optional<QuarticQuinticTrajectory> joint_trajectory;
+  std::optional<TaskSpaceTrajectory> pose_trajectory;
+  if (task_space_) {
+    pose_trajectory.emplace(params);
+  } else {
+    joint_trajectory.emplace(params);
+  }
   SerialChainData replay_data(model_);
-  Eigen::VectorXd q(n), qd(n), qdd(n);
+  Eigen::VectorXd q = s.start_q, qd(n), qdd(n);
   const SerialTorqueFn computed = [&](double t, const Eigen::Ref<const Eigen::VectorXd>&,
                                       const Eigen::Ref<const Eigen::VectorXd>&, Eigen::Ref<Eigen::VectorXd> tau) {
-    trajectory.evaluate(t, q, qd, qdd);
+    if (pose_trajectory) {
+      taskSpaceJoints(*pose_trajectory, t, replay_data, q, qd, qdd);  // q: the last solution as the guess
+    } else {
+      joint_trajectory->evaluate(t, q, qd, qdd);
+    }
     inverseDynamics(model_, replay_data, q, qd, qdd, tau);
   };
   const IntegrationResult replay = simulateSerialChain(model_, computed, s.start_q, Eigen::VectorXd::Zero(n), m.times, integrator_);

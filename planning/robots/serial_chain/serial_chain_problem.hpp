@@ -1,6 +1,11 @@
 #pragma once
 // Point-to-point planning for a rigid serial chain (robot.type serial_chain):
 //   x = [via_k.q_j, via_k.qd_j (k = 1..m_p, j = 1..n) | T_k (when durations are free)]
+//   (trajectory.form task_space, 6 joints: via_k.{x, y, z, alpha, beta, gamma} and their rates
+//    via_k.{xd, ..., gammad}: the same timing on the tool pose, joints by inverse kinematics at
+//    every sample, q̇ = J⁻¹(v, ω), q̈ = J⁻¹((a, ω̇) − J̇q̇); limits then on the samples. The tool
+//    reaches the goal's pose; the joints end where the inverse kinematics continued along the path
+//    leads, possibly another branch than goal.q, e.g. a wrist flip)
 //   → quartic/quintic joint trajectory from start (rest) through the via points to the joint
 //     goal (rest): goal.q, or the posture that reaches goal.pose (inverse kinematics from start.q)
 //   → computed torques τ(t_k) = M q̈ + c + g + f by recursive Newton–Euler on the output grid
@@ -22,6 +27,7 @@
 #include "planning/terms/clearance.hpp"
 #include "planning/terms/joint_limits.hpp"
 #include "planning/terms/peak.hpp"
+#include "planning/trajectory/task_space_trajectory.hpp"
 #include "planning/trajectory/trajectory.hpp"
 
 namespace flexplan {
@@ -32,6 +38,9 @@ struct SerialChainMotion {
   Eigen::MatrixXd q, qd, qdd;  ///< n x K
   Eigen::MatrixXd tau;         ///< n x K, computed torques
   Eigen::MatrixXd tool;        ///< 3 x K, tool point in the base frame
+  /// Per joint: max and min of q, q̇, q̈ — exact polynomial extrema in joint space, the sampled
+  /// ones in task space (no gradients: the problem's gradients are finite differences).
+  std::vector<JointExtrema> extrema;
 };
 
 class SerialChainProblem final : public PlanningProblem {
@@ -54,13 +63,26 @@ class SerialChainProblem final : public PlanningProblem {
   SerialChainMotion sample(const Eigen::VectorXd& x) const;
 
  private:
-  SerialChainMotion sample(const QuarticQuinticTrajectory& trajectory) const;
+  SerialChainMotion emptyMotion(double duration) const;
+  SerialChainMotion sampleJointSpace(const QuarticQuinticTrajectory& trajectory) const;
+  SerialChainMotion sampleTaskSpace(const TaskSpaceTrajectory& trajectory) const;
+  /// q̇, q̈ (6) and q (in: the guess, out: the inverse kinematics) of the pose trajectory at t.
+  void taskSpaceJoints(const TaskSpaceTrajectory& trajectory, double t, SerialChainData& data,
+                       Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> qd,
+                       Eigen::Ref<Eigen::VectorXd> qdd) const;
+  std::vector<JointExtrema> sampledExtrema(const SerialChainMotion& m) const;
+  void choosePoseCoordinates();
   void buildVariables();
+  void buildJointVariables();
+  void buildPoseVariables();
+  void addDurationVariables();
   void buildConstraints();
   double objectiveValue(const SerialChainMotion& m) const;
 
   SerialChainModel model_;
   Eigen::VectorXd q_goal_;  ///< n: goal.q, or the inverse kinematics of goal.pose
+  bool task_space_ = false;  ///< trajectory.form task_space
+  PoseCoordinates start_pose_ = PoseCoordinates::Zero(), goal_pose_ = PoseCoordinates::Zero();  ///< tool, task space
   IntegratorOptions integrator_;
   std::vector<DecisionVariable> variables_;
   int duration_index_ = -1;  ///< first free duration, or −1

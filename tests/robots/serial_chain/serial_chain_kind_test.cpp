@@ -144,6 +144,53 @@ TEST(SerialChainProblem, APoseGoalIsReachedThroughTheInverseKinematics) {
   EXPECT_EQ(loadError({"goal={pose: [0.5, 0.2, 0.5, 0, 0, 0], tolerance: {position: 0.01}}"}).key_path, "goal.tolerance");
 }
 
+TEST(SerialChainProblem, TaskSpaceFormMovesTheToolAlongThePoseTrajectory) {
+  const ProblemSpec spec = loadProblemFile(kPuma, {"trajectory.form=task_space"});
+  const SerialChainProblem problem(spec, {});
+  ASSERT_EQ(problem.numVariables(), 12);
+  EXPECT_EQ(problem.variableNames().front(), "via1.x");
+  const Eigen::VectorXd x = problem.startPoint();
+  const SerialChainMotion m = problem.sample(x);
+  const TaskSpaceTrajectory pose(problem.trajectoryParameters(x));
+  SerialChainData data(problem.model());
+  TaskSpaceState state;
+  for (Eigen::Index k = 0; k < m.q.cols(); k += 10) {
+    pose.evaluate(m.times[static_cast<std::size_t>(k)], state);
+    forwardKinematics(problem.model(), data, m.q.col(k));
+    EXPECT_LT((data.tool_position - state.position).norm(), 1e-9) << "t = " << m.times[static_cast<std::size_t>(k)];
+    EXPECT_LT((data.tool_rotation - state.rotation).norm(), 1e-9);
+    // q̇ maps to the pose trajectory's twist.
+    Eigen::MatrixXd J(6, 6);
+    toolJacobian(problem.model(), data, m.q.col(k), J);
+    Eigen::Matrix<double, 6, 1> twist;
+    twist << state.velocity, state.angular_velocity;
+    EXPECT_LT((J * m.qd.col(k) - twist).norm(), 1e-8);
+  }
+  EXPECT_LT((m.q.col(0) - spec.start_q).norm(), 1e-9);
+  // The tool arrives at the goal's pose; the joints follow the inverse kinematics continued along
+  // the path, which may end on another branch than goal.q (a wrist flip reaches the same pose).
+  SerialChainData goal(problem.model());
+  forwardKinematics(problem.model(), goal, spec.goal.q);
+  forwardKinematics(problem.model(), data, m.q.col(m.q.cols() - 1));
+  EXPECT_LT((data.tool_position - goal.tool_position).norm(), 1e-9);
+  EXPECT_LT((data.tool_rotation - goal.tool_rotation).norm(), 1e-9);
+  const RunRecord rec = problem.record(x);
+  EXPECT_LT(rec.metrics.at("replay_error"), 1e-4);
+  NlpEvaluation eval;
+  problem.evaluate(x, false, eval);
+  EXPECT_TRUE(eval.ok) << eval.error;
+}
+
+TEST(SerialChainProblem, TaskSpaceIsRefusedWhereAKindHasNoPoseTrajectory) {
+  try {
+    loadProblemFile(std::string(FLEXPLAN_TEST_PROBLEMS) + "/yue2002-frm3.yaml", {"trajectory.form=task_space"});
+    FAIL() << "the planar arm accepted a task-space form";
+  } catch (const ProblemFileError& e) {
+    EXPECT_EQ(e.key_path, "trajectory.form");
+    EXPECT_THAT(e.detail, HasSubstr("available for: serial_chain"));
+  }
+}
+
 TEST(SerialChainProblem, SlsqpFindsAFeasibleMotionAroundTheObstacle) {
   const ProblemSpec spec = loadProblemFile(kPuma, {"optimizer.options={maxeval: 150}"});
   const auto problem = makePlanningProblem(spec);

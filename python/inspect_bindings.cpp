@@ -35,6 +35,7 @@ py::dict kindDict(const RobotKind& kind) {
   d["goals"] = py::cast(kind.rules.goals);
   d["objectives"] = py::cast(kind.rules.objectives);
   d["gradients"] = py::cast(kind.rules.gradients);
+  d["trajectory_forms"] = py::cast(kind.rules.trajectory_forms);
   d["planar"] = kind.rules.planar;
   d["verbs"] = py::cast(verbsOf(kind));
   return d;
@@ -188,7 +189,7 @@ void bindInspect(py::module_& m) {
       "The registered robot kinds (the values of robot.type), in registration order:\n"
       "[{name, summary, goals (goal forms: 'q', 'position', 'pose'), objectives (objective.type\n"
       "values, the default first), gradients (simulation.gradient values, the default first),\n"
-      "planar (moves in the x-y plane), verbs (the inspection methods of a loaded Problem the\n"
+      "trajectory_forms (trajectory.form values), planar (moves in the x-y plane), verbs (the inspection methods of a loaded Problem the\n"
       "kind has: 'kinematics', 'dynamics', 'modes')}].");
 
   using P = LoadedProblem;

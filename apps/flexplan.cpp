@@ -14,6 +14,7 @@
 #include "planning/io/problem_file.hpp"
 #include "flexplan/version.hpp"
 #include "sweep_command.hpp"
+#include "accuracy_command.hpp"
 
 namespace {
 
@@ -108,6 +109,9 @@ int main(int argc, char** argv) {
   CompareCommandOptions compare;
   auto* compare_cmd = addCompareCommand(app, compare);
 
+  AccuracyCommandOptions accuracy;
+  auto* accuracy_cmd = addAccuracyCommand(app, accuracy);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -125,6 +129,7 @@ int main(int argc, char** argv) {
     if (solve_cmd->parsed()) return runSolve(solve);
     if (sweep_cmd->parsed()) return runSweepCommand(sweep);
     if (compare_cmd->parsed()) return runCompare(compare);
+    if (accuracy_cmd->parsed()) return runAccuracyCommand(accuracy);
     return fail(kExitBadInput, "no command given");
   } catch (const flexplan::ProblemFileError& e) {
     return fail(kExitBadInput, e.what());  // already "file:line:col: key.path: message"

@@ -30,9 +30,20 @@ std::optional<Eigen::VectorXd> jointArgument(const std::vector<double>& v, int n
   return Eigen::Map<const Eigen::VectorXd>(v.data(), n);
 }
 
-std::optional<Pose6> poseArgument(const std::vector<double>& v, const char* name) {
+// 6 values, or as many as the kind's short pose form (ProblemRules::short_pose, the rest 0).
+std::optional<Pose6> poseArgument(const std::vector<double>& v, const RobotKind& kind, const char* name) {
   if (v.empty()) return std::nullopt;
-  if (v.size() != 6) throw UsageError(fmt::format("{}: expected 6 values x,y,z,alpha,beta,gamma, got {}", name, v.size()));
+  const std::vector<int>& indices = kind.rules.short_pose;
+  if (!indices.empty() && v.size() == indices.size()) {
+    Pose6 pose = Pose6::Zero();
+    for (std::size_t i = 0; i < indices.size(); ++i) pose[indices[i]] = v[i];
+    return pose;
+  }
+  if (v.size() != 6) {
+    const std::string short_form =
+        indices.empty() ? "" : fmt::format(" (or {} for robot.type {})", indices.size(), kind.name);
+    throw UsageError(fmt::format("{}: expected 6 values x,y,z,alpha,beta,gamma{}, got {}", name, short_form, v.size()));
+  }
   return Pose6(Eigen::Map<const Pose6>(v.data()));
 }
 
@@ -140,7 +151,7 @@ int runKinematics(const InspectOptions& o) {
   kindWith(spec, bool(kind.kinematics), "kinematics", [](const RobotKind& k) { return bool(k.kinematics); });
   KinematicsQuery query;
   query.q = jointArgument(o.q, spec.robot->joints(), "--q");
-  query.pose = poseArgument(o.pose, "--pose");
+  query.pose = poseArgument(o.pose, kind, "--pose");
   if (!query.q && !query.pose) query.q = spec.start_q;  // the problem's start configuration
   return printReport(spec, "kinematics", kind.kinematics(spec, query), o.json);
 }
@@ -154,9 +165,9 @@ int runDynamics(const InspectOptions& o) {
   query.q = jointArgument(o.q, n, "--q");
   query.qd = jointArgument(o.qd, n, "--qd");
   query.qdd = jointArgument(o.qdd, n, "--qdd");
-  query.pose = poseArgument(o.pose, "--pose");
-  query.velocity = poseArgument(o.velocity, "--velocity");
-  query.acceleration = poseArgument(o.acceleration, "--acceleration");
+  query.pose = poseArgument(o.pose, kind, "--pose");
+  query.velocity = poseArgument(o.velocity, kind, "--velocity");
+  query.acceleration = poseArgument(o.acceleration, kind, "--acceleration");
   return printReport(spec, "inverse dynamics", kind.dynamics(spec, query), o.json);
 }
 

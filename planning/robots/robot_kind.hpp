@@ -7,7 +7,7 @@
 //   the document    rules: which goals, start poses, environments, objectives, gradients and
 //                   keys the kind accepts (the loader checks them and names the kinds that do)
 //   planning        makeProblem (ProblemSpec + Formulation → PlanningProblem)
-//   inspection      optional verbs: kinematics, dynamics, modes (absent = "not available")
+//   inspection      optional verbs: kinematics, dynamics, modes, accuracy (absent = "not available")
 //   run folders     recordColumns (the documented trajectory.csv header)
 //
 // Adding a kind: its folders (dynamics/<model>/, planning/robots/<kind>/, tests/robots/<kind>/),
@@ -23,6 +23,7 @@
 
 #include "planning/io/problem_spec.hpp"
 #include "planning/nlp/formulation.hpp"
+#include "planning/robots/accuracy.hpp"
 #include "planning/robots/inspection.hpp"
 
 namespace flexplan {
@@ -50,6 +51,9 @@ struct ProblemRules {
   /// present in a file, they are an error naming the kinds that do use them.
   std::vector<std::string> unused_keys;
   bool planar = false;            ///< moves in the x–y plane: 2-D drawings, [x, y] positions
+  /// Pose6 indices a shorter pose argument of the inspection verbs fills, in order (the rest 0):
+  /// e.g. {0, 1, 2, 3} lets a 4-dof robot take --pose x,y,z,alpha. Empty: 6 values only.
+  std::vector<int> short_pose;
 };
 
 struct RobotKind {
@@ -72,6 +76,9 @@ struct RobotKind {
   std::function<InspectionReport(const ProblemSpec&, const KinematicsQuery&)> kinematics;
   std::function<InspectionReport(const ProblemSpec&, const DynamicsQuery&)> dynamics;
   std::function<std::vector<double>(const ProblemSpec&, const ModesQuery&)> modes;  ///< Hz, ascending
+  /// Optional static accuracy study (flexplan accuracy): real robots with geometric errors under
+  /// the nominal controller (throw std::invalid_argument for a bad query).
+  std::function<AccuracyReport(const ProblemSpec&, const AccuracyQuery&)> accuracy;
 };
 
 /// The registered kinds, in registration order (registered_kinds.cpp).

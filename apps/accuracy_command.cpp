@@ -1,0 +1,113 @@
+#include "accuracy_command.hpp"
+
+#include <fmt/format.h>
+
+#include <CLI/CLI.hpp>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "planning/robots/robot_kind.hpp"
+
+namespace flexplan::cli {
+namespace {
+
+using json = nlohmann::ordered_json;
+
+void writeFile(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream out(path);
+  out << text;
+  if (!out) throw std::runtime_error("accuracy: cannot write " + path.string());
+}
+
+json summaryJson(const ProblemSpec& spec, const AccuracyReport& report) {
+  json j;
+  j["problem"] = spec.name;
+  j["robot_type"] = spec.robot_type;
+  for (const auto& [name, value] : report.metrics)
+    j[name] = std::isfinite(value) ? json(value) : json(nullptr);
+  j["notes"] = report.notes;
+  return j;
+}
+
+void writeOutputs(const std::filesystem::path& dir, const ProblemSpec& spec,
+                  const AccuracyReport& report) {
+  std::filesystem::create_directories(dir);
+  for (const AccuracyTable& t : report.tables) {
+    writeFile(dir / (t.name + ".md"), "# " + t.title + "\n\n" + t.markdown());
+    writeFile(dir / (t.name + ".csv"), t.csv());
+  }
+  writeFile(dir / "samples.csv", report.samples.csv());
+  writeFile(dir / "summary.json", summaryJson(spec, report).dump(2) + "\n");
+}
+
+void printText(const ProblemSpec& spec, const AccuracyReport& report,
+               const std::filesystem::path& dir) {
+  fmt::print("{} ({}): accuracy\n\n", spec.name, spec.robot_type);
+  for (const AccuracyTable& t : report.tables) fmt::print("{}\n\n{}\n", t.title, t.markdown());
+  for (const auto& [name, value] : report.metrics) fmt::print("  {}: {:.6g}\n", name, value);
+  for (const std::string& note : report.notes) fmt::print("  note: {}\n", note);
+  fmt::print("written to {}\n", dir.string());
+}
+
+}  // namespace
+
+CLI::App* addAccuracyCommand(CLI::App& app, AccuracyCommandOptions& o) {
+  auto* cmd = app.add_subcommand(
+      "accuracy",
+      "static accuracy study: real robots with geometric errors under the nominal controller");
+  cmd->add_option("PROBLEM", o.problem.problem, "problem file, or a name from the problems path")
+      ->required();
+  cmd->add_option("--set", o.problem.sets,
+                  "override a value of the problem file: key.path=value (repeatable)")
+      ->allow_extra_args(false)
+      ->type_name("KEY=VALUE");
+  auto* grid = cmd->add_flag("--grid", o.grid, "the problem file's pose grid");
+  auto* samples = cmd->add_option("--samples", o.samples, "this many random poses instead");
+  auto* q = cmd->add_option("--q", o.q, "one joint configuration instead")
+                ->delimiter(',')
+                ->allow_extra_args(false);
+  grid->excludes(samples)->excludes(q);
+  samples->excludes(q);
+  cmd->add_option("--robots", o.robots, "Monte Carlo robots (default: the problem file's)");
+  cmd->add_option("--seed", o.seed, "seed of the draws (default: the problem file's)");
+  cmd->add_option("--out", o.out, "output folder (default: results/<name>/accuracy)");
+  cmd->add_flag("--json", o.json, "print a JSON object");
+  return cmd;
+}
+
+int runAccuracyCommand(const AccuracyCommandOptions& o) {
+  const ProblemSpec spec = loadSpec(o.problem.problem, o.problem.sets);
+  const RobotKind& kind = robotKind(spec.robot_type);
+  if (!kind.accuracy) {
+    throw UsageError(
+        fmt::format("accuracy: not available for robot.type {} (available for: {})", kind.name,
+                    robotKindsWith([](const RobotKind& k) { return bool(k.accuracy); })));
+  }
+  AccuracyQuery query;
+  query.grid = o.grid;
+  query.samples = o.samples;
+  if (!o.q.empty())
+    query.q = Eigen::Map<const Eigen::VectorXd>(o.q.data(), static_cast<Eigen::Index>(o.q.size()));
+  query.robots = o.robots;
+  query.seed = o.seed;
+  const std::filesystem::path dir = o.out.empty()
+                                        ? std::filesystem::path("results") / spec.name / "accuracy"
+                                        : std::filesystem::path(o.out);
+  query.out_dir = dir.string();
+  try {
+    query.validate();
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  const AccuracyReport report = kind.accuracy(spec, query);
+  writeOutputs(dir, spec, report);
+  if (o.json) {
+    fmt::print("{}\n", summaryJson(spec, report).dump(2));
+  } else {
+    printText(spec, report, dir);
+  }
+  return kExitOk;
+}
+
+}  // namespace flexplan::cli

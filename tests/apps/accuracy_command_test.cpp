@@ -1,0 +1,51 @@
+// flexplan accuracy, and flexplan kinematics of the h4 kind, run as a user runs them.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "support/flexplan_command.hpp"
+
+namespace {
+
+using flexplan::test::CommandRun;
+using flexplan::test::FlexplanCommand;
+using flexplan::test::readFile;
+
+class AccuracyCommand : public FlexplanCommand {};
+
+TEST_F(AccuracyCommand, WritesTheTableSamplesAndSummary) {
+  const CommandRun r = run("accuracy h4-accuracy --samples 6 --robots 2 --out study --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["robots"].get<double>(), 2.0);
+  EXPECT_GT(j["theta_quadratic_error_fall_percent"].get<double>(), 50.0);
+  EXPECT_NE(readFile(dir_ / "study" / "table.md").find("| theta [deg] |"), std::string::npos);
+  EXPECT_NE(readFile(dir_ / "study" / "table.csv").find("rms [mm]"), std::string::npos);
+  EXPECT_FALSE(readFile(dir_ / "study" / "samples.csv").empty());
+}
+
+TEST_F(AccuracyCommand, BadQueriesAndKindsWithoutTheVerbExitWithTwo) {
+  EXPECT_EQ(run("accuracy h4-accuracy").code, 2);
+  EXPECT_EQ(run("accuracy h4-accuracy --grid --samples 3").code, 2);
+  const CommandRun other = run("accuracy puma-point-to-point --grid");
+  EXPECT_EQ(other.code, 2);
+  EXPECT_NE(other.err.find("available for: h4"), std::string::npos) << other.err;
+}
+
+TEST_F(AccuracyCommand, H4KinematicsTakesAFourValuePose) {
+  const CommandRun r = run("kinematics h4-pick-place --pose 0.05,-0.02,-0.45,0.1 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["q"].size(), 4u);
+  EXPECT_EQ(j["jacobian"].size(), 4u);
+  EXPECT_EQ(j["jx"].size(), 4u);
+  EXPECT_EQ(j["jq"].size(), 4u);
+  EXPECT_GT(j["condition_number"].get<double>(), 1.0);
+  const CommandRun six = run("kinematics h4-pick-place --pose 0.05,-0.02,-0.45,0.1,0,0 --json");
+  ASSERT_EQ(six.code, 0) << six.err;
+  EXPECT_EQ(nlohmann::json::parse(six.out)["q"], j["q"]);
+  EXPECT_EQ(run("kinematics h4-pick-place --pose 0,0,-0.5").code, 2);
+}
+
+}  // namespace

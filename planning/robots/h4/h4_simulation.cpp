@@ -41,6 +41,9 @@ class H4ClosedLoopOde final : public OdeSystem {
       throw std::runtime_error("h4 closed loop: the reference leaves the workspace at t = " +
                                std::to_string(t));
     }
+    // Newton from the set-point, not from the last call: CVODES' trial steps must not leave the
+    // warm start on another assembly mode (the right-hand side must be a function of (t, y)).
+    X_ = Xd_pose;
     const H4Status fk = plant_.forwardKinematics(q, X_, data_);
     if (fk != H4Status::Ok)
       throw std::runtime_error(std::string("h4 closed loop: plant forward kinematics: ") +

@@ -235,6 +235,32 @@ TipRun runRk4(const MotionCase& c, double h) {
   return {tipHistory(c, r), r.stats, r.ok()};
 }
 
+/// The simulation's configurations, one per speed-up lever, oldest first: the right-hand side
+/// through the full nz x nz mass matrix or the elastic rows only; the Newton matrix from CVODES'
+/// difference quotients (2 nf extra right-hand sides each) or from the model's exact tangents.
+struct SimulationConfig {
+  const char* name;
+  MotionTerms terms;
+  bool exact_jacobian;
+};
+constexpr SimulationConfig kConfigs[] = {
+    {"full M, DQ Jacobian (before)", MotionTerms::Full, false},
+    {"full M, exact Jacobian", MotionTerms::Full, true},
+    {"elastic rows, exact Jacobian", MotionTerms::ElasticRows, true},
+};
+constexpr int kConfigCount = int(sizeof(kConfigs) / sizeof(kConfigs[0]));
+
+/// simulatePrescribedMotion()'s work (integration, then q, τ and the tip at every sample) in one
+/// configuration at the seed tolerances.
+TipRun runConfig(const MotionCase& c, const SimulationConfig& config) {
+  PrescribedMotionOde ode(*c.model, c.motion, config.terms);
+  IntegratorOptions options = c.seed_options;
+  options.use_system_jacobian = config.exact_jacobian;
+  const IntegrationResult r =
+      CvodesIntegrator(options).integrate(ode, 0.0, Eigen::VectorXd::Zero(ode.size()), c.times);
+  return {tipHistory(c, r), r.stats, r.ok()};
+}
+
 /// max_k ‖tip(t_k) − reference(t_k)‖ (m); inf for a failed or diverged run.
 double maxError(const TipRun& run, const Eigen::Matrix2Xd& reference) {
   if (!run.ok || run.tip.cols() != reference.cols()) return kInf;
@@ -253,6 +279,8 @@ struct AccuracyStudy {
   double rk4_failing_step = 0.0;  ///< the bracket's other end (error > target)
   double rk4_failing_error = kInf;
   std::vector<std::pair<double, double>> trials;  ///< (h, error) in search order
+  double config_error[kConfigCount] = {};         ///< per SimulationConfig
+  IntegratorStats config_stats[kConfigCount];
   std::string message;                            ///< non-empty when the study failed
 };
 
@@ -318,6 +346,11 @@ const AccuracyStudy& accuracyStudy() {
       s.message = "the BDF simulation at the seed tolerances failed";
       return s;
     }
+    for (int k = 0; k < kConfigCount; ++k) {
+      const TipRun run = runConfig(c, kConfigs[k]);
+      s.config_error[k] = maxError(run, reference.tip);
+      s.config_stats[k] = run.stats;
+    }
     searchRk4Step(c, reference.tip, s);
     return s;
   }();
@@ -344,6 +377,19 @@ void BM_D_Rk4EqualError(benchmark::State& state) {
     state.counters["error_nm"] = 1e9 * s.rk4_error;
     state.counters["steps"] = double(s.rk4_steps);
     state.counters["h_us"] = 1e6 * s.rk4_step;
+  });
+}
+
+void BM_A_Lever(benchmark::State& state) {
+  guarded(state, [&] {
+    const AccuracyStudy& s = accuracyStudy();
+    if (!s.message.empty()) return state.SkipWithError(s.message.c_str());
+    const MotionCase& c = motionCase();
+    const SimulationConfig& config = kConfigs[state.range(0)];
+    for (auto _ : state) benchmark::DoNotOptimize(runConfig(c, config).tip.data());
+    state.SetLabel(config.name);
+    state.counters["error_nm"] = 1e9 * s.config_error[state.range(0)];
+    state.counters["steps"] = double(s.config_stats[state.range(0)].steps);
   });
 }
 
@@ -479,11 +525,37 @@ void BM_E_IpoptToGaObjective(benchmark::State& state) {
   });
 }
 
+/// The seed file's own solve (its optimizer and options: SLSQP with exact gradients, 40
+/// evaluations), from the start point.
+struct SeedSolveOutcome {
+  bool ran = false;
+  double cpu_s = 0.0;
+  SolveResult result;
+};
+SeedSolveOutcome g_seed_solve;
+
+void BM_F_SeedSolve(benchmark::State& state) {
+  guarded(state, [&] {
+    const ProblemSpec spec = seedSpec({});
+    const FlexibleArmProblem problem(spec);
+    for (auto _ : state) {
+      const double cpu0 = cpuSeconds();
+      g_seed_solve.result = solve(problem, spec.optimizer);
+      g_seed_solve.cpu_s = cpuSeconds() - cpu0;
+    }
+    g_seed_solve.ran = true;
+    state.counters["objective_um"] = 1e6 * g_seed_solve.result.objective;
+    state.counters["evaluations"] = double(g_seed_solve.result.evaluations);
+  });
+}
+
 BENCHMARK(BM_A_Simulation)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_B_SimulationWithSensitivities)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_C_FiniteDifferenceGradient)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_A_Lever)->DenseRange(0, kConfigCount - 1)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_D_Bdf)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_D_Rk4EqualError)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_F_SeedSolve)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 BENCHMARK(BM_E_Ga)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 BENCHMARK(BM_E_IpoptToGaObjective)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 
@@ -506,7 +578,8 @@ class CollectingReporter final : public benchmark::ConsoleReporter {
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& r : runs) {
       if (r.run_type != Run::RT_Iteration) continue;
-      Timing& t = timings_[r.run_name.function_name];
+      const std::string& name = r.run_name.function_name;
+      Timing& t = timings_[r.run_name.args.empty() ? name : name + "/" + r.run_name.args];
       t.seconds = r.GetAdjustedCPUTime() / benchmark::GetTimeUnitMultiplier(r.time_unit);
       t.real_seconds = r.GetAdjustedRealTime() / benchmark::GetTimeUnitMultiplier(r.time_unit);
       t.error = r.error_occurred;
@@ -558,6 +631,22 @@ void printTimings(const CollectingReporter& rep) {
   fmt::print("(c) FD gradient + Jacobian, {} simulations          {}\n", 2 * n + 1, ms(c));
   fmt::print("    (b)/(a) = {}   (c)/(b) = {}   (c)/(a) = {}\n", ratio(b, a), ratio(c, b),
              ratio(c, a));
+}
+
+/// One line per lever configuration: CPU time, its error against the reference, and the ratio
+/// to the configuration before the levers, all measured in this run.
+void printLevers(const CollectingReporter& rep) {
+  const AccuracyStudy& s = accuracyStudy();
+  const Timing* before = rep.find("BM_A_Lever/0");
+  fmt::print("(a') simulation by configuration, seed tolerances (error: max tip deflection vs the "
+             "rtol {:g} reference)\n", kReferenceRtol);
+  for (int k = 0; k < kConfigCount; ++k) {
+    const Timing* t = rep.find(fmt::format("BM_A_Lever/{}", k));
+    const IntegratorStats& st = s.config_stats[k];
+    fmt::print("    {:<32} {}  error {:.3e} m, {} steps, {} rhs, {} Jacobians, before/this = {}\n",
+               kConfigs[k].name, ms(t), s.config_error[k], st.steps, st.rhs_evaluations,
+               st.jacobian_evaluations, ratio(before, t));
+  }
 }
 
 void printAccuracy(const CollectingReporter& rep) {
@@ -623,6 +712,18 @@ void printOptimizers() {
   }
 }
 
+void printSeedSolve() {
+  if (!g_seed_solve.ran) {
+    fmt::print("(f) seed solve not run\n");
+    return;
+  }
+  const SolveResult& r = g_seed_solve.result;
+  fmt::print("(f) seed solve (the file's optimizer): {}, objective {:.5g} mm (violation {:.2g}), {} "
+             "evaluations, {} iterations, {:.2f} s wall ({:.2f} s CPU)\n",
+             toString(r.status), 1e3 * r.objective, r.max_violation, r.evaluations, r.iterations,
+             r.wall_time_s, g_seed_solve.cpu_s);
+}
+
 void printSummary(const CollectingReporter& rep) {
   const SeedProblems& p = seedProblems();
   fmt::print("\n== seed benchmark: {} ({} variables, {} constraints, start point) ==\n",
@@ -630,7 +731,9 @@ void printSummary(const CollectingReporter& rep) {
   fmt::print("machine: {} hardware threads, {}; mode: {}\n", std::thread::hardware_concurrency(),
              cpuModel(), quickMode() ? "quick (FLEXPLAN_BENCH_QUICK=1)" : "full");
   printTimings(rep);
+  printLevers(rep);
   printAccuracy(rep);
+  printSeedSolve();
   printOptimizers();
 }
 

@@ -239,8 +239,10 @@ struct SetupError {
 
 // Creates context, state vector, CVODES memory, dense solver and sets every option. On failure
 // returns the first failing call; whatever was built is released by Session's destructors.
+// atol_vector: empty for the scalar atol, else size() per-component absolute tolerances.
 SetupError buildSession(const IntegratorOptions& opt, bool analytic_jacobian, double t0,
-                        const Eigen::VectorXd& y0, CallbackState& cb, Session& s) {
+                        const Eigen::VectorXd& y0, const Eigen::VectorXd& atol_vector,
+                        CallbackState& cb, Session& s) {
   auto fail = [](int flag, const char* call) { return SetupError{flag, call}; };
   SUNContext ctx = nullptr;
   if (SUNContext_Create(nullptr, &ctx) != 0 || !ctx) return fail(CV_MEM_FAIL, "SUNContext_Create");
@@ -258,7 +260,14 @@ SetupError buildSession(const IntegratorOptions& opt, bool analytic_jacobian, do
   if (int f = CVodeSetErrHandlerFn(mem, errorHandler, &cb)) return fail(f, "CVodeSetErrHandlerFn");
   if (int f = CVodeInit(mem, rhsCallback, t0, s.y.get())) return fail(f, "CVodeInit");
   if (int f = CVodeSetUserData(mem, &cb)) return fail(f, "CVodeSetUserData");
-  if (int f = CVodeSStolerances(mem, opt.rtol, opt.atol)) return fail(f, "CVodeSStolerances");
+  if (atol_vector.size() == 0) {
+    if (int f = CVodeSStolerances(mem, opt.rtol, opt.atol)) return fail(f, "CVodeSStolerances");
+  } else {
+    const VectorPtr atol(N_VClone(s.y.get()));  // CVODES copies it
+    if (!atol) return fail(CV_MEM_FAIL, "N_VClone");
+    view(atol.get()) = atol_vector;
+    if (int f = CVodeSVtolerances(mem, opt.rtol, atol.get())) return fail(f, "CVodeSVtolerances");
+  }
   if (int f = CVodeSetMaxNumSteps(mem, opt.max_steps)) return fail(f, "CVodeSetMaxNumSteps");
   if (int f = CVodeSetMaxOrd(mem, opt.max_order)) return fail(f, "CVodeSetMaxOrd");
   if (int f = CVodeSetStabLimDet(mem, opt.stability_limit_detection ? SUNTRUE : SUNFALSE)) {
@@ -384,7 +393,7 @@ std::string prepareSensitivities(OdeSystem& system, double t0, const Sensitivity
 // Adds forward sensitivities to the memory buildSession() made: S0 into yS, CVodeSensInit with
 // the exact or the DQ rhs, tolerances, error control and (DQ) the parameters.
 SetupError addSensitivities(const IntegratorOptions& opt, const SensitivitySetup& sens,
-                            CallbackState& cb, Session& s) {
+                            const Eigen::VectorXd& scales, CallbackState& cb, Session& s) {
   auto fail = [](int flag, const char* call) { return SetupError{flag, call}; };
   const SensitivityOptions& o = *sens.options;
   s.yS = VectorArrayPtr(N_VCloneVectorArray(sens.ns, s.y.get()), VectorArrayFree{sens.ns});
@@ -401,9 +410,19 @@ SetupError addSensitivities(const IntegratorOptions& opt, const SensitivitySetup
     return fail(f, "CVodeSensInit");
   }
   const double rtol = o.rtol > 0.0 ? o.rtol : opt.rtol;
-  std::vector<double> atol(static_cast<std::size_t>(sens.ns), o.atol > 0.0 ? o.atol : opt.atol);
-  if (int f = CVodeSensSStolerances(mem, rtol, atol.data())) {  // CVODES copies atol
-    return fail(f, "CVodeSensSStolerances");
+  const double atol_s = o.atol > 0.0 ? o.atol : opt.atol;
+  if (scales.size() == 0) {
+    std::vector<double> atol(static_cast<std::size_t>(sens.ns), atol_s);
+    if (int f = CVodeSensSStolerances(mem, rtol, atol.data())) {  // CVODES copies atol
+      return fail(f, "CVodeSensSStolerances");
+    }
+  } else {
+    const VectorArrayPtr atol(N_VCloneVectorArray(sens.ns, s.y.get()), VectorArrayFree{sens.ns});
+    if (!atol) return fail(CV_MEM_FAIL, "N_VCloneVectorArray");
+    for (int j = 0; j < sens.ns; ++j) view(atol.get()[j]) = atol_s * scales;
+    if (int f = CVodeSensSVtolerances(mem, rtol, atol.get())) {  // CVODES copies them
+      return fail(f, "CVodeSensSVtolerances");
+    }
   }
   if (int f = CVodeSetSensErrCon(mem, o.error_control ? SUNTRUE : SUNFALSE)) {
     return fail(f, "CVodeSetSensErrCon");
@@ -525,6 +544,19 @@ void reportSetupFailure(const SetupError& err, const CallbackState& cb, Integrat
   r.sensitivities.clear();
 }
 
+// The system's per-component atol factors, checked (finite, > 0); a message when they are not.
+std::string toleranceScales(const OdeSystem& system, Eigen::VectorXd& w) {
+  w.resize(system.size());
+  system.toleranceScales(w);
+  for (Eigen::Index i = 0; i < w.size(); ++i) {
+    if (!(std::isfinite(w[i]) && w[i] > 0.0)) {
+      return "system.toleranceScales()[" + std::to_string(i) +
+             "]: expected a finite value > 0, got " + num(w[i]);
+    }
+  }
+  return {};
+}
+
 // integrate() (request == nullptr) and integrateWithSensitivities() share this whole path.
 void runCvodes(const IntegratorOptions& opt, OdeSystem& system, double t0,
                const Eigen::VectorXd& y0, const std::vector<double>& samples,
@@ -537,6 +569,14 @@ void runCvodes(const IntegratorOptions& opt, OdeSystem& system, double t0,
     r.message = std::move(bad);
     return;
   }
+  Eigen::VectorXd scales;
+  if (system.hasToleranceScales()) {
+    if (std::string why = toleranceScales(system, scales); !why.empty()) {
+      r.status = IntegratorStatus::InvalidInput;
+      r.message = std::move(why);
+      return;
+    }
+  }
   ParameterRestorer restorer;
   if (sens.parameters) restorer.save(sens.parameters, sens.ns);
   r.states.resize(y0.size(), static_cast<Eigen::Index>(samples.size()));
@@ -546,8 +586,10 @@ void runCvodes(const IntegratorOptions& opt, OdeSystem& system, double t0,
   CallbackState cb;
   cb.system = &system;
   Session s;
-  SetupError err = buildSession(opt, system.hasJacobian(), t0, y0, cb, s);
-  if (!err && request) err = addSensitivities(opt, sens, cb, s);
+  const Eigen::VectorXd atol_vector = opt.atol * scales;  // empty without scales
+  SetupError err = buildSession(opt, system.hasJacobian() && opt.use_system_jacobian, t0, y0,
+                                atol_vector, cb, s);
+  if (!err && request) err = addSensitivities(opt, sens, scales, cb, s);
   if (err) {
     reportSetupFailure(err, cb, r);
   } else {

@@ -18,7 +18,9 @@ namespace flexplan {
 
 struct IntegratorOptions {
   double rtol = 1e-6;          ///< relative tolerance (finite, > 0)
-  double atol = 1e-9;          ///< absolute tolerance (finite, > 0), same for every component
+  /// Absolute tolerance (finite, > 0): the same for every component, or times the system's
+  /// per-component factors when it has them (OdeSystem::toleranceScales()).
+  double atol = 1e-9;
   long max_steps = 200000;     ///< max internal steps between two sample times (> 0)
   double max_step = 0.0;       ///< max internal step size, 0 = unlimited (finite, >= 0)
   /// Highest BDF order (1..5). Undamped structural models have eigenvalues on the imaginary
@@ -29,6 +31,9 @@ struct IntegratorOptions {
   /// CVODES' BDF stability-limit detection (useful when max_order > 2 with oscillatory modes).
   bool stability_limit_detection = false;
   double initial_step = 0.0;   ///< first step size, 0 = CVODES' estimate (finite, >= 0)
+  /// Newton matrix from system.jacobian() when the system has one (true), or always from CVODES'
+  /// difference quotients, size() extra rhs calls per Jacobian (false: for comparisons).
+  bool use_system_jacobian = true;
   /// Throws std::invalid_argument naming the field, expected and actual value.
   void validate() const;
 };
@@ -122,7 +127,8 @@ class CvodesIntegrator {
 
   /// Integrates from (t0, y0) and records y at each of sample_times (non-decreasing, >= t0;
   /// a sample equal to t0 records y0). y0 has system.size() entries.
-  /// Uses system.jacobian() when system.hasJacobian(), else CVODES' difference quotients.
+  /// Uses system.jacobian() when system.hasJacobian() and options.use_system_jacobian, else
+  /// CVODES' difference quotients.
   /// Bad input -> status InvalidInput. A throwing or non-finite rhs/jacobian -> RhsFailure with
   /// the exception text (or the bad component) in message. Never throws.
   IntegrationResult integrate(OdeSystem& system, double t0, const Eigen::VectorXd& y0,

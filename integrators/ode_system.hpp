@@ -31,6 +31,14 @@ class OdeSystem {
                         const Eigen::Ref<const Eigen::VectorXd>& /*fy*/,
                         Eigen::Ref<Eigen::MatrixXd> /*J*/) {}
 
+  /// True when toleranceScales() is implemented; otherwise every component has the options' atol.
+  virtual bool hasToleranceScales() const { return false; }
+
+  /// w (size() entries, finite, > 0): component i is held to rtol |y_i| + w_i atol, and every
+  /// sensitivity column to the same factors. For states whose natural sizes differ by orders of
+  /// magnitude from what atol was chosen for (e.g. the elastic coordinates of near-rigid links).
+  virtual void toleranceScales(Eigen::Ref<Eigen::VectorXd> /*w*/) const {}
+
   /// Ns, the number of parameters p the forward sensitivities S = ∂y/∂p are taken with respect to.
   virtual int numSensitivityParameters() const { return 0; }
 

@@ -27,9 +27,9 @@ Eigen::Vector4d hermiteShape(double xi, double l) {
 
 Eigen::Matrix4d elementStiffness(double EI, double l) {
   Eigen::Matrix4d k;
-  k << 12, 6 * l, -12, 6 * l,  //
+  k << 12, 6 * l, -12, 6 * l,               //
       6 * l, 4 * l * l, -6 * l, 2 * l * l,  //
-      -12, -6 * l, 12, -6 * l,  //
+      -12, -6 * l, 12, -6 * l,              //
       6 * l, 2 * l * l, -6 * l, 4 * l * l;
   return k * (EI / (l * l * l));
 }
@@ -52,7 +52,8 @@ struct LocalDeflection {
   double vd = 0.0;
 };
 
-LocalDeflection deflectionAt(const FlexibleChainModel& model, const FlexibleChainModel::QuadraturePoint& pt,
+LocalDeflection deflectionAt(const FlexibleChainModel& model,
+                             const FlexibleChainModel::QuadraturePoint& pt,
                              const Eigen::Ref<const Eigen::VectorXd>& phi,
                              const Eigen::Ref<const Eigen::VectorXd>& phid) {
   LocalDeflection d;
@@ -82,9 +83,9 @@ void sweepMassPoints(const FlexibleChainModel& model, FlexibleChainData& data,
   const auto& points = model.quadrature();
   std::size_t next_point = 0;  // points are stored link by link, base first
   int active = n;
-  auto point_kinematics = [&](const Eigen::Matrix2d& R, const Eigen::RowVectorXd& dpsi,
-                              double psid, const Eigen::Vector2d& p, double vd,
-                              Eigen::Vector2d& r, Eigen::Vector2d& bias) {
+  auto point_kinematics = [&](const Eigen::Matrix2d& R, const Eigen::RowVectorXd& dpsi, double psid,
+                              const Eigen::Vector2d& p, double vd, Eigen::Vector2d& r,
+                              Eigen::Vector2d& bias) {
     const Eigen::Vector2d Rp = R * p;
     r = origin + Rp;
     data.J.leftCols(active).noalias() =
@@ -147,8 +148,8 @@ FlexibleChainModel::FlexibleChainModel(FlexibleChainParams params) : params_(std
       }
       for (int g = 0; g < 4; ++g) {
         const double xi = kGaussNodes[g];
-        points_.push_back({i, e, (e + xi) * l, link.massPerLength() * kGaussWeights[g] * l,
-                           hermiteShape(xi, l)});
+        points_.push_back(
+            {i, e, (e + xi) * l, link.massPerLength() * kGaussWeights[g] * l, hermiteShape(xi, l)});
       }
     }
   }
@@ -186,6 +187,9 @@ FlexibleChainData::FlexibleChainData(const FlexibleChainModel& model)
       J_stack(2 * model.massPointCount(), model.nz()),
       a_stack(2 * model.massPointCount()),
       g_stack(2 * model.massPointCount()),
+      b_stack(2 * model.massPointCount()),
+      c_stack(2 * model.massPointCount()),
+      zdd(model.nz()),
       J_origin(2, model.nz()),
       M_ff(model.nf(), model.nf()),
       rhs_f(model.nf()),
@@ -230,7 +234,8 @@ void computeDynamicsTerms(const FlexibleChainModel& model, FlexibleChainData& da
 void forwardDynamics(const FlexibleChainModel& model, FlexibleChainData& data,
                      const Eigen::Ref<const Eigen::VectorXd>& z,
                      const Eigen::Ref<const Eigen::VectorXd>& zd,
-                     const Eigen::Ref<const Eigen::VectorXd>& tau, Eigen::Ref<Eigen::VectorXd> zdd) {
+                     const Eigen::Ref<const Eigen::VectorXd>& tau,
+                     Eigen::Ref<Eigen::VectorXd> zdd) {
   requireSize("tau", tau.size(), model.nq());
   requireSize("zdd", zdd.size(), model.nz());
   computeDynamicsTerms(model, data, z, zd);
@@ -244,11 +249,92 @@ void forwardDynamics(const FlexibleChainModel& model, FlexibleChainData& data,
   data.phidd = phi + p.damping_beta * phid;  // scratch, so the product needs no temporary
   data.generalized.tail(nf).noalias() -= model.stiffness() * data.phidd;
   if (p.damping_alpha > 0.0) {
-    data.generalized.tail(nf).noalias() -= p.damping_alpha * (data.M.bottomRightCorner(nf, nf) * phid);
+    data.generalized.tail(nf).noalias() -=
+        p.damping_alpha * (data.M.bottomRightCorner(nf, nf) * phid);
   }
   data.llt_full.compute(data.M);
   zdd = data.llt_full.solve(data.generalized);
 }
+
+namespace {
+
+// The rows of A (J_stack), √m J̇ż and √m g at (z, ż); rows are link by link, base first, and a
+// link's rows hold only the columns its points depend on (stale entries beyond are never read).
+// Returns nothing; data.J_stack, a_stack, g_stack are filled.
+void stackMassPoints(const FlexibleChainModel& model, FlexibleChainData& data,
+                     const Eigen::Ref<const Eigen::VectorXd>& z,
+                     const Eigen::Ref<const Eigen::VectorXd>& zd) {
+  const Eigen::Vector2d g = model.params().gravity;
+  Eigen::Index row = 0;
+  sweepMassPoints(model, data, z, zd,
+                  [&](double m, const Eigen::Vector2d&, const auto& J, const Eigen::Vector2d& a) {
+                    const double root = std::sqrt(m);
+                    data.J_stack.block(row, 0, 2, J.cols()) = root * J;
+                    data.a_stack.segment<2>(row) = root * a;
+                    data.g_stack.segment<2>(row) = root * g;
+                    row += 2;
+                  });
+}
+
+// Link i's block of A: its 2 (points + tip) rows, and its columns (q and Φ_1..Φ_i).
+struct LinkBlock {
+  Eigen::Index row = 0, rows = 0, cols_f = 0;
+};
+LinkBlock linkBlock(const FlexibleChainModel& model, int link, Eigen::Index row) {
+  const int elements = model.params().links[link].elements;
+  return {row, 2 * (4 * elements + 1), model.elasticOffset(link) + model.elasticCount(link)};
+}
+
+// Φ̈ (and τ) from the elastic rows only (see MotionTerms::ElasticRows).
+void prescribedMotionElastic(const FlexibleChainModel& model, FlexibleChainData& data,
+                             const Eigen::Ref<const Eigen::VectorXd>& qdd,
+                             const Eigen::Ref<const Eigen::VectorXd>& phi,
+                             const Eigen::Ref<const Eigen::VectorXd>& phid,
+                             Eigen::Ref<Eigen::VectorXd> phidd, Eigen::Ref<Eigen::VectorXd> tau) {
+  const int n = model.nq();
+  const int nf = model.nf();
+  const auto& p = model.params();
+  stackMassPoints(model, data, data.z, data.zd);
+  const auto& A = data.J_stack;
+  data.M_ff.setZero();
+  data.rhs_f.setZero();
+  Eigen::Index row = 0;
+  for (int i = 0; i < n; ++i) {
+    const LinkBlock b = linkBlock(model, i, row);
+    auto Aq = A.block(b.row, 0, b.rows, n);
+    auto Af = A.block(b.row, n, b.rows, b.cols_f);
+    auto bi = data.b_stack.segment(b.row, b.rows);
+    bi = data.a_stack.segment(b.row, b.rows) - data.g_stack.segment(b.row, b.rows);
+    bi.noalias() += Aq * qdd;
+    data.rhs_f.head(b.cols_f).noalias() -= Af.transpose() * bi;
+    data.M_ff.topLeftCorner(b.cols_f, b.cols_f)
+        .selfadjointView<Eigen::Lower>()
+        .rankUpdate(Af.transpose());
+    row += b.rows;
+  }
+  data.M_ff.triangularView<Eigen::StrictlyUpper>() = data.M_ff.transpose();
+  data.M_ff += model.rotaryMass().bottomRightCorner(nf, nf);
+  data.rhs_f.noalias() -= model.rotaryMass().bottomLeftCorner(nf, n) * qdd;
+  data.phidd = phi + p.damping_beta * phid;  // scratch, so the product needs no temporary
+  data.rhs_f.noalias() -= model.stiffness() * data.phidd;
+  if (p.damping_alpha > 0.0) data.rhs_f.noalias() -= p.damping_alpha * (data.M_ff * phid);
+  data.llt_ff.compute(data.M_ff);
+  phidd = data.llt_ff.solve(data.rhs_f);
+  if (tau.size() == 0) return;
+  data.zdd << qdd, phidd;
+  tau.noalias() = model.rotaryMass().topRows(n) * data.zdd;
+  row = 0;
+  for (int i = 0; i < n; ++i) {
+    const LinkBlock b = linkBlock(model, i, row);
+    auto ci = data.c_stack.segment(b.row, b.rows);
+    ci = data.b_stack.segment(b.row, b.rows);
+    ci.noalias() += A.block(b.row, n, b.rows, b.cols_f) * phidd.head(b.cols_f);
+    tau.noalias() += A.block(b.row, 0, b.rows, n).transpose() * ci;
+    row += b.rows;
+  }
+}
+
+}  // namespace
 
 void prescribedMotion(const FlexibleChainModel& model, FlexibleChainData& data,
                       const Eigen::Ref<const Eigen::VectorXd>& q,
@@ -256,7 +342,8 @@ void prescribedMotion(const FlexibleChainModel& model, FlexibleChainData& data,
                       const Eigen::Ref<const Eigen::VectorXd>& qdd,
                       const Eigen::Ref<const Eigen::VectorXd>& phi,
                       const Eigen::Ref<const Eigen::VectorXd>& phid,
-                      Eigen::Ref<Eigen::VectorXd> phidd, Eigen::Ref<Eigen::VectorXd> tau) {
+                      Eigen::Ref<Eigen::VectorXd> phidd, Eigen::Ref<Eigen::VectorXd> tau,
+                      MotionTerms terms) {
   const int n = model.nq();
   const int nf = model.nf();
   requireSize("q", q.size(), n);
@@ -268,6 +355,10 @@ void prescribedMotion(const FlexibleChainModel& model, FlexibleChainData& data,
   if (tau.size() != 0) requireSize("tau", tau.size(), n);
   data.z << q, phi;
   data.zd << qd, phid;
+  if (terms == MotionTerms::ElasticRows) {
+    prescribedMotionElastic(model, data, qdd, phi, phid, phidd, tau);
+    return;
+  }
   computeDynamicsTerms(model, data, data.z, data.zd);
   const auto& p = model.params();
   data.M_ff = data.M.bottomRightCorner(nf, nf);
@@ -377,7 +468,7 @@ std::vector<double> naturalFrequencies(const FlexibleChainModel& model,
     mass = data.M;
   }
   Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> solver(stiffness, mass,
-                                                                    Eigen::EigenvaluesOnly);
+                                                                   Eigen::EigenvaluesOnly);
   if (solver.info() != Eigen::Success) {
     throw std::runtime_error("flexible chain: generalized eigenproblem K φ = ω² M φ failed");
   }

@@ -88,6 +88,8 @@ struct FlexibleChainData {
   Eigen::Matrix<double, 2, Eigen::Dynamic> J, J_origin;
   Eigen::MatrixXd J_stack;            ///< 2P x nz: √m J of every mass point
   Eigen::VectorXd a_stack, g_stack;   ///< 2P: √m J̇ż and √m g
+  Eigen::VectorXd b_stack, c_stack;   ///< 2P: b = A_q q̈ + a − g and b + A_f Φ̈ (ElasticRows)
+  Eigen::VectorXd zdd;                ///< nz: z̈ (ElasticRows torque)
   Eigen::MatrixXd M_ff;
   Eigen::VectorXd rhs_f, phidd;
   Eigen::VectorXd generalized;
@@ -106,17 +108,32 @@ void forwardDynamics(const FlexibleChainModel& model, FlexibleChainData& data,
                      const Eigen::Ref<const Eigen::VectorXd>& zd,
                      const Eigen::Ref<const Eigen::VectorXd>& tau, Eigen::Ref<Eigen::VectorXd> zdd);
 
+/// Which dynamics terms prescribedMotion() leaves in `data`.
+enum class MotionTerms {
+  /// Only what Φ̈ and τ need: data.M_ff and its factor data.llt_ff, data.z, data.zd (the fast
+  /// path of a simulation's right-hand side; data.M, h, gravity_force are not updated).
+  ElasticRows,
+  /// Also data.M (all nz x nz), data.h, data.gravity_force, as computeDynamicsTerms() (what the
+  /// tangents of flexible_chain_derivatives.hpp read).
+  Full,
+};
+
 /// Prescribed joint motion (seed eqs. 1–2): given q, q̇, q̈ (n) and Φ, Φ̇ (nf), returns
 ///   Φ̈ = M_ff⁻¹ (Q_g,f − M_fq q̈ − h_f − KΦ − CΦ̇)                       (nf)
 ///   τ  = M_qq q̈ + M_qf Φ̈ + h_q − Q_g,q                                   (n)
 /// tau may be an empty Ref-able vector of size 0 to skip the torque.
+/// With A = [√m_p J_p] over the mass points and b = A_q q̈ + [√m_p J̇_p ż] − [√m_p g], the
+/// ElasticRows path evaluates Q_g,f − M_fq q̈ − h_f = −A_fᵀ b − M_rot,fq q̈ and
+/// τ = A_qᵀ (b + A_f Φ̈) + [M_rot z̈]_q, and forms only M_ff = A_fᵀA_f + M_rot,ff, link by link over
+/// the columns each link's points depend on: no nz x nz product, no allocation.
 void prescribedMotion(const FlexibleChainModel& model, FlexibleChainData& data,
                       const Eigen::Ref<const Eigen::VectorXd>& q,
                       const Eigen::Ref<const Eigen::VectorXd>& qd,
                       const Eigen::Ref<const Eigen::VectorXd>& qdd,
                       const Eigen::Ref<const Eigen::VectorXd>& phi,
                       const Eigen::Ref<const Eigen::VectorXd>& phid,
-                      Eigen::Ref<Eigen::VectorXd> phidd, Eigen::Ref<Eigen::VectorXd> tau);
+                      Eigen::Ref<Eigen::VectorXd> phidd, Eigen::Ref<Eigen::VectorXd> tau,
+                      MotionTerms terms = MotionTerms::ElasticRows);
 
 /// Endpoint r_n(L_n) of the deformed arm (q: n, phi: nf).
 Eigen::Vector2d endpointPosition(const FlexibleChainModel& model,

@@ -269,7 +269,8 @@ void prescribedMotionTangent(
     Eigen::Ref<Eigen::VectorXd> phidd, Eigen::Ref<Eigen::VectorXd> tau,
     Eigen::Ref<Eigen::MatrixXd> dphidd, Eigen::Ref<Eigen::MatrixXd> dtau) {
   checkArguments(model, data, tangent, dq, dqd, dqdd, dphi, dphid, dphidd, dtau);
-  prescribedMotion(model, data, q, qd, qdd, phi, phid, phidd, tau);  // checks the point's sizes
+  // Checks the point's sizes; the tangents read the full M, h and Q_g.
+  prescribedMotion(model, data, q, qd, qdd, phi, phid, phidd, tau, MotionTerms::Full);
   const int n = model.nq();
   const int nf = model.nf();
   const int d = static_cast<int>(dq.cols());
@@ -320,6 +321,30 @@ void prescribedMotionTangent(
   dtau.noalias() = Dq.transpose() * t.lambda[q_channel].leftCols(d);
   dtau.noalias() += data.M.topLeftCorner(n, n) * dqdd;
   dtau.noalias() += data.M.topRightCorner(n, nf) * dphidd;
+}
+
+PrescribedMotionJacobianData::PrescribedMotionJacobianData(const FlexibleChainModel& model)
+    : tangent(model, 2 * model.nf()),
+      zero_q(Eigen::MatrixXd::Zero(model.nq(), 2 * model.nf())),
+      unit_phi(Eigen::MatrixXd::Zero(model.nf(), 2 * model.nf())),
+      unit_phid(Eigen::MatrixXd::Zero(model.nf(), 2 * model.nf())),
+      phidd(model.nf()),
+      no_tau(0),
+      no_dtau(model.nq(), 0) {
+  unit_phi.leftCols(model.nf()).setIdentity();
+  unit_phid.rightCols(model.nf()).setIdentity();
+}
+
+void prescribedMotionStateJacobian(
+    const FlexibleChainModel& model, FlexibleChainData& data, PrescribedMotionJacobianData& work,
+    const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd,
+    const Eigen::Ref<const Eigen::VectorXd>& qdd, const Eigen::Ref<const Eigen::VectorXd>& phi,
+    const Eigen::Ref<const Eigen::VectorXd>& phid, Eigen::Ref<Eigen::MatrixXd> J) {
+  requireShape("J", J.rows(), J.cols(), model.nf(), 2 * model.nf());
+  // The 2 nf unit directions of (Φ, Φ̇), the joints fixed: the tangents' columns are J's.
+  prescribedMotionTangent(model, data, work.tangent, q, qd, qdd, phi, phid, work.zero_q,
+                          work.zero_q, work.zero_q, work.unit_phi, work.unit_phid, work.phidd,
+                          work.no_tau, J, work.no_dtau);
 }
 
 void endpointJacobian(const FlexibleChainModel& model, const Eigen::Ref<const Eigen::VectorXd>& q,

@@ -86,6 +86,29 @@ void prescribedMotionTangent(
     Eigen::Ref<Eigen::VectorXd> phidd, Eigen::Ref<Eigen::VectorXd> tau,
     Eigen::Ref<Eigen::MatrixXd> dphidd, Eigen::Ref<Eigen::MatrixXd> dtau);
 
+/// Workspace for prescribedMotionStateJacobian(): the tangent scratch for 2 nf directions and the
+/// constant unit directions, made once per thread (no allocation per call).
+struct PrescribedMotionJacobianData {
+  explicit PrescribedMotionJacobianData(const FlexibleChainModel& model);
+  FlexibleChainTangentData tangent;
+  Eigen::MatrixXd zero_q;     ///< n x 2nf, δq = δq̇ = δq̈ = 0
+  Eigen::MatrixXd unit_phi;   ///< nf x 2nf, [I 0]
+  Eigen::MatrixXd unit_phid;  ///< nf x 2nf, [0 I]
+  Eigen::VectorXd phidd;      ///< nf
+  Eigen::VectorXd no_tau;     ///< size 0
+  Eigen::MatrixXd no_dtau;    ///< n x 0
+};
+
+/// The elastic state's Jacobian under a prescribed joint motion (q, q̇, q̈ held fixed), exact:
+///   J = [∂Φ̈/∂Φ, ∂Φ̈/∂Φ̇]  (nf x 2 nf)  at q, qd, qdd (n), phi, phid (nf),
+/// with Φ̈ of prescribedMotion(); the Newton matrix of an implicit integrator of y = (Φ, Φ̇) is
+/// built from it. Leaves `data` as prescribedMotion() does.
+void prescribedMotionStateJacobian(
+    const FlexibleChainModel& model, FlexibleChainData& data, PrescribedMotionJacobianData& work,
+    const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd,
+    const Eigen::Ref<const Eigen::VectorXd>& qdd, const Eigen::Ref<const Eigen::VectorXd>& phi,
+    const Eigen::Ref<const Eigen::VectorXd>& phid, Eigen::Ref<Eigen::MatrixXd> J);
+
 /// ∂r_n(L_n)/∂z: the deformed endpoint's Jacobian w.r.t. z = [q; Φ] (q: n, phi: nf), J: 2 x nz.
 ///   J = Σ_i [ S R(ψ_i) (L_i, v_i(L_i)) ∂ψ_i/∂z + R(ψ_i) e_y ∂v_i(L_i)/∂z ]
 void endpointJacobian(const FlexibleChainModel& model, const Eigen::Ref<const Eigen::VectorXd>& q,

@@ -186,6 +186,70 @@ TEST(CvodesIntegrator, AnalyticJacobianGivesSameAnswerAsDifferenceQuotients) {
   EXPECT_EQ(an.stats.rhs_evaluations, an_sys.rhs_calls);
 }
 
+TEST(CvodesIntegrator, UseSystemJacobianFalseFallsBackToDifferenceQuotients) {
+  auto sys = stiffLinear(true);
+  IntegratorOptions opt = tight();
+  opt.use_system_jacobian = false;
+  const auto r = CvodesIntegrator(opt).integrate(sys, 0.0, vec({1.0, 0.0}), linspace(0.0, 2.0, 9));
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_GT(r.stats.jacobian_evaluations, 0);
+  EXPECT_EQ(sys.jacobian_calls, 0);
+}
+
+// Decays y_i' = -y_i starting at 1e-9, far below atol 1e-6: unscaled they are accepted at any
+// error below atol (a few steps, large errors); with factors 1e-9 (atol 1e-15, below rtol |y|)
+// they are integrated to the relative accuracy rtol asks for. Sensitivities take the same factors.
+class ScaledDecay final : public OdeSystem {
+ public:
+  explicit ScaledDecay(Vec w) : w_(std::move(w)) {}
+  int size() const override { return 2; }
+  void rhs(double, ConstRef y, Eigen::Ref<Vec> yd) override { yd = -y; }
+  bool hasToleranceScales() const override { return w_.size() > 0; }
+  void toleranceScales(Eigen::Ref<Vec> w) const override { w = w_; }
+  int numSensitivityParameters() const override { return 1; }
+  bool hasSensitivityRhs() const override { return true; }
+  void sensitivityRhs(double, ConstRef, ConstRef, const Eigen::Ref<const Eigen::MatrixXd>& S,
+                      Eigen::Ref<Eigen::MatrixXd> Sdot) override {
+    Sdot = -S;
+  }
+
+ private:
+  Vec w_;
+};
+
+TEST(CvodesIntegrator, ToleranceScalesHoldSmallComponentsToTheirOwnSize) {
+  IntegratorOptions opt;
+  opt.rtol = 1e-4;
+  opt.atol = 1e-6;
+  const Vec y0 = vec({1e-9, 1e-9});
+  const auto samples = linspace(0.0, 3.0, 7);
+  auto relative_error = [&](const IntegrationResult& r) {
+    const double exact = 1e-9 * std::exp(-3.0);
+    return std::abs(r.states(1, 6) - exact) / exact;
+  };
+  ScaledDecay unscaled(Vec{}), scaled(vec({1e-9, 1e-9}));
+  const auto a = CvodesIntegrator(opt).integrate(unscaled, 0.0, y0, samples);
+  const auto b = CvodesIntegrator(opt).integrate(scaled, 0.0, y0, samples);
+  ASSERT_TRUE(a.ok()) << a.message;
+  ASSERT_TRUE(b.ok()) << b.message;
+  EXPECT_LT(relative_error(b), 5e-3);
+  EXPECT_GT(relative_error(a), 10.0 * relative_error(b));
+  EXPECT_GT(b.stats.steps, 2 * a.stats.steps);
+  // The sensitivity columns get the same factors: S(0) = (0, 1e-9) decays like y.
+  Eigen::MatrixXd S0(2, 1);
+  S0 << 1e-9, 1e-9;
+  const auto s = CvodesIntegrator(opt).integrateWithSensitivities(scaled, 0.0, y0, S0, samples, {});
+  ASSERT_TRUE(s.ok()) << s.message;
+  EXPECT_NEAR(s.sensitivities[6](1, 0), 1e-9 * std::exp(-3.0), 5e-3 * 1e-9 * std::exp(-3.0));
+}
+
+TEST(CvodesIntegrator, NonPositiveToleranceScaleIsInvalidInput) {
+  ScaledDecay bad(vec({1.0, 0.0}));
+  const auto r = CvodesIntegrator().integrate(bad, 0.0, vec({1.0, 1.0}), linspace(0.0, 1.0, 3));
+  EXPECT_EQ(r.status, IntegratorStatus::InvalidInput);
+  EXPECT_NE(r.message.find("toleranceScales()[1]"), std::string::npos) << r.message;
+}
+
 // Robertson's chemical kinetics, the classic stiff test, with its analytic Jacobian. The t = 40
 // values are the standard published reference (0.7158270687, 9.185534765e-6, 0.2841637457);
 // the t = 0.4 values come from an rtol = 1e-10 run and agree with the usual 5-digit tables.

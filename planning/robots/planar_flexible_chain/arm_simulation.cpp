@@ -1,23 +1,71 @@
 #include "planning/robots/planar_flexible_chain/arm_simulation.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 #include <utility>
 
 #include "dynamics/flexible_chain/flexible_chain_derivatives.hpp"
 
 namespace flexplan {
+namespace {
 
-PrescribedMotionOde::PrescribedMotionOde(const FlexibleChainModel& model, const JointMotionFn& motion)
-    : model_(model), motion_(motion), data_(model), q_(model.nq()), qd_(model.nq()), qdd_(model.nq()),
-      no_tau_(0) {}
+// ∂ẏ/∂y of y = (Φ, Φ̇): the kinematic identity block and the model's exact elastic rows. J is
+// zero on entry (the integrator's contract), so only the non-zero blocks are written.
+void elasticStateJacobian(const FlexibleChainModel& model, FlexibleChainData& data,
+                          PrescribedMotionJacobianData& work, const Eigen::VectorXd& q,
+                          const Eigen::VectorXd& qd, const Eigen::VectorXd& qdd,
+                          const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::MatrixXd> J) {
+  const int nf = model.nf();
+  J.topRightCorner(nf, nf).setIdentity();
+  prescribedMotionStateJacobian(model, data, work, q, qd, qdd, y.head(nf), y.tail(nf),
+                                J.bottomRows(nf));
+}
+
+}  // namespace
+
+Eigen::VectorXd elasticToleranceScales(const FlexibleChainModel& model) {
+  FlexibleChainData data(model);
+  const Eigen::VectorXd rest = Eigen::VectorXd::Zero(model.nz());
+  computeDynamicsTerms(model, data, rest, rest);
+  const int n = model.nq(), nf = model.nf();
+  Eigen::VectorXd w(2 * nf);
+  for (int i = 0; i < n; ++i) {
+    const int offset = model.elasticOffset(i), count = model.elasticCount(i);
+    const Eigen::MatrixXd K = model.stiffness().block(offset, offset, count, count);
+    const Eigen::MatrixXd M = data.M.block(n + offset, n + offset, count, count);
+    const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> modes(K, M,
+                                                                          Eigen::EigenvaluesOnly);
+    const double omega2 = modes.info() == Eigen::Success ? modes.eigenvalues()[0] : 0.0;
+    const double band = 2.0 * std::numbers::pi * kResolvedBandHz;
+    const double ratio = omega2 > band * band ? band / std::sqrt(omega2) : 1.0;
+    w.segment(offset, count).setConstant(ratio * ratio);
+    w.segment(nf + offset, count).setConstant(ratio);
+  }
+  return w;
+}
+
+PrescribedMotionOde::PrescribedMotionOde(const FlexibleChainModel& model, const JointMotionFn& motion,
+                                         MotionTerms terms)
+    : model_(model), motion_(motion), data_(model), jacobian_(model), terms_(terms),
+      tolerance_scales_(elasticToleranceScales(model)), q_(model.nq()), qd_(model.nq()),
+      qdd_(model.nq()), no_tau_(0) {}
 
 void PrescribedMotionOde::rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
                               Eigen::Ref<Eigen::VectorXd> ydot) {
   const int nf = model_.nf();
   motion_(t, q_, qd_, qdd_);
   ydot.head(nf) = y.tail(nf);
-  prescribedMotion(model_, data_, q_, qd_, qdd_, y.head(nf), y.tail(nf), ydot.tail(nf), no_tau_);
+  prescribedMotion(model_, data_, q_, qd_, qdd_, y.head(nf), y.tail(nf), ydot.tail(nf), no_tau_,
+                   terms_);
+}
+
+void PrescribedMotionOde::jacobian(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
+                                   const Eigen::Ref<const Eigen::VectorXd>& /*fy*/,
+                                   Eigen::Ref<Eigen::MatrixXd> J) {
+  motion_(t, q_, qd_, qdd_);
+  elasticStateJacobian(model_, data_, jacobian_, q_, qd_, qdd_, y, J);
 }
 
 namespace {
@@ -49,7 +97,7 @@ class ForwardDynamicsOde final : public OdeSystem {
 class PrescribedMotionSensitivityOde final : public OdeSystem {
  public:
   PrescribedMotionSensitivityOde(const FlexibleChainModel& model, const ParametricJointMotion& motion)
-      : model_(model), motion_(motion), data_(model), tangent_(model, motion.parameters),
+      : model_(model), motion_(motion), data_(model), tangent_(model, motion.parameters), jacobian_(model),
         q_(model.nq()), qd_(model.nq()), qdd_(model.nq()), dq_(model.nq(), motion.parameters),
         dqd_(model.nq(), motion.parameters), dqdd_(model.nq(), motion.parameters),
         phidd_(model.nf()), dphidd_(model.nf(), motion.parameters), no_tau_(0),
@@ -59,6 +107,15 @@ class PrescribedMotionSensitivityOde final : public OdeSystem {
   int numSensitivityParameters() const override { return motion_.parameters; }
   bool hasSensitivityRhs() const override { return true; }
   double* sensitivityParameters() override { return motion_.perturbed ? sigma_.data() : nullptr; }
+  bool hasToleranceScales() const override { return true; }
+  void toleranceScales(Eigen::Ref<Eigen::VectorXd> w) const override { w = tolerance_scales_; }
+  // The Newton matrix of the state corrector, which the staggered sensitivity corrector reuses.
+  bool hasJacobian() const override { return true; }
+  void jacobian(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
+                const Eigen::Ref<const Eigen::VectorXd>& /*fy*/, Eigen::Ref<Eigen::MatrixXd> J) override {
+    motion_.values(t, q_, qd_, qdd_);
+    elasticStateJacobian(model_, data_, jacobian_, q_, qd_, qdd_, y, J);
+  }
 
   void rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
            Eigen::Ref<Eigen::VectorXd> ydot) override {
@@ -91,6 +148,8 @@ class PrescribedMotionSensitivityOde final : public OdeSystem {
   const ParametricJointMotion& motion_;
   FlexibleChainData data_;
   FlexibleChainTangentData tangent_;
+  PrescribedMotionJacobianData jacobian_;
+  Eigen::VectorXd tolerance_scales_ = elasticToleranceScales(model_);
   Eigen::VectorXd q_, qd_, qdd_;
   Eigen::MatrixXd dq_, dqd_, dqdd_;
   Eigen::VectorXd phidd_;

@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 
 #include "dynamics/flexible_chain/flexible_chain.hpp"
+#include "dynamics/flexible_chain/flexible_chain_derivatives.hpp"
 #include "integrators/cvodes_integrator.hpp"
 
 namespace flexplan {
@@ -22,21 +23,44 @@ using JointMotionFn = std::function<void(double t, Eigen::Ref<Eigen::VectorXd> q
 /// τ (n) at time t.
 using JointTorqueFn = std::function<void(double t, Eigen::Ref<Eigen::VectorXd> tau)>;
 
+/// Absolute-tolerance factors for y = (Φ, Φ̇) (2 nf): link i's entries (in Φ and in Φ̇) get
+///   w_i = min(1, (f_band / f_i)²),   f_band = kResolvedBandHz,
+/// f_i = link i's first natural frequency clamped at its joint (its own K and mass blocks at
+/// z = 0). A link's quasi-static deflection shrinks like 1/f_i², so atol, chosen for links whose
+/// vibration lies in the resolved band, shrinks with it: a near-rigid link is integrated to the
+/// same relative accuracy instead of being accepted at any error below atol. Links with f_i at or
+/// below the band keep atol (the seed arm's do).
+constexpr double kResolvedBandHz = 100.0;
+Eigen::VectorXd elasticToleranceScales(const FlexibleChainModel& model);
+
 /// y = (Φ, Φ̇) ∈ R^(2 nf): ẏ = (Φ̇, Φ̈(t, Φ, Φ̇)) with the joints following the prescribed motion
 /// (prescribedMotion() of flexible_chain.hpp). What simulatePrescribedMotion() integrates; public
 /// so that other integrators (the RK4 baseline of the benchmarks) can integrate the same system.
 /// The model and the motion must outlive it; one instance per thread.
 class PrescribedMotionOde final : public OdeSystem {
  public:
-  PrescribedMotionOde(const FlexibleChainModel& model, const JointMotionFn& motion);
+  /// `terms` chooses the right-hand side's path (MotionTerms::Full, the full mass matrix, is kept
+  /// for comparisons; both give the same ẏ to round-off).
+  PrescribedMotionOde(const FlexibleChainModel& model, const JointMotionFn& motion,
+                      MotionTerms terms = MotionTerms::ElasticRows);
   int size() const override { return 2 * model_.nf(); }
   void rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
            Eigen::Ref<Eigen::VectorXd> ydot) override;
+  /// Exact ∂ẏ/∂y = [0 I; ∂Φ̈/∂Φ ∂Φ̈/∂Φ̇] (prescribedMotionStateJacobian()), 2 nf x 2 nf.
+  bool hasJacobian() const override { return true; }
+  void jacobian(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
+                const Eigen::Ref<const Eigen::VectorXd>& fy, Eigen::Ref<Eigen::MatrixXd> J) override;
+  /// elasticToleranceScales(model).
+  bool hasToleranceScales() const override { return true; }
+  void toleranceScales(Eigen::Ref<Eigen::VectorXd> w) const override { w = tolerance_scales_; }
 
  private:
   const FlexibleChainModel& model_;
   const JointMotionFn& motion_;
   FlexibleChainData data_;
+  PrescribedMotionJacobianData jacobian_;
+  MotionTerms terms_;
+  Eigen::VectorXd tolerance_scales_;
   Eigen::VectorXd q_, qd_, qdd_, no_tau_;
 };
 

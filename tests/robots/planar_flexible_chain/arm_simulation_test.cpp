@@ -223,6 +223,39 @@ TEST(ArmSimulation, IntegrationFailureIsAReportedStatus) {
   EXPECT_EQ(r.q.cols(), static_cast<Eigen::Index>(r.times.size()));
 }
 
+// The seed file's tolerances (rtol 1e-5, atol 1e-7, BDF2) while the links stiffen towards rigid:
+// every run succeeds, the peak tip deflection falls like 1/E (quasi-static response), and the
+// torques approach the rigid arm's. At E x 1e6 the deflections (~1e-8 m) are below atol itself.
+TEST(ArmSimulation, NearRigidLinksIntegrateAtTheSeedTolerances) {
+  IntegratorOptions o;
+  o.rtol = 1e-5;
+  o.atol = 1e-7;
+  o.max_order = 2;
+  double previous_peak = 0.0;
+  for (double scale : {1.0, 1e2, 1e4, 1e6, 1e8}) {
+    const FlexibleChainParams p = seedArm(scale);
+    const FlexibleChainModel model(p);
+    const ArmResponse r =
+        simulatePrescribedMotion(model, quintic(kStart, kGoal, 1.0), uniformTimes(1.0, 0.001), o);
+    ASSERT_TRUE(r.ok()) << "stiffness x" << scale << ": " << r.integration.message;
+    const double peak = r.tip_deflection_norm.maxCoeff();
+    if (scale >= 1e4) {
+      // Quasi-static: 100 x stiffer, 100 x smaller (within 10 %).
+      EXPECT_NEAR(previous_peak / peak, 100.0, 10.0) << "stiffness x" << scale;
+    }
+    previous_peak = peak;
+    if (scale == 1e8) {
+      double worst = 0.0, biggest = 0.0;
+      for (std::size_t k = 0; k < r.times.size(); k += 10) {
+        const Eigen::Vector3d rigid = rigidTorque(p, r.q.col(k), r.qd.col(k), r.qdd.col(k));
+        worst = std::max(worst, (r.tau.col(k) - rigid).cwiseAbs().maxCoeff());
+        biggest = std::max(biggest, rigid.cwiseAbs().maxCoeff());
+      }
+      EXPECT_LT(worst, 1e-2 * biggest);  // the bound of StiffLinksApproachRigidArmTorques
+    }
+  }
+}
+
 TEST(ArmSimulation, UniformTimesIncludeTheEnd) {
   const auto t = uniformTimes(0.25, 0.1);
   ASSERT_EQ(t.size(), 4u);

@@ -160,6 +160,41 @@ TEST(FlexibleChainDerivatives, TangentsMatchDifferencesIrregularArm) {
   expectTangentsMatchDifferences(p, 4);
 }
 
+// The Newton Jacobian [∂Φ̈/∂Φ, ∂Φ̈/∂Φ̇], column by column, against five-point differences of
+// prescribedMotion() along each unit direction of (Φ, Φ̇), the joints held fixed.
+void expectStateJacobianMatchesDifferences(const FlexibleChainParams& params, unsigned seed) {
+  const FlexibleChainModel model(params);
+  FlexibleChainData data(model);
+  PrescribedMotionJacobianData work(model);
+  std::mt19937 rng(seed);
+  const int n = model.nq(), nf = model.nf();
+  const State s = randomState(model, rng);
+  Eigen::MatrixXd J(nf, 2 * nf);
+  prescribedMotionStateJacobian(model, data, work, s.q, s.qd, s.qdd, s.phi, s.phid, J);
+  Directions unit{Eigen::MatrixXd::Zero(n, 2 * nf), Eigen::MatrixXd::Zero(n, 2 * nf),
+                  Eigen::MatrixXd::Zero(n, 2 * nf), Eigen::MatrixXd::Zero(nf, 2 * nf),
+                  Eigen::MatrixXd::Zero(nf, 2 * nf)};
+  unit.dphi.leftCols(nf).setIdentity();
+  unit.dphid.rightCols(nf).setIdentity();
+  for (int j = 0; j < 2 * nf; ++j) {
+    const double h = j < nf ? 1e-5 : 1e-2;
+    auto f = [&](double step) -> Eigen::VectorXd {
+      return valueAlong(model, data, s, unit, j, step).head(nf);
+    };
+    const Eigen::VectorXd fd = (8.0 * (f(h) - f(-h)) - (f(2 * h) - f(-2 * h))) / (12 * h);
+    EXPECT_LT(relativeError(J.col(j), fd), 1e-6) << "column " << j;
+  }
+}
+
+TEST(FlexibleChainDerivatives, StateJacobianMatchesDifferences) {
+  FlexibleChainParams p = irregularArm();
+  p.gravity = Eigen::Vector2d(2.0, -9.81);
+  p.damping_alpha = 2.0;
+  p.damping_beta = 5e-4;
+  expectStateJacobianMatchesDifferences(p, 5);
+  expectStateJacobianMatchesDifferences(seedArm(), 6);
+}
+
 TEST(FlexibleChainDerivatives, ValuesEqualPrescribedMotion) {
   FlexibleChainParams p = seedArm();
   p.gravity = Eigen::Vector2d(0.0, -9.81);

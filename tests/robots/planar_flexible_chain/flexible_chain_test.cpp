@@ -290,6 +290,39 @@ TEST(FlexibleChain, ComputedTorqueRoundTripsThroughForwardDynamics) {
   EXPECT_LT((zdd.tail(nf) - phidd).norm(), 1e-6 * phidd.norm());
 }
 
+// The fast path (elastic rows, link-by-link blocks) and the full mass matrix give the same Φ̈ and τ,
+// on an arm whose links differ in length, elements and rotary inertias, with gravity and damping.
+TEST(FlexibleChain, ElasticRowsPathEqualsFullMassMatrixPath) {
+  FlexibleChainParams p;
+  p.hub_inertia = {1.5e-3, 0.0, 0.7e-3};
+  p.links = {aluminiumStrip(0.3, 2), aluminiumStrip(0.2, 3), aluminiumStrip(0.15, 1)};
+  p.links[0].tip_mass = 0.2;
+  p.links[0].tip_inertia = 3e-4;
+  p.links[1].tip_inertia = 1e-4;
+  p.payload_mass = 0.08;
+  p.payload_inertia = 1e-4;
+  p.gravity = Eigen::Vector2d(2.0, -9.81);
+  p.damping_alpha = 2.0;
+  p.damping_beta = 5e-4;
+  const FlexibleChainModel model(p);
+  FlexibleChainData fast(model), full(model);
+  std::mt19937 rng(11);
+  const int n = model.nq(), nf = model.nf();
+  for (int trial = 0; trial < 3; ++trial) {
+    Eigen::VectorXd z, zd;
+    randomState(model, rng, z, zd);
+    const Eigen::VectorXd qdd = randomVector(n, rng, 20.0);
+    Eigen::VectorXd phidd_fast(nf), tau_fast(n), phidd_full(nf), tau_full(n);
+    prescribedMotion(model, fast, z.head(n), zd.head(n), qdd, z.tail(nf), zd.tail(nf), phidd_fast,
+                     tau_fast, MotionTerms::ElasticRows);
+    prescribedMotion(model, full, z.head(n), zd.head(n), qdd, z.tail(nf), zd.tail(nf), phidd_full,
+                     tau_full, MotionTerms::Full);
+    EXPECT_LT((phidd_fast - phidd_full).norm(), 1e-10 * phidd_full.norm()) << "trial " << trial;
+    EXPECT_LT((tau_fast - tau_full).norm(), 1e-10 * tau_full.norm()) << "trial " << trial;
+    EXPECT_LT((fast.M_ff - full.M_ff).norm(), 1e-12 * full.M_ff.norm()) << "trial " << trial;
+  }
+}
+
 // Undamped, torque-free forward dynamics conserves total energy: checked with a small-step RK4.
 TEST(FlexibleChain, ForwardDynamicsConservesEnergy) {
   FlexibleChainParams p = seedArm(2);

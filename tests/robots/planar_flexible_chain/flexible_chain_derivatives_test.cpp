@@ -176,13 +176,22 @@ void expectStateJacobianMatchesDifferences(const FlexibleChainParams& params, un
                   Eigen::MatrixXd::Zero(nf, 2 * nf)};
   unit.dphi.leftCols(nf).setIdentity();
   unit.dphid.rightCols(nf).setIdentity();
+  Eigen::MatrixXd fd(nf, 2 * nf);
   for (int j = 0; j < 2 * nf; ++j) {
     const double h = j < nf ? 1e-5 : 1e-2;
     auto f = [&](double step) -> Eigen::VectorXd {
       return valueAlong(model, data, s, unit, j, step).head(nf);
     };
-    const Eigen::VectorXd fd = (8.0 * (f(h) - f(-h)) - (f(2 * h) - f(-2 * h))) / (12 * h);
-    EXPECT_LT(relativeError(J.col(j), fd), 1e-6) << "column " << j;
+    fd.col(j) = (8.0 * (f(h) - f(-h)) - (f(2 * h) - f(-2 * h))) / (12 * h);
+  }
+  // Undamped, many ∂Φ̈/∂Φ̇ columns vanish (only the gyroscopic terms remain), so each column is
+  // held to 1e-6 of its block's largest column: [∂Φ̈/∂Φ] and [∂Φ̈/∂Φ̇] separately.
+  for (int block = 0; block < 2; ++block) {
+    const double scale = fd.middleCols(block * nf, nf).colwise().norm().maxCoeff();
+    ASSERT_GT(scale, 0.0);
+    for (int j = block * nf; j < (block + 1) * nf; ++j) {
+      EXPECT_LT((J.col(j) - fd.col(j)).norm(), 1e-6 * scale) << "column " << j;
+    }
   }
 }
 
@@ -205,7 +214,9 @@ TEST(FlexibleChainDerivatives, ValuesEqualPrescribedMotion) {
   std::mt19937 rng(5);
   const State s = randomState(model, rng);
   Eigen::VectorXd phidd(model.nf()), tau(model.nq());
-  prescribedMotion(model, data, s.q, s.qd, s.qdd, s.phi, s.phid, phidd, tau);
+  // The tangents' value pass is the full-mass-matrix path (the fast path agrees to round-off:
+  // flexible_chain_test.cpp), so the values must match it bit for bit up to 1e-14.
+  prescribedMotion(model, data, s.q, s.qd, s.qdd, s.phi, s.phid, phidd, tau, MotionTerms::Full);
   for (int d : {0, 3}) {
     const Tangents t = tangents(model, data, tangent, s, randomDirections(model, d, rng));
     EXPECT_LE((t.phidd - phidd).norm(), 1e-14 * phidd.norm()) << d << " directions";

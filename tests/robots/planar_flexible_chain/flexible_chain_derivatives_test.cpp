@@ -160,6 +160,50 @@ TEST(FlexibleChainDerivatives, TangentsMatchDifferencesIrregularArm) {
   expectTangentsMatchDifferences(p, 4);
 }
 
+// The Newton Jacobian [∂Φ̈/∂Φ, ∂Φ̈/∂Φ̇], column by column, against five-point differences of
+// prescribedMotion() along each unit direction of (Φ, Φ̇), the joints held fixed.
+void expectStateJacobianMatchesDifferences(const FlexibleChainParams& params, unsigned seed) {
+  const FlexibleChainModel model(params);
+  FlexibleChainData data(model);
+  PrescribedMotionJacobianData work(model);
+  std::mt19937 rng(seed);
+  const int n = model.nq(), nf = model.nf();
+  const State s = randomState(model, rng);
+  Eigen::MatrixXd J(nf, 2 * nf);
+  prescribedMotionStateJacobian(model, data, work, s.q, s.qd, s.qdd, s.phi, s.phid, J);
+  Directions unit{Eigen::MatrixXd::Zero(n, 2 * nf), Eigen::MatrixXd::Zero(n, 2 * nf),
+                  Eigen::MatrixXd::Zero(n, 2 * nf), Eigen::MatrixXd::Zero(nf, 2 * nf),
+                  Eigen::MatrixXd::Zero(nf, 2 * nf)};
+  unit.dphi.leftCols(nf).setIdentity();
+  unit.dphid.rightCols(nf).setIdentity();
+  Eigen::MatrixXd fd(nf, 2 * nf);
+  for (int j = 0; j < 2 * nf; ++j) {
+    const double h = j < nf ? 1e-5 : 1e-2;
+    auto f = [&](double step) -> Eigen::VectorXd {
+      return valueAlong(model, data, s, unit, j, step).head(nf);
+    };
+    fd.col(j) = (8.0 * (f(h) - f(-h)) - (f(2 * h) - f(-2 * h))) / (12 * h);
+  }
+  // Undamped, many ∂Φ̈/∂Φ̇ columns vanish (only the gyroscopic terms remain), so each column is
+  // held to 1e-6 of its block's largest column: [∂Φ̈/∂Φ] and [∂Φ̈/∂Φ̇] separately.
+  for (int block = 0; block < 2; ++block) {
+    const double scale = fd.middleCols(block * nf, nf).colwise().norm().maxCoeff();
+    ASSERT_GT(scale, 0.0);
+    for (int j = block * nf; j < (block + 1) * nf; ++j) {
+      EXPECT_LT((J.col(j) - fd.col(j)).norm(), 1e-6 * scale) << "column " << j;
+    }
+  }
+}
+
+TEST(FlexibleChainDerivatives, StateJacobianMatchesDifferences) {
+  FlexibleChainParams p = irregularArm();
+  p.gravity = Eigen::Vector2d(2.0, -9.81);
+  p.damping_alpha = 2.0;
+  p.damping_beta = 5e-4;
+  expectStateJacobianMatchesDifferences(p, 5);
+  expectStateJacobianMatchesDifferences(seedArm(), 6);
+}
+
 TEST(FlexibleChainDerivatives, ValuesEqualPrescribedMotion) {
   FlexibleChainParams p = seedArm();
   p.gravity = Eigen::Vector2d(0.0, -9.81);
@@ -170,7 +214,9 @@ TEST(FlexibleChainDerivatives, ValuesEqualPrescribedMotion) {
   std::mt19937 rng(5);
   const State s = randomState(model, rng);
   Eigen::VectorXd phidd(model.nf()), tau(model.nq());
-  prescribedMotion(model, data, s.q, s.qd, s.qdd, s.phi, s.phid, phidd, tau);
+  // The tangents' value pass is the full-mass-matrix path (the fast path agrees to round-off:
+  // flexible_chain_test.cpp), so the values must match it bit for bit up to 1e-14.
+  prescribedMotion(model, data, s.q, s.qd, s.qdd, s.phi, s.phid, phidd, tau, MotionTerms::Full);
   for (int d : {0, 3}) {
     const Tangents t = tangents(model, data, tangent, s, randomDirections(model, d, rng));
     EXPECT_LE((t.phidd - phidd).norm(), 1e-14 * phidd.norm()) << d << " directions";

@@ -1,0 +1,235 @@
+#include "dynamics/hybrid_serial_parallel/hybrid_serial_parallel.hpp"
+
+#include <Eigen/LU>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+namespace flexplan {
+namespace {
+
+using Eigen::Matrix3d;
+using Eigen::Vector3d;
+
+Matrix3d skew(const Vector3d& v) {
+  Matrix3d m;
+  m << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
+  return m;
+}
+
+/// [I, −[r]×; 0, I]: a frame error (δP, δΩ) seen at a point displaced by r.
+Matrix6d leverArm(const Vector3d& r) {
+  Matrix6d m = Matrix6d::Identity();
+  m.block<3, 3>(0, 3) = -skew(r);
+  return m;
+}
+
+Matrix6d blockRotation(const Matrix3d& R) {
+  Matrix6d m = Matrix6d::Zero();
+  m.block<3, 3>(0, 0) = R;
+  m.block<3, 3>(3, 3) = R;
+  return m;
+}
+
+void requireSize(const char* argument, Eigen::Index expected, Eigen::Index actual) {
+  if (expected != actual) {
+    throw std::invalid_argument(std::string("hybrid robot: ") + argument + " must have " +
+                                std::to_string(expected) + " entries, got " +
+                                std::to_string(actual));
+  }
+}
+
+RigidPose compose(const RigidPose& outer, const RigidPose& inner) {
+  return {outer.position + outer.rotation * inner.position, outer.rotation * inner.rotation};
+}
+
+RigidPose carriagePose(const SerialChainData& data) {
+  return {data.tool_position, data.tool_rotation};
+}
+
+RigidPose toolInPlatform(const HybridParams& p) { return {p.tool_point, Matrix3d::Identity()}; }
+
+}  // namespace
+
+void HybridParams::validate() const {
+  try {
+    carriage.validate();
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("carriage: ") + e.what());
+  }
+  try {
+    hexapod.validate();
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("hexapod.") + e.what());
+  }
+  if (!tool_point.allFinite()) throw std::invalid_argument("tool_point: must be finite");
+  if (!hexapod_home.position.allFinite() || !hexapod_home.rotation.allFinite()) {
+    throw std::invalid_argument("hexapod_home: must be finite");
+  }
+}
+
+HybridParams HybridParams::iwr() {
+  using Type = SerialJointParams::Type;
+  constexpr double half_pi = std::numbers::pi / 2.0;
+  constexpr double deg = std::numbers::pi / 180.0;
+  HybridParams p;
+  p.carriage.joints = {
+      {.type = Type::Prismatic, .a = 0.9, .alpha = half_pi, .d = 0.0, .theta = 0.0},
+      {.type = Type::Prismatic, .a = 0.0, .alpha = half_pi, .d = 0.0, .theta = half_pi},
+      {.type = Type::Revolute, .a = 0.22, .alpha = half_pi, .d = 0.0, .theta = 0.0},
+      {.type = Type::Revolute, .a = 0.5, .alpha = half_pi, .d = 0.0, .theta = 0.0},
+  };
+  p.hexapod = HexapodLegGeometry::circular(
+      0.28, {-15 * deg, 15 * deg, 105 * deg, 135 * deg, 225 * deg, 255 * deg}, 0.15,
+      {-45 * deg, 45 * deg, 75 * deg, 165 * deg, 195 * deg, 285 * deg});
+  p.hexapod_home.position = Vector3d(0.0, 0.0, 0.5);
+  return p;
+}
+
+HybridModel::HybridModel(HybridParams params)
+    : params_((params.validate(), std::move(params))), carriage_(params_.carriage) {}
+
+HybridData::HybridData(const HybridModel& model)
+    : carriage(model.carriage()), carriage_jacobian(6, model.carriageJoints()) {}
+
+HybridErrors HybridErrors::zero(const HybridModel& model) {
+  HybridErrors e;
+  e.dh = Eigen::VectorXd::Zero(model.dhErrors());
+  return e;
+}
+
+HybridPoses hybridPoses(const HybridModel& model, HybridData& data,
+                        const Eigen::Ref<const Eigen::VectorXd>& carriage_q,
+                        const RigidPose& platform) {
+  forwardKinematics(model.carriage(), data.carriage, carriage_q);
+  HybridPoses out;
+  out.carriage = carriagePose(data.carriage);
+  out.platform = platform;
+  out.tool = compose(out.carriage, compose(platform, toolInPlatform(model.params())));
+  return out;
+}
+
+HybridPoses hybridForwardKinematics(const HybridModel& model, HybridData& data,
+                                    const Eigen::Ref<const Eigen::VectorXd>& q,
+                                    const RigidPose& platform_guess) {
+  requireSize("q", model.joints(), q.size());
+  const int n = model.carriageJoints();
+  const Vector6d legs = q.segment<6>(n);
+  const HexapodForwardResult fk = hexapodForwardKinematics(model.hexapod(), legs, platform_guess);
+  HybridPoses out = hybridPoses(model, data, q.head(n), fk.pose);
+  out.converged = fk.converged;
+  return out;
+}
+
+RigidPose hybridPlatformPose(const HybridModel& model, HybridData& data,
+                             const Eigen::Ref<const Eigen::VectorXd>& carriage_q,
+                             const RigidPose& tool) {
+  requireSize("carriage_q", model.carriageJoints(), carriage_q.size());
+  forwardKinematics(model.carriage(), data.carriage, carriage_q);
+  const RigidPose carriage = carriagePose(data.carriage);
+  // Tool in the carriage frame, then back from the tool point to the platform origin.
+  const Matrix3d R_H = carriage.rotation.transpose() * tool.rotation;
+  const Vector3d tool_in_carriage =
+      carriage.rotation.transpose() * (tool.position - carriage.position);
+  return {tool_in_carriage - R_H * model.params().tool_point, R_H};
+}
+
+void hybridErrorMaps(const HybridModel& model, HybridData& data,
+                     const Eigen::Ref<const Eigen::VectorXd>& carriage_q, const RigidPose& platform,
+                     HybridErrorMaps& maps) {
+  requireSize("carriage_q", model.carriageJoints(), carriage_q.size());
+  if (maps.G.rows() != 6 || maps.G.cols() != model.dhErrors()) maps.G.resize(6, model.dhErrors());
+  identificationJacobian(model.carriage(), data.carriage, carriage_q, maps.G);
+  const RigidPose carriage = carriagePose(data.carriage);
+  const RigidPose tool = compose(carriage, compose(platform, toolInPlatform(model.params())));
+  const Eigen::FullPivLU<Matrix6d> lu(hexapodInverseJacobian(model.hexapod(), platform));
+  if (!lu.isInvertible()) throw std::runtime_error("hybrid robot: J1 is singular at this pose");
+  maps.J1_inverse = lu.inverse();
+  maps.J2 = hexapodGeometryJacobian(model.hexapod(), platform);
+  maps.J_C = leverArm(tool.position - carriage.position);
+  maps.to_base =
+      blockRotation(carriage.rotation) * leverArm(platform.rotation * model.params().tool_point);
+  maps.J_L = maps.to_base * maps.J1_inverse;
+  maps.J_P = -maps.J_L * maps.J2;
+}
+
+void hybridToolJacobian(const HybridModel& model, HybridData& data,
+                        const Eigen::Ref<const Eigen::VectorXd>& carriage_q,
+                        const RigidPose& platform, Eigen::Ref<Eigen::MatrixXd> jacobian) {
+  const int n = model.carriageJoints();
+  if (jacobian.rows() != 6 || jacobian.cols() != model.joints()) {
+    throw std::invalid_argument(
+        "hybrid robot: jacobian must be 6 x " + std::to_string(model.joints()) + ", got " +
+        std::to_string(jacobian.rows()) + " x " + std::to_string(jacobian.cols()));
+  }
+  const HybridPoses poses = hybridPoses(model, data, carriage_q, platform);
+  toolJacobian(model.carriage(), data.carriage, carriage_q, data.carriage_jacobian);
+  const Eigen::FullPivLU<Matrix6d> lu(hexapodInverseJacobian(model.hexapod(), platform));
+  if (!lu.isInvertible()) throw std::runtime_error("hybrid robot: J1 is singular at this pose");
+  jacobian.leftCols(n) =
+      leverArm(poses.tool.position - poses.carriage.position) * data.carriage_jacobian;
+  jacobian.rightCols<6>() = blockRotation(poses.carriage.rotation) *
+                            leverArm(platform.rotation * model.params().tool_point) * lu.inverse();
+}
+
+HybridPoseErrors firstOrderErrors(const HybridErrorMaps& maps, const HybridErrors& errors) {
+  HybridPoseErrors out;
+  out.carriage = maps.G * errors.dh;
+  out.carriage_at_tool = maps.J_C * out.carriage;
+  out.hexapod = maps.J_L * errors.legs + maps.J_P * errors.joints;
+  out.tool = out.carriage_at_tool + out.hexapod;
+  return out;
+}
+
+HybridPoseErrors exactErrors(const HybridModel& model,
+                             const Eigen::Ref<const Eigen::VectorXd>& carriage_q,
+                             const RigidPose& platform, const HybridErrors& errors) {
+  const HybridParams& p = model.params();
+  HybridData nominal_data(model);
+  const HybridPoses nominal = hybridPoses(model, nominal_data, carriage_q, platform);
+
+  const SerialChainModel real_chain(perturbedChain(p.carriage, errors.dh));
+  SerialChainData real_data(real_chain);
+  forwardKinematics(real_chain, real_data, carriage_q);
+  const RigidPose real_carriage = carriagePose(real_data);
+
+  const HexapodLegGeometry real_hexapod = perturbedGeometry(p.hexapod, errors.joints);
+  const Vector6d legs = hexapodLegLengths(p.hexapod, platform) + errors.legs;
+  const HexapodForwardResult fk = hexapodForwardKinematics(real_hexapod, legs, platform);
+  if (!fk.converged) {
+    throw std::runtime_error("hybrid robot: perturbed hexapod forward kinematics did not converge");
+  }
+  const RigidPose tool_in_platform = toolInPlatform(p);
+  const RigidPose nominal_tool_in_carriage = compose(platform, tool_in_platform);
+  const RigidPose real_tool_in_carriage = compose(fk.pose, tool_in_platform);
+
+  HybridPoseErrors out;
+  out.carriage = poseDifference(nominal.carriage.position, nominal.carriage.rotation,
+                                real_carriage.position, real_carriage.rotation);
+  out.hexapod = blockRotation(nominal.carriage.rotation) *
+                poseDifference(nominal_tool_in_carriage.position, nominal_tool_in_carriage.rotation,
+                               real_tool_in_carriage.position, real_tool_in_carriage.rotation);
+  const RigidPose carriage_only = compose(real_carriage, nominal_tool_in_carriage);
+  out.carriage_at_tool = poseDifference(nominal.tool.position, nominal.tool.rotation,
+                                        carriage_only.position, carriage_only.rotation);
+  const RigidPose real_tool = compose(real_carriage, real_tool_in_carriage);
+  out.tool = poseDifference(nominal.tool.position, nominal.tool.rotation, real_tool.position,
+                            real_tool.rotation);
+  return out;
+}
+
+HybridCovariance propagateCovariance(const HybridErrorMaps& maps, const HybridErrors& std_devs) {
+  HybridCovariance out;
+  const Eigen::VectorXd var_dh = std_devs.dh.array().square();
+  out.carriage = maps.G * var_dh.asDiagonal() * maps.G.transpose();
+  out.carriage_at_tool = maps.J_C * out.carriage * maps.J_C.transpose();
+  const Vector6d var_legs = std_devs.legs.array().square();
+  const Vector36d var_joints = std_devs.joints.array().square();
+  out.hexapod = maps.J_L * var_legs.asDiagonal() * maps.J_L.transpose() +
+                maps.J_P * var_joints.asDiagonal() * maps.J_P.transpose();
+  out.tool = out.carriage_at_tool + out.hexapod;
+  return out;
+}
+
+}  // namespace flexplan

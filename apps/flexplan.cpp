@@ -10,6 +10,7 @@
 
 #include "commands.hpp"
 #include "compare_command.hpp"
+#include "accuracy_command.hpp"
 #include "inspect_command.hpp"
 #include "planning/io/problem_file.hpp"
 #include "flexplan/version.hpp"
@@ -102,6 +103,9 @@ int main(int argc, char** argv) {
   auto* kinematics_cmd = addKinematicsCommand(app, kinematics);
   auto* dynamics_cmd = addDynamicsCommand(app, dynamics);
 
+  AccuracyCommandOptions accuracy;
+  auto* accuracy_cmd = addAccuracyCommand(app, accuracy);
+
   SweepCommandOptions sweep;
   auto* sweep_cmd = addSweepCommand(app, sweep);
 
@@ -121,6 +125,7 @@ int main(int argc, char** argv) {
     if (modes_cmd->parsed()) return runModes(modes);
     if (kinematics_cmd->parsed()) return runKinematics(kinematics);
     if (dynamics_cmd->parsed()) return runDynamics(dynamics);
+    if (accuracy_cmd->parsed()) return runAccuracyCommand(accuracy);
     if (sim_cmd->parsed()) return runSimulate(sim);
     if (solve_cmd->parsed()) return runSolve(solve);
     if (sweep_cmd->parsed()) return runSweepCommand(sweep);

@@ -85,6 +85,8 @@ void printText(const ProblemSpec& spec, const char* verb, const InspectionReport
   }
 }
 
+}  // namespace
+
 int printReport(const ProblemSpec& spec, const char* verb, const InspectionReport& report, bool as_json) {
   if (!as_json) {
     printText(spec, verb, report);
@@ -98,6 +100,8 @@ int printReport(const ProblemSpec& spec, const char* verb, const InspectionRepor
   fmt::print("{}\n", j.dump(2));
   return kExitOk;
 }
+
+namespace {
 
 const RobotKind& kindWith(const ProblemSpec& spec, bool has, const char* verb,
                           const std::function<bool(const RobotKind&)>& test) {
@@ -117,6 +121,8 @@ CLI::App* addKinematicsCommand(CLI::App& app, InspectOptions& o) {
   auto* q = addVector(cmd, "--q", o.q, "joint coordinates (rad or m)");
   auto* pose = addVector(cmd, "--pose", o.pose, "pose x,y,z,alpha,beta,gamma (m, rad; R = Rz(alpha)Ry(beta)Rx(gamma))");
   q->excludes(pose);
+  addVector(cmd, "--carriage", o.carriage, "with --pose, for redundant robots: the joints held fixed (hybrid_serial_parallel: the carriage joints)")
+      ->needs(pose);
   cmd->add_flag("--json", o.json, "print a JSON object");
   return cmd;
 }
@@ -141,6 +147,7 @@ int runKinematics(const InspectOptions& o) {
   KinematicsQuery query;
   query.q = jointArgument(o.q, spec.robot->joints(), "--q");
   query.pose = poseArgument(o.pose, "--pose");
+  if (!o.carriage.empty()) query.fixed_joints = Eigen::Map<const Eigen::VectorXd>(o.carriage.data(), static_cast<Eigen::Index>(o.carriage.size()));
   if (!query.q && !query.pose) query.q = spec.start_q;  // the problem's start configuration
   return printReport(spec, "kinematics", kind.kinematics(spec, query), o.json);
 }

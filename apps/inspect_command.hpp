@@ -11,12 +11,14 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
+#include "planning/robots/inspection.hpp"
 
 namespace flexplan::cli {
 
 struct InspectOptions {
   ProblemOptions problem;
   std::vector<double> q, qd, qdd;                    ///< joint motion
+  std::vector<double> carriage;                      ///< joints held fixed with --pose
   std::vector<double> pose, velocity, acceleration;  ///< 6 each: a pose motion
   bool json = false;
 };
@@ -25,5 +27,9 @@ CLI::App* addKinematicsCommand(CLI::App& app, InspectOptions& options);
 CLI::App* addDynamicsCommand(CLI::App& app, InspectOptions& options);
 int runKinematics(const InspectOptions& options);
 int runDynamics(const InspectOptions& options);
+/// Prints an inspection report as text (headed "<name> (<kind>): <verb>") or as one JSON object
+/// (full precision); returns kExitOk.
+int printReport(const flexplan::ProblemSpec& spec, const char* verb, const flexplan::InspectionReport& report,
+                bool as_json);
 
 }  // namespace flexplan::cli

@@ -83,7 +83,7 @@ const MapSchema kRoot{{{"name", true},
 const std::vector<std::string_view> kTrajectoryForms{"quartic_quintic", "task_space"};
 const std::vector<std::string_view> kObjectiveTypes{"peak_tip_deflection", "residual_vibration",
                                                     "rms_tip_deflection", "energy", "duration",
-                                                    "path_length", "peak_torque"};
+                                                    "path_length", "peak_torque", "pose_error"};
 const std::vector<std::string_view> kGradients{"finite_difference", "sensitivity"};
 const std::vector<std::string_view> kObjectiveForms{"auto", "direct", "epigraph"};
 const std::vector<std::string_view> kSensitivityMethods{"staggered", "simultaneous"};

@@ -38,6 +38,9 @@ struct InspectionReport {
 struct KinematicsQuery {
   std::optional<Eigen::VectorXd> q;  ///< n
   std::optional<Pose6> pose;
+  /// With pose, for redundant kinds: the joints held fixed while the others follow (--carriage,
+  /// hybrid_serial_parallel: the carriage joints). Empty: those of start.q.
+  std::optional<Eigen::VectorXd> fixed_joints;
 };
 
 /// flexplan dynamics: joint motion (q, q̇, q̈), or a pose motion for kinds driven in task space.

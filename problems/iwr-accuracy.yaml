@@ -57,7 +57,7 @@ robot:
     platform_angles: [[-0.15, 0.15], [-0.15, 0.15], [-0.15, 0.15]]    # rad, alpha, beta, gamma
   redundancy: {orientation_lever: 0.5, motion_weight: 0, knots: 3}
   seam:                            # a short vertical run on a wall facing +y
-    start: [1.4, -1.12, 0.2]
+    start: [1.4, -0.92, 0.2]
     direction: [0, 0, 1]
     wall_normal: [0, 1, 0]
     straight_length: 0.3

@@ -60,7 +60,7 @@ robot:
     platform_angles: [[-0.15, 0.15], [-0.15, 0.15], [-0.15, 0.15]]    # rad, alpha, beta, gamma
   redundancy: {orientation_lever: 0.5, motion_weight: 0.1, knots: 5}
   seam:                            # up a wall facing +y, then an arc towards -x
-    start: [1.4, -1.12, 0.1]
+    start: [1.4, -0.92, 0.1]
     direction: [0, 0, 1]
     wall_normal: [0, 1, 0]
     straight_length: 0.45

@@ -94,7 +94,13 @@ HybridAccuracySample sampleAt(const HybridModel& model, const HybridRobotSpec& r
 
 void summarize(HybridAccuracyResult& r) {
   double carriage_p = 0, tool_p = 0, carriage_o = 0, tool_o = 0;
+  Eigen::Vector3d mean_abs = Eigen::Vector3d::Zero();
   for (const HybridAccuracySample& s : r.samples) {
+    const double c = s.first_order.carriage_at_tool.head<3>().norm(),
+                 h = s.first_order.hexapod.head<3>().norm();
+    r.carriage_share_fixed +=
+        c + h > 0.0 ? c / (c + h) / static_cast<double>(r.samples.size()) : 0.0;
+    mean_abs += s.first_order.tool.head<3>().cwiseAbs();
     r.rms_carriage_std += s.carriage_std.cwiseAbs2();
     r.rms_hexapod_std += s.hexapod_std.cwiseAbs2();
     r.rms_carriage_at_tool_std += s.carriage_at_tool_std.cwiseAbs2();
@@ -112,6 +118,7 @@ void summarize(HybridAccuracyResult& r) {
   r.carriage_share_position = carriage_p / tool_p;
   r.carriage_share_orientation = carriage_o / tool_o;
   r.rms_tool_std.head<3>().maxCoeff(&r.largest_axis);
+  mean_abs.maxCoeff(&r.largest_axis_fixed);
 }
 
 }  // namespace
@@ -200,6 +207,10 @@ std::vector<std::string> hybridAccuracySummary(const HybridAccuracyResult& r) {
           100 * r.carriage_share_position, 100 * r.carriage_share_orientation),
       fmt::format("largest tool position error along {}",
                   kAxes[static_cast<std::size_t>(r.largest_axis)]),
+      fmt::format("robot.errors (one real robot): carriage share of |tool position error| {:.1f} "
+                  "%, largest along {}",
+                  100 * r.carriage_share_fixed,
+                  kAxes[static_cast<std::size_t>(r.largest_axis_fixed)]),
       "Monte Carlo on the exact kinematics (errors scaled):"};
   for (const HybridMonteCarloRow& row : r.monte_carlo) {
     lines.push_back(
@@ -260,6 +271,8 @@ void writeSummaryJson(const std::filesystem::path& file, const HybridAccuracyRes
   j["carriage_share_position"] = r.carriage_share_position;
   j["carriage_share_orientation"] = r.carriage_share_orientation;
   j["largest_axis"] = kAxes[static_cast<std::size_t>(r.largest_axis)];
+  j["carriage_share_fixed_errors"] = r.carriage_share_fixed;
+  j["largest_axis_fixed_errors"] = kAxes[static_cast<std::size_t>(r.largest_axis_fixed)];
   json mc = json::array();
   for (const HybridMonteCarloRow& row : r.monte_carlo) {
     mc.push_back(

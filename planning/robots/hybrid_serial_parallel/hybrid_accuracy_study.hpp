@@ -9,9 +9,9 @@
 //
 // Summary: the RMS over poses of each axis's standard deviation (carriage, hexapod, tool), the
 // carriage's share of the tool's position variance, Σ tr Σ_P(carriage at tool) / Σ tr Σ_P(tool)
-// (and the same for orientation), the axis with the largest tool position error, and per scale
-// the Monte Carlo mean of ‖exact − first order‖ / ‖first order‖ and the ratio of the exact
-// errors' RMS to the predicted one (1 while first order holds).
+// (and the same for orientation), its magnitude share for the file's errors, the axis with the
+// largest tool position error, and per scale the Monte Carlo mean of ‖exact − first order‖ / ‖first
+// order‖ and the ratio of the exact errors' RMS to the predicted one (1 while first order holds).
 #include <Eigen/Core>
 #include <array>
 #include <filesystem>
@@ -42,7 +42,11 @@ struct HybridAccuracyResult {
   Vector6d rms_carriage_std = Vector6d::Zero(), rms_hexapod_std = Vector6d::Zero(),
            rms_carriage_at_tool_std = Vector6d::Zero(), rms_tool_std = Vector6d::Zero();
   double carriage_share_position = 0.0, carriage_share_orientation = 0.0;
-  int largest_axis = 2;  ///< 0 x, 1 y, 2 z
+  /// For the file's robot.errors (one real robot): the mean over poses of
+  /// |carriage part| / (|carriage part| + |hexapod part|) of the tool position error.
+  double carriage_share_fixed = 0.0;
+  int largest_axis_fixed = 0;  ///< axis of the largest mean |tool position error| for robot.errors
+  int largest_axis = 2;        ///< 0 x, 1 y, 2 z
   std::vector<HybridMonteCarloRow> monte_carlo;
 };
 

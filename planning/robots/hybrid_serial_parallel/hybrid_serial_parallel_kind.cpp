@@ -319,6 +319,8 @@ AccuracyReport hybridAccuracy(const ProblemSpec& spec, const AccuracyQuery& quer
   v.scalar("carriage_share_position", result.carriage_share_position);
   v.scalar("carriage_share_orientation", result.carriage_share_orientation);
   v.scalar("largest_axis", result.largest_axis);
+  v.scalar("carriage_share_fixed_errors", result.carriage_share_fixed);
+  v.scalar("largest_axis_fixed_errors", result.largest_axis_fixed);
   v.vector("rms_std_carriage", result.rms_carriage_std, "m, rad");
   v.vector("rms_std_carriage_at_tool", result.rms_carriage_at_tool_std, "m, rad");
   v.vector("rms_std_hexapod", result.rms_hexapod_std, "m, rad");

@@ -63,7 +63,7 @@ TEST(HybridSerialParallelKind, KinematicsGivesToolCarriageAndLegsAndInvertsThem)
   const InspectionReport f = kind.kinematics(spec, forward);
   // The start: carriage (0.2 m, 0.2 m, 90°, 90°), platform near home: the tool near the seam start.
   EXPECT_NEAR(f.at("pose").value(0), 1.4, 1e-3);
-  EXPECT_NEAR(f.at("pose").value(1), -1.12, 1e-3);
+  EXPECT_NEAR(f.at("pose").value(1), -0.92, 1e-3);
   EXPECT_NEAR(f.at("pose").value(2), 0.2, 1e-3);
   EXPECT_EQ(f.at("jacobian").value.cols(), 10);
   EXPECT_EQ(f.at("carriage_rotation").value.rows(), 3);
@@ -98,8 +98,11 @@ TEST(HybridSerialParallelKind, AccuracyAtOneConfigurationComposesTheErrors) {
 TEST(HybridSerialParallelKind, BadSectionsAreReportedAtTheirKeys) {
   EXPECT_EQ(loadError({"robot.carriage.type=planar_flexible_chain"}).key_path,
             "robot.carriage.type");
+  EXPECT_EQ(loadError({"robot.hexapod.platform.angles=[1,2]"}).key_path,
+            "robot.hexapod.platform.angles");
+  // points and radius are two forms of one plate: both given is an error at the other form.
   EXPECT_EQ(loadError({"robot.hexapod.base.points=[[0,0,0]]"}).key_path,
-            "robot.hexapod.base.points");
+            "robot.hexapod.base.radius");
   EXPECT_EQ(loadError({"robot.errors.carriage.theta=[1,2]"}).key_path,
             "robot.errors.carriage.theta");
   EXPECT_EQ(loadError({"robot.error_magnitudes.hexapod.legs=-1"}).key_path,

@@ -18,4 +18,19 @@ mkdir -p results/iwr-accuracy
 for optimizer in ipopt nlopt:LN_COBYLA ga; do
   "$fp" solve iwr-seam --optimizer "$optimizer" --quiet --out "results/iwr-seam/${optimizer//:/_}" || true
 done
+# The propagated tool-position error along the seam (optimized resolution, Ipopt).
+if command -v gnuplot > /dev/null; then
+  gnuplot <<'GP'
+set terminal pngcairo size 900,600
+set output 'results/iwr-seam/ipopt/seam_error.png'
+set datafile separator ','
+set grid
+set title 'IWR seam: propagated tool-position error (standard deviation), Ipopt resolution'
+set xlabel 't [s]'
+set ylabel 'mm'
+plot 'results/iwr-seam/ipopt/trajectory.csv' using 1:(1000*$15) skip 1 with lines title 'sigma x', \
+     '' using 1:(1000*$16) skip 1 with lines title 'sigma y', \
+     '' using 1:(1000*$17) skip 1 with lines title 'sigma z'
+GP
+fi
 echo "written: results/iwr-accuracy/, results/iwr-seam/"

@@ -3,10 +3,12 @@
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "inspect_command.hpp"
 #include "planning/robots/robot_kind.hpp"
 
 namespace flexplan::cli {
@@ -30,19 +32,23 @@ json summaryJson(const ProblemSpec& spec, const AccuracyReport& report) {
   return j;
 }
 
-void writeOutputs(const std::filesystem::path& dir, const ProblemSpec& spec,
-                  const AccuracyReport& report) {
+bool hasTables(const AccuracyReport& report) {
+  return !report.tables.empty() || report.samples.values.size() > 0 || !report.metrics.empty();
+}
+
+void writeTables(const std::filesystem::path& dir, const ProblemSpec& spec,
+                 const AccuracyReport& report) {
   std::filesystem::create_directories(dir);
   for (const AccuracyTable& t : report.tables) {
     writeFile(dir / (t.name + ".md"), "# " + t.title + "\n\n" + t.markdown());
     writeFile(dir / (t.name + ".csv"), t.csv());
   }
-  writeFile(dir / "samples.csv", report.samples.csv());
+  if (report.samples.values.size() > 0) writeFile(dir / "samples.csv", report.samples.csv());
   writeFile(dir / "summary.json", summaryJson(spec, report).dump(2) + "\n");
 }
 
-void printText(const ProblemSpec& spec, const AccuracyReport& report,
-               const std::filesystem::path& dir) {
+void printTables(const ProblemSpec& spec, const AccuracyReport& report,
+                 const std::filesystem::path& dir) {
   fmt::print("{} ({}): accuracy\n\n", spec.name, spec.robot_type);
   for (const AccuracyTable& t : report.tables) fmt::print("{}\n\n{}\n", t.title, t.markdown());
   for (const auto& [name, value] : report.metrics) fmt::print("  {}: {:.6g}\n", name, value);
@@ -50,12 +56,37 @@ void printText(const ProblemSpec& spec, const AccuracyReport& report,
   fmt::print("written to {}\n", dir.string());
 }
 
+AccuracyQuery queryOf(const AccuracyCommandOptions& o, const ProblemSpec& spec,
+                      const std::filesystem::path& dir) {
+  AccuracyQuery query;
+  query.grid = o.grid;
+  query.samples = o.samples;
+  query.robots = o.robots;
+  query.seed = o.seed;
+  if (!o.q.empty()) {
+    const int n = spec.robot->joints();
+    if (o.q.size() != static_cast<std::size_t>(n)) {
+      throw UsageError(
+          fmt::format("--q: expected {} values (one per joint), got {}", n, o.q.size()));
+    }
+    query.q = Eigen::Map<const Eigen::VectorXd>(o.q.data(), n);
+  }
+  query.out_dir = dir.string();
+  try {
+    query.validate();
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  return query;
+}
+
 }  // namespace
 
 CLI::App* addAccuracyCommand(CLI::App& app, AccuracyCommandOptions& o) {
   auto* cmd = app.add_subcommand(
       "accuracy",
-      "static accuracy study: real robots with geometric errors under the nominal controller");
+      "static accuracy study: real robots with geometric errors, at one configuration (--q), "
+      "over the file's pose grid (--grid) or random workspace poses (--samples)");
   cmd->add_option("PROBLEM", o.problem.problem, "problem file, or a name from the problems path")
       ->required();
   cmd->add_option("--set", o.problem.sets,
@@ -63,15 +94,19 @@ CLI::App* addAccuracyCommand(CLI::App& app, AccuracyCommandOptions& o) {
       ->allow_extra_args(false)
       ->type_name("KEY=VALUE");
   auto* grid = cmd->add_flag("--grid", o.grid, "the problem file's pose grid");
-  auto* samples = cmd->add_option("--samples", o.samples, "this many random poses instead");
+  auto* samples = cmd->add_option("--samples", o.samples,
+                                  "this many random workspace poses (default: the file's study)")
+                      ->check(CLI::PositiveNumber);
   auto* q = cmd->add_option("--q", o.q, "one joint configuration instead")
                 ->delimiter(',')
-                ->allow_extra_args(false);
+                ->allow_extra_args(false)
+                ->type_name("V1,V2,...");
   grid->excludes(samples)->excludes(q);
   samples->excludes(q);
-  cmd->add_option("--robots", o.robots, "Monte Carlo robots (default: the problem file's)");
-  cmd->add_option("--seed", o.seed, "seed of the draws (default: the problem file's)");
-  cmd->add_option("--out", o.out, "output folder (default: results/<name>/accuracy)");
+  cmd->add_option("--robots", o.robots, "Monte Carlo real robots (default: the problem file's)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--seed", o.seed, "seed of the random poses and draws (default: the file's)");
+  cmd->add_option("--out", o.out, "folder of the study's files (default: results/<name>/accuracy)");
   cmd->add_flag("--json", o.json, "print a JSON object");
   return cmd;
 }
@@ -84,30 +119,25 @@ int runAccuracyCommand(const AccuracyCommandOptions& o) {
         fmt::format("accuracy: not available for robot.type {} (available for: {})", kind.name,
                     robotKindsWith([](const RobotKind& k) { return bool(k.accuracy); })));
   }
-  AccuracyQuery query;
-  query.grid = o.grid;
-  query.samples = o.samples;
-  if (!o.q.empty())
-    query.q = Eigen::Map<const Eigen::VectorXd>(o.q.data(), static_cast<Eigen::Index>(o.q.size()));
-  query.robots = o.robots;
-  query.seed = o.seed;
   const std::filesystem::path dir = o.out.empty()
                                         ? std::filesystem::path("results") / spec.name / "accuracy"
                                         : std::filesystem::path(o.out);
-  query.out_dir = dir.string();
-  try {
-    query.validate();
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what());
+  const AccuracyReport report = kind.accuracy(spec, queryOf(o, spec, dir));
+  for (const std::string& warning : report.warnings) fmt::print(stderr, "warning: {}\n", warning);
+  if (hasTables(report)) {
+    writeTables(dir, spec, report);
+    if (o.json && report.values.items.empty()) {
+      fmt::print("{}\n", summaryJson(spec, report).dump(2));
+      return kExitOk;
+    }
+    if (!o.json) printTables(spec, report, dir);
   }
-  const AccuracyReport report = kind.accuracy(spec, query);
-  writeOutputs(dir, spec, report);
-  if (o.json) {
-    fmt::print("{}\n", summaryJson(spec, report).dump(2));
-  } else {
-    printText(spec, report, dir);
+  if (!o.json) {
+    for (const std::string& line : report.lines) fmt::print("{}\n", line);
+    for (const std::string& file : report.files) fmt::print("wrote {}\n", (dir / file).string());
   }
-  return kExitOk;
+  if (report.values.items.empty()) return kExitOk;
+  return printReport(spec, "accuracy", report.values, o.json);
 }
 
 }  // namespace flexplan::cli

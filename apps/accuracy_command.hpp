@@ -1,11 +1,12 @@
 #pragma once
 // `flexplan accuracy`: the static accuracy study of a robot kind (its RobotKind::accuracy hook),
 // generic over kinds; a kind without the hook says so.
-//   flexplan accuracy PROBLEM (--grid | --samples N | --q v1,v2,...) [--robots N] [--seed S]
+//   flexplan accuracy PROBLEM [--grid | --samples N | --q v1,v2,...] [--robots N] [--seed S]
 //                     [--out DIR] [--json] [--set key=value]...
-// Prints the summary tables (Markdown), the metrics and the study's notes (or one JSON object
-// with --json) and writes DIR/<table>.md, DIR/<table>.csv, DIR/samples.csv and DIR/summary.json
-// (default DIR: results/<name>/accuracy).
+// A kind's tables are printed (Markdown) with its metrics and notes, or one JSON object with
+// --json, and written as DIR/<table>.md, DIR/<table>.csv, DIR/samples.csv and DIR/summary.json;
+// a kind's named values are printed like the inspection verbs (default DIR:
+// results/<name>/accuracy).
 #include <optional>
 #include <string>
 #include <vector>

@@ -2,18 +2,19 @@
 
 #include <sstream>
 #include <stdexcept>
+#include <string>
 
 namespace flexplan {
 
 void AccuracyQuery::validate() const {
-  const int chosen = (grid ? 1 : 0) + (samples > 0 ? 1 : 0) + (q ? 1 : 0);
-  if (chosen != 1)
-    throw std::invalid_argument("accuracy: expected exactly one of --grid, --samples N, --q, got " +
-                                std::to_string(chosen));
   if (samples < 0)
-    throw std::invalid_argument("accuracy: --samples expected > 0, got " + std::to_string(samples));
-  if (robots && *robots <= 0)
-    throw std::invalid_argument("accuracy: --robots expected > 0, got " + std::to_string(*robots));
+    throw std::invalid_argument("--samples: expected >= 0, got " + std::to_string(samples));
+  if (robots && *robots < 1)
+    throw std::invalid_argument("--robots: expected >= 1, got " + std::to_string(*robots));
+  const int chosen = (grid ? 1 : 0) + (samples > 0 ? 1 : 0) + (q ? 1 : 0);
+  if (chosen > 1)
+    throw std::invalid_argument("accuracy: expected at most one of --grid, --samples N, --q, got " +
+                                std::to_string(chosen));
 }
 
 std::string AccuracyTable::markdown() const {

@@ -1,25 +1,31 @@
 #pragma once
 // What the accuracy verb (flexplan accuracy) asks a robot kind and what it gets back: a static
-// accuracy study of "real" robots (the nominal geometry plus drawn errors) under the nominal
-// controller, summarised in tables and per-sample rows, the same for every kind.
+// accuracy study of "real" robots (the nominal geometry plus geometric errors) — at one
+// configuration, over the kind's pose grid or over random workspace poses — the same for every
+// kind. A kind fills the parts of the report that fit its study: summary tables with per-sample
+// rows and metrics (written as table files, samples.csv and summary.json), and/or named values
+// (printed like the inspection verbs, one JSON object with --json) with files it wrote itself.
 #include <Eigen/Core>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "planning/io/problem_spec.hpp"
+#include "planning/robots/inspection.hpp"
 
 namespace flexplan {
 
-/// flexplan accuracy: where to evaluate and how many real robots to draw.
+/// flexplan accuracy: where to evaluate and how many real robots to draw. At most one of grid,
+/// samples > 0 and q; none of them asks for the kind's default study (a kind without one refuses).
 struct AccuracyQuery {
   bool grid = false;                  ///< the kind's pose grid (the problem file's)
-  int samples = 0;                    ///< > 0: this many random poses/configurations instead
+  int samples = 0;                    ///< > 0: this many random poses/configurations
   std::optional<int> robots;          ///< Monte Carlo robots; empty: the problem file's
   std::optional<unsigned long> seed;  ///< of the draws; empty: the problem file's
   std::optional<Eigen::VectorXd> q;   ///< one joint configuration instead (n)
-  std::string out_dir;                ///< where the verb writes its files; empty: none
-  /// Throws std::invalid_argument: exactly one of grid, samples > 0, q; robots > 0.
+  std::string out_dir;                ///< where the study's files go; empty: none
+  /// Throws std::invalid_argument: samples >= 0, robots >= 1, at most one of grid, samples, q.
   void validate() const;
 };
 
@@ -35,10 +41,14 @@ struct AccuracyTable {
 };
 
 struct AccuracyReport {
-  std::vector<AccuracyTable> tables;  ///< the summary tables (printed and written)
-  AccuracyTable samples;              ///< one row per evaluated sample (samples.csv)
+  std::vector<AccuracyTable> tables;  ///< summary tables (printed, and written as .md and .csv)
+  AccuracyTable samples;              ///< one row per evaluated sample (samples.csv); may be empty
   std::vector<std::pair<std::string, double>> metrics;  ///< summary.json, in order
-  std::vector<std::string> notes;  ///< the study's assumptions, printed under the tables
+  std::vector<std::string> notes;     ///< the study's assumptions, printed under the tables
+  InspectionReport values;            ///< named results (printed, or one JSON object)
+  std::vector<std::string> lines;     ///< a summary as text
+  std::vector<std::string> files;     ///< files the kind wrote into out_dir itself
+  std::vector<std::string> warnings;  ///< e.g. plots not drawn
 };
 
 }  // namespace flexplan

@@ -8,9 +8,9 @@
 namespace flexplan {
 namespace {
 
-TEST(AccuracyQuery, ExactlyOneSource) {
+TEST(AccuracyQuery, AtMostOneSource) {
   AccuracyQuery q;
-  EXPECT_THROW(q.validate(), std::invalid_argument);
+  EXPECT_NO_THROW(q.validate());  // the kind's default study
   q.grid = true;
   EXPECT_NO_THROW(q.validate());
   q.samples = 3;
@@ -18,6 +18,17 @@ TEST(AccuracyQuery, ExactlyOneSource) {
   q.grid = false;
   q.robots = 0;
   EXPECT_THROW(q.validate(), std::invalid_argument);
+}
+
+TEST(AccuracyQuery, ValidateRefusesContradictoryQueries) {
+  AccuracyQuery q;
+  q.samples = -1;
+  EXPECT_THROW(q.validate(), std::invalid_argument);
+  q.samples = 3;
+  q.q = Eigen::VectorXd::Zero(2);
+  EXPECT_THROW(q.validate(), std::invalid_argument);
+  q.q.reset();
+  EXPECT_NO_THROW(q.validate());
 }
 
 TEST(AccuracyTable, MarkdownAndCsv) {

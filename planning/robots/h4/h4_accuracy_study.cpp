@@ -43,6 +43,8 @@ std::vector<H4Vector> queryPoses(const ProblemSpec& spec, const H4Model& nominal
   const H4AccuracySettings& a = h4Spec(spec).accuracy;
   if (query.grid) return gridPoses(a);
   if (query.samples > 0) return randomPoses(a, query.samples, rng);
+  if (!query.q)
+    throw std::invalid_argument("accuracy: expected one of --grid, --samples N, --q for an h4");
   if (query.q->size() != 4)
     throw std::invalid_argument("--q: expected 4 values (one per motor), got " +
                                 std::to_string(query.q->size()));

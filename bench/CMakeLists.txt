@@ -19,3 +19,7 @@ if(orocos_kdl_FOUND AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/serial_chain_benchmar
   target_link_libraries(serial_chain_benchmark PRIVATE flexplan::dynamics ${orocos_kdl_LIBRARIES}
     benchmark::benchmark flexplan_warnings)
 endif()
+
+# The hexapod's inverse dynamics: recursive 19-body form vs the regressor form, allocations.
+add_executable(gough_stewart_benchmark gough_stewart_benchmark.cpp)
+target_link_libraries(gough_stewart_benchmark PRIVATE flexplan::dynamics benchmark::benchmark flexplan_warnings)

@@ -128,8 +128,14 @@ CLI::App* addDynamicsCommand(CLI::App& app, InspectOptions& o) {
   addVector(cmd, "--qd", o.qd, "joint velocities");
   addVector(cmd, "--qdd", o.qdd, "joint accelerations");
   addVector(cmd, "--pose", o.pose, "pose x,y,z,alpha,beta,gamma");
-  addVector(cmd, "--velocity", o.velocity, "rates of the pose coordinates");
-  addVector(cmd, "--acceleration", o.acceleration, "accelerations of the pose coordinates");
+  addVector(cmd, "--velocity", o.velocity,
+            "platform twist vx,vy,vz,wx,wy,wz (m/s, rad/s): linear velocity and angular velocity "
+            "omega, both in the base frame (omega, not Euler-angle rates)");
+  addVector(cmd, "--acceleration", o.acceleration,
+            "twist rate ax,ay,az,wdx,wdy,wdz (m/s^2, rad/s^2): linear and angular acceleration "
+            "(d omega/dt) in the base frame");
+  cmd->add_flag("--regressor", o.regressor,
+                "also print the parameter-linear form (regressor and base-parameter vector)");
   cmd->add_flag("--json", o.json, "print a JSON object");
   return cmd;
 }
@@ -157,6 +163,11 @@ int runDynamics(const InspectOptions& o) {
   query.pose = poseArgument(o.pose, "--pose");
   query.velocity = poseArgument(o.velocity, "--velocity");
   query.acceleration = poseArgument(o.acceleration, "--acceleration");
+  if (o.regressor) {
+    kindWith(spec, kind.dynamics_regressor, "dynamics --regressor",
+             [](const RobotKind& k) { return k.dynamics_regressor; });
+  }
+  query.regressor = o.regressor;
   return printReport(spec, "inverse dynamics", kind.dynamics(spec, query), o.json);
 }
 

@@ -19,6 +19,7 @@ struct InspectOptions {
   std::vector<double> q, qd, qdd;                    ///< joint motion
   std::vector<double> pose, velocity, acceleration;  ///< 6 each: a pose motion
   bool json = false;
+  bool regressor = false;  ///< dynamics --regressor
 };
 
 CLI::App* addKinematicsCommand(CLI::App& app, InspectOptions& options);

@@ -80,7 +80,7 @@ const MapSchema kRoot{{{"name", true},
 
 // Allowed values of the enumerated keys (also quoted in docs/problem-files.md). Which objectives
 // and gradients a robot supports is its kind's (ProblemRules).
-const std::vector<std::string_view> kTrajectoryForms{"quartic_quintic", "task_space"};
+const std::vector<std::string_view> kTrajectoryForms{"quartic_quintic", "task_space", "path"};
 const std::vector<std::string_view> kObjectiveTypes{"peak_tip_deflection", "residual_vibration",
                                                     "rms_tip_deflection", "energy", "duration",
                                                     "path_length", "peak_torque"};

@@ -44,7 +44,10 @@ struct KinematicsQuery {
 struct DynamicsQuery {
   std::optional<Eigen::VectorXd> q, qd, qdd;         ///< n each
   std::optional<Pose6> pose;
-  std::optional<Pose6> velocity, acceleration;       ///< of the pose coordinates
+  /// Kinds driven in task space: the twist (v, ω) and its rate (a, ω̇), linear then angular,
+  /// both in the base frame (ω is the angular velocity, not the Euler-angle rates).
+  std::optional<Pose6> velocity, acceleration;
+  bool regressor = false;  ///< also report the parameter-linear form (kinds that have one)
 };
 
 /// flexplan modes: natural frequencies of a flexible model.

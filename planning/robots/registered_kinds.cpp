@@ -1,5 +1,6 @@
 // The robot kinds built into flexplan. Adding a kind: include its header and add one line.
 #include "planning/robots/differential_drive/differential_drive_kind.hpp"
+#include "planning/robots/gough_stewart/gough_stewart_kind.hpp"
 #include "planning/robots/planar_flexible_chain/planar_flexible_chain_kind.hpp"
 #include "planning/robots/robot_kind.hpp"
 #include "planning/robots/serial_chain/serial_chain_kind.hpp"
@@ -11,6 +12,7 @@ std::vector<RobotKind> builtInRobotKinds() {
       planarFlexibleChainKind(),
       differentialDriveKind(),
       serialChainKind(),
+      goughStewartKind(),
   };
 }
 

@@ -71,6 +71,7 @@ struct RobotKind {
   // Optional inspection verbs (throw std::invalid_argument for a bad query).
   std::function<InspectionReport(const ProblemSpec&, const KinematicsQuery&)> kinematics;
   std::function<InspectionReport(const ProblemSpec&, const DynamicsQuery&)> dynamics;
+  bool dynamics_regressor = false;  ///< dynamics answers DynamicsQuery::regressor
   std::function<std::vector<double>(const ProblemSpec&, const ModesQuery&)> modes;  ///< Hz, ascending
 };
 

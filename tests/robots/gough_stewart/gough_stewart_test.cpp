@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <random>
 #include <stdexcept>
@@ -354,7 +355,9 @@ TEST(HexapodDynamics, ActuatorPowerEqualsEnergyRatePlusFrictionAlongASmoothMotio
   const double worst = *std::max_element(residuals.begin(), residuals.end());
   EXPECT_GT(peak, 10.0);
   EXPECT_LT(worst, 1e-9 * peak) << "peak power " << peak << " W, worst residual " << worst;
-  RecordProperty("energy_residual_relative", std::to_string(worst / peak));
+  char relative[32];
+  std::snprintf(relative, sizeof relative, "%.3e", worst / peak);
+  RecordProperty("energy_residual_relative", relative);
 }
 
 // --- Parameter-linear form -------------------------------------------------------------------

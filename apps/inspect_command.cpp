@@ -11,38 +11,28 @@ namespace {
 
 using json = nlohmann::ordered_json;
 
-CLI::Option* addVector(CLI::App* cmd, const std::string& name, std::vector<double>& values,
-                       const std::string& help) {
-  return cmd->add_option(name, values, help)
-      ->delimiter(',')
-      ->allow_extra_args(false)
-      ->type_name("V1,V2,...");
+CLI::Option* addVector(CLI::App* cmd, const std::string& name, std::vector<double>& values, const std::string& help) {
+  return cmd->add_option(name, values, help)->delimiter(',')->allow_extra_args(false)->type_name("V1,V2,...");
 }
 
 void addProblem(CLI::App* cmd, ProblemOptions& o) {
-  cmd->add_option("PROBLEM", o.problem, "problem file, or a name from the problems path")
-      ->required();
-  cmd->add_option("--set", o.sets,
-                  "override a value of the problem file: key.path=value (repeatable)")
+  cmd->add_option("PROBLEM", o.problem, "problem file, or a name from the problems path")->required();
+  cmd->add_option("--set", o.sets, "override a value of the problem file: key.path=value (repeatable)")
       ->allow_extra_args(false)
       ->type_name("KEY=VALUE");
 }
 
-std::optional<Eigen::VectorXd> jointArgument(const std::vector<double>& v, int n,
-                                             const char* name) {
+std::optional<Eigen::VectorXd> jointArgument(const std::vector<double>& v, int n, const char* name) {
   if (v.empty()) return std::nullopt;
   if (v.size() != static_cast<std::size_t>(n)) {
-    throw UsageError(
-        fmt::format("{}: expected {} values (one per joint), got {}", name, n, v.size()));
+    throw UsageError(fmt::format("{}: expected {} values (one per joint), got {}", name, n, v.size()));
   }
   return Eigen::Map<const Eigen::VectorXd>(v.data(), n);
 }
 
 std::optional<Pose6> poseArgument(const std::vector<double>& v, const char* name) {
   if (v.empty()) return std::nullopt;
-  if (v.size() != 6)
-    throw UsageError(
-        fmt::format("{}: expected 6 values x,y,z,alpha,beta,gamma, got {}", name, v.size()));
+  if (v.size() != 6) throw UsageError(fmt::format("{}: expected 6 values x,y,z,alpha,beta,gamma, got {}", name, v.size()));
   return Pose6(Eigen::Map<const Pose6>(v.data()));
 }
 
@@ -52,8 +42,7 @@ json itemJson(const ReportItem& item) {
     case ReportItem::Type::Scalar:
       return std::isfinite(m(0, 0)) ? json(m(0, 0)) : json(nullptr);
     case ReportItem::Type::Pose:
-      return {{"x", m(0)},     {"y", m(1)},    {"z", m(2)},
-              {"alpha", m(3)}, {"beta", m(4)}, {"gamma", m(5)}};
+      return {{"x", m(0)}, {"y", m(1)}, {"z", m(2)}, {"alpha", m(3)}, {"beta", m(4)}, {"gamma", m(5)}};
     case ReportItem::Type::Vector: {
       json out = json::array();
       for (Eigen::Index i = 0; i < m.size(); ++i) out.push_back(m(i));
@@ -87,8 +76,7 @@ void printText(const ProblemSpec& spec, const char* verb, const InspectionReport
       continue;
     }
     std::string values;
-    for (Eigen::Index i = 0; i < m.size(); ++i)
-      values += fmt::format("{}{:.9g}", i ? ", " : "", m(i));
+    for (Eigen::Index i = 0; i < m.size(); ++i) values += fmt::format("{}{:.9g}", i ? ", " : "", m(i));
     if (item.type == ReportItem::Type::Pose) {
       fmt::print("  {}{}: x, y, z, alpha, beta, gamma = {}\n", item.name, unit, values);
     } else {
@@ -97,8 +85,7 @@ void printText(const ProblemSpec& spec, const char* verb, const InspectionReport
   }
 }
 
-int printReport(const ProblemSpec& spec, const char* verb, const InspectionReport& report,
-                bool as_json) {
+int printReport(const ProblemSpec& spec, const char* verb, const InspectionReport& report, bool as_json) {
   if (!as_json) {
     printText(spec, verb, report);
     return kExitOk;
@@ -116,8 +103,8 @@ const RobotKind& kindWith(const ProblemSpec& spec, bool has, const char* verb,
                           const std::function<bool(const RobotKind&)>& test) {
   const RobotKind& kind = robotKind(spec.robot_type);
   if (!has) {
-    throw UsageError(fmt::format("{}: not available for robot.type {} (available for: {})", verb,
-                                 kind.name, robotKindsWith(test)));
+    throw UsageError(fmt::format("{}: not available for robot.type {} (available for: {})", verb, kind.name,
+                                 robotKindsWith(test)));
   }
   return kind;
 }
@@ -125,22 +112,17 @@ const RobotKind& kindWith(const ProblemSpec& spec, bool has, const char* verb,
 }  // namespace
 
 CLI::App* addKinematicsCommand(CLI::App& app, InspectOptions& o) {
-  auto* cmd = app.add_subcommand(
-      "kinematics",
-      "forward kinematics from joints (--q) or inverse kinematics from a pose (--pose); Jacobians");
+  auto* cmd = app.add_subcommand("kinematics", "forward kinematics from joints (--q) or inverse kinematics from a pose (--pose); Jacobians");
   addProblem(cmd, o.problem);
   auto* q = addVector(cmd, "--q", o.q, "joint coordinates (rad or m)");
-  auto* pose = addVector(cmd, "--pose", o.pose,
-                         "pose x,y,z,alpha,beta,gamma (m, rad; R = Rz(alpha)Ry(beta)Rx(gamma))");
+  auto* pose = addVector(cmd, "--pose", o.pose, "pose x,y,z,alpha,beta,gamma (m, rad; R = Rz(alpha)Ry(beta)Rx(gamma))");
   q->excludes(pose);
   cmd->add_flag("--json", o.json, "print a JSON object");
   return cmd;
 }
 
 CLI::App* addDynamicsCommand(CLI::App& app, InspectOptions& o) {
-  auto* cmd = app.add_subcommand("dynamics",
-                                 "inverse dynamics: joint or actuator forces, split into inertial, "
-                                 "gravity and friction parts");
+  auto* cmd = app.add_subcommand("dynamics", "inverse dynamics: joint or actuator forces, split into inertial, gravity and friction parts");
   addProblem(cmd, o.problem);
   addVector(cmd, "--q", o.q, "joint coordinates");
   addVector(cmd, "--qd", o.qd, "joint velocities");
@@ -161,8 +143,7 @@ CLI::App* addDynamicsCommand(CLI::App& app, InspectOptions& o) {
 int runKinematics(const InspectOptions& o) {
   const ProblemSpec spec = loadSpec(o.problem.problem, o.problem.sets);
   const RobotKind& kind = robotKind(spec.robot_type);
-  kindWith(spec, bool(kind.kinematics), "kinematics",
-           [](const RobotKind& k) { return bool(k.kinematics); });
+  kindWith(spec, bool(kind.kinematics), "kinematics", [](const RobotKind& k) { return bool(k.kinematics); });
   KinematicsQuery query;
   query.q = jointArgument(o.q, spec.robot->joints(), "--q");
   query.pose = poseArgument(o.pose, "--pose");
@@ -173,8 +154,7 @@ int runKinematics(const InspectOptions& o) {
 int runDynamics(const InspectOptions& o) {
   const ProblemSpec spec = loadSpec(o.problem.problem, o.problem.sets);
   const RobotKind& kind = robotKind(spec.robot_type);
-  kindWith(spec, bool(kind.dynamics), "dynamics",
-           [](const RobotKind& k) { return bool(k.dynamics); });
+  kindWith(spec, bool(kind.dynamics), "dynamics", [](const RobotKind& k) { return bool(k.dynamics); });
   const int n = spec.robot->joints();
   DynamicsQuery query;
   query.q = jointArgument(o.q, n, "--q");

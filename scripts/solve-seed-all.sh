@@ -34,3 +34,16 @@ $fp solve puma-point-to-point --quiet --optimizer nlopt:LN_COBYLA --set 'optimiz
   --out $out/nlopt_LN_COBYLA
 $fp solve puma-point-to-point --quiet --optimizer ga \
   --set 'optimizer.options={population: 40, generations: 200, threads: 2}' --out $out/ga
+
+# The reconstructed PaLiDA hexapod: the benchmark circle (minimum time) and a point-to-point move
+# (minimum peak actuator force), one run folder per optimizer.
+out=results/palida-circle
+$fp solve palida-circle --quiet --out $out/nlopt_LD_SLSQP
+$fp solve palida-circle --quiet --optimizer ipopt --set 'optimizer.options={max_iter: 100}' --out $out/ipopt
+$fp solve palida-circle --quiet --optimizer ga \
+  --set 'optimizer.options={population: 24, generations: 30, threads: 2}' --out $out/ga
+out=results/palida-point-to-point
+$fp solve palida-point-to-point --quiet --out $out/nlopt_LD_SLSQP
+$fp solve palida-point-to-point --quiet --optimizer ipopt --set 'optimizer.options={max_iter: 60}' --out $out/ipopt
+$fp solve palida-point-to-point --quiet --optimizer ga \
+  --set 'optimizer.options={population: 24, generations: 20, threads: 2}' --out $out/ga

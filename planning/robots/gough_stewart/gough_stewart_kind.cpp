@@ -261,7 +261,7 @@ std::vector<std::string> goughStewartRecordColumns() {
   std::vector<std::string> columns{"t",  "x",  "y",  "z",  "alpha", "beta", "gamma",
                                    "vx", "vy", "vz", "wx", "wy",    "wz"};
   for (const char* prefix :
-       {"l", "ld", "alpha", "beta", "Q", "Q_inertial", "Q_gravity", "Q_friction"}) {
+       {"q", "qd", "alpha", "beta", "tau", "Q_inertial", "Q_gravity", "Q_friction"}) {
     for (int j = 0; j < 6; ++j) columns.push_back(prefix + std::to_string(j + 1));
   }
   columns.push_back("speed");

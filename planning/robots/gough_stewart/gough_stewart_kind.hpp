@@ -48,9 +48,11 @@ RobotKind goughStewartKind();
 /// The robot spec of a gough_stewart problem (std::invalid_argument otherwise).
 const GoughStewartRobotSpec& goughStewartSpec(const ProblemSpec& spec);
 
-/// trajectory.csv columns: t, x, y, z, alpha, beta, gamma, vx, vy, vz, wx, wy, wz, l1..l6,
-/// ld1..ld6, alpha1..alpha6, beta1..beta6, Q1..Q6, Q_inertial1..6, Q_gravity1..6,
-/// Q_friction1..6, speed, condition.
+/// trajectory.csv columns: t, x, y, z, alpha, beta, gamma, vx, vy, vz, wx, wy, wz (pose and
+/// twist, ω in the base frame), q1..q6 (leg lengths l_j, m), qd1..qd6 (l̇_j, m/s),
+/// alpha1..alpha6, beta1..beta6 (cardan angles, rad), tau1..tau6 (actuator forces Q_j, N),
+/// Q_inertial1..6, Q_gravity1..6, Q_friction1..6 (its parts, N), speed (|v_E|, m/s), condition
+/// (cond J⁻¹).
 std::vector<std::string> goughStewartRecordColumns();
 
 }  // namespace flexplan

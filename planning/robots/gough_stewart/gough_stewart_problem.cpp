@@ -338,10 +338,10 @@ RunRecord GoughStewartProblem::record(const Eigen::VectorXd& x) const {
   const JointLimits& limits = spec().limits;
   for (int j = 0; j < 6; ++j) {
     const std::string leg = std::to_string(j + 1);
-    if (!limits.q.empty()) rec.column_limits["l" + leg] = limits.q[static_cast<std::size_t>(j)];
+    if (!limits.q.empty()) rec.column_limits["q" + leg] = limits.q[static_cast<std::size_t>(j)];
     if (!limits.tau.empty()) {
       const double q = limits.tau[static_cast<std::size_t>(j)];
-      rec.column_limits["Q" + leg] = {-q, q};
+      rec.column_limits["tau" + leg] = {-q, q};
     }
     rec.metrics["peak_abs_Q" + leg] = m.forces.row(j).cwiseAbs().maxCoeff();
   }

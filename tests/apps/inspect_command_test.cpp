@@ -51,8 +51,34 @@ TEST_F(InspectCommand, SerialChainDynamicsSplitsTheTorque) {
   }
 }
 
+TEST_F(InspectCommand, HexapodKinematicsAndDynamicsJsonHaveTheLegFields) {
+  const CommandRun k = run("kinematics palida-circle --pose 0,0,0.6,0,0,0 --json");
+  ASSERT_EQ(k.code, 0) << k.err;
+  const auto kj = nlohmann::json::parse(k.out);
+  for (const char* key : {"leg_lengths", "alpha", "beta"}) EXPECT_EQ(kj[key].size(), 6u) << key;
+  ASSERT_EQ(kj["inverse_jacobian"].size(), 6u);
+  EXPECT_EQ(kj["inverse_jacobian"][0].size(), 6u);
+  EXPECT_GT(kj["condition_number"].get<double>(), 1.0);
+  const CommandRun d = run("dynamics palida-circle --pose 0,0,0.6,0,0,0 --velocity 0.1,0,0,0,0,0.2 "
+                           "--acceleration 0,0,1,0,0,0 --regressor --json");
+  ASSERT_EQ(d.code, 0) << d.err;
+  const auto dj = nlohmann::json::parse(d.out);
+  ASSERT_EQ(dj["forces"].size(), 6u);
+  for (std::size_t i = 0; i < 6; ++i) {
+    const double sum = dj["inertial"][i].get<double>() + dj["gravity"][i].get<double>() + dj["friction"][i].get<double>();
+    EXPECT_NEAR(dj["forces"][i].get<double>(), sum, 1e-9) << i;
+  }
+  EXPECT_EQ(dj["base_parameters"].size(), 10u);
+  EXPECT_EQ(dj["regressor"][0].size(), 10u);
+  const CommandRun refused = run("dynamics puma-point-to-point --q 0,0,0,0,0,0 --qd 0,0,0,0,0,0 --qdd 0,0,0,0,0,0 --regressor");
+  EXPECT_EQ(refused.code, 2);
+  EXPECT_NE(refused.err.find("gough_stewart"), std::string::npos) << refused.err;
+  const CommandRun help = run("dynamics --help");
+  EXPECT_NE(help.out.find("base frame"), std::string::npos);
+}
+
 TEST_F(InspectCommand, EveryKindAnswersKinematics) {
-  for (const char* problem : {"yue2002-frm3", "diffdrive-parking", "puma-point-to-point"}) {
+  for (const char* problem : {"yue2002-frm3", "diffdrive-parking", "puma-point-to-point", "palida-circle"}) {
     const CommandRun r = run(std::string("kinematics ") + problem + " --json");
     ASSERT_EQ(r.code, 0) << problem << ": " << r.err;
     const auto j = nlohmann::json::parse(r.out);

@@ -39,7 +39,8 @@ TEST(HexapodKind, ProblemFilesHoldTheReconstructedHexapod) {
       const auto& b = expected.legs[static_cast<std::size_t>(j)];
       EXPECT_LT((a.base_point - b.base_point).norm(), 1e-15) << file << " leg " << j;
       EXPECT_LT((a.platform_point - b.platform_point).norm(), 1e-15);
-      EXPECT_NEAR(std::remainder(a.frame_angle - b.frame_angle, 2.0 * std::numbers::pi), 0.0, 1e-15);
+      EXPECT_NEAR(std::remainder(a.frame_angle - b.frame_angle, 2.0 * std::numbers::pi), 0.0,
+                  1e-15);
       EXPECT_EQ(a.stator.com, b.stator.com);
       EXPECT_EQ(a.slider.com, b.slider.com);
       EXPECT_EQ(a.stator.inertia, b.stator.inertia);

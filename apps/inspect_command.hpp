@@ -21,6 +21,7 @@ struct InspectOptions {
   std::vector<double> carriage;                      ///< joints held fixed with --pose
   std::vector<double> pose, velocity, acceleration;  ///< 6 each: a pose motion
   bool json = false;
+  bool regressor = false;  ///< dynamics --regressor
 };
 
 CLI::App* addKinematicsCommand(CLI::App& app, InspectOptions& options);

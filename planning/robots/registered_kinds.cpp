@@ -1,5 +1,6 @@
 // The robot kinds built into flexplan. Adding a kind: include its header and add one line.
 #include "planning/robots/differential_drive/differential_drive_kind.hpp"
+#include "planning/robots/gough_stewart/gough_stewart_kind.hpp"
 #include "planning/robots/h4/h4_kind.hpp"
 #include "planning/robots/hybrid_serial_parallel/hybrid_serial_parallel_kind.hpp"
 #include "planning/robots/planar_flexible_chain/planar_flexible_chain_kind.hpp"
@@ -15,6 +16,7 @@ std::vector<RobotKind> builtInRobotKinds() {
       serialChainKind(),
       h4Kind(),
       hybridSerialParallelKind(),
+      goughStewartKind(),
   };
 }
 

@@ -75,6 +75,7 @@ struct RobotKind {
   // Optional inspection verbs (throw std::invalid_argument for a bad query).
   std::function<InspectionReport(const ProblemSpec&, const KinematicsQuery&)> kinematics;
   std::function<InspectionReport(const ProblemSpec&, const DynamicsQuery&)> dynamics;
+  bool dynamics_regressor = false;  ///< dynamics answers DynamicsQuery::regressor
   std::function<std::vector<double>(const ProblemSpec&, const ModesQuery&)> modes;  ///< Hz, ascending
   /// Optional static accuracy study (flexplan accuracy): real robots with geometric errors under
   /// the nominal controller (throw std::invalid_argument for a bad query).

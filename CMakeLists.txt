@@ -59,6 +59,30 @@ flexplan_layer(integrators PUBLIC_DEPS Eigen3::Eigen
 flexplan_layer(planning PUBLIC_DEPS flexplan::dynamics flexplan::integrators Eigen3::Eigen
   PRIVATE_DEPS yaml-cpp fmt::fmt nlohmann_json::nlohmann_json NLopt::nlopt PkgConfig::IPOPT Threads::Threads)
 
+# Optional components, on by default when their libraries are found; flexplan builds without them.
+option(FLEXPLAN_WITH_PAGMO "pagmo2's optimizers as pagmo:<algorithm> (when pagmo is found)" ON)
+set(FLEXPLAN_HAVE_PAGMO OFF)
+if(FLEXPLAN_WITH_PAGMO)
+  find_package(Pagmo CONFIG QUIET)
+  if(TARGET Pagmo::pagmo)
+    set(FLEXPLAN_HAVE_PAGMO ON)
+    # Only planning/solvers/pagmo_solver.cpp includes pagmo's (heavy) headers.
+    target_link_libraries(flexplan_planning PRIVATE Pagmo::pagmo)
+    target_compile_definitions(flexplan_planning PRIVATE FLEXPLAN_HAVE_PAGMO=1)
+  endif()
+endif()
+message(STATUS "flexplan: pagmo2 optimizers ${FLEXPLAN_HAVE_PAGMO}")
+
+option(FLEXPLAN_WITH_MPI "MPI-distributed sweep and compare (when MPI is found)" ON)
+set(FLEXPLAN_HAVE_MPI OFF)
+if(FLEXPLAN_WITH_MPI)
+  find_package(MPI COMPONENTS CXX QUIET)
+  if(MPI_CXX_FOUND)
+    set(FLEXPLAN_HAVE_MPI ON)
+  endif()
+endif()
+message(STATUS "flexplan: MPI ${FLEXPLAN_HAVE_MPI}")
+
 file(GLOB app_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/*.cpp)
 if(NOT app_sources)
   set(app_sources ${CMAKE_CURRENT_BINARY_DIR}/generated/empty_main.cpp)
@@ -67,6 +91,10 @@ endif()
 add_executable(flexplan ${app_sources})
 target_link_libraries(flexplan PRIVATE flexplan::planning CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json flexplan_warnings)
 # The command finds named problems next to itself when installed, or in the source tree when built.
+if(FLEXPLAN_HAVE_MPI)
+  target_link_libraries(flexplan PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(flexplan PRIVATE FLEXPLAN_HAVE_MPI=1)
+endif()
 target_compile_definitions(flexplan PRIVATE
   FLEXPLAN_SOURCE_PROBLEMS="${CMAKE_CURRENT_SOURCE_DIR}/problems"
   FLEXPLAN_INSTALLED_PROBLEMS="${CMAKE_INSTALL_FULL_DATADIR}/flexplan/problems")

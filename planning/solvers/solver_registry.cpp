@@ -1,11 +1,14 @@
 #include "planning/solvers/solver_registry.hpp"
 
 #include <cmath>
+#include <functional>
 #include <stdexcept>
 
 #include "planning/solvers/ga_solver.hpp"
+#include "planning/solvers/hybrid_solver.hpp"
 #include "planning/solvers/ipopt_solver.hpp"
 #include "planning/solvers/nlopt_solver.hpp"
+#include "planning/solvers/pagmo_solver.hpp"
 
 namespace flexplan {
 namespace {
@@ -69,16 +72,71 @@ SolverBackend nloptBackend() {
   return b;
 }
 
+SolverBackend pagmoBackend() {
+  SolverBackend b;
+  b.family = "pagmo";
+  b.pattern = "pagmo:<ALGORITHM>";
+  b.matches = [](const std::string& name) { return name.rfind("pagmo:", 0) == 0; };
+  b.abilities = [](const std::string& name) {
+    if (!isPagmoName(name)) throw std::invalid_argument("unknown pagmo algorithm '" + name + "'");
+    return SolverAbilities{false, false, true, true};
+  };
+  b.validate = &validatePagmoSpec;
+  b.solve = &solveWithPagmo;
+  b.set_threads = [](SolverSpec&, long) {};  // pagmo evaluates serially here
+  b.lift_limits = [](SolverSpec& spec) { spec.options["generations"] = 1000000000L; };
+  return b;
+}
+
+/// Applies `change` to one stage's spec of a hybrid and stores the stage's options back.
+void changeHybridStage(SolverSpec& spec, bool global, const std::function<void(SolverSpec&)>& change) {
+  SolverSpec stage = hybridStageSpec(spec, global);
+  change(stage);
+  setHybridStageOptions(spec, global, stage.options);
+}
+
+SolverBackend hybridBackend() {
+  SolverBackend b;
+  b.family = "hybrid";
+  b.pattern = "hybrid:<GLOBAL>+<LOCAL>";
+  b.matches = &isHybridName;
+  b.abilities = [](const std::string& name) {
+    const auto [global, local] = hybridParts(name);
+    const SolverAbilities g = solverAbilities(global), l = solverAbilities(local);
+    // Posed as the global stage wants it (the local stage starts from its points).
+    return SolverAbilities{l.uses_gradients, g.prefers_epigraph, g.handles_equalities && l.handles_equalities,
+                           g.stochastic || l.stochastic};
+  };
+  b.validate = &validateHybridSpec;
+  b.solve = &solveWithHybrid;
+  b.set_threads = [](SolverSpec& spec, long threads) {
+    for (bool global : {true, false}) changeHybridStage(spec, global, [threads](SolverSpec& s) { setSolverThreads(s, threads); });
+  };
+  // The global stage keeps its own budget; the local stage runs until an outside budget stops it.
+  b.lift_limits = [](SolverSpec& spec) { changeHybridStage(spec, false, &liftSolverLimits); };
+  return b;
+}
+
 std::string validNames() {
   std::string names = "ipopt, ga, nlopt:<ALGORITHM> with <ALGORITHM> one of";
   for (const std::string& a : nloptAlgorithmNames()) names += " " + a;
-  return names + " (AUGLAG, AUGLAG_EQ, G_MLSL and G_MLSL_LDS take a local one: nlopt:AUGLAG:LD_LBFGS)";
+  names += " (AUGLAG, AUGLAG_EQ, G_MLSL and G_MLSL_LDS take a local one: nlopt:AUGLAG:LD_LBFGS)";
+  names += ", hybrid:<GLOBAL>+<LOCAL> (any two of these, e.g. hybrid:ga+nlopt:LD_SLSQP)";
+  if (pagmoAvailable()) {
+    names += ", pagmo:<ALGORITHM> with <ALGORITHM> one of";
+    for (const std::string& a : pagmoAlgorithmNames()) names += " " + a;
+  }
+  return names;
 }
 
 }  // namespace
 
 const std::vector<SolverBackend>& solverBackends() {
-  static const std::vector<SolverBackend> backends{ipoptBackend(), nloptBackend(), gaBackend()};
+  static const std::vector<SolverBackend> backends = [] {
+    std::vector<SolverBackend> all{ipoptBackend(), nloptBackend(), gaBackend(), hybridBackend()};
+    if (pagmoAvailable()) all.push_back(pagmoBackend());
+    return all;
+  }();
   return backends;
 }
 

@@ -3,7 +3,7 @@
 // function) and the abilities generic code asks about. The command, compare, sweep and Python
 // choose solvers and pose problems through it; no problem and no study branches on a name.
 //
-//   name             ipopt | ga | nlopt:<ALGORITHM>[:<LOCAL>]
+//   name             ipopt | ga | nlopt:<ALGORITHM>[:<LOCAL>] | pagmo:<ALGORITHM> (when built with pagmo2)
 //   abilities        uses_gradients, prefers_epigraph (smooth peak forms pay off), handles
 //                    equalities, stochastic (results depend on the seed)
 #include <functional>

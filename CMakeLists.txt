@@ -89,10 +89,15 @@ if(NOT app_sources)
   file(WRITE ${app_sources} "int main() { return 0; }\n")
 endif()
 add_executable(flexplan ${app_sources})
-target_link_libraries(flexplan PRIVATE flexplan::planning CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json flexplan_warnings)
+# MPI first: Ipopt's sequential MUMPS exports dummy MPI_Comm_rank / MPI_Init / MPI_Finalize, and
+# the library named first on the link line is the one whose symbols the loader binds.
+set(flexplan_mpi_target)
+if(FLEXPLAN_HAVE_MPI)
+  set(flexplan_mpi_target MPI::MPI_CXX)
+endif()
+target_link_libraries(flexplan PRIVATE ${flexplan_mpi_target} flexplan::planning CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json flexplan_warnings)
 # The command finds named problems next to itself when installed, or in the source tree when built.
 if(FLEXPLAN_HAVE_MPI)
-  target_link_libraries(flexplan PRIVATE MPI::MPI_CXX)
   target_compile_definitions(flexplan PRIVATE FLEXPLAN_HAVE_MPI=1)
 endif()
 target_compile_definitions(flexplan PRIVATE

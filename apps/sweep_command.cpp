@@ -14,6 +14,7 @@
 
 #include "planning/io/problem_file.hpp"
 #include "planning/studies/sweep.hpp"
+#include "mpi_sweep.hpp"
 
 namespace flexplan::cli {
 namespace {
@@ -172,6 +173,13 @@ int runSweepCommand(const SweepCommandOptions& o) {
     path = findProblem(o.problem.problem, problemSearchDirs());
   } catch (const std::runtime_error& e) {
     throw UsageError(e.what());
+  }
+
+  MpiJob job;  // one rank unless started by mpirun / srun
+  if (job.size() > 1) {
+    options.remote.ranks = job.size();
+    if (job.rank() > 0) return job.serveSweep(SweepCaseRunner(path, o.problem.sets, options));
+    options.remote = job.sweepRemote();
   }
 
   SweepReport report;

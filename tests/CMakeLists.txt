@@ -27,6 +27,9 @@ target_include_directories(robots_tests SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS
 flexplan_layer_tests(apps flexplan::planning nlohmann_json::nlohmann_json)
 if(TARGET apps_tests)
   add_dependencies(apps_tests flexplan)
+  if(FLEXPLAN_HAVE_MPI)
+    target_compile_definitions(apps_tests PRIVATE FLEXPLAN_TEST_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  endif()
 endif()
 
 # The Python module's tests (unittest), against the package in the build tree.

@@ -63,7 +63,9 @@ ProblemSpec prepareCase(const std::string& text, const std::string& path,
   }
 }
 
-PreparedSweep prepare(const std::string& path, const std::vector<std::string>& base_overrides,
+}  // namespace
+
+PreparedSweep sweep_detail::prepare(const std::string& path, const std::vector<std::string>& base_overrides,
                       const SweepOptions& options) {
   options.validate();
   const std::string text = readText(path);
@@ -84,12 +86,10 @@ PreparedSweep prepare(const std::string& path, const std::vector<std::string>& b
   return p;
 }
 
-}  // namespace
-
 SweepReport runSweep(const std::string& problem_path,
                      const std::vector<std::string>& base_overrides, const SweepOptions& options,
                      const SweepProgressCallback& progress, const SweepStopRequest& stop) {
-  const PreparedSweep prepared = prepare(problem_path, base_overrides, options);
+  const PreparedSweep prepared = sweep_detail::prepare(problem_path, base_overrides, options);
   std::vector<std::string> notes;
   std::vector<std::optional<SweepRow>> rows =
       sweep_detail::openSweepDir(prepared, options, problem_path, base_overrides, notes);

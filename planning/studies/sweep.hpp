@@ -11,8 +11,9 @@
 //
 // Files in the sweep directory, each written atomically (temp file + rename):
 //   sweep.json  what was swept: problem hash (file + base overrides + optimizer), mode, zip and
-//               the axes. Written before the first case; the identity used to resume.
-//   sweep.csv   case,<key 1>..<key k>,status,objective,violation,evaluations,wall_s,folder; one
+//               the axes. Written before the first case; the identity used to resume. Also the
+//               rank count of a distributed run ("ranks"; not part of the identity).
+//   sweep.csv   case,<key 1>..<key k>,status,objective,violation,evaluations,wall_s,folder[,rank]; one
 //               row per FINISHED case, always in case order, rewritten after every finished case
 //               and only after that case's run folder is complete. folder is relative to dir.
 //   sweep.png   --plot: objective over one swept key (line) or two (heat map), with gnuplot.
@@ -32,11 +33,21 @@
 // Ipopt 3.11 calls MUMPS, which is not thread-safe: parallel Ipopt cases take turns inside
 // Ipopt and overlap only in their model evaluations (the simulations, nearly all the time).
 //
+// Distributed cases (SweepOptions::remote, set by the MPI front end): ranks 1..R-1 of the job
+// run cases too, each handed the next pending case as soon as it is free (a dynamic queue);
+// this process (rank 0) runs cases as well and alone writes sweep.json and sweep.csv, so rows
+// and numbers equal a serial run's; the `rank` column says which rank ran each case (0
+// serially, when the column is left out). Every rank writes its own cases' run folders (a shared file system). A case that
+// fails on any rank (an exception) becomes a row with status "failed" and a note; it has no
+// summary.json, so a resume runs it again.
+//
 // Stopping: `stop` is polled before each case starts and on every solver progress report;
 // once it returns true no case starts, running solves are asked to stop, and what they return
 // is NOT recorded (they run again on resume). A --simulate case in flight is finished.
 #include <functional>
 #include <limits>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -72,20 +83,6 @@ struct SweepCase {
 /// more than 100 000 cases.
 std::vector<SweepCase> sweepCases(const std::vector<SweepAxis>& axes, bool zip);
 
-struct SweepOptions {
-  std::vector<SweepAxis> axes;  ///< >= 1, distinct keys
-  bool zip = false;             ///< zip the axes instead of their Cartesian product
-  int jobs = 1;                 ///< cases run at once, [1, 256]
-  bool simulate = false;        ///< simulate each case's start point instead of solving
-  std::string optimizer;        ///< empty: the file's; another one drops the file's options
-  std::string out_dir;          ///< empty: results/<problem name>/sweep
-  bool case_plots = false;      ///< gnuplot figures in every case folder (slow)
-  bool fresh = false;           ///< discard the results of a different sweep in out_dir
-  /// Throws std::invalid_argument: no axes, a duplicate or empty key, an axis without values,
-  /// zip with unequal lengths, jobs out of range.
-  void validate() const;
-};
-
 /// One finished case: a row of sweep.csv.
 struct SweepRow {
   SweepCase sweep_case;
@@ -97,6 +94,55 @@ struct SweepRow {
   long evaluations = 0;  ///< model evaluations (1 for a simulated case)
   double wall_s = 0.0;   ///< the case's wall time: build, solve, record, write
   std::string folder;    ///< run folder relative to the sweep directory ("cases/0007")
+  int rank = 0;          ///< the rank that ran it (0 when not distributed)
+};
+
+/// Runs cases in other processes; see "Distributed cases" above.
+struct SweepRemote {
+  int ranks = 1;  ///< processes in the job, this one included (1: not distributed)
+  /// Runs `c` on rank `rank` (1..ranks-1) and returns its row, empty when it was stopped;
+  /// throws std::runtime_error with the rank's message when the case failed there. Called from
+  /// one thread per remote rank.
+  std::function<std::optional<SweepRow>(int rank, const SweepCase& c)> run;
+};
+
+struct SweepOptions {
+  std::vector<SweepAxis> axes;  ///< >= 1, distinct keys
+  bool zip = false;             ///< zip the axes instead of their Cartesian product
+  int jobs = 1;                 ///< cases run at once, [1, 256]
+  bool simulate = false;        ///< simulate each case's start point instead of solving
+  std::string optimizer;        ///< empty: the file's; another one drops the file's options
+  std::string out_dir;          ///< empty: results/<problem name>/sweep
+  bool case_plots = false;      ///< gnuplot figures in every case folder (slow)
+  bool fresh = false;           ///< discard the results of a different sweep in out_dir
+  SweepRemote remote;           ///< distributed run (not part of the sweep's identity)
+  /// Throws std::invalid_argument: no axes, a duplicate or empty key, an axis without values,
+  /// zip with unequal lengths, jobs out of range.
+  void validate() const;
+};
+
+/// A row as one JSON object (every field; numbers round-trip exactly, NaN as null), and back
+/// for the case `c` it belongs to. Throws std::invalid_argument for malformed text.
+std::string sweepRowJson(const SweepRow& row);
+SweepRow sweepRowFromJson(const std::string& text, const SweepCase& c);
+
+/// The worker side of a distributed sweep: the sweep prepared exactly as runSweep prepares it
+/// (the same arguments give the same cases), running single cases on request into their run
+/// folders in the sweep directory. Throws like runSweep's preparation.
+class SweepCaseRunner {
+ public:
+  SweepCaseRunner(const std::string& problem_path, const std::vector<std::string>& base_overrides,
+                  const SweepOptions& options);
+  ~SweepCaseRunner();
+  int cases() const;
+  const SweepCase& sweepCase(int index) const;
+  /// Runs case `index` (0 <= index < cases()); empty when `stop` stopped its solve. Throws what
+  /// the case throws (a run folder that cannot be written, ...).
+  std::optional<SweepRow> run(int index, const std::function<bool()>& stop = {}) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
 };
 
 /// Where a sweep stands; handed to the progress callback after each case starts or ends.
@@ -140,7 +186,9 @@ SweepReport runSweep(const std::string& problem_path,
 
 /// The sweep.csv text of `rows` (in the given order) for the swept `keys`. Fields are quoted
 /// (RFC 4180) when they contain a comma, quote or line break; numbers %.10g, NaN as "nan".
-std::string sweepCsvText(const std::vector<std::string>& keys, const std::vector<SweepRow>& rows);
+/// rank_column: the distributed form, with the `rank` column last.
+std::string sweepCsvText(const std::vector<std::string>& keys, const std::vector<SweepRow>& rows,
+                         bool rank_column = false);
 
 /// sweep.png in report.dir: with one varying axis (or zip) the objective over its values, a
 /// line; with two, a heat map with the values in the cells; failed cases marked. Values that

@@ -30,6 +30,12 @@ struct PreparedSweep {
 /// The whole of `text` (blanks around it ignored) as a finite number, else empty.
 std::optional<double> parseNumber(const std::string& text);
 
+// sweep.cpp
+
+/// Every case loaded and posed (runSweep's preparation); throws for bad input.
+PreparedSweep prepare(const std::string& path, const std::vector<std::string>& base_overrides,
+                      const SweepOptions& options);
+
 // sweep_resume.cpp
 
 /// The file's bytes; empty when it cannot be read.
@@ -38,7 +44,7 @@ std::string readText(const std::filesystem::path& path);
 bool isSuccessStatus(const std::string& status);
 /// Rewrites sweep.csv in `dir` (atomically) with the finished `rows`, in the given order.
 void writeSweepCsv(const std::filesystem::path& dir, const std::vector<std::string>& keys,
-                   const std::vector<SweepRow>& rows);
+                   const std::vector<SweepRow>& rows, bool rank_column);
 /// Resumes, starts fresh or refuses, per the manifest in the sweep directory; writes the new one
 /// (the identity of this sweep: `problem_path`, `base_overrides` and the options). Returns one
 /// entry per case, set for the cases an earlier run finished.

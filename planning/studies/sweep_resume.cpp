@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -48,11 +49,12 @@ std::string csvField(const std::string& s) {
 
 std::string csvNumber(double v) { return fmt::format("{:.10g}", v); }
 
-std::vector<std::string> csvHeader(const std::vector<std::string>& keys) {
+std::vector<std::string> csvHeader(const std::vector<std::string>& keys, bool rank_column) {
   std::vector<std::string> h{"case"};
   h.insert(h.end(), keys.begin(), keys.end());
   for (const char* c : {"status", "objective", "violation", "evaluations", "wall_s", "folder"})
     h.push_back(c);
+  if (rank_column) h.push_back("rank");
   return h;
 }
 
@@ -125,8 +127,9 @@ std::string sweep_detail::readText(const fs::path& path) {
   return s.str();
 }
 
-std::string sweepCsvText(const std::vector<std::string>& keys, const std::vector<SweepRow>& rows) {
-  std::string text = csvLine(csvHeader(keys));
+std::string sweepCsvText(const std::vector<std::string>& keys, const std::vector<SweepRow>& rows,
+                         bool rank_column) {
+  std::string text = csvLine(csvHeader(keys, rank_column));
   for (const SweepRow& r : rows) {
     std::vector<std::string> fields{r.sweep_case.id};
     fields.insert(fields.end(), r.sweep_case.values.begin(), r.sweep_case.values.end());
@@ -136,14 +139,55 @@ std::string sweepCsvText(const std::vector<std::string>& keys, const std::vector
     fields.push_back(std::to_string(r.evaluations));
     fields.push_back(fmt::format("{:.3f}", r.wall_s));
     fields.push_back(r.folder);
+    if (rank_column) fields.push_back(std::to_string(r.rank));
     text += csvLine(fields);
   }
   return text;
 }
 
 void sweep_detail::writeSweepCsv(const fs::path& dir, const std::vector<std::string>& keys,
-                                 const std::vector<SweepRow>& rows) {
-  writeFileAtomic(dir, kCsv, sweepCsvText(keys, rows));
+                                 const std::vector<SweepRow>& rows, bool rank_column) {
+  writeFileAtomic(dir, kCsv, sweepCsvText(keys, rows, rank_column));
+}
+
+// =============================================================================================
+// A row as JSON (between the ranks of a distributed sweep)
+
+namespace {
+
+json numberOrNull(double v) { return std::isnan(v) ? json() : json(v); }
+double numberOf(const json& j) { return j.is_null() ? std::numeric_limits<double>::quiet_NaN() : j.get<double>(); }
+
+}  // namespace
+
+std::string sweepRowJson(const SweepRow& row) {
+  return json{{"case", row.sweep_case.index}, {"status", row.status},
+              {"success", row.success},       {"objective", numberOrNull(row.objective)},
+              {"violation", numberOrNull(row.violation)}, {"evaluations", row.evaluations},
+              {"wall_s", row.wall_s},         {"folder", row.folder},
+              {"rank", row.rank}}
+      .dump();
+}
+
+SweepRow sweepRowFromJson(const std::string& text, const SweepCase& c) {
+  try {
+    const json j = json::parse(text);
+    if (j.at("case").get<int>() != c.index)
+      throw std::invalid_argument(fmt::format("row of case {}, expected {}", j.at("case").get<int>(), c.index));
+    SweepRow row;
+    row.sweep_case = c;
+    row.status = j.at("status").get<std::string>();
+    row.success = j.at("success").get<bool>();
+    row.objective = numberOf(j.at("objective"));
+    row.violation = numberOf(j.at("violation"));
+    row.evaluations = j.at("evaluations").get<long>();
+    row.wall_s = j.at("wall_s").get<double>();
+    row.folder = j.at("folder").get<std::string>();
+    row.rank = j.at("rank").get<int>();
+    return row;
+  } catch (const json::exception& e) {
+    throw std::invalid_argument(fmt::format("sweep row of case {}: {}", c.id, e.what()));
+  }
 }
 
 // =============================================================================================
@@ -164,7 +208,8 @@ json manifestJson(const PreparedSweep& p, const SweepOptions& o, const std::stri
           {"axes", axes},
           {"cases", p.cases.size()},
           {"base_overrides", base_overrides},
-          {"optimizer", o.optimizer}};
+          {"optimizer", o.optimizer},
+          {"ranks", o.remote.ranks}};
 }
 
 /// "key=v1,v2 key2=..." of a manifest's axes, for messages.
@@ -216,7 +261,9 @@ void discardOldResults(const fs::path& dir) {
 std::vector<std::optional<SweepRow>> resumableRows(const PreparedSweep& p) {
   std::vector<std::optional<SweepRow>> rows(p.cases.size());
   const std::vector<std::vector<std::string>> records = parseCsv(readText(p.dir / kCsv));
-  const std::vector<std::string> header = csvHeader(p.keys);
+  // Either form: a serial run's table or a distributed run's (with `rank`) resume each other.
+  const bool ranked = !records.empty() && records.front() == csvHeader(p.keys, true);
+  const std::vector<std::string> header = csvHeader(p.keys, ranked);
   if (records.empty() || records.front() != header) return rows;
   std::map<std::string, int> by_id;
   for (const SweepCase& c : p.cases) by_id[c.id] = c.index;
@@ -237,6 +284,7 @@ std::vector<std::optional<SweepRow>> resumableRows(const PreparedSweep& p) {
     row.evaluations = std::strtol(f[k + 4].c_str(), nullptr, 10);
     row.wall_s = csvDouble(f[k + 5]);
     row.folder = f[k + 6];
+    if (ranked) row.rank = int(std::strtol(f[k + 7].c_str(), nullptr, 10));
     if (row.folder != "cases/" + c.id || !fs::exists(p.dir / row.folder / "summary.json")) continue;
     rows[static_cast<std::size_t>(c.index)] = std::move(row);
   }

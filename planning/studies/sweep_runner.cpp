@@ -62,7 +62,7 @@ struct CaseOutcome {
 SolveResult solveCase(const PlanningProblem& problem, const ProblemSpec& spec,
                       const CaseContext& ctx, bool& stopped) {
   SolverSpec run_spec = spec.optimizer;
-  const bool parallel = ctx.options.jobs > 1;
+  const bool parallel = ctx.options.jobs > 1 || ctx.options.remote.ranks > 1;
   if (parallel) runSingleThreaded(run_spec);
   const ProgressCallback progress = [&](const HistoryEntry&) {
     if (ctx.stop && ctx.stop()) stopped = true;
@@ -159,15 +159,18 @@ class SweepRun {
     }
   }
 
-  /// Runs the pending cases on options.jobs threads; rethrows the first fatal error.
+  /// Runs the pending cases on options.jobs threads, or one thread per rank when distributed
+  /// (thread r > 0 hands its cases to rank r); rethrows the first fatal error.
   void run() {
     report();
-    const std::size_t workers = std::min(pending_.size(), static_cast<std::size_t>(options_.jobs));
+    const bool distributed = options_.remote.ranks > 1;
+    const int slots = distributed ? options_.remote.ranks : options_.jobs;
+    const std::size_t workers = std::min(pending_.size(), static_cast<std::size_t>(slots));
     if (workers <= 1) {
-      work();
+      work(0);
     } else {
       std::vector<std::thread> pool;
-      for (std::size_t w = 0; w < workers; ++w) pool.emplace_back([this] { work(); });
+      for (std::size_t w = 0; w < workers; ++w) pool.emplace_back([this, w, distributed] { work(distributed ? int(w) : 0); });
       for (std::thread& t : pool) t.join();
     }
     if (fatal_) std::rethrow_exception(fatal_);
@@ -189,7 +192,7 @@ class SweepRun {
   }
 
   void writeCsv() const {
-    writeSweepCsv(prepared_.dir, prepared_.keys, finishedRows());
+    writeSweepCsv(prepared_.dir, prepared_.keys, finishedRows(), options_.remote.ranks > 1);
   }
 
  private:
@@ -216,12 +219,38 @@ class SweepRun {
     return index;
   }
 
-  void work() {
+  /// Case `i` here (rank 0) or on `rank`.
+  CaseOutcome runOn(int rank, std::size_t i) {
+    if (rank == 0) return runCase(prepared_.cases[i], prepared_.specs[i], CaseContext{options_, prepared_.dir, stop_});
+    CaseOutcome outcome;
+    outcome.row = options_.remote.run(rank, prepared_.cases[i]);
+    return outcome;
+  }
+
+  /// Distributed: a case that throws, here or on its rank, is a failed row, not the job's end.
+  CaseOutcome failedCase(int rank, std::size_t i, const std::exception& e) {
+    SweepRow row;
+    row.sweep_case = prepared_.cases[i];
+    row.status = "failed";
+    row.folder = "cases/" + row.sweep_case.id;
+    row.rank = rank;
+    CaseOutcome outcome;
+    outcome.warnings.push_back(fmt::format("failed on rank {}: {}", rank, e.what()));
+    outcome.row = std::move(row);
+    return outcome;
+  }
+
+  void work(int rank) {
     for (int index; (index = take()) >= 0;) {
       const auto i = static_cast<std::size_t>(index);
       try {
-        const CaseContext ctx{options_, prepared_.dir, stop_};
-        CaseOutcome outcome = runCase(prepared_.cases[i], prepared_.specs[i], ctx);
+        CaseOutcome outcome;
+        try {
+          outcome = runOn(rank, i);
+        } catch (const std::exception& e) {
+          if (options_.remote.ranks <= 1) throw;
+          outcome = failedCase(rank, i, e);
+        }
         finish(i, std::move(outcome));
       } catch (...) {
         std::lock_guard<std::mutex> lock(mutex_);
@@ -283,6 +312,29 @@ class SweepRun {
 };
 
 }  // namespace
+
+struct SweepCaseRunner::Impl {
+  PreparedSweep prepared;
+  SweepOptions options;
+};
+
+SweepCaseRunner::SweepCaseRunner(const std::string& problem_path,
+                                 const std::vector<std::string>& base_overrides,
+                                 const SweepOptions& options)
+    : impl_(std::make_unique<Impl>(Impl{sweep_detail::prepare(problem_path, base_overrides, options), options})) {}
+
+SweepCaseRunner::~SweepCaseRunner() = default;
+
+int SweepCaseRunner::cases() const { return int(impl_->prepared.cases.size()); }
+
+const SweepCase& SweepCaseRunner::sweepCase(int index) const { return impl_->prepared.cases.at(std::size_t(index)); }
+
+std::optional<SweepRow> SweepCaseRunner::run(int index, const std::function<bool()>& stop) const {
+  const auto i = std::size_t(index);
+  const SweepStopRequest request = stop;
+  const CaseContext ctx{impl_->options, impl_->prepared.dir, request};
+  return runCase(impl_->prepared.cases.at(i), impl_->prepared.specs.at(i), ctx).row;
+}
 
 SweepReport sweep_detail::runCases(const PreparedSweep& p, const SweepOptions& o,
                                    const SweepProgressCallback& progress,

@@ -43,11 +43,12 @@ class FlexplanCommand : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir_); }
 
   /// Runs `flexplan <args>` in dir_ through the shell (args are shell words, quoted by the
-  /// caller), with the test problems on the search path.
-  CommandRun run(const std::string& args) const {
+  /// caller), with the test problems on the search path; `launcher` (shell words, e.g. mpirun
+  /// and its options) goes before the command.
+  CommandRun run(const std::string& args, const std::string& launcher = "") const {
     const fs::path err = dir_ / "stderr.txt";
     const std::string command = "cd '" + dir_.string() + "' && FLEXPLAN_PROBLEMS_PATH='" +
-                                FLEXPLAN_TEST_PROBLEMS + "' '" + FLEXPLAN_COMMAND + "' " + args +
+                                FLEXPLAN_TEST_PROBLEMS + "' " + launcher + " '" + FLEXPLAN_COMMAND + "' " + args +
                                 " 2> '" + err.string() + "'";
     CommandRun r;
     FILE* pipe = popen(command.c_str(), "r");

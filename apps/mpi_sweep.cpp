@@ -1,0 +1,165 @@
+#include "mpi_sweep.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+#include "commands.hpp"
+
+#ifdef FLEXPLAN_HAVE_MPI
+#include <mpi.h>
+#endif
+
+namespace flexplan::cli {
+namespace {
+
+/// Rank count an MPI launcher announced in the environment (mpirun of OpenMPI, PMI, PMIx, the
+/// tasks of an srun step); 0: none.
+int launcherSize() {
+  for (const char* name :
+       {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE", "SLURM_STEP_NUM_TASKS"}) {
+    if (const char* v = std::getenv(name)) return std::max(1, std::atoi(v));
+  }
+  return 0;
+}
+
+/// FLEXPLAN_MPI_FAULT=<what>:<rank>: true when it names `what` for `rank`.
+bool faultAt(const char* what, int rank) {
+  const char* v = std::getenv("FLEXPLAN_MPI_FAULT");
+  if (!v) return false;
+  const std::string spec(v), prefix = std::string(what) + ":";
+  return spec.rfind(prefix, 0) == 0 && std::atoi(spec.c_str() + prefix.size()) == rank;
+}
+
+}  // namespace
+
+#ifndef FLEXPLAN_HAVE_MPI
+
+struct MpiJob::State {};
+
+MpiJob::MpiJob() {
+  if (launcherSize() > 1)
+    throw UsageError(
+        "started by an MPI launcher with several ranks, but flexplan was built without MPI "
+        "(install libopenmpi-dev and rebuild, or run it without mpirun)");
+}
+MpiJob::~MpiJob() = default;
+SweepRemote MpiJob::sweepRemote() { return {}; }
+int MpiJob::serveSweep(const SweepCaseRunner&) { return kExitOk; }
+
+#else
+
+namespace {
+
+enum Tag { kWork = 1, kResult = 2, kStop = 3 };
+constexpr auto kPoll = std::chrono::milliseconds(5);
+
+}  // namespace
+
+struct MpiJob::State {
+  std::mutex mpi;  // MPI_THREAD_SERIALIZED: one thread in MPI at a time
+  bool initialized_here = false;
+
+  /// Waits (polling) for a message with `tag` from `source`; returns its bytes.
+  std::string receive(int source, int tag) {
+    for (;;) {
+      {
+        std::lock_guard<std::mutex> lock(mpi);
+        int flag = 0;
+        MPI_Status status;
+        MPI_Iprobe(source, tag, MPI_COMM_WORLD, &flag, &status);
+        if (flag) {
+          int count = 0;
+          MPI_Get_count(&status, MPI_CHAR, &count);
+          std::string bytes(std::size_t(count), '\0');
+          MPI_Recv(bytes.data(), count, MPI_CHAR, source, tag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+          return bytes;
+        }
+      }
+      std::this_thread::sleep_for(kPoll);
+    }
+  }
+  void send(int dest, int tag, const std::string& bytes) {
+    std::lock_guard<std::mutex> lock(mpi);
+    MPI_Send(bytes.data(), int(bytes.size()), MPI_CHAR, dest, tag, MPI_COMM_WORLD);
+  }
+};
+
+MpiJob::MpiJob() : state_(std::make_shared<State>()) {
+  if (launcherSize() == 0) return;
+  int initialized = 0;
+  MPI_Initialized(&initialized);
+  if (!initialized) {
+    int provided = 0;
+    MPI_Init_thread(nullptr, nullptr, MPI_THREAD_SERIALIZED, &provided);
+    state_->initialized_here = true;
+    if (provided < MPI_THREAD_SERIALIZED)
+      throw std::runtime_error("the MPI library does not offer MPI_THREAD_SERIALIZED");
+  }
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
+  MPI_Comm_size(MPI_COMM_WORLD, &size_);
+}
+
+MpiJob::~MpiJob() {
+  if (!state_->initialized_here) return;
+  if (rank_ == 0) {
+    for (int r = 1; r < size_; ++r) state_->send(r, kStop, {});
+  }
+  MPI_Finalize();
+}
+
+SweepRemote MpiJob::sweepRemote() {
+  SweepRemote remote;
+  remote.ranks = size_;
+  std::shared_ptr<State> state = state_;
+  remote.run = [state](int rank, const SweepCase& c) -> std::optional<SweepRow> {
+    state->send(rank, kWork, std::to_string(c.index));
+    const nlohmann::json reply = nlohmann::json::parse(state->receive(rank, kResult));
+    if (reply.contains("error")) throw std::runtime_error(reply["error"].get<std::string>());
+    if (reply.contains("stopped")) return std::nullopt;
+    return sweepRowFromJson(reply["row"].get<std::string>(), c);
+  };
+  return remote;
+}
+
+int MpiJob::serveSweep(const SweepCaseRunner& runner) {
+  for (;;) {
+    int flag = 0;
+    MPI_Status status;
+    MPI_Iprobe(0, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &status);
+    if (!flag) {
+      std::this_thread::sleep_for(kPoll);
+      continue;
+    }
+    if (status.MPI_TAG == kStop) {
+      MPI_Recv(nullptr, 0, MPI_CHAR, 0, kStop, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      return kExitOk;
+    }
+    const int index = std::stoi(state_->receive(0, kWork));
+    if (faultAt("die", rank_)) _exit(3);
+    nlohmann::json reply;
+    try {
+      if (faultAt("throw", rank_)) throw std::runtime_error("injected fault (FLEXPLAN_MPI_FAULT)");
+      std::optional<SweepRow> row = runner.run(index);
+      if (row) {
+        row->rank = rank_;
+        reply["row"] = sweepRowJson(*row);
+      } else {
+        reply["stopped"] = true;
+      }
+    } catch (const std::exception& e) {
+      reply = {{"error", e.what()}};
+    }
+    state_->send(0, kResult, reply.dump());
+  }
+}
+
+#endif
+
+}  // namespace flexplan::cli

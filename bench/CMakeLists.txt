@@ -19,3 +19,11 @@ if(orocos_kdl_FOUND AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/serial_chain_benchmar
   target_link_libraries(serial_chain_benchmark PRIVATE flexplan::dynamics ${orocos_kdl_LIBRARIES}
     benchmark::benchmark flexplan_warnings)
 endif()
+
+# Our GA against pagmo's algorithms (CEC 2006 and the seed case), when built with pagmo.
+if(FLEXPLAN_HAVE_PAGMO)
+  add_executable(ga_vs_pagmo_benchmark ga_vs_pagmo_benchmark.cpp)
+  target_link_libraries(ga_vs_pagmo_benchmark PRIVATE flexplan::planning Pagmo::pagmo fmt::fmt flexplan_warnings)
+  target_compile_definitions(ga_vs_pagmo_benchmark PRIVATE
+    FLEXPLAN_BENCH_SEED_PROBLEM="${PROJECT_SOURCE_DIR}/problems/yue2002-frm3.yaml")
+endif()

@@ -14,6 +14,7 @@
 
 #include "planning/io/schema.hpp"
 #include "planning/robots/robot_kind.hpp"
+#include "planning/solvers/solver_registry.hpp"
 
 namespace flexplan {
 namespace {
@@ -326,11 +327,16 @@ SimulationSpec parseSimulation(const MapReader& r, const RobotKind& kind) {
   return s;
 }
 
-/// "ipopt", "ga" or "nlopt:<ALGORITHM>"; the back-end checks the algorithm itself.
+/// A name some registered back-end accepts ("ipopt", "nlopt:<ALGORITHM>", ...); the back-end
+/// checks the algorithm itself.
 std::string optimizerName(const At& at) {
   const std::string name = at.node.IsScalar() ? at.node.Scalar() : "";
-  const bool nlopt = name.rfind("nlopt:", 0) == 0 && name.size() > 6;
-  if (name != "ipopt" && name != "ga" && !nlopt) at.expected("ipopt | ga | nlopt:<ALGORITHM>");
+  std::string patterns;
+  for (const SolverBackend& b : solverBackends()) {
+    if (b.matches(name)) return name;
+    patterns += (patterns.empty() ? "" : " | ") + b.pattern;
+  }
+  at.expected(patterns);
   return name;
 }
 

@@ -121,6 +121,15 @@ TEST_P(ProblemContract, RecordHasTheKindsColumnsAndTheRunFolderItsPlots) {
   fs::remove_all(dir);
 }
 
+bool registered(const std::string& optimizer) {
+  try {
+    solverBackend(optimizer);
+    return true;
+  } catch (const std::invalid_argument&) {
+    return false;
+  }
+}
+
 struct Budget {
   std::string optimizer;
   std::string options;
@@ -129,7 +138,12 @@ struct Budget {
 TEST_P(ProblemContract, ATwoIterationSolveByEachOptimizerReturnsAStatus) {
   for (const Budget& b : {Budget{"ipopt", "{max_iter: 2}"}, Budget{"nlopt:LD_SLSQP", "{maxeval: 2}"},
                           Budget{"nlopt:LN_COBYLA", "{maxeval: 4}"},
-                          Budget{"ga", "{population: 4, generations: 2, threads: 1}"}}) {
+                          Budget{"ga", "{population: 4, generations: 2, threads: 1}"},
+                          Budget{"pagmo:sga", "{population: 4, generations: 2}"},
+                          Budget{"pagmo:gaco", "{population: 4, generations: 2}"},
+                          Budget{"hybrid:ga+nlopt:LD_SLSQP", "{global.population: 4, global.generations: 1, "
+                                                             "global.threads: 1, local.maxeval: 2, starts: 1}"}}) {
+    if (!registered(b.optimizer)) continue;  // an optional back-end flexplan was built without
     SCOPED_TRACE(b.optimizer);
     const ProblemSpec spec = load(GetParam(), {"optimizer.name=" + b.optimizer, "optimizer.options=" + b.options});
     const auto problem = makePlanningProblem(spec);

@@ -23,3 +23,10 @@ endif()
 # The hexapod's inverse dynamics: recursive 19-body form vs the regressor form, allocations.
 add_executable(gough_stewart_benchmark gough_stewart_benchmark.cpp)
 target_link_libraries(gough_stewart_benchmark PRIVATE flexplan::dynamics benchmark::benchmark flexplan_warnings)
+# Our GA against pagmo's algorithms (CEC 2006 and the seed case), when built with pagmo.
+if(FLEXPLAN_HAVE_PAGMO)
+  add_executable(ga_vs_pagmo_benchmark ga_vs_pagmo_benchmark.cpp)
+  target_link_libraries(ga_vs_pagmo_benchmark PRIVATE flexplan::planning Pagmo::pagmo fmt::fmt flexplan_warnings)
+  target_compile_definitions(ga_vs_pagmo_benchmark PRIVATE
+    FLEXPLAN_BENCH_SEED_PROBLEM="${PROJECT_SOURCE_DIR}/problems/yue2002-frm3.yaml")
+endif()

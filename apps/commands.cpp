@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "animate_command.hpp"
 #include "dynamics/flexible_chain/flexible_chain.hpp"
 #include "planning/nlp/gradient_check.hpp"
 #include "planning/robots/planning_problem.hpp"
@@ -327,6 +328,9 @@ int runSolve(const SolveOptions& options) {
   const RunRecord record = recordOfResult(*problem, result);
   const fs::path dir = outDir(options.out, spec.name, spec.optimizer.name);
   reportPlots(writeSolveRunFolder(dir, spec, *problem, result, record, true));
+  if (options.animate && result.x.size() == problem->numVariables()) {
+    animateRun(dir, *problem, result.x, {options.fps, options.scale});
+  }
 
   printResult(result, *problem);
   if (!record.ok) fmt::print("{:<16} failed: {}\n", "simulation", record.message);

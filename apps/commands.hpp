@@ -61,6 +61,9 @@ struct SolveOptions {
   std::optional<unsigned long> seed;
   std::string out;                 ///< run folder; empty: results/<name>/<optimizer>
   bool quiet = false;
+  bool animate = false;            ///< also write animation.gif (animate_command.hpp)
+  double fps = 20.0;               ///< with animate: images per second
+  double scale = 1.0;              ///< with animate: deflection magnification
 };
 
 /// Problem directories searched for names, in order: $FLEXPLAN_PROBLEMS_PATH (colon-separated),

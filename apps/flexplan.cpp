@@ -8,6 +8,8 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "animate_command.hpp"
+#include "baselines_command.hpp"
 #include "commands.hpp"
 #include "compare_command.hpp"
 #include "inspect_command.hpp"
@@ -97,6 +99,13 @@ int main(int argc, char** argv) {
   solve_cmd->add_option("--seed", solve.seed, "random seed (optimizer.seed)");
   solve_cmd->add_option("--out", solve.out, "run folder (default: results/<name>/<optimizer>)");
   solve_cmd->add_flag("--quiet,-q", solve.quiet, "no progress line");
+  auto* animate_flag = solve_cmd->add_flag("--animate", solve.animate, "also write animation.gif into the run folder");
+  solve_cmd->add_option("--fps", solve.fps, "with --animate: images per second")
+      ->check(CLI::Range(0.1, 100.0))
+      ->needs(animate_flag);
+  solve_cmd->add_option("--scale", solve.scale, "with --animate: magnify the elastic deflection K times")
+      ->check(CLI::PositiveNumber)
+      ->needs(animate_flag);
 
   InspectOptions kinematics, dynamics;
   auto* kinematics_cmd = addKinematicsCommand(app, kinematics);
@@ -107,6 +116,12 @@ int main(int argc, char** argv) {
 
   CompareCommandOptions compare;
   auto* compare_cmd = addCompareCommand(app, compare);
+
+  BaselinesOptions baselines;
+  auto* baselines_cmd = addBaselinesCommand(app, baselines);
+
+  AnimateOptions animate;
+  auto* animate_cmd = addAnimateCommand(app, animate);
 
   try {
     app.parse(argc, argv);
@@ -125,6 +140,8 @@ int main(int argc, char** argv) {
     if (solve_cmd->parsed()) return runSolve(solve);
     if (sweep_cmd->parsed()) return runSweepCommand(sweep);
     if (compare_cmd->parsed()) return runCompare(compare);
+    if (baselines_cmd->parsed()) return runBaselines(baselines);
+    if (animate_cmd->parsed()) return runAnimate(animate);
     return fail(kExitBadInput, "no command given");
   } catch (const flexplan::ProblemFileError& e) {
     return fail(kExitBadInput, e.what());  // already "file:line:col: key.path: message"

@@ -141,5 +141,6 @@ void bindCompare(py::module_& m);
 void bindSweep(py::module_& m);
 /// After bindProblem: robot_kinds() and the inspection verbs on Problem.
 void bindInspect(py::module_& m);
+void bindPythonProblems(py::module_& m);  ///< python_problem_bindings.cpp: pygmo-style objects
 
 }  // namespace flexplan::python

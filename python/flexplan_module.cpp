@@ -84,4 +84,5 @@ PYBIND11_MODULE(_flexplan, m) {
   fp::bindSolve(m);
   fp::bindCompare(m);
   fp::bindSweep(m);
+  fp::bindPythonProblems(m);
 }

@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # The main job: build, then natural frequencies, a rest-to-rest simulation, and a solve of the
-# seed case; run folders with plots go to results/yue2002-frm3/.
+# seed case (with an animation of the plan, deflection x50); run folders with plots go to
+# results/yue2002-frm3/; then the input-shaping baselines against that plan.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/build.sh
 fp=./build/flexplan
 $fp modes yue2002-frm3 --count 6
 $fp simulate yue2002-frm3 --to 2.0,0.9,0.1 --duration 2 --out results/yue2002-frm3/simulate
-$fp solve yue2002-frm3 --out results/yue2002-frm3/solve
+$fp solve yue2002-frm3 --out results/yue2002-frm3/solve --animate --scale 50
+FLEXPLAN=$fp ./scripts/baselines-seed.sh

@@ -54,7 +54,13 @@ const MapSchema kEnvironment{{{"obstacles", false, Shape::MapList, &kObstacle},
 const MapSchema kTrajectory{
     {{"form"}, {"via_points"}, {"segment_durations"}, {"free_durations"}, {"duration_bounds"}}};
 const MapSchema kLimits{{{"q"}, {"qd"}, {"qdd"}, {"tau"}}};
-const MapSchema kObjective{{{"type"}, {"window"}, {"settle_time"}, {"scale"}, {"form"}}};
+const MapSchema kObjectiveTerm{{{"type", true}, {"weight"}}};
+const MapSchema kObjective{{{"type"},
+                            {"window"},
+                            {"settle_time"},
+                            {"scale"},
+                            {"form"},
+                            {"terms", false, Shape::MapList, &kObjectiveTerm}}};
 const MapSchema kSensitivity{{{"method"}, {"rhs"}, {"error_control"}, {"rtol"}, {"atol"}}};
 const MapSchema kSimulation{{{"rtol"},
                              {"atol"},
@@ -63,6 +69,7 @@ const MapSchema kSimulation{{{"rtol"},
                              {"constraint_dt"},
                              {"gradient"},
                              {"max_order"},
+                             {"residual_window"},
                              {"sensitivity", false, Shape::Map, &kSensitivity}}};
 const MapSchema kOptimizer{
     {{"name"}, {"seed"}, {"max_violation"}, {"options", false, Shape::FreeMap}}};
@@ -284,16 +291,42 @@ EnvironmentSpec parseEnvironment(const MapReader& r) {
   return env;
 }
 
+/// An objective type of the kind's (objective.type, objective.terms[].type).
+std::string objectiveType(const At& v, const RobotKind& kind) {
+  std::string type = choice(v, kObjectiveTypes);
+  if (!contains(kind.rules.objectives, type)) {
+    v.fail("\"" + type + "\" is not available for robot.type " + kind.name + " (expected one of " +
+           joinChoices(views(kind.rules.objectives)) + ")");
+  }
+  return type;
+}
+
+/// objective.terms: a non-empty list of {type, weight}, each type once; exclusive with type.
+std::vector<ObjectiveTermSpec> parseObjectiveTerms(const MapReader& r, const RobotKind& kind) {
+  std::vector<ObjectiveTermSpec> terms;
+  for (const MapReader& t : r.list("terms")) {
+    ObjectiveTermSpec term;
+    const At type = t.required("type");
+    term.type = objectiveType(type, kind);
+    for (const ObjectiveTermSpec& other : terms) {
+      if (other.type == term.type) type.fail("\"" + term.type + "\" appears twice in objective.terms");
+    }
+    if (auto v = t.optional("weight")) term.weight = number(*v, Bound::Positive);
+    terms.push_back(term);
+  }
+  if (auto v = r.optional("terms"); v && terms.empty()) v->expected("a non-empty list of {type, weight}");
+  if (auto v = r.optional("type"); v && !terms.empty()) {
+    v->fail("objective.type and objective.terms exclude each other (give the single objective as one term)");
+  }
+  return terms;
+}
+
 ObjectiveSpec parseObjective(const MapReader& r, const RobotKind& kind) {
   ObjectiveSpec o;
   o.type = kind.rules.objectives.front();
-  if (auto v = r.optional("type")) {
-    o.type = choice(*v, kObjectiveTypes);
-    if (!contains(kind.rules.objectives, o.type)) {
-      v->fail("\"" + o.type + "\" is not available for robot.type " + kind.name + " (expected one of " +
-              joinChoices(views(kind.rules.objectives)) + ")");
-    }
-  }
+  if (auto v = r.optional("type")) o.type = objectiveType(*v, kind);
+  o.terms = parseObjectiveTerms(r, kind);
+  if (!o.terms.empty()) o.type = "weighted_sum";
   if (auto v = r.optional("window")) o.window = interval(*v, Bound::NonNegative);
   if (auto v = r.optional("settle_time")) o.settle_time = number(*v, Bound::NonNegative);
   if (auto v = r.optional("scale")) o.scale = number(*v, Bound::Positive);
@@ -316,6 +349,7 @@ SimulationSpec parseSimulation(const MapReader& r, const RobotKind& kind) {
     }
   }
   if (auto v = r.optional("max_order")) s.max_order = static_cast<int>(integer(*v, 1, 5));
+  if (auto v = r.optional("residual_window")) s.residual_window = number(*v, Bound::NonNegative);
   if (auto m = r.map("sensitivity")) {
     if (auto v = m->optional("method")) s.sensitivity.method = choice(*v, kSensitivityMethods);
     if (auto v = m->optional("rhs")) s.sensitivity.rhs = choice(*v, kSensitivityRhs);

@@ -88,7 +88,14 @@ struct JointLimits {
   std::vector<double> tau;                     ///< n, symmetric |tau_i| <= tau[i], N m
 };
 
+/// One summand of a weighted objective (objective.terms[]).
+struct ObjectiveTermSpec {
+  std::string type;     ///< one of the kind's objective types
+  double weight = 1.0;  ///< > 0, multiplies the term (in the term's own unit)
+};
+
 struct ObjectiveSpec {
+  /// "weighted_sum" when objective.terms is given (then `terms` holds the summands), else
   /// peak_tip_deflection | residual_vibration | rms_tip_deflection | energy | duration
   /// | path_length | peak_torque (which ones a robot kind supports: its ProblemRules)
   std::string type = "peak_tip_deflection";
@@ -102,6 +109,8 @@ struct ObjectiveSpec {
   /// minimized, with d_k² ≤ s² at every sample (smooth, for gradient solvers; torque limits are
   /// then posed per sample too); "auto" = epigraph for gradient-based optimizers, else direct.
   std::string form = "auto";
+  /// objective.terms: f = Σ weight_i · f_i (kinds that take it); empty = `type` alone.
+  std::vector<ObjectiveTermSpec> terms;
 };
 
 /// CVODES forward-sensitivity settings (simulation.gradient = sensitivity).
@@ -125,6 +134,10 @@ struct SimulationSpec {
   /// Highest BDF order of CVODES for the arm (1..5). 2 is A-stable on the undamped element modes
   /// (see IntegratorOptions::max_order); higher orders pay off only at tight tolerances.
   int max_order = 2;
+  /// simulation.residual_window: time simulated after arrival for the run record only (the
+  /// residual vibration reported in summary.json, tables and plots), s (>= 0). Independent of the
+  /// objective's window: the optimizer never pays for it.
+  double residual_window = 1.0;
 };
 
 struct ProblemSpec {

@@ -276,6 +276,23 @@ Figure jointFigure(const RunRecord& record, int joint) {
   return {fmt::format("joint{}", joint), body, 900, 250 * panels + 50};
 }
 
+}  // namespace
+
+std::string spanObjects(const std::vector<TimeSpan>& spans) {
+  std::string s;
+  for (std::size_t i = 0; i < spans.size(); ++i) {
+    const TimeSpan& span = spans[i];
+    s += fmt::format("  set object {} rect from {:.10g}, graph 0 to {:.10g}, graph 1 behind "
+                     "fc rgb \"#e8e8e8\" fs solid 1.0 noborder\n",
+                     i + 1, span.t0, span.t1);
+    s += fmt::format("  set label {} {} at {:.10g}, graph 0.95 offset 0.5, 0 tc rgb \"#606060\"\n",
+                     i + 1, gpString(span.label), span.t0);
+  }
+  return s;
+}
+
+namespace {
+
 /// The "tip_*" columns (endpoint deflections in m by the trajectory.csv convention), in mm.
 Figure tipFigure(const RunRecord& record) {
   std::string clauses;
@@ -287,7 +304,7 @@ Figure tipFigure(const RunRecord& record) {
   if (clauses.empty()) return {};
   return {"tip_deflection",
           "  set grid\n  set xlabel \"t [s]\"\n  set ylabel \"tip deflection [mm]\"\n"
-          "  set title \"Tip deflection\"\n  plot " + clauses + "\n",
+          "  set title \"Tip deflection\"\n" + spanObjects(record.spans) + "  plot " + clauses + "\n",
           900, 500};
 }
 
@@ -447,6 +464,16 @@ std::string spatialExtras(const fs::path& dir, const RunRecord& record) {
   }
   return clauses;
 }
+
+}  // namespace
+
+std::string framesDataText(const RunRecord& record) { return framesData(record); }
+
+std::string drawingExtras(const fs::path& dir, const RunRecord& record) {
+  return record.planar ? planarExtras(dir, record) : spatialExtras(dir, record);
+}
+
+namespace {
 
 Figure framesFigure(const fs::path& dir, const RunRecord& record) {
   if (record.frames.empty()) return {};

@@ -56,6 +56,19 @@ void writeSimulationSummaryJson(const std::filesystem::path& dir, const RunConte
 std::string summaryJsonText(const RunContext& context, const SolveResult* result,
                             const Eigen::VectorXd& x, const RunRecord& record);
 
+/// gnuplot commands (indented by two) that shade each span over the full height of the next
+/// time plot ("set object <i> rect ... behind") and label it at its start.
+std::string spanObjects(const std::vector<TimeSpan>& spans);
+
+/// frames.dat's text: one gnuplot data block (index) per frame of record.frames, its polylines
+/// separated by a blank line; "x y" per point for planar records, "x y z" otherwise.
+std::string framesDataText(const RunRecord& record);
+
+/// The plot clauses (each starting ", ") drawing the record's obstacles and targets, their data
+/// files (obstacles.dat, obstacle_outlines.dat, targets.dat) written into dir: x–y for planar
+/// records (plot), 3-D otherwise (splot).
+std::string drawingExtras(const std::filesystem::path& dir, const RunRecord& record);
+
 struct PlotReport {
   std::vector<std::string> files;     ///< PNG names written into dir
   std::vector<std::string> warnings;  ///< why some or all plots are missing

@@ -1,6 +1,9 @@
 #include "planning/robots/planning_problem.hpp"
 
+#include <cmath>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "planning/solvers/solver_registry.hpp"
 
@@ -42,6 +45,32 @@ Eigen::VectorXd PlanningProblem::startPoint() const {
     x[static_cast<Eigen::Index>(i)] = value;
   }
   return x;
+}
+
+void DrawingOptions::validate() const {
+  if (!(frame_rate >= 0.0) || !std::isfinite(frame_rate)) {
+    throw std::invalid_argument("drawing: expected a frame rate >= 0 Hz, got " + std::to_string(frame_rate));
+  }
+  if (!(deflection_scale > 0.0) || !std::isfinite(deflection_scale)) {
+    throw std::invalid_argument("drawing: expected a deflection scale > 0, got " + std::to_string(deflection_scale));
+  }
+}
+
+void PlanningProblem::setDrawing(const DrawingOptions& drawing) {
+  drawing.validate();
+  drawing_ = drawing;
+}
+
+std::vector<double> PlanningProblem::frameTimes(int snapshots, double motion_end, double record_end) const {
+  std::vector<double> times;
+  if (drawing_.frame_rate > 0.0) {
+    const double dt = 1.0 / drawing_.frame_rate;
+    for (long k = 0; k * dt < record_end - 1e-9; ++k) times.push_back(static_cast<double>(k) * dt);
+    times.push_back(record_end);
+    return times;
+  }
+  for (int f = 0; f < snapshots; ++f) times.push_back(snapshots > 1 ? motion_end * f / (snapshots - 1) : 0.0);
+  return times;
 }
 
 std::string jointName(const char* prefix, int j) { return prefix + std::to_string(j + 1); }

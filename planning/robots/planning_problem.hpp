@@ -42,6 +42,12 @@ Eigen::Matrix3Xd planarPolyline(const Eigen::Matrix2Xd& xy);
 inline Eigen::Vector3d planarPoint(const Eigen::Vector2d& xy) { return {xy.x(), xy.y(), 0.0}; }
 
 /// Everything a run folder needs from one simulated decision vector.
+/// A time interval to shade in the time plots (e.g. the settling window after arrival), s.
+struct TimeSpan {
+  std::string label;
+  double t0 = 0.0, t1 = 0.0;
+};
+
 struct RunRecord {
   bool ok = true;                       ///< the simulation completed
   std::string message;                  ///< why not, when !ok
@@ -54,6 +60,20 @@ struct RunRecord {
   std::vector<ObstacleSpec> obstacles;  ///< for drawings
   std::vector<Eigen::Vector3d> targets; ///< start / goal points to mark in drawings
   IntegratorStats stats;                ///< of the simulation
+  std::vector<TimeSpan> spans;          ///< windows shaded in the time plots
+  /// Metrics the compare tables show for every run besides the objective (names in `metrics`).
+  std::vector<std::string> table_metrics;
+};
+
+/// How record() draws the robot (RunRecord::frames).
+struct DrawingOptions {
+  /// 0: the kind's few snapshots of the motion; > 0: a drawing every 1/frame_rate s of the
+  /// whole record, settling window included (an animation), Hz.
+  double frame_rate = 0.0;
+  /// Elastic deformations magnified this many times in the drawings only (> 0).
+  double deflection_scale = 1.0;
+  /// Throws std::invalid_argument: frame_rate < 0 or not finite, scale not > 0 and finite.
+  void validate() const;
 };
 
 class PlanningProblem : public NlpProblem {
@@ -76,8 +96,16 @@ class PlanningProblem : public NlpProblem {
   Eigen::VectorXd startPoint() const override;
   std::vector<std::string> variableNames() const override;
 
+  /// Drawing options of later record() calls (validated; not to be changed while one runs).
+  void setDrawing(const DrawingOptions& drawing);
+  const DrawingOptions& drawing() const { return drawing_; }
+  /// The instants to draw: `snapshots` evenly over [0, motion_end], or k / drawing().frame_rate
+  /// for k = 0, 1, ... up to record_end (and record_end itself); ascending, s.
+  std::vector<double> frameTimes(int snapshots, double motion_end, double record_end) const;
+
  private:
   ProblemSpec spec_;
+  DrawingOptions drawing_;
 };
 
 /// "q1", "tau3": a per-joint column or variable name (j from 0).

@@ -7,7 +7,7 @@
 //   the document    rules: which goals, start poses, environments, objectives, gradients and
 //                   keys the kind accepts (the loader checks them and names the kinds that do)
 //   planning        makeProblem (ProblemSpec + Formulation → PlanningProblem)
-//   inspection      optional verbs: kinematics, dynamics, modes (absent = "not available")
+//   inspection      optional verbs: kinematics, dynamics, modes, baselines (absent = "not available")
 //   run folders     recordColumns (the documented trajectory.csv header)
 //
 // Adding a kind: its folders (dynamics/<model>/, planning/robots/<kind>/, tests/robots/<kind>/),
@@ -23,6 +23,7 @@
 
 #include "planning/io/problem_spec.hpp"
 #include "planning/nlp/formulation.hpp"
+#include "planning/robots/baselines.hpp"
 #include "planning/robots/inspection.hpp"
 
 namespace flexplan {
@@ -72,6 +73,9 @@ struct RobotKind {
   std::function<InspectionReport(const ProblemSpec&, const KinematicsQuery&)> kinematics;
   std::function<InspectionReport(const ProblemSpec&, const DynamicsQuery&)> dynamics;
   std::function<std::vector<double>(const ProblemSpec&, const ModesQuery&)> modes;  ///< Hz, ascending
+  /// flexplan baselines: the practitioner's motions for the problem, simulated with its model
+  /// (optional; throws std::invalid_argument for a bad query).
+  std::function<BaselineReport(const ProblemSpec&, const BaselineQuery&)> baselines;
 };
 
 /// The registered kinds, in registration order (registered_kinds.cpp).

@@ -157,6 +157,9 @@ struct CompareRun {
   std::vector<CompareTracePoint> trace;  ///< best feasible objective so far (TracedProblem)
   long evaluations = 0;                  ///< model evaluations counted by TracedProblem
   double elapsed_s = 0.0;                ///< wall time of the run, TracedProblem's clock
+  /// The record's table_metrics at result.x (name, value), in the record's order; empty when the
+  /// run has no point to simulate.
+  std::vector<std::pair<std::string, double>> metrics;
 };
 
 struct CompareReport {

@@ -170,6 +170,25 @@ const char* startKind(const CompareRun& run) {
   return run.perturbed_start ? "perturbed" : "problem";
 }
 
+/// The names of the runs' table metrics, in first-seen order.
+std::vector<std::string> metricNames(const CompareReport& report) {
+  std::vector<std::string> names;
+  for (const CompareRun& run : report.runs) {
+    for (const auto& [name, value] : run.metrics) {
+      if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
+    }
+  }
+  return names;
+}
+
+/// The run's value of metric `name`, NaN when it has none.
+double runMetric(const CompareRun& run, const std::string& name) {
+  for (const auto& [n, value] : run.metrics) {
+    if (n == name) return value;
+  }
+  return std::nan("");
+}
+
 }  // namespace
 
 std::string compareCsvText(const CompareReport& report) {
@@ -179,7 +198,10 @@ std::string compareCsvText(const CompareReport& report) {
   fmt::format_to(
       std::back_inserter(out),
       "optimizer,run,seed,kind,start,status,success,feasible,objective,violation,evaluations,"
-      "gradient_evaluations,iterations,wall_s,evaluations_to_target,message\n");
+      "gradient_evaluations,iterations,wall_s,evaluations_to_target,message");
+  const std::vector<std::string> metrics = metricNames(report);
+  for (const std::string& name : metrics) fmt::format_to(std::back_inserter(out), ",{}", name);
+  out.push_back('\n');
   for (const CompareRun& run : report.runs) {
     const SolveResult& r = run.result;
     const bool feasible = isFeasibleRun(run, report.max_violation);
@@ -190,6 +212,9 @@ std::string compareCsvText(const CompareReport& report) {
         feasible ? "true" : "false", num(r.objective), num(r.max_violation), r.evaluations,
         r.gradient_evaluations, r.iterations, num(r.wall_time_s),
         num(targetEvaluations(run, best, tol, report.max_violation)), csvQuoted(r.message));
+    out.resize(out.size() - 1);  // the metrics go before the row's newline
+    for (const std::string& name : metrics) fmt::format_to(std::back_inserter(out), ",{}", num(runMetric(run, name)));
+    out.push_back('\n');
   }
   return fmt::to_string(out);
 }
@@ -282,12 +307,18 @@ std::string compareMarkdown(const CompareReport& report) {
                      shown(o.median_evaluations, "{:.0f}"), shown(o.median_wall_s, "{:.3g}"));
   }
   const double best = bestKnownObjective(report);
+  const std::vector<std::string> metrics = metricNames(report);
+  std::string metric_head, metric_rule;
+  for (const std::string& m : metrics) {
+    metric_head += " " + mdCell(m) + " |";
+    metric_rule += "---|";
+  }
   for (const std::string& name : report.options.optimizers) {
     s += fmt::format(
         "\n## {}\n\n| run | seed | start | status | objective | violation | evaluations | "
-        "evaluations to target | iterations | time [s] | success |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|\n",
-        mdCell(name));
+        "evaluations to target | iterations | time [s] | success |{}\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|{}\n",
+        mdCell(name), metric_head, metric_rule);
     for (const CompareRun& run : report.runs) {
       if (run.optimizer != name) continue;
       const SolveResult& r = run.result;
@@ -300,6 +331,9 @@ std::string compareMarkdown(const CompareReport& report) {
           shown(targetEvaluations(run, best, report.options.tolerance, report.max_violation),
                 "{:.0f}"),
           r.iterations, shown(r.wall_time_s, "{:.3g}"), success ? "yes" : "no");
+      s.pop_back();  // the metrics go before the row's newline
+      for (const std::string& m : metrics) s += " " + shown(runMetric(run, m), "{:.4g}") + " |";
+      s += "\n";
     }
   }
   return s;

@@ -16,6 +16,7 @@
 
 #include <fmt/format.h>
 
+#include "planning/io/run_output.hpp"
 #include "planning/robots/planning_problem.hpp"
 #include "planning/solvers/solver_registry.hpp"
 #include "planning/studies/compare_internal.hpp"
@@ -147,6 +148,23 @@ Eigen::VectorXd compare_detail::startFor(const PlanningProblem& problem,
   return x;
 }
 
+namespace {
+
+// The record's table metrics at the result (one simulation after the solve, outside its budget).
+std::vector<std::pair<std::string, double>> tableMetrics(const PlanningProblem& problem,
+                                                         const SolveResult& result) {
+  std::vector<std::pair<std::string, double>> out;
+  if (result.x.size() != problem.numVariables() || !result.x.allFinite()) return out;
+  const RunRecord record = recordOfResult(problem, result);
+  for (const std::string& name : record.table_metrics) {
+    const auto it = record.metrics.find(name);
+    out.emplace_back(name, record.ok && it != record.metrics.end() ? it->second : std::nan(""));
+  }
+  return out;
+}
+
+}  // namespace
+
 CompareRun compare_detail::runOnce(const Contender& c, int r, unsigned long seed,
                                    Eigen::VectorXd start, bool perturbed, RunContextLocal& ctx) {
   CompareRun run;
@@ -184,6 +202,7 @@ CompareRun compare_detail::runOnce(const Contender& c, int r, unsigned long seed
   run.trace = traced.trace();
   run.evaluations = traced.evaluations();
   run.elapsed_s = traced.elapsedSeconds();
+  run.metrics = tableMetrics(*c.problem, run.result);
   return run;
 }
 

@@ -563,9 +563,10 @@ RunRecord DiffDriveProblem::record(const Eigen::VectorXd& x) const {
     }
     // Drawings: footprint circle, heading tick and wheel axle at several instants; the path
     // (and the workspace) with the last one.
-    const int frames = 7;
+    const std::vector<double> frame_times = frameTimes(7, motion_end, m.times.back());
+    const auto frames = static_cast<int>(frame_times.size());
     for (int f = 0; f < frames; ++f) {
-      const double t = motion_end * f / (frames - 1);
+      const double t = frame_times[static_cast<std::size_t>(f)];
       const auto it = std::lower_bound(m.times.begin(), m.times.end(), t - 1e-12);
       if (it == m.times.end()) break;
       const Eigen::Index k = it - m.times.begin();

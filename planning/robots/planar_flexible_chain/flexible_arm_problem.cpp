@@ -35,6 +35,13 @@ Eigen::VectorXd linkLengths(const FlexibleChainModel& model) {
   return lengths;
 }
 
+// max ||tip deflection|| over the samples in [t0, t1] (0 when none), m.
+double windowPeak(const ArmResponse& r, double t0, double t1) {
+  double peak = 0.0;
+  for (const Eigen::Index k : samplesInWindow(r.times, t0, t1)) peak = std::max(peak, r.tip_deflection_norm[k]);
+  return peak;
+}
+
 // The objective's gradient, n entries, as the 1 x n Jacobian a scatter adds into.
 Eigen::Map<Eigen::MatrixXd> gradientRow(Eigen::VectorXd& gradient) {
   return Eigen::Map<Eigen::MatrixXd>(gradient.data(), 1, gradient.size());
@@ -60,7 +67,10 @@ FlexibleArmProblem::FlexibleArmProblem(const ProblemSpec& spec, const Formulatio
   if (spec.goal.kind == GoalSpec::Kind::None) {
     throw std::invalid_argument("goal: planning needs a goal section ({q: [...]} or {position: [x, y]})");
   }
-  if (spec.objective.type == "residual_vibration" && !(spec.objective.settle_time > 0.0)) {
+  const bool residual = spec.objective.type == "residual_vibration" ||
+                        std::any_of(spec.objective.terms.begin(), spec.objective.terms.end(),
+                                    [](const ObjectiveTermSpec& t) { return t.type == "residual_vibration"; });
+  if (residual && !(spec.objective.settle_time > 0.0)) {
     throw std::invalid_argument(
         "objective.settle_time: residual_vibration needs a settling window > 0 s after arrival");
   }
@@ -99,23 +109,27 @@ void FlexibleArmProblem::chooseObjectiveForm(const Formulation& formulation) {
   }
 }
 
-void FlexibleArmProblem::buildObjective() {
+FlexibleArmProblem::ObjectiveTerm FlexibleArmProblem::makeObjectiveTerm(const std::string& type) const {
   const ProblemSpec& s = spec();
-  const std::string& type = s.objective.type;
-  if (type == "energy") {
-    objective_ = EnergyTerm();
-  } else if (type == "rms_tip_deflection") {
-    objective_ = NormRmsTerm(type);
-  } else if (type == "duration") {
+  if (type == "energy") return EnergyTerm();
+  if (type == "rms_tip_deflection") return NormRmsTerm(type);
+  if (type == "duration") {
     std::vector<int> indices;
     for (int k = 0; duration_index_ >= 0 && k <= s.trajectory.via_points; ++k) {
       indices.push_back(duration_index_ + k);
     }
-    objective_ = indices.empty() ? DurationTerm::fixed(s.trajectory.segment_durations)
-                                 : DurationTerm(indices);
-  } else {
-    objective_ = NormPeakTerm(type);  // peak_tip_deflection, residual_vibration
+    return indices.empty() ? DurationTerm::fixed(s.trajectory.segment_durations) : DurationTerm(indices);
   }
+  return NormPeakTerm(type);  // peak_tip_deflection, residual_vibration
+}
+
+void FlexibleArmProblem::buildObjective() {
+  const ObjectiveSpec& o = spec().objective;
+  if (o.terms.empty()) {
+    objectives_.push_back({o.type, 1.0, makeObjectiveTerm(o.type)});
+    return;
+  }
+  for (const ObjectiveTermSpec& t : o.terms) objectives_.push_back({t.type, t.weight, makeObjectiveTerm(t.type)});
 }
 
 // The durations are fixed here, so the output grid, the objective window and the torque grid are
@@ -125,7 +139,7 @@ void FlexibleArmProblem::buildEpigraph() {
   double motion_end = 0.0;
   for (double T : s.trajectory.segment_durations) motion_end += T;
   epigraph_times_ = uniformTimes(simulatedEnd(motion_end), s.simulation.output_dt);
-  const auto [t0, t1] = objectiveWindow(motion_end);
+  const auto [t0, t1] = objectiveWindow(s.objective.type, motion_end);
   const double scale = addPeakBoundVariable();
   epigraph_columns_ = sensitivity_variables_;
   epigraph_columns_.push_back(bound_index_);
@@ -281,9 +295,10 @@ double FlexibleArmProblem::simulatedEnd(double motion_end) const {
   return end;
 }
 
-std::pair<double, double> FlexibleArmProblem::objectiveWindow(double motion_end) const {
+std::pair<double, double> FlexibleArmProblem::objectiveWindow(const std::string& type,
+                                                               double motion_end) const {
   const ObjectiveSpec& obj = spec().objective;
-  if (obj.type == "residual_vibration") return {motion_end, motion_end + obj.settle_time};
+  if (type == "residual_vibration") return {motion_end, motion_end + obj.settle_time};
   if (obj.window) return *obj.window;
   return {0.0, motion_end};
 }
@@ -301,28 +316,33 @@ ArmResponse FlexibleArmProblem::simulate(const Eigen::VectorXd& x,
 
 double FlexibleArmProblem::objectiveValue(const Eigen::VectorXd& x, const ArmResponse& r,
                                           double motion_end) const {
-  double value = 0.0;
-  if (const auto* duration = std::get_if<DurationTerm>(&objective_)) {
-    duration->evaluate(x, objectiveOutput(value, nullptr));
-  } else {
-    responseObjective(r, ArmSensitivities{}, motion_end, objectiveOutput(value, nullptr));
+  double total = 0.0;
+  for (const WeightedObjective& o : objectives_) {
+    double value = 0.0;
+    if (const auto* duration = std::get_if<DurationTerm>(&o.term)) {
+      duration->evaluate(x, objectiveOutput(value, nullptr));
+    } else {
+      responseObjective(o, r, ArmSensitivities{}, motion_end, objectiveOutput(value, nullptr));
+    }
+    total += o.weight * value;
   }
-  return value;
+  return total;
 }
 
-void FlexibleArmProblem::responseObjective(const ArmResponse& r, const ArmSensitivities& ds,
-                                           double motion_end, TermOutput out) const {
-  if (const auto* energy = std::get_if<EnergyTerm>(&objective_)) {
+void FlexibleArmProblem::responseObjective(const WeightedObjective& o, const ArmResponse& r,
+                                           const ArmSensitivities& ds, double motion_end,
+                                           TermOutput out) const {
+  if (const auto* energy = std::get_if<EnergyTerm>(&o.term)) {
     energy->evaluate(SampledSignal(r.times, viewOf(r.tau), ds.dtau), motion_end, out);
     return;
   }
-  const auto [t0, t1] = objectiveWindow(motion_end);
+  const auto [t0, t1] = objectiveWindow(o.type, motion_end);
   const std::vector<Eigen::Index> window = samplesInWindow(r.times, t0, t1);
   const SampledSignal tip(r.times, viewOf(r.tip_deflection), ds.dtip);
-  if (const auto* rms = std::get_if<NormRmsTerm>(&objective_)) {
+  if (const auto* rms = std::get_if<NormRmsTerm>(&o.term)) {
     rms->evaluate(tip, window, out);
   } else {
-    std::get<NormPeakTerm>(objective_).evaluate(tip, window, out);
+    std::get<NormPeakTerm>(o.term).evaluate(tip, window, out);
   }
 }
 
@@ -454,15 +474,24 @@ void FlexibleArmProblem::evaluateObjective(Evaluation& e, NlpEvaluation& out) co
     out.objective = objectiveValue(e.x, e.response, e.motion_end);
     return;
   }
-  if (const auto* duration = std::get_if<DurationTerm>(&objective_)) {
-    duration->evaluate(e.x, objectiveOutput(out.objective, &out.gradient));
-    return;
-  }
+  // Σ w_i f_i: each response term's row over the sensitivity columns, scattered (added) into ∇f.
+  out.objective = 0.0;
   const auto Ns = static_cast<Eigen::Index>(sensitivity_variables_.size());
   auto by_column = e.scratch.topLeftCorner(1, Ns);
-  responseObjective(e.response, e.sensitivities, e.motion_end,
-                    TermOutput(Eigen::Map<Eigen::VectorXd>(&out.objective, 1), by_column));
-  scatterColumns(by_column, sensitivity_variables_, gradientRow(out.gradient));
+  for (const WeightedObjective& o : objectives_) {
+    double value = 0.0;
+    if (const auto* duration = std::get_if<DurationTerm>(&o.term)) {
+      Eigen::VectorXd gradient = Eigen::VectorXd::Zero(numVariables());
+      duration->evaluate(e.x, objectiveOutput(value, &gradient));
+      out.gradient += o.weight * gradient;
+    } else {
+      responseObjective(o, e.response, e.sensitivities, e.motion_end,
+                        TermOutput(Eigen::Map<Eigen::VectorXd>(&value, 1), by_column));
+      by_column *= o.weight;
+      scatterColumns(by_column, sensitivity_variables_, gradientRow(out.gradient));
+    }
+    out.objective += o.weight * value;
+  }
 }
 
 void FlexibleArmProblem::evaluate(const Eigen::VectorXd& x, bool want_gradients,
@@ -515,7 +544,9 @@ RunRecord FlexibleArmProblem::record(const Eigen::VectorXd& x) const {
   RunRecord rec;
   const TrajectoryParameters params = trajectoryParameters(x);
   const double motion_end = params.durations.sum();
-  const ArmResponse r = simulate(x, uniformTimes(simulatedDuration(x), s.simulation.output_dt));
+  // The reporting window after arrival is simulated here only, never by evaluate().
+  const double end = std::max(simulatedDuration(x), motion_end + s.simulation.residual_window);
+  const ArmResponse r = simulate(x, uniformTimes(end, s.simulation.output_dt));
   rec.ok = r.ok();
   rec.message = r.integration.message;
   rec.stats = r.integration.stats;
@@ -539,25 +570,23 @@ RunRecord FlexibleArmProblem::record(const Eigen::VectorXd& x) const {
   addJointColumnLimits(s.limits, n, rec);
   if (K > 0) {
     for (int j = 0; j < n; ++j) rec.metrics["peak_abs_" + jointName("tau", j)] = r.tau.row(j).cwiseAbs().maxCoeff();
-    rec.metrics["peak_tip_deflection"] = r.tip_deflection_norm.maxCoeff();
+    rec.metrics["peak_tip_deflection"] = windowPeak(r, 0.0, motion_end);
     rec.metrics["objective"] = objectiveValue(x, r, motion_end);
-    double residual = 0.0;
-    NormPeakTerm("residual_tip_deflection")
-        .evaluate(SampledSignal(r.times, viewOf(r.tip_deflection)),
-                  samplesInWindow(r.times, motion_end, r.times.back()),
-                  objectiveOutput(residual, nullptr));
-    rec.metrics["residual_tip_deflection"] = residual;
+    rec.metrics["residual_tip_deflection"] = windowPeak(r, motion_end, r.times.back());
+    rec.metrics["residual_window"] = r.times.back() - motion_end;
+    if (r.times.back() > motion_end) rec.spans.push_back({"settling window", motion_end, r.times.back()});
   }
+  rec.table_metrics = {"peak_tip_deflection", "residual_tip_deflection"};
   if (bound_index_ >= 0) rec.metrics[kPeakBoundName] = x[bound_index_];
   rec.metrics["motion_duration"] = motion_end;
   rec.metrics["simulated_duration"] = r.times.empty() ? 0.0 : r.times.back();
-  const int frames = 9;
-  for (int f = 0; f < frames && K > 0; ++f) {
-    const double t = motion_end * f / (frames - 1);
+  const double scale = drawing().deflection_scale;  // magnifies Φ: the drawn deflection is linear in it
+  for (double t : frameTimes(9, motion_end, K > 0 ? r.times.back() : 0.0)) {
     const auto it = std::lower_bound(r.times.begin(), r.times.end(), t - 1e-12);
     if (it == r.times.end()) break;
     const Eigen::Index k = it - r.times.begin();
-    rec.frames.push_back({r.times[static_cast<std::size_t>(k)], {planarPolyline(armShape(model_, r.q.col(k), r.phi.col(k)))}});
+    rec.frames.push_back({r.times[static_cast<std::size_t>(k)],
+                          {planarPolyline(armShape(model_, r.q.col(k), scale * r.phi.col(k)))}});
   }
   rec.targets.push_back(planarPoint(rigidEndpointPosition(model_, s.start_q)));
   rec.targets.push_back(planarPoint(rigidEndpointPosition(model_, params.q_goal)));

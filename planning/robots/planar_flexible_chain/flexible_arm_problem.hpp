@@ -4,7 +4,10 @@
 //        | via_k.q_j, via_k.qd_j (k = 1..m_p, j = 1..n) | T_k (when durations are free)]
 //   → quartic/quintic joint trajectory from start (rest) through the via points to the goal (rest)
 //   → prescribed-motion response of the FE model (CVODES BDF2)
-//   → objective: peak_tip_deflection | residual_vibration | rms_tip_deflection | energy | duration
+//   → objective: peak_tip_deflection | residual_vibration | rms_tip_deflection | energy | duration,
+//     or (objective.terms) f = Σ_i w_i f_i of several of them, each on its own window
+//     (residual_vibration: [T, T + settle_time] after arrival T; the others: objective.window or
+//     the motion), ∇f = Σ_i w_i ∇f_i with each ∇f_i exact as below
 //   → constraints g(x), each with bounds:
 //        q_max_j ≤ q_hi, q_min_j ≥ q_lo (and for q̇, q̈): exact polynomial extrema
 //        tau_peak_j = max_k |τ_j(t_k)| ≤ τ_max,j on the constraint grid (computed torque)
@@ -65,6 +68,8 @@ class FlexibleArmProblem final : public PlanningProblem {
   ObjectiveForm objectiveForm() const { return form_; }
 
   const FlexibleChainModel& model() const { return model_; }
+  /// CVODES settings from simulation.* (what every simulation of this problem uses).
+  const IntegratorOptions& integratorOptions() const { return integrator_; }
   /// The joint trajectory that x describes (goal posture from the IK when Cartesian).
   TrajectoryParameters trajectoryParameters(const Eigen::VectorXd& x) const;
   /// Simulates x on the given sample times.
@@ -91,10 +96,19 @@ class FlexibleArmProblem final : public PlanningProblem {
   /// The direct objective's value at x, whose response is `response`.
   double objectiveValue(const Eigen::VectorXd& x, const ArmResponse& response,
                         double motion_end) const;
+  using ObjectiveTerm = std::variant<EnergyTerm, NormPeakTerm, NormRmsTerm, DurationTerm>;
+  /// One summand of the objective: weight × term (type = its objective type).
+  struct WeightedObjective {
+    std::string type;
+    double weight = 1.0;
+    ObjectiveTerm term;
+  };
+  ObjectiveTerm makeObjectiveTerm(const std::string& type) const;
   /// A response objective (energy, the tip deflection's peak or RMS) into out; its Jacobian is
   /// over the sensitivity columns (from `sensitivities`, read only with out.withJacobian()).
-  void responseObjective(const ArmResponse& response, const ArmSensitivities& sensitivities,
-                         double motion_end, TermOutput out) const;
+  void responseObjective(const WeightedObjective& objective, const ArmResponse& response,
+                         const ArmSensitivities& sensitivities, double motion_end,
+                         TermOutput out) const;
   /// ∂p/∂x for the sensitivity columns: parameterCount() x sensitivity_variables_.size().
   Eigen::MatrixXd trajectoryJacobian(const GoalPosture& goal) const;
   /// Throws std::invalid_argument unless x has numVariables() entries.
@@ -105,8 +119,8 @@ class FlexibleArmProblem final : public PlanningProblem {
                                         const std::vector<double>& times,
                                         ArmSensitivities& sensitivities) const;
   double simulatedEnd(double motion_end) const;
-  /// [t0, t1] the objective looks at, for a motion ending at motion_end.
-  std::pair<double, double> objectiveWindow(double motion_end) const;
+  /// [t0, t1] an objective of `type` looks at, for a motion ending at motion_end.
+  std::pair<double, double> objectiveWindow(const std::string& type, double motion_end) const;
   void evaluateConstraints(Evaluation& e, NlpEvaluation& out) const;
   void evaluateObjective(Evaluation& e, NlpEvaluation& out) const;
 
@@ -128,8 +142,9 @@ class FlexibleArmProblem final : public PlanningProblem {
   PeakAbsTerm torque_peaks_;                        ///< direct form
   std::optional<SampleBoundsTerm> torque_samples_;  ///< epigraph form
   std::optional<NormEpigraphTerm> tip_bound_;       ///< epigraph form
-  /// The direct objective (objective.type); residual_vibration is a peak on its window.
-  std::variant<EnergyTerm, NormPeakTerm, NormRmsTerm, DurationTerm> objective_;
+  /// The direct objective's summands (objective.type alone with weight 1, or objective.terms);
+  /// residual_vibration is a peak on its window.
+  std::vector<WeightedObjective> objectives_;
   int scratch_rows_ = 1;  ///< rows of the widest term with a Jacobian over the sensitivity columns
   std::vector<std::string> constraint_names_;
   Eigen::VectorXd g_lower_, g_upper_;

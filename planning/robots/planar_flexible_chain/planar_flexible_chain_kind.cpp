@@ -7,6 +7,7 @@
 #include "dynamics/flexible_chain/flexible_chain.hpp"
 #include "dynamics/flexible_chain/flexible_chain_derivatives.hpp"
 #include "planning/io/schema.hpp"
+#include "planning/robots/planar_flexible_chain/arm_baselines.hpp"
 #include "planning/robots/planar_flexible_chain/flexible_arm_problem.hpp"
 #include "planning/robots/planar_flexible_chain/planar_redundancy.hpp"
 #include "planning/trajectory/pose.hpp"
@@ -227,6 +228,7 @@ RobotKind planarFlexibleChainKind() {
   kind.kinematics = &armKinematics;
   kind.dynamics = &armDynamics;
   kind.modes = &armModes;
+  kind.baselines = &armBaselines;
   return kind;
 }
 

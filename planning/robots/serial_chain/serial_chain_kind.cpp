@@ -195,7 +195,8 @@ RobotKind serialChainKind() {
   kind.rules.objectives = {"energy", "duration", "peak_torque"};
   kind.rules.gradients = {"finite_difference"};
   kind.rules.unused_keys = {"objective.window", "objective.settle_time", "simulation.sensitivity",
-                            "simulation.max_order", "environment.workspace", "goal.tolerance"};
+                            "simulation.max_order", "environment.workspace", "goal.tolerance",
+                            "objective.terms", "simulation.residual_window"};
   kind.validate = &validateChainProblem;
   kind.makeProblem = [](const ProblemSpec& spec, const Formulation& formulation) -> std::unique_ptr<PlanningProblem> {
     return std::make_unique<SerialChainProblem>(spec, formulation);

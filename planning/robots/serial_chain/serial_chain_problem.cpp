@@ -369,9 +369,9 @@ RunRecord SerialChainProblem::record(const Eigen::VectorXd& x) const {
   }
 
   SerialChainData data(model_);
-  const int frames = 9;
-  for (int f = 0; f < frames; ++f) {
-    const auto k = static_cast<Eigen::Index>(std::lround(static_cast<double>(K - 1) * f / (frames - 1)));
+  for (double t : frameTimes(9, m.times[static_cast<std::size_t>(K - 1)], m.times[static_cast<std::size_t>(K - 1)])) {
+    const auto it = std::lower_bound(m.times.begin(), m.times.end(), t - 1e-12);
+    const Eigen::Index k = std::min<Eigen::Index>(it - m.times.begin(), K - 1);
     forwardKinematics(model_, data, m.q.col(k));
     Eigen::Matrix3Xd arm(3, n + 2);
     arm.col(0).setZero();

@@ -635,6 +635,34 @@ TEST(ProblemFile, MobileKeysAreRejectedForAnArm) {
 }
 
 
+TEST(ProblemFile, ObjectiveTermsAreWeightedAndChecked) {
+  const ProblemSpec spec = loadProblemText(
+      minimalPlus("objective: {terms: [{type: peak_tip_deflection}, {type: residual_vibration, weight: 2.5}],"
+                  " settle_time: 1}\nsimulation: {residual_window: 0.5}\n"),
+      "t.yaml");
+  EXPECT_EQ(spec.objective.type, "weighted_sum");
+  ASSERT_EQ(spec.objective.terms.size(), 2u);
+  EXPECT_EQ(spec.objective.terms[0].type, "peak_tip_deflection");
+  EXPECT_DOUBLE_EQ(spec.objective.terms[0].weight, 1.0);
+  EXPECT_DOUBLE_EQ(spec.objective.terms[1].weight, 2.5);
+  EXPECT_DOUBLE_EQ(spec.simulation.residual_window, 0.5);
+  EXPECT_DOUBLE_EQ(loadProblemText(minimal(), "t.yaml").simulation.residual_window, 1.0);
+
+  const auto both = loadError(minimalPlus("objective: {type: energy, terms: [{type: energy}]}\n"));
+  EXPECT_EQ(both.key_path, "objective.type");
+  EXPECT_THAT(both.detail, HasSubstr("exclude each other"));
+  const auto twice = loadError(minimalPlus("objective: {terms: [{type: energy}, {type: energy}]}\n"));
+  EXPECT_EQ(twice.key_path, "objective.terms[1].type");
+  const auto weight = loadError(minimalPlus("objective: {terms: [{type: energy, weight: -1}]}\n"));
+  EXPECT_EQ(weight.key_path, "objective.terms[0].weight");
+  const auto unknown = loadError(minimalPlus("objective: {terms: [{type: path_length}]}\n"));
+  EXPECT_EQ(unknown.key_path, "objective.terms[0].type");
+  EXPECT_EQ(loadError(minimalPlus("objective: {terms: []}\n")).key_path, "objective.terms");
+  const auto drive = loadError(kMinimalDrive + "objective: {terms: [{type: energy}]}\n");
+  EXPECT_EQ(drive.key_path, "objective.terms");
+  EXPECT_THAT(drive.detail, HasSubstr("available for: planar_flexible_chain"));
+}
+
 TEST(ProblemFile, SearchDirsAreEnvThenWorkingDirThenBuiltIn) {
   std::vector<std::string> with_env, without_env;
   {

@@ -116,6 +116,54 @@ TEST(FlexibleArmProblem, ObjectivesAreSelectable) {
                std::invalid_argument);
 }
 
+// f = Σ w_i f_i: the weighted objective is the weighted sum of the single objectives.
+TEST(FlexibleArmProblem, WeightedTermsSumTheSingleObjectives) {
+  const std::string window = "objective.settle_time=0.5";
+  const auto value = [&](const std::vector<std::string>& sets) {
+    const FlexibleArmProblem problem(coarseSeed(with({window}, sets)));
+    NlpEvaluation eval;
+    problem.evaluate(problem.startPoint(), false, eval);
+    EXPECT_TRUE(eval.ok) << eval.error;
+    return eval.objective;
+  };
+  const double peak = value({"objective.type=peak_tip_deflection"});
+  const double residual = value({"objective.type=residual_vibration"});
+  const double energy = value({"objective.type=energy"});
+  const double both = value({"objective={terms: [{type: peak_tip_deflection, weight: 1}, {type: "
+                             "residual_vibration, weight: 3}, {type: energy, weight: 0.5}], window: [0, 2]}"});
+  EXPECT_GT(residual, 0.0);
+  EXPECT_NEAR(both, peak + 3 * residual + 0.5 * energy, 1e-12 * (peak + residual + energy));
+  // A residual term without a settling window has nothing to look at.
+  EXPECT_THROW(FlexibleArmProblem(coarseSeed({"objective={terms: [{type: residual_vibration}]}"})),
+               std::invalid_argument);
+}
+
+// Every record simulates the reporting window after arrival, whatever the objective's window,
+// and shades it; evaluate() does not pay for it.
+TEST(FlexibleArmProblem, RecordReportsTheResidualVibrationInItsOwnWindow) {
+  const FlexibleArmProblem problem(coarseSeed({"simulation.residual_window=0.8"}));
+  EXPECT_DOUBLE_EQ(problem.simulatedDuration(problem.startPoint()), 2.0);
+  const RunRecord rec = problem.record(problem.startPoint());
+  ASSERT_TRUE(rec.ok) << rec.message;
+  EXPECT_NEAR(rec.table(rec.table.rows() - 1, 0), 2.8, 1e-9);
+  EXPECT_NEAR(rec.metrics.at("residual_window"), 0.8, 1e-9);
+  const double residual = rec.metrics.at("residual_tip_deflection");
+  const Eigen::Index deflection = rec.table.cols() - 1;
+  double expected = 0.0;
+  for (Eigen::Index k = 0; k < rec.table.rows(); ++k) {
+    if (rec.table(k, 0) >= 2.0 - 1e-12) expected = std::max(expected, rec.table(k, deflection));
+  }
+  EXPECT_GT(residual, 1e-5);  // the straight-line plan leaves the arm vibrating
+  EXPECT_DOUBLE_EQ(residual, expected);
+  ASSERT_EQ(rec.spans.size(), 1u);
+  EXPECT_DOUBLE_EQ(rec.spans[0].t0, 2.0);
+  EXPECT_EQ(rec.table_metrics, (std::vector<std::string>{"peak_tip_deflection", "residual_tip_deflection"}));
+  // Without a reporting window nothing is simulated after arrival.
+  const RunRecord none = FlexibleArmProblem(coarseSeed({"simulation.residual_window=0"})).record(problem.startPoint());
+  EXPECT_NEAR(none.table(none.table.rows() - 1, 0), 2.0, 1e-9);
+  EXPECT_TRUE(none.spans.empty());
+}
+
 TEST(FlexibleArmProblem, FreeDurationsAndJointGoalsChangeTheVariables) {
   const FlexibleArmProblem free_t(coarseSeed({"trajectory.free_durations=true"}));
   EXPECT_EQ(free_t.numVariables(), 9);
@@ -312,6 +360,13 @@ INSTANTIATE_TEST_SUITE_P(
         GradientCase{"residual", {"objective.type=residual_vibration", "objective.settle_time=0.3",
                                   "objective.form=direct"}},
         GradientCase{"free_durations", {"trajectory.free_durations=true"}},
+        GradientCase{"weighted_peak_residual",
+                     {"objective={terms: [{type: peak_tip_deflection, weight: 1}, {type: residual_vibration, "
+                      "weight: 2}], settle_time: 0.3}"}},
+        GradientCase{"weighted_all_free_durations",
+                     {"trajectory.free_durations=true",
+                      "objective={terms: [{type: rms_tip_deflection, weight: 2}, {type: energy, weight: 0.1}, "
+                      "{type: duration, weight: 1e-3}, {type: residual_vibration, weight: 1}], settle_time: 0.2}"}},
         GradientCase{"joint_goal_gravity", {"goal={q: [2.0, 0.9, 0.1]}", "robot.gravity=[0, -9.81]"}},
         GradientCase{"simultaneous", {"simulation.sensitivity.method=simultaneous"}}),
     [](const ::testing::TestParamInfo<GradientCase>& c) { return c.param.label; });

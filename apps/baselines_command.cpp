@@ -1,0 +1,81 @@
+#include "baselines_command.hpp"
+
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <stdexcept>
+
+#include "planning/io/gnuplot.hpp"
+#include "planning/io/run_output.hpp"
+#include "planning/robots/robot_kind.hpp"
+#include "run_folder.hpp"
+
+namespace flexplan::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+BaselineQuery query(const BaselinesOptions& o, const ProblemSpec& spec) {
+  BaselineQuery q;
+  q.modes = o.modes;
+  if (o.run.empty()) return q;
+  const RunFolder run = readRunFolder(o.run);
+  if (!run.problem_name.empty() && run.problem_name != spec.name) {
+    throw UsageError(
+        fmt::format("--run {}: a run of problem {}, not {}", o.run, run.problem_name, spec.name));
+  }
+  q.plan = run.x;
+  q.plan_label = "plan (" + fs::path(o.run).lexically_normal().filename().string() + ")";
+  return q;
+}
+
+}  // namespace
+
+CLI::App* addBaselinesCommand(CLI::App& app, BaselinesOptions& o) {
+  auto* cmd = app.add_subcommand(
+      "baselines",
+      "simulate the practitioner's motions (straight quintic, input shapers) and, "
+      "with --run, a run's plan; write a table and an overlay plot");
+  cmd->add_option("PROBLEM", o.problem.problem, "problem file, or a name from the problems path")
+      ->required();
+  cmd->add_option("--set", o.problem.sets,
+                  "override a value of the problem file: key.path=value (repeatable)")
+      ->allow_extra_args(false)
+      ->type_name("KEY=VALUE");
+  cmd->add_option("--out", o.out, "output folder (default: results/<name>/baselines)");
+  cmd->add_option("--run", o.run, "run folder (solve's) whose plan joins the table");
+  cmd->add_option("--modes", o.modes, "lowest modes each shaper is designed on")
+      ->check(CLI::Range(1, 2))
+      ->capture_default_str();
+  return cmd;
+}
+
+int runBaselines(const BaselinesOptions& o) {
+  const ProblemSpec spec = loadSpec(o.problem.problem, o.problem.sets);
+  const RobotKind& kind = robotKind(spec.robot_type);
+  if (!kind.baselines) {
+    throw std::invalid_argument(
+        fmt::format("baselines: not available for robot.type {} (available for: {})", kind.name,
+                    robotKindsWith([](const RobotKind& k) { return bool(k.baselines); })));
+  }
+  const BaselineReport report = kind.baselines(spec, query(o, spec));
+  const fs::path dir =
+      o.out.empty() ? fs::path("results") / spec.name / "baselines" : fs::path(o.out);
+  const std::string markdown = baselineMarkdown(report);
+  writeFileAtomic(dir, "baselines.md", markdown);
+  writeFileAtomic(dir, "baselines.csv", baselineCsv(report));
+  writeFileAtomic(dir, "baselines.dat", baselineSignalData(report));
+  GnuplotScriptOptions script;
+  script.file = "baselines.gp";
+  script.header = "# flexplan baselines: gnuplot baselines.gp redraws baselines.png\n";
+  const PlotReport plots =
+      drawGnuplotFigures(dir, script, {{"baselines", baselinePlotScript(report), 1100, 600}});
+  fmt::print("{}\n", markdown);
+  for (const std::string& w : plots.warnings) fmt::print(stderr, "flexplan: warning: {}\n", w);
+  fmt::print("wrote {}\n", dir.string());
+  bool all_ok = true;
+  for (const BaselineRun& run : report.runs) all_ok = all_ok && run.ok;
+  return all_ok ? kExitOk : kExitNotSolved;
+}
+
+}  // namespace flexplan::cli

@@ -7,6 +7,7 @@
 
 #include "planning/io/gnuplot.hpp"
 #include "planning/io/run_output.hpp"
+#include "planning/robots/planning_problem.hpp"
 #include "planning/robots/robot_kind.hpp"
 #include "run_folder.hpp"
 
@@ -24,7 +25,11 @@ BaselineQuery query(const BaselinesOptions& o, const ProblemSpec& spec) {
     throw UsageError(
         fmt::format("--run {}: a run of problem {}, not {}", o.run, run.problem_name, spec.name));
   }
-  q.plan = run.x;
+  std::vector<std::string> missing;
+  q.plan_x = runPoint(run, *makePlanningProblem(spec), missing);
+  for (const std::string& name : missing) {
+    fmt::print(stderr, "flexplan: note: --run has no {}; its start value is used\n", name);
+  }
   q.plan_label = "plan (" + fs::path(o.run).lexically_normal().filename().string() + ")";
   return q;
 }

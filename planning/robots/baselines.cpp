@@ -37,7 +37,7 @@ void BaselineQuery::validate() const {
     throw std::invalid_argument("baselines: expected 1 or 2 modes to shape, got " +
                                 std::to_string(modes));
   }
-  if (plan && plan_label.empty())
+  if (plan_x && plan_label.empty())
     throw std::invalid_argument("baselines: the plan needs a label");
 }
 
@@ -54,7 +54,8 @@ std::string baselineMarkdown(const BaselineReport& report) {
   for (const BaselineRun& run : report.runs) {
     s += "| " + run.name + " |";
     for (std::size_t i = 0; i < report.columns.size(); ++i) {
-      s += " " + shownValue(report.columns[i], i < run.values.size() ? run.values[i] : NAN) + " |";
+      s += fmt::format(" {} |",
+                       shownValue(report.columns[i], i < run.values.size() ? run.values[i] : NAN));
     }
     const std::string limits = !run.ok                ? "failed: " + run.message
                                : run.limits_respected ? std::string("yes")

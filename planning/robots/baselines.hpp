@@ -6,7 +6,6 @@
 // columns and one signal over time for an overlay plot. The table and plot writers here are
 // generic: the kind chooses the columns.
 #include <Eigen/Core>
-#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -16,9 +15,8 @@ namespace flexplan {
 struct BaselineQuery {
   /// Number of lowest modes the shapers are designed on (1 or 2).
   int modes = 1;
-  /// The decision variables of a plan to compare, by name (a run folder's x); variables of the
-  /// kind's problem missing here take their start values (and are named in the notes).
-  std::optional<std::map<std::string, double>> plan;
+  /// The decision vector of a plan to compare (a run folder's x), and its label.
+  std::optional<Eigen::VectorXd> plan_x;
   std::string plan_label = "optimized";
   /// Throws std::invalid_argument: modes outside 1..2, an empty label.
   void validate() const;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -136,23 +137,6 @@ std::string hzList(const Posture& p) {
   return s;
 }
 
-// The plan's x on the problem's variables (the start point without a plan).
-Eigen::VectorXd planPoint(const FlexibleArmProblem& problem, const BaselineQuery& query,
-                          std::vector<std::string>& missing) {
-  Eigen::VectorXd x = problem.startPoint();
-  if (!query.plan) return x;
-  const std::vector<std::string> names = problem.variableNames();
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    const auto it = query.plan->find(names[i]);
-    if (it == query.plan->end()) {
-      missing.push_back(names[i]);
-    } else {
-      x[static_cast<Eigen::Index>(i)] = it->second;
-    }
-  }
-  return x;
-}
-
 }  // namespace
 
 BaselineReport armBaselines(const ProblemSpec& spec, const BaselineQuery& query) {
@@ -161,9 +145,18 @@ BaselineReport armBaselines(const ProblemSpec& spec, const BaselineQuery& query)
     throw std::invalid_argument(
         "simulation.residual_window: baselines need a settling window > 0 s after arrival");
   }
-  const FlexibleArmProblem problem(spec);
-  std::vector<std::string> missing;
-  const Eigen::VectorXd x = planPoint(problem, query, missing);
+  // Posed as for spec.optimizer, so that a run folder's x (of that formulation) fits.
+  const std::unique_ptr<PlanningProblem> posed = makePlanningProblem(spec);
+  const auto* arm = dynamic_cast<const FlexibleArmProblem*>(posed.get());
+  if (!arm)
+    throw std::invalid_argument("baselines: robot.type " + spec.robot_type +
+                                " is not a flexible chain");
+  const FlexibleArmProblem& problem = *arm;
+  const Eigen::VectorXd x = query.plan_x.value_or(problem.startPoint());
+  if (x.size() != problem.numVariables()) {
+    throw std::invalid_argument(fmt::format("baselines: the plan has {} variables, the problem {}",
+                                            x.size(), problem.numVariables()));
+  }
   const TrajectoryParameters params = problem.trajectoryParameters(x);
   const double T = params.durations.sum();
   const int n = problem.model().nq();
@@ -197,7 +190,7 @@ BaselineReport armBaselines(const ProblemSpec& spec, const BaselineQuery& query)
       report.runs.push_back(std::move(run));
     }
   }
-  if (query.plan) {
+  if (query.plan_x) {
     const QuarticQuinticTrajectory plan(params);
     const MotionSampler motion =
         [&plan](double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> qd,
@@ -218,11 +211,6 @@ BaselineReport armBaselines(const ProblemSpec& spec, const BaselineQuery& query)
       "limits: q, qd, qdd on the output samples, tau against limits.tau; the plot shows the "
       "quintic, the shapers designed at the mid posture and the plan; shaded: the settling "
       "window after the quintic's arrival");
-  if (!missing.empty()) {
-    std::string names;
-    for (const std::string& m : missing) names += (names.empty() ? "" : ", ") + m;
-    report.notes.push_back("the plan lacks " + names + ": start values used");
-  }
   return report;
 }
 

@@ -9,8 +9,8 @@
 //                convolved) locked-joint natural frequencies at posture p ∈ {start, mid =
 //                (q0 + q_goal)/2, goal}, damping ratio ζ = α/(2ω) + βω/2 of the Rayleigh
 //                damping; its motion lasts T + the shaper's delay
-//   <plan>       the quartic/quintic plan of query.plan (a run folder's variables by name, on
-//                the direct form's variables; its goal posture is also the quintic's)
+//   <plan>       the quartic/quintic plan of query.plan_x (a run folder's decision vector, of
+//                the problem posed for spec.optimizer); its goal posture is also the quintic's
 // Every motion is simulated to its own arrival T_m plus simulation.residual_window W (> 0), and
 // reported as: peak tip deflection on [0, T_m], peak on the settling window [T_m, T_m + W]
 // (m), T_m (s), peak |τ_j| (N m), and whether q, q̇, q̈ (sampled) and τ stay within limits.*.
@@ -19,7 +19,7 @@
 
 namespace flexplan {
 
-/// Throws std::invalid_argument for a bad query or W = 0.
+/// Throws std::invalid_argument for a bad query, a plan of the wrong size, or W = 0.
 BaselineReport armBaselines(const ProblemSpec& spec, const BaselineQuery& query);
 
 }  // namespace flexplan

@@ -6,7 +6,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <map>
 
 #include "planning/io/problem_file.hpp"
 #include "planning/robots/planar_flexible_chain/flexible_arm_problem.hpp"
@@ -62,10 +61,7 @@ TEST(ArmBaselines, ThePlanRowAgreesWithTheRecordOfItsPoint) {
   Eigen::VectorXd x = problem.startPoint();
   x[1] += 0.05;  // any plan other than the start
   BaselineQuery q;
-  q.plan = std::map<std::string, double>{};
-  for (int i = 0; i < problem.numVariables(); ++i)
-    (*q.plan)[problem.variableNames()[static_cast<std::size_t>(i)]] = x[i];
-  (*q.plan)["peak_bound"] = 1.0;  // another formulation's variable: ignored
+  q.plan_x = x;
   q.modes = 2;
   const BaselineReport r = armBaselines(spec, q);
   const BaselineRun& plan = r.runs.back();
@@ -79,14 +75,13 @@ TEST(ArmBaselines, ThePlanRowAgreesWithTheRecordOfItsPoint) {
       << named(r, "ZV@mid").description;
 }
 
-TEST(ArmBaselines, BadQueriesAreRefusedAndMissingPlanVariablesNoted) {
+TEST(ArmBaselines, BadQueriesAreRefused) {
   BaselineQuery q;
   q.modes = 0;
   EXPECT_THROW(armBaselines(coarse(), q), std::invalid_argument);
   q.modes = 1;
-  q.plan = std::map<std::string, double>{{"via1.q1", 0.1}};
-  const BaselineReport r = armBaselines(coarse(), q);
-  EXPECT_NE(r.notes.back().find("goal.phi"), std::string::npos) << r.notes.back();
+  q.plan_x = Eigen::VectorXd::Zero(2);
+  EXPECT_THROW(armBaselines(coarse(), q), std::invalid_argument);
   EXPECT_THROW(armBaselines(coarse({"simulation.residual_window=0"}), {}), std::invalid_argument);
 }
 

@@ -195,7 +195,7 @@ def relative_gap(objective, optimum):
 
 
 def main():
-    print(f"{'problem':8} {'optimizer':16} {'status':16} {'objective':>14} {'optimum':>12} {'gap':>9} {'evals':>7}")
+    print(f"{'problem':8} {'optimizer':22} {'status':14} {'objective':>14} {'optimum':>12} {'gap':>9} {'evals':>7}")
     for make in PROBLEMS:
         problem = make()
         for optimizer, options in OPTIMIZERS.items():
@@ -205,7 +205,7 @@ def main():
                 print(f"{problem.name:8} {optimizer:16} not applicable: {e}")
                 continue
             gap = relative_gap(r.objective, problem.optimum)
-            print(f"{problem.name:8} {optimizer:16} {r.status:16} {r.objective:14.8g} {problem.optimum:12.8g} "
+            print(f"{problem.name:8} {optimizer:22} {r.status:14} {r.objective:14.8g} {problem.optimum:12.8g} "
                   f"{gap:9.2e} {r.evaluations:7d}")
     return 0
 

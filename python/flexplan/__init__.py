@@ -135,7 +135,8 @@ solve.__doc__ += "\n\nFor problem files:\n" + (_solve_file.__doc__ or "")
 class ObjectComparison:
     """compare() on a Python-defined problem: rows (one dict per run: optimizer, run, seed, status,
     success, objective, violation, evaluations, wall_time, x) and summary (per optimizer: runs,
-    successes, best, median objective, median evaluations)."""
+    successes = successful runs within tolerance * max(1, |best|) of the best objective, best and
+    median objective, median evaluations)."""
 
     def __init__(self, rows, tolerance):
         self.rows = rows
@@ -148,7 +149,7 @@ class ObjectComparison:
             self.summary.append({
                 "optimizer": name,
                 "runs": len(mine),
-                "successes": sum(1 for r in mine if r["success"] and r["objective"] - best <= tolerance * abs(best)),
+                "successes": sum(1 for r in mine if r["success"] and r["objective"] - best <= tolerance * max(1.0, abs(best))),
                 "best_objective": min(objectives),
                 "median_objective": _statistics.median(objectives),
                 "median_evaluations": _statistics.median(r["evaluations"] for r in mine),

@@ -130,7 +130,8 @@ TEST(FlexibleArmProblem, WeightedTermsSumTheSingleObjectives) {
   const double residual = value({"objective.type=residual_vibration"});
   const double energy = value({"objective.type=energy"});
   const double both = value({"objective={terms: [{type: peak_tip_deflection, weight: 1}, {type: "
-                             "residual_vibration, weight: 3}, {type: energy, weight: 0.5}], window: [0, 2]}"});
+                             "residual_vibration, weight: 3}, {type: energy, weight: 0.5}], window: [0, 2], "
+                             "settle_time: 0.5}"});
   EXPECT_GT(residual, 0.0);
   EXPECT_NEAR(both, peak + 3 * residual + 0.5 * energy, 1e-12 * (peak + residual + energy));
   // A residual term without a settling window has nothing to look at.

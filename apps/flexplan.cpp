@@ -8,14 +8,15 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "accuracy_command.hpp"
+#include "animate_command.hpp"
+#include "baselines_command.hpp"
 #include "commands.hpp"
 #include "compare_command.hpp"
-#include "accuracy_command.hpp"
 #include "inspect_command.hpp"
 #include "planning/io/problem_file.hpp"
 #include "flexplan/version.hpp"
 #include "sweep_command.hpp"
-#include "accuracy_command.hpp"
 
 namespace {
 
@@ -99,6 +100,13 @@ int main(int argc, char** argv) {
   solve_cmd->add_option("--seed", solve.seed, "random seed (optimizer.seed)");
   solve_cmd->add_option("--out", solve.out, "run folder (default: results/<name>/<optimizer>)");
   solve_cmd->add_flag("--quiet,-q", solve.quiet, "no progress line");
+  auto* animate_flag = solve_cmd->add_flag("--animate", solve.animate, "also write animation.gif into the run folder");
+  solve_cmd->add_option("--fps", solve.fps, "with --animate: images per second")
+      ->check(CLI::Range(0.1, 100.0))
+      ->needs(animate_flag);
+  solve_cmd->add_option("--scale", solve.scale, "with --animate: magnify the elastic deflection K times")
+      ->check(CLI::PositiveNumber)
+      ->needs(animate_flag);
 
   InspectOptions kinematics, dynamics;
   auto* kinematics_cmd = addKinematicsCommand(app, kinematics);
@@ -115,6 +123,11 @@ int main(int argc, char** argv) {
 
   AccuracyCommandOptions accuracy;
   auto* accuracy_cmd = addAccuracyCommand(app, accuracy);
+  BaselinesOptions baselines;
+  auto* baselines_cmd = addBaselinesCommand(app, baselines);
+
+  AnimateOptions animate;
+  auto* animate_cmd = addAnimateCommand(app, animate);
 
   try {
     app.parse(argc, argv);
@@ -135,6 +148,8 @@ int main(int argc, char** argv) {
     if (sweep_cmd->parsed()) return runSweepCommand(sweep);
     if (compare_cmd->parsed()) return runCompare(compare);
     if (accuracy_cmd->parsed()) return runAccuracyCommand(accuracy);
+    if (baselines_cmd->parsed()) return runBaselines(baselines);
+    if (animate_cmd->parsed()) return runAnimate(animate);
     return fail(kExitBadInput, "no command given");
   } catch (const flexplan::ProblemFileError& e) {
     return fail(kExitBadInput, e.what());  // already "file:line:col: key.path: message"

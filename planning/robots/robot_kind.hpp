@@ -7,7 +7,7 @@
 //   the document    rules: which goals, start poses, environments, objectives, gradients and
 //                   keys the kind accepts (the loader checks them and names the kinds that do)
 //   planning        makeProblem (ProblemSpec + Formulation → PlanningProblem)
-//   inspection      optional verbs: kinematics, dynamics, modes, accuracy (absent = "not available")
+//   inspection      optional verbs: kinematics, dynamics, modes, accuracy, baselines (absent = "not available")
 //   run folders     recordColumns (the documented trajectory.csv header)
 //
 // Adding a kind: its folders (dynamics/<model>/, planning/robots/<kind>/, tests/robots/<kind>/),
@@ -24,6 +24,7 @@
 #include "planning/io/problem_spec.hpp"
 #include "planning/nlp/formulation.hpp"
 #include "planning/robots/accuracy.hpp"
+#include "planning/robots/baselines.hpp"
 #include "planning/robots/inspection.hpp"
 
 namespace flexplan {
@@ -80,6 +81,9 @@ struct RobotKind {
   /// Optional static accuracy study (flexplan accuracy): real robots with geometric errors under
   /// the nominal controller (throw std::invalid_argument for a bad query).
   std::function<AccuracyReport(const ProblemSpec&, const AccuracyQuery&)> accuracy;
+  /// flexplan baselines: the practitioner's motions for the problem, simulated with its model
+  /// (optional; throws std::invalid_argument for a bad query).
+  std::function<BaselineReport(const ProblemSpec&, const BaselineQuery&)> baselines;
 };
 
 /// The registered kinds, in registration order (registered_kinds.cpp).

@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <memory>
 
 #include <fmt/format.h>
@@ -17,7 +19,9 @@
 #include "planning/robots/robot_kind.hpp"
 #include "planning/io/problem_file.hpp"
 #include "planning/io/run_output.hpp"
+#include "output_location.hpp"
 #include "progress.hpp"
+#include "signals.hpp"
 
 namespace flexplan::cli {
 namespace fs = std::filesystem;
@@ -74,19 +78,60 @@ std::string listText(const std::vector<double>& values, bool exact = true) {
   return "[" + s + "]";
 }
 
-/// Names joined by ", ", with a run of per-sample rows ("tau1@0", "tau1@0.01", ...) shown once
-/// as "tau1@t (201 samples)".
+/// A constraint name's stem (without "@<time>") split as "<base><index>": "tau1@0.25" has stem
+/// "tau1", base "tau", index 1; index -1 without a trailing number.
+struct NameParts {
+  std::string stem;  ///< the name without "@<time>"
+  std::string base;  ///< the stem without its trailing number
+  long index = -1;
+};
+
+NameParts nameParts(const std::string& name) {
+  NameParts p;
+  p.stem = name.substr(0, name.find('@'));
+  const std::size_t digits = p.stem.find_last_not_of("0123456789") + 1;
+  p.base = p.stem.substr(0, digits);
+  if (digits < p.stem.size() && p.stem.size() - digits < 10) p.index = std::stol(p.stem.substr(digits));
+  return p;
+}
+
+/// Names joined by ", ", grouped so that thousands of per-sample rows stay readable: the rows of
+/// one quantity on the time grid ("tau1@0", "tau1@0.01", ...) become "tau1 @ 201 grid times", and
+/// quantities numbered in a row with the same count are joined: "tau1..3 @ 201 grid times".
 std::string constraintList(const std::vector<std::string>& names) {
+  std::vector<std::string> stems;  // first-appearance order
+  std::map<std::string, std::size_t> count;
+  std::map<std::string, std::string> full;  // the first full name of each stem
+  for (const std::string& name : names) {
+    const std::string stem = name.substr(0, name.find('@'));
+    if (count[stem]++ == 0) stems.push_back(stem), full[stem] = name;
+  }
   std::string list;
-  for (std::size_t i = 0; i < names.size();) {
-    const std::string prefix = names[i].substr(0, names[i].find('@'));
+  for (std::size_t i = 0; i < stems.size();) {
+    const NameParts first = nameParts(stems[i]);
     std::size_t j = i + 1;
-    while (prefix != names[i] && j < names.size() && names[j].substr(0, names[j].find('@')) == prefix) ++j;
-    const std::string item = j - i > 1 ? fmt::format("{}@t ({} samples)", prefix, j - i) : names[i];
+    for (; first.index >= 0 && j < stems.size(); ++j) {
+      const NameParts next = nameParts(stems[j]);
+      if (next.base != first.base || next.index != first.index + static_cast<long>(j - i) ||
+          count[stems[j]] != count[stems[i]])
+        break;
+    }
+    std::string item = j - i > 1 ? fmt::format("{}..{}", stems[i], nameParts(stems[j - 1]).index) : stems[i];
+    const std::size_t n = count[stems[i]];
+    if (n > 1) item += fmt::format(" @ {} grid times", n);
+    else if (j - i == 1) item = full[stems[i]];  // a single row keeps its time
     list += (list.empty() ? "" : ", ") + item;
     i = j;
   }
   return list;
+}
+
+/// Every entry of a command-line list is a finite number (CLI11 reads "nan" and "inf").
+void requireFinite(const std::string& option, const std::vector<double>& values) {
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (!std::isfinite(values[i]))
+      throw UsageError(fmt::format("{}: entry {}: expected a finite number, got {}", option, i + 1, num(values[i])));
+  }
 }
 
 std::vector<double> toStd(const Eigen::VectorXd& v) { return {v.data(), v.data() + v.size()}; }
@@ -115,7 +160,16 @@ fs::path outDir(const std::string& requested, const std::string& problem, const 
   return fs::path("results") / problem / safe;
 }
 
-/// record(x), with an exception from the model turned into a failed record.
+/// Where an output folder came from, for messages.
+std::string outOption(const std::string& requested) {
+  return requested.empty() ? "run folder (from the problem's name)" : "--out";
+}
+
+/// "interrupted by SIGTERM" / "by Ctrl-C (SIGINT)".
+std::string interruptedNote() {
+  return stopSignal() == SIGTERM ? "interrupted by SIGTERM" : "interrupted by Ctrl-C (SIGINT)";
+}
+
 void reportPlots(const PlotReport& report) {
   for (const std::string& w : report.warnings) fmt::print(stderr, "flexplan: warning: {}\n", w);
 }
@@ -178,6 +232,7 @@ int runModes(const ModesOptions& options) {
   const ProblemSpec spec = loadSpec(options.problem.problem, options.problem.sets);
   Eigen::VectorXd q = spec.start_q;
   if (!options.at.empty()) {
+    requireFinite("--at", options.at);
     if (options.at.size() != static_cast<std::size_t>(q.size()))
       throw UsageError(fmt::format("--at: expected {} joint angles (one per joint), got {}", q.size(),
                                    options.at.size()));
@@ -220,6 +275,7 @@ std::vector<std::string> simulateOverrides(const SimulateOptions& o) {
   std::vector<std::string> sets = {"objective.form=direct"};
   sets.insert(sets.end(), o.problem.sets.begin(), o.problem.sets.end());
   if (!o.to.empty()) {
+    requireFinite("--to", o.to);
     if (!o.duration) throw UsageError("--to needs --duration");
     if (!(*o.duration > 0)) throw UsageError(fmt::format("--duration: expected a time > 0 s, got {}", *o.duration));
     const double T = *o.duration;
@@ -245,7 +301,24 @@ Eigen::VectorXd simulatePoint(const PlanningProblem& problem, const std::vector<
     throw UsageError(fmt::format("--x: expected {} values ({}), got {}", names.size(),
                                  list.empty() ? "the problem has no decision variables" : list, x.size()));
   }
+  const auto& vars = problem.variables();
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (!(x[i] >= vars[i].lower && x[i] <= vars[i].upper)) {
+      throw UsageError(fmt::format("--x: {} (entry {}) expected within [{}, {}] {}, got {}", vars[i].name, i + 1,
+                                   num(vars[i].lower), num(vars[i].upper), vars[i].unit, num(x[i])));
+    }
+  }
   return Eigen::Map<const Eigen::VectorXd>(x.data(), static_cast<Eigen::Index>(x.size()));
+}
+
+/// A peak or an RMS from two or three samples is not a measurement: --dt must leave at least
+/// kMinSamples samples in the simulated motion.
+void requireSamplesInMotion(double dt, const RunRecord& record) {
+  constexpr Eigen::Index kMinSamples = 10;
+  if (record.table.rows() == 0 || record.table.rows() >= kMinSamples) return;
+  const double simulated = record.table(record.table.rows() - 1, 0) - record.table(0, 0);
+  throw UsageError(fmt::format("--dt: expected at most {} s (a tenth of the simulated {} s), got {} s",
+                               num(simulated / (kMinSamples - 1)), num(simulated), num(dt)));
 }
 
 }  // namespace
@@ -254,18 +327,25 @@ int runSimulate(const SimulateOptions& options) {
   const ProblemSpec spec = loadSpec(options.problem.problem, simulateOverrides(options));
   const auto problem = makePlanningProblem(spec);
   const Eigen::VectorXd x = simulatePoint(*problem, options.x);
+  const OutputFolder folder = prepareOutputFolder(outDir(options.out, spec.name, "simulate"), outOption(options.out));
+  const fs::path& dir = folder.path();
   const RunRecord record = recordAt(*problem, x);
+  if (options.dt) requireSamplesInMotion(*options.dt, record);
 
-  const fs::path dir = outDir(options.out, spec.name, "simulate");
+  const FinalWriteGuard writing;
   const RunContext context = makeRunContext("simulate", spec, problem->variableNames());
+  writeSimulationSummaryJson(dir, context, x, record);  // the small, essential file first
   if (record.table.rows() > 0) writeTrajectoryCsv(dir, record);
-  writeSimulationSummaryJson(dir, context, x, record);
-  reportPlots(writePlots(dir, record, nullptr));
+  const PlotReport plots = writePlots(dir, record, nullptr);
+  if (!options.quiet) reportPlots(plots);
 
-  fmt::print("{}: {}\n", spec.name, record.ok ? "simulated" : "simulation failed: " + record.message);
-  printSimulationStats(record);
-  printMetrics(record);
-  fmt::print("run folder: {}\n", dir.string());
+  if (!record.ok) fmt::print(stderr, "flexplan: {}: simulation failed: {}\n", spec.name, record.message);
+  if (!options.quiet) {
+    if (record.ok) fmt::print("{}: simulated\n", spec.name);
+    printSimulationStats(record);
+    printMetrics(record);
+    fmt::print("run folder: {}\n", dir.string());
+  }
   return record.ok ? kExitOk : kExitNotSolved;
 }
 
@@ -312,6 +392,9 @@ int runSolve(const SolveOptions& options) {
   const ProblemSpec spec = loadProblemFile(path, solveOverrides(options, path));
   const auto problem = buildProblem(spec);
   problem->startPoint();  // an unknown initial_guess name is bad input before any work is done
+  // The run folder exists, is writable and is ours before an hour of optimization starts.
+  const OutputFolder folder = prepareOutputFolder(outDir(options.out, spec.name, spec.optimizer.name), outOption(options.out));
+  const fs::path& dir = folder.path();
 
   SolveResult result;
   {
@@ -324,13 +407,12 @@ int runSolve(const SolveOptions& options) {
     throw UsageError(fmt::format("optimizer {}: {}", spec.optimizer.name, result.message));
   }
 
+  const FinalWriteGuard writing;  // a repeated signal now must not cut the write short
   const RunRecord record = recordOfResult(*problem, result);
-  const fs::path dir = outDir(options.out, spec.name, spec.optimizer.name);
+  printResult(result, *problem);  // on stdout first: kept even if the disk fails below
+  if (!record.ok) fmt::print(stderr, "flexplan: simulation of the result failed: {}\n", record.message);
+  if (ProgressReporter::interrupted()) fmt::print("{:<16} {}\n", "note", interruptedNote());
   reportPlots(writeSolveRunFolder(dir, spec, *problem, result, record, true));
-
-  printResult(result, *problem);
-  if (!record.ok) fmt::print("{:<16} failed: {}\n", "simulation", record.message);
-  if (ProgressReporter::interrupted()) fmt::print("{:<16} interrupted by Ctrl-C\n", "note");
   fmt::print("{:<16} {}\n", "run folder", dir.string());
   return isSuccess(result.status) ? kExitOk : kExitNotSolved;
 }
@@ -340,8 +422,31 @@ int runSolve(const SolveOptions& options) {
 
 namespace {
 
+/// Finite differences of simulated values divide the integrator's error by the step (1e-2 ..
+/// 1e-8 relative): at a problem's working tolerances that noise swamps the reference and the
+/// check fails gradients that are right. The check therefore integrates kTightening times more
+/// accurately than the file asks (both sides, so they describe the same model), and says so.
+constexpr double kTightening = 1e-3;
+constexpr double kTightestRtol = 1e-10;  // CVODES' limit in double precision, about
+
+std::vector<std::string> tightIntegrator(const ProblemSpec& spec, std::string& note) {
+  const SimulationSpec& sim = spec.simulation;
+  const double rtol = std::max(sim.rtol * kTightening, kTightestRtol);
+  const double atol = std::max(sim.atol * kTightening, kTightestRtol * 1e-2);
+  if (!(rtol < sim.rtol || atol < sim.atol)) return {};
+  note = fmt::format("# integrator tightened for an accurate finite-difference reference: rtol {} -> {}, atol {} -> {}\n",
+                     num(sim.rtol), num(rtol), num(sim.atol), num(atol));
+  return {fmt::format("simulation.rtol={:.17g}", std::min(rtol, sim.rtol)),
+          fmt::format("simulation.atol={:.17g}", std::min(atol, sim.atol)),
+          fmt::format("simulation.max_steps={}", std::max<long>(sim.max_steps, 20 * sim.max_steps))};
+}
+
 int runGradientCheck(const CheckOptions& options) {
-  const ProblemSpec spec = loadSpec(options.problem.problem, options.problem.sets);
+  std::vector<std::string> sets = options.problem.sets;
+  std::string note;
+  const std::vector<std::string> tight = tightIntegrator(loadSpec(options.problem.problem, sets), note);
+  sets.insert(sets.end(), tight.begin(), tight.end());
+  const ProblemSpec spec = loadSpec(options.problem.problem, sets);
   const auto problem = buildProblem(spec);
   if (!problem->providesGradients()) {
     throw UsageError(fmt::format(
@@ -354,7 +459,7 @@ int runGradientCheck(const CheckOptions& options) {
                          : std::vector<Eigen::VectorXd>{simulatePoint(*problem, options.x)};
   const GradientCheckOptions check{options.tolerance, 0.0, options.threads};
   check.validate();
-  fmt::print("# {} from {}, hash {}\n", spec.name, spec.source, problemHash(spec));
+  fmt::print("# {} from {}, hash {}\n{}", spec.name, spec.source, problemHash(spec), note);
   std::size_t passed = 0;
   for (std::size_t k = 0; k < points.size(); ++k) {
     if (points.size() > 1) fmt::print("\npoint {} of {}:\n", k + 1, points.size());

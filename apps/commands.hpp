@@ -53,6 +53,7 @@ struct SimulateOptions {
   std::optional<double> duration;  ///< with `to`, s
   std::optional<double> dt;        ///< simulation.output_dt, s
   std::string out;                 ///< run folder; empty: results/<name>/simulate
+  bool quiet = false;              ///< no report on stdout (errors still on stderr)
 };
 
 struct SolveOptions {

@@ -6,9 +6,12 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "cli_checks.hpp"
 #include "planning/studies/compare.hpp"
 #include "planning/io/problem_file.hpp"
+#include "output_location.hpp"
 #include "progress.hpp"
+#include "signals.hpp"
 
 namespace flexplan::cli {
 namespace {
@@ -62,12 +65,13 @@ CLI::App* addCompareCommand(CLI::App& app, CompareCommandOptions& o) {
   cmd->add_option("--optimizers", o.optimizers,
                   "optimizers to compare, e.g. ipopt,nlopt:LD_SLSQP,nlopt:LN_COBYLA,ga")
       ->required()
+      ->check(notBlank())
       ->delimiter(',')
       ->allow_extra_args(false)
       ->type_name("A,B,...");
   cmd->add_option("--runs", o.runs,
                   "runs per optimizer: seeds (GA, NLopt G*) or perturbed starts (local solvers)")
-      ->check(CLI::PositiveNumber)
+      ->check(positiveNumber())
       ->capture_default_str();
   cmd->add_option("--budget", o.budget,
                   "per run: evaluations=N (model evaluations) or seconds=S; lifts the optimizers' "
@@ -76,9 +80,10 @@ CLI::App* addCompareCommand(CLI::App& app, CompareCommandOptions& o) {
       ->type_name("KIND=VALUE");
   cmd->add_option("--tolerance", o.tolerance,
                   "success: feasible and within this relative distance of the best known objective")
-      ->check(CLI::NonNegativeNumber)
+      ->check(nonNegativeNumber())
       ->capture_default_str();
-  cmd->add_option("--seed", o.seed, "base seed: run r uses base + r (default: optimizer.seed)");
+  cmd->add_option("--seed", o.seed, "base seed: run r uses base + r (default: optimizer.seed)")
+      ->check(nonNegativeNumber());
   cmd->add_option("--perturbation", o.perturbation,
                   "perturbed starts: half-width as a fraction of each variable's range")
       ->check(CLI::Range(1e-12, 1.0))
@@ -106,6 +111,10 @@ int runCompare(const CompareCommandOptions& options) {
   }
   const ProblemSpec spec = loadProblemFile(path, options.problem.sets);
   const CompareOptions compare = compareOptions(options);
+  // Created and locked before the runs: their results must have somewhere to go.
+  const OutputFolder folder = prepareOutputFolder(
+      options.out.empty() ? std::filesystem::path("results") / spec.name / "compare" : std::filesystem::path(options.out),
+      options.out.empty() ? "output folder (from the problem's name)" : "--out");
 
   CompareReport report;
   {
@@ -121,15 +130,14 @@ int runCompare(const CompareCommandOptions& options) {
     report = compareOptimizers(spec, compare, callbacks);
   }
 
-  const std::filesystem::path dir = options.out.empty()
-                                        ? std::filesystem::path("results") / spec.name / "compare"
-                                        : std::filesystem::path(options.out);
+  const FinalWriteGuard writing;  // a repeated signal now must not cut the write short
+  const std::filesystem::path& dir = folder.path();
   const PlotReport plots = writeCompareOutputs(dir, report);
   for (const std::string& w : plots.warnings) fmt::print(stderr, "flexplan: warning: {}\n", w);
 
   fmt::print("\n{}\n", compareMarkdown(report));
   if (report.interrupted)
-    fmt::print("note: interrupted by Ctrl-C; {} finished run(s) written\n", report.runs.size());
+    fmt::print("note: interrupted by a signal; {} finished run(s) written\n", report.runs.size());
   fmt::print("outputs: {}\n", dir.string());
   bool any = false;
   for (const CompareRun& run : report.runs)

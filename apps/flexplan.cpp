@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "cli_checks.hpp"
 #include "commands.hpp"
 #include "compare_command.hpp"
 #include "inspect_command.hpp"
@@ -59,10 +60,11 @@ int main(int argc, char** argv) {
       "compare the problem's own gradients with finite differences; exit 1 beyond --tolerance");
   auto* check_x = addList(check_cmd, "--x", check.x, "point to check, in the order `check` lists (default: the start point)");
   auto* random_opt = check_cmd->add_option("--random", check.random, "check N random points inside the bounds instead")
-      ->check(CLI::PositiveNumber);
-  auto* seed_opt = check_cmd->add_option("--seed", check.seed, "seed of the --random points")->capture_default_str();
+      ->check(positiveNumber());
+  auto* seed_opt = check_cmd->add_option("--seed", check.seed, "seed of the --random points")
+      ->check(nonNegativeNumber())->capture_default_str();
   auto* tolerance_opt = check_cmd->add_option("--tolerance", check.tolerance, "largest relative error that passes")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(positiveNumber())->capture_default_str();
   auto* threads_opt = check_cmd->add_option("--threads", check.threads, "threads for the perturbed evaluations")
       ->check(CLI::Range(1, 1024))->capture_default_str();
   for (CLI::Option* o : {check_x, random_opt, tolerance_opt, threads_opt}) o->needs(gradients_flag);
@@ -76,7 +78,7 @@ int main(int argc, char** argv) {
   modes_cmd->add_option("--joints", modes.joints, "joint condition")
       ->check(CLI::IsMember({"locked", "free"}))
       ->capture_default_str();
-  modes_cmd->add_option("--count", modes.count, "print only the lowest N (default: all)")->check(CLI::NonNegativeNumber);
+  modes_cmd->add_option("--count", modes.count, "print only the lowest N (default: all)")->check(nonNegativeNumber());
   modes_cmd->add_flag("--json", modes.json, "print a JSON object");
 
   SimulateOptions sim;
@@ -87,14 +89,16 @@ int main(int argc, char** argv) {
   auto* duration_opt = sim_cmd->add_option("--duration", sim.duration, "duration of the --to motion, s");
   to_opt->needs(duration_opt)->excludes(x_opt);
   duration_opt->needs(to_opt);
-  sim_cmd->add_option("--dt", sim.dt, "output sampling, s (simulation.output_dt)")->check(CLI::PositiveNumber);
+  sim_cmd->add_option("--dt", sim.dt, "output sampling, s (simulation.output_dt)")->check(positiveNumber());
   sim_cmd->add_option("--out", sim.out, "run folder (default: results/<name>/simulate)");
+  sim_cmd->add_flag("--quiet,-q", sim.quiet, "no report on stdout");
 
   SolveOptions solve;
   auto* solve_cmd = app.add_subcommand("solve", "solve the planning problem and write a run folder");
   addProblemOptions(solve_cmd, solve.problem);
-  solve_cmd->add_option("--optimizer", solve.optimizer, "ipopt | ga | nlopt:<ALGORITHM> (optimizer.name; another optimizer than the file's drops the file's optimizer.options)");
-  solve_cmd->add_option("--seed", solve.seed, "random seed (optimizer.seed)");
+  solve_cmd->add_option("--optimizer", solve.optimizer, "ipopt | ga | nlopt:<ALGORITHM> (optimizer.name; another optimizer than the file's drops the file's optimizer.options)")
+      ->check(notBlank());
+  solve_cmd->add_option("--seed", solve.seed, "random seed (optimizer.seed)")->check(nonNegativeNumber());
   solve_cmd->add_option("--out", solve.out, "run folder (default: results/<name>/<optimizer>)");
   solve_cmd->add_flag("--quiet,-q", solve.quiet, "no progress line");
 

@@ -1,42 +1,27 @@
 #include "progress.hpp"
 
-#include <atomic>
 #include <cstdio>
 
 #include <unistd.h>
 
 #include <fmt/format.h>
 
+#include "signals.hpp"
+
 namespace flexplan::cli {
-namespace {
-
-std::atomic<bool> g_interrupted{false};
-
-extern "C" void onInterrupt(int) {
-  g_interrupted.store(true);
-  // The next Ctrl-C terminates: a solver stuck inside one long evaluation can still be killed.
-  std::signal(SIGINT, SIG_DFL);
-  constexpr char kMessage[] = "\nflexplan: interrupted, stopping after this iteration (Ctrl-C again to kill)\n";
-  [[maybe_unused]] const auto written = ::write(STDERR_FILENO, kMessage, sizeof kMessage - 1);
-}
-
-}  // namespace
 
 ProgressReporter::ProgressReporter(bool enabled)
     : enabled_(enabled),
       tty_(::isatty(STDERR_FILENO) == 1),
       interval_(tty_ ? std::chrono::steady_clock::duration(std::chrono::milliseconds(250))
                      : std::chrono::steady_clock::duration(std::chrono::seconds(5))) {
-  g_interrupted.store(false);
-  previous_handler_ = std::signal(SIGINT, onInterrupt);
+  installStopHandlers();
   last_print_ = std::chrono::steady_clock::now();
 }
 
-ProgressReporter::~ProgressReporter() {
-  std::signal(SIGINT, previous_handler_ == SIG_ERR ? SIG_DFL : previous_handler_);
-}
+ProgressReporter::~ProgressReporter() = default;
 
-bool ProgressReporter::interrupted() { return g_interrupted.load(); }
+bool ProgressReporter::interrupted() { return stopRequested(); }
 
 bool ProgressReporter::update(const HistoryEntry& entry) {
   last_ = entry;
@@ -48,7 +33,7 @@ bool ProgressReporter::update(const HistoryEntry& entry) {
       print(entry);
     }
   }
-  return !g_interrupted.load();
+  return !stopRequested();
 }
 
 void ProgressReporter::print(const HistoryEntry& e) {

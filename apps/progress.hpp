@@ -2,10 +2,9 @@
 // Progress of a running solve on stderr. On a terminal one line is redrawn in place ('\r') at
 // most about four times a second, because NLopt reports every evaluation and redrawing each one
 // would cost more than the evaluation; elsewhere (a log file, CI) a plain line every ~5 s.
-// While it exists, Ctrl-C asks the solver to stop after the current iteration, so the run folder
-// is still written; a second Ctrl-C kills the process as usual.
+// It installs the stop handlers (signals.hpp): Ctrl-C or SIGTERM asks the solver to stop after
+// the current iteration, so the run folder is still written.
 #include <chrono>
-#include <csignal>
 
 #include "planning/nlp/nlp.hpp"
 
@@ -19,11 +18,11 @@ class ProgressReporter {
   ProgressReporter(const ProgressReporter&) = delete;
   ProgressReporter& operator=(const ProgressReporter&) = delete;
 
-  /// The solver's ProgressCallback: false once Ctrl-C was pressed.
+  /// The solver's ProgressCallback: false once a stop signal arrived.
   bool update(const HistoryEntry& entry);
   /// Draws the last state and ends the line (on a terminal).
   void finish();
-  /// True when the run was stopped by Ctrl-C.
+  /// True when the run was stopped by a signal (Ctrl-C, SIGTERM).
   static bool interrupted();
 
  private:
@@ -35,7 +34,6 @@ class ProgressReporter {
   std::chrono::steady_clock::time_point last_print_{};
   bool have_entry_ = false;
   HistoryEntry last_{};
-  void (*previous_handler_)(int) = SIG_DFL;
 };
 
 }  // namespace flexplan::cli

@@ -11,6 +11,7 @@ packages=(
   pybind11-dev python3-dev python3-numpy python3-matplotlib
   gnuplot-nox
   liborocos-kdl-dev
+  clang libclang-rt-14-dev
 )
 
 missing=()

@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -11,6 +12,8 @@
 #include <set>
 #include <sstream>
 #include <string_view>
+
+#include <fmt/format.h>
 
 #include "planning/io/schema.hpp"
 #include "planning/robots/robot_kind.hpp"
@@ -406,10 +409,77 @@ void validateWithKind(const At& root, const RobotKind& kind, const ProblemSpec& 
   }
 }
 
+/// True if `word` occurs in `text` as a whole identifier (not inside a longer name).
+bool mentions(const std::string& text, const std::string& word) {
+  const auto identifier = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; };
+  for (std::size_t at = text.find(word); at != std::string::npos; at = text.find(word, at + 1)) {
+    const bool starts = at == 0 || !identifier(text[at - 1]);
+    const bool ends = at + word.size() == text.size() || !identifier(text[at + word.size()]);
+    if (starts && ends) return true;
+  }
+  return false;
+}
+
+/// The back-end's own check of its name and options (an unknown NLopt algorithm, an option Ipopt
+/// or the GA rejects), reported at the option it names, else at optimizer.name.
+void validateOptimizer(const At& root, const SolverSpec& optimizer) {
+  try {
+    optimizer.validate();
+  } catch (const std::invalid_argument& e) {
+    std::string key = "optimizer.name";
+    std::size_t longest = 0;
+    for (const auto& [name, value] : optimizer.options) {
+      if (name.size() > longest && mentions(e.what(), name)) key = "optimizer.options." + name, longest = name.size();
+    }
+    if (longest == 0 && mentions(e.what(), "max_violation")) key = "optimizer.max_violation";
+    for (const std::string& path : {key, std::string("optimizer")}) {
+      if (auto at = nodeAt(root, path)) at->fail(e.what());
+    }
+    failAt(*root.src, root.node.Mark(), key, e.what());
+  }
+}
+
+/// The name is the run folder below results/ (results/<name>/<optimizer>): a plain file name,
+/// so that no name writes outside results/.
+std::string runName(const At& at) {
+  const std::string name = text(at);
+  const bool path_part = name.find_first_of("/\\") != std::string::npos || name == "." || name == "..";
+  const bool control = std::any_of(name.begin(), name.end(), [](unsigned char c) { return c < 0x20 || c == 0x7f; });
+  if (path_part || control) {
+    at.fail("expected a plain name (the run folder results/<name>/...: no '/', '\\', control characters, "
+            "'.' or '..'), got \"" + name + "\"");
+  }
+  return name;
+}
+
+/// Samples the simulation will store (trajectory table, objective and constraint grids): bounded
+/// so that a typo (segment_durations: [1e9]) is refused here instead of exhausting the memory.
+constexpr double kMaxSamples = 2e6;
+
+void requireSampleBudget(const At& root, const ProblemSpec& spec) {
+  const TrajectorySpec& t = spec.trajectory;
+  double motion = 0.0;
+  for (double d : t.segment_durations) motion += t.free_durations ? std::max(d, t.duration_bounds.second) : d;
+  const double simulated = motion + spec.objective.settle_time;
+  const double dt = std::min(spec.simulation.output_dt, spec.simulation.constraint_dt);
+  const double samples = simulated / dt;
+  if (samples <= kMaxSamples) return;
+  const std::string detail = fmt::format(
+      "{:.3g} s simulated (motion {:.3g} s + settle_time {:.3g} s) every {:.3g} s is {:.3g} samples; at most {:.3g} "
+      "(shorten the motion or lengthen simulation.output_dt / constraint_dt)",
+      simulated, motion, spec.objective.settle_time, dt, samples, kMaxSamples);
+  const char* key = spec.objective.settle_time > motion ? "objective.settle_time"
+                    : t.free_durations                  ? "trajectory.duration_bounds"
+                                                        : "trajectory.segment_durations";
+  if (auto at = nodeAt(root, key)) at->fail(detail);
+  if (auto at = nodeAt(root, "simulation.output_dt")) at->fail(detail);
+  failAt(*root.src, root.node.Mark(), key, detail);
+}
+
 ProblemSpec parseProblem(const At& root) {
   const MapReader r(root, kRoot);
   ProblemSpec spec;
-  spec.name = text(r.required("name"));
+  spec.name = runName(r.required("name"));
   const At robot = r.required("robot");
   const RobotKind& kind = robotKindOf(robot);
   spec.robot_type = kind.name;
@@ -431,9 +501,11 @@ ProblemSpec parseProblem(const At& root) {
   if (auto s = r.map("simulation")) spec.simulation = parseSimulation(*s, kind);
   if (spec.simulation.gradient.empty()) spec.simulation.gradient = kind.rules.gradients.front();
   if (auto o = r.map("optimizer")) spec.optimizer = parseOptimizer(*o);
+  validateOptimizer(root, spec.optimizer);
   for (const auto& [key, value] : r.freeMap("initial_guess")) {
     spec.initial_guess[key] = number(value);
   }
+  requireSampleBudget(root, spec);
   validateWithKind(root, kind, spec);
   return spec;
 }
@@ -442,12 +514,54 @@ ProblemSpec parseProblem(const At& root) {
 // Loading.
 // ============================================================================================
 
+/// Length of the UTF-8 sequence starting at text[i], 0 if it is not valid UTF-8 (overlong forms,
+/// surrogates and code points above U+10FFFF included).
+std::size_t utf8Length(std::string_view text, std::size_t i) {
+  const auto byte = [&](std::size_t k) { return static_cast<unsigned char>(text[k]); };
+  const unsigned char c = byte(i);
+  if (c < 0x80) return 1;
+  std::size_t n = 0;
+  unsigned char lo = 0x80, hi = 0xbf;  // allowed range of the second byte
+  if (c >= 0xc2 && c <= 0xdf) n = 2;
+  else if (c >= 0xe0 && c <= 0xef) n = 3, lo = c == 0xe0 ? 0xa0 : 0x80, hi = c == 0xed ? 0x9f : 0xbf;
+  else if (c >= 0xf0 && c <= 0xf4) n = 4, lo = c == 0xf0 ? 0x90 : 0x80, hi = c == 0xf4 ? 0x8f : 0xbf;
+  if (n == 0 || i + n > text.size() || byte(i + 1) < lo || byte(i + 1) > hi) return 0;
+  for (std::size_t k = 2; k < n; ++k)
+    if (byte(i + k) < 0x80 || byte(i + k) > 0xbf) return 0;
+  return n;
+}
+
+/// Problem files are UTF-8 (the run folder's JSON must be): anything else is refused at its line
+/// and column here, instead of passing `check` and failing the JSON writer after the solve.
+void requireUtf8(std::string_view text, const std::string& file) {
+  int line = 1, column = 1;
+  for (std::size_t i = 0; i < text.size();) {
+    const std::size_t n = utf8Length(text, i);
+    if (n == 0) {
+      throw ProblemFileError(file, line, column, "",
+                             fmt::format("expected UTF-8 text, got the byte 0x{:02x} (save the file as UTF-8)",
+                                         static_cast<unsigned char>(text[i])));
+    }
+    if (text[i] == '\n') line += 1, column = 0;
+    column += 1;
+    i += n;
+  }
+}
+
 YAML::Node parseDocument(const std::string& yaml, const Source& src) {
+  requireUtf8(yaml, src.file);
+  std::vector<YAML::Node> documents;
   try {
-    return YAML::Load(yaml);
+    documents = YAML::LoadAll(yaml);
   } catch (const YAML::Exception& e) {
     failAt(src, e.mark, "", "invalid YAML: " + e.msg);
   }
+  // A second document would be ignored silently: most likely two problems pasted into one file.
+  for (std::size_t i = 1; i < documents.size(); ++i) {
+    if (!documents[i].IsNull())
+      failAt(src, documents[i].Mark(), "", "expected one YAML document, got a second one (after a '---' line)");
+  }
+  return documents.empty() ? YAML::Node() : documents.front();
 }
 
 std::string emit(const YAML::Node& root) {
@@ -490,6 +604,7 @@ ProblemSpec loadProblemText(const std::string& yaml, const std::string& source_n
   YAML::Node root = parseDocument(yaml, src);
   if (!root.IsMap()) At(root, "", &src).expected("a mapping at the top level");
   for (const std::string& text : overrides) {
+    requireUtf8(text, "--set");
     src.overrides.push_back({text, applyOverride(root, text, kRoot)});
   }
   ProblemSpec spec = parseProblem(At(root, "", &src));
@@ -532,6 +647,9 @@ std::string findProblem(const std::string& name_or_path,
                         const std::vector<std::string>& search_dirs) {
   namespace fs = std::filesystem;
   if (fs::is_regular_file(name_or_path)) return name_or_path;
+  if (fs::is_directory(name_or_path)) {
+    throw std::runtime_error("problem \"" + name_or_path + "\" is a directory; expected a problem file (.yaml) or a name");
+  }
   std::string searched = name_or_path + " (as a path)";
   for (const std::string& dir : search_dirs) {
     const fs::path candidate = fs::path(dir) / (name_or_path + ".yaml");

@@ -5,7 +5,9 @@
 #include <cmath>
 #include <numbers>
 #include <cstdio>
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <stdexcept>
 #include <system_error>
@@ -47,10 +49,11 @@ void writeFileAtomic(const fs::path& dir, const std::string& name, const std::st
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     out << content;
     out.flush();
+    const int error = errno;  // what the failing write said (ENOSPC, EFBIG, ENOENT)
     if (!out) {
       out.close();
       fs::remove(tmp, ec);
-      throw std::runtime_error(fmt::format("cannot write {}", tmp.string()));
+      throw std::runtime_error(fmt::format("cannot write {}: {}", tmp.string(), std::strerror(error)));
     }
   }
   // rename() replaces the target in one step on POSIX: readers see the old or the new file.
@@ -197,7 +200,8 @@ std::string summaryJsonText(const RunContext& context, const SolveResult* result
   j["version"] = kVersion;
   j["metrics"] = metricsJson(record);
   j["simulation"] = simulationJson(record);
-  return j.dump(2) + "\n";
+  // Replace, never throw: a file path in another encoding must not cost the summary.
+  return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 void writeSummaryJson(const fs::path& dir, const RunContext& context, const SolveResult& result,
@@ -551,9 +555,20 @@ RunRecord recordOfResult(const PlanningProblem& problem, const SolveResult& resu
 PlotReport writeSolveRunFolder(const std::filesystem::path& dir, const ProblemSpec& spec,
                                const PlanningProblem& problem, const SolveResult& result,
                                const RunRecord& record, bool plots) {
-  if (record.table.rows() > 0) writeTrajectoryCsv(dir, record);
-  writeHistoryCsv(dir, result);
-  writeSummaryJson(dir, makeRunContext("solve", spec, problem.variableNames()), result, record);
+  // Smallest and most important first, and on after a failure: a full disk that refuses the
+  // large trajectory.csv must not also cost the summary and the history.
+  std::vector<std::string> failures;
+  const auto attempt = [&](const auto& write) {
+    try {
+      write();
+    } catch (const std::runtime_error& e) {
+      failures.emplace_back(e.what());
+    }
+  };
+  attempt([&] { writeSummaryJson(dir, makeRunContext("solve", spec, problem.variableNames()), result, record); });
+  attempt([&] { writeHistoryCsv(dir, result); });
+  if (record.table.rows() > 0) attempt([&] { writeTrajectoryCsv(dir, record); });
+  if (!failures.empty()) throw std::runtime_error("run folder incomplete: " + joined(failures, "; "));
   return plots ? writePlots(dir, record, &result) : PlotReport{};
 }
 

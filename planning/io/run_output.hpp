@@ -83,8 +83,10 @@ RunRecord recordAt(const PlanningProblem& problem, const Eigen::VectorXd& x);
 /// returned no point of the problem's size.
 RunRecord recordOfResult(const PlanningProblem& problem, const SolveResult& result);
 
-/// A solve's run folder: trajectory.csv (when the record has samples), history.csv, summary.json
-/// and, with `plots`, the figures (their report returned; empty without).
+/// A solve's run folder: summary.json, history.csv, trajectory.csv (when the record has samples)
+/// and, with `plots`, the figures (their report returned; empty without). A file that cannot be
+/// written (disk full, folder removed) does not stop the others: std::runtime_error listing the
+/// failed files is thrown after all were tried.
 PlotReport writeSolveRunFolder(const std::filesystem::path& dir, const ProblemSpec& spec,
                                const PlanningProblem& problem, const SolveResult& result,
                                const RunRecord& record, bool plots);

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 #include <sstream>
+#include <unordered_set>
 
 #include "planning/io/problem_file.hpp"
 
@@ -215,14 +216,13 @@ std::vector<std::pair<std::string, At>> MapReader::freeMap(std::string_view key)
   const auto v = optional(key);
   if (!v) return out;
   if (!v->node.IsMap()) v->expected("a mapping");
+  std::unordered_set<std::string> seen;  // a hash set: a huge mapping must load in linear time
   for (const auto& kv : v->node) {
     At key_at(kv.first, v->path, v->src);
     if (!kv.first.IsScalar()) key_at.expected("a key name");
     const std::string name = kv.first.Scalar();
     key_at.path = joinPath(v->path, name);
-    for (const auto& seen : out) {
-      if (seen.first == name) key_at.fail("duplicate key \"" + name + "\"");
-    }
+    if (!seen.insert(name).second) key_at.fail("duplicate key \"" + name + "\"");
     out.emplace_back(name, At(kv.second, key_at.path, v->src));
   }
   return out;

@@ -1,5 +1,6 @@
 #include "planning/robots/environment.hpp"
 
+#include <stdexcept>
 #include <string>
 
 namespace flexplan {
@@ -23,6 +24,18 @@ Shape shapeOf(const ObstacleSpec& o) {
 }
 
 }  // namespace
+
+void requireClearOfObstacles(const EnvironmentSpec& environment, const Eigen::Vector3d& p, double radius,
+                             const std::string& key) {
+  for (std::size_t i = 0; i < environment.obstacles.size(); ++i) {
+    const double d = signedDistance(shapeOf(environment.obstacles[i]), p, radius).distance;
+    if (d < 0.0) {
+      throw std::invalid_argument(key + ": inside obstacle " + std::to_string(i + 1) + " (environment.obstacles[" +
+                                  std::to_string(i) + "]) by " + std::to_string(-d) + " m (robot radius " +
+                                  std::to_string(radius) + " m); no motion from or to here is feasible");
+    }
+  }
+}
 
 std::vector<Obstacle> clearanceObstacles(const EnvironmentSpec& environment) {
   std::vector<Obstacle> out;

@@ -226,6 +226,7 @@ class GeneticAlgorithm {
   Clock::time_point start_ = Clock::now();
   long evaluations_ = 0;
   long failures_ = 0;
+  std::string first_failure_;  // why the first failed evaluation failed, for the message
   Individual best_;
   std::vector<HistoryEntry> history_;
 };
@@ -256,7 +257,8 @@ void GeneticAlgorithm::evaluate(std::vector<Individual>& individuals) {
     const bool usable = evals[i].ok && !std::isnan(evals[i].objective);
     ind.objective = usable ? evals[i].objective : kInfinity;
     ind.violation = usable ? bounds_.violation(ind.x, evals[i]) : kInfinity;
-    if (!usable) ++failures_;
+    if (!usable && failures_++ == 0)
+      first_failure_ = evals[i].ok ? "the objective is NaN" : evals[i].error;
     // Strictly better only: among equals the earliest found stays best, at any thread count.
     if (best_.x.size() == 0 || better(ind, best_)) best_ = ind;
   }
@@ -377,7 +379,7 @@ SolveResult GeneticAlgorithm::run(SolveResult result) {
                    (targetReached() ? ", target objective reached" : "") +
                    (!go_on ? ", stopped by the progress callback" : "") +
                    (feasible(best_) ? "" : ", no feasible individual found") +
-                   (failures_ > 0 ? "; " + std::to_string(failures_) + " evaluation(s) failed" : "");
+                   (failures_ > 0 ? "; " + std::to_string(failures_) + " evaluation(s) failed, the first: " + first_failure_ : "");
   result.x = best_.x;
   result.objective = std::isfinite(best_.violation) ? best_.objective : std::nan("");  // NaN: all failed
   result.max_violation = best_.violation;

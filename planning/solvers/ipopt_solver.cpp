@@ -255,6 +255,7 @@ class Tnlp final : public Ipopt::TNLP {
   void setFeasibilityTolerance(double tol) { feasibility_tol_ = tol; }
   bool stoppedByUser() const { return stopped_by_user_; }
   long failedEvaluations() const { return failed_evaluations_; }
+  const std::string& firstFailure() const { return first_failure_; }
   long evaluations() const { return modelEvaluations(problem_, cache_.evaluations()); }
   long gradientEvaluations() const { return cache_.gradientEvaluations(); }
 
@@ -273,7 +274,7 @@ class Tnlp final : public Ipopt::TNLP {
   // The evaluation at x, or nullptr when the model failed there (Ipopt then cuts its step).
   const NlpEvaluation* at(const Number* x, bool gradients) {
     const NlpEvaluation& e = cache_.get(x, gradients);
-    if (!e.ok && cache_.lastWasMiss()) ++failed_evaluations_;
+    if (!e.ok && cache_.lastWasMiss() && failed_evaluations_++ == 0) first_failure_ = e.error;
     if (e.ok && cache_.lastWasMiss()) rememberIfBest(x, e);
     return e.ok ? &e : nullptr;
   }
@@ -307,6 +308,7 @@ class Tnlp final : public Ipopt::TNLP {
   std::exception_ptr error_;
   bool stopped_by_user_ = false;
   long failed_evaluations_ = 0;
+  std::string first_failure_;  // why the first failed evaluation failed, for the message
 };
 
 // ------------------------------------------------------------------------------------- result
@@ -347,7 +349,7 @@ std::string message(Ipopt::ApplicationReturnStatus status, SolveStatus ours, con
             std::to_string(tnlp.finalPoint().violation) + " > " + std::to_string(tol);
   }
   if (tnlp.failedEvaluations() > 0) {
-    text += "; " + std::to_string(tnlp.failedEvaluations()) + " evaluation(s) failed";
+    text += "; " + std::to_string(tnlp.failedEvaluations()) + " evaluation(s) failed, the first: " + tnlp.firstFailure();
   }
   return text;
 }

@@ -268,6 +268,7 @@ struct Run {
   bool finished = false;    // NLopt returned; evaluations now are ours
   bool broke_down = false;  // NLopt asked for a non-finite x
   long failed = 0;
+  std::string first_failure;  // why the first failed evaluation failed, for the message
   std::optional<Eigen::VectorXd> best_x;  // best feasible point seen
   double best_f = HUGE_VAL, best_violation = 0.0;
 
@@ -286,7 +287,7 @@ struct Run {
 
   void record(const NlpEvaluation& e) {
     const double violation = bounds.violation(cache.cachedX(), e);
-    if (!e.ok) ++failed;
+    if (!e.ok && failed++ == 0) first_failure = e.error;
     if (e.ok && violation <= tol && (!best_x || e.objective < best_f)) {
       best_x = cache.cachedX(), best_f = e.objective, best_violation = violation;
     }
@@ -473,7 +474,7 @@ std::string describe(nlopt_result r, nlopt_opt opt, const Run& run, const Outcom
   if (run.stopped_by_user) text += " (stopped by the progress callback)";
   if (run.broke_down) text += " (stopped: the algorithm produced a non-finite x)";
   if (out.replaced_infeasible) text += "; its final point was infeasible, returning the best feasible point seen";
-  if (run.failed > 0) text += "; " + std::to_string(run.failed) + " evaluation(s) failed";
+  if (run.failed > 0) text += "; " + std::to_string(run.failed) + " evaluation(s) failed, the first: " + run.first_failure;
   return text;
 }
 

@@ -1,8 +1,10 @@
 #include "planning/robots/differential_drive/differential_drive_kind.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "planning/io/schema.hpp"
+#include "planning/robots/environment.hpp"
 #include "planning/robots/differential_drive/diff_drive_problem.hpp"
 #include "planning/trajectory/pose.hpp"
 
@@ -62,6 +64,11 @@ void validateDiffDriveProblem(const ProblemSpec& spec) {
                                   "; a mobile robot in the plane avoids circles (cylinders) only");
     }
   }
+  const DiffDriveParams& p = robotSpecAs<DiffDriveRobotSpec>(spec, "differential_drive").params;
+  const double radius = spec.environment.robot_radius.value_or(std::max(p.body_radius, p.wheel_separation / 2));
+  const auto centre = [](const Pose6& pose) { return Eigen::Vector3d(pose[0], pose[1], 0.0); };
+  requireClearOfObstacles(spec.environment, centre(spec.start_pose), radius, "start.pose");
+  if (spec.goal.kind == GoalSpec::Kind::Pose) requireClearOfObstacles(spec.environment, centre(spec.goal.pose), radius, "goal.pose");
 }
 
 const DiffDriveParams& params(const ProblemSpec& spec) {

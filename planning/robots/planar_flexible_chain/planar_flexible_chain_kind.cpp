@@ -99,6 +99,17 @@ void validateArmProblem(const ProblemSpec& spec) {
   if (spec.goal.kind == GoalSpec::Kind::Cartesian && spec.goal.position.z() != 0.0) {
     throw std::invalid_argument("goal.position: the arm moves in the x-y plane; expected [x, y] (z = 0)");
   }
+  if (spec.goal.kind == GoalSpec::Kind::Cartesian) {
+    double reach = 0.0;
+    for (const auto& link : robotSpecAs<FlexibleChainRobotSpec>(spec, "planar_flexible_chain").params.links)
+      reach += link.length;
+    const double distance = spec.goal.position.head<2>().norm();
+    if (distance > reach) {
+      throw std::invalid_argument("goal.position: out of reach: " + std::to_string(distance) +
+                                  " m from the base, the arm reaches at most " + std::to_string(reach) +
+                                  " m (the sum of its link lengths)");
+    }
+  }
 }
 
 std::vector<std::string> armColumns(const ProblemSpec& spec) {

@@ -22,6 +22,7 @@ namespace flexplan {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 const std::string kSeedFile = std::string(FLEXPLAN_TEST_PROBLEMS) + "/yue2002-frm3.yaml";
 
@@ -648,6 +649,73 @@ TEST(ProblemFile, SearchDirsAreEnvThenWorkingDirThenBuiltIn) {
   EXPECT_EQ(with_env,
             (std::vector<std::string>{"/a", "/b/c", "problems", "/src/problems", "/share/problems"}));
   EXPECT_EQ(without_env, (std::vector<std::string>{"problems", "/src/problems"}));
+}
+
+
+// ---------------------------------------------------------------------------------------------
+// Refused up front: input that used to pass and fail (or hang) later.
+
+TEST(ProblemFile, InvalidUtf8IsRefusedAtItsLineAndColumn) {
+  const auto e = loadError(minimalWith(1, "name: caf\xe9"));
+  EXPECT_EQ(e.line, 1);
+  EXPECT_EQ(e.column, 10);
+  EXPECT_THAT(e.detail, HasSubstr("expected UTF-8 text, got the byte 0xe9"));
+  const auto overlong = loadError(minimalWith(18, "  q: [0.1, 0.2] # \xc0\xaf"));
+  EXPECT_EQ(overlong.line, 18);
+  const auto set = loadError(minimal(), {"name=caf\xe9"});
+  EXPECT_EQ(set.file, "--set");
+  EXPECT_NO_THROW(loadProblemText(minimalWith(1, "name: café-π"), "t.yaml"));
+}
+
+TEST(ProblemFile, ASecondDocumentIsRefused) {
+  const auto e = loadError(minimal() + "---\nname: other\n");
+  EXPECT_EQ(e.line, 20);
+  EXPECT_THAT(e.detail, HasSubstr("expected one YAML document, got a second one"));
+  EXPECT_NO_THROW(loadProblemText(minimal() + "...\n", "t.yaml"));  // an explicit end is fine
+}
+
+TEST(ProblemFile, NameWithPathPartsIsRefused) {
+  for (const char* name : {"../../x", "/abs/x", "a\\\\b", "..", "."}) {
+    const auto e = loadError(minimalWith(1, std::string("name: '") + name + "'"));
+    EXPECT_EQ(e.key_path, "name") << name;
+    EXPECT_THAT(e.detail, HasSubstr("expected a plain name")) << name;
+  }
+}
+
+TEST(ProblemFile, HugeFreeMappingLoadsInLinearTime) {
+  // 200 000 keys compared pairwise are 2e10 string comparisons (minutes); hashed, a fraction of a
+  // second. The duplicate at the end must still be found.
+  std::string guess = "initial_guess: {";
+  for (int i = 0; i < 200000; ++i) guess += "k" + std::to_string(i) + ": 1, ";
+  const auto e = loadError(minimalPlus(guess + "k7: 2}\n"));
+  EXPECT_EQ(e.key_path, "initial_guess.k7");
+  EXPECT_THAT(e.detail, HasSubstr("duplicate key"));
+}
+
+TEST(ProblemFile, SampleBudgetIsCheckedAtTheKeyThatExceedsIt) {
+  const auto durations = loadError(minimalPlus("trajectory: {segment_durations: [1e9]}\n"));
+  EXPECT_EQ(durations.key_path, "trajectory.segment_durations");
+  EXPECT_THAT(durations.detail, HasSubstr("samples; at most"));
+  const auto settle = loadError(minimalPlus("objective: {settle_time: 1e12}\n"));
+  EXPECT_EQ(settle.key_path, "objective.settle_time");
+  const auto dt = loadError(minimal(), {"simulation.output_dt=1e-9"});
+  EXPECT_EQ(dt.file, "--set");
+  EXPECT_THAT(dt.detail, HasSubstr("samples; at most"));
+}
+
+TEST(ProblemFile, OptimizerOptionsTheBackEndRejectsAreReportedAtTheirKey) {
+  const auto option = loadError(minimalPlus("optimizer:\n  name: ga\n  options: {max_iter: 3}\n"));
+  EXPECT_EQ(option.key_path, "optimizer.options.max_iter");
+  EXPECT_EQ(option.line, 21);
+  const auto algorithm = loadError(minimalPlus("optimizer: {name: 'nlopt:NO_SUCH'}\n"));
+  EXPECT_EQ(algorithm.key_path, "optimizer.name");
+  EXPECT_EQ(algorithm.line, 19);
+}
+
+TEST(ProblemFile, DeepNestingIsAnErrorWithAPosition) {
+  const auto e = loadError(minimalPlus("initial_guess: " + std::string(5000, '[') + std::string(5000, ']') + "\n"));
+  EXPECT_GT(e.line, 0);
+  EXPECT_THAT(e.detail, Not(HasSubstr("bad file")));
 }
 
 }  // namespace

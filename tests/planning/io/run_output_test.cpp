@@ -208,6 +208,14 @@ TEST_F(RunOutputTest, WriteIntoAFileThrowsAndLeavesNoTmp) {
   EXPECT_FALSE(anyTmpLeft());
 }
 
+TEST_F(RunOutputTest, SummaryOfAFileNamedInAnotherEncodingIsStillWritten) {
+  RunContext c = sampleContext();
+  c.problem_source = "problems/caf\xe9.yaml";  // a Latin-1 file name: not UTF-8
+  writeSummaryJson(dir_, c, sampleResult(), sampleRecord());
+  const std::string text = read("summary.json");
+  EXPECT_NE(text.find("problems/caf\xef\xbf\xbd.yaml"), std::string::npos);  // U+FFFD in its place
+}
+
 using testing::ScopedEnv;
 
 bool haveGnuplot() { return std::system("command -v gnuplot > /dev/null 2>&1") == 0; }

@@ -232,6 +232,7 @@ TEST(Ga, FailedEvaluationsCountAsInfinitelyViolated) {
   const SolveResult none = solveWithGa(everywhere, ga({{"population", 10L}, {"generations", 5L}}));
   EXPECT_EQ(none.status, SolveStatus::EvaluationFailed) << none.message;
   EXPECT_TRUE(std::isnan(none.objective));
+  EXPECT_NE(none.message.find("evaluation(s) failed, the first: x0 too small"), std::string::npos) << none.message;
 }
 
 TEST(Ga, ExceptionFromEvaluatePropagates) {

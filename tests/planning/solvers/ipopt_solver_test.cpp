@@ -120,6 +120,7 @@ TEST(Ipopt, FailingEverywhereIsReported) {
   EXPECT_FALSE(isSuccess(r.status));
   EXPECT_EQ(r.status, SolveStatus::EvaluationFailed) << r.message;
   EXPECT_TRUE(std::isnan(r.objective));  // not Ipopt's stale value
+  EXPECT_NE(r.message.find("evaluation(s) failed, the first: x0 too large"), std::string::npos) << r.message;
 }
 
 TEST(Ipopt, ExceptionFromEvaluatePropagatesAfterIpoptReturns) {

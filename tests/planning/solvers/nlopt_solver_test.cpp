@@ -194,6 +194,7 @@ TEST(Nlopt, FailedEvaluationsDoNotCrash) {
   for (const char* algorithm : {"LD_SLSQP", "LN_COBYLA", "GN_ISRES"}) {
     const SolveResult r = solveWithNlopt(everywhere, nlopt(algorithm, {{"maxeval", 200L}}));
     EXPECT_EQ(r.status, SolveStatus::EvaluationFailed) << algorithm << ": " << r.message;
+    EXPECT_NE(r.message.find("the first: x0 too large"), std::string::npos) << algorithm << ": " << r.message;
     EXPECT_TRUE(r.x.allFinite()) << algorithm;  // SLSQP turns +inf values into NaN steps
   }
 }

@@ -1,0 +1,1 @@
+{name: x, robot: {type: serial_chain}, start: {q: [0,0,0,0,0,0]}}

@@ -1,0 +1,42 @@
+// Command-line value checks (apps/cli_checks.hpp): short "expected ..., got ..." messages, exit 2,
+// and blank names refused instead of taken as "not given".
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "support/flexplan_command.hpp"
+
+namespace {
+
+using flexplan::test::CommandRun;
+using flexplan::test::FlexplanCommand;
+
+TEST_F(FlexplanCommand, NegativeSeedIsRefusedInsteadOfWrapping) {
+  for (const std::string args : {"solve yue2002-frm3 --quiet --seed -1",
+                                 "check yue2002-frm3 --gradients --random 1 --seed -1",
+                                 "compare yue2002-frm3 --optimizers ga --quiet --seed -1"}) {
+    const CommandRun r = run(args);
+    EXPECT_EQ(r.code, 2) << args;
+    EXPECT_NE(r.err.find("expected a number >= 0, got \"-1\""), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("18446744073709551615"), std::string::npos) << r.err;
+  }
+}
+
+TEST_F(FlexplanCommand, RangeErrorsAreShort) {
+  const CommandRun r = run("simulate yue2002-frm3 --dt -1");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("expected a number > 0, got \"-1\""), std::string::npos) << r.err;
+  EXPECT_LT(r.err.size(), 200u) << r.err;  // CLI11's own check printed the largest double in full
+}
+
+TEST_F(FlexplanCommand, BlankOptimizerIsBadInput) {
+  for (const std::string name : {"''", "' '"}) {
+    const CommandRun r = run("solve yue2002-frm3 --quiet --optimizer " + name);
+    EXPECT_EQ(r.code, 2) << name << ": " << r.out;
+    EXPECT_NE(r.err.find("expected a name"), std::string::npos) << r.err;
+    const CommandRun c = run("compare yue2002-frm3 --quiet --optimizers ga," + name);
+    EXPECT_EQ(c.code, 2) << name << ": " << c.out;
+  }
+}
+
+}  // namespace

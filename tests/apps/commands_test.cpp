@@ -1,0 +1,129 @@
+// The verbs (apps/commands.hpp) refusing bad input up front and reporting failures where they
+// belong: run through the command as a subprocess.
+#include <gtest/gtest.h>
+#include <sys/resource.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <string>
+
+#include "support/flexplan_command.hpp"
+
+namespace {
+
+using flexplan::test::CommandRun;
+using flexplan::test::FlexplanCommand;
+using flexplan::test::readFile;
+namespace fs = std::filesystem;
+
+const std::string kSmall =
+    " --set 'robot.links[0].elements=1' --set 'robot.links[1].elements=1' --set "
+    "'robot.links[2].elements=1'";
+
+TEST_F(FlexplanCommand, SimulateXOutsideTheBoundsIsBadInput) {
+  const CommandRun r = run("simulate yue2002-frm3 --x 100,0,0,0,0,0,0" + kSmall);
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.err.find("--x: via1.q1 (entry 1) expected within ["), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("got 100"), std::string::npos) << r.err;
+}
+
+TEST_F(FlexplanCommand, SimulateDtLongerThanATenthOfTheMotionIsBadInput) {
+  const CommandRun r = run("simulate yue2002-frm3 --to 0.1,0.2,0.3 --duration 1 --dt 0.6" + kSmall);
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.err.find("--dt: expected at most"), std::string::npos) << r.err;
+}
+
+TEST_F(FlexplanCommand, NonFiniteCommandLineNumbersAreBadInputAtTheirOption) {
+  CommandRun r = run("modes yue2002-frm3 --at nan,0,0");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("--at: entry 1: expected a finite number, got nan"), std::string::npos)
+      << r.err;
+  r = run("simulate yue2002-frm3 --to 0,nan,0 --duration 1");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("--to: entry 2: expected a finite number"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("--set"), std::string::npos)
+      << r.err;  // not blamed on a synthesized override
+}
+
+TEST_F(FlexplanCommand, FailedSimulationSaysWhyOnStderrAndQuietKeepsStdoutEmpty) {
+  const CommandRun r =
+      run("simulate yue2002-frm3 -q --out sim --set simulation.max_steps=3" + kSmall);
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_EQ(r.out, "");
+  EXPECT_NE(r.err.find("simulation failed:"), std::string::npos) << r.err;
+  const auto summary = nlohmann::json::parse(readFile(dir_ / "sim" / "summary.json"));
+  EXPECT_EQ(summary["status"], "failed");
+}
+
+TEST_F(FlexplanCommand, SolveWhoseEvaluationsAllFailGivesTheReason) {
+  const CommandRun r =
+      run("solve yue2002-frm3 --optimizer ga --quiet --out run --set simulation.max_steps=3"
+          " --set optimizer.options.population=4 --set optimizer.options.generations=1"
+          " --set optimizer.options.threads=1" +
+          kSmall);
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.out.find("EvaluationFailed"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("the first:"), std::string::npos) << r.out;
+  const auto summary = nlohmann::json::parse(readFile(dir_ / "run" / "summary.json"));
+  EXPECT_NE(summary.dump().find("the first:"), std::string::npos) << summary.dump(2);
+}
+
+TEST_F(FlexplanCommand, CheckGroupsGridConstraintsByQuantityAndIndex) {
+  const CommandRun r = run("check yue2002-frm3");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string line = r.out.substr(r.out.find("constraints:"));
+  EXPECT_TRUE(std::regex_search(line, std::regex(R"(tau1\.\.3 @ \d+ grid times)")))
+      << line.substr(0, 400);
+  EXPECT_LT(line.find('\n'), 400u) << line.substr(0, 400);
+}
+
+TEST_F(FlexplanCommand, ADirectoryIsNotAProblemFile) {
+  fs::create_directories(dir_ / "folder");
+  const CommandRun r = run("check folder");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("is a directory"), std::string::npos) << r.err;
+}
+
+/// Runs with a file-size limit, inherited by the command, that acts as a full disk: small files
+/// get through, a large trajectory.csv does not.
+class FullDisk : public FlexplanCommand {
+ protected:
+  CommandRun runLimited(const std::string& args) const {
+    rlimit saved{};
+    if (::getrlimit(RLIMIT_FSIZE, &saved) != 0) return {};
+    rlimit limited = saved;
+    limited.rlim_cur = 48 * 1024;
+    ::setrlimit(RLIMIT_FSIZE, &limited);
+    const CommandRun r = run(args);
+    ::setrlimit(RLIMIT_FSIZE, &saved);
+    return r;
+  }
+};
+
+TEST_F(FullDisk, SimulateKeepsTheSummaryAndSaysWhatIsMissing) {
+  const CommandRun r =
+      runLimited("simulate yue2002-frm3 -q --out sim --set simulation.output_dt=0.0005" + kSmall);
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("trajectory.csv"), std::string::npos) << r.err;
+  const auto summary = nlohmann::json::parse(readFile(dir_ / "sim" / "summary.json"));
+  EXPECT_EQ(summary["status"], "simulated");
+  EXPECT_FALSE(fs::exists(dir_ / "sim" / "trajectory.csv"));
+}
+
+TEST_F(FullDisk, SolveReportsItsResultAndKeepsSummaryAndHistory) {
+  const CommandRun r = runLimited(
+      "solve yue2002-frm3 --optimizer ga --quiet --out run --set simulation.output_dt=0.0005"
+      " --set optimizer.options.population=4 --set optimizer.options.generations=1"
+      " --set optimizer.options.threads=1" +
+      kSmall);
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.out.find("objective"), std::string::npos) << r.out;  // the result is on stdout anyway
+  EXPECT_NE(r.err.find("run folder incomplete"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("trajectory.csv"), std::string::npos) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(readFile(dir_ / "run" / "summary.json"))["optimizer"], "ga");
+  EXPECT_TRUE(fs::exists(dir_ / "run" / "history.csv"));
+}
+
+}  // namespace

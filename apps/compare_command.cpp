@@ -1,15 +1,15 @@
 #include "compare_command.hpp"
 
+#include <fmt/format.h>
+
+#include <CLI/CLI.hpp>
 #include <filesystem>
 #include <stdexcept>
 
-#include <CLI/CLI.hpp>
-#include <fmt/format.h>
-
 #include "cli_checks.hpp"
-#include "planning/studies/compare.hpp"
-#include "planning/io/problem_file.hpp"
 #include "output_location.hpp"
+#include "planning/io/problem_file.hpp"
+#include "planning/studies/compare.hpp"
 #include "progress.hpp"
 #include "signals.hpp"
 
@@ -19,6 +19,11 @@ namespace {
 /// The command line as library options; malformed --budget / --option values are bad input.
 CompareOptions compareOptions(const CompareCommandOptions& o) {
   CompareOptions c;
+  for (const std::string& name : o.optimizers) {
+    // CLI11 runs no check on an empty value ("ga," or ''): refused here, not dropped.
+    if (name.find_first_not_of(" \t") == std::string::npos)
+      throw UsageError("--optimizers: expected a name in every entry, got \"" + name + "\"");
+  }
   c.optimizers = o.optimizers;
   c.runs = o.runs;
   c.tolerance = o.tolerance;
@@ -113,7 +118,8 @@ int runCompare(const CompareCommandOptions& options) {
   const CompareOptions compare = compareOptions(options);
   // Created and locked before the runs: their results must have somewhere to go.
   const OutputFolder folder = prepareOutputFolder(
-      options.out.empty() ? std::filesystem::path("results") / spec.name / "compare" : std::filesystem::path(options.out),
+      options.out.empty() ? std::filesystem::path("results") / spec.name / "compare"
+                          : std::filesystem::path(options.out),
       options.out.empty() ? "output folder (from the problem's name)" : "--out");
 
   CompareReport report;

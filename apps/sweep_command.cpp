@@ -19,14 +19,15 @@ namespace flexplan::cli {
 namespace {
 
 // ---------------------------------------------------------------------------------------------
-// Ctrl-C: no new case starts, running solves stop at their next iteration and are not
-// recorded; a second Ctrl-C kills the process (a case stuck in one long simulation).
+// Ctrl-C or SIGTERM: no new case starts, running solves stop at their next iteration and are not
+// recorded; a second signal kills the process (a case stuck in one long simulation).
 
 std::atomic<bool> g_sweep_interrupted{false};
 
 extern "C" void onSweepInterrupt(int) {
   g_sweep_interrupted.store(true);
   std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
   constexpr char kMessage[] =
       "\nflexplan: interrupted: no new case starts; running cases stop and are not recorded "
       "(Ctrl-C again to kill)\n";
@@ -38,13 +39,18 @@ class InterruptScope {
   InterruptScope() {
     g_sweep_interrupted.store(false);
     previous_ = std::signal(SIGINT, onSweepInterrupt);
+    previous_term_ = std::signal(SIGTERM, onSweepInterrupt);
   }
-  ~InterruptScope() { std::signal(SIGINT, previous_ == SIG_ERR ? SIG_DFL : previous_); }
+  ~InterruptScope() {
+    std::signal(SIGINT, previous_ == SIG_ERR ? SIG_DFL : previous_);
+    std::signal(SIGTERM, previous_term_ == SIG_ERR ? SIG_DFL : previous_term_);
+  }
   InterruptScope(const InterruptScope&) = delete;
   InterruptScope& operator=(const InterruptScope&) = delete;
 
  private:
   void (*previous_)(int) = SIG_DFL;
+  void (*previous_term_)(int) = SIG_DFL;
 };
 
 // ---------------------------------------------------------------------------------------------

@@ -1,5 +1,6 @@
 #include "planning/io/problem_file.hpp"
 
+#include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -409,29 +410,31 @@ void validateWithKind(const At& root, const RobotKind& kind, const ProblemSpec& 
   }
 }
 
-/// True if `word` occurs in `text` as a whole identifier (not inside a longer name).
-bool mentions(const std::string& text, const std::string& word) {
+/// Where `word` first occurs in `text` as a whole identifier (not inside a longer name); npos if not.
+std::size_t mention(const std::string& text, const std::string& word) {
   const auto identifier = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; };
   for (std::size_t at = text.find(word); at != std::string::npos; at = text.find(word, at + 1)) {
     const bool starts = at == 0 || !identifier(text[at - 1]);
     const bool ends = at + word.size() == text.size() || !identifier(text[at + word.size()]);
-    if (starts && ends) return true;
+    if (starts && ends) return at;
   }
-  return false;
+  return std::string::npos;
 }
 
 /// The back-end's own check of its name and options (an unknown NLopt algorithm, an option Ipopt
-/// or the GA rejects), reported at the option it names, else at optimizer.name.
+/// or the GA rejects), reported at the option it names first (later ones may be a list of the
+/// valid options), else at optimizer.name.
 void validateOptimizer(const At& root, const SolverSpec& optimizer) {
   try {
     optimizer.validate();
   } catch (const std::invalid_argument& e) {
     std::string key = "optimizer.name";
-    std::size_t longest = 0;
+    std::size_t earliest = std::string::npos;
     for (const auto& [name, value] : optimizer.options) {
-      if (name.size() > longest && mentions(e.what(), name)) key = "optimizer.options." + name, longest = name.size();
+      if (const std::size_t at = mention(e.what(), name); at < earliest) key = "optimizer.options." + name, earliest = at;
     }
-    if (longest == 0 && mentions(e.what(), "max_violation")) key = "optimizer.max_violation";
+    if (earliest == std::string::npos && mention(e.what(), "max_violation") != std::string::npos)
+      key = "optimizer.max_violation";
     for (const std::string& path : {key, std::string("optimizer")}) {
       if (auto at = nodeAt(root, path)) at->fail(e.what());
     }
@@ -553,6 +556,10 @@ YAML::Node parseDocument(const std::string& yaml, const Source& src) {
   std::vector<YAML::Node> documents;
   try {
     documents = YAML::LoadAll(yaml);
+  } catch (const YAML::DeepRecursion& e) {
+    // yaml-cpp's own message here is "bad file"; say what is wrong.
+    failAt(src, e.mark, "", "invalid YAML: nested deeper than yaml-cpp's limit of " + std::to_string(e.depth()) +
+                                " levels (a problem file needs fewer than 10)");
   } catch (const YAML::Exception& e) {
     failAt(src, e.mark, "", "invalid YAML: " + e.msg);
   }

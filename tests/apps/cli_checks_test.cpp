@@ -12,9 +12,9 @@ using flexplan::test::CommandRun;
 using flexplan::test::FlexplanCommand;
 
 TEST_F(FlexplanCommand, NegativeSeedIsRefusedInsteadOfWrapping) {
-  for (const std::string args : {"solve yue2002-frm3 --quiet --seed -1",
-                                 "check yue2002-frm3 --gradients --random 1 --seed -1",
-                                 "compare yue2002-frm3 --optimizers ga --quiet --seed -1"}) {
+  for (const char* args : {"solve yue2002-frm3 --quiet --seed -1",
+                           "check yue2002-frm3 --gradients --random 1 --seed -1",
+                           "compare yue2002-frm3 --optimizers ga --quiet --seed -1"}) {
     const CommandRun r = run(args);
     EXPECT_EQ(r.code, 2) << args;
     EXPECT_NE(r.err.find("expected a number >= 0, got \"-1\""), std::string::npos) << r.err;
@@ -30,12 +30,15 @@ TEST_F(FlexplanCommand, RangeErrorsAreShort) {
 }
 
 TEST_F(FlexplanCommand, BlankOptimizerIsBadInput) {
-  for (const std::string name : {"''", "' '"}) {
+  for (const std::string& name : {std::string("''"), std::string("' '")}) {
     const CommandRun r = run("solve yue2002-frm3 --quiet --optimizer " + name);
     EXPECT_EQ(r.code, 2) << name << ": " << r.out;
     EXPECT_NE(r.err.find("expected a name"), std::string::npos) << r.err;
-    const CommandRun c = run("compare yue2002-frm3 --quiet --optimizers ga," + name);
-    EXPECT_EQ(c.code, 2) << name << ": " << c.out;
+  }
+  for (const std::string& list : {std::string("'ga,'"), std::string("'ga, '")}) {
+    const CommandRun c = run("compare yue2002-frm3 --quiet --optimizers " + list);
+    EXPECT_EQ(c.code, 2) << list << ": " << c.out;
+    EXPECT_NE(c.err.find("expected a name"), std::string::npos) << c.err;
   }
 }
 

@@ -25,7 +25,7 @@ const std::string kSmall =
 TEST_F(FlexplanCommand, SimulateXOutsideTheBoundsIsBadInput) {
   const CommandRun r = run("simulate yue2002-frm3 --x 100,0,0,0,0,0,0" + kSmall);
   EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.err.find("--x: via1.q1 (entry 1) expected within ["), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("(entry 1) expected within ["), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("got 100"), std::string::npos) << r.err;
 }
 

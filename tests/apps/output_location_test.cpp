@@ -37,8 +37,8 @@ TEST_F(FlexplanCommand, SolveOutIntoAnExistingFileIsRefusedBeforeSolving) {
 
 TEST_F(FlexplanCommand, OutBelowAFileNamesTheFileInTheWay) {
   std::ofstream(dir_ / "taken") << "x";
-  for (const std::string verb : {kSlowSolve, std::string("simulate yue2002-frm3"),
-                                 std::string("compare yue2002-frm3 --optimizers ga --quiet")}) {
+  for (const std::string& verb : {kSlowSolve, std::string("simulate yue2002-frm3"),
+                                  std::string("compare yue2002-frm3 --optimizers ga --quiet")}) {
     const CommandRun r = run(verb + " --out taken/run");
     EXPECT_EQ(r.code, 2) << verb << ": " << r.err;
     EXPECT_NE(r.err.find("cannot create the folder: taken is a file"), std::string::npos) << r.err;

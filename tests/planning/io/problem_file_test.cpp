@@ -715,7 +715,7 @@ TEST(ProblemFile, OptimizerOptionsTheBackEndRejectsAreReportedAtTheirKey) {
 TEST(ProblemFile, DeepNestingIsAnErrorWithAPosition) {
   const auto e = loadError(minimalPlus("initial_guess: " + std::string(5000, '[') + std::string(5000, ']') + "\n"));
   EXPECT_GT(e.line, 0);
-  EXPECT_THAT(e.detail, Not(HasSubstr("bad file")));
+  EXPECT_THAT(e.detail, HasSubstr("nested deeper than"));
 }
 
 }  // namespace

@@ -1,7 +1,5 @@
 #include "commands.hpp"
 
-#include <fmt/format.h>
-
 #include <algorithm>
 #include <cmath>
 #include <csignal>
@@ -11,15 +9,17 @@
 #include <iostream>
 #include <map>
 #include <memory>
+
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "dynamics/flexible_chain/flexible_chain.hpp"
-#include "output_location.hpp"
-#include "planning/io/problem_file.hpp"
-#include "planning/io/run_output.hpp"
 #include "planning/nlp/gradient_check.hpp"
 #include "planning/robots/planning_problem.hpp"
 #include "planning/robots/robot_kind.hpp"
+#include "planning/io/problem_file.hpp"
+#include "planning/io/run_output.hpp"
+#include "output_location.hpp"
 #include "progress.hpp"
 #include "signals.hpp"
 
@@ -74,8 +74,7 @@ std::string num(double v) {
 /// "[a, b, c]": round-trip precision for overrides, %g for people.
 std::string listText(const std::vector<double>& values, bool exact = true) {
   std::string s;
-  for (double v : values)
-    s += (s.empty() ? "" : ", ") + (exact ? fmt::format("{:.17g}", v) : num(v));
+  for (double v : values) s += (s.empty() ? "" : ", ") + (exact ? fmt::format("{:.17g}", v) : num(v));
   return "[" + s + "]";
 }
 
@@ -144,8 +143,7 @@ std::string constraintList(const std::vector<std::string>& names) {
 void requireFinite(const std::string& option, const std::vector<double>& values) {
   for (std::size_t i = 0; i < values.size(); ++i) {
     if (!std::isfinite(values[i]))
-      throw UsageError(fmt::format("{}: entry {}: expected a finite number, got {}", option, i + 1,
-                                   num(values[i])));
+      throw UsageError(fmt::format("{}: entry {}: expected a finite number, got {}", option, i + 1, num(values[i])));
   }
 }
 
@@ -163,8 +161,7 @@ std::string problemDescription(const std::string& path) {
       if (text != std::string::npos) return line.substr(text);
       continue;
     }
-    if (name.empty() && line.rfind("name:", 0) == 0)
-      name = line.substr(line.find_first_not_of(" \t", 5));
+    if (name.empty() && line.rfind("name:", 0) == 0) name = line.substr(line.find_first_not_of(" \t", 5));
   }
   return name;
 }
@@ -195,9 +192,8 @@ void printMetrics(const RunRecord& record) {
 }
 
 void printSimulationStats(const RunRecord& record) {
-  fmt::print("simulation: {} samples, {} steps, {} rhs evaluations, {:.3g} s\n",
-             record.table.rows(), record.stats.steps, record.stats.rhs_evaluations,
-             record.stats.wall_time_s);
+  fmt::print("simulation: {} samples, {} steps, {} rhs evaluations, {:.3g} s\n", record.table.rows(),
+             record.stats.steps, record.stats.rhs_evaluations, record.stats.wall_time_s);
 }
 
 }  // namespace
@@ -210,10 +206,8 @@ int runList() {
   const std::vector<std::string> names = listProblems(dirs);
   std::size_t width = 0;
   for (const auto& n : names) width = std::max(width, n.size());
-  for (const auto& n : names)
-    fmt::print("{:<{}}  {}\n", n, width, problemDescription(findProblem(n, dirs)));
-  if (names.empty())
-    fmt::print(stderr, "flexplan: no problem files found (searched the problems path)\n");
+  for (const auto& n : names) fmt::print("{:<{}}  {}\n", n, width, problemDescription(findProblem(n, dirs)));
+  if (names.empty()) fmt::print(stderr, "flexplan: no problem files found (searched the problems path)\n");
   return kExitOk;
 }
 
@@ -226,8 +220,7 @@ int runCheck(const CheckOptions& check) {
   const ProblemOptions& options = check.problem;
   const ProblemSpec spec = loadSpec(options.problem, options.sets);
   const auto problem = buildProblem(spec);
-  fmt::print("# {} from {}, hash {}\n{}", spec.name, spec.source, problemHash(spec),
-             spec.resolved_yaml);
+  fmt::print("# {} from {}, hash {}\n{}", spec.name, spec.source, problemHash(spec), spec.resolved_yaml);
   if (!spec.resolved_yaml.empty() && spec.resolved_yaml.back() != '\n') fmt::print("\n");
 
   const auto& vars = problem->variables();
@@ -235,20 +228,16 @@ int runCheck(const CheckOptions& check) {
   std::size_t width = 4;
   for (const auto& v : vars) width = std::max(width, v.name.size());
   fmt::print("\ndecision variables: {}\n", vars.size());
-  fmt::print("  {:<{}}  {:<6} {:>12} {:>12} {:>12}\n", "name", width, "unit", "lower", "upper",
-             "start");
+  fmt::print("  {:<{}}  {:<6} {:>12} {:>12} {:>12}\n", "name", width, "unit", "lower", "upper", "start");
   for (std::size_t i = 0; i < vars.size(); ++i)
-    fmt::print("  {:<{}}  {:<6} {:>12} {:>12} {:>12}\n", vars[i].name, width, vars[i].unit,
-               num(vars[i].lower), num(vars[i].upper), num(start[static_cast<Eigen::Index>(i)]));
+    fmt::print("  {:<{}}  {:<6} {:>12} {:>12} {:>12}\n", vars[i].name, width, vars[i].unit, num(vars[i].lower),
+               num(vars[i].upper), num(start[static_cast<Eigen::Index>(i)]));
   const std::string list = constraintList(problem->constraintNames());
-  fmt::print("constraints: {}{}\n", problem->numConstraints(),
-             list.empty() ? "" : " (" + list + ")");
+  fmt::print("constraints: {}{}\n", problem->numConstraints(), list.empty() ? "" : " (" + list + ")");
   fmt::print("optimizer: {}\n", spec.optimizer.name);
-  fmt::print(
-      "gradients: {}\n",
-      problem->providesGradients()
-          ? "exact (CVODES forward sensitivities)"
-          : "finite differences by the gradient solvers (simulation.gradient: finite_difference)");
+  fmt::print("gradients: {}\n", problem->providesGradients()
+                                     ? "exact (CVODES forward sensitivities)"
+                                     : "finite differences by the gradient solvers (simulation.gradient: finite_difference)");
   return kExitOk;
 }
 
@@ -258,15 +247,14 @@ int runModes(const ModesOptions& options) {
   if (!options.at.empty()) {
     requireFinite("--at", options.at);
     if (options.at.size() != static_cast<std::size_t>(q.size()))
-      throw UsageError(fmt::format("--at: expected {} joint angles (one per joint), got {}",
-                                   q.size(), options.at.size()));
+      throw UsageError(fmt::format("--at: expected {} joint angles (one per joint), got {}", q.size(),
+                                   options.at.size()));
     q = Eigen::Map<const Eigen::VectorXd>(options.at.data(), q.size());
   }
   const RobotKind& kind = robotKind(spec.robot_type);
   if (!kind.modes) {
-    throw UsageError(
-        fmt::format("modes: robot.type {} has no flexible modes (kinds with modes: {})", kind.name,
-                    robotKindsWith([](const RobotKind& k) { return bool(k.modes); })));
+    throw UsageError(fmt::format("modes: robot.type {} has no flexible modes (kinds with modes: {})", kind.name,
+                                 robotKindsWith([](const RobotKind& k) { return bool(k.modes); })));
   }
   std::vector<double> hz = kind.modes(spec, {q, options.joints == "free"});
   if (options.count > 0 && hz.size() > static_cast<std::size_t>(options.count))
@@ -281,8 +269,7 @@ int runModes(const ModesOptions& options) {
     fmt::print("{}\n", j.dump(2));
     return kExitOk;
   }
-  fmt::print("{}: natural frequencies at q = {} rad, joints {}\n", spec.name,
-             listText(toStd(q), false), options.joints);
+  fmt::print("{}: natural frequencies at q = {} rad, joints {}\n", spec.name, listText(toStd(q), false), options.joints);
   fmt::print("  mode  frequency [Hz]\n");
   for (std::size_t i = 0; i < hz.size(); ++i) fmt::print("  {:>4}  {:>14.6g}\n", i + 1, hz[i]);
   return kExitOk;
@@ -303,8 +290,7 @@ std::vector<std::string> simulateOverrides(const SimulateOptions& o) {
   if (!o.to.empty()) {
     requireFinite("--to", o.to);
     if (!o.duration) throw UsageError("--to needs --duration");
-    if (!(*o.duration > 0))
-      throw UsageError(fmt::format("--duration: expected a time > 0 s, got {}", *o.duration));
+    if (!(*o.duration > 0)) throw UsageError(fmt::format("--duration: expected a time > 0 s, got {}", *o.duration));
     const double T = *o.duration;
     sets.push_back("goal={q: " + listText(o.to) + "}");
     sets.push_back("trajectory.via_points=0");
@@ -326,15 +312,13 @@ Eigen::VectorXd simulatePoint(const PlanningProblem& problem, const std::vector<
     std::string list;
     for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
     throw UsageError(fmt::format("--x: expected {} values ({}), got {}", names.size(),
-                                 list.empty() ? "the problem has no decision variables" : list,
-                                 x.size()));
+                                 list.empty() ? "the problem has no decision variables" : list, x.size()));
   }
   const auto& vars = problem.variables();
   for (std::size_t i = 0; i < x.size(); ++i) {
     if (!(x[i] >= vars[i].lower && x[i] <= vars[i].upper)) {
-      throw UsageError(fmt::format("--x: {} (entry {}) expected within [{}, {}] {}, got {}",
-                                   vars[i].name, i + 1, num(vars[i].lower), num(vars[i].upper),
-                                   vars[i].unit, num(x[i])));
+      throw UsageError(fmt::format("--x: {} (entry {}) expected within [{}, {}] {}, got {}", vars[i].name, i + 1,
+                                   num(vars[i].lower), num(vars[i].upper), vars[i].unit, num(x[i])));
     }
   }
   return Eigen::Map<const Eigen::VectorXd>(x.data(), static_cast<Eigen::Index>(x.size()));
@@ -346,9 +330,8 @@ void requireSamplesInMotion(double dt, const RunRecord& record) {
   constexpr Eigen::Index kMinSamples = 10;
   if (record.table.rows() == 0 || record.table.rows() >= kMinSamples) return;
   const double simulated = record.table(record.table.rows() - 1, 0) - record.table(0, 0);
-  throw UsageError(
-      fmt::format("--dt: expected at most {} s (a tenth of the simulated {} s), got {} s",
-                  num(simulated / (kMinSamples - 1)), num(simulated), num(dt)));
+  throw UsageError(fmt::format("--dt: expected at most {} s (a tenth of the simulated {} s), got {} s",
+                               num(simulated / (kMinSamples - 1)), num(simulated), num(dt)));
 }
 
 }  // namespace
@@ -357,8 +340,7 @@ int runSimulate(const SimulateOptions& options) {
   const ProblemSpec spec = loadSpec(options.problem.problem, simulateOverrides(options));
   const auto problem = makePlanningProblem(spec);
   const Eigen::VectorXd x = simulatePoint(*problem, options.x);
-  const OutputFolder folder =
-      prepareOutputFolder(outDir(options.out, spec.name, "simulate"), outOption(options.out));
+  const OutputFolder folder = prepareOutputFolder(outDir(options.out, spec.name, "simulate"), outOption(options.out));
   const fs::path& dir = folder.path();
   const RunRecord record = recordAt(*problem, x);
   if (options.dt) requireSamplesInMotion(*options.dt, record);
@@ -370,8 +352,7 @@ int runSimulate(const SimulateOptions& options) {
   const PlotReport plots = writePlots(dir, record, nullptr);
   reportPlots(plots);  // warnings, on stderr
 
-  if (!record.ok)
-    fmt::print(stderr, "flexplan: {}: simulation failed: {}\n", spec.name, record.message);
+  if (!record.ok) fmt::print(stderr, "flexplan: {}: simulation failed: {}\n", spec.name, record.message);
   if (!options.quiet) {
     if (record.ok) fmt::print("{}: simulated\n", spec.name);
     printSimulationStats(record);
@@ -410,8 +391,7 @@ void printResult(const SolveResult& r, const PlanningProblem& problem) {
   fmt::print("{:<16} {}\n", "objective", num(r.objective));
   fmt::print("{:<16} {}\n", "max violation", num(r.max_violation));
   fmt::print("{:<16} {}\n", "iterations", r.iterations);
-  fmt::print("{:<16} {} ({} with gradients)\n", "evaluations", r.evaluations,
-             r.gradient_evaluations);
+  fmt::print("{:<16} {} ({} with gradients)\n", "evaluations", r.evaluations, r.gradient_evaluations);
   fmt::print("{:<16} {:.3f} s\n", "wall time", r.wall_time_s);
   const auto& vars = problem.variables();
   if (r.x.size() != static_cast<Eigen::Index>(vars.size())) return;
@@ -419,8 +399,7 @@ void printResult(const SolveResult& r, const PlanningProblem& problem) {
   for (const auto& v : vars) width = std::max(width, v.name.size());
   fmt::print("x:\n");
   for (std::size_t i = 0; i < vars.size(); ++i)
-    fmt::print("  {:<{}}  {:>14.8g} {}\n", vars[i].name, width, r.x[static_cast<Eigen::Index>(i)],
-               vars[i].unit);
+    fmt::print("  {:<{}}  {:>14.8g} {}\n", vars[i].name, width, r.x[static_cast<Eigen::Index>(i)], vars[i].unit);
 }
 
 }  // namespace
@@ -431,15 +410,13 @@ int runSolve(const SolveOptions& options) {
   const auto problem = buildProblem(spec);
   problem->startPoint();  // an unknown initial_guess name is bad input before any work is done
   // The run folder exists, is writable and is ours before an hour of optimization starts.
-  const OutputFolder folder = prepareOutputFolder(
-      outDir(options.out, spec.name, spec.optimizer.name), outOption(options.out));
+  const OutputFolder folder = prepareOutputFolder(outDir(options.out, spec.name, spec.optimizer.name), outOption(options.out));
   const fs::path& dir = folder.path();
 
   SolveResult result;
   {
     ProgressReporter progress(!options.quiet);
-    result =
-        solve(*problem, spec.optimizer, [&](const HistoryEntry& e) { return progress.update(e); });
+    result = solve(*problem, spec.optimizer, [&](const HistoryEntry& e) { return progress.update(e); });
     progress.finish();
   }
   if (result.status == SolveStatus::InvalidProblem) {
@@ -450,8 +427,7 @@ int runSolve(const SolveOptions& options) {
   const FinalWriteGuard writing;  // a repeated signal now must not cut the write short
   const RunRecord record = recordOfResult(*problem, result);
   printResult(result, *problem);  // on stdout first: kept even if the disk fails below
-  if (!record.ok)
-    fmt::print(stderr, "flexplan: simulation of the result failed: {}\n", record.message);
+  if (!record.ok) fmt::print(stderr, "flexplan: simulation of the result failed: {}\n", record.message);
   if (ProgressReporter::interrupted()) fmt::print("{:<16} {}\n", "note", interruptedNote());
   reportPlots(writeSolveRunFolder(dir, spec, *problem, result, record, true));
   fmt::print("{:<16} {}\n", "run folder", dir.string());
@@ -475,32 +451,25 @@ std::vector<std::string> tightIntegrator(const ProblemSpec& spec, std::string& n
   const double rtol = std::max(sim.rtol * kTightening, kTightestRtol);
   const double atol = std::max(sim.atol * kTightening, kTightestRtol * 1e-2);
   if (!(rtol < sim.rtol || atol < sim.atol)) return {};
-  note = fmt::format(
-      "# integrator tightened for an accurate finite-difference reference: rtol {} -> {}, atol {} "
-      "-> {}\n",
-      num(sim.rtol), num(rtol), num(sim.atol), num(atol));
-  return {
-      fmt::format("simulation.rtol={:.17g}", std::min(rtol, sim.rtol)),
-      fmt::format("simulation.atol={:.17g}", std::min(atol, sim.atol)),
-      fmt::format("simulation.max_steps={}", std::max<long>(sim.max_steps, 20 * sim.max_steps))};
+  note = fmt::format("# integrator tightened for an accurate finite-difference reference: rtol {} -> {}, atol {} -> {}\n",
+                     num(sim.rtol), num(rtol), num(sim.atol), num(atol));
+  return {fmt::format("simulation.rtol={:.17g}", std::min(rtol, sim.rtol)),
+          fmt::format("simulation.atol={:.17g}", std::min(atol, sim.atol)),
+          fmt::format("simulation.max_steps={}", std::max<long>(sim.max_steps, 20 * sim.max_steps))};
 }
 
 int runGradientCheck(const CheckOptions& options) {
   std::vector<std::string> sets = options.problem.sets;
   std::string note;
-  const std::vector<std::string> tight =
-      tightIntegrator(loadSpec(options.problem.problem, sets), note);
+  const std::vector<std::string> tight = tightIntegrator(loadSpec(options.problem.problem, sets), note);
   sets.insert(sets.end(), tight.begin(), tight.end());
   const ProblemSpec spec = loadSpec(options.problem.problem, sets);
   const auto problem = buildProblem(spec);
   if (!problem->providesGradients()) {
     throw UsageError(fmt::format(
-        "check --gradients: problem {} provides no gradients of its own (simulation.gradient = "
-        "{}), so there "
-        "is nothing to compare; where the robot type has them, try --set "
-        "simulation.gradient=sensitivity",
-        spec.name,
-        spec.simulation.gradient.empty() ? "the robot's default" : spec.simulation.gradient));
+        "check --gradients: problem {} provides no gradients of its own (simulation.gradient = {}), so there "
+        "is nothing to compare; where the robot type has them, try --set simulation.gradient=sensitivity",
+        spec.name, spec.simulation.gradient.empty() ? "the robot's default" : spec.simulation.gradient));
   }
   const std::vector<Eigen::VectorXd> points =
       options.random > 0 ? randomPointsInBounds(*problem, options.random, options.seed)

@@ -1,15 +1,15 @@
 #include "compare_command.hpp"
 
-#include <fmt/format.h>
-
-#include <CLI/CLI.hpp>
 #include <filesystem>
 #include <stdexcept>
 
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
 #include "cli_checks.hpp"
-#include "output_location.hpp"
-#include "planning/io/problem_file.hpp"
 #include "planning/studies/compare.hpp"
+#include "planning/io/problem_file.hpp"
+#include "output_location.hpp"
 #include "progress.hpp"
 #include "signals.hpp"
 
@@ -118,8 +118,7 @@ int runCompare(const CompareCommandOptions& options) {
   const CompareOptions compare = compareOptions(options);
   // Created and locked before the runs: their results must have somewhere to go.
   const OutputFolder folder = prepareOutputFolder(
-      options.out.empty() ? std::filesystem::path("results") / spec.name / "compare"
-                          : std::filesystem::path(options.out),
+      options.out.empty() ? std::filesystem::path("results") / spec.name / "compare" : std::filesystem::path(options.out),
       options.out.empty() ? "output folder (from the problem's name)" : "--out");
 
   CompareReport report;

@@ -693,7 +693,7 @@ TEST(ProblemFile, HugeFreeMappingLoadsInLinearTime) {
 }
 
 TEST(ProblemFile, SampleBudgetIsCheckedAtTheKeyThatExceedsIt) {
-  const auto durations = loadError(minimalPlus("trajectory: {segment_durations: [1e9]}\n"));
+  const auto durations = loadError(minimalPlus("trajectory: {segment_durations: [1e9, 1e9]}\n"));
   EXPECT_EQ(durations.key_path, "trajectory.segment_durations");
   EXPECT_THAT(durations.detail, HasSubstr("samples; at most"));
   const auto settle = loadError(minimalPlus("objective: {settle_time: 1e12}\n"));

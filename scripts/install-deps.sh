@@ -12,6 +12,7 @@ packages=(
   gnuplot-nox
   liborocos-kdl-dev
   libpagmo-dev libopenmpi-dev openmpi-bin
+  clang libclang-rt-14-dev
 )
 
 missing=()

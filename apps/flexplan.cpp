@@ -125,8 +125,6 @@ int main(int argc, char** argv) {
   CompareCommandOptions compare;
   auto* compare_cmd = addCompareCommand(app, compare);
 
-  AccuracyCommandOptions accuracy;
-  auto* accuracy_cmd = addAccuracyCommand(app, accuracy);
   BaselinesOptions baselines;
   auto* baselines_cmd = addBaselinesCommand(app, baselines);
 
@@ -153,7 +151,6 @@ int main(int argc, char** argv) {
     if (solve_cmd->parsed()) return runSolve(solve);
     if (sweep_cmd->parsed()) return runSweepCommand(sweep);
     if (compare_cmd->parsed()) return runCompare(compare);
-    if (accuracy_cmd->parsed()) return runAccuracyCommand(accuracy);
     if (baselines_cmd->parsed()) return runBaselines(baselines);
     if (animate_cmd->parsed()) return runAnimate(animate);
     return fail(kExitBadInput, "no command given");

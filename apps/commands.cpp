@@ -1,5 +1,7 @@
 #include "commands.hpp"
 
+#include "control_command.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -251,6 +253,7 @@ Eigen::VectorXd simulatePoint(const PlanningProblem& problem, const std::vector<
 }  // namespace
 
 int runSimulate(const SimulateOptions& options) {
+  if (!options.controller.empty()) return runControlledSimulate(options);
   const ProblemSpec spec = loadSpec(options.problem.problem, simulateOverrides(options));
   const auto problem = makePlanningProblem(spec);
   const Eigen::VectorXd x = simulatePoint(*problem, options.x);

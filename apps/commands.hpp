@@ -53,6 +53,7 @@ struct SimulateOptions {
   std::optional<double> duration;  ///< with `to`, s
   std::optional<double> dt;        ///< simulation.output_dt, s
   std::string out;                 ///< run folder; empty: results/<name>/simulate
+  std::string controller;          ///< non-empty: closed loop with the kind's controller
 };
 
 struct SolveOptions {

@@ -10,6 +10,7 @@
 
 #include "commands.hpp"
 #include "compare_command.hpp"
+#include "identify_command.hpp"
 #include "inspect_command.hpp"
 #include "planning/io/problem_file.hpp"
 #include "flexplan/version.hpp"
@@ -89,6 +90,8 @@ int main(int argc, char** argv) {
   duration_opt->needs(to_opt);
   sim_cmd->add_option("--dt", sim.dt, "output sampling, s (simulation.output_dt)")->check(CLI::PositiveNumber);
   sim_cmd->add_option("--out", sim.out, "run folder (default: results/<name>/simulate)");
+  sim_cmd->add_option("--controller", sim.controller, "closed loop with one of the robot kind's controllers (e.g. gough_stewart: joint_pd, cfc_rigid, cfc_friction); run folder results/<name>/simulate-<controller>")
+      ->excludes(x_opt)->excludes(to_opt);
 
   SolveOptions solve;
   auto* solve_cmd = app.add_subcommand("solve", "solve the planning problem and write a run folder");
@@ -108,6 +111,9 @@ int main(int argc, char** argv) {
   CompareCommandOptions compare;
   auto* compare_cmd = addCompareCommand(app, compare);
 
+  IdentifyOptions identify;
+  auto* identify_cmd = addIdentifyCommand(app, identify);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -125,6 +131,7 @@ int main(int argc, char** argv) {
     if (solve_cmd->parsed()) return runSolve(solve);
     if (sweep_cmd->parsed()) return runSweepCommand(sweep);
     if (compare_cmd->parsed()) return runCompare(compare);
+    if (identify_cmd->parsed()) return runIdentify(identify);
     return fail(kExitBadInput, "no command given");
   } catch (const flexplan::ProblemFileError& e) {
     return fail(kExitBadInput, e.what());  // already "file:line:col: key.path: message"

@@ -1,5 +1,10 @@
 # Google Benchmark programs: each prints ratios against a
 # baseline measured in the same run. Not tests: no thresholds, run by scripts/run-benchmarks.sh.
+# The hexapod's control and identification study (a plain program, run by
+# scripts/run-palida-control.sh; independent of Google Benchmark).
+add_executable(palida_control_study palida_control_study.cpp)
+target_link_libraries(palida_control_study PRIVATE flexplan::planning flexplan_warnings)
+
 find_package(benchmark CONFIG)
 if(NOT benchmark_FOUND)
   message(STATUS "Google Benchmark not found: the bench/ programs are not built")

@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include "planning/io/data_table.hpp"
 #include "planning/io/problem_spec.hpp"
 
 namespace flexplan {
@@ -51,6 +52,32 @@ struct DynamicsQuery {
 struct ModesQuery {
   Eigen::VectorXd q;          ///< n; empty = start.q
   bool free_joints = false;   ///< joints free instead of locked
+};
+
+/// flexplan identify: parameters from measured data along a trajectory.
+struct IdentifyQuery {
+  DataTable data;
+  std::vector<double> weights;  ///< per-actuator weights (kind-defined count); empty = all 1
+};
+
+/// What flexplan identify reports: per parameter its name, estimate, standard deviation and the
+/// problem file's nominal value; the weighted regressor's condition number and rank.
+struct IdentificationReport {
+  std::vector<std::string> names;
+  Eigen::VectorXd estimate, std_dev, nominal;
+  double condition_number = 0.0;  ///< +inf when a parameter is not excited
+  double residual_rms = 0.0;      ///< RMS of the force residual, in the data's force unit
+  long rows = 0;                  ///< stacked regressor rows
+  int rank = 0;
+};
+
+/// flexplan simulate --controller NAME: a closed-loop run of the kind's own controller.
+struct ControlledRun {
+  bool ok = true;
+  std::string message;               ///< why it failed, when !ok
+  std::vector<std::string> columns;  ///< trajectory.csv header (first "t")
+  Eigen::MatrixXd table;             ///< samples x columns.size()
+  InspectionReport summary;          ///< e.g. rms_error, peak_error
 };
 
 /// Adds the items every kinematics report has: `pose` (6, named fields), `rotation` (3 x 3),

@@ -72,6 +72,13 @@ struct RobotKind {
   std::function<InspectionReport(const ProblemSpec&, const KinematicsQuery&)> kinematics;
   std::function<InspectionReport(const ProblemSpec&, const DynamicsQuery&)> dynamics;
   std::function<std::vector<double>(const ProblemSpec&, const ModesQuery&)> modes;  ///< Hz, ascending
+  /// Optional closed-loop simulation (flexplan simulate --controller NAME): the controllers the
+  /// kind offers and the run (throws std::invalid_argument for a bad controller or problem).
+  std::vector<std::string> controllers;
+  std::function<ControlledRun(const ProblemSpec&, const std::string& controller)> simulateControlled;
+  /// Optional parameter identification (flexplan identify): estimates, standard deviations,
+  /// condition number (throws std::invalid_argument for missing columns or bad weights).
+  std::function<IdentificationReport(const ProblemSpec&, const IdentifyQuery&)> identify;
 };
 
 /// The registered kinds, in registration order (registered_kinds.cpp).

@@ -1,0 +1,85 @@
+#include "control_command.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "planning/robots/robot_kind.hpp"
+
+namespace flexplan::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string joined(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : " | ") + n;
+  return out;
+}
+
+const RobotKind& controlledKind(const ProblemSpec& spec, const std::string& controller) {
+  const RobotKind& kind = robotKind(spec.robot_type);
+  if (!kind.simulateControlled || kind.controllers.empty()) {
+    throw UsageError(
+        fmt::format("--controller: not available for robot.type {} (available for: {})", kind.name,
+                    robotKindsWith([](const RobotKind& k) { return bool(k.simulateControlled); })));
+  }
+  if (std::find(kind.controllers.begin(), kind.controllers.end(), controller) ==
+      kind.controllers.end()) {
+    throw UsageError(fmt::format("--controller: expected {} for robot.type {}, got '{}'",
+                                 joined(kind.controllers), kind.name, controller));
+  }
+  return kind;
+}
+
+void writeTable(const fs::path& file, const ControlledRun& run) {
+  std::ofstream out(file);
+  for (std::size_t c = 0; c < run.columns.size(); ++c) out << (c ? "," : "") << run.columns[c];
+  out << '\n';
+  for (Eigen::Index r = 0; r < run.table.rows(); ++r) {
+    for (Eigen::Index c = 0; c < run.table.cols(); ++c)
+      out << (c ? "," : "") << fmt::format("{:.17g}", run.table(r, c));
+    out << '\n';
+  }
+  if (!out) throw std::runtime_error("cannot write " + file.string());
+}
+
+void writeSummary(const fs::path& file, const ProblemSpec& spec, const std::string& controller,
+                  const ControlledRun& run) {
+  nlohmann::ordered_json j;
+  j["problem"] = spec.name;
+  j["robot_type"] = spec.robot_type;
+  j["controller"] = controller;
+  j["ok"] = run.ok;
+  j["message"] = run.message;
+  for (const ReportItem& item : run.summary.items) j[item.name] = item.value(0, 0);
+  std::ofstream(file) << j.dump(2) << '\n';
+}
+
+}  // namespace
+
+int runControlledSimulate(const SimulateOptions& options) {
+  if (!options.x.empty() || !options.to.empty())
+    throw UsageError("--controller: not combined with --x or --to");
+  const ProblemSpec spec = loadSpec(options.problem.problem, options.problem.sets);
+  const RobotKind& kind = controlledKind(spec, options.controller);
+  const ControlledRun run = kind.simulateControlled(spec, options.controller);
+  const fs::path dir = options.out.empty()
+                           ? fs::path("results") / spec.name / ("simulate-" + options.controller)
+                           : fs::path(options.out);
+  fs::create_directories(dir);
+  if (run.table.rows() > 0) writeTable(dir / "trajectory.csv", run);
+  writeSummary(dir / "summary.json", spec, options.controller, run);
+  fmt::print("{}: {} with {}\n", spec.name,
+             run.ok ? "simulated" : "simulation failed: " + run.message, options.controller);
+  for (const ReportItem& item : run.summary.items) {
+    fmt::print("  {:<18} {:.6g} {}\n", item.name, item.value(0, 0), item.unit);
+  }
+  fmt::print("run folder: {}\n", dir.string());
+  return run.ok ? kExitOk : kExitNotSolved;
+}
+
+}  // namespace flexplan::cli

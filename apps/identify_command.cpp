@@ -1,0 +1,109 @@
+#include "identify_command.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "planning/io/data_table.hpp"
+#include "planning/robots/robot_kind.hpp"
+
+namespace flexplan::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::ordered_json;
+
+json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+json reportJson(const ProblemSpec& spec, const IdentificationReport& r) {
+  json j;
+  j["problem"] = spec.name;
+  j["robot_type"] = spec.robot_type;
+  j["condition_number"] = number(r.condition_number);
+  j["rank"] = r.rank;
+  j["rows"] = r.rows;
+  j["residual_rms"] = r.residual_rms;
+  json params = json::array();
+  for (std::size_t i = 0; i < r.names.size(); ++i) {
+    const auto k = static_cast<Eigen::Index>(i);
+    params.push_back({{"name", r.names[i]},
+                      {"estimate", number(r.estimate(k))},
+                      {"std_dev", number(r.std_dev(k))},
+                      {"nominal", number(r.nominal(k))}});
+  }
+  j["parameters"] = params;
+  return j;
+}
+
+void writeFiles(const fs::path& dir, const json& j, const IdentificationReport& r) {
+  fs::create_directories(dir);
+  std::ofstream(dir / "identification.json") << j.dump(2) << '\n';
+  std::ofstream csv(dir / "identification.csv");
+  csv << "name,estimate,std_dev,nominal\n";
+  for (std::size_t i = 0; i < r.names.size(); ++i) {
+    const auto k = static_cast<Eigen::Index>(i);
+    csv << fmt::format("{},{:.17g},{:.17g},{:.17g}\n", r.names[i], r.estimate(k), r.std_dev(k),
+                       r.nominal(k));
+  }
+  if (!csv) throw std::runtime_error("cannot write " + (dir / "identification.csv").string());
+}
+
+void printText(const ProblemSpec& spec, const IdentificationReport& r) {
+  fmt::print("{}: identified from {} rows, rank {}, condition number {:.6g}, residual RMS {:.6g}\n",
+             spec.name, r.rows, r.rank, r.condition_number, r.residual_rms);
+  fmt::print("  {:<24} {:>14} {:>12} {:>14}\n", "parameter", "estimate", "std_dev", "nominal");
+  for (std::size_t i = 0; i < r.names.size(); ++i) {
+    const auto k = static_cast<Eigen::Index>(i);
+    fmt::print("  {:<24} {:>14.8g} {:>12.4g} {:>14.8g}\n", r.names[i], r.estimate(k), r.std_dev(k),
+               r.nominal(k));
+  }
+}
+
+}  // namespace
+
+CLI::App* addIdentifyCommand(CLI::App& app, IdentifyOptions& o) {
+  auto* cmd = app.add_subcommand(
+      "identify", "identify the model parameters from measured data (weighted least squares)");
+  cmd->add_option("PROBLEM", o.problem.problem, "problem file, or a name from the problems path")
+      ->required();
+  cmd->add_option("--set", o.problem.sets,
+                  "override a value of the problem file: key.path=value (repeatable)")
+      ->allow_extra_args(false)
+      ->type_name("KEY=VALUE");
+  cmd->add_option("--data", o.data, "CSV of the measurements (header row; the kind's columns)")
+      ->required();
+  cmd->add_option("--weights", o.weights, "per-actuator weights, e.g. 1/sigma (default: all 1)")
+      ->delimiter(',')
+      ->allow_extra_args(false)
+      ->type_name("W1,W2,...");
+  cmd->add_option("--out", o.out, "write identification.csv and identification.json here");
+  cmd->add_flag("--json", o.json, "print a JSON object");
+  return cmd;
+}
+
+int runIdentify(const IdentifyOptions& o) {
+  const ProblemSpec spec = loadSpec(o.problem.problem, o.problem.sets);
+  const RobotKind& kind = robotKind(spec.robot_type);
+  if (!kind.identify) {
+    throw UsageError(
+        fmt::format("identify: not available for robot.type {} (available for: {})", kind.name,
+                    robotKindsWith([](const RobotKind& k) { return bool(k.identify); })));
+  }
+  IdentifyQuery query;
+  query.data = readDataTable(o.data);
+  query.weights = o.weights;
+  const IdentificationReport report = kind.identify(spec, query);
+  const json j = reportJson(spec, report);
+  if (!o.out.empty()) writeFiles(o.out, j, report);
+  if (o.json) {
+    fmt::print("{}\n", j.dump(2));
+  } else {
+    printText(spec, report);
+  }
+  return kExitOk;
+}
+
+}  // namespace flexplan::cli

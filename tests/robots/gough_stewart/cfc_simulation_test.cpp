@@ -1,0 +1,142 @@
+#include "planning/robots/gough_stewart/cfc_simulation.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+
+namespace flexplan {
+namespace {
+
+const GoughStewartParams& palida() {
+  static const GoughStewartParams p = GoughStewartParams::palidaReconstruction();
+  return p;
+}
+
+HexapodCfcResult run(HexapodController c, double speed = 1.0, double mass_scale = 1.0,
+                     double sample_time = 5e-4) {
+  HexapodCfcOptions o;
+  o.controller = c;
+  o.circle.peak_speed = speed;
+  o.plant_mass_scale = mass_scale;
+  o.sample_time = sample_time;
+  HexapodCfcResult r = simulateHexapodCfc(palida(), o);
+  EXPECT_TRUE(r.ok) << r.message;
+  return r;
+}
+
+/// The three controllers on the 1 m/s circle, exact plant; simulated once.
+const std::map<HexapodController, HexapodCfcResult>& nominal() {
+  static const auto results = [] {
+    std::map<HexapodController, HexapodCfcResult> m;
+    for (auto c : {HexapodController::JointPd, HexapodController::CfcRigid,
+                   HexapodController::CfcFriction}) {
+      m[c] = run(c);
+    }
+    return m;
+  }();
+  return results;
+}
+
+TEST(HexapodCfc, CircleDerivativesMatchFiniteDifferences) {
+  HexapodCircle c;
+  const double h = 1e-6;
+  for (double t : {0.05, 0.2, 0.31, 0.5, 0.75, 0.9}) {
+    const HexapodDesired d = circleDesired(c, t), p = circleDesired(c, t + h),
+                         m = circleDesired(c, t - h);
+    EXPECT_LT(((p.position - m.position) / (2 * h) - d.twist.head<3>()).norm(), 1e-6) << t;
+    EXPECT_LT(((p.twist - m.twist) / (2 * h) - d.twist_rate).norm(), 1e-5) << t;
+  }
+}
+
+TEST(HexapodCfc, CircleIsClosedRestToRestWithThePeakSpeed) {
+  HexapodCircle c;
+  const HexapodDesired start = circleDesired(c, 0.0), end = circleDesired(c, c.duration());
+  EXPECT_LT((start.position - end.position).norm(), 1e-12);
+  EXPECT_EQ(end.twist.norm(), 0.0);
+  EXPECT_NEAR(circleDesired(c, 0.5).twist.norm(), 1.0, 1e-12);
+  // The plane is inclined by 30° to x: the direction at φ = 0 leaves the x–y plane by 30°.
+  const Eigen::Vector3d radial = (start.position - c.centre).normalized();
+  EXPECT_NEAR(std::asin(-radial.z()), c.inclination, 1e-12);
+}
+
+TEST(HexapodCfc, OptionsRejectBadValuesNamingTheField) {
+  HexapodCfcOptions o;
+  o.sample_time = -1;
+  EXPECT_THROW(
+      {
+        try {
+          o.validate();
+        } catch (const std::invalid_argument& e) {
+          EXPECT_NE(std::string(e.what()).find("sample_time"), std::string::npos);
+          throw;
+        }
+      },
+      std::invalid_argument);
+  o = {};
+  o.circle.ramp_time = 10.0;
+  EXPECT_THROW(o.validate(), std::invalid_argument);
+  EXPECT_THROW(hexapodControllerFromString("pid"), std::invalid_argument);
+  EXPECT_EQ(hexapodControllerFromString("cfc_rigid"), HexapodController::CfcRigid);
+}
+
+TEST(HexapodCfc, ExactModelWithFrictionFeedforwardTracksAlmostPerfectly) {
+  const auto& r = nominal().at(HexapodController::CfcFriction);
+  EXPECT_LT(r.peak_error, 2e-5);
+  EXPECT_LT(r.peak_error, 0.05 * nominal().at(HexapodController::CfcRigid).peak_error);
+}
+
+TEST(HexapodCfc, FrictionCompensationCutsTheErrorsMarkedly) {
+  const double rigid = nominal().at(HexapodController::CfcRigid).rms_error;
+  EXPECT_LT(nominal().at(HexapodController::CfcFriction).rms_error, 0.2 * rigid);
+  // Still with a 20 % mass error in the plant.
+  const double mismatched = run(HexapodController::CfcFriction, 1.0, 1.2).rms_error;
+  EXPECT_LT(mismatched, 0.5 * rigid);
+}
+
+TEST(HexapodCfc, RigidBodyFeedforwardHelpsMostlyInTheAccelerationPhases) {
+  const auto& pd = nominal().at(HexapodController::JointPd);
+  const auto& rigid = nominal().at(HexapodController::CfcRigid);
+  EXPECT_LT(rigid.rms_error, pd.rms_error);
+  // Mean error reduction where the path accelerates (ramps) vs where it cruises.
+  const HexapodCircle c;
+  double ramp = 0.0, cruise = 0.0;
+  int n_ramp = 0, n_cruise = 0;
+  for (std::size_t k = 0; k < pd.t.size(); ++k) {
+    const double t = pd.t[k];
+    const double gain = pd.errors[k].norm() - rigid.errors[k].norm();
+    const bool ramping =
+        t < c.ramp_time || (t > c.duration() - c.dwell - c.ramp_time && t < c.duration() - c.dwell);
+    const bool cruising = t > c.ramp_time + 0.05 && t < c.duration() - c.dwell - c.ramp_time - 0.05;
+    if (ramping) ramp += gain, ++n_ramp;
+    if (cruising) cruise += gain, ++n_cruise;
+  }
+  ASSERT_GT(n_ramp, 0);
+  ASSERT_GT(n_cruise, 0);
+  EXPECT_GT(ramp / n_ramp, cruise / n_cruise);
+}
+
+TEST(HexapodCfc, ErrorsGrowWithSpeed) {
+  const double slow = run(HexapodController::CfcRigid, 0.5).peak_error;
+  EXPECT_LT(slow, nominal().at(HexapodController::CfcRigid).peak_error);
+}
+
+TEST(HexapodCfc, ZeroOrderHoldAtTheSampleTime) {
+  const auto& fine = nominal().at(HexapodController::CfcFriction);
+  ASSERT_GT(fine.t.size(), 2u);
+  for (std::size_t k = 1; k < fine.t.size(); ++k)
+    EXPECT_NEAR(fine.t[k] - fine.t[k - 1], 5e-4, 1e-15);
+  // A held force lags the motion: the exact-model error comes from the hold and shrinks with it.
+  const double coarse = run(HexapodController::CfcFriction, 1.0, 1.0, 2e-3).peak_error;
+  EXPECT_GT(coarse, 2.0 * fine.peak_error);
+}
+
+TEST(HexapodCfc, ColumnsMatchTheRecord) {
+  const auto cols = hexapodCfcColumns();
+  EXPECT_EQ(cols.size(), 1u + 8u * 6u);
+  EXPECT_EQ(cols.front(), "t");
+  EXPECT_EQ(cols.back(), "Qf6");
+}
+
+}  // namespace
+}  // namespace flexplan

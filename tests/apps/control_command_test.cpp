@@ -1,6 +1,7 @@
 // flexplan simulate --controller, run as a user runs it: kinds without controllers refuse it.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "support/flexplan_command.hpp"
@@ -23,6 +24,30 @@ TEST_F(ControlCommand, KindWithoutControllersRefusesWithExitTwo) {
 TEST_F(ControlCommand, ControllerIsNotCombinedWithAGoal) {
   const CommandRun r = run("simulate puma-point-to-point --controller joint_pd --x 1");
   EXPECT_EQ(r.code, 2);
+}
+
+TEST_F(ControlCommand, HexapodComputedForceControlWritesTrajectoryAndSummary) {
+  const CommandRun r = run("simulate palida-circle --controller cfc_friction --out run");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string csv = flexplan::test::readFile(dir_ / "run" / "trajectory.csv");
+  EXPECT_EQ(csv.rfind("t,x,y,z,a,b,c,", 0), 0u);
+  EXPECT_NE(csv.find(",e1,"), std::string::npos);
+  const auto j = nlohmann::json::parse(flexplan::test::readFile(dir_ / "run" / "summary.json"));
+  EXPECT_EQ(j["controller"], "cfc_friction");
+  EXPECT_TRUE(j["ok"].get<bool>());
+  EXPECT_LT(j["peak_error"].get<double>(), 1e-4);
+  // The same data identified: the verb reads the run's own columns.
+  const CommandRun id = run("identify palida-circle --data run/trajectory.csv --json");
+  ASSERT_EQ(id.code, 0) << id.err;
+  const auto k = nlohmann::json::parse(id.out);
+  EXPECT_EQ(k["parameters"].size(), 24u);
+  EXPECT_LT(k["residual_rms"].get<double>(), 1e-6);
+}
+
+TEST_F(ControlCommand, UnknownControllerIsNamed) {
+  const CommandRun r = run("simulate palida-circle --controller pid");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("expected joint_pd | cfc_rigid | cfc_friction"), std::string::npos) << r.err;
 }
 
 }  // namespace

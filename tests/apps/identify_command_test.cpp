@@ -2,6 +2,7 @@
 // file is required.
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <string>
 
 #include "support/flexplan_command.hpp"
@@ -21,5 +22,17 @@ TEST_F(IdentifyCommand, KindWithoutIdentificationRefusesWithExitTwo) {
 }
 
 TEST_F(IdentifyCommand, DataIsRequired) { EXPECT_EQ(run("identify puma-point-to-point").code, 2); }
+
+TEST_F(IdentifyCommand, BadDataFileNamesFileLineAndColumn) {
+  std::ofstream(dir_ / "bad.csv") << "t,x,y\n0,1,2\n1,oops,3\n";
+  const CommandRun r = run("identify palida-circle --data bad.csv");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("bad.csv:3:2 (x): expected a finite number, got 'oops'"), std::string::npos)
+      << r.err;
+  std::ofstream(dir_ / "short.csv") << "t,x\n0,1\n";
+  const CommandRun missing = run("identify palida-circle --data short.csv");
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_NE(missing.err.find("no column 'y'"), std::string::npos) << missing.err;
+}
 
 }  // namespace

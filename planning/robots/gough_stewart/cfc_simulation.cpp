@@ -158,7 +158,10 @@ HexapodController hexapodControllerFromString(const std::string& name) {
 }
 
 void HexapodCircle::validate() const {
-  for (int i = 0; i < 3; ++i) requireRange(centre(i), true, "circle.centre", "a finite number");
+  for (int i = 0; i < 3; ++i) {
+    requireRange(centre(i), true, "circle.centre", "a finite number");
+    requireRange(orientation(i), true, "circle.orientation", "a finite angle");
+  }
   requireRange(radius, radius > 0.0, "circle.radius", "> 0 m");
   requireRange(inclination, true, "circle.inclination", "a finite angle");
   requireRange(peak_speed, peak_speed > 0.0, "circle.peak_speed", "> 0 m/s");
@@ -176,13 +179,16 @@ double HexapodCircle::duration() const { return 2.0 * ramp_time + cruiseTime(*th
 
 HexapodDesired circleDesired(const HexapodCircle& circle, double t) {
   const Eigen::Vector3d law = timeLaw(circle, t);
-  const Eigen::Vector3d e1(std::cos(circle.inclination), 0.0, -std::sin(circle.inclination));
-  const Eigen::Vector3d e2 = Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d e1 = Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d e2(0.0, std::cos(circle.inclination), std::sin(circle.inclination));
   const double phi = law(0) / circle.radius;
   const Eigen::Vector3d radial = std::cos(phi) * e1 + std::sin(phi) * e2;
   const Eigen::Vector3d tangent = -std::sin(phi) * e1 + std::cos(phi) * e2;
   HexapodDesired d;
   d.position = circle.centre + circle.radius * radial;
+  Vector6d pose;
+  pose << d.position, circle.orientation;
+  d.rotation = hexapodRotation(pose);
   d.twist.head<3>() = law(1) * tangent;
   d.twist_rate.head<3>() = law(2) * tangent - law(1) * law(1) / circle.radius * radial;
   return d;
@@ -227,6 +233,7 @@ HexapodCfcResult simulateHexapodCfc(const GoughStewartParams& params,
 
   Eigen::VectorXd y = Eigen::VectorXd::Zero(12);
   y.head<3>() = circleDesired(options.circle, 0.0).position;
+  y.segment<3>(3) = options.circle.orientation;
   const double ts = options.sample_time;
   const long samples = static_cast<long>(std::floor(options.circle.duration() / ts + 1e-9));
   HexapodCfcResult r;

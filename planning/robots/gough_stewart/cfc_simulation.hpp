@@ -2,14 +2,15 @@
 // Computed-force control of the Gough–Stewart hexapod along a benchmark circle, simulated.
 //
 // Desired motion. The platform origin runs once (or `revolutions` times) around a circle of
-// radius r (m) about `centre` (3, m, base frame) in a plane inclined by `inclination` (rad) to
-// the x axis: the circle's plane is the base x–y plane turned about the base y axis, so the
-// circle's first axis is (cos i, 0, −sin i) and its second the base y axis. The orientation is
-// constant (R_E = I). The arc length s(t) follows a rest-to-rest time law: the path speed rises
-// from 0 to `peak_speed` (m/s) by the quintic smoothstep v(τ) = v̂ (10τ³ − 15τ⁴ + 6τ⁵),
-// τ = t/T_r, over the ramp time T_r, stays at v̂, and falls back symmetrically; the total
-// length is 2π r · revolutions (each ramp covers v̂ T_r / 2). Desired leg lengths l_d, l̇_d, l̈_d
-// (6 each, m, m/s, m/s²) come from the controller's model by inverse kinematics.
+// radius r (m) about `centre` (3, m, base frame) in a plane inclined by `inclination` i (rad):
+// the base x–y plane turned by i about the base x axis, p(φ) = centre + r (cos φ e₁ + sin φ e₂)
+// with e₁ = e_x, e₂ = (0, cos i, sin i), φ = s/r from 0 (as the problem files' path section).
+// The orientation is constant, R_E = Rz(a) Ry(b) Rx(c) of `orientation` = (a, b, c). The arc length
+// s(t) follows a rest-to-rest time law: the path speed rises from 0 to `peak_speed` (m/s) by the
+// quintic smoothstep v(τ) = v̂ (10τ³ − 15τ⁴ + 6τ⁵), τ = t/T_r, over the ramp time T_r, stays at v̂,
+// and falls back symmetrically; the total length is 2π r · revolutions (each ramp covers v̂ T_r /
+// 2). Desired leg lengths l_d, l̇_d, l̈_d (6 each, m, m/s, m/s²) come from the controller's model by
+// inverse kinematics.
 //
 // Controller (sample time T_s, zero-order hold). At t_k = k T_s it measures the plant's leg
 // lengths l and rates l̇ (6 each) and commands, constant on [t_k, t_k + T_s),
@@ -25,6 +26,10 @@
 // (m/s, rad/s), with (ȧ, ḃ, ċ) = E⁻¹ ω_E, E = [e_z, Rz(a) e_y, Rz(a) Ry(b) e_x]. The integrator
 // restarts at every sample (the held force jumps there). The plant starts on the desired motion,
 // at rest.
+//
+// Defaults: the problem files' benchmark circle (centre (0, 0, 0.6) m, r = 0.1 m, i = 30°), 1 m/s,
+// 0.3 s ramps; K_p = 1e5 N/m, K_d = 1e3 N s/m (leg-space bandwidth ≈ 40 Hz for the ≈ 3 kg
+// effective leg mass, well inside the 2 kHz sample rate).
 #include <Eigen/Core>
 #include <string>
 #include <vector>
@@ -55,9 +60,10 @@ struct HexapodCircle {
   double duration() const;                  ///< s, ramps + cruise + dwell
 };
 
-/// Desired platform state at time t: position (3), twist (6), twist rate (6); R_E = I.
+/// Desired platform state at time t: position (3), rotation, twist (6), twist rate (6).
 struct HexapodDesired {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
   Vector6d twist = Vector6d::Zero();
   Vector6d twist_rate = Vector6d::Zero();
 };

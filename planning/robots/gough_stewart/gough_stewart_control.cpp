@@ -2,8 +2,11 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
+
+#include "planning/robots/gough_stewart/gough_stewart_kind.hpp"
 
 namespace flexplan {
 namespace {
@@ -68,6 +71,19 @@ std::vector<HexapodMeasurement> hexapodMeasurements(const DataTable& table) {
     m.forces = sixColumns(table, forces, r);
   }
   return out;
+}
+
+HexapodCfcOptions goughStewartCfcOptions(const ProblemSpec& spec) {
+  const GoughStewartRobotSpec& robot = goughStewartSpec(spec);
+  HexapodCfcOptions o;
+  if (robot.has_path) {
+    o.circle.centre = robot.path.center;
+    o.circle.radius = robot.path.radius;
+    o.circle.inclination = robot.path.inclination;
+    o.circle.orientation = robot.path.orientation;
+  }
+  if (std::isfinite(robot.max_platform_speed)) o.circle.peak_speed = robot.max_platform_speed;
+  return o;
 }
 
 ControlledRun controlledRun(const HexapodCfcResult& result) {

@@ -23,6 +23,11 @@ using GoughStewartParamsOf = std::function<GoughStewartParams(const ProblemSpec&
 /// The control-run options of a problem (default: HexapodCfcOptions{} with its benchmark circle).
 using GoughStewartCfcOptionsOf = std::function<HexapodCfcOptions(const ProblemSpec&)>;
 
+/// The run options of a gough_stewart problem: its path section (centre, radius, inclination,
+/// orientation) as the circle, robot.max_platform_speed (when finite) as the peak speed, the
+/// other values HexapodCfcOptions' defaults; without a path section the defaults' circle.
+HexapodCfcOptions goughStewartCfcOptions(const ProblemSpec& spec);
+
 /// Sets kind.controllers, kind.simulateControlled and kind.identify.
 void addGoughStewartControl(RobotKind& kind, GoughStewartParamsOf params,
                             GoughStewartCfcOptionsOf options = {});

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "planning/io/schema.hpp"
+#include "planning/robots/gough_stewart/gough_stewart_control.hpp"
 #include "planning/robots/gough_stewart/gough_stewart_problem.hpp"
 #include "planning/trajectory/pose.hpp"
 
@@ -298,6 +299,8 @@ RobotKind goughStewartKind() {
   kind.kinematics = &hexapodKinematics;
   kind.dynamics = &hexapodDynamics;
   kind.dynamics_regressor = true;
+  addGoughStewartControl(kind, [](const ProblemSpec& s) { return goughStewartSpec(s).params; },
+                         &goughStewartCfcOptions);
   return kind;
 }
 

@@ -55,9 +55,12 @@ TEST(HexapodCfc, CircleIsClosedRestToRestWithThePeakSpeed) {
   EXPECT_LT((start.position - end.position).norm(), 1e-12);
   EXPECT_EQ(end.twist.norm(), 0.0);
   EXPECT_NEAR(circleDesired(c, 0.5).twist.norm(), 1.0, 1e-12);
-  // The plane is inclined by 30° to x: the direction at φ = 0 leaves the x–y plane by 30°.
-  const Eigen::Vector3d radial = (start.position - c.centre).normalized();
-  EXPECT_NEAR(std::asin(-radial.z()), c.inclination, 1e-12);
+  // The plane is the x–y plane turned by 30° about x: a quarter turn rises by r sin 30°.
+  const double quarter =  // just after the ramp, which covers v T_r / 2 < π r / 2
+      c.ramp_time +
+      (0.5 * 3.14159265358979323846 * c.radius - 0.5 * c.peak_speed * c.ramp_time) / c.peak_speed;
+  EXPECT_NEAR(circleDesired(c, quarter).position.z() - c.centre.z(),
+              c.radius * std::sin(c.inclination), 1e-9);
 }
 
 TEST(HexapodCfc, OptionsRejectBadValuesNamingTheField) {

@@ -56,6 +56,7 @@ struct HexapodCircle {
   double ramp_time = 0.3;                   ///< s (> 0), each of the start and stop ramps
   double revolutions = 1.0;                 ///< (> 0); the cruise length must be >= 0
   double dwell = 0.05;                      ///< s (>= 0) at rest after the stop, to see settling
+  Eigen::Vector3d orientation = Eigen::Vector3d::Zero();  ///< (a, b, c), rad, constant
   void validate() const;                    ///< throws std::invalid_argument naming the field
   double duration() const;                  ///< s, ramps + cruise + dwell
 };

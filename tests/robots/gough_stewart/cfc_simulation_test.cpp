@@ -101,22 +101,22 @@ TEST(HexapodCfc, RigidBodyFeedforwardHelpsMostlyInTheAccelerationPhases) {
   const auto& pd = nominal().at(HexapodController::JointPd);
   const auto& rigid = nominal().at(HexapodController::CfcRigid);
   EXPECT_LT(rigid.rms_error, pd.rms_error);
-  // Mean error reduction where the path accelerates (ramps) vs where it cruises.
+  // Mean error reduction where the desired acceleration is high vs where it is low (start,
+  // dwell, the smoothstep's flat ends): the feedforward's inertial part matters where a is large.
   const HexapodCircle c;
-  double ramp = 0.0, cruise = 0.0;
-  int n_ramp = 0, n_cruise = 0;
+  double peak = 0.0;
+  for (double t : pd.t) peak = std::max(peak, circleDesired(c, t).twist_rate.norm());
+  double high = 0.0, low = 0.0;
+  int n_high = 0, n_low = 0;
   for (std::size_t k = 0; k < pd.t.size(); ++k) {
-    const double t = pd.t[k];
+    const double a = circleDesired(c, pd.t[k]).twist_rate.norm();
     const double gain = pd.errors[k].norm() - rigid.errors[k].norm();
-    const bool ramping =
-        t < c.ramp_time || (t > c.duration() - c.dwell - c.ramp_time && t < c.duration() - c.dwell);
-    const bool cruising = t > c.ramp_time + 0.05 && t < c.duration() - c.dwell - c.ramp_time - 0.05;
-    if (ramping) ramp += gain, ++n_ramp;
-    if (cruising) cruise += gain, ++n_cruise;
+    if (a > 0.6 * peak) high += gain, ++n_high;
+    if (a < 0.2 * peak) low += gain, ++n_low;
   }
-  ASSERT_GT(n_ramp, 0);
-  ASSERT_GT(n_cruise, 0);
-  EXPECT_GT(ramp / n_ramp, cruise / n_cruise);
+  ASSERT_GT(n_high, 0);
+  ASSERT_GT(n_low, 0);
+  EXPECT_GT(high / n_high, 1.5 * (low / n_low));
 }
 
 TEST(HexapodCfc, ErrorsGrowWithSpeed) {

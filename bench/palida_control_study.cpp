@@ -58,7 +58,7 @@ void controllers(const std::string& dir, std::ofstream& md) {
   csv << "controller,plant,rms_error,peak_error\n";
   md << "## Controllers on the 1 m/s circle (r = 0.1 m, 30° inclined, 0.3 s smoothstep ramps)\n\n"
      << "| controller | plant | RMS error [mm] | peak error [mm] |\n|---|---|---|---|\n";
-  for (const char* plant : {"exact", "masses x1.2, friction x0.8"}) {
+  for (const char* plant : {"exact", "masses x1.2 friction x0.8"}) {
     const bool exact = plant[0] == 'e';
     for (auto c : kControllers) {
       const auto r = run(c, 1.0, exact ? 1.0 : 1.2, exact ? 1.0 : 0.8);

@@ -54,6 +54,7 @@ struct SimulateOptions {
   std::optional<double> dt;        ///< simulation.output_dt, s
   std::string out;                 ///< run folder; empty: results/<name>/simulate
   bool quiet = false;              ///< no report on stdout (errors still on stderr)
+  std::string controller;          ///< non-empty: closed loop with the kind's controller
 };
 
 struct SolveOptions {

@@ -14,6 +14,7 @@
 #include "cli_checks.hpp"
 #include "commands.hpp"
 #include "compare_command.hpp"
+#include "identify_command.hpp"
 #include "inspect_command.hpp"
 #include "planning/io/problem_file.hpp"
 #include "flexplan/version.hpp"
@@ -95,6 +96,8 @@ int main(int argc, char** argv) {
   sim_cmd->add_option("--dt", sim.dt, "output sampling, s (simulation.output_dt)")->check(positiveNumber());
   sim_cmd->add_option("--out", sim.out, "run folder (default: results/<name>/simulate)");
   sim_cmd->add_flag("--quiet,-q", sim.quiet, "no report on stdout");
+  sim_cmd->add_option("--controller", sim.controller, "closed loop with one of the robot kind's controllers (e.g. gough_stewart: joint_pd, cfc_rigid, cfc_friction); run folder results/<name>/simulate-<controller>")
+      ->excludes(x_opt)->excludes(to_opt);
 
   SolveOptions solve;
   auto* solve_cmd = app.add_subcommand("solve", "solve the planning problem and write a run folder");
@@ -130,6 +133,8 @@ int main(int argc, char** argv) {
 
   AnimateOptions animate;
   auto* animate_cmd = addAnimateCommand(app, animate);
+  IdentifyOptions identify;
+  auto* identify_cmd = addIdentifyCommand(app, identify);
 
   try {
     app.parse(argc, argv);
@@ -153,6 +158,7 @@ int main(int argc, char** argv) {
     if (compare_cmd->parsed()) return runCompare(compare);
     if (baselines_cmd->parsed()) return runBaselines(baselines);
     if (animate_cmd->parsed()) return runAnimate(animate);
+    if (identify_cmd->parsed()) return runIdentify(identify);
     return fail(kExitBadInput, "no command given");
   } catch (const flexplan::ProblemFileError& e) {
     return fail(kExitBadInput, e.what());  // already "file:line:col: key.path: message"

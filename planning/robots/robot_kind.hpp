@@ -84,6 +84,13 @@ struct RobotKind {
   /// flexplan baselines: the practitioner's motions for the problem, simulated with its model
   /// (optional; throws std::invalid_argument for a bad query).
   std::function<BaselineReport(const ProblemSpec&, const BaselineQuery&)> baselines;
+  /// Optional closed-loop simulation (flexplan simulate --controller NAME): the controllers the
+  /// kind offers and the run (throws std::invalid_argument for a bad controller or problem).
+  std::vector<std::string> controllers;
+  std::function<ControlledRun(const ProblemSpec&, const std::string& controller)> simulateControlled;
+  /// Optional parameter identification (flexplan identify): estimates, standard deviations,
+  /// condition number (throws std::invalid_argument for missing columns or bad weights).
+  std::function<IdentificationReport(const ProblemSpec&, const IdentifyQuery&)> identify;
 };
 
 /// The registered kinds, in registration order (registered_kinds.cpp).

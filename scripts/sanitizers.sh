@@ -17,6 +17,7 @@ cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_COMPILER=clang++ \
   -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" -DCMAKE_CXX_FLAGS="$flags" \
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" \
   -DFLEXPLAN_BUILD_PYTHON=OFF -DFLEXPLAN_BUILD_BENCHMARKS=OFF -DFLEXPLAN_BUILD_FUZZERS=ON \
+  -DFLEXPLAN_WITH_PAGMO=OFF -DFLEXPLAN_WITH_MPI=OFF \
   -DPython3_EXECUTABLE=/usr/bin/python3 "${launcher[@]}" >/dev/null
 cmake --build build-asan -j"$(nproc)" --target integrators_tests planning_tests problem_loader_fuzzer
 

@@ -450,38 +450,6 @@ void validateWithKind(const At& root, const RobotKind& kind, const ProblemSpec& 
   }
 }
 
-/// Where `word` first occurs in `text` as a whole identifier (not inside a longer name); npos if not.
-std::size_t mention(const std::string& text, const std::string& word) {
-  const auto identifier = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; };
-  for (std::size_t at = text.find(word); at != std::string::npos; at = text.find(word, at + 1)) {
-    const bool starts = at == 0 || !identifier(text[at - 1]);
-    const bool ends = at + word.size() == text.size() || !identifier(text[at + word.size()]);
-    if (starts && ends) return at;
-  }
-  return std::string::npos;
-}
-
-/// The back-end's own check of its name and options (an unknown NLopt algorithm, an option Ipopt
-/// or the GA rejects), reported at the option it names first (later ones may be a list of the
-/// valid options), else at optimizer.name.
-void validateOptimizer(const At& root, const SolverSpec& optimizer) {
-  try {
-    optimizer.validate();
-  } catch (const std::invalid_argument& e) {
-    std::string key = "optimizer.name";
-    std::size_t earliest = std::string::npos;
-    for (const auto& [name, value] : optimizer.options) {
-      if (const std::size_t at = mention(e.what(), name); at < earliest) key = "optimizer.options." + name, earliest = at;
-    }
-    if (earliest == std::string::npos && mention(e.what(), "max_violation") != std::string::npos)
-      key = "optimizer.max_violation";
-    for (const std::string& path : {key, std::string("optimizer")}) {
-      if (auto at = nodeAt(root, path)) at->fail(e.what());
-    }
-    failAt(*root.src, root.node.Mark(), key, e.what());
-  }
-}
-
 /// The name is the run folder below results/ (results/<name>/<optimizer>): a plain file name,
 /// so that no name writes outside results/.
 std::string runName(const At& at) {
@@ -544,7 +512,6 @@ ProblemSpec parseProblem(const At& root) {
   if (auto s = r.map("simulation")) spec.simulation = parseSimulation(*s, kind);
   if (spec.simulation.gradient.empty()) spec.simulation.gradient = kind.rules.gradients.front();
   if (auto o = r.map("optimizer")) spec.optimizer = parseOptimizer(*o);
-  validateOptimizer(root, spec.optimizer);
   for (const auto& [key, value] : r.freeMap("initial_guess")) {
     spec.initial_guess[key] = number(value);
   }

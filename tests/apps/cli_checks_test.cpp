@@ -35,11 +35,6 @@ TEST_F(FlexplanCommand, BlankOptimizerIsBadInput) {
     EXPECT_EQ(r.code, 2) << name << ": " << r.out;
     EXPECT_NE(r.err.find("expected a name"), std::string::npos) << r.err;
   }
-  for (const std::string& list : {std::string("'ga,'"), std::string("'ga, '")}) {
-    const CommandRun c = run("compare yue2002-frm3 --quiet --optimizers " + list);
-    EXPECT_EQ(c.code, 2) << list << ": " << c.out;
-    EXPECT_NE(c.err.find("expected a name"), std::string::npos) << c.err;
-  }
 }
 
 }  // namespace

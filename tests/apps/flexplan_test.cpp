@@ -176,8 +176,8 @@ TEST_F(FlexplanCommand, SimulateToJointGoalWritesTrajectoryAndSummary) {
     ++rows;
     last = row;
   }
-  EXPECT_EQ(rows, 201);                                      // 0..2 s every 10 ms
-  EXPECT_EQ(last.rfind("2,2,0.9,0.1,", 0), 0u) << last;      // ends at the goal
+  EXPECT_EQ(rows, 301);  // 0..2 s every 10 ms, then the 1 s residual-vibration window
+  EXPECT_EQ(last.rfind("3,2,0.9,0.1,", 0), 0u) << last;  // at rest at the goal after arrival
 
   const auto j = nlohmann::json::parse(readFile(folder / "summary.json"));
   EXPECT_EQ(j["status"], "simulated");

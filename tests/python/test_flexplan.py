@@ -450,13 +450,15 @@ class InspectTest(unittest.TestCase):
         for k in kinds.values():
             self.assertEqual(set(k), {"name", "summary", "goals", "objectives", "gradients",
                                       "trajectory_forms", "planar", "verbs"})
-            self.assertIn("quartic_quintic", k["trajectory_forms"])
+            self.assertTrue(k["trajectory_forms"])  # e.g. task_space only for an h4
             self.assertTrue(k["summary"])
             self.assertTrue(k["objectives"])
             self.assertTrue(set(k["verbs"]) <= {"kinematics", "dynamics", "modes"})
             self.assertIsInstance(k["planar"], bool)
         self.assertEqual(kinds["planar_flexible_chain"]["verbs"], ["kinematics", "dynamics", "modes"])
         self.assertNotIn("modes", kinds["differential_drive"]["verbs"])
+        for name in ("planar_flexible_chain", "differential_drive", "serial_chain"):
+            self.assertIn("quartic_quintic", kinds[name]["trajectory_forms"])
         self.assertIn("task_space", kinds["serial_chain"]["trajectory_forms"])
         self.assertFalse(kinds["serial_chain"]["planar"])
         self.assertEqual(self.puma.robot_type, "serial_chain")

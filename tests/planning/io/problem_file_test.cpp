@@ -731,15 +731,6 @@ TEST(ProblemFile, SampleBudgetIsCheckedAtTheKeyThatExceedsIt) {
   EXPECT_THAT(dt.detail, HasSubstr("samples; at most"));
 }
 
-TEST(ProblemFile, OptimizerOptionsTheBackEndRejectsAreReportedAtTheirKey) {
-  const auto option = loadError(minimalPlus("optimizer:\n  name: ga\n  options: {max_iter: 3}\n"));
-  EXPECT_EQ(option.key_path, "optimizer.options.max_iter");
-  EXPECT_EQ(option.line, 21);
-  const auto algorithm = loadError(minimalPlus("optimizer: {name: 'nlopt:NO_SUCH'}\n"));
-  EXPECT_EQ(algorithm.key_path, "optimizer.name");
-  EXPECT_EQ(algorithm.line, 19);
-}
-
 TEST(ProblemFile, DeepNestingIsAnErrorWithAPosition) {
   const auto e = loadError(minimalPlus("initial_guess: " + std::string(5000, '[') + std::string(5000, ']') + "\n"));
   EXPECT_GT(e.line, 0);

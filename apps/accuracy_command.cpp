@@ -113,12 +113,8 @@ CLI::App* addAccuracyCommand(CLI::App& app, AccuracyCommandOptions& o) {
 
 int runAccuracyCommand(const AccuracyCommandOptions& o) {
   const ProblemSpec spec = loadSpec(o.problem.problem, o.problem.sets);
-  const RobotKind& kind = robotKind(spec.robot_type);
-  if (!kind.accuracy) {
-    throw UsageError(
-        fmt::format("accuracy: not available for robot.type {} (available for: {})", kind.name,
-                    robotKindsWith([](const RobotKind& k) { return bool(k.accuracy); })));
-  }
+  const RobotKind& kind =
+      kindOffering(spec, "accuracy", [](const RobotKind& k) { return bool(k.accuracy); });
   const std::filesystem::path dir = o.out.empty()
                                         ? std::filesystem::path("results") / spec.name / "accuracy"
                                         : std::filesystem::path(o.out);

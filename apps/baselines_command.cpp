@@ -57,12 +57,8 @@ CLI::App* addBaselinesCommand(CLI::App& app, BaselinesOptions& o) {
 
 int runBaselines(const BaselinesOptions& o) {
   const ProblemSpec spec = loadSpec(o.problem.problem, o.problem.sets);
-  const RobotKind& kind = robotKind(spec.robot_type);
-  if (!kind.baselines) {
-    throw std::invalid_argument(
-        fmt::format("baselines: not available for robot.type {} (available for: {})", kind.name,
-                    robotKindsWith([](const RobotKind& k) { return bool(k.baselines); })));
-  }
+  const RobotKind& kind =
+      kindOffering(spec, "baselines", [](const RobotKind& k) { return bool(k.baselines); });
   const BaselineReport report = kind.baselines(spec, query(o, spec));
   const fs::path dir =
       o.out.empty() ? fs::path("results") / spec.name / "baselines" : fs::path(o.out);

@@ -59,6 +59,16 @@ ProblemSpec loadSpec(const std::string& name_or_path, const std::vector<std::str
   return loadProblemFile(problemPath(name_or_path), overrides);
 }
 
+const RobotKind& kindOffering(const ProblemSpec& spec, const char* verb,
+                              const std::function<bool(const RobotKind&)>& offers) {
+  const RobotKind& kind = robotKind(spec.robot_type);
+  if (!offers(kind)) {
+    throw UsageError(fmt::format("{}: not available for robot.type {} (available for: {})", verb,
+                                 kind.name, robotKindsWith(offers)));
+  }
+  return kind;
+}
+
 namespace {
 
 /// Loads, checks the optimizer section early (an unknown NLopt algorithm is bad input) and

@@ -3,12 +3,17 @@
 // line into these option structs; each run*() does the work through planning/ and returns the
 // process exit code. Bad input is thrown (UsageError, ProblemFileError, std::invalid_argument)
 // and turned into exit code 2 by main.
+#include <functional>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "planning/io/problem_spec.hpp"
+
+namespace flexplan {
+struct RobotKind;
+}
 
 namespace flexplan::cli {
 
@@ -74,6 +79,10 @@ std::vector<std::string> problemSearchDirs();
 
 /// The problem named or at `name_or_path`, with overrides applied (UsageError when not found).
 flexplan::ProblemSpec loadSpec(const std::string& name_or_path, const std::vector<std::string>& overrides);
+/// The problem's robot kind when `offers(kind)`; else UsageError "VERB: not available for
+/// robot.type K (available for: the kinds that offer it)".
+const flexplan::RobotKind& kindOffering(const flexplan::ProblemSpec& spec, const char* verb,
+                                        const std::function<bool(const flexplan::RobotKind&)>& offers);
 
 int runList();
 /// Without `gradients`: validate and print the resolved problem. With it: compare the problem's

@@ -21,12 +21,9 @@ std::string joined(const std::vector<std::string>& names) {
 }
 
 const RobotKind& controlledKind(const ProblemSpec& spec, const std::string& controller) {
-  const RobotKind& kind = robotKind(spec.robot_type);
-  if (!kind.simulateControlled || kind.controllers.empty()) {
-    throw UsageError(
-        fmt::format("--controller: not available for robot.type {} (available for: {})", kind.name,
-                    robotKindsWith([](const RobotKind& k) { return bool(k.simulateControlled); })));
-  }
+  const RobotKind& kind = kindOffering(spec, "--controller", [](const RobotKind& k) {
+    return bool(k.simulateControlled) && !k.controllers.empty();
+  });
   if (std::find(kind.controllers.begin(), kind.controllers.end(), controller) ==
       kind.controllers.end()) {
     throw UsageError(fmt::format("--controller: expected {} for robot.type {}, got '{}'",

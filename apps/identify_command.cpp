@@ -86,12 +86,8 @@ CLI::App* addIdentifyCommand(CLI::App& app, IdentifyOptions& o) {
 
 int runIdentify(const IdentifyOptions& o) {
   const ProblemSpec spec = loadSpec(o.problem.problem, o.problem.sets);
-  const RobotKind& kind = robotKind(spec.robot_type);
-  if (!kind.identify) {
-    throw UsageError(
-        fmt::format("identify: not available for robot.type {} (available for: {})", kind.name,
-                    robotKindsWith([](const RobotKind& k) { return bool(k.identify); })));
-  }
+  const RobotKind& kind =
+      kindOffering(spec, "identify", [](const RobotKind& k) { return bool(k.identify); });
   IdentifyQuery query;
   query.data = readDataTable(o.data);
   query.weights = o.weights;

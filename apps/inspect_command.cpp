@@ -112,20 +112,6 @@ int printReport(const ProblemSpec& spec, const char* verb, const InspectionRepor
   return kExitOk;
 }
 
-namespace {
-
-const RobotKind& kindWith(const ProblemSpec& spec, bool has, const char* verb,
-                          const std::function<bool(const RobotKind&)>& test) {
-  const RobotKind& kind = robotKind(spec.robot_type);
-  if (!has) {
-    throw UsageError(fmt::format("{}: not available for robot.type {} (available for: {})", verb, kind.name,
-                                 robotKindsWith(test)));
-  }
-  return kind;
-}
-
-}  // namespace
-
 CLI::App* addKinematicsCommand(CLI::App& app, InspectOptions& o) {
   auto* cmd = app.add_subcommand("kinematics", "forward kinematics from joints (--q) or inverse kinematics from a pose (--pose); Jacobians");
   addProblem(cmd, o.problem);
@@ -160,7 +146,7 @@ CLI::App* addDynamicsCommand(CLI::App& app, InspectOptions& o) {
 int runKinematics(const InspectOptions& o) {
   const ProblemSpec spec = loadSpec(o.problem.problem, o.problem.sets);
   const RobotKind& kind = robotKind(spec.robot_type);
-  kindWith(spec, bool(kind.kinematics), "kinematics", [](const RobotKind& k) { return bool(k.kinematics); });
+  kindOffering(spec, "kinematics", [](const RobotKind& k) { return bool(k.kinematics); });
   KinematicsQuery query;
   query.q = jointArgument(o.q, spec.robot->joints(), "--q");
   query.pose = poseArgument(o.pose, kind, "--pose");
@@ -172,7 +158,7 @@ int runKinematics(const InspectOptions& o) {
 int runDynamics(const InspectOptions& o) {
   const ProblemSpec spec = loadSpec(o.problem.problem, o.problem.sets);
   const RobotKind& kind = robotKind(spec.robot_type);
-  kindWith(spec, bool(kind.dynamics), "dynamics", [](const RobotKind& k) { return bool(k.dynamics); });
+  kindOffering(spec, "dynamics", [](const RobotKind& k) { return bool(k.dynamics); });
   const int n = spec.robot->joints();
   DynamicsQuery query;
   query.q = jointArgument(o.q, n, "--q");
@@ -182,8 +168,7 @@ int runDynamics(const InspectOptions& o) {
   query.velocity = poseArgument(o.velocity, kind, "--velocity");
   query.acceleration = poseArgument(o.acceleration, kind, "--acceleration");
   if (o.regressor) {
-    kindWith(spec, kind.dynamics_regressor, "dynamics --regressor",
-             [](const RobotKind& k) { return k.dynamics_regressor; });
+    kindOffering(spec, "dynamics --regressor", [](const RobotKind& k) { return k.dynamics_regressor; });
   }
   query.regressor = o.regressor;
   return printReport(spec, "inverse dynamics", kind.dynamics(spec, query), o.json);

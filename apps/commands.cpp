@@ -74,7 +74,7 @@ namespace {
 /// Loads, checks the optimizer section early (an unknown NLopt algorithm is bad input) and
 /// poses the problem.
 std::unique_ptr<PlanningProblem> buildProblem(const ProblemSpec& spec) {
-  spec.optimizer.validate();
+  validateOptimizer(spec);
   return makePlanningProblem(spec);
 }
 

@@ -1,6 +1,7 @@
 #include "planning/io/problem_file.hpp"
 
 #include <yaml-cpp/depthguard.h>
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -10,6 +11,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string_view>
@@ -378,12 +380,18 @@ std::string optimizerName(const At& at) {
   return name;
 }
 
-SolverSpec parseOptimizer(const MapReader& r) {
+SolverSpec parseOptimizer(const MapReader& r, std::map<std::string, KeyOrigin>& origins) {
   SolverSpec s;
-  if (auto v = r.optional("name")) s.name = optimizerName(*v);
+  if (auto v = r.optional("name")) {
+    s.name = optimizerName(*v);
+    origins[v->path] = originOf(*v->src, v->node.Mark(), v->path);
+  }
   if (auto v = r.optional("seed")) s.seed = static_cast<unsigned long>(integer(*v, 0));
   if (auto v = r.optional("max_violation")) s.max_violation = number(*v, Bound::Positive);
-  for (const auto& [key, value] : r.freeMap("options")) s.options[key] = optionValue(value);
+  for (const auto& [key, value] : r.freeMap("options")) {
+    s.options[key] = optionValue(value);
+    origins[value.path] = originOf(*value.src, value.node.Mark(), value.path);
+  }
   return s;
 }
 
@@ -511,7 +519,7 @@ ProblemSpec parseProblem(const At& root) {
   if (auto o = r.map("objective")) spec.objective = parseObjective(*o, kind);
   if (auto s = r.map("simulation")) spec.simulation = parseSimulation(*s, kind);
   if (spec.simulation.gradient.empty()) spec.simulation.gradient = kind.rules.gradients.front();
-  if (auto o = r.map("optimizer")) spec.optimizer = parseOptimizer(*o);
+  if (auto o = r.map("optimizer")) spec.optimizer = parseOptimizer(*o, spec.origins);
   for (const auto& [key, value] : r.freeMap("initial_guess")) {
     spec.initial_guess[key] = number(value);
   }
@@ -558,11 +566,64 @@ void requireUtf8(std::string_view text, const std::string& file) {
   }
 }
 
+/// The first node event of one document: where it is and whether it is a plain null.
+class DocumentProbe : public YAML::EventHandler {
+ public:
+  void OnDocumentStart(const YAML::Mark&) override { seen_node_ = false; }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& at, YAML::anchor_t) override { note(at, true); }
+  void OnAlias(const YAML::Mark& at, YAML::anchor_t) override { note(at, false); }
+  void OnScalar(const YAML::Mark& at, const std::string&, YAML::anchor_t, const std::string&) override {
+    note(at, false);
+  }
+  void OnSequenceStart(const YAML::Mark& at, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {
+    note(at, false);
+  }
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark& at, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    note(at, false);
+  }
+  void OnMapEnd() override {}
+
+  YAML::Mark first;  ///< where the document's first node is
+  bool null = true;  ///< the document is empty or a plain null
+
+ private:
+  void note(const YAML::Mark& at, bool is_null) {
+    if (seen_node_) return;
+    seen_node_ = true;
+    first = at;
+    null = is_null;
+  }
+  bool seen_node_ = false;
+};
+
+/// Refuses content after the first document. A second document would be ignored silently (most
+/// likely two problems pasted into one file). yaml-cpp 0.7 cannot consume a stray token after a
+/// flow collection ("{a: 1}, b"): its LoadAll then yields empty documents at that token for ever,
+/// so documents are walked one at a time here and a repeated position is an error.
+void refuseLaterDocuments(const std::string& yaml, const Source& src) {
+  std::istringstream in(yaml);
+  YAML::Parser parser(in);
+  DocumentProbe probe;
+  if (!parser.HandleNextDocument(probe)) return;
+  std::optional<YAML::Mark> last_empty;
+  while (parser.HandleNextDocument(probe)) {
+    if (!probe.null)
+      failAt(src, probe.first, "", "expected one YAML document, got a second one (after a '---' line)");
+    if (last_empty && last_empty->pos == probe.first.pos)
+      failAt(src, probe.first, "", "invalid YAML: unexpected text after the end of the document");
+    last_empty = probe.first;
+  }
+}
+
 YAML::Node parseDocument(const std::string& yaml, const Source& src) {
   requireUtf8(yaml, src.file);
-  std::vector<YAML::Node> documents;
+  YAML::Node document;
   try {
-    documents = YAML::LoadAll(yaml);
+    document = YAML::Load(yaml);
+    refuseLaterDocuments(yaml, src);
   } catch (const YAML::DeepRecursion& e) {
     // yaml-cpp's own message here is "bad file"; say what is wrong.
     failAt(src, e.mark, "", "invalid YAML: nested deeper than yaml-cpp's limit of " + std::to_string(e.depth()) +
@@ -570,12 +631,7 @@ YAML::Node parseDocument(const std::string& yaml, const Source& src) {
   } catch (const YAML::Exception& e) {
     failAt(src, e.mark, "", "invalid YAML: " + e.msg);
   }
-  // A second document would be ignored silently: most likely two problems pasted into one file.
-  for (std::size_t i = 1; i < documents.size(); ++i) {
-    if (!documents[i].IsNull())
-      failAt(src, documents[i].Mark(), "", "expected one YAML document, got a second one (after a '---' line)");
-  }
-  return documents.empty() ? YAML::Node() : documents.front();
+  return document;
 }
 
 std::string emit(const YAML::Node& root) {
@@ -611,6 +667,24 @@ ProblemFileError::ProblemFileError(std::string file_name, int line_number, int c
       column(column_number),
       key_path(std::move(path)),
       detail(std::move(message)) {}
+
+ProblemFileError errorAtKey(const ProblemSpec& spec, const std::string& key_path,
+                            const std::string& detail) {
+  const auto it = spec.origins.find(key_path);
+  if (it == spec.origins.end()) return ProblemFileError(spec.source, 0, 0, key_path, detail);
+  const KeyOrigin& o = it->second;
+  if (!o.override_text.empty())
+    return ProblemFileError("--set", 0, 0, key_path, detail + " (in --set " + o.override_text + ")");
+  return ProblemFileError(o.file, o.line, o.column, key_path, detail);
+}
+
+void validateOptimizer(const ProblemSpec& spec) {
+  try {
+    spec.optimizer.validate();
+  } catch (const SolverOptionError& e) {
+    throw errorAtKey(spec, e.option.empty() ? "optimizer.name" : "optimizer.options." + e.option, e.what());
+  }
+}
 
 ProblemSpec loadProblemText(const std::string& yaml, const std::string& source_name,
                             const std::vector<std::string>& overrides) {

@@ -27,6 +27,14 @@ class ProblemFileError : public std::runtime_error {
   std::string detail;    ///< the message without location and key path
 };
 
+/// The error for a check made after loading, at the place `key_path` was written
+/// (spec.origins); without a recorded origin it names the file alone.
+ProblemFileError errorAtKey(const ProblemSpec& spec, const std::string& key_path, const std::string& detail);
+
+/// SolverSpec::validate() of spec.optimizer, its SolverOptionError rethrown by errorAtKey at the
+/// option (or optimizer.name) it names.
+void validateOptimizer(const ProblemSpec& spec);
+
 /// Reads, overrides and validates a problem file. `overrides` are "key.path[i].sub=value" strings
 /// (the command line's --set); each value is parsed as YAML and applied, in order, before
 /// validation. Throws ProblemFileError.

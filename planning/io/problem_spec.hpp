@@ -140,6 +140,16 @@ struct SimulationSpec {
   double residual_window = 1.0;
 };
 
+/// Where a key of the document was written: a file position, or the --set override that wrote
+/// it. Kept for checks made after loading (an optimizer back-end checks its options when the run
+/// starts), so that their errors name the place like the loader's own.
+struct KeyOrigin {
+  std::string file;           ///< source name; "--set" for an override
+  int line = 0;               ///< 1-based; 0 without a position
+  int column = 0;             ///< 1-based; 0 without a position
+  std::string override_text;  ///< the override, when one wrote the key
+};
+
 struct ProblemSpec {
   std::string name;
   std::string source;                          ///< file path it was loaded from
@@ -156,6 +166,8 @@ struct ProblemSpec {
   SolverSpec optimizer;
   std::map<std::string, double> initial_guess; ///< decision-variable name -> value
   std::string resolved_yaml;                   ///< the document after --set overrides
+  /// "optimizer.name" and "optimizer.options.<key>" as written.
+  std::map<std::string, KeyOrigin> origins;
 };
 
 /// The robot spec of `spec` as the kind's own type T. Throws std::invalid_argument naming the

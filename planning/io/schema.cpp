@@ -37,6 +37,12 @@ const Override* overrideBelow(const Source& src, const std::string& path) {
 
 }  // namespace
 
+KeyOrigin originOf(const Source& src, const YAML::Mark& mark, const std::string& path) {
+  if (const Override* o = overrideFor(src, path)) return {"--set", 0, 0, o->text};
+  if (mark.is_null()) return {src.file, 0, 0, ""};
+  return {src.file, mark.line + 1, mark.column + 1, ""};
+}
+
 void failOverride(const std::string& override_text, const std::string& path, const std::string& detail) {
   throw ProblemFileError("--set", 0, 0, path, detail + " (in --set " + override_text + ")");
 }

@@ -19,6 +19,7 @@
 
 #include <Eigen/Core>
 
+#include "planning/io/problem_spec.hpp"
 #include "planning/nlp/nlp.hpp"
 
 namespace flexplan::schema {
@@ -40,6 +41,8 @@ struct Source {
 /// Throws ProblemFileError at `mark` (or against the override that produced `path`).
 [[noreturn]] void failAt(const Source& src, const YAML::Mark& mark, const std::string& path,
                          std::string detail);
+/// Where the node at `path` was written (the override that produced it, else `mark`).
+KeyOrigin originOf(const Source& src, const YAML::Mark& mark, const std::string& path);
 /// Throws ProblemFileError naming the override.
 [[noreturn]] void failOverride(const std::string& override_text, const std::string& path,
                                const std::string& detail);

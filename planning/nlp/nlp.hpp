@@ -8,6 +8,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <variant>
 #include <vector>
@@ -94,6 +95,16 @@ struct SolveResult {
 
 using OptionValue = std::variant<bool, long, double, std::string>;
 using OptionMap = std::map<std::string, OptionValue>;
+
+/// An optimizer option (or the algorithm part of an optimizer's name) its back-end refuses.
+/// `option` names it ("maxeval"; empty when the name is at fault), so that a caller that knows
+/// where the option was written (a problem file's line, a --set) can say so.
+class SolverOptionError : public std::invalid_argument {
+ public:
+  SolverOptionError(std::string option_name, const std::string& message)
+      : std::invalid_argument(message), option(std::move(option_name)) {}
+  std::string option;
+};
 
 struct SolverSpec {
   std::string name = "ipopt";   ///< "ipopt", "nlopt:<ALGORITHM>", "ga"

@@ -35,7 +35,7 @@ std::string shown(const OptionValue& v) {
 }
 
 [[noreturn]] void fail(const std::string& name, const std::string& expected, const std::string& actual) {
-  throw std::invalid_argument("GA option '" + name + "': expected " + expected + ", got " + actual);
+  throw SolverOptionError(name, "GA option '" + name + "': expected " + expected + ", got " + actual);
 }
 
 long asInteger(const std::string& name, const OptionValue& v) {
@@ -115,7 +115,7 @@ GaOptions GaOptions::fromOptions(const OptionMap& options) {
     if (it == gaSetters().end()) {
       std::string valid;
       for (const auto& entry : gaSetters()) valid += (valid.empty() ? "" : ", ") + entry.first;
-      throw std::invalid_argument("unknown GA option '" + name + "'; valid: " + valid);
+      throw SolverOptionError(name, "unknown GA option '" + name + "'; valid: " + valid);
     }
     it->second(o, name, value);
   }

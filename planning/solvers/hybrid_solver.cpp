@@ -34,10 +34,10 @@ HybridOptions hybridOptions(const SolverSpec& spec) {
     else if (name == "distinct" && (d || l) && (d ? *d : double(*l)) > 0)
       o.distinct = d ? *d : double(*l);
     else if (name == "starts" || name == "distinct")
-      throw std::invalid_argument(spec.name + " option '" + name + "': expected " +
+      throw SolverOptionError(name, spec.name + " option '" + name + "': expected " +
                                   (name == "starts" ? "an integer >= 1" : "a number > 0"));
     else
-      throw std::invalid_argument(spec.name + ": unknown option '" + name +
+      throw SolverOptionError(name, spec.name + ": unknown option '" + name +
                                   "'; valid: starts, distinct, global.<option>, local.<option>");
   }
   return o;

@@ -90,7 +90,7 @@ double parseFdStep(const OptionMap& options) {
   if (it == options.end()) return 0.0;
   const double* step = std::get_if<double>(&it->second);
   if (!step || !(*step > 0.0 && *step < 1.0)) {
-    throw std::invalid_argument(std::string("Ipopt option '") + kFdStep +
+    throw SolverOptionError(kFdStep, std::string("Ipopt option '") + kFdStep +
                                 "': expected a number in (0, 1), got " + describe(it->second));
   }
   return *step;
@@ -101,7 +101,7 @@ int parseFdThreads(const OptionMap& options) {
   if (it == options.end()) return 1;
   const long* threads = std::get_if<long>(&it->second);
   if (!threads || *threads < 1) {
-    throw std::invalid_argument(std::string("Ipopt option '") + kFdThreads +
+    throw SolverOptionError(kFdThreads, std::string("Ipopt option '") + kFdThreads +
                                 "': expected an integer >= 1, got " + describe(it->second));
   }
   return int(*threads);
@@ -117,7 +117,7 @@ void applyOptions(Ipopt::OptionsList& list, const SolverSpec& spec) {
   for (const auto& [name, value] : spec.options) {
     if (name == kFdThreads || name == kFdStep) continue;
     if (!setOption(list, name, value)) {
-      throw std::invalid_argument("Ipopt rejected option '" + name + "' = " + describe(value) +
+      throw SolverOptionError(name, "Ipopt rejected option '" + name + "' = " + describe(value) +
                                   " (unknown name, wrong type or value out of range)");
     }
   }

@@ -13,6 +13,8 @@
 #include <stdexcept>
 #include <string>
 
+#include <fmt/format.h>
+
 #include "planning/nlp/nlp_tools.hpp"
 
 namespace flexplan {
@@ -38,7 +40,7 @@ std::string joinedAlgorithmNames() {
 nlopt_algorithm algorithmFromString(const std::string& text, const std::string& full_name) {
   const int a = nlopt_algorithm_from_string(text.c_str());
   if (a < 0 || a >= NLOPT_NUM_ALGORITHMS) {
-    throw std::invalid_argument("unknown NLopt algorithm '" + text + "' in optimizer '" + full_name +
+    throw SolverOptionError("", "unknown NLopt algorithm '" + text + "' in optimizer '" + full_name +
                                 "'; valid: " + joinedAlgorithmNames());
   }
   return nlopt_algorithm(a);
@@ -121,9 +123,10 @@ const char* const kParamNames[] = {"inner_maxeval", "verbosity",     "dual_algor
     using T = std::decay_t<decltype(x)>;
     if constexpr (std::is_same_v<T, bool>) return x ? "true" : "false";
     else if constexpr (std::is_same_v<T, std::string>) return "\"" + x + "\"";
+    else if constexpr (std::is_floating_point_v<T>) return fmt::format("{:g}", x);
     else return std::to_string(x);
   }, v);
-  throw std::invalid_argument("NLopt option '" + name + "': expected " + expected + ", got " + actual);
+  throw SolverOptionError(name, "NLopt option '" + name + "': expected " + expected + ", got " + actual);
 }
 
 double number(const std::string& name, const OptionValue& v, double min) {
@@ -131,7 +134,7 @@ double number(const std::string& name, const OptionValue& v, double min) {
   if (const long* l = std::get_if<long>(&v)) x = double(*l);
   else if (const double* d = std::get_if<double>(&v)) x = *d;
   else badOption(name, "a number", v);
-  if (!(x >= min) || std::isnan(x)) badOption(name, "a number >= " + std::to_string(min), v);
+  if (!(x >= min) || std::isnan(x)) badOption(name, fmt::format("a number >= {:g}", min), v);
   return x;
 }
 
@@ -184,7 +187,7 @@ Settings parseSettings(const SolverSpec& spec) {
       std::string valid;
       for (const auto& entry : setters()) valid += entry.first + ", ";
       for (const char* p : kParamNames) valid += std::string(p) + ", ";
-      throw std::invalid_argument("unknown NLopt option '" + name + "'; valid: " +
+      throw SolverOptionError(name, "unknown NLopt option '" + name + "'; valid: " +
                                   valid.substr(0, valid.size() - 2));
     }
   }

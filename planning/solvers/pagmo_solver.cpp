@@ -162,7 +162,7 @@ class Params {
       if (asked_.count(name)) continue;
       std::string all;
       for (const std::string& s : asked_) all += (all.empty() ? "" : ", ") + s;
-      throw std::invalid_argument(solver_ + ": unknown option '" + name + "'; valid: " + all);
+      throw SolverOptionError(name, solver_ + ": unknown option '" + name + "'; valid: " + all);
     }
   }
 
@@ -174,7 +174,7 @@ class Params {
   }
   [[noreturn]] void fail(const std::string& name, const std::string& expected,
                          const OptionValue& v) const {
-    throw std::invalid_argument(solver_ + " option '" + name + "': expected " + expected +
+    throw SolverOptionError(name, solver_ + " option '" + name + "': expected " + expected +
                                 ", got " + shown(v));
   }
 
@@ -486,7 +486,7 @@ SolveResult run(const NlpProblem& problem, const SolverSpec& spec, const Progres
 
 void validatePagmoSpec(const SolverSpec& spec) {
   if (!isPagmoName(spec.name)) {
-    throw std::invalid_argument("unknown pagmo algorithm '" + spec.name +
+    throw SolverOptionError("", "unknown pagmo algorithm '" + spec.name +
                                 "'; valid: pagmo:<ALG> with <ALG> one of " + validNames());
   }
   setUp(spec, true);

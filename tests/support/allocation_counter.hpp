@@ -7,7 +7,17 @@
 #include <atomic>
 #include <cstddef>
 
-#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__)
+// GCC says __SANITIZE_ADDRESS__; clang 14 only answers __has_feature. Interposing malloc under
+// ASan would hand its runtime blocks it did not allocate (it aborts at start-up).
+#if defined(__SANITIZE_ADDRESS__)
+#define FLEXPLAN_UNDER_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define FLEXPLAN_UNDER_ASAN 1
+#endif
+#endif
+
+#if defined(__GLIBC__) && !defined(FLEXPLAN_UNDER_ASAN)
 #define FLEXPLAN_COUNTS_ALLOCATIONS 1
 namespace {
 std::atomic<bool> g_counting{false};

@@ -702,6 +702,51 @@ TEST(ProblemFile, ASecondDocumentIsRefused) {
   EXPECT_NO_THROW(loadProblemText(minimal() + "...\n", "t.yaml"));  // an explicit end is fine
 }
 
+ProblemFileError optimizerError(const ProblemSpec& spec) {
+  try {
+    validateOptimizer(spec);
+  } catch (const ProblemFileError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "expected a ProblemFileError";
+  return ProblemFileError("", 0, 0, "", "");
+}
+
+// The back-end checks its options when the run starts, after loading: its refusal must still
+// name the line of the option in the file, or the --set that wrote it.
+TEST(ProblemFile, OptimizerOptionRefusedByTheBackEndNamesItsLine) {
+  const int first = static_cast<int>(kMinimalLines.size()) + 1;
+  const auto option = optimizerError(loadProblemText(
+      minimalPlus("optimizer:\n  name: nlopt:LD_SLSQP\n  options:\n    maxevals: 3\n"), "t.yaml"));
+  EXPECT_EQ(option.file, "t.yaml");
+  EXPECT_EQ(option.line, first + 3);
+  EXPECT_EQ(option.key_path, "optimizer.options.maxevals");
+  EXPECT_THAT(option.detail, HasSubstr("unknown NLopt option 'maxevals'"));
+
+  const auto algorithm =
+      optimizerError(loadProblemText(minimalPlus("optimizer:\n  name: nlopt:LD_NOPE\n"), "t.yaml"));
+  EXPECT_EQ(algorithm.line, first + 1);
+  EXPECT_EQ(algorithm.key_path, "optimizer.name");
+
+  const auto set = optimizerError(
+      loadProblemText(minimal(), "t.yaml", {"optimizer.name=ga", "optimizer.options.generationz=3"}));
+  EXPECT_EQ(set.file, "--set");
+  EXPECT_EQ(set.key_path, "optimizer.options.generationz");
+  EXPECT_THAT(set.detail, HasSubstr("(in --set optimizer.options.generationz=3)"));
+  EXPECT_NO_THROW(validateOptimizer(loadProblemText(minimal(), "t.yaml")));
+}
+
+// yaml-cpp's LoadAll loops for ever on a stray token after a top-level flow mapping (found by
+// the fuzzer): the loader must stop and name the place.
+TEST(ProblemFile, TextAfterAFlowMappingIsRefusedNotLoopedOn) {
+  for (const char* text : {"{a}, b", "{name: in}, s0,0,0,0]}}", "{a: 1}\n, b\n"}) {
+    const auto e = loadError(text);
+    EXPECT_THAT(e.detail, HasSubstr("invalid YAML")) << text;
+    EXPECT_GT(e.line, 0) << text;
+  }
+  EXPECT_NO_THROW(loadProblemText(minimal() + "---\n---\n", "t.yaml"));  // empty documents are fine
+}
+
 TEST(ProblemFile, NameWithPathPartsIsRefused) {
   for (const char* name : {"../../x", "/abs/x", "a\\\\b", "..", "."}) {
     const auto e = loadError(minimalWith(1, std::string("name: '") + name + "'"));

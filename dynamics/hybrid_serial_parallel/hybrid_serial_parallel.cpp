@@ -1,6 +1,7 @@
 #include "dynamics/hybrid_serial_parallel/hybrid_serial_parallel.hpp"
 
 #include <Eigen/LU>
+#include <cmath>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -50,6 +51,46 @@ RigidPose carriagePose(const SerialChainData& data) {
 
 RigidPose toolInPlatform(const HybridParams& p) { return {p.tool_point, Matrix3d::Identity()}; }
 
+/// Forward-kinematics options of every hexapod solve here: leg residual below 1e-13 m.
+const HexapodFkOptions kHexapodFk{50, 1e-13};
+
+struct PlatformSolve {
+  RigidPose pose;
+  bool converged = false;
+};
+
+/// The platform pose (carriage frame) with leg lengths `legs`, Newton from `guess`.
+PlatformSolve solvePlatform(const GoughStewartModel& hexapod, GoughStewartData& data,
+                            const Vector6d& legs, const RigidPose& guess) {
+  const HexapodFkResult fk = forwardKinematics(
+      hexapod, data, legs, hexapodPoseCoordinates(guess.position, guess.rotation), kHexapodFk);
+  return {{fk.pose.head<3>(), hexapodRotation(fk.pose)}, fk.status == HexapodFkStatus::Converged};
+}
+
+/// J₁⁻¹ at the platform pose (data.hexapod left there).
+Matrix6d forwardJacobianAt(const HybridModel& model, HybridData& data, const RigidPose& platform) {
+  evaluateKinematics(model.hexapod(), data.hexapod, platform.position, platform.rotation);
+  Matrix6d J;
+  if (!forwardJacobian(data.hexapod, J))
+    throw std::runtime_error("hybrid robot: J1 is singular at this pose");
+  return J;
+}
+
+void requireDistinct(const GoughStewartParams& hexapod, const char* point) {
+  const auto at = [&](int j) -> const Vector3d& {
+    const HexapodLegParams& leg = hexapod.legs[static_cast<std::size_t>(j)];
+    return point[0] == 'b' ? leg.base_point : leg.platform_point;
+  };
+  for (int i = 0; i < kHexapodLegs; ++i) {
+    for (int j = 0; j < i; ++j) {
+      if ((at(i) - at(j)).norm() < 1e-9) {
+        throw std::invalid_argument("hexapod.legs[" + std::to_string(i) + "]." + point +
+                                    ": coincides with legs[" + std::to_string(j) + "]." + point);
+      }
+    }
+  }
+}
+
 }  // namespace
 
 void HybridParams::validate() const {
@@ -61,8 +102,10 @@ void HybridParams::validate() const {
   try {
     hexapod.validate();
   } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(std::string("hexapod.") + e.what());
+    throw std::invalid_argument(std::string("hexapod: ") + e.what());
   }
+  requireDistinct(hexapod, "base_point");
+  requireDistinct(hexapod, "platform_point");
   if (!tool_point.allFinite()) throw std::invalid_argument("tool_point: must be finite");
   if (!hexapod_home.position.allFinite() || !hexapod_home.rotation.allFinite()) {
     throw std::invalid_argument("hexapod_home: must be finite");
@@ -80,18 +123,45 @@ HybridParams HybridParams::iwr() {
       {.type = Type::Revolute, .a = 0.22, .alpha = half_pi, .d = 0.0, .theta = 0.0},
       {.type = Type::Revolute, .a = 0.5, .alpha = half_pi, .d = 0.0, .theta = 0.0},
   };
-  p.hexapod = HexapodLegGeometry::circular(
-      0.28, {-15 * deg, 15 * deg, 105 * deg, 135 * deg, 225 * deg, 255 * deg}, 0.15,
-      {-45 * deg, 45 * deg, 75 * deg, 165 * deg, 195 * deg, 285 * deg});
+  const std::array<double, 6> base_deg{-15, 15, 105, 135, 225, 255};
+  const std::array<double, 6> platform_deg{-45, 45, 75, 165, 195, 285};
+  std::array<Vector3d, 6> base, platform;
+  for (std::size_t i = 0; i < 6; ++i) {
+    const double phi = base_deg[i] * deg, psi = platform_deg[i] * deg;
+    base[i] = 0.28 * Vector3d(std::cos(phi), std::sin(phi), 0.0);
+    platform[i] = 0.15 * Vector3d(std::cos(psi), std::sin(psi), 0.0);
+  }
+  setHexapodJoints(p.hexapod, base, platform);
   p.hexapod_home.position = Vector3d(0.0, 0.0, 0.5);
   return p;
 }
 
+void setHexapodJoints(GoughStewartParams& hexapod, const std::array<Vector3d, 6>& base,
+                      const std::array<Vector3d, 6>& platform) {
+  for (std::size_t i = 0; i < 6; ++i) {
+    HexapodLegParams& leg = hexapod.legs[i];
+    leg.base_point = base[i];
+    leg.platform_point = platform[i];
+    leg.frame_angle = std::atan2(base[i].y(), base[i].x());
+  }
+}
+
 HybridModel::HybridModel(HybridParams params)
-    : params_((params.validate(), std::move(params))), carriage_(params_.carriage) {}
+    : params_((params.validate(), std::move(params))),
+      carriage_(params_.carriage),
+      hexapod_(params_.hexapod) {}
 
 HybridData::HybridData(const HybridModel& model)
-    : carriage(model.carriage()), carriage_jacobian(6, model.carriageJoints()) {}
+    : carriage(model.carriage()),
+      hexapod(model.hexapod()),
+      carriage_jacobian(6, model.carriageJoints()) {}
+
+Vector6d hybridLegLengths(const HybridModel& model, HybridData& data, const RigidPose& platform) {
+  evaluateKinematics(model.hexapod(), data.hexapod, platform.position, platform.rotation);
+  Vector6d l;
+  for (int j = 0; j < kHexapodLegs; ++j) l(j) = data.hexapod.legs[static_cast<std::size_t>(j)].q(2);
+  return l;
+}
 
 HybridErrors HybridErrors::zero(const HybridModel& model) {
   HybridErrors e;
@@ -116,7 +186,7 @@ HybridPoses hybridForwardKinematics(const HybridModel& model, HybridData& data,
   requireSize("q", model.joints(), q.size());
   const int n = model.carriageJoints();
   const Vector6d legs = q.segment<6>(n);
-  const HexapodForwardResult fk = hexapodForwardKinematics(model.hexapod(), legs, platform_guess);
+  const PlatformSolve fk = solvePlatform(model.hexapod(), data.hexapod, legs, platform_guess);
   HybridPoses out = hybridPoses(model, data, q.head(n), fk.pose);
   out.converged = fk.converged;
   return out;
@@ -143,10 +213,8 @@ void hybridErrorMaps(const HybridModel& model, HybridData& data,
   identificationJacobian(model.carriage(), data.carriage, carriage_q, maps.G);
   const RigidPose carriage = carriagePose(data.carriage);
   const RigidPose tool = compose(carriage, compose(platform, toolInPlatform(model.params())));
-  const Eigen::FullPivLU<Matrix6d> lu(hexapodInverseJacobian(model.hexapod(), platform));
-  if (!lu.isInvertible()) throw std::runtime_error("hybrid robot: J1 is singular at this pose");
-  maps.J1_inverse = lu.inverse();
-  maps.J2 = hexapodGeometryJacobian(model.hexapod(), platform);
+  maps.J1_inverse = forwardJacobianAt(model, data, platform);
+  jointPositionJacobian(data.hexapod, maps.J2);
   maps.J_C = leverArm(tool.position - carriage.position);
   maps.to_base =
       blockRotation(carriage.rotation) * leverArm(platform.rotation * model.params().tool_point);
@@ -165,12 +233,11 @@ void hybridToolJacobian(const HybridModel& model, HybridData& data,
   }
   const HybridPoses poses = hybridPoses(model, data, carriage_q, platform);
   toolJacobian(model.carriage(), data.carriage, carriage_q, data.carriage_jacobian);
-  const Eigen::FullPivLU<Matrix6d> lu(hexapodInverseJacobian(model.hexapod(), platform));
-  if (!lu.isInvertible()) throw std::runtime_error("hybrid robot: J1 is singular at this pose");
+  const Matrix6d J1_inverse = forwardJacobianAt(model, data, platform);
   jacobian.leftCols(n) =
       leverArm(poses.tool.position - poses.carriage.position) * data.carriage_jacobian;
   jacobian.rightCols<6>() = blockRotation(poses.carriage.rotation) *
-                            leverArm(platform.rotation * model.params().tool_point) * lu.inverse();
+                            leverArm(platform.rotation * model.params().tool_point) * J1_inverse;
 }
 
 HybridPoseErrors firstOrderErrors(const HybridErrorMaps& maps, const HybridErrors& errors) {
@@ -194,9 +261,10 @@ HybridPoseErrors exactErrors(const HybridModel& model,
   forwardKinematics(real_chain, real_data, carriage_q);
   const RigidPose real_carriage = carriagePose(real_data);
 
-  const HexapodLegGeometry real_hexapod = perturbedGeometry(p.hexapod, errors.joints);
-  const Vector6d legs = hexapodLegLengths(p.hexapod, platform) + errors.legs;
-  const HexapodForwardResult fk = hexapodForwardKinematics(real_hexapod, legs, platform);
+  const Vector6d legs = hybridLegLengths(model, nominal_data, platform) + errors.legs;
+  const GoughStewartModel real_hexapod(withJointErrors(p.hexapod, errors.joints));
+  GoughStewartData real_hexapod_data(real_hexapod);
+  const PlatformSolve fk = solvePlatform(real_hexapod, real_hexapod_data, legs, platform);
   if (!fk.converged) {
     throw std::runtime_error("hybrid robot: perturbed hexapod forward kinematics did not converge");
   }
@@ -221,13 +289,22 @@ HybridPoseErrors exactErrors(const HybridModel& model,
 
 HybridCovariance propagateCovariance(const HybridErrorMaps& maps, const HybridErrors& std_devs) {
   HybridCovariance out;
-  const Eigen::VectorXd var_dh = std_devs.dh.array().square();
-  out.carriage = maps.G * var_dh.asDiagonal() * maps.G.transpose();
-  out.carriage_at_tool = maps.J_C * out.carriage * maps.J_C.transpose();
-  const Vector6d var_legs = std_devs.legs.array().square();
-  const Vector36d var_joints = std_devs.joints.array().square();
-  out.hexapod = maps.J_L * var_legs.asDiagonal() * maps.J_L.transpose() +
-                maps.J_P * var_joints.asDiagonal() * maps.J_P.transpose();
+  // Σ = Σ_k σ_k² c_k c_kᵀ over the columns c_k of each map: fixed-size sums, no temporaries.
+  out.carriage.setZero();
+  for (Eigen::Index k = 0; k < maps.G.cols(); ++k) {
+    const Vector6d c = maps.G.col(k);
+    out.carriage.noalias() += (std_devs.dh(k) * std_devs.dh(k)) * c * c.transpose();
+  }
+  out.carriage_at_tool.noalias() = maps.J_C * out.carriage * maps.J_C.transpose();
+  out.hexapod.setZero();
+  for (int k = 0; k < 6; ++k) {
+    const Vector6d c = maps.J_L.col(k);
+    out.hexapod.noalias() += (std_devs.legs(k) * std_devs.legs(k)) * c * c.transpose();
+  }
+  for (int k = 0; k < kHexapodJointCoordinates; ++k) {
+    const Vector6d c = maps.J_P.col(k);
+    out.hexapod.noalias() += (std_devs.joints(k) * std_devs.joints(k)) * c * c.transpose();
+  }
   out.tool = out.carriage_at_tool + out.hexapod;
   return out;
 }

@@ -38,6 +38,7 @@ double uniform(std::mt19937_64& rng, std::pair<double, double> range) {
 
 /// A random workspace pose whose legs are within their strokes (limits.q), 1000 tries at most.
 Configuration randomConfiguration(const ProblemSpec& spec, const HybridRobotSpec& robot,
+                                  const HybridModel& model, HybridData& data,
                                   std::mt19937_64& rng) {
   const int n = robot.carriageJoints();
   for (int attempt = 0; attempt < 1000; ++attempt) {
@@ -52,7 +53,7 @@ Configuration randomConfiguration(const ProblemSpec& spec, const HybridRobotSpec
       abg(i) = uniform(rng, robot.accuracy.platform_angles[static_cast<std::size_t>(i)]);
     }
     c.platform.rotation = rotationFromZYX(abg);
-    const Vector6d legs = hexapodLegLengths(robot.params.hexapod, c.platform);
+    const Vector6d legs = hybridLegLengths(model, data, c.platform);
     bool inside = true;
     for (int i = 0; i < 6; ++i) {
       const auto [lo, hi] = limitOrAll(spec, n + i);
@@ -81,7 +82,7 @@ HybridAccuracySample sampleAt(const HybridModel& model, const HybridRobotSpec& r
   hybridErrorMaps(model, data, c.carriage_q, c.platform, maps);
   HybridAccuracySample s;
   s.q.resize(model.joints());
-  s.q << c.carriage_q, hexapodLegLengths(model.hexapod(), c.platform);
+  s.q << c.carriage_q, hybridLegLengths(model, data, c.platform);
   s.first_order = firstOrderErrors(maps, robot.errors);
   s.exact = exactErrors(model, c.carriage_q, c.platform, robot.errors);
   const HybridCovariance cov = propagateCovariance(maps, robot.magnitudes);
@@ -135,8 +136,9 @@ HybridAccuracyResult hybridAccuracyStudy(const ProblemSpec& spec, int samples, u
   HybridAccuracyResult result;
   std::vector<Configuration> poses;
   HybridErrorMaps maps;
+  HybridData draw_data(model);
   for (int k = 0; k < samples; ++k) {
-    poses.push_back(randomConfiguration(spec, robot, rng));
+    poses.push_back(randomConfiguration(spec, robot, model, draw_data, rng));
     result.samples.push_back(sampleAt(model, robot, poses.back(), maps));
   }
   summarize(result);

@@ -60,12 +60,11 @@ void drawSeamFrames(const HybridModel& model, const std::vector<HybridSeamSample
     frame.polylines.push_back(polyline(arm));
     std::vector<Vector3d> base, top;
     for (std::size_t i = 0; i < 7; ++i) {
-      const Vector3d a =
-          poses.carriage.position + poses.carriage.rotation * model.hexapod().base_points[i % 6];
-      const Vector3d b =
-          poses.carriage.position +
-          poses.carriage.rotation *
-              (k.platform.position + k.platform.rotation * model.hexapod().platform_points[i % 6]);
+      const HexapodLegConstants& leg = model.hexapod().leg(static_cast<int>(i % 6));
+      const Vector3d a = poses.carriage.position + poses.carriage.rotation * leg.base_point;
+      const Vector3d b = poses.carriage.position +
+                         poses.carriage.rotation *
+                             (k.platform.position + k.platform.rotation * leg.platform_point);
       base.push_back(a);
       top.push_back(b);
       if (i < 6) frame.polylines.push_back(polyline({a, b}));
@@ -157,11 +156,10 @@ HybridSeamSample HybridRedundancyProblem::sampleAt(const HybridModel& model, Hyb
   out.s = s;
   out.tool = robot_.seam.toolPose(s);
   out.platform = hybridPlatformPose(model, data, q_C, out.tool);
-  const Vector6d legs = hexapodLegLengths(model.hexapod(), out.platform);
-  out.q.resize(model.joints());
-  out.q << q_C, legs;
   HybridErrorMaps maps;
-  hybridErrorMaps(model, data, q_C, out.platform, maps);
+  hybridErrorMaps(model, data, q_C, out.platform, maps);  // leaves data.hexapod at the platform
+  out.q.resize(model.joints());
+  out.q.head(q_C.size()) = q_C;
   out.covariance = propagateCovariance(maps, robot_.magnitudes);
   const double rho = robot_.redundancy.orientation_lever;
   const double position = out.covariance.tool.topLeftCorner<3, 3>().trace();
@@ -170,15 +168,13 @@ HybridSeamSample HybridRedundancyProblem::sampleAt(const HybridModel& model, Hyb
   out.carriage_share =
       position > 0.0 ? out.covariance.carriage_at_tool.topLeftCorner<3, 3>().trace() / position
                      : 0.0;
-  const Matrix6d J1 = hexapodInverseJacobian(model.hexapod(), out.platform);
-  out.condition = conditionNumber(J1);
+  out.condition = conditionNumber(data.hexapod);
   const Vector3d platform_normal = out.platform.rotation.col(2);
   for (std::size_t i = 0; i < 6; ++i) {
-    const Vector3d u = out.platform.position +
-                       out.platform.rotation * model.hexapod().platform_points[i] -
-                       model.hexapod().base_points[i];
+    const Vector3d& u = data.hexapod.legs[i].strut;
     const auto r = static_cast<Eigen::Index>(i);
-    out.constraints(r) = legs(r);
+    out.q(q_C.size() + r) = data.hexapod.legs[i].q(2);
+    out.constraints(r) = out.q(q_C.size() + r);
     out.constraints(6 + r) = angleBetween(u, Vector3d::UnitZ());
     out.constraints(12 + r) = angleBetween(u, platform_normal);
   }

@@ -132,8 +132,7 @@ HybridErrors parseErrors(const std::optional<MapReader>& r, int n, Bound bound) 
 }
 
 void parseHexapod(const MapReader& r, HybridRobotSpec& robot) {
-  robot.params.hexapod.base_points = plate(*r.map("base"));
-  robot.params.hexapod.platform_points = plate(*r.map("platform"));
+  setHexapodJoints(robot.params.hexapod, plate(*r.map("base")), plate(*r.map("platform")));
   if (auto v = r.optional("home")) {
     const std::vector<double> home = jointNumbers(*v, 6);
     robot.params.hexapod_home = rigidPose(Pose6(Eigen::Map<const Pose6>(home.data())));
@@ -246,7 +245,7 @@ InspectionReport hybridKinematics(const ProblemSpec& spec, const KinematicsQuery
       carriage_q = *query.fixed_joints;
     }
     const RigidPose platform = hybridPlatformPose(model, data, carriage_q, rigidPose(*query.pose));
-    q << carriage_q, hexapodLegLengths(model.hexapod(), platform);
+    q << carriage_q, hybridLegLengths(model, data, platform);
   } else {
     q = *query.q;
   }
@@ -263,8 +262,8 @@ InspectionReport hybridKinematics(const ProblemSpec& spec, const KinematicsQuery
   report.matrix("carriage_rotation", poses.carriage.rotation);
   report.pose("platform_pose", poseCoordinates(poses.platform));
   report.vector("leg_lengths", q.tail<6>(), "m");
-  report.scalar("hexapod_condition",
-                conditionNumber(hexapodInverseJacobian(model.hexapod(), poses.platform)));
+  hybridLegLengths(model, data, poses.platform);
+  report.scalar("hexapod_condition", conditionNumber(data.hexapod));
   return report;
 }
 

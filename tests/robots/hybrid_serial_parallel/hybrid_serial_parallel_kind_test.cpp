@@ -46,9 +46,11 @@ TEST(HybridSerialParallelKind, TheIwrFileIsTheReconstructedRobot) {
     EXPECT_DOUBLE_EQ(a.theta, b.theta);
   }
   for (std::size_t i = 0; i < 6; ++i) {
-    EXPECT_LT((robot.params.hexapod.base_points[i] - iwr.hexapod.base_points[i]).norm(), 1e-15);
-    EXPECT_LT((robot.params.hexapod.platform_points[i] - iwr.hexapod.platform_points[i]).norm(),
-              1e-15);
+    const HexapodLegParams& a = robot.params.hexapod.legs[i];
+    const HexapodLegParams& b = iwr.hexapod.legs[i];
+    EXPECT_LT((a.base_point - b.base_point).norm(), 1e-15);
+    EXPECT_LT((a.platform_point - b.platform_point).norm(), 1e-15);
+    EXPECT_NEAR(a.frame_angle, b.frame_angle, 1e-15);
   }
   EXPECT_NEAR(robot.magnitudes.dh(0), 0.01 * std::numbers::pi / 180, 1e-18);
   EXPECT_DOUBLE_EQ(robot.magnitudes.joints(35), 1e-4);

@@ -86,13 +86,13 @@ TEST(HybridSerialParallel, ForwardAndRedundantInverseKinematicsRoundTrip) {
   HybridData data(model);
   for (const Configuration& c : samples()) {
     VectorXd q(10);
-    q << c.carriage_q, hexapodLegLengths(model.hexapod(), c.platform);
+    q << c.carriage_q, hybridLegLengths(model, data, c.platform);
     const HybridPoses fk = hybridForwardKinematics(model, data, q, model.params().hexapod_home);
     ASSERT_TRUE(fk.converged);
     const RigidPose platform = hybridPlatformPose(model, data, c.carriage_q, fk.tool);
     EXPECT_LT((platform.position - c.platform.position).norm(), 1e-12);
     EXPECT_LT((platform.rotation - c.platform.rotation).norm(), 1e-12);
-    EXPECT_LT((hexapodLegLengths(model.hexapod(), platform) - q.tail<6>()).norm(), 1e-12);
+    EXPECT_LT((hybridLegLengths(model, data, platform) - q.tail<6>()).norm(), 1e-12);
     // The tool is the carriage frame carrying the platform and the torch point.
     const Vector3d expected =
         fk.carriage.position +
@@ -108,7 +108,7 @@ TEST(HybridSerialParallel, ToolJacobianMatchesFiniteDifferencesOfTheForwardKinem
   const double h = 1e-6;
   for (const Configuration& c : samples()) {
     VectorXd q(10);
-    q << c.carriage_q, hexapodLegLengths(model.hexapod(), c.platform);
+    q << c.carriage_q, hybridLegLengths(model, data, c.platform);
     MatrixXd J(6, 10);
     hybridToolJacobian(model, data, c.carriage_q, c.platform, J);
     const RigidPose tool = hybridForwardKinematics(model, data, q, c.platform).tool;
@@ -185,7 +185,10 @@ TEST(HybridSerialParallel, HexapodErrorsAloneAreRotatedIntoTheBaseFrame) {
     hybridErrorMaps(model, data, c.carriage_q, c.platform, maps);
     HybridErrors e = randomErrors(model, iwrMagnitudes(model), rng);
     e.dh.setZero();
-    const Vector6d dXH = hexapodPoseError(model.hexapod(), c.platform, e.legs, e.joints);
+    GoughStewartData hexapod_data(model.hexapod());
+    evaluateKinematics(model.hexapod(), hexapod_data, c.platform.position, c.platform.rotation);
+    Vector6d dXH;
+    ASSERT_TRUE(geometryPoseError(hexapod_data, e.legs, e.joints, dXH));
     const Matrix3d R_C = hybridPoses(model, data, c.carriage_q, c.platform).carriage.rotation;
     const HybridPoseErrors first = firstOrderErrors(maps, e);
     EXPECT_LT((first.tool.head<3>() - R_C * dXH.head<3>()).norm(), 1e-18);
@@ -256,14 +259,42 @@ TEST(HybridSerialParallel, PropagatedCovarianceMatchesMonteCarloOnTheExactKinema
   EXPECT_LT((cov.tool - cov.carriage_at_tool - cov.hexapod).norm(), 1e-20);
 }
 
+/// Regression: the IWR's errors at the start configuration of problems/iwr-accuracy.yaml as the
+/// kind's earlier, self-contained hexapod code computed them (first order, exact, propagated
+/// standard deviation of the tool; m, rad). The composed gough_stewart model must reproduce them
+/// to round-off.
+TEST(HybridSerialParallel, ReproducesTheEarlierStandaloneHexapodNumbers) {
+  const HybridModel model(HybridParams::iwr());
+  HybridData data(model);
+  VectorXd q(10);
+  q << 0.2, 0.2, std::numbers::pi / 2, std::numbers::pi / 2, Vector6d::Constant(0.5274);
+  const HybridPoses poses = hybridForwardKinematics(model, data, q, model.params().hexapod_home);
+  ASSERT_TRUE(poses.converged);
+  HybridErrorMaps maps;
+  hybridErrorMaps(model, data, q.head(4), poses.platform, maps);
+  const HybridErrors e = iwrMagnitudes(model);
+  const Vector6d tool = firstOrderErrors(maps, e).tool;
+  const Vector6d exact = exactErrors(model, q.head(4), poses.platform, e).tool;
+  const Vector6d tool_std = propagateCovariance(maps, e).tool.diagonal().cwiseSqrt();
+  const Vector6d earlier_tool{6.734988335809469e-4, 1.1339836521345173e-4, 1.0103409161848615e-4,
+                              5.235987755982988e-4, -3.49065850398866e-4,  5.235987755982986e-4};
+  const Vector6d earlier_exact{6.734937089127868e-4, 1.1357612780327209e-4,  1.0107697015201977e-4,
+                               5.235987716105533e-4, -3.4902016310245343e-4, 5.235987716107806e-4};
+  const Vector6d earlier_std{4.7021576860910476e-4, 3.1701572450766054e-4, 4.8614168720444704e-4,
+                             8.953717559787749e-4,  1.792919467977081e-3,  8.95371755978775e-4};
+  EXPECT_LT((tool - earlier_tool).norm(), 1e-15);
+  EXPECT_LT((exact - earlier_exact).norm(), 1e-14);
+  EXPECT_LT((tool_std - earlier_std).norm(), 1e-15);
+}
+
 TEST(HybridSerialParallel, ValidateNamesTheSection) {
   HybridParams p = HybridParams::iwr();
-  p.hexapod.base_points[2] = p.hexapod.base_points[0];
+  p.hexapod.legs[2].base_point = p.hexapod.legs[0].base_point;
   try {
     HybridModel model(p);
     FAIL() << "expected std::invalid_argument";
   } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(), "hexapod.base_points[2]: coincides with base_points[0]");
+    EXPECT_STREQ(e.what(), "hexapod.legs[2].base_point: coincides with legs[0].base_point");
   }
   HybridModel model(HybridParams::iwr());
   HybridData data(model);

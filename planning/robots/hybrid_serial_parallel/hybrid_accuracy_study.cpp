@@ -88,6 +88,11 @@ HybridAccuracySample sampleAt(const HybridModel& model, const HybridRobotSpec& r
   const HybridCovariance cov = propagateCovariance(maps, robot.magnitudes);
   s.carriage_std = stdDev(cov.carriage);
   s.hexapod_std = stdDev(cov.hexapod);
+  const Eigen::Matrix3d R_C = hybridPoses(model, data, c.carriage_q, c.platform).carriage.rotation;
+  Matrix6d to_own = Matrix6d::Zero();
+  to_own.topLeftCorner<3, 3>() = R_C.transpose();
+  to_own.bottomRightCorner<3, 3>() = R_C.transpose();
+  s.hexapod_own_frame_std = stdDev(to_own * cov.hexapod * to_own.transpose());
   s.carriage_at_tool_std = stdDev(cov.carriage_at_tool);
   s.tool_std = stdDev(cov.tool);
   return s;
@@ -104,6 +109,7 @@ void summarize(HybridAccuracyResult& r) {
     mean_abs += s.first_order.tool.head<3>().cwiseAbs();
     r.rms_carriage_std += s.carriage_std.cwiseAbs2();
     r.rms_hexapod_std += s.hexapod_std.cwiseAbs2();
+    r.rms_hexapod_own_frame_std += s.hexapod_own_frame_std.cwiseAbs2();
     r.rms_carriage_at_tool_std += s.carriage_at_tool_std.cwiseAbs2();
     r.rms_tool_std += s.tool_std.cwiseAbs2();
     carriage_p += s.carriage_at_tool_std.head<3>().squaredNorm();
@@ -112,13 +118,14 @@ void summarize(HybridAccuracyResult& r) {
     tool_o += s.tool_std.tail<3>().squaredNorm();
   }
   const double count = static_cast<double>(r.samples.size());
-  for (Vector6d* v :
-       {&r.rms_carriage_std, &r.rms_hexapod_std, &r.rms_carriage_at_tool_std, &r.rms_tool_std}) {
+  for (Vector6d* v : {&r.rms_carriage_std, &r.rms_hexapod_std, &r.rms_carriage_at_tool_std,
+                      &r.rms_tool_std, &r.rms_hexapod_own_frame_std}) {
     *v = (*v / count).cwiseSqrt();
   }
   r.carriage_share_position = carriage_p / tool_p;
   r.carriage_share_orientation = carriage_o / tool_o;
-  r.rms_tool_std.head<3>().maxCoeff(&r.largest_axis);
+  const double largest = r.rms_tool_std.head<3>().maxCoeff(&r.largest_axis);
+  r.largest_axis_margin = largest > 0.0 ? 1.0 - r.rms_tool_std.head<3>().minCoeff() / largest : 0.0;
   mean_abs.maxCoeff(&r.largest_axis_fixed);
 }
 
@@ -207,8 +214,14 @@ std::vector<std::string> hybridAccuracySummary(const HybridAccuracyResult& r) {
       fmt::format(
           "carriage share of the tool error variance: position {:.1f} %, orientation {:.1f} %",
           100 * r.carriage_share_position, 100 * r.carriage_share_orientation),
-      fmt::format("largest tool position error along {}",
-                  kAxes[static_cast<std::size_t>(r.largest_axis)]),
+      fmt::format("largest tool position error along {}, by a margin of {:.1f} % (largest - "
+                  "smallest RMS standard deviation, relative){}",
+                  kAxes[static_cast<std::size_t>(r.largest_axis)], 100 * r.largest_axis_margin,
+                  r.largest_axis_margin < 0.1 ? ": no axis dominates" : ""),
+      "  hexapod in its own base frame (carriage end frame): " + mm(r.rms_hexapod_own_frame_std),
+      fmt::format("  (the carriage turns that frame with its revolute joints, so the hexapod's "
+                  "own axes {} mixed into the base axes)",
+                  r.largest_axis_margin < 0.1 ? "are" : "are partly"),
       fmt::format("robot.errors (one real robot): carriage share of |tool position error| {:.1f} "
                   "%, largest along {}",
                   100 * r.carriage_share_fixed,
@@ -272,7 +285,9 @@ void writeSummaryJson(const std::filesystem::path& file, const HybridAccuracyRes
   j["rms_std_tool"] = vectorJson(r.rms_tool_std);
   j["carriage_share_position"] = r.carriage_share_position;
   j["carriage_share_orientation"] = r.carriage_share_orientation;
+  j["rms_std_hexapod_own_frame"] = vectorJson(r.rms_hexapod_own_frame_std);
   j["largest_axis"] = kAxes[static_cast<std::size_t>(r.largest_axis)];
+  j["largest_axis_margin"] = r.largest_axis_margin;
   j["carriage_share_fixed_errors"] = r.carriage_share_fixed;
   j["largest_axis_fixed_errors"] = kAxes[static_cast<std::size_t>(r.largest_axis_fixed)];
   json mc = json::array();

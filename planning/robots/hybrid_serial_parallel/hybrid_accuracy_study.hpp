@@ -12,6 +12,10 @@
 // (and the same for orientation), its magnitude share for the file's errors, the axis with the
 // largest tool position error, and per scale the Monte Carlo mean of ‖exact − first order‖ / ‖first
 // order‖ and the ratio of the exact errors' RMS to the predicted one (1 while first order holds).
+// The largest axis comes with its margin, (largest − smallest) / largest of the three RMS tool
+// position deviations, and with the hexapod's deviations in its own base frame (the carriage end
+// frame), which the carriage's rotation mixes into the base axes: the reasons an axis does or does
+// not dominate.
 #include <Eigen/Core>
 #include <array>
 #include <filesystem>
@@ -28,6 +32,8 @@ struct HybridAccuracySample {
   HybridPoseErrors first_order;  ///< for robot.errors
   HybridPoseErrors exact;        ///< the same errors through the exact perturbed kinematics
   Vector6d carriage_std, hexapod_std, carriage_at_tool_std, tool_std;  ///< √diag Σ
+  /// √diag of the hexapod's covariance at the tool in the carriage end frame (its own base frame)
+  Vector6d hexapod_own_frame_std;
 };
 
 struct HybridMonteCarloRow {
@@ -40,13 +46,16 @@ struct HybridMonteCarloRow {
 struct HybridAccuracyResult {
   std::vector<HybridAccuracySample> samples;
   Vector6d rms_carriage_std = Vector6d::Zero(), rms_hexapod_std = Vector6d::Zero(),
-           rms_carriage_at_tool_std = Vector6d::Zero(), rms_tool_std = Vector6d::Zero();
+           rms_carriage_at_tool_std = Vector6d::Zero(), rms_tool_std = Vector6d::Zero(),
+           rms_hexapod_own_frame_std = Vector6d::Zero();
   double carriage_share_position = 0.0, carriage_share_orientation = 0.0;
   /// For the file's robot.errors (one real robot): the mean over poses of
   /// |carriage part| / (|carriage part| + |hexapod part|) of the tool position error.
   double carriage_share_fixed = 0.0;
   int largest_axis_fixed = 0;  ///< axis of the largest mean |tool position error| for robot.errors
   int largest_axis = 2;        ///< 0 x, 1 y, 2 z
+  /// (largest − smallest) / largest of the RMS tool position deviations (0: isotropic)
+  double largest_axis_margin = 0.0;
   std::vector<HybridMonteCarloRow> monte_carlo;
 };
 

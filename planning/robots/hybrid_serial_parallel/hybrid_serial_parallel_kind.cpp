@@ -299,6 +299,7 @@ AccuracyReport hybridAccuracy(const ProblemSpec& spec, const AccuracyQuery& quer
     v.vector("exact_tool_error", s.exact.tool, "m, rad");
     v.vector("carriage_std", s.carriage_std, "m, rad");
     v.vector("hexapod_std", s.hexapod_std, "m, rad");
+    v.vector("hexapod_own_frame_std", s.hexapod_own_frame_std, "m, rad");
     v.vector("carriage_at_tool_std", s.carriage_at_tool_std, "m, rad");
     v.vector("tool_std", s.tool_std, "m, rad");
     report.lines.push_back(
@@ -317,12 +318,14 @@ AccuracyReport hybridAccuracy(const ProblemSpec& spec, const AccuracyQuery& quer
   v.scalar("samples", samples);
   v.scalar("carriage_share_position", result.carriage_share_position);
   v.scalar("carriage_share_orientation", result.carriage_share_orientation);
-  v.scalar("largest_axis", result.largest_axis);
+  v.scalar("largest_axis", result.largest_axis, "0 x, 1 y, 2 z");
+  v.scalar("largest_axis_margin", result.largest_axis_margin);
   v.scalar("carriage_share_fixed_errors", result.carriage_share_fixed);
-  v.scalar("largest_axis_fixed_errors", result.largest_axis_fixed);
+  v.scalar("largest_axis_fixed_errors", result.largest_axis_fixed, "0 x, 1 y, 2 z");
   v.vector("rms_std_carriage", result.rms_carriage_std, "m, rad");
   v.vector("rms_std_carriage_at_tool", result.rms_carriage_at_tool_std, "m, rad");
   v.vector("rms_std_hexapod", result.rms_hexapod_std, "m, rad");
+  v.vector("rms_std_hexapod_own_frame", result.rms_hexapod_own_frame_std, "m, rad");
   v.vector("rms_std_tool", result.rms_tool_std, "m, rad");
   Eigen::MatrixXd mc(static_cast<Eigen::Index>(result.monte_carlo.size()), 4);
   for (std::size_t i = 0; i < result.monte_carlo.size(); ++i) {

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <numbers>
 #include <string>
 
 #include "planning/io/problem_file.hpp"
@@ -36,6 +38,29 @@ TEST(HybridAccuracyStudy, FirstOrderHoldsAtTheRealMagnitudesAndFadesAtLargeOnes)
                 s.carriage_at_tool_std.squaredNorm() + s.hexapod_std.squaredNorm(),
                 1e-12 * s.tool_std.squaredNorm());
   }
+}
+
+TEST(HybridAccuracyStudy, ReportsTheHexapodInItsOwnFrameAndTheAxisMargin) {
+  // At the start configuration the carriage end frame is (x, y, z)_own = (x, z, −y)_base, so the
+  // hexapod's own-frame deviations are its base-frame ones with y and z swapped.
+  Eigen::VectorXd q(10);
+  q << 0.2, 0.2, std::numbers::pi / 2, std::numbers::pi / 2, Eigen::VectorXd::Constant(6, 0.5274);
+  const HybridAccuracySample s = hybridAccuracyAt(load(), q);
+  const Vector6d& own = s.hexapod_own_frame_std;
+  const Vector6d& base = s.hexapod_std;
+  const double tol = 1e-6 * base.norm();
+  EXPECT_NEAR(own(0), base(0), tol);
+  EXPECT_NEAR(own(1), base(2), tol);
+  EXPECT_NEAR(own(2), base(1), tol);
+  EXPECT_NEAR(own(4), base(5), tol);
+  // The steep legs make the hexapod stiffest along its own axis.
+  EXPECT_LT(own(2), 0.5 * std::min(own(0), own(1)));
+
+  const HybridAccuracyResult r = hybridAccuracyStudy(load(), 6, 2, 1);
+  const Eigen::Vector3d p = r.rms_tool_std.head<3>();
+  EXPECT_EQ(p(r.largest_axis), p.maxCoeff());
+  EXPECT_NEAR(r.largest_axis_margin, 1.0 - p.minCoeff() / p.maxCoeff(), 1e-15);
+  EXPECT_GT(r.rms_hexapod_own_frame_std.norm(), 0.0);
 }
 
 TEST(HybridAccuracyStudy, WritesItsTablesAndIsReproducible) {

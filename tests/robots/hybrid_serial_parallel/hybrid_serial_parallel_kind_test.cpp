@@ -97,6 +97,26 @@ TEST(HybridSerialParallelKind, AccuracyAtOneConfigurationComposesTheErrors) {
   }
 }
 
+TEST(HybridSerialParallelKind, OneErrorSetAloneMovesTheToolByItsOwnColumn) {
+  // Replacing robot.errors with a one-key mapping leaves every other error zero.
+  const ProblemSpec spec = load({"robot.errors={hexapod: {legs: [1.0e-4, 0, 0, 0, 0, 0]}}"});
+  const HybridRobotSpec& robot = hybridRobotSpec(spec);
+  EXPECT_EQ(robot.errors.dh.norm(), 0.0);
+  EXPECT_EQ(robot.errors.joints.norm(), 0.0);
+  EXPECT_EQ(robot.errors.legs, (Vector6d() << 1e-4, 0, 0, 0, 0, 0).finished());
+  AccuracyQuery query;
+  query.q = spec.start_q;
+  const AccuracyReport r = robotKind("hybrid_serial_parallel").accuracy(spec, query);
+  EXPECT_EQ(r.values.at("carriage_error").value.norm(), 0.0);
+  EXPECT_GT(r.values.at("tool_error").value.norm(), 1e-5);
+  EXPECT_LT((r.values.at("tool_error").value - r.values.at("hexapod_error").value).norm(), 1e-20);
+  // A carriage parameter alone: Δd₂ moves the carriage end along z₁ = −y of the base frame.
+  const ProblemSpec d2 = load({"robot.errors={carriage: {d: [0, 1.0e-4, 0, 0]}}"});
+  const AccuracyReport c = robotKind("hybrid_serial_parallel").accuracy(d2, query);
+  const Eigen::VectorXd expected = (Eigen::VectorXd(6) << 0, -1e-4, 0, 0, 0, 0).finished();
+  EXPECT_LT((c.values.at("tool_error").value.col(0) - expected).norm(), 1e-18);
+}
+
 TEST(HybridSerialParallelKind, BadSectionsAreReportedAtTheirKeys) {
   EXPECT_EQ(loadError({"robot.carriage.type=planar_flexible_chain"}).key_path,
             "robot.carriage.type");

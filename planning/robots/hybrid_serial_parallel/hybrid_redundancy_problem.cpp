@@ -82,6 +82,27 @@ void drawSeamFrames(const HybridModel& model, const std::vector<HybridSeamSample
   rec.targets = {seam.front(), seam.back()};
 }
 
+double positionStd(const HybridSeamSample& k) {
+  return std::sqrt(k.covariance.tool.topLeftCorner<3, 3>().trace());
+}
+
+/// Error-only figures of one resolution along the seam, as record metrics prefixed by `name`:
+/// mean_pose_variance (mm², the objective without the motion term), rms_tool_position_std and
+/// max_tool_position_std (m, √tr Σ_P over the samples).
+void addErrorMetrics(const std::string& name, const std::vector<HybridSeamSample>& samples,
+                     RunRecord& rec) {
+  double variance = 0.0, squares = 0.0, worst = 0.0;
+  for (const HybridSeamSample& k : samples) {
+    variance += k.pose_variance;
+    squares += k.covariance.tool.topLeftCorner<3, 3>().trace();
+    worst = std::max(worst, positionStd(k));
+  }
+  const double count = static_cast<double>(samples.size());
+  rec.metrics[name + "mean_pose_variance"] = variance / count;
+  rec.metrics[name + "rms_tool_position_std"] = std::sqrt(squares / count);
+  rec.metrics[name + "max_tool_position_std"] = worst;
+}
+
 }  // namespace
 
 HybridRedundancyProblem::HybridRedundancyProblem(const ProblemSpec& spec)
@@ -264,26 +285,37 @@ RunRecord HybridRedundancyProblem::record(const VectorXd& x) const {
     rec.table.row(row).segment(n + 10, 6) = s[k].covariance.tool.diagonal().cwiseSqrt().transpose();
     rec.table(row, n + 16) = s[k].carriage_share;
     rec.table(row, n + 17) = s[k].condition;
+    rec.table(row, n + 18) = positionStd(s[k]);
+    rec.table.row(row).segment(n + 19, 2).setConstant(std::nan(""));
   }
   addJointColumnLimits(spec().limits, n + 6, rec);
   rec.metrics["objective"] = objective(s, x);
   rec.metrics["max_violation"] = violation(s);
-  double share = 0.0, worst = 0.0;
-  for (const HybridSeamSample& k : s) {
-    share += k.carriage_share / static_cast<double>(s.size());
-    worst = std::max(worst, std::sqrt(k.covariance.tool.topLeftCorner<3, 3>().trace()));
-  }
+  double share = 0.0;
+  for (const HybridSeamSample& k : s) share += k.carriage_share / static_cast<double>(s.size());
   rec.metrics["mean_carriage_share"] = share;
-  rec.metrics["max_tool_position_std"] = worst;
+  addErrorMetrics("", s, rec);
+  int column = n + 19;
   for (const auto& [name, knots_x] : {std::pair{"carriage_follows", carriageFollows()},
                                       std::pair{"carriage_parked", carriageParked()}}) {
+    const std::string prefix = std::string(name) + "_";
     try {
       const std::vector<HybridSeamSample> naive = seamSamples(knots_x);
-      rec.metrics[std::string(name) + "_objective"] = objective(naive, knots_x);
-      rec.metrics[std::string(name) + "_max_violation"] = violation(naive);
+      rec.metrics[prefix + "objective"] = objective(naive, knots_x);
+      rec.metrics[prefix + "max_violation"] = violation(naive);
+      addErrorMetrics(prefix, naive, rec);
+      // Relative reduction of the predicted error by the optimized resolution (> 0: smaller).
+      rec.metrics["error_reduction_vs_" + std::string(name)] =
+          1.0 -
+          rec.metrics["rms_tool_position_std"] / rec.metrics[prefix + "rms_tool_position_std"];
+      rec.metrics["pose_variance_reduction_vs_" + std::string(name)] =
+          1.0 - rec.metrics["mean_pose_variance"] / rec.metrics[prefix + "mean_pose_variance"];
+      for (std::size_t k = 0; k < naive.size(); ++k)
+        rec.table(static_cast<Eigen::Index>(k), column) = positionStd(naive[k]);
     } catch (const std::exception&) {
       // A naive resolution the hexapod cannot follow (singular): no comparison to report.
     }
+    ++column;
   }
   drawSeamFrames(*model_, s, robot_.seam.speed, rec);
   return rec;

@@ -18,7 +18,12 @@
 // slightly; the record reports the sampled joints). Gradients: finite differences (solvers).
 // Start: the "carriage follows" resolution — the carriage joints that place the hexapod at its
 // home pose under each knot's tool pose, by damped least squares — which, with the "carriage
-// parked" one (every knot at start.q), is also reported in the record for comparison.
+// parked" one (every knot at start.q), is also reported in the record for comparison: for the
+// result and each naive resolution <r>_ the metrics mean_pose_variance (mm², f without the motion
+// term), rms_tool_position_std and max_tool_position_std (m, √tr Σ_P over the samples), and
+// error_reduction_vs_<r> = 1 − rms_tool_position_std / <r>_rms_tool_position_std (and
+// pose_variance_reduction_vs_<r> for the mean pose variance); trajectory.csv holds √tr Σ_P of all
+// three along the seam (hybridRecordColumns).
 #include <memory>
 #include <string>
 #include <vector>

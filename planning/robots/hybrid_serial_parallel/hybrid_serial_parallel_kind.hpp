@@ -95,7 +95,9 @@ const HybridRobotSpec& hybridRobotSpec(const ProblemSpec& spec);
 
 /// trajectory.csv columns: t (the tool pose's index), q1..q(n+6), tool_x, tool_y, tool_z,
 /// sigma_x, sigma_y, sigma_z, sigma_rx, sigma_ry, sigma_rz (propagated tool-error standard
-/// deviations, m and rad), carriage_share, condition.
+/// deviations, m and rad), carriage_share, condition, sigma_p (√tr Σ_P, m), follows_sigma_p and
+/// parked_sigma_p (the same for the naive "carriage follows" and "carriage parked" resolutions at
+/// the same seam points; NaN where the hexapod cannot follow).
 std::vector<std::string> hybridRecordColumns(int carriage_joints);
 
 /// Rigid pose of Z-Y-X pose coordinates (x, y, z, α, β, γ) and back.

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <string>
 
 #include "planning/io/problem_file.hpp"
@@ -48,6 +49,18 @@ TEST(HybridRedundancyProblem, TheStartHoldsThePlatformAtHomeAndEvaluates) {
   ASSERT_TRUE(record.ok) << record.message;
   EXPECT_TRUE(record.metrics.count("carriage_follows_objective"));
   EXPECT_NEAR(record.metrics.at("carriage_follows_objective"), eval.objective, 1e-12 * mean);
+  // At the start the result is the "carriage follows" resolution: no reduction, equal columns.
+  EXPECT_NEAR(record.metrics.at("error_reduction_vs_carriage_follows"), 0.0, 1e-12);
+  EXPECT_NEAR(record.metrics.at("carriage_follows_mean_pose_variance"), mean, 1e-12 * mean);
+  const auto col = [&](const std::string& name) {
+    const auto it = std::find(record.columns.begin(), record.columns.end(), name);
+    EXPECT_NE(it, record.columns.end()) << name;
+    return record.table.col(it - record.columns.begin());
+  };
+  EXPECT_LT((col("sigma_p") - col("follows_sigma_p")).norm(), 1e-15);
+  EXPECT_NEAR(col("sigma_p").maxCoeff(), record.metrics.at("max_tool_position_std"), 1e-15);
+  // The parked carriage leaves the seam to the hexapod: a different error along it.
+  EXPECT_GT((col("sigma_p") - col("parked_sigma_p")).norm(), 1e-6);
 }
 
 TEST(HybridRedundancyProblem, ASingularHexapodIsAFailedEvaluationNotAThrow) {

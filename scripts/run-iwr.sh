@@ -18,19 +18,26 @@ mkdir -p results/iwr-accuracy
 for optimizer in ipopt nlopt:LN_COBYLA ga; do
   "$fp" solve iwr-seam --optimizer "$optimizer" --quiet --out "results/iwr-seam/${optimizer//:/_}" || true
 done
-# The propagated tool-position error along the seam (optimized resolution, Ipopt).
+# The propagated tool-position error along the seam: each optimizer's resolution against the two
+# naive ones ("carriage follows, hexapod centred" and "carriage parked, hexapod does everything").
 if command -v gnuplot > /dev/null; then
-  gnuplot <<'GP'
+  for run in results/iwr-seam/*/; do
+    gnuplot <<GP
 set terminal pngcairo size 900,600
-set output 'results/iwr-seam/ipopt/seam_error.png'
+set output '${run}seam_error.png'
 set datafile separator ','
+set key autotitle columnhead left top opaque box
 set grid
-set title 'IWR seam: propagated tool-position error (standard deviation), Ipopt resolution'
+set title 'IWR seam: propagated tool-position error sqrt(tr Sigma_P), $(basename "$run") vs the naive resolutions'
 set xlabel 't [s]'
 set ylabel 'mm'
-plot 'results/iwr-seam/ipopt/trajectory.csv' using 1:(1000*$15) skip 1 with lines title 'sigma x', \
-     '' using 1:(1000*$16) skip 1 with lines title 'sigma y', \
-     '' using 1:(1000*$17) skip 1 with lines title 'sigma z'
+plot '${run}trajectory.csv' using 1:(1000*column('sigma_p')) with lines lw 2 title 'optimized', \
+     '' using 1:(1000*column('follows_sigma_p')) with lines title 'carriage follows, hexapod centred', \
+     '' using 1:(1000*column('parked_sigma_p')) with lines title 'carriage parked, hexapod does everything', \
+     '' using 1:(1000*column('sigma_x')) with lines dt 2 title 'optimized: sigma x', \
+     '' using 1:(1000*column('sigma_y')) with lines dt 2 title 'optimized: sigma y', \
+     '' using 1:(1000*column('sigma_z')) with lines dt 2 title 'optimized: sigma z'
 GP
+  done
 fi
 echo "written: results/iwr-accuracy/, results/iwr-seam/"

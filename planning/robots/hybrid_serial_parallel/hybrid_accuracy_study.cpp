@@ -214,6 +214,11 @@ std::vector<std::string> hybridAccuracySummary(const HybridAccuracyResult& r) {
       fmt::format(
           "carriage share of the tool error variance: position {:.1f} %, orientation {:.1f} %",
           100 * r.carriage_share_position, 100 * r.carriage_share_orientation),
+      fmt::format(
+          "  as a ratio of standard deviations (sqrt of the variance share): position {:.1f} "
+          "%, orientation {:.1f} %",
+          100 * std::sqrt(r.carriage_share_position),
+          100 * std::sqrt(r.carriage_share_orientation)),
       fmt::format("largest tool position error along {}, by a margin of {:.1f} % (largest - "
                   "smallest RMS standard deviation, relative){}",
                   kAxes[static_cast<std::size_t>(r.largest_axis)], 100 * r.largest_axis_margin,

@@ -295,6 +295,11 @@ RunRecord HybridRedundancyProblem::record(const VectorXd& x) const {
   for (const HybridSeamSample& k : s) share += k.carriage_share / static_cast<double>(s.size());
   rec.metrics["mean_carriage_share"] = share;
   addErrorMetrics("", s, rec);
+  Eigen::Vector3d axis_variance = Eigen::Vector3d::Zero();
+  for (const HybridSeamSample& k : s) axis_variance += k.covariance.tool.diagonal().head<3>();
+  Eigen::Index largest = 0;
+  axis_variance.maxCoeff(&largest);
+  rec.metrics["largest_tool_position_axis"] = static_cast<double>(largest);  // 0 x, 1 y, 2 z
   int column = n + 19;
   for (const auto& [name, knots_x] : {std::pair{"carriage_follows", carriageFollows()},
                                       std::pair{"carriage_parked", carriageParked()}}) {

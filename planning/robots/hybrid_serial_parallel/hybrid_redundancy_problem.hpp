@@ -23,7 +23,8 @@
 // term), rms_tool_position_std and max_tool_position_std (m, √tr Σ_P over the samples), and
 // error_reduction_vs_<r> = 1 − rms_tool_position_std / <r>_rms_tool_position_std (and
 // pose_variance_reduction_vs_<r> for the mean pose variance); trajectory.csv holds √tr Σ_P of all
-// three along the seam (hybridRecordColumns).
+// three along the seam (hybridRecordColumns); largest_tool_position_axis (0 x, 1 y, 2 z) is the
+// base axis of the largest mean tool position variance of the result.
 #include <memory>
 #include <string>
 #include <vector>

@@ -61,6 +61,10 @@ TEST(HybridRedundancyProblem, TheStartHoldsThePlatformAtHomeAndEvaluates) {
   EXPECT_NEAR(col("sigma_p").maxCoeff(), record.metrics.at("max_tool_position_std"), 1e-15);
   // The parked carriage leaves the seam to the hexapod: a different error along it.
   EXPECT_GT((col("sigma_p") - col("parked_sigma_p")).norm(), 1e-6);
+  // The torch is horizontal along the seam (hexapod axis along −y, its stiff direction): the
+  // largest tool position error is vertical, along z.
+  EXPECT_EQ(record.metrics.at("largest_tool_position_axis"), 2.0);
+  EXPECT_GT(col("sigma_z").minCoeff(), col("sigma_y").maxCoeff());
 }
 
 TEST(HybridRedundancyProblem, ASingularHexapodIsAFailedEvaluationNotAThrow) {

@@ -172,12 +172,12 @@ VectorXd HybridRedundancyProblem::carriageAt(const VectorXd& x, double s) const 
 }
 
 HybridSeamSample HybridRedundancyProblem::sampleAt(const HybridModel& model, HybridData& data,
-                                                   const VectorXd& q_C, double s) const {
+                                                   HybridErrorMaps& maps, const VectorXd& q_C,
+                                                   double s) const {
   HybridSeamSample out;
   out.s = s;
   out.tool = robot_.seam.toolPose(s);
   out.platform = hybridPlatformPose(model, data, q_C, out.tool);
-  HybridErrorMaps maps;
   hybridErrorMaps(model, data, q_C, out.platform, maps);  // leaves data.hexapod at the platform
   out.q.resize(model.joints());
   out.q.head(q_C.size()) = q_C;
@@ -205,11 +205,14 @@ HybridSeamSample HybridRedundancyProblem::sampleAt(const HybridModel& model, Hyb
 
 std::vector<HybridSeamSample> HybridRedundancyProblem::seamSamples(const VectorXd& x) const {
   HybridData data(*model_);
+  HybridErrorMaps maps;
+  maps.G.resize(6, model_->dhErrors());
   std::vector<HybridSeamSample> out;
   const int K = samples();
+  out.reserve(static_cast<std::size_t>(K));
   for (int k = 0; k < K; ++k) {
     const double s = robot_.seam.length() * k / (K - 1);
-    out.push_back(sampleAt(*model_, data, carriageAt(x, s), s));
+    out.push_back(sampleAt(*model_, data, maps, carriageAt(x, s), s));
   }
   return out;
 }

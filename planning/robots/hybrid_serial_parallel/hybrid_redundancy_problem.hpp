@@ -74,8 +74,9 @@ class HybridRedundancyProblem final : public PlanningProblem {
   double violation(const std::vector<HybridSeamSample>& samples) const;
 
  private:
-  HybridSeamSample sampleAt(const HybridModel& model, HybridData& data, const Eigen::VectorXd& q_C,
-                            double s) const;
+  /// One sample; data and maps are workspaces reused across the samples (maps.G sized once).
+  HybridSeamSample sampleAt(const HybridModel& model, HybridData& data, HybridErrorMaps& maps,
+                            const Eigen::VectorXd& q_C, double s) const;
 
   HybridRobotSpec robot_;
   std::shared_ptr<const HybridModel> model_;

@@ -259,6 +259,26 @@ TEST(HybridSerialParallel, PropagatedCovarianceMatchesMonteCarloOnTheExactKinema
   EXPECT_LT((cov.tool - cov.carriage_at_tool - cov.hexapod).norm(), 1e-20);
 }
 
+TEST(HybridSerialParallel, EqualLegErrorsAtHomeMoveTheToolAlongTheHexapodAxis) {
+  // The IWR hexapod at its home pose: equal leg errors δl lift the platform by δl·l/h along its
+  // own axis, which the carriage turns into the base frame.
+  const HybridModel model(HybridParams::iwr());
+  HybridData data(model);
+  const RigidPose home = model.params().hexapod_home;
+  const VectorXd carriage_q = (VectorXd(4) << 0.3, 0.1, 1.2, 1.0).finished();
+  HybridErrorMaps maps;
+  hybridErrorMaps(model, data, carriage_q, home, maps);
+  HybridErrors e = HybridErrors::zero(model);
+  e.legs.setConstant(1e-4);
+  const double l = hybridLegLengths(model, data, home)(0), h = home.position.z();
+  const Matrix3d R_C = hybridPoses(model, data, carriage_q, home).carriage.rotation;
+  const Vector6d tool = firstOrderErrors(maps, e).tool;
+  EXPECT_LT((tool.head<3>() - R_C.col(2) * 1e-4 * l / h).norm(), 1e-18);
+  EXPECT_LT(tool.tail<3>().norm(), 1e-18);
+  const Vector6d exact = exactErrors(model, carriage_q, home, e).tool;
+  EXPECT_LT((exact - tool).norm(), 5e-3 * tool.norm());
+}
+
 /// Regression: the IWR's errors at the start configuration of problems/iwr-accuracy.yaml as the
 /// kind's earlier, self-contained hexapod code computed them (first order, exact, propagated
 /// standard deviation of the tool; m, rad). The composed gough_stewart model must reproduce them

@@ -1,6 +1,7 @@
 #pragma once
 // Robot kind hybrid_serial_parallel: a serial chain (the carriage, a serial_chain robot section)
-// carrying a 6-UPS hexapod (dynamics/hybrid_serial_parallel/), with its composed error model.
+// carrying a 6-UPS hexapod (the gough_stewart model), composed with its error model in
+// dynamics/hybrid_serial_parallel/.
 // Joints q = (carriage joints q_1..q_n, leg lengths l_1..l_6). Its robot section (m, rad):
 //   {type: hybrid_serial_parallel,
 //    carriage: {type: serial_chain, ...},            the serial_chain section; its tool frame is

@@ -60,12 +60,11 @@ void drawSeamFrames(const HybridModel& model, const std::vector<HybridSeamSample
     frame.polylines.push_back(polyline(arm));
     std::vector<Vector3d> base, top;
     for (std::size_t i = 0; i < 7; ++i) {
-      const Vector3d a =
-          poses.carriage.position + poses.carriage.rotation * model.hexapod().base_points[i % 6];
-      const Vector3d b =
-          poses.carriage.position +
-          poses.carriage.rotation *
-              (k.platform.position + k.platform.rotation * model.hexapod().platform_points[i % 6]);
+      const HexapodLegConstants& leg = model.hexapod().leg(static_cast<int>(i % 6));
+      const Vector3d a = poses.carriage.position + poses.carriage.rotation * leg.base_point;
+      const Vector3d b = poses.carriage.position +
+                         poses.carriage.rotation *
+                             (k.platform.position + k.platform.rotation * leg.platform_point);
       base.push_back(a);
       top.push_back(b);
       if (i < 6) frame.polylines.push_back(polyline({a, b}));
@@ -81,6 +80,27 @@ void drawSeamFrames(const HybridModel& model, const std::vector<HybridSeamSample
   for (const HybridSeamSample& k : samples) seam.push_back(k.tool.position);
   rec.frames.back().polylines.push_back(polyline(seam));
   rec.targets = {seam.front(), seam.back()};
+}
+
+double positionStd(const HybridSeamSample& k) {
+  return std::sqrt(k.covariance.tool.topLeftCorner<3, 3>().trace());
+}
+
+/// Error-only figures of one resolution along the seam, as record metrics prefixed by `name`:
+/// mean_pose_variance (mm², the objective without the motion term), rms_tool_position_std and
+/// max_tool_position_std (m, √tr Σ_P over the samples).
+void addErrorMetrics(const std::string& name, const std::vector<HybridSeamSample>& samples,
+                     RunRecord& rec) {
+  double variance = 0.0, squares = 0.0, worst = 0.0;
+  for (const HybridSeamSample& k : samples) {
+    variance += k.pose_variance;
+    squares += k.covariance.tool.topLeftCorner<3, 3>().trace();
+    worst = std::max(worst, positionStd(k));
+  }
+  const double count = static_cast<double>(samples.size());
+  rec.metrics[name + "mean_pose_variance"] = variance / count;
+  rec.metrics[name + "rms_tool_position_std"] = std::sqrt(squares / count);
+  rec.metrics[name + "max_tool_position_std"] = worst;
 }
 
 }  // namespace
@@ -152,16 +172,15 @@ VectorXd HybridRedundancyProblem::carriageAt(const VectorXd& x, double s) const 
 }
 
 HybridSeamSample HybridRedundancyProblem::sampleAt(const HybridModel& model, HybridData& data,
-                                                   const VectorXd& q_C, double s) const {
+                                                   HybridErrorMaps& maps, const VectorXd& q_C,
+                                                   double s) const {
   HybridSeamSample out;
   out.s = s;
   out.tool = robot_.seam.toolPose(s);
   out.platform = hybridPlatformPose(model, data, q_C, out.tool);
-  const Vector6d legs = hexapodLegLengths(model.hexapod(), out.platform);
+  hybridErrorMaps(model, data, q_C, out.platform, maps);  // leaves data.hexapod at the platform
   out.q.resize(model.joints());
-  out.q << q_C, legs;
-  HybridErrorMaps maps;
-  hybridErrorMaps(model, data, q_C, out.platform, maps);
+  out.q.head(q_C.size()) = q_C;
   out.covariance = propagateCovariance(maps, robot_.magnitudes);
   const double rho = robot_.redundancy.orientation_lever;
   const double position = out.covariance.tool.topLeftCorner<3, 3>().trace();
@@ -170,15 +189,13 @@ HybridSeamSample HybridRedundancyProblem::sampleAt(const HybridModel& model, Hyb
   out.carriage_share =
       position > 0.0 ? out.covariance.carriage_at_tool.topLeftCorner<3, 3>().trace() / position
                      : 0.0;
-  const Matrix6d J1 = hexapodInverseJacobian(model.hexapod(), out.platform);
-  out.condition = conditionNumber(J1);
+  out.condition = conditionNumber(data.hexapod);
   const Vector3d platform_normal = out.platform.rotation.col(2);
   for (std::size_t i = 0; i < 6; ++i) {
-    const Vector3d u = out.platform.position +
-                       out.platform.rotation * model.hexapod().platform_points[i] -
-                       model.hexapod().base_points[i];
+    const Vector3d& u = data.hexapod.legs[i].strut;
     const auto r = static_cast<Eigen::Index>(i);
-    out.constraints(r) = legs(r);
+    out.q(q_C.size() + r) = data.hexapod.legs[i].q(2);
+    out.constraints(r) = out.q(q_C.size() + r);
     out.constraints(6 + r) = angleBetween(u, Vector3d::UnitZ());
     out.constraints(12 + r) = angleBetween(u, platform_normal);
   }
@@ -188,11 +205,14 @@ HybridSeamSample HybridRedundancyProblem::sampleAt(const HybridModel& model, Hyb
 
 std::vector<HybridSeamSample> HybridRedundancyProblem::seamSamples(const VectorXd& x) const {
   HybridData data(*model_);
+  HybridErrorMaps maps;
+  maps.G.resize(6, model_->dhErrors());
   std::vector<HybridSeamSample> out;
   const int K = samples();
+  out.reserve(static_cast<std::size_t>(K));
   for (int k = 0; k < K; ++k) {
     const double s = robot_.seam.length() * k / (K - 1);
-    out.push_back(sampleAt(*model_, data, carriageAt(x, s), s));
+    out.push_back(sampleAt(*model_, data, maps, carriageAt(x, s), s));
   }
   return out;
 }
@@ -268,26 +288,42 @@ RunRecord HybridRedundancyProblem::record(const VectorXd& x) const {
     rec.table.row(row).segment(n + 10, 6) = s[k].covariance.tool.diagonal().cwiseSqrt().transpose();
     rec.table(row, n + 16) = s[k].carriage_share;
     rec.table(row, n + 17) = s[k].condition;
+    rec.table(row, n + 18) = positionStd(s[k]);
+    rec.table.row(row).segment(n + 19, 2).setConstant(std::nan(""));
   }
   addJointColumnLimits(spec().limits, n + 6, rec);
   rec.metrics["objective"] = objective(s, x);
   rec.metrics["max_violation"] = violation(s);
-  double share = 0.0, worst = 0.0;
-  for (const HybridSeamSample& k : s) {
-    share += k.carriage_share / static_cast<double>(s.size());
-    worst = std::max(worst, std::sqrt(k.covariance.tool.topLeftCorner<3, 3>().trace()));
-  }
+  double share = 0.0;
+  for (const HybridSeamSample& k : s) share += k.carriage_share / static_cast<double>(s.size());
   rec.metrics["mean_carriage_share"] = share;
-  rec.metrics["max_tool_position_std"] = worst;
+  addErrorMetrics("", s, rec);
+  Eigen::Vector3d axis_variance = Eigen::Vector3d::Zero();
+  for (const HybridSeamSample& k : s) axis_variance += k.covariance.tool.diagonal().head<3>();
+  Eigen::Index largest = 0;
+  axis_variance.maxCoeff(&largest);
+  rec.metrics["largest_tool_position_axis"] = static_cast<double>(largest);  // 0 x, 1 y, 2 z
+  int column = n + 19;
   for (const auto& [name, knots_x] : {std::pair{"carriage_follows", carriageFollows()},
                                       std::pair{"carriage_parked", carriageParked()}}) {
+    const std::string prefix = std::string(name) + "_";
     try {
       const std::vector<HybridSeamSample> naive = seamSamples(knots_x);
-      rec.metrics[std::string(name) + "_objective"] = objective(naive, knots_x);
-      rec.metrics[std::string(name) + "_max_violation"] = violation(naive);
+      rec.metrics[prefix + "objective"] = objective(naive, knots_x);
+      rec.metrics[prefix + "max_violation"] = violation(naive);
+      addErrorMetrics(prefix, naive, rec);
+      // Relative reduction of the predicted error by the optimized resolution (> 0: smaller).
+      rec.metrics["error_reduction_vs_" + std::string(name)] =
+          1.0 -
+          rec.metrics["rms_tool_position_std"] / rec.metrics[prefix + "rms_tool_position_std"];
+      rec.metrics["pose_variance_reduction_vs_" + std::string(name)] =
+          1.0 - rec.metrics["mean_pose_variance"] / rec.metrics[prefix + "mean_pose_variance"];
+      for (std::size_t k = 0; k < naive.size(); ++k)
+        rec.table(static_cast<Eigen::Index>(k), column) = positionStd(naive[k]);
     } catch (const std::exception&) {
       // A naive resolution the hexapod cannot follow (singular): no comparison to report.
     }
+    ++column;
   }
   drawSeamFrames(*model_, s, robot_.seam.speed, rec);
   return rec;

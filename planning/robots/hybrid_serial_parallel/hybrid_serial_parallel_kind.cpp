@@ -132,8 +132,7 @@ HybridErrors parseErrors(const std::optional<MapReader>& r, int n, Bound bound) 
 }
 
 void parseHexapod(const MapReader& r, HybridRobotSpec& robot) {
-  robot.params.hexapod.base_points = plate(*r.map("base"));
-  robot.params.hexapod.platform_points = plate(*r.map("platform"));
+  setHexapodJoints(robot.params.hexapod, plate(*r.map("base")), plate(*r.map("platform")));
   if (auto v = r.optional("home")) {
     const std::vector<double> home = jointNumbers(*v, 6);
     robot.params.hexapod_home = rigidPose(Pose6(Eigen::Map<const Pose6>(home.data())));
@@ -246,7 +245,7 @@ InspectionReport hybridKinematics(const ProblemSpec& spec, const KinematicsQuery
       carriage_q = *query.fixed_joints;
     }
     const RigidPose platform = hybridPlatformPose(model, data, carriage_q, rigidPose(*query.pose));
-    q << carriage_q, hexapodLegLengths(model.hexapod(), platform);
+    q << carriage_q, hybridLegLengths(model, data, platform);
   } else {
     q = *query.q;
   }
@@ -263,8 +262,8 @@ InspectionReport hybridKinematics(const ProblemSpec& spec, const KinematicsQuery
   report.matrix("carriage_rotation", poses.carriage.rotation);
   report.pose("platform_pose", poseCoordinates(poses.platform));
   report.vector("leg_lengths", q.tail<6>(), "m");
-  report.scalar("hexapod_condition",
-                conditionNumber(hexapodInverseJacobian(model.hexapod(), poses.platform)));
+  hybridLegLengths(model, data, poses.platform);
+  report.scalar("hexapod_condition", conditionNumber(data.hexapod));
   return report;
 }
 
@@ -300,6 +299,7 @@ AccuracyReport hybridAccuracy(const ProblemSpec& spec, const AccuracyQuery& quer
     v.vector("exact_tool_error", s.exact.tool, "m, rad");
     v.vector("carriage_std", s.carriage_std, "m, rad");
     v.vector("hexapod_std", s.hexapod_std, "m, rad");
+    v.vector("hexapod_own_frame_std", s.hexapod_own_frame_std, "m, rad");
     v.vector("carriage_at_tool_std", s.carriage_at_tool_std, "m, rad");
     v.vector("tool_std", s.tool_std, "m, rad");
     report.lines.push_back(
@@ -318,12 +318,14 @@ AccuracyReport hybridAccuracy(const ProblemSpec& spec, const AccuracyQuery& quer
   v.scalar("samples", samples);
   v.scalar("carriage_share_position", result.carriage_share_position);
   v.scalar("carriage_share_orientation", result.carriage_share_orientation);
-  v.scalar("largest_axis", result.largest_axis);
+  v.scalar("largest_axis", result.largest_axis, "0 x, 1 y, 2 z");
+  v.scalar("largest_axis_margin", result.largest_axis_margin);
   v.scalar("carriage_share_fixed_errors", result.carriage_share_fixed);
-  v.scalar("largest_axis_fixed_errors", result.largest_axis_fixed);
+  v.scalar("largest_axis_fixed_errors", result.largest_axis_fixed, "0 x, 1 y, 2 z");
   v.vector("rms_std_carriage", result.rms_carriage_std, "m, rad");
   v.vector("rms_std_carriage_at_tool", result.rms_carriage_at_tool_std, "m, rad");
   v.vector("rms_std_hexapod", result.rms_hexapod_std, "m, rad");
+  v.vector("rms_std_hexapod_own_frame", result.rms_hexapod_own_frame_std, "m, rad");
   v.vector("rms_std_tool", result.rms_tool_std, "m, rad");
   Eigen::MatrixXd mc(static_cast<Eigen::Index>(result.monte_carlo.size()), 4);
   for (std::size_t i = 0; i < result.monte_carlo.size(); ++i) {
@@ -397,7 +399,8 @@ std::vector<std::string> hybridRecordColumns(int carriage_joints) {
   std::vector<std::string> columns{"t"};
   for (int j = 0; j < carriage_joints + 6; ++j) columns.push_back("q" + std::to_string(j + 1));
   for (const char* c : {"tool_x", "tool_y", "tool_z", "sigma_x", "sigma_y", "sigma_z", "sigma_rx",
-                        "sigma_ry", "sigma_rz", "carriage_share", "condition"}) {
+                        "sigma_ry", "sigma_rz", "carriage_share", "condition", "sigma_p",
+                        "follows_sigma_p", "parked_sigma_p"}) {
     columns.push_back(c);
   }
   return columns;

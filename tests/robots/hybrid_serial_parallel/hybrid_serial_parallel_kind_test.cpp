@@ -46,9 +46,11 @@ TEST(HybridSerialParallelKind, TheIwrFileIsTheReconstructedRobot) {
     EXPECT_DOUBLE_EQ(a.theta, b.theta);
   }
   for (std::size_t i = 0; i < 6; ++i) {
-    EXPECT_LT((robot.params.hexapod.base_points[i] - iwr.hexapod.base_points[i]).norm(), 1e-15);
-    EXPECT_LT((robot.params.hexapod.platform_points[i] - iwr.hexapod.platform_points[i]).norm(),
-              1e-15);
+    const HexapodLegParams& a = robot.params.hexapod.legs[i];
+    const HexapodLegParams& b = iwr.hexapod.legs[i];
+    EXPECT_LT((a.base_point - b.base_point).norm(), 1e-15);
+    EXPECT_LT((a.platform_point - b.platform_point).norm(), 1e-15);
+    EXPECT_NEAR(a.frame_angle, b.frame_angle, 1e-15);
   }
   EXPECT_NEAR(robot.magnitudes.dh(0), 0.01 * std::numbers::pi / 180, 1e-18);
   EXPECT_DOUBLE_EQ(robot.magnitudes.joints(35), 1e-4);
@@ -93,6 +95,26 @@ TEST(HybridSerialParallelKind, AccuracyAtOneConfigurationComposesTheErrors) {
   for (const char* name : {"carriage_std", "hexapod_std", "tool_std"}) {
     EXPECT_TRUE((r.values.at(name).value.array() > 0).all()) << name;
   }
+}
+
+TEST(HybridSerialParallelKind, OneErrorSetAloneMovesTheToolByItsOwnColumn) {
+  // Replacing robot.errors with a one-key mapping leaves every other error zero.
+  const ProblemSpec spec = load({"robot.errors={hexapod: {legs: [1.0e-4, 0, 0, 0, 0, 0]}}"});
+  const HybridRobotSpec& robot = hybridRobotSpec(spec);
+  EXPECT_EQ(robot.errors.dh.norm(), 0.0);
+  EXPECT_EQ(robot.errors.joints.norm(), 0.0);
+  EXPECT_EQ(robot.errors.legs, (Vector6d() << 1e-4, 0, 0, 0, 0, 0).finished());
+  AccuracyQuery query;
+  query.q = spec.start_q;
+  const AccuracyReport r = robotKind("hybrid_serial_parallel").accuracy(spec, query);
+  EXPECT_EQ(r.values.at("carriage_error").value.norm(), 0.0);
+  EXPECT_GT(r.values.at("tool_error").value.norm(), 1e-5);
+  EXPECT_LT((r.values.at("tool_error").value - r.values.at("hexapod_error").value).norm(), 1e-20);
+  // A carriage parameter alone: Δd₂ moves the carriage end along z₁ = −y of the base frame.
+  const ProblemSpec d2 = load({"robot.errors={carriage: {d: [0, 1.0e-4, 0, 0]}}"});
+  const AccuracyReport c = robotKind("hybrid_serial_parallel").accuracy(d2, query);
+  const Eigen::VectorXd expected = (Eigen::VectorXd(6) << 0, -1e-4, 0, 0, 0, 0).finished();
+  EXPECT_LT((c.values.at("tool_error").value.col(0) - expected).norm(), 1e-18);
 }
 
 TEST(HybridSerialParallelKind, BadSectionsAreReportedAtTheirKeys) {

@@ -133,6 +133,8 @@ option(FLEXPLAN_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang only)
 if(FLEXPLAN_BUILD_FUZZERS)
   add_subdirectory(fuzz)
 endif()
+# Benchmarks are programs, not tests: outside `all`, so the test command does not pay for them;
+# the scripts that run them (scripts/run-*benchmark*.sh, run-palida-control.sh) build their own.
 if(FLEXPLAN_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
-  add_subdirectory(bench)
+  add_subdirectory(bench EXCLUDE_FROM_ALL)
 endif()

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# CI job: the libraries and the fast test programs built with clang, AddressSanitizer and
+# CI job (.ci/run): the libraries and the fast test programs built with clang, AddressSanitizer and
 # UndefinedBehaviorSanitizer (build-asan/), then run; any report fails the job. The same build
 # carries libFuzzer's coverage instrumentation, so scripts/fuzz.sh reuses it.
 #

@@ -52,18 +52,10 @@ struct LocalDeflection {
   double vd = 0.0;
 };
 
-LocalDeflection deflectionAt(const FlexibleChainModel& model,
-                             const FlexibleChainModel::QuadraturePoint& pt,
+LocalDeflection deflectionAt(const FlexibleChainModel::QuadraturePoint& pt,
                              const Eigen::Ref<const Eigen::VectorXd>& phi,
                              const Eigen::Ref<const Eigen::VectorXd>& phid) {
-  LocalDeflection d;
-  for (int k = 0; k < 4; ++k) {
-    const int dof = model.elementDof(pt.link, pt.element, k);
-    if (dof < 0) continue;
-    d.v += pt.shape[k] * phi[dof];
-    d.vd += pt.shape[k] * phid[dof];
-  }
-  return d;
+  return {pt.deflection.dot(phi), pt.deflection.dot(phid)};
 }
 
 // Visits every mass point of the chain with its mass, its Jacobian J = ∂r/∂z and its acceleration
@@ -103,17 +95,16 @@ void sweepMassPoints(const FlexibleChainModel& model, FlexibleChainData& data,
     Eigen::Vector2d r, bias;
     for (; next_point < points.size() && points[next_point].link == i; ++next_point) {
       const auto& pt = points[next_point];
-      const LocalDeflection d = deflectionAt(model, pt, phi, phid);
+      const LocalDeflection d = deflectionAt(pt, phi, phid);
       point_kinematics(R, dpsi, psid, {pt.x, d.v}, d.vd, r, bias);
-      for (int k = 0; k < 4; ++k) {
-        const int dof = model.elementDof(i, pt.element, k);
-        if (dof >= 0) data.J.col(n + dof) += normal * pt.shape[k];
-      }
+      const auto& row = pt.deflection;
+      data.J.middleCols(n + row.start, row.count()).noalias() += normal * row.coefficients;
       visit(pt.weight, r, data.J.leftCols(active), bias);
     }
-    const int tip = model.tipDisplacementIndex(i);
-    point_kinematics(R, dpsi, psid, {model.params().links[i].length, phi[tip]}, phid[tip], r, bias);
-    data.J.col(n + tip) += normal;
+    const auto& tip = model.tipDisplacement(i);
+    point_kinematics(R, dpsi, psid, {model.params().links[i].length, tip.dot(phi)}, tip.dot(phid),
+                     r, bias);
+    data.J.middleCols(n + tip.start, tip.count()).noalias() += normal * tip.coefficients;
     visit(tipMass(model.params(), i), r, data.J.leftCols(active), bias);
     origin = r;
     origin_bias = bias;
@@ -126,13 +117,27 @@ void sweepMassPoints(const FlexibleChainModel& model, FlexibleChainData& data,
 FlexibleChainModel::FlexibleChainModel(FlexibleChainParams params) : params_(std::move(params)) {
   params_.validate();
   nq_ = params_.joints();
+  buildFiniteElements();
+  buildRigidCoupling();
+  if (params_.model == ElasticModel::Modal) reduceToModes();
+}
+
+// Φ = Φ_FE: K, the quadrature points' Hermite rows and the tip rows in nodal coordinates.
+void FlexibleChainModel::buildFiniteElements() {
   link_offset_.resize(nq_);
+  link_count_.resize(nq_);
   nf_ = 0;
   for (int i = 0; i < nq_; ++i) {
     link_offset_[i] = nf_;
-    nf_ += 2 * params_.links[i].elements;
+    link_count_[i] = 2 * params_.links[i].elements;
+    nf_ += link_count_[i];
   }
+  fe_offset_ = link_offset_;
   K_ = Eigen::MatrixXd::Zero(nf_, nf_);
+  points_.clear();
+  tip_displacement_.assign(nq_, {});
+  tip_slope_.assign(nq_, {});
+  basis_.assign(nq_, {});
   for (int i = 0; i < nq_; ++i) {
     const FlexibleLinkParams& link = params_.links[i];
     const double l = link.length / link.elements;
@@ -146,18 +151,32 @@ FlexibleChainModel::FlexibleChainModel(FlexibleChainParams params) : params_(std
           if (rb >= 0) K_(ra, rb) += ke(a, b);
         }
       }
+      // Element 0's first node is clamped: its row starts at the second node's dofs.
+      const int first = e == 0 ? 2 : 0;
       for (int g = 0; g < 4; ++g) {
         const double xi = kGaussNodes[g];
-        points_.push_back(
-            {i, e, (e + xi) * l, link.massPerLength() * kGaussWeights[g] * l, hermiteShape(xi, l)});
+        const Eigen::Vector4d shape = hermiteShape(xi, l);
+        ElasticRow row{elementDof(i, e, first), shape.tail(4 - first).transpose()};
+        points_.push_back({i, e, (e + xi) * l, link.massPerLength() * kGaussWeights[g] * l, row});
       }
     }
+    const int tip = link_offset_[i] + link_count_[i] - 2;
+    tip_displacement_[i] = {tip, Eigen::RowVectorXd::Ones(1)};
+    tip_slope_[i] = {tip + 1, Eigen::RowVectorXd::Ones(1)};
+    basis_[i] = Eigen::MatrixXd::Identity(link_count_[i], link_count_[i]);
   }
+}
+
+// ∂ψ_i/∂z and the rotary inertias' M, from the tip-slope rows (valid in either coordinates).
+void FlexibleChainModel::buildRigidCoupling() {
+  auto addRow = [&](Eigen::RowVectorXd& target, const ElasticRow& row) {
+    target.segment(nq_ + row.start, row.count()) += row.coefficients;
+  };
   dpsi_dz_.assign(nq_, Eigen::RowVectorXd::Zero(nz()));
   for (int i = 0; i < nq_; ++i) {
     if (i > 0) {
       dpsi_dz_[i] = dpsi_dz_[i - 1];
-      dpsi_dz_[i][nq_ + tipSlopeIndex(i - 1)] += 1.0;
+      addRow(dpsi_dz_[i], tip_slope_[i - 1]);
     }
     dpsi_dz_[i][i] += 1.0;
   }
@@ -167,16 +186,89 @@ FlexibleChainModel::FlexibleChainModel(FlexibleChainParams params) : params_(std
     double tip_inertia = params_.links[i].tip_inertia;
     if (i + 1 == nq_) tip_inertia += params_.payload_inertia;
     Eigen::RowVectorXd tip_angle = dpsi_dz_[i];
-    tip_angle[nq_ + tipSlopeIndex(i)] += 1.0;
+    addRow(tip_angle, tip_slope_[i]);
     M_rotary_ += tip_inertia * tip_angle.transpose() * tip_angle;
   }
+}
+
+// Called on the finished FE model: each link's first k modes (see elementCoordinates()), then
+// every row, K and the rigid coupling re-expressed in the modal amplitudes.
+void FlexibleChainModel::reduceToModes() {
+  FlexibleChainData data(*this);
+  const Eigen::VectorXd rest = Eigen::VectorXd::Zero(nz());
+  computeDynamicsTerms(*this, data, rest, rest);
+  const int k = params_.modes_per_link;
+  std::vector<int> modal_offset(nq_);
+  for (int i = 0; i < nq_; ++i) {
+    const int off = fe_offset_[i], count = link_count_[i];
+    const Eigen::MatrixXd Ki = K_.block(off, off, count, count);
+    const Eigen::MatrixXd Mi = data.M.block(nq_ + off, nq_ + off, count, count);
+    const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> modes(Ki, Mi);
+    if (modes.info() != Eigen::Success) {
+      throw std::runtime_error("flexible chain: the eigenproblem of links[" + std::to_string(i) +
+                               "]'s modes failed");
+    }
+    Eigen::MatrixXd T = modes.eigenvectors().leftCols(k);  // ascending frequencies
+    for (int j = 0; j < k; ++j) {
+      Eigen::Index at = 0;  // the largest nodal displacement (even entries are v)
+      Eigen::VectorXd v = T.col(j)(Eigen::seq(0, count - 2, 2));
+      v.cwiseAbs().maxCoeff(&at);
+      T.col(j) /= v[at];
+    }
+    basis_[i] = std::move(T);
+    modal_offset[i] = i * k;
+  }
+  auto reduce = [&](int link, ElasticRow& row) {
+    const Eigen::MatrixXd& T = basis_[link];
+    const Eigen::RowVectorXd c = row.coefficients * T.middleRows(row.start - fe_offset_[link], row.count());
+    row = {modal_offset[link], c};
+  };
+  for (QuadraturePoint& pt : points_) reduce(pt.link, pt.deflection);
+  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(nq_ * k, nq_ * k);
+  for (int i = 0; i < nq_; ++i) {
+    reduce(i, tip_displacement_[i]);
+    reduce(i, tip_slope_[i]);
+    const int off = fe_offset_[i], count = link_count_[i];
+    K.block(i * k, i * k, k, k) = basis_[i].transpose() * K_.block(off, off, count, count) * basis_[i];
+    link_offset_[i] = modal_offset[i];
+    link_count_[i] = k;
+  }
+  K_ = std::move(K);
+  nf_ = nq_ * k;
+  buildRigidCoupling();
+}
+
+int FlexibleChainModel::tipDisplacementIndex(int link) const {
+  if (params_.model != ElasticModel::FiniteElement) {
+    throw std::logic_error("flexible chain: tipDisplacementIndex() needs finite-element coordinates");
+  }
+  return tip_displacement_[link].start;
+}
+
+int FlexibleChainModel::tipSlopeIndex(int link) const {
+  if (params_.model != ElasticModel::FiniteElement) {
+    throw std::logic_error("flexible chain: tipSlopeIndex() needs finite-element coordinates");
+  }
+  return tip_slope_[link].start;
 }
 
 int FlexibleChainModel::elementDof(int link, int element, int k) const {
   // Element e spans nodes e and e + 1; node j >= 1 owns Φ entries 2(j−1) (v) and 2(j−1)+1 (θ).
   const int node = element + (k >= 2 ? 1 : 0);
   if (node == 0) return -1;
-  return link_offset_[link] + 2 * (node - 1) + (k % 2);
+  return fe_offset_[link] + 2 * (node - 1) + (k % 2);
+}
+
+Eigen::VectorXd FlexibleChainModel::elementCoordinates(const Eigen::Ref<const Eigen::VectorXd>& phi) const {
+  requireSize("phi", phi.size(), nf_);
+  int fe_size = 0;
+  for (const auto& link : params_.links) fe_size += 2 * link.elements;
+  Eigen::VectorXd out(fe_size);
+  for (int i = 0; i < nq_; ++i) {
+    out.segment(fe_offset_[i], basis_[i].rows()).noalias() =
+        basis_[i] * phi.segment(link_offset_[i], link_count_[i]);
+  }
+  return out;
 }
 
 FlexibleChainData::FlexibleChainData(const FlexibleChainModel& model)
@@ -382,6 +474,7 @@ Eigen::Matrix2Xd armShape(const FlexibleChainModel& model,
   requireSize("phi", phi.size(), model.nf());
   per_element = std::max(per_element, 1);
   const auto& p = model.params();
+  const Eigen::VectorXd nodal = model.elementCoordinates(phi);
   int total = 1;
   for (const auto& link : p.links) total += link.elements * per_element;
   Eigen::Matrix2Xd pts(2, total);
@@ -390,7 +483,7 @@ Eigen::Matrix2Xd armShape(const FlexibleChainModel& model,
   int col = 0;
   pts.col(col++) = origin;
   for (int i = 0; i < model.nq(); ++i) {
-    psi += q[i] + (i > 0 ? phi[model.tipSlopeIndex(i - 1)] : 0.0);
+    psi += q[i] + (i > 0 ? model.tipSlope(i - 1).dot(phi) : 0.0);
     const Eigen::Matrix2d R = rotation(psi);
     const double l = p.links[i].length / p.links[i].elements;
     for (int e = 0; e < p.links[i].elements; ++e) {
@@ -400,7 +493,7 @@ Eigen::Matrix2Xd armShape(const FlexibleChainModel& model,
         double v = 0.0;
         for (int k = 0; k < 4; ++k) {
           const int dof = model.elementDof(i, e, k);
-          if (dof >= 0) v += shape[k] * phi[dof];
+          if (dof >= 0) v += shape[k] * nodal[dof];
         }
         pts.col(col++) = origin + R * Eigen::Vector2d((e + xi) * l, v);
       }
@@ -419,8 +512,8 @@ Eigen::Matrix2Xd jointPositions(const FlexibleChainModel& model,
   pts.col(0).setZero();
   double psi = 0.0;
   for (int i = 0; i < model.nq(); ++i) {
-    psi += q[i] + (i > 0 ? phi[model.tipSlopeIndex(i - 1)] : 0.0);
-    const Eigen::Vector2d local(model.params().links[i].length, phi[model.tipDisplacementIndex(i)]);
+    psi += q[i] + (i > 0 ? model.tipSlope(i - 1).dot(phi) : 0.0);
+    const Eigen::Vector2d local(model.params().links[i].length, model.tipDisplacement(i).dot(phi));
     pts.col(i + 1) = pts.col(i) + rotation(psi) * local;
   }
   return pts;

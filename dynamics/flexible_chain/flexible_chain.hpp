@@ -2,8 +2,11 @@
 // Planar chain of n revolute joints and n flexible Euler–Bernoulli links (seed 001's FE model).
 //
 // Coordinates  z = [q; Φ] ∈ R^nz,  nz = n + nf.  q ∈ R^n joint angles; Φ = [Φ_1; …; Φ_n], where
-// Φ_i ∈ R^(2 e_i) holds (v, θ = ∂v/∂x) at nodes 1…e_i of link i's e_i cubic Hermite elements,
-// in the link's floating frame, which is clamped at the joint (node 0: v = θ = 0).
+// (finite elements, the default) Φ_i ∈ R^(2 e_i) holds (v, θ = ∂v/∂x) at nodes 1…e_i of link
+// i's e_i cubic Hermite elements, in the link's floating frame, which is clamped at the joint
+// (node 0: v = θ = 0); or (modal) Φ_i ∈ R^k holds the amplitudes of link i's first k FE modes,
+// Φ_FE,i = T_i Φ_i (elementCoordinates()). The modal model is the FE model restricted to that
+// subspace (a Galerkin projection: every term below is the FE term with v(x) = N(x) T_i Φ_i).
 //
 // Kinematics (rotor-beam coupling: the next frame follows the deformed tip in position AND slope):
 //   ψ_1 = q_1,  ψ_{i+1} = ψ_i + θ_i(L_i) + q_{i+1}            absolute frame angle of link i
@@ -29,20 +32,39 @@ namespace flexplan {
 
 class FlexibleChainModel {
  public:
-  /// Validates params (std::invalid_argument naming the field) and precomputes K and the
-  /// quadrature points.
+  /// Validates params (std::invalid_argument naming the field) and precomputes K, the quadrature
+  /// points and, for ElasticModel::Modal, each link's mode basis (see elementCoordinates()).
   explicit FlexibleChainModel(FlexibleChainParams params);
 
   const FlexibleChainParams& params() const { return params_; }
+  ElasticModel elasticModel() const { return params_.model; }
   int nq() const { return nq_; }              ///< joints n
   int nf() const { return nf_; }              ///< elastic coordinates
   int nz() const { return nq_ + nf_; }
   /// Offset of link i's block Φ_i inside Φ (0-based link index).
   int elasticOffset(int link) const { return link_offset_[link]; }
-  int elasticCount(int link) const { return 2 * params_.links[link].elements; }
-  /// Index inside Φ of the transverse displacement / slope at link i's tip node.
-  int tipDisplacementIndex(int link) const { return link_offset_[link] + elasticCount(link) - 2; }
-  int tipSlopeIndex(int link) const { return link_offset_[link] + elasticCount(link) - 1; }
+  /// Entries of Φ_i: 2 e_i (finite elements) or k = modes_per_link (modal).
+  int elasticCount(int link) const { return link_count_[link]; }
+
+  /// A linear function of Φ that reads one contiguous block: coefficients · Φ.segment(start, n).
+  /// Every deflection the kinematics needs is one (a point's v(x), a link tip's v and slope θ):
+  /// finite elements: the ≤ 4 Hermite values of the point's element; modal: the k mode shapes.
+  struct ElasticRow {
+    int start = 0;
+    Eigen::RowVectorXd coefficients;
+    int count() const { return static_cast<int>(coefficients.size()); }
+    template <class Vector>
+    double dot(const Vector& phi) const {
+      return coefficients.dot(phi.segment(start, coefficients.size()));
+    }
+  };
+  /// v_i(L_i) and θ_i(L_i) = ∂v_i/∂x (L_i), link i's tip displacement and slope.
+  const ElasticRow& tipDisplacement(int link) const { return tip_displacement_[link]; }
+  const ElasticRow& tipSlope(int link) const { return tip_slope_[link]; }
+  /// Index inside Φ of the tip node's displacement / slope: finite elements only (for modal
+  /// coordinates use tipDisplacement()/tipSlope(); std::logic_error otherwise).
+  int tipDisplacementIndex(int link) const;
+  int tipSlopeIndex(int link) const;
 
   const Eigen::MatrixXd& stiffness() const { return K_; }  ///< K, nf x nf, block diagonal
   /// Rotary inertias' constant contribution to M (hubs, tip and payload inertias), nz x nz.
@@ -53,24 +75,41 @@ class FlexibleChainModel {
     int element;              ///< 0-based within the link
     double x;                 ///< distance from the joint along the undeformed link, m
     double weight;            ///< ρA × Gauss weight × element length, kg
-    Eigen::Vector4d shape;    ///< Hermite N1..N4 at the point
+    ElasticRow deflection;    ///< v_i(x) as a row over Φ
   };
   const std::vector<QuadraturePoint>& quadrature() const { return points_; }
   /// Mass points visited per evaluation: the quadrature points and one lumped point per link tip.
   int massPointCount() const { return static_cast<int>(points_.size()) + nq_; }
-  /// Φ index of element dof k (0..3 = v_a, θ_a, v_b, θ_b), or −1 for the clamped node.
+  /// Index in the finite-element coordinates Φ_FE (2 Σ e_i entries, link by link) of element dof
+  /// k (0..3 = v_a, θ_a, v_b, θ_b), or −1 for the clamped node.
   int elementDof(int link, int element, int k) const;
+  /// Φ_FE = T Φ: the nodal (v, θ) of every element node. T = I (finite elements) or
+  /// blockdiag(T_1, …, T_n) (modal), where the k columns of T_i (2 e_i x k) are link i's first k
+  /// modes, K_i φ = ω² M_i φ, with K_i its FE stiffness and M_i its diagonal block of M_ff at the
+  /// straight, undeformed arm (q = 0, Φ = 0): link i clamped at its joint, the other joints and
+  /// links' deflections held, the outboard arm riding on its tip. Each mode is scaled so its
+  /// largest nodal |v| is 1 (so modal amplitudes are in m, like the FE displacements).
+  Eigen::VectorXd elementCoordinates(const Eigen::Ref<const Eigen::VectorXd>& phi) const;
+  /// T_i, 2 e_i x elasticCount(i) (the identity for finite elements).
+  const Eigen::MatrixXd& modeBasis(int link) const { return basis_[link]; }
   /// ∂ψ_i/∂z, constant because ψ is linear in z (nz).
   const Eigen::RowVectorXd& frameAngleGradient(int link) const { return dpsi_dz_[link]; }
 
  private:
+  void buildFiniteElements();
+  void buildRigidCoupling();
+  void reduceToModes();
+
   FlexibleChainParams params_;
   int nq_ = 0;
   int nf_ = 0;
-  std::vector<int> link_offset_;
+  std::vector<int> link_offset_, link_count_;
+  std::vector<int> fe_offset_;  ///< link offsets in Φ_FE
   Eigen::MatrixXd K_;
   Eigen::MatrixXd M_rotary_;
   std::vector<QuadraturePoint> points_;
+  std::vector<ElasticRow> tip_displacement_, tip_slope_;
+  std::vector<Eigen::MatrixXd> basis_;
   std::vector<Eigen::RowVectorXd> dpsi_dz_;
 };
 

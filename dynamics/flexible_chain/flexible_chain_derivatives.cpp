@@ -33,14 +33,16 @@ int firstPoint(const FlexibleChainTangentData& t, int link) {
   return link == 0 ? 0 : t.link_end[link - 1];
 }
 
-// Σ_k N_k x[dof_k] over the point's shape functions (x indexed like Φ).
+// v(x) of the point for the coordinates x (indexed like Φ).
 template <class Vector>
 double interpolate(const FlexibleChainTangentData::MassPoint& pt, const Vector& x) {
-  double s = 0.0;
-  for (int k = 0; k < 4; ++k) {
-    if (pt.dof[k] >= 0) s += pt.shape[k] * x[pt.dof[k]];
-  }
-  return s;
+  return pt.deflection.dot(x);
+}
+
+// x.segment(row) += scale · row's coefficients: the transpose of interpolate().
+template <class Vector>
+void scatter(const FlexibleChainModel::ElasticRow& row, double scale, Vector&& x) {
+  x.segment(row.start, row.count()) += scale * row.coefficients.transpose();
 }
 
 // Visits every point with the load it transmits to its link's frame: its own, and at a link's
@@ -110,11 +112,7 @@ void sumLinkLoads(FlexibleChainTangentData& t, int c) {
   t.G[c].setZero();
   sweepLoadsToBase(t, t.load[c], [&](int p, int i, const Eigen::Vector2d& U) {
     t.kappa[c][i] += t.rho.col(p).dot(U);
-    const double along = t.tangent.col(i).dot(U);
-    const auto& pt = t.points[p];
-    for (int k = 0; k < 4; ++k) {
-      if (pt.dof[k] >= 0) t.G[c](pt.dof[k], i) += pt.shape[k] * along;
-    }
+    scatter(t.points[p].deflection, t.tangent.col(i).dot(U), t.G[c].col(i));
   });
 }
 
@@ -162,11 +160,7 @@ void projectDirection(FlexibleChainTangentData& t, int j, int channels) {
     sweepLoadsToBase(t, t.sigma_load[c], [&](int p, int i, const Eigen::Vector2d& U) {
       t.lambda[c](i, j) += perp(t.rho.col(p)).dot(U);
       if (c != 0) return;
-      const double across = t.normal.col(i).dot(U);
-      const auto& pt = t.points[p];
-      for (int k = 0; k < 4; ++k) {
-        if (pt.dof[k] >= 0) t.elastic(pt.dof[k], j) += pt.shape[k] * across;
-      }
+      scatter(t.points[p].deflection, t.normal.col(i).dot(U), t.elastic.col(j));
     });
   }
 }
@@ -208,18 +202,14 @@ FlexibleChainTangentData::FlexibleChainTangentData(const FlexibleChainModel& mod
       pt.link = i;
       pt.x = q.x;
       pt.mass = q.weight;
-      for (int k = 0; k < 4; ++k) {
-        pt.dof[k] = model.elementDof(i, q.element, k);
-        pt.shape[k] = q.shape[k];
-      }
+      pt.deflection = q.deflection;
       points.push_back(pt);
     }
     MassPoint tip;
     tip.link = i;
     tip.x = model.params().links[i].length;
     tip.mass = detail::tipMass(model.params(), i);
-    tip.dof[0] = model.tipDisplacementIndex(i);
-    tip.shape[0] = 1.0;
+    tip.deflection = model.tipDisplacement(i);
     points.push_back(tip);
     link_end.push_back(static_cast<int>(points.size()));
   }
@@ -358,12 +348,12 @@ void endpointJacobian(const FlexibleChainModel& model, const Eigen::Ref<const Ei
   J.setZero();
   double psi = 0.0;
   for (int i = 0; i < n; ++i) {
-    psi += q[i] + (i > 0 ? phi[model.tipSlopeIndex(i - 1)] : 0.0);
+    psi += q[i] + (i > 0 ? model.tipSlope(i - 1).dot(phi) : 0.0);
     const Eigen::Matrix2d R = rotation(psi);
-    const int tip = model.tipDisplacementIndex(i);
-    const Eigen::Vector2d rho = R * Eigen::Vector2d(model.params().links[i].length, phi[tip]);
+    const auto& tip = model.tipDisplacement(i);
+    const Eigen::Vector2d rho = R * Eigen::Vector2d(model.params().links[i].length, tip.dot(phi));
     J.noalias() += perp(rho) * model.frameAngleGradient(i);
-    J.col(n + tip) += R.col(1);
+    J.middleCols(n + tip.start, tip.count()).noalias() += R.col(1) * tip.coefficients;
   }
 }
 

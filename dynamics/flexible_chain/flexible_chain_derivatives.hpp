@@ -38,13 +38,12 @@ struct FlexibleChainTangentData {
   void reserve(int directions);
   int capacity() const { return static_cast<int>(dpsi.cols()); }
 
-  /// A mass point: a quadrature point or a link's lumped tip (then dof = {tip v, −1, −1, −1}).
+  /// A mass point: a quadrature point or a link's lumped tip (then deflection = the tip's v row).
   struct MassPoint {
     int link = 0;
     double x = 0.0;                 ///< distance from the joint along the undeformed link, m
     double mass = 0.0;              ///< kg
-    int dof[4] = {-1, -1, -1, -1};  ///< Φ indices of the point's shape functions (−1: clamped)
-    double shape[4] = {0.0, 0.0, 0.0, 0.0};
+    FlexibleChainModel::ElasticRow deflection;  ///< v(x) as a row over Φ
   };
   std::vector<MassPoint> points;  ///< P = model.massPointCount(): link by link, tip last
   std::vector<int> link_end;      ///< n: one past link i's last point (its tip)

@@ -62,6 +62,17 @@ void FlexibleChainParams::validate() const {
   requireNonNegative("payload.inertia", payload_inertia);
   requireNonNegative("damping.alpha", damping_alpha);
   requireNonNegative("damping.beta", damping_beta);
+  if (model == ElasticModel::Modal) {
+    for (std::size_t i = 0; i < links.size(); ++i) {
+      const int dofs = 2 * links[i].elements;
+      if (modes_per_link < 1 || modes_per_link > dofs) {
+        std::ostringstream msg;
+        msg << "flexible chain: modes_per_link must be in [1, " << dofs << "] (2 x links[" << i
+            << "].elements, the link's elastic coordinates), got " << modes_per_link;
+        throw std::invalid_argument(msg.str());
+      }
+    }
+  }
   if (!gravity.allFinite()) throw std::invalid_argument("flexible chain: gravity must be finite");
 }
 

@@ -26,6 +26,12 @@ struct FlexibleLinkParams {
   double bendingStiffness() const { return youngs_modulus * second_moment; }
 };
 
+/// How each link's transverse deflection is parametrized (FlexibleChainModel).
+enum class ElasticModel {
+  FiniteElement,  ///< the nodal (v, θ) of every element: 2 e_i coordinates per link
+  Modal,          ///< the amplitudes of the link's first k FE modes: k coordinates per link
+};
+
 struct FlexibleChainParams {
   std::vector<double> hub_inertia;        ///< n, kg m^2 (>= 0); hub i rotates with link i's frame
   std::vector<FlexibleLinkParams> links;  ///< n
@@ -34,6 +40,9 @@ struct FlexibleChainParams {
   Eigen::Vector2d gravity = Eigen::Vector2d::Zero();  ///< m/s^2 in the plane of motion
   double damping_alpha = 0.0;             ///< Rayleigh: C = alpha M_ff + beta K (>= 0)
   double damping_beta = 0.0;
+  ElasticModel model = ElasticModel::FiniteElement;
+  /// Modal only: k modes per link, 1 <= k <= 2 e_i for every link i (ignored otherwise).
+  int modes_per_link = 3;
 
   int joints() const { return static_cast<int>(links.size()); }
   /// Throws std::invalid_argument with the offending field path (e.g. "links[1].length").

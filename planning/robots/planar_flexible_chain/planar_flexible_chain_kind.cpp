@@ -32,6 +32,8 @@ const MapSchema kLink{{{"length", true},
 const MapSchema kPayload{{{"mass"}, {"inertia"}}};
 const MapSchema kFlexibleChain{{{"type", true},
                                 {"gravity"},
+                                {"model"},
+                                {"modes_per_link"},
                                 {"damping", false, Shape::Map, &kDamping},
                                 {"joints", true, Shape::MapList, &kJoint},
                                 {"links", true, Shape::MapList, &kLink},
@@ -69,6 +71,20 @@ FlexibleLinkParams parseLink(const MapReader& r) {
   return link;
 }
 
+// robot.model and robot.modes_per_link: 1 <= k <= the elastic coordinates of every link.
+void parseElasticModel(const MapReader& r, FlexibleChainParams& chain) {
+  if (auto v = r.optional("model")) {
+    chain.model = choice(*v, {"finite_element", "modal"}) == "modal" ? ElasticModel::Modal
+                                                                     : ElasticModel::FiniteElement;
+  }
+  auto k = r.optional("modes_per_link");
+  if (!k) return;
+  if (chain.model != ElasticModel::Modal) k->fail("only allowed with model: modal");
+  int dofs = INT_MAX;
+  for (const auto& link : chain.links) dofs = std::min(dofs, 2 * link.elements);
+  chain.modes_per_link = static_cast<int>(integer(*k, 1, dofs));
+}
+
 std::shared_ptr<const RobotSpec> parseFlexibleChain(const MapReader& r) {
   auto robot = std::make_shared<FlexibleChainRobotSpec>();
   FlexibleChainParams& chain = robot->params;
@@ -88,6 +104,7 @@ std::shared_ptr<const RobotSpec> parseFlexibleChain(const MapReader& r) {
     if (auto v = p->optional("mass")) chain.payload_mass = number(*v, Bound::NonNegative);
     if (auto v = p->optional("inertia")) chain.payload_inertia = number(*v, Bound::NonNegative);
   }
+  parseElasticModel(r, chain);
   try {
     chain.validate();
   } catch (const std::invalid_argument& e) {
@@ -233,6 +250,9 @@ RobotKind planarFlexibleChainKind() {
     // entry, in seconds rather than minutes.
     std::vector<std::string> sets{"simulation.rtol=1e-10", "simulation.atol=1e-12", "simulation.max_order=5"};
     for (int i = 0; i < spec.robot->joints(); ++i) sets.push_back("robot.links[" + std::to_string(i) + "].elements=1");
+    // One element has 2 elastic coordinates: at most 2 modes.
+    const FlexibleChainParams& chain = flexibleChainParams(spec);
+    if (chain.model == ElasticModel::Modal && chain.modes_per_link > 2) sets.push_back("robot.modes_per_link=2");
     return sets;
   };
   kind.recordColumns = &armColumns;

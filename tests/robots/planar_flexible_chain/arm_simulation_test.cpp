@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 
 namespace flexplan {
 namespace {
@@ -68,7 +69,9 @@ Eigen::Vector3d rigidTorque(const FlexibleChainParams& p, const Eigen::Vector3d&
     alpha[i] = acc;
     const Eigen::Vector2d e(std::cos(angle), std::sin(angle)), en(-e.y(), e.x());
     const double L = p.links[i].length, dm = p.links[i].massPerLength() * L / samples;
-    auto acc_at = [&](double x) { return Eigen::Vector2d(a_joint + x * (acc * en - rate * rate * e)); };
+    auto acc_at = [&](double x) {
+      return Eigen::Vector2d(a_joint + x * (acc * en - rate * rate * e));
+    };
     for (int s = 0; s < samples; ++s) {
       const double x = (s + 0.5) * L / samples;
       masses.emplace_back(i, dm, joint[i] + x * e, acc_at(x));
@@ -91,24 +94,33 @@ Eigen::Vector3d rigidTorque(const FlexibleChainParams& p, const Eigen::Vector3d&
   return tau;
 }
 
+FlexibleChainParams modal(FlexibleChainParams p, int k) {
+  p.model = ElasticModel::Modal;
+  p.modes_per_link = k;
+  return p;
+}
+
 TEST(ArmSimulation, StiffLinksApproachRigidArmTorques) {
-  double previous = 1e9;
-  for (double scale : {1.0, 1e2, 1e4}) {
-    const FlexibleChainParams p = seedArm(scale, 2);
-    const FlexibleChainModel model(p);
-    const auto motion = quintic(kStart, kGoal, 1.0);
-    const ArmResponse r = simulatePrescribedMotion(model, motion, uniformTimes(1.0, 0.01), tight());
-    ASSERT_TRUE(r.ok()) << r.integration.message;
-    double worst = 0, peak = 0;
-    for (std::size_t k = 0; k < r.times.size(); ++k) {
-      const Eigen::Vector3d rigid = rigidTorque(p, r.q.col(k), r.qd.col(k), r.qdd.col(k));
-      worst = std::max(worst, (r.tau.col(k) - rigid).cwiseAbs().maxCoeff());
-      peak = std::max(peak, rigid.cwiseAbs().maxCoeff());
-    }
-    EXPECT_LT(worst, previous) << "stiffness x" << scale;
-    previous = worst;
-    if (scale == 1e4) {
-      EXPECT_LT(worst, 0.01 * peak);
+  for (const int modes : {0, 2}) {  // finite elements, then 2 modes per link
+    double previous = 1e9;
+    for (double scale : {1.0, 1e2, 1e4}) {
+      const FlexibleChainParams p = seedArm(scale, 2);
+      const FlexibleChainModel model(modes == 0 ? p : modal(p, modes));
+      const auto motion = quintic(kStart, kGoal, 1.0);
+      const ArmResponse r =
+          simulatePrescribedMotion(model, motion, uniformTimes(1.0, 0.01), tight());
+      ASSERT_TRUE(r.ok()) << r.integration.message;
+      double worst = 0, peak = 0;
+      for (std::size_t k = 0; k < r.times.size(); ++k) {
+        const Eigen::Vector3d rigid = rigidTorque(p, r.q.col(k), r.qd.col(k), r.qdd.col(k));
+        worst = std::max(worst, (r.tau.col(k) - rigid).cwiseAbs().maxCoeff());
+        peak = std::max(peak, rigid.cwiseAbs().maxCoeff());
+      }
+      EXPECT_LT(worst, previous) << "stiffness x" << scale;
+      previous = worst;
+      if (scale == 1e4) {
+        EXPECT_LT(worst, 0.01 * peak);
+      }
     }
   }
 }
@@ -116,25 +128,28 @@ TEST(ArmSimulation, StiffLinksApproachRigidArmTorques) {
 // Work done by the joint torques equals the change of kinetic + elastic energy (no damping,
 // no gravity): the virtual-power identity τᵀq̇ = dE/dt integrated over the motion.
 TEST(ArmSimulation, TorqueWorkEqualsEnergyChange) {
-  const FlexibleChainModel model(seedArm());
-  const auto motion = quintic(kStart, kGoal, 1.0);
-  const auto times = uniformTimes(1.5, 5e-4);
-  const ArmResponse r = simulatePrescribedMotion(model, motion, times, tight());
-  ASSERT_TRUE(r.ok()) << r.integration.message;
-  FlexibleChainData data(model);
-  double work = 0.0;
-  std::vector<double> power(times.size());
-  for (std::size_t k = 0; k < times.size(); ++k) power[k] = r.tau.col(k).dot(r.qd.col(k));
-  for (std::size_t k = 1; k < times.size(); ++k) {
-    work += 0.5 * (power[k] + power[k - 1]) * (times[k] - times[k - 1]);
+  for (const int modes : {0, 3}) {  // finite elements, then 3 modes per link
+    SCOPED_TRACE(modes);
+    const FlexibleChainModel model(modes == 0 ? seedArm() : modal(seedArm(), modes));
+    const auto motion = quintic(kStart, kGoal, 1.0);
+    const auto times = uniformTimes(1.5, 5e-4);
+    const ArmResponse r = simulatePrescribedMotion(model, motion, times, tight());
+    ASSERT_TRUE(r.ok()) << r.integration.message;
+    FlexibleChainData data(model);
+    double work = 0.0;
+    std::vector<double> power(times.size());
+    for (std::size_t k = 0; k < times.size(); ++k) power[k] = r.tau.col(k).dot(r.qd.col(k));
+    for (std::size_t k = 1; k < times.size(); ++k) {
+      work += 0.5 * (power[k] + power[k - 1]) * (times[k] - times[k - 1]);
+    }
+    const std::size_t last = times.size() - 1;
+    Eigen::VectorXd z(model.nz()), zd(model.nz());
+    z << r.q.col(last), r.phi.col(last);
+    zd << r.qd.col(last), r.phid.col(last);
+    const ChainEnergy e = energy(model, data, z, zd);
+    EXPECT_GT(e.total(), 1e-6);  // the arm is left vibrating
+    EXPECT_NEAR(work, e.total(), 2e-3 * e.total() + 1e-7);
   }
-  const std::size_t last = times.size() - 1;
-  Eigen::VectorXd z(model.nz()), zd(model.nz());
-  z << r.q.col(last), r.phi.col(last);
-  zd << r.qd.col(last), r.phid.col(last);
-  const ChainEnergy e = energy(model, data, z, zd);
-  EXPECT_GT(e.total(), 1e-6);  // the arm is left vibrating
-  EXPECT_NEAR(work, e.total(), 2e-3 * e.total() + 1e-7);
 }
 
 TEST(ArmSimulation, ComputedTorqueReplayedByForwardDynamicsGivesMotionBack) {
@@ -177,7 +192,8 @@ TEST(ArmSimulation, FreeUndampedMotionConservesEnergyWithGravity) {
   const int nz = model.nz();
   const double e0 = energy(model, data, z0, zd0).total();
   for (std::size_t k = 0; k < times.size(); ++k) {
-    const double e = energy(model, data, fwd.states.col(k).head(nz), fwd.states.col(k).tail(nz)).total();
+    const double e =
+        energy(model, data, fwd.states.col(k).head(nz), fwd.states.col(k).tail(nz)).total();
     EXPECT_NEAR(e, e0, 1e-4 * std::abs(e0)) << "t = " << times[k];
   }
 }
@@ -212,12 +228,44 @@ TEST(ArmSimulation, ResidualVibrationEnergyIsKeptUndampedAndDissipatedDamped) {
   EXPECT_LT(damped.back(), 0.9 * damped.front());
 }
 
+// The modal model converges to the FE model as modes are added: the peak tip deflection of a
+// seed-like motion (the seed arm, 4 elements per link, its start posture, 1 s) and the whole tip
+// history, relative to the FE peak; with all 8 modes it is the FE model again (a change of basis).
+TEST(ArmSimulation, ModalTipDeflectionConvergesToTheFiniteElementModel) {
+  const auto motion = quintic(kStart, kGoal, 1.0);
+  const auto times = uniformTimes(1.2, 0.001);
+  auto tip = [&](const FlexibleChainParams& p) {
+    const ArmResponse r =
+        simulatePrescribedMotion(FlexibleChainModel(p), motion, times, tight(1e-8));
+    EXPECT_TRUE(r.ok()) << r.integration.message;
+    return Eigen::Matrix2Xd(r.tip_deflection);
+  };
+  const Eigen::Matrix2Xd fe = tip(seedArm());
+  const double fe_peak = fe.colwise().norm().maxCoeff();
+  ASSERT_GT(fe_peak, 1e-3);
+  std::vector<double> peak_error, history_error;
+  for (int k : {1, 2, 3, 8}) {
+    const Eigen::Matrix2Xd reduced = tip(modal(seedArm(), k));
+    peak_error.push_back(std::abs(reduced.colwise().norm().maxCoeff() - fe_peak) / fe_peak);
+    history_error.push_back((reduced - fe).colwise().norm().maxCoeff() / fe_peak);
+    std::cout << "k = " << k << ": peak error " << peak_error.back() << ", history error "
+              << history_error.back() << "\n";
+  }
+  EXPECT_GT(history_error[0], history_error[1]);
+  EXPECT_GT(history_error[1], history_error[2]);
+  // Measured (rtol 1e-9): k = 1 1e-3 (history 1e-2), k = 2 6e-7 (3e-6), k = 3 4e-9 (2e-7).
+  EXPECT_LT(peak_error[1], 0.01);     // k = 2
+  EXPECT_LT(peak_error[2], 0.01);     // k = 3
+  EXPECT_LT(history_error[1], 1e-3);
+  EXPECT_LT(history_error[3], 1e-5);  // k = 8: the FE model
+}
+
 TEST(ArmSimulation, IntegrationFailureIsAReportedStatus) {
   const FlexibleChainModel model(seedArm());
   IntegratorOptions o;
   o.max_steps = 5;
-  const ArmResponse r = simulatePrescribedMotion(model, quintic(kStart, kGoal, 1.0),
-                                                 uniformTimes(1.0, 0.5), o);
+  const ArmResponse r =
+      simulatePrescribedMotion(model, quintic(kStart, kGoal, 1.0), uniformTimes(1.0, 0.5), o);
   EXPECT_FALSE(r.ok());
   EXPECT_EQ(r.integration.flag_name, "CV_TOO_MUCH_WORK");
   EXPECT_EQ(r.q.cols(), static_cast<Eigen::Index>(r.times.size()));

@@ -5,16 +5,17 @@
 
 #include <gtest/gtest.h>
 
-#include "robots/planar_flexible_chain/test_arms.hpp"
-
 #include <random>
 #include <stdexcept>
 #include <string>
+
+#include "robots/planar_flexible_chain/test_arms.hpp"
 
 namespace flexplan {
 namespace {
 
 using testing::aluminiumStrip;
+using testing::modal;
 using testing::seedArm;
 
 // Unequal links, element counts and rotary inertias, so index or ordering slips cannot cancel.
@@ -160,6 +161,17 @@ TEST(FlexibleChainDerivatives, TangentsMatchDifferencesIrregularArm) {
   expectTangentsMatchDifferences(p, 4);
 }
 
+// The modal model's tangents: the same code on rows over the mode shapes (dense in each link's
+// block), checked like the FE model's.
+TEST(FlexibleChainDerivatives, TangentsMatchDifferencesModal) {
+  FlexibleChainParams p = irregularArm();
+  p.gravity = Eigen::Vector2d(2.0, -9.81);
+  p.damping_alpha = 2.0;
+  p.damping_beta = 5e-4;
+  expectTangentsMatchDifferences(modal(p, 2), 13);
+  expectTangentsMatchDifferences(modal(seedArm(), 3), 14);
+}
+
 // The Newton Jacobian [∂Φ̈/∂Φ, ∂Φ̈/∂Φ̇], column by column, against five-point differences of
 // prescribedMotion() along each unit direction of (Φ, Φ̇), the joints held fixed.
 void expectStateJacobianMatchesDifferences(const FlexibleChainParams& params, unsigned seed) {
@@ -202,6 +214,8 @@ TEST(FlexibleChainDerivatives, StateJacobianMatchesDifferences) {
   p.damping_beta = 5e-4;
   expectStateJacobianMatchesDifferences(p, 5);
   expectStateJacobianMatchesDifferences(seedArm(), 6);
+  expectStateJacobianMatchesDifferences(modal(p, 2), 15);
+  expectStateJacobianMatchesDifferences(modal(seedArm(), 3), 16);
 }
 
 TEST(FlexibleChainDerivatives, ValuesEqualPrescribedMotion) {
@@ -265,27 +279,29 @@ TEST(FlexibleChainDerivatives, TangentsAreLinearInTheDirection) {
 }
 
 TEST(FlexibleChainDerivatives, EndpointJacobiansMatchDifferences) {
-  const FlexibleChainModel model(irregularArm());
-  std::mt19937 rng(9);
-  const int n = model.nq(), nf = model.nf();
-  const double h = 1e-6;
-  for (int trial = 0; trial < 3; ++trial) {
-    const Eigen::VectorXd q = randomMatrix(n, 1, rng, 2.0);
-    const Eigen::VectorXd phi = randomMatrix(nf, 1, rng, 0.02);
-    Eigen::Matrix2Xd J(2, model.nz()), Jr(2, n);
-    endpointJacobian(model, q, phi, J);
-    rigidEndpointJacobian(model, q, Jr);
-    for (int k = 0; k < model.nz(); ++k) {
-      Eigen::VectorXd dq = Eigen::VectorXd::Zero(n), dphi = Eigen::VectorXd::Zero(nf);
-      (k < n ? dq[k] : dphi[k - n]) = h;
-      const Eigen::Vector2d fd = (endpointPosition(model, q + dq, phi + dphi) -
-                                  endpointPosition(model, q - dq, phi - dphi)) /
-                                 (2 * h);
-      EXPECT_LT((J.col(k) - fd).norm(), 1e-7) << "coordinate " << k;
-      if (k >= n) continue;
-      const Eigen::Vector2d fd_rigid =
-          (rigidEndpointPosition(model, q + dq) - rigidEndpointPosition(model, q - dq)) / (2 * h);
-      EXPECT_LT((Jr.col(k) - fd_rigid).norm(), 1e-7) << "joint " << k;
+  for (const FlexibleChainParams& variant : {irregularArm(), modal(irregularArm(), 2)}) {
+    const FlexibleChainModel model(variant);
+    std::mt19937 rng(9);
+    const int n = model.nq(), nf = model.nf();
+    const double h = 1e-6;
+    for (int trial = 0; trial < 3; ++trial) {
+      const Eigen::VectorXd q = randomMatrix(n, 1, rng, 2.0);
+      const Eigen::VectorXd phi = randomMatrix(nf, 1, rng, 0.02);
+      Eigen::Matrix2Xd J(2, model.nz()), Jr(2, n);
+      endpointJacobian(model, q, phi, J);
+      rigidEndpointJacobian(model, q, Jr);
+      for (int k = 0; k < model.nz(); ++k) {
+        Eigen::VectorXd dq = Eigen::VectorXd::Zero(n), dphi = Eigen::VectorXd::Zero(nf);
+        (k < n ? dq[k] : dphi[k - n]) = h;
+        const Eigen::Vector2d fd = (endpointPosition(model, q + dq, phi + dphi) -
+                                    endpointPosition(model, q - dq, phi - dphi)) /
+                                   (2 * h);
+        EXPECT_LT((J.col(k) - fd).norm(), 1e-7) << "coordinate " << k;
+        if (k >= n) continue;
+        const Eigen::Vector2d fd_rigid =
+            (rigidEndpointPosition(model, q + dq) - rigidEndpointPosition(model, q - dq)) / (2 * h);
+        EXPECT_LT((Jr.col(k) - fd_rigid).norm(), 1e-7) << "joint " << k;
+      }
     }
   }
 }

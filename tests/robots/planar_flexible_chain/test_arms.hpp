@@ -27,4 +27,11 @@ inline FlexibleChainParams seedArm(int elements = 4) {
   return p;
 }
 
+/// The same arm on its first k modes per link (ElasticModel::Modal).
+inline FlexibleChainParams modal(FlexibleChainParams p, int k) {
+  p.model = ElasticModel::Modal;
+  p.modes_per_link = k;
+  return p;
+}
+
 }  // namespace flexplan::testing

@@ -238,24 +238,55 @@ TipRun runRk4(const MotionCase& c, double h) {
 /// The simulation's configurations, one per speed-up lever, oldest first: the right-hand side
 /// through the full nz x nz mass matrix or the elastic rows only; the Newton matrix from CVODES'
 /// difference quotients (2 nf extra right-hand sides each) or from the model's exact tangents.
+/// modes = 0: the problem's finite-element model; k > 0: robot.model = modal with k modes per link.
 struct SimulationConfig {
   const char* name;
   MotionTerms terms;
   bool exact_jacobian;
+  int modes = 0;
+  int max_order = 2;  ///< BDF order limit
 };
 constexpr SimulationConfig kConfigs[] = {
-    {"full M, DQ Jacobian (before)", MotionTerms::Full, false},
-    {"full M, exact Jacobian", MotionTerms::Full, true},
-    {"elastic rows, exact Jacobian", MotionTerms::ElasticRows, true},
+    {"FE, full M, DQ Jacobian (before)", MotionTerms::Full, false},
+    {"FE, full M, exact Jacobian", MotionTerms::Full, true},
+    {"FE, elastic rows, exact Jacobian", MotionTerms::ElasticRows, true},
+    {"modal k = 1, elastic rows, exact J", MotionTerms::ElasticRows, true, 1},
+    {"modal k = 2, elastic rows, exact J", MotionTerms::ElasticRows, true, 2},
+    {"modal k = 3, elastic rows, exact J", MotionTerms::ElasticRows, true, 3},
+    {"modal k = 2, BDF3", MotionTerms::ElasticRows, true, 2, 3},
+    {"modal k = 2, BDF5", MotionTerms::ElasticRows, true, 2, 5},
+    {"modal k = 3, BDF5", MotionTerms::ElasticRows, true, 3, 5},
 };
 constexpr int kConfigCount = int(sizeof(kConfigs) / sizeof(kConfigs[0]));
 
 /// simulatePrescribedMotion()'s work (integration, then q, τ and the tip at every sample) in one
 /// configuration at the seed tolerances.
+/// The problem's model on its first k modes per link (k >= 1), made once per k.
+const FlexibleChainModel& modalModel(const FlexibleChainModel& fe, int k) {
+  static std::map<int, std::unique_ptr<FlexibleChainModel>> models;
+  auto& model = models[k];
+  if (!model) {
+    FlexibleChainParams p = fe.params();
+    p.model = ElasticModel::Modal;
+    p.modes_per_link = k;
+    model = std::make_unique<FlexibleChainModel>(p);
+  }
+  return *model;
+}
+
 TipRun runConfig(const MotionCase& c, const SimulationConfig& config) {
+  if (config.modes > 0) {
+    MotionCase reduced;
+    reduced.model = &modalModel(*c.model, config.modes);
+    reduced.motion = c.motion;
+    reduced.times = c.times;
+    reduced.seed_options = c.seed_options;
+    return runConfig(reduced, {config.name, config.terms, config.exact_jacobian, 0, config.max_order});
+  }
   PrescribedMotionOde ode(*c.model, c.motion, config.terms);
   IntegratorOptions options = c.seed_options;
   options.use_system_jacobian = config.exact_jacobian;
+  options.max_order = config.max_order;
   const IntegrationResult r =
       CvodesIntegrator(options).integrate(ode, 0.0, Eigen::VectorXd::Zero(ode.size()), c.times);
   return {tipHistory(c, r), r.stats, r.ok()};
@@ -643,7 +674,7 @@ void printLevers(const CollectingReporter& rep) {
   for (int k = 0; k < kConfigCount; ++k) {
     const Timing* t = rep.find(fmt::format("BM_A_Lever/{}", k));
     const IntegratorStats& st = s.config_stats[k];
-    fmt::print("    {:<32} {}  error {:.3e} m, {} steps, {} rhs, {} Jacobians, before/this = {}\n",
+    fmt::print("    {:<36} {}  error {:.3e} m, {} steps, {} rhs, {} Jacobians, before/this = {}\n",
                kConfigs[k].name, ms(t), s.config_error[k], st.steps, st.rhs_evaluations,
                st.jacobian_evaluations, ratio(before, t));
   }

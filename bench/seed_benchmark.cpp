@@ -39,10 +39,10 @@
 #include "integrators/cvodes_integrator.hpp"
 #include "integrators/ode_system.hpp"
 #include "integrators/rk4_integrator.hpp"
+#include "planning/io/problem_file.hpp"
+#include "planning/nlp/nlp_tools.hpp"
 #include "planning/robots/planar_flexible_chain/arm_simulation.hpp"
 #include "planning/robots/planar_flexible_chain/flexible_arm_problem.hpp"
-#include "planning/nlp/nlp_tools.hpp"
-#include "planning/io/problem_file.hpp"
 #include "planning/trajectory/trajectory.hpp"
 
 namespace {
@@ -86,7 +86,18 @@ struct SeedProblems {
   std::unique_ptr<FlexibleArmProblem> values;         ///< simulation.gradient = finite_difference
   std::unique_ptr<FlexibleArmProblem> sensitivities;  ///< = sensitivity (null if not accepted)
   std::string sensitivity_error;
+  /// The same two on the modal model (robot.model = modal, kModalModes per link).
+  std::unique_ptr<FlexibleArmProblem> modal_values, modal_sensitivities;
 };
+
+constexpr int kModalModes = 2;
+std::vector<std::string> modalOverrides() {
+  return {"robot.model=modal", fmt::format("robot.modes_per_link={}", kModalModes)};
+}
+std::vector<std::string> withModal(std::vector<std::string> sets) {
+  for (const std::string& s : modalOverrides()) sets.push_back(s);
+  return sets;
+}
 
 const SeedProblems& seedProblems() {
   static const SeedProblems problems = [] {
@@ -99,6 +110,10 @@ const SeedProblems& seedProblems() {
     } catch (const std::exception& e) {
       p.sensitivity_error = e.what();
     }
+    p.modal_values = std::make_unique<FlexibleArmProblem>(
+        seedSpec(withModal({"simulation.gradient=finite_difference"})));
+    p.modal_sensitivities = std::make_unique<FlexibleArmProblem>(
+        seedSpec(withModal({"simulation.gradient=sensitivity"})));
     return p;
   }();
   return problems;
@@ -117,7 +132,8 @@ std::string sensitivitiesUnavailable() {
 
 void BM_A_Simulation(benchmark::State& state) {
   guarded(state, [&] {
-    const FlexibleArmProblem& p = *seedProblems().values;
+    const FlexibleArmProblem& p =
+        state.range(0) ? *seedProblems().modal_values : *seedProblems().values;
     const Eigen::VectorXd x = p.startPoint();
     NlpEvaluation e;
     for (auto _ : state) {
@@ -138,7 +154,8 @@ void BM_B_SimulationWithSensitivities(benchmark::State& state) {
     return;
   }
   guarded(state, [&] {
-    const FlexibleArmProblem& p = *seedProblems().sensitivities;
+    const FlexibleArmProblem& p =
+        state.range(0) ? *seedProblems().modal_sensitivities : *seedProblems().sensitivities;
     const Eigen::VectorXd x = p.startPoint();
     NlpEvaluation e;
     for (auto _ : state) {
@@ -244,7 +261,9 @@ struct SimulationConfig {
   MotionTerms terms;
   bool exact_jacobian;
   int modes = 0;
-  int max_order = 2;  ///< BDF order limit
+  int max_order = 2;         ///< BDF order limit
+  double rtol_factor = 1.0;  ///< times the seed file's rtol
+  double atol_factor = 1.0;  ///< times the seed file's atol
 };
 constexpr SimulationConfig kConfigs[] = {
     {"FE, full M, DQ Jacobian (before)", MotionTerms::Full, false},
@@ -253,6 +272,7 @@ constexpr SimulationConfig kConfigs[] = {
     {"modal k = 1, elastic rows, exact J", MotionTerms::ElasticRows, true, 1},
     {"modal k = 2, elastic rows, exact J", MotionTerms::ElasticRows, true, 2},
     {"modal k = 3, elastic rows, exact J", MotionTerms::ElasticRows, true, 3},
+    {"modal k = 2, rtol / 2, atol / 10", MotionTerms::ElasticRows, true, 2, 2, 0.5, 0.1},
     {"modal k = 2, BDF3", MotionTerms::ElasticRows, true, 2, 3},
     {"modal k = 2, BDF5", MotionTerms::ElasticRows, true, 2, 5},
     {"modal k = 3, BDF5", MotionTerms::ElasticRows, true, 3, 5},
@@ -281,12 +301,16 @@ TipRun runConfig(const MotionCase& c, const SimulationConfig& config) {
     reduced.motion = c.motion;
     reduced.times = c.times;
     reduced.seed_options = c.seed_options;
-    return runConfig(reduced, {config.name, config.terms, config.exact_jacobian, 0, config.max_order});
+    SimulationConfig fe = config;
+    fe.modes = 0;
+    return runConfig(reduced, fe);
   }
   PrescribedMotionOde ode(*c.model, c.motion, config.terms);
   IntegratorOptions options = c.seed_options;
   options.use_system_jacobian = config.exact_jacobian;
   options.max_order = config.max_order;
+  options.rtol *= config.rtol_factor;
+  options.atol *= config.atol_factor;
   const IntegrationResult r =
       CvodesIntegrator(options).integrate(ode, 0.0, Eigen::VectorXd::Zero(ode.size()), c.times);
   return {tipHistory(c, r), r.stats, r.ok()};
@@ -312,7 +336,7 @@ struct AccuracyStudy {
   std::vector<std::pair<double, double>> trials;  ///< (h, error) in search order
   double config_error[kConfigCount] = {};         ///< per SimulationConfig
   IntegratorStats config_stats[kConfigCount];
-  std::string message;                            ///< non-empty when the study failed
+  std::string message;  ///< non-empty when the study failed
 };
 
 /// Largest RK4 step whose error is <= target: halving from the output spacing until the error
@@ -563,30 +587,60 @@ struct SeedSolveOutcome {
   double cpu_s = 0.0;
   SolveResult result;
 };
-SeedSolveOutcome g_seed_solve;
+SeedSolveOutcome g_seed_solve[2];  ///< finite elements, modal
 
 void BM_F_SeedSolve(benchmark::State& state) {
   guarded(state, [&] {
-    const ProblemSpec spec = seedSpec({});
+    SeedSolveOutcome& out = g_seed_solve[state.range(0)];
+    const ProblemSpec spec =
+        seedSpec(state.range(0) ? modalOverrides() : std::vector<std::string>{});
     const FlexibleArmProblem problem(spec);
     for (auto _ : state) {
       const double cpu0 = cpuSeconds();
-      g_seed_solve.result = solve(problem, spec.optimizer);
-      g_seed_solve.cpu_s = cpuSeconds() - cpu0;
+      out.result = solve(problem, spec.optimizer);
+      out.cpu_s = cpuSeconds() - cpu0;
     }
-    g_seed_solve.ran = true;
-    state.counters["objective_um"] = 1e6 * g_seed_solve.result.objective;
-    state.counters["evaluations"] = double(g_seed_solve.result.evaluations);
+    out.ran = true;
+    state.counters["objective_um"] = 1e6 * out.result.objective;
+    state.counters["evaluations"] = double(out.result.evaluations);
   });
 }
 
-BENCHMARK(BM_A_Simulation)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_B_SimulationWithSensitivities)->Unit(benchmark::kMillisecond)->UseRealTime();
+/// The GA of (e) on the modal model, its full 200 generations (the "GA ≤ 30 s").
+GaOutcome g_ga_modal;
+
+void BM_G_GaModal(benchmark::State& state) {
+  guarded(state, [&] {
+    const ProblemSpec spec = seedSpec(
+        withModal({"simulation.gradient=finite_difference", "optimizer.name=ga",
+                   fmt::format("optimizer.options={{population: {}, generations: {}, threads: {}}}",
+                               kGaPopulation, 200, gaThreads())}));
+    const FlexibleArmProblem problem(spec);
+    for (auto _ : state) {
+      const double cpu0 = cpuSeconds();
+      g_ga_modal.result = solve(problem, spec.optimizer);
+      g_ga_modal.cpu_s = cpuSeconds() - cpu0;
+    }
+    g_ga_modal.ran = true;
+    state.counters["objective_um"] = 1e6 * g_ga_modal.result.objective;
+    state.counters["evaluations"] = double(g_ga_modal.result.evaluations);
+  });
+}
+
+BENCHMARK(BM_A_Simulation)->DenseRange(0, 1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_B_SimulationWithSensitivities)
+    ->DenseRange(0, 1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK(BM_C_FiniteDifferenceGradient)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_A_Lever)->DenseRange(0, kConfigCount - 1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_A_Lever)
+    ->DenseRange(0, kConfigCount - 1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK(BM_D_Bdf)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_D_Rk4EqualError)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_F_SeedSolve)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
+BENCHMARK(BM_F_SeedSolve)->DenseRange(0, 1)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
+BENCHMARK(BM_G_GaModal)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 BENCHMARK(BM_E_Ga)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 BENCHMARK(BM_E_IpoptToGaObjective)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 
@@ -650,18 +704,24 @@ std::string ratio(const Timing* a, const Timing* b) {
 void printTimings(const CollectingReporter& rep) {
   const SeedProblems& p = seedProblems();
   const int n = p.values->numVariables();
-  const Timing* a = rep.find("BM_A_Simulation");
-  const Timing* b = rep.find("BM_B_SimulationWithSensitivities");
+  const Timing* a = rep.find("BM_A_Simulation/0");
+  const Timing* b = rep.find("BM_B_SimulationWithSensitivities/0");
   const Timing* c = rep.find("BM_C_FiniteDifferenceGradient");
   fmt::print("(a) one simulation, evaluate(x0, false)             {}\n", ms(a));
   if (b) {
     fmt::print("(b) simulation + sensitivities, evaluate(x0, true)  {}\n", ms(b));
   } else {
-    fmt::print("(b) unavailable: {}\n", rep.why("BM_B_SimulationWithSensitivities"));
+    fmt::print("(b) unavailable: {}\n", rep.why("BM_B_SimulationWithSensitivities/0"));
   }
   fmt::print("(c) FD gradient + Jacobian, {} simulations          {}\n", 2 * n + 1, ms(c));
   fmt::print("    (b)/(a) = {}   (c)/(b) = {}   (c)/(a) = {}\n", ratio(b, a), ratio(c, b),
              ratio(c, a));
+  const Timing* am = rep.find("BM_A_Simulation/1");
+  const Timing* bm = rep.find("BM_B_SimulationWithSensitivities/1");
+  fmt::print("(a) modal k = {}: evaluate(x0, false) {}, FE/modal = {}\n", kModalModes, ms(am),
+             ratio(a, am));
+  fmt::print("(b) modal k = {}: evaluate(x0, true)  {}, (b)/(a) = {}\n", kModalModes, ms(bm),
+             ratio(bm, am));
 }
 
 /// One line per lever configuration: CPU time, its error against the reference, and the ratio
@@ -669,8 +729,10 @@ void printTimings(const CollectingReporter& rep) {
 void printLevers(const CollectingReporter& rep) {
   const AccuracyStudy& s = accuracyStudy();
   const Timing* before = rep.find("BM_A_Lever/0");
-  fmt::print("(a') simulation by configuration, seed tolerances (error: max tip deflection vs the "
-             "rtol {:g} reference)\n", kReferenceRtol);
+  fmt::print(
+      "(a') simulation by configuration, seed tolerances (error: max tip deflection vs the "
+      "rtol {:g} reference)\n",
+      kReferenceRtol);
   for (int k = 0; k < kConfigCount; ++k) {
     const Timing* t = rep.find(fmt::format("BM_A_Lever/{}", k));
     const IntegratorStats& st = s.config_stats[k];
@@ -744,15 +806,33 @@ void printOptimizers() {
 }
 
 void printSeedSolve() {
-  if (!g_seed_solve.ran) {
-    fmt::print("(f) seed solve not run\n");
-    return;
+  for (int m = 0; m < 2; ++m) {
+    const char* model = m ? "modal k = 2" : "finite elements";
+    if (!g_seed_solve[m].ran) {
+      fmt::print("(f) seed solve, {}: not run\n", model);
+      continue;
+    }
+    const SolveResult& r = g_seed_solve[m].result;
+    fmt::print(
+        "(f) seed solve (the file's optimizer), {}: {}, objective {:.5g} mm (violation "
+        "{:.2g}), {} evaluations, {} iterations, {:.2f} s wall ({:.2f} s CPU)\n",
+        model, toString(r.status), 1e3 * r.objective, r.max_violation, r.evaluations, r.iterations,
+        r.wall_time_s, g_seed_solve[m].cpu_s);
   }
-  const SolveResult& r = g_seed_solve.result;
-  fmt::print("(f) seed solve (the file's optimizer): {}, objective {:.5g} mm (violation {:.2g}), {} "
-             "evaluations, {} iterations, {:.2f} s wall ({:.2f} s CPU)\n",
-             toString(r.status), 1e3 * r.objective, r.max_violation, r.evaluations, r.iterations,
-             r.wall_time_s, g_seed_solve.cpu_s);
+  if (g_ga_modal.ran) {
+    const SolveResult& ga = g_ga_modal.result;
+    fmt::print(
+        "(g) GA on the modal model ({} x 200 generations, {} thread(s)): {}, {:.5g} mm "
+        "(violation {:.2g}) in {:.1f} s CPU ({:.1f} s wall), {} evaluations\n",
+        kGaPopulation, gaThreads(), toString(ga.status), 1e3 * ga.objective, ga.max_violation,
+        g_ga_modal.cpu_s, ga.wall_time_s, ga.evaluations);
+    if (g_seed_solve[1].ran && g_seed_solve[1].cpu_s > 0) {
+      fmt::print(
+          "    GA time / SLSQP time, both modal = {:.1f} (CPU); objectives {:.5g} / {:.5g} mm\n",
+          g_ga_modal.cpu_s / g_seed_solve[1].cpu_s, 1e3 * ga.objective,
+          1e3 * g_seed_solve[1].result.objective);
+    }
+  }
 }
 
 void printSummary(const CollectingReporter& rep) {

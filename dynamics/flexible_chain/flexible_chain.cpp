@@ -220,7 +220,8 @@ void FlexibleChainModel::reduceToModes() {
   }
   auto reduce = [&](int link, ElasticRow& row) {
     const Eigen::MatrixXd& T = basis_[link];
-    const Eigen::RowVectorXd c = row.coefficients * T.middleRows(row.start - fe_offset_[link], row.count());
+    const Eigen::RowVectorXd c =
+        row.coefficients * T.middleRows(row.start - fe_offset_[link], row.count());
     row = {modal_offset[link], c};
   };
   for (QuadraturePoint& pt : points_) reduce(pt.link, pt.deflection);
@@ -229,7 +230,8 @@ void FlexibleChainModel::reduceToModes() {
     reduce(i, tip_displacement_[i]);
     reduce(i, tip_slope_[i]);
     const int off = fe_offset_[i], count = link_count_[i];
-    K.block(i * k, i * k, k, k) = basis_[i].transpose() * K_.block(off, off, count, count) * basis_[i];
+    K.block(i * k, i * k, k, k) =
+        basis_[i].transpose() * K_.block(off, off, count, count) * basis_[i];
     link_offset_[i] = modal_offset[i];
     link_count_[i] = k;
   }
@@ -240,7 +242,8 @@ void FlexibleChainModel::reduceToModes() {
 
 int FlexibleChainModel::tipDisplacementIndex(int link) const {
   if (params_.model != ElasticModel::FiniteElement) {
-    throw std::logic_error("flexible chain: tipDisplacementIndex() needs finite-element coordinates");
+    throw std::logic_error(
+        "flexible chain: tipDisplacementIndex() needs finite-element coordinates");
   }
   return tip_displacement_[link].start;
 }
@@ -259,7 +262,8 @@ int FlexibleChainModel::elementDof(int link, int element, int k) const {
   return fe_offset_[link] + 2 * (node - 1) + (k % 2);
 }
 
-Eigen::VectorXd FlexibleChainModel::elementCoordinates(const Eigen::Ref<const Eigen::VectorXd>& phi) const {
+Eigen::VectorXd FlexibleChainModel::elementCoordinates(
+    const Eigen::Ref<const Eigen::VectorXd>& phi) const {
   requireSize("phi", phi.size(), nf_);
   int fe_size = 0;
   for (const auto& link : params_.links) fe_size += 2 * link.elements;
@@ -368,6 +372,9 @@ void stackMassPoints(const FlexibleChainModel& model, FlexibleChainData& data,
                   });
 }
 
+// Up to this many columns a link's M_ff block is a plain (lazy) product, not a rank update.
+constexpr Eigen::Index kLazyProductColumns = 12;
+
 // Link i's block of A: its 2 (points + tip) rows, and its columns (q and Φ_1..Φ_i).
 struct LinkBlock {
   Eigen::Index row = 0, rows = 0, cols_f = 0;
@@ -399,9 +406,14 @@ void prescribedMotionElastic(const FlexibleChainModel& model, FlexibleChainData&
     bi = data.a_stack.segment(b.row, b.rows) - data.g_stack.segment(b.row, b.rows);
     bi.noalias() += Aq * qdd;
     data.rhs_f.head(b.cols_f).noalias() -= Af.transpose() * bi;
-    data.M_ff.topLeftCorner(b.cols_f, b.cols_f)
-        .selfadjointView<Eigen::Lower>()
-        .rankUpdate(Af.transpose());
+    // Small blocks (the modal model's) skip the blocked kernel's packing, which costs more than
+    // the product there; the full square is formed, of which the lower half is kept below.
+    auto Mi = data.M_ff.topLeftCorner(b.cols_f, b.cols_f);
+    if (b.cols_f <= kLazyProductColumns) {
+      Mi.noalias() += Af.transpose().lazyProduct(Af);
+    } else {
+      Mi.selfadjointView<Eigen::Lower>().rankUpdate(Af.transpose());
+    }
     row += b.rows;
   }
   data.M_ff.triangularView<Eigen::StrictlyUpper>() = data.M_ff.transpose();

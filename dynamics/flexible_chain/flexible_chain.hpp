@@ -21,10 +21,9 @@
 // with J = ∂r/∂z. Integrals by 4-point Gauss–Legendre per element (exact: degree ≤ 6).
 // The damping mass term uses M_ff at the current configuration (it reduces to the usual constant
 // consistent mass for a single link).
-#include <vector>
-
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <vector>
 
 #include "dynamics/flexible_chain/flexible_chain_params.hpp"
 
@@ -38,8 +37,8 @@ class FlexibleChainModel {
 
   const FlexibleChainParams& params() const { return params_; }
   ElasticModel elasticModel() const { return params_.model; }
-  int nq() const { return nq_; }              ///< joints n
-  int nf() const { return nf_; }              ///< elastic coordinates
+  int nq() const { return nq_; }  ///< joints n
+  int nf() const { return nf_; }  ///< elastic coordinates
   int nz() const { return nq_ + nf_; }
   /// Offset of link i's block Φ_i inside Φ (0-based link index).
   int elasticOffset(int link) const { return link_offset_[link]; }
@@ -72,10 +71,10 @@ class FlexibleChainModel {
 
   struct QuadraturePoint {
     int link;
-    int element;              ///< 0-based within the link
-    double x;                 ///< distance from the joint along the undeformed link, m
-    double weight;            ///< ρA × Gauss weight × element length, kg
-    ElasticRow deflection;    ///< v_i(x) as a row over Φ
+    int element;            ///< 0-based within the link
+    double x;               ///< distance from the joint along the undeformed link, m
+    double weight;          ///< ρA × Gauss weight × element length, kg
+    ElasticRow deflection;  ///< v_i(x) as a row over Φ
   };
   const std::vector<QuadraturePoint>& quadrature() const { return points_; }
   /// Mass points visited per evaluation: the quadrature points and one lumped point per link tip.
@@ -125,10 +124,10 @@ struct FlexibleChainData {
 
   // Scratch for the kinematic recursion and the solves.
   Eigen::Matrix<double, 2, Eigen::Dynamic> J, J_origin;
-  Eigen::MatrixXd J_stack;            ///< 2P x nz: √m J of every mass point
-  Eigen::VectorXd a_stack, g_stack;   ///< 2P: √m J̇ż and √m g
-  Eigen::VectorXd b_stack, c_stack;   ///< 2P: b = A_q q̈ + a − g and b + A_f Φ̈ (ElasticRows)
-  Eigen::VectorXd zdd;                ///< nz: z̈ (ElasticRows torque)
+  Eigen::MatrixXd J_stack;           ///< 2P x nz: √m J of every mass point
+  Eigen::VectorXd a_stack, g_stack;  ///< 2P: √m J̇ż and √m g
+  Eigen::VectorXd b_stack, c_stack;  ///< 2P: b = A_q q̈ + a − g and b + A_f Φ̈ (ElasticRows)
+  Eigen::VectorXd zdd;               ///< nz: z̈ (ElasticRows torque)
   Eigen::MatrixXd M_ff;
   Eigen::VectorXd rhs_f, phidd;
   Eigen::VectorXd generalized;

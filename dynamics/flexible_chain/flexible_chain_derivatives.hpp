@@ -41,8 +41,8 @@ struct FlexibleChainTangentData {
   /// A mass point: a quadrature point or a link's lumped tip (then deflection = the tip's v row).
   struct MassPoint {
     int link = 0;
-    double x = 0.0;                 ///< distance from the joint along the undeformed link, m
-    double mass = 0.0;              ///< kg
+    double x = 0.0;     ///< distance from the joint along the undeformed link, m
+    double mass = 0.0;  ///< kg
     FlexibleChainModel::ElasticRow deflection;  ///< v(x) as a row over Φ
   };
   std::vector<MassPoint> points;  ///< P = model.massPointCount(): link by link, tip last

@@ -1,10 +1,9 @@
 #pragma once
-// Parameters of a planar chain of n revolute joints and n flexible Euler–Bernoulli links (seed 001).
-// All SI units. Plain values; validate() throws std::invalid_argument naming the field.
+// Parameters of a planar chain of n revolute joints and n flexible Euler–Bernoulli links (seed
+// 001). All SI units. Plain values; validate() throws std::invalid_argument naming the field.
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace flexplan {
 
@@ -38,7 +37,7 @@ struct FlexibleChainParams {
   double payload_mass = 0.0;              ///< kg at the endpoint (>= 0)
   double payload_inertia = 0.0;           ///< kg m^2 (>= 0)
   Eigen::Vector2d gravity = Eigen::Vector2d::Zero();  ///< m/s^2 in the plane of motion
-  double damping_alpha = 0.0;             ///< Rayleigh: C = alpha M_ff + beta K (>= 0)
+  double damping_alpha = 0.0;                         ///< Rayleigh: C = alpha M_ff + beta K (>= 0)
   double damping_beta = 0.0;
   ElasticModel model = ElasticModel::FiniteElement;
   /// Modal only: k modes per link, 1 <= k <= 2 e_i for every link i (ignored otherwise).

@@ -2,8 +2,10 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
+#include <string>
 #include <utility>
 
 #include "dynamics/flexible_chain/flexible_chain_derivatives.hpp"
@@ -16,7 +18,8 @@ namespace {
 void elasticStateJacobian(const FlexibleChainModel& model, FlexibleChainData& data,
                           PrescribedMotionJacobianData& work, const Eigen::VectorXd& q,
                           const Eigen::VectorXd& qd, const Eigen::VectorXd& qdd,
-                          const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::MatrixXd> J) {
+                          const Eigen::Ref<const Eigen::VectorXd>& y,
+                          Eigen::Ref<Eigen::MatrixXd> J) {
   const int nf = model.nf();
   J.topRightCorner(nf, nf).setIdentity();
   prescribedMotionStateJacobian(model, data, work, q, qd, qdd, y.head(nf), y.tail(nf),
@@ -46,11 +49,18 @@ Eigen::VectorXd elasticToleranceScales(const FlexibleChainModel& model) {
   return w;
 }
 
-PrescribedMotionOde::PrescribedMotionOde(const FlexibleChainModel& model, const JointMotionFn& motion,
-                                         MotionTerms terms)
-    : model_(model), motion_(motion), data_(model), jacobian_(model), terms_(terms),
-      tolerance_scales_(elasticToleranceScales(model)), q_(model.nq()), qd_(model.nq()),
-      qdd_(model.nq()), no_tau_(0) {}
+PrescribedMotionOde::PrescribedMotionOde(const FlexibleChainModel& model,
+                                         const JointMotionFn& motion, MotionTerms terms)
+    : model_(model),
+      motion_(motion),
+      data_(model),
+      jacobian_(model),
+      terms_(terms),
+      tolerance_scales_(elasticToleranceScales(model)),
+      q_(model.nq()),
+      qd_(model.nq()),
+      qdd_(model.nq()),
+      no_tau_(0) {}
 
 void PrescribedMotionOde::rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
                               Eigen::Ref<Eigen::VectorXd> ydot) {
@@ -96,12 +106,24 @@ class ForwardDynamicsOde final : public OdeSystem {
 // it for difference quotients), Ṡ = (S_Φ̇, ∂Φ̈/∂σ) from the model's exact tangents.
 class PrescribedMotionSensitivityOde final : public OdeSystem {
  public:
-  PrescribedMotionSensitivityOde(const FlexibleChainModel& model, const ParametricJointMotion& motion)
-      : model_(model), motion_(motion), data_(model), tangent_(model, motion.parameters), jacobian_(model),
-        q_(model.nq()), qd_(model.nq()), qdd_(model.nq()), dq_(model.nq(), motion.parameters),
-        dqd_(model.nq(), motion.parameters), dqdd_(model.nq(), motion.parameters),
-        phidd_(model.nf()), dphidd_(model.nf(), motion.parameters), no_tau_(0),
-        no_dtau_(model.nq(), 0), sigma_(Eigen::VectorXd::Zero(motion.parameters)) {}
+  PrescribedMotionSensitivityOde(const FlexibleChainModel& model,
+                                 const ParametricJointMotion& motion)
+      : model_(model),
+        motion_(motion),
+        data_(model),
+        tangent_(model, motion.parameters),
+        jacobian_(model),
+        q_(model.nq()),
+        qd_(model.nq()),
+        qdd_(model.nq()),
+        dq_(model.nq(), motion.parameters),
+        dqd_(model.nq(), motion.parameters),
+        dqdd_(model.nq(), motion.parameters),
+        phidd_(model.nf()),
+        dphidd_(model.nf(), motion.parameters),
+        no_tau_(0),
+        no_dtau_(model.nq(), 0),
+        sigma_(Eigen::VectorXd::Zero(motion.parameters)) {}
 
   int size() const override { return 2 * model_.nf(); }
   int numSensitivityParameters() const override { return motion_.parameters; }
@@ -112,7 +134,8 @@ class PrescribedMotionSensitivityOde final : public OdeSystem {
   // The Newton matrix of the state corrector, which the staggered sensitivity corrector reuses.
   bool hasJacobian() const override { return true; }
   void jacobian(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
-                const Eigen::Ref<const Eigen::VectorXd>& /*fy*/, Eigen::Ref<Eigen::MatrixXd> J) override {
+                const Eigen::Ref<const Eigen::VectorXd>& /*fy*/,
+                Eigen::Ref<Eigen::MatrixXd> J) override {
     motion_.values(t, q_, qd_, qdd_);
     elasticStateJacobian(model_, data_, jacobian_, q_, qd_, qdd_, y, J);
   }
@@ -137,8 +160,8 @@ class PrescribedMotionSensitivityOde final : public OdeSystem {
     const int nf = model_.nf();
     motion_.with_derivatives(t, q_, qd_, qdd_, dq_, dqd_, dqdd_);
     prescribedMotionTangent(model_, data_, tangent_, q_, qd_, qdd_, y.head(nf), y.tail(nf), dq_,
-                            dqd_, dqdd_, S.topRows(nf), S.bottomRows(nf), phidd_, no_tau_,
-                            dphidd_, no_dtau_);
+                            dqd_, dqdd_, S.topRows(nf), S.bottomRows(nf), phidd_, no_tau_, dphidd_,
+                            no_dtau_);
     Sdot.topRows(nf) = S.bottomRows(nf);
     Sdot.bottomRows(nf) = dphidd_;
   }
@@ -159,8 +182,39 @@ class PrescribedMotionSensitivityOde final : public OdeSystem {
   Eigen::VectorXd sigma_;
 };
 
+// Deformed minus rigid endpoint at (q, Φ), in one pass over the links (no allocation).
+Eigen::Vector2d tipDeflection(const FlexibleChainModel& model,
+                              const Eigen::Ref<const Eigen::VectorXd>& q,
+                              const Eigen::Ref<const Eigen::VectorXd>& phi) {
+  Eigen::Vector2d deformed = Eigen::Vector2d::Zero(), rigid = Eigen::Vector2d::Zero();
+  double psi = 0.0, psi_rigid = 0.0;
+  for (int i = 0; i < model.nq(); ++i) {
+    psi += q[i] + (i > 0 ? model.tipSlope(i - 1).dot(phi) : 0.0);
+    psi_rigid += q[i];
+    const double L = model.params().links[i].length;
+    const double v = model.tipDisplacement(i).dot(phi);
+    deformed += Eigen::Vector2d(L * std::cos(psi) - v * std::sin(psi),
+                                L * std::sin(psi) + v * std::cos(psi));
+    rigid += L * Eigen::Vector2d(std::cos(psi_rigid), std::sin(psi_rigid));
+  }
+  return deformed - rigid;
+}
+
+// Per sample: is τ asked for (ArmOutputOptions::torque_samples)?
+std::vector<char> torqueMask(const ArmOutputOptions& outputs, std::size_t samples) {
+  std::vector<char> mask(samples, outputs.torque_samples.empty() ? 1 : 0);
+  for (const Eigen::Index k : outputs.torque_samples) {
+    if (k < 0 || static_cast<std::size_t>(k) >= samples) {
+      throw std::invalid_argument("ArmOutputOptions.torque_samples: index " + std::to_string(k) +
+                                  " is outside the " + std::to_string(samples) + " samples");
+    }
+    mask[static_cast<std::size_t>(k)] = 1;
+  }
+  return mask;
+}
+
 void recordSamples(const FlexibleChainModel& model, const JointMotionFn& motion,
-                   ArmResponse& out) {
+                   const std::vector<char>& torque_mask, ArmResponse& out) {
   const int n = model.nq();
   const int nf = model.nf();
   const int K = static_cast<int>(out.integration.times.size());
@@ -168,7 +222,7 @@ void recordSamples(const FlexibleChainModel& model, const JointMotionFn& motion,
   out.q.resize(n, K);
   out.qd.resize(n, K);
   out.qdd.resize(n, K);
-  out.tau.resize(n, K);
+  out.tau.setConstant(n, K, std::numeric_limits<double>::quiet_NaN());
   out.phi = out.integration.states.topRows(nf);
   out.phid = out.integration.states.bottomRows(nf);
   out.tip_deflection.resize(2, K);
@@ -177,27 +231,29 @@ void recordSamples(const FlexibleChainModel& model, const JointMotionFn& motion,
   Eigen::VectorXd phidd(nf), tau(n);
   for (int k = 0; k < K; ++k) {
     motion(out.times[k], out.q.col(k), out.qd.col(k), out.qdd.col(k));
-    prescribedMotion(model, data, out.q.col(k), out.qd.col(k), out.qdd.col(k), out.phi.col(k),
-                     out.phid.col(k), phidd, tau);
-    out.tau.col(k) = tau;
-    out.tip_deflection.col(k) = endpointPosition(model, out.q.col(k), out.phi.col(k)) -
-                                rigidEndpointPosition(model, out.q.col(k));
+    if (torque_mask[static_cast<std::size_t>(k)]) {
+      prescribedMotion(model, data, out.q.col(k), out.qd.col(k), out.qdd.col(k), out.phi.col(k),
+                       out.phid.col(k), phidd, tau);
+      out.tau.col(k) = tau;
+    }
+    out.tip_deflection.col(k) = tipDeflection(model, out.q.col(k), out.phi.col(k));
     out.tip_deflection_norm[k] = out.tip_deflection.col(k).norm();
   }
   out.integration.states.resize(0, 0);
 }
 
-// ∂q, ∂τ and ∂(tip deflection) with respect to σ at every sample reached.
+// ∂q, ∂τ and ∂(tip deflection) with respect to σ at every sample reached (∂τ only where the mask
+// asks for τ: it alone needs the tangent pass).
 void recordSensitivities(const FlexibleChainModel& model, const ParametricJointMotion& motion,
                          const std::vector<Eigen::MatrixXd>& state_sensitivities,
-                         const ArmResponse& response,
+                         const ArmResponse& response, const std::vector<char>& torque_mask,
                          ArmSensitivities& out) {
   const int n = model.nq();
   const int nf = model.nf();
   const int ns = motion.parameters;
   const std::size_t K = response.times.size();
   out.dq.assign(K, Eigen::MatrixXd(n, ns));
-  out.dtau.assign(K, Eigen::MatrixXd(n, ns));
+  out.dtau.assign(K, Eigen::MatrixXd::Constant(n, ns, std::numeric_limits<double>::quiet_NaN()));
   out.dtip.assign(K, Eigen::Matrix2Xd(2, ns));
   FlexibleChainData data(model);
   FlexibleChainTangentData tangent(model, ns);
@@ -206,11 +262,14 @@ void recordSensitivities(const FlexibleChainModel& model, const ParametricJointM
   Eigen::Matrix2Xd J_end(2, model.nz()), J_rigid(2, n);
   for (std::size_t k = 0; k < K; ++k) {
     const Eigen::MatrixXd& S = state_sensitivities[k];
+    const auto kk = static_cast<Eigen::Index>(k);
     motion.with_derivatives(response.times[k], q, qd, qdd, out.dq[k], dqd, dqdd);
-    prescribedMotionTangent(model, data, tangent, q, qd, qdd, response.phi.col(static_cast<Eigen::Index>(k)),
-                            response.phid.col(static_cast<Eigen::Index>(k)), out.dq[k], dqd, dqdd,
-                            S.topRows(nf), S.bottomRows(nf), phidd, tau, dphidd, out.dtau[k]);
-    endpointJacobian(model, q, response.phi.col(static_cast<Eigen::Index>(k)), J_end);
+    if (torque_mask[k]) {
+      prescribedMotionTangent(model, data, tangent, q, qd, qdd, response.phi.col(kk),
+                              response.phid.col(kk), out.dq[k], dqd, dqdd, S.topRows(nf),
+                              S.bottomRows(nf), phidd, tau, dphidd, out.dtau[k]);
+    }
+    endpointJacobian(model, q, response.phi.col(kk), J_end);
     rigidEndpointJacobian(model, q, J_rigid);
     out.dtip[k] = (J_end.leftCols(n) - J_rigid) * out.dq[k] + J_end.rightCols(nf) * S.topRows(nf);
   }
@@ -220,12 +279,14 @@ void recordSensitivities(const FlexibleChainModel& model, const ParametricJointM
 
 ArmResponse simulatePrescribedMotion(const FlexibleChainModel& model, const JointMotionFn& motion,
                                      const std::vector<double>& sample_times,
-                                     const IntegratorOptions& options) {
+                                     const IntegratorOptions& options,
+                                     const ArmOutputOptions& outputs) {
+  const std::vector<char> mask = torqueMask(outputs, sample_times.size());
   PrescribedMotionOde ode(model, motion);
   const Eigen::VectorXd rest = Eigen::VectorXd::Zero(ode.size());
   ArmResponse out;
   out.integration = CvodesIntegrator(options).integrate(ode, 0.0, rest, sample_times);
-  recordSamples(model, motion, out);
+  recordSamples(model, motion, mask, out);
   return out;
 }
 
@@ -234,7 +295,9 @@ ArmResponse simulatePrescribedMotionWithSensitivities(const FlexibleChainModel& 
                                                       const std::vector<double>& sample_times,
                                                       const IntegratorOptions& options,
                                                       const SensitivityOptions& sensitivity,
-                                                      ArmSensitivities& sensitivities) {
+                                                      ArmSensitivities& sensitivities,
+                                                      const ArmOutputOptions& outputs) {
+  const std::vector<char> mask = torqueMask(outputs, sample_times.size());
   if (motion.parameters < 1 || !motion.values || !motion.with_derivatives) {
     throw std::invalid_argument(
         "simulatePrescribedMotionWithSensitivities: the motion needs parameters >= 1 (got " +
@@ -248,8 +311,8 @@ ArmResponse simulatePrescribedMotionWithSensitivities(const FlexibleChainModel& 
                                                                          sample_times, sensitivity);
   const std::vector<Eigen::MatrixXd> state_sensitivities = std::move(out.integration.sensitivities);
   out.integration.sensitivities.clear();
-  recordSamples(model, motion.values, out);
-  recordSensitivities(model, motion, state_sensitivities, out, sensitivities);
+  recordSamples(model, motion.values, mask, out);
+  recordSensitivities(model, motion, state_sensitivities, out, mask, sensitivities);
   return out;
 }
 
@@ -259,9 +322,9 @@ IntegrationResult simulateForwardDynamics(const FlexibleChainModel& model,
                                           const std::vector<double>& sample_times,
                                           const IntegratorOptions& options) {
   if (z0.size() != model.nz() || zd0.size() != model.nz()) {
-    throw std::invalid_argument("simulateForwardDynamics: z0 and zd0 must have nz = " +
-                                std::to_string(model.nz()) + " entries, got " +
-                                std::to_string(z0.size()) + " and " + std::to_string(zd0.size()));
+    throw std::invalid_argument(
+        "simulateForwardDynamics: z0 and zd0 must have nz = " + std::to_string(model.nz()) +
+        " entries, got " + std::to_string(z0.size()) + " and " + std::to_string(zd0.size()));
   }
   ForwardDynamicsOde ode(model, torque);
   Eigen::VectorXd y0(ode.size());

@@ -3,23 +3,21 @@
 // (seed 001 eqs. 1–2): the elastic state y = (Φ, Φ̇) ∈ R^(2 nf) is integrated by CVODES BDF,
 // the joint torques τ(t) follow algebraically at every sample. Also a torque-driven forward
 // simulation (state (z, ż) ∈ R^(2 nz)) for cross-checks.
+#include <Eigen/Core>
 #include <functional>
 #include <vector>
-
-#include "planning/trajectory/sampling.hpp"
-
-#include <Eigen/Core>
 
 #include "dynamics/flexible_chain/flexible_chain.hpp"
 #include "dynamics/flexible_chain/flexible_chain_derivatives.hpp"
 #include "integrators/cvodes_integrator.hpp"
+#include "planning/trajectory/sampling.hpp"
 
 namespace flexplan {
 
 /// q, q̇, q̈ (n each) at time t. Must be safe to call with any t >= 0.
-using JointMotionFn = std::function<void(double t, Eigen::Ref<Eigen::VectorXd> q,
-                                         Eigen::Ref<Eigen::VectorXd> qd,
-                                         Eigen::Ref<Eigen::VectorXd> qdd)>;
+using JointMotionFn =
+    std::function<void(double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> qd,
+                       Eigen::Ref<Eigen::VectorXd> qdd)>;
 /// τ (n) at time t.
 using JointTorqueFn = std::function<void(double t, Eigen::Ref<Eigen::VectorXd> tau)>;
 
@@ -49,7 +47,8 @@ class PrescribedMotionOde final : public OdeSystem {
   /// Exact ∂ẏ/∂y = [0 I; ∂Φ̈/∂Φ ∂Φ̈/∂Φ̇] (prescribedMotionStateJacobian()), 2 nf x 2 nf.
   bool hasJacobian() const override { return true; }
   void jacobian(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
-                const Eigen::Ref<const Eigen::VectorXd>& fy, Eigen::Ref<Eigen::MatrixXd> J) override;
+                const Eigen::Ref<const Eigen::VectorXd>& fy,
+                Eigen::Ref<Eigen::MatrixXd> J) override;
   /// elasticToleranceScales(model).
   bool hasToleranceScales() const override { return true; }
   void toleranceScales(Eigen::Ref<Eigen::VectorXd> w) const override { w = tolerance_scales_; }
@@ -67,13 +66,23 @@ class PrescribedMotionOde final : public OdeSystem {
 /// Time histories at the sample times; K = times.size() columns. On an integration failure
 /// they hold the prefix reached (integration.status says why).
 struct ArmResponse {
-  IntegrationResult integration;   ///< status, SUNDIALS flag, statistics (states cleared)
-  std::vector<double> times;       ///< K
-  Eigen::MatrixXd q, qd, qdd, tau; ///< n x K
-  Eigen::MatrixXd phi, phid;       ///< nf x K
-  Eigen::Matrix2Xd tip_deflection; ///< 2 x K, deformed minus rigid endpoint, m
+  IntegrationResult integration;        ///< status, SUNDIALS flag, statistics (states cleared)
+  std::vector<double> times;            ///< K
+  Eigen::MatrixXd q, qd, qdd, tau;      ///< n x K
+  Eigen::MatrixXd phi, phid;            ///< nf x K
+  Eigen::Matrix2Xd tip_deflection;      ///< 2 x K, deformed minus rigid endpoint, m
   Eigen::VectorXd tip_deflection_norm;  ///< K
   bool ok() const { return integration.ok(); }
+};
+
+/// What is recorded besides q, q̇, q̈, Φ, Φ̇ and the tip deflection (always at every sample).
+struct ArmOutputOptions {
+  /// The samples (indices into the sample times, ascending) where τ (and, with sensitivities,
+  /// ∂τ/∂σ) is computed; empty = every sample. The other columns hold NaN, so a reader of a
+  /// sample that was not asked for gets a visible non-finite value, never a silent zero. The
+  /// torque costs one right-hand side (with sensitivities: one tangent pass) per sample, as much
+  /// as the integration itself on a fine output grid.
+  std::vector<Eigen::Index> torque_samples;
 };
 
 /// Integrates Φ from rest (Φ = Φ̇ = 0 at t = sample_times.front() or 0) under the prescribed
@@ -81,7 +90,8 @@ struct ArmResponse {
 /// >= 0; t0 = 0).
 ArmResponse simulatePrescribedMotion(const FlexibleChainModel& model, const JointMotionFn& motion,
                                      const std::vector<double>& sample_times,
-                                     const IntegratorOptions& options);
+                                     const IntegratorOptions& options,
+                                     const ArmOutputOptions& outputs = {});
 
 /// Forward dynamics from (z0, ż0) (nz each) under τ(t); returns the state (2 nz x K) at the
 /// samples, as CVODES gives it.
@@ -94,8 +104,8 @@ IntegrationResult simulateForwardDynamics(const FlexibleChainModel& model,
 /// A prescribed joint motion that depends on Ns sensitivity parameters σ, simulated at σ = 0
 /// (e.g. σ = displacement of the decision vector along Ns directions).
 struct ParametricJointMotion {
-  int parameters = 0;     ///< Ns >= 1
-  JointMotionFn values;   ///< q, q̇, q̈ (n) at σ = 0
+  int parameters = 0;    ///< Ns >= 1
+  JointMotionFn values;  ///< q, q̇, q̈ (n) at σ = 0
   /// q, q̇, q̈ (n) at σ = 0 and their derivatives with respect to σ (n x Ns each) at time t.
   std::function<void(double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> qd,
                      Eigen::Ref<Eigen::VectorXd> qdd, Eigen::Ref<Eigen::MatrixXd> dq,
@@ -128,7 +138,7 @@ ArmResponse simulatePrescribedMotionWithSensitivities(const FlexibleChainModel& 
                                                       const std::vector<double>& sample_times,
                                                       const IntegratorOptions& options,
                                                       const SensitivityOptions& sensitivity,
-                                                      ArmSensitivities& sensitivities);
-
+                                                      ArmSensitivities& sensitivities,
+                                                      const ArmOutputOptions& outputs = {});
 
 }  // namespace flexplan

@@ -303,15 +303,23 @@ std::pair<double, double> FlexibleArmProblem::objectiveWindow(const std::string&
   return {0.0, motion_end};
 }
 
-ArmResponse FlexibleArmProblem::simulate(const Eigen::VectorXd& x,
-                                         const std::vector<double>& times) const {
+ArmResponse FlexibleArmProblem::simulate(const Eigen::VectorXd& x, const std::vector<double>& times,
+                                         const ArmOutputOptions& outputs) const {
   const QuarticQuinticTrajectory trajectory(trajectoryParameters(x));
   const JointMotionFn motion = [&trajectory](double t, Eigen::Ref<Eigen::VectorXd> q,
                                              Eigen::Ref<Eigen::VectorXd> qd,
                                              Eigen::Ref<Eigen::VectorXd> qdd) {
     trajectory.evaluate(t, q, qd, qdd);
   };
-  return simulatePrescribedMotion(model_, motion, times, integrator_);
+  return simulatePrescribedMotion(model_, motion, times, integrator_, outputs);
+}
+
+ArmOutputOptions FlexibleArmProblem::evaluationOutputs(std::size_t samples) const {
+  const bool energy = std::any_of(objectives_.begin(), objectives_.end(),
+                                  [](const WeightedObjective& o) { return o.type == "energy"; });
+  if (energy) return {};
+  const SimulationSpec& sim = spec().simulation;
+  return {constraintGrid(static_cast<Eigen::Index>(samples), sim.constraint_dt, sim.output_dt)};
 }
 
 double FlexibleArmProblem::objectiveValue(const Eigen::VectorXd& x, const ArmResponse& r,
@@ -384,7 +392,8 @@ Eigen::MatrixXd FlexibleArmProblem::trajectoryJacobian(const GoalPosture& goal) 
 ArmResponse FlexibleArmProblem::simulateWithSensitivities(const TrajectoryParameters& params,
                                                           const Eigen::MatrixXd& P,
                                                           const std::vector<double>& times,
-                                                          ArmSensitivities& sensitivities) const {
+                                                          ArmSensitivities& sensitivities,
+                                                          const ArmOutputOptions& outputs) const {
   const QuarticQuinticTrajectory trajectory(params);
   const int n = model_.nq();
   const TrajectoryParameterLayout layout{n, params.viaPoints()};
@@ -416,7 +425,7 @@ ArmResponse FlexibleArmProblem::simulateWithSensitivities(const TrajectoryParame
     perturbed->evaluate(t, q, qd, qdd);
   };
   return simulatePrescribedMotionWithSensitivities(model_, motion, times, integrator_, sensitivity_,
-                                                   sensitivities);
+                                                   sensitivities, outputs);
 }
 
 void FlexibleArmProblem::evaluateConstraints(Evaluation& e, NlpEvaluation& out) const {
@@ -511,12 +520,13 @@ void FlexibleArmProblem::evaluate(const Eigen::VectorXd& x, bool want_gradients,
                                           : uniformTimes(simulatedEnd(e.motion_end), spec().simulation.output_dt);
     if (e.gradients) {
       e.P = trajectoryJacobian(e.goal);
-      e.response = simulateWithSensitivities(e.params, e.P, times, e.sensitivities);
+      e.response = simulateWithSensitivities(e.params, e.P, times, e.sensitivities,
+                                             evaluationOutputs(times.size()));
       out.gradient.setZero(numVariables());
       out.jacobian.setZero(numConstraints(), numVariables());
       e.scratch.resize(scratch_rows_, static_cast<Eigen::Index>(sensitivity_variables_.size()) + 1);
     } else {
-      e.response = simulate(x, times);
+      e.response = simulate(x, times, evaluationOutputs(times.size()));
     }
     if (!e.response.ok()) {
       out.ok = false;

@@ -72,8 +72,9 @@ class FlexibleArmProblem final : public PlanningProblem {
   const IntegratorOptions& integratorOptions() const { return integrator_; }
   /// The joint trajectory that x describes (goal posture from the IK when Cartesian).
   TrajectoryParameters trajectoryParameters(const Eigen::VectorXd& x) const;
-  /// Simulates x on the given sample times.
-  ArmResponse simulate(const Eigen::VectorXd& x, const std::vector<double>& times) const;
+  /// Simulates x on the given sample times (τ at every sample unless outputs says otherwise).
+  ArmResponse simulate(const Eigen::VectorXd& x, const std::vector<double>& times,
+                       const ArmOutputOptions& outputs = {}) const;
   /// End of the simulated interval: max(motion + settle_time, objective window end).
   double simulatedDuration(const Eigen::VectorXd& x) const;
 
@@ -117,7 +118,11 @@ class FlexibleArmProblem final : public PlanningProblem {
   TrajectoryParameters trajectoryParameters(const Eigen::VectorXd& x, const GoalPosture& goal) const;
   ArmResponse simulateWithSensitivities(const TrajectoryParameters& params, const Eigen::MatrixXd& P,
                                         const std::vector<double>& times,
-                                        ArmSensitivities& sensitivities) const;
+                                        ArmSensitivities& sensitivities,
+                                        const ArmOutputOptions& outputs) const;
+  /// What evaluate() reads of τ on `samples` output samples: the constraint grid, unless an
+  /// energy term integrates τ over every sample.
+  ArmOutputOptions evaluationOutputs(std::size_t samples) const;
   double simulatedEnd(double motion_end) const;
   /// [t0, t1] an objective of `type` looks at, for a motion ending at motion_end.
   std::pair<double, double> objectiveWindow(const std::string& type, double motion_end) const;

@@ -115,17 +115,19 @@ std::shared_ptr<const RobotSpec> parseFlexibleChain(const MapReader& r) {
 
 void validateArmProblem(const ProblemSpec& spec) {
   if (spec.goal.kind == GoalSpec::Kind::Cartesian && spec.goal.position.z() != 0.0) {
-    throw std::invalid_argument("goal.position: the arm moves in the x-y plane; expected [x, y] (z = 0)");
+    throw std::invalid_argument(
+        "goal.position: the arm moves in the x-y plane; expected [x, y] (z = 0)");
   }
   if (spec.goal.kind == GoalSpec::Kind::Cartesian) {
     double reach = 0.0;
-    for (const auto& link : robotSpecAs<FlexibleChainRobotSpec>(spec, "planar_flexible_chain").params.links)
+    for (const auto& link :
+         robotSpecAs<FlexibleChainRobotSpec>(spec, "planar_flexible_chain").params.links)
       reach += link.length;
     const double distance = spec.goal.position.head<2>().norm();
     if (distance > reach) {
       throw std::invalid_argument("goal.position: out of reach: " + std::to_string(distance) +
-                                  " m from the base, the arm reaches at most " + std::to_string(reach) +
-                                  " m (the sum of its link lengths)");
+                                  " m from the base, the arm reaches at most " +
+                                  std::to_string(reach) + " m (the sum of its link lengths)");
     }
   }
 }
@@ -172,7 +174,8 @@ InspectionReport armKinematics(const ProblemSpec& spec, const KinematicsQuery& q
   InspectionReport report;
   if (query.pose) {
     Eigen::VectorXd lengths(model.nq());
-    for (int i = 0; i < model.nq(); ++i) lengths[i] = model.params().links[static_cast<std::size_t>(i)].length;
+    for (int i = 0; i < model.nq(); ++i)
+      lengths[i] = model.params().links[static_cast<std::size_t>(i)].length;
     const PlanarRedundantArm arm(lengths);
     const Pose6& pose = *query.pose;
     const PlanarIkResult ik = arm.inverse(pose[0], pose[1], pose[3], ElbowBranch::Up);
@@ -190,7 +193,8 @@ InspectionReport armKinematics(const ProblemSpec& spec, const KinematicsQuery& q
   const Pose6 pose = endpointPose(model, q);
   addPoseAndJacobian(report, pose, rotationFromZYX(pose.tail<3>()), J);
   // The planar task (x, y, heading) is what the arm can move.
-  const Eigen::MatrixXd planar = (Eigen::MatrixXd(3, q.size()) << J.row(0), J.row(1), J.row(5)).finished();
+  const Eigen::MatrixXd planar =
+      (Eigen::MatrixXd(3, q.size()) << J.row(0), J.row(1), J.row(5)).finished();
   report.scalar("jacobian_condition", conditionNumber(planar));
   report.matrix("mass_matrix", rigidMassMatrix(model, q));
   return report;
@@ -198,7 +202,8 @@ InspectionReport armKinematics(const ProblemSpec& spec, const KinematicsQuery& q
 
 InspectionReport armDynamics(const ProblemSpec& spec, const DynamicsQuery& query) {
   if (!query.q || !query.qd || !query.qdd) {
-    throw std::invalid_argument("dynamics: planar_flexible_chain needs the joint motion q, qd and qdd (--q, --qd, --qdd)");
+    throw std::invalid_argument(
+        "dynamics: planar_flexible_chain needs the joint motion q, qd and qdd (--q, --qd, --qdd)");
   }
   const FlexibleChainModel model(flexibleChainParams(spec));
   FlexibleChainData data(model);
@@ -221,7 +226,8 @@ InspectionReport armDynamics(const ProblemSpec& spec, const DynamicsQuery& query
 
 std::vector<double> armModes(const ProblemSpec& spec, const ModesQuery& query) {
   const FlexibleChainModel model(flexibleChainParams(spec));
-  return naturalFrequencies(model, query.q, query.free_joints ? JointCondition::Free : JointCondition::Locked);
+  return naturalFrequencies(model, query.q,
+                            query.free_joints ? JointCondition::Free : JointCondition::Locked);
 }
 
 }  // namespace
@@ -233,26 +239,32 @@ const FlexibleChainParams& flexibleChainParams(const ProblemSpec& spec) {
 RobotKind planarFlexibleChainKind() {
   RobotKind kind;
   kind.name = "planar_flexible_chain";
-  kind.summary = "planar redundant arm of Euler-Bernoulli finite-element links (rotor-beam coupling)";
+  kind.summary =
+      "planar redundant arm of Euler-Bernoulli finite-element links (rotor-beam coupling)";
   kind.schema = &kFlexibleChain;
   kind.parse = &parseFlexibleChain;
   kind.rules.goals = {"q", "position"};
-  kind.rules.objectives = {"peak_tip_deflection", "residual_vibration", "rms_tip_deflection", "energy", "duration"};
+  kind.rules.objectives = {"peak_tip_deflection", "residual_vibration", "rms_tip_deflection",
+                           "energy", "duration"};
   kind.rules.gradients = {"sensitivity", "finite_difference"};
   kind.rules.unused_keys = {"objective.scale"};
   kind.rules.planar = true;
   kind.validate = &validateArmProblem;
-  kind.makeProblem = [](const ProblemSpec& spec, const Formulation& formulation) -> std::unique_ptr<PlanningProblem> {
+  kind.makeProblem = [](const ProblemSpec& spec,
+                        const Formulation& formulation) -> std::unique_ptr<PlanningProblem> {
     return std::make_unique<FlexibleArmProblem>(spec, formulation);
   };
   kind.gradientCheckOverrides = [](const ProblemSpec& spec) {
     // One element per link and BDF5 at tight tolerances: central differences then resolve every
     // entry, in seconds rather than minutes.
-    std::vector<std::string> sets{"simulation.rtol=1e-10", "simulation.atol=1e-12", "simulation.max_order=5"};
-    for (int i = 0; i < spec.robot->joints(); ++i) sets.push_back("robot.links[" + std::to_string(i) + "].elements=1");
+    std::vector<std::string> sets{"simulation.rtol=1e-10", "simulation.atol=1e-12",
+                                  "simulation.max_order=5"};
+    for (int i = 0; i < spec.robot->joints(); ++i)
+      sets.push_back("robot.links[" + std::to_string(i) + "].elements=1");
     // One element has 2 elastic coordinates: at most 2 modes.
     const FlexibleChainParams& chain = flexibleChainParams(spec);
-    if (chain.model == ElasticModel::Modal && chain.modes_per_link > 2) sets.push_back("robot.modes_per_link=2");
+    if (chain.model == ElasticModel::Modal && chain.modes_per_link > 2)
+      sets.push_back("robot.modes_per_link=2");
     return sets;
   };
   kind.recordColumns = &armColumns;

@@ -43,6 +43,7 @@
 #include "planning/nlp/nlp_tools.hpp"
 #include "planning/robots/planar_flexible_chain/arm_simulation.hpp"
 #include "planning/robots/planar_flexible_chain/flexible_arm_problem.hpp"
+#include "planning/solvers/solver_registry.hpp"
 #include "planning/trajectory/trajectory.hpp"
 
 namespace {
@@ -594,7 +595,8 @@ void BM_F_SeedSolve(benchmark::State& state) {
     SeedSolveOutcome& out = g_seed_solve[state.range(0)];
     const ProblemSpec spec =
         seedSpec(state.range(0) ? modalOverrides() : std::vector<std::string>{});
-    const FlexibleArmProblem problem(spec);
+    // The form the solver asks for, as `flexplan solve` poses it (SLSQP: the epigraph).
+    const FlexibleArmProblem problem(spec, formulationFor(spec.optimizer.name));
     for (auto _ : state) {
       const double cpu0 = cpuSeconds();
       out.result = solve(problem, spec.optimizer);

@@ -34,6 +34,10 @@ Eigen::Matrix4d elementStiffness(double EI, double l) {
   return k * (EI / (l * l * l));
 }
 
+// Up to this many columns a mass-matrix block AᵀA is a plain (lazy) product, not a rank update:
+// for the modal model's small blocks the blocked kernel's packing costs more than the product.
+constexpr Eigen::Index kLazyProductColumns = 12;
+
 using detail::perp;
 using detail::rotation;
 using detail::tipMass;
@@ -320,7 +324,11 @@ void computeDynamicsTerms(const FlexibleChainModel& model, FlexibleChainData& da
                     if (has_gravity) data.potential_energy -= m * g.dot(r);
                     row += 2;
                   });
-  data.M.selfadjointView<Eigen::Lower>().rankUpdate(data.J_stack.transpose());
+  if (model.nz() <= kLazyProductColumns) {
+    data.M.noalias() = data.J_stack.transpose().lazyProduct(data.J_stack);
+  } else {
+    data.M.selfadjointView<Eigen::Lower>().rankUpdate(data.J_stack.transpose());
+  }
   data.h.noalias() = data.J_stack.transpose() * data.a_stack;
   if (has_gravity) data.gravity_force.noalias() = data.J_stack.transpose() * data.g_stack;
   data.M.triangularView<Eigen::StrictlyUpper>() = data.M.transpose();
@@ -372,9 +380,6 @@ void stackMassPoints(const FlexibleChainModel& model, FlexibleChainData& data,
                   });
 }
 
-// Up to this many columns a link's M_ff block is a plain (lazy) product, not a rank update.
-constexpr Eigen::Index kLazyProductColumns = 12;
-
 // Link i's block of A: its 2 (points + tip) rows, and its columns (q and Φ_1..Φ_i).
 struct LinkBlock {
   Eigen::Index row = 0, rows = 0, cols_f = 0;
@@ -406,8 +411,7 @@ void prescribedMotionElastic(const FlexibleChainModel& model, FlexibleChainData&
     bi = data.a_stack.segment(b.row, b.rows) - data.g_stack.segment(b.row, b.rows);
     bi.noalias() += Aq * qdd;
     data.rhs_f.head(b.cols_f).noalias() -= Af.transpose() * bi;
-    // Small blocks (the modal model's) skip the blocked kernel's packing, which costs more than
-    // the product there; the full square is formed, of which the lower half is kept below.
+    // Small blocks: the full square is formed, of which the lower half is kept below.
     auto Mi = data.M_ff.topLeftCorner(b.cols_f, b.cols_f);
     if (b.cols_f <= kLazyProductColumns) {
       Mi.noalias() += Af.transpose().lazyProduct(Af);

@@ -257,10 +257,8 @@ void prescribedMotionTangent(
     const Eigen::Ref<const Eigen::MatrixXd>& dqd, const Eigen::Ref<const Eigen::MatrixXd>& dqdd,
     const Eigen::Ref<const Eigen::MatrixXd>& dphi, const Eigen::Ref<const Eigen::MatrixXd>& dphid,
     Eigen::Ref<Eigen::VectorXd> phidd, Eigen::Ref<Eigen::VectorXd> tau,
-    Eigen::Ref<Eigen::MatrixXd> dphidd, Eigen::Ref<Eigen::MatrixXd> dtau) {
+    Eigen::Ref<Eigen::MatrixXd> dphidd, Eigen::Ref<Eigen::MatrixXd> dtau, ValuePass value_pass) {
   checkArguments(model, data, tangent, dq, dqd, dqdd, dphi, dphid, dphidd, dtau);
-  // Checks the point's sizes; the tangents read the full M, h and Q_g.
-  prescribedMotion(model, data, q, qd, qdd, phi, phid, phidd, tau, MotionTerms::Full);
   const int n = model.nq();
   const int nf = model.nf();
   const int d = static_cast<int>(dq.cols());
@@ -273,12 +271,24 @@ void prescribedMotionTangent(
   const bool want_tau = dtau.cols() != 0;
   const int channels = (damped && want_tau) ? 2 : 1;
   const int q_channel = channels - 1;
-  t.zdd << qdd, phidd;
-  t.w[0] = t.zdd;
-  if (damped) t.w[0].tail(nf) += p.damping_alpha * phid;
-  t.w[1] = t.zdd;
-  sweepValue(model, t, data.z, data.zd, channels);
-  for (int c = 0; c < channels; ++c) sumLinkLoads(t, c);
+  if (value_pass == ValuePass::Reuse) {
+    if (tau.size() != 0 || want_tau) {
+      throw std::invalid_argument(
+          "flexible chain tangent: ValuePass::Reuse gives Φ̈ and ∂Φ̈ only (tau and dtau must have "
+          "size 0)");
+    }
+    requireSize("phidd", phidd.size(), nf);
+    phidd = t.zdd.tail(nf);
+  } else {
+    // Checks the point's sizes; the tangents read the full M, h and Q_g.
+    prescribedMotion(model, data, q, qd, qdd, phi, phid, phidd, tau, MotionTerms::Full);
+    t.zdd << qdd, phidd;
+    t.w[0] = t.zdd;
+    if (damped) t.w[0].tail(nf) += p.damping_alpha * phid;
+    t.w[1] = t.zdd;
+    sweepValue(model, t, data.z, data.zd, channels);
+    for (int c = 0; c < channels; ++c) sumLinkLoads(t, c);
+  }
 
   const auto Dq = t.dpsi_dz.leftCols(n);
   const auto Df = t.dpsi_dz.rightCols(nf);

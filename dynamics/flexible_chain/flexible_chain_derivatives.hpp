@@ -68,6 +68,12 @@ struct FlexibleChainTangentData {
   Eigen::MatrixXd elastic;  ///< nf x d: the Φ rows of Aᵀ(δA w + δa) beyond ∂ψᵀ(…)
 };
 
+/// Compute: the value pass at the given point (always correct). Reuse: `data` and `tangent` hold
+/// the value pass of the previous call at this very point (same model, q, q̇, q̈, Φ, Φ̇; the caller
+/// vouches for it, e.g. CVODES' sensitivity corrector iterating at a fixed state), so only the
+/// directions are computed; tau and dtau must then have size 0.
+enum class ValuePass { Compute, Reuse };
+
 /// Value and directional derivatives of prescribedMotion() (flexible_chain.hpp) along d directions
 /// at once. Point: q, qd, qdd (n), phi, phid (nf). Directions (columns): dq, dqd, dqdd (n x d),
 /// dphi, dphid (nf x d). Outputs: phidd (nf) and tau (n, or size 0 to skip), exactly as
@@ -83,7 +89,8 @@ void prescribedMotionTangent(
     const Eigen::Ref<const Eigen::MatrixXd>& dqd, const Eigen::Ref<const Eigen::MatrixXd>& dqdd,
     const Eigen::Ref<const Eigen::MatrixXd>& dphi, const Eigen::Ref<const Eigen::MatrixXd>& dphid,
     Eigen::Ref<Eigen::VectorXd> phidd, Eigen::Ref<Eigen::VectorXd> tau,
-    Eigen::Ref<Eigen::MatrixXd> dphidd, Eigen::Ref<Eigen::MatrixXd> dtau);
+    Eigen::Ref<Eigen::MatrixXd> dphidd, Eigen::Ref<Eigen::MatrixXd> dtau,
+    ValuePass value_pass = ValuePass::Compute);
 
 /// Workspace for prescribedMotionStateJacobian(): the tangent scratch for 2 nf directions and the
 /// constant unit directions, made once per thread (no allocation per call).

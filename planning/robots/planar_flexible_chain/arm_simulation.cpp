@@ -159,9 +159,15 @@ class PrescribedMotionSensitivityOde final : public OdeSystem {
                       Eigen::Ref<Eigen::MatrixXd> Sdot) override {
     const int nf = model_.nf();
     motion_.with_derivatives(t, q_, qd_, qdd_, dq_, dqd_, dqdd_);
-    prescribedMotionTangent(model_, data_, tangent_, q_, qd_, qdd_, y.head(nf), y.tail(nf), dq_,
-                            dqd_, dqdd_, S.topRows(nf), S.bottomRows(nf), phidd_, no_tau_, dphidd_,
-                            no_dtau_);
+    // The staggered corrector iterates S at a converged, fixed (t, y): the value pass of the
+    // previous call is still valid then (its own workspace: rhs() and jacobian() use data_).
+    const bool same_point = has_value_pass_ && t == value_t_ && y == value_y_;
+    prescribedMotionTangent(model_, tangent_data_, tangent_, q_, qd_, qdd_, y.head(nf), y.tail(nf),
+                            dq_, dqd_, dqdd_, S.topRows(nf), S.bottomRows(nf), phidd_, no_tau_,
+                            dphidd_, no_dtau_, same_point ? ValuePass::Reuse : ValuePass::Compute);
+    has_value_pass_ = true;
+    value_t_ = t;
+    value_y_ = y;
     Sdot.topRows(nf) = S.bottomRows(nf);
     Sdot.bottomRows(nf) = dphidd_;
   }
@@ -171,6 +177,10 @@ class PrescribedMotionSensitivityOde final : public OdeSystem {
   const ParametricJointMotion& motion_;
   FlexibleChainData data_;
   FlexibleChainTangentData tangent_;
+  FlexibleChainData tangent_data_{model_};  ///< the sensitivity rhs' value pass, kept between calls
+  bool has_value_pass_ = false;
+  double value_t_ = 0.0;
+  Eigen::VectorXd value_y_ = Eigen::VectorXd::Zero(2 * model_.nf());
   PrescribedMotionJacobianData jacobian_;
   Eigen::VectorXd tolerance_scales_ = elasticToleranceScales(model_);
   Eigen::VectorXd q_, qd_, qdd_;

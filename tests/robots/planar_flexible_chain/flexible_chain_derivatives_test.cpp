@@ -261,6 +261,42 @@ TEST(FlexibleChainDerivatives, ManyDirectionsAtOnceEqualOneAtATime) {
   }
 }
 
+// ValuePass::Reuse at the point of the previous call gives the directions exactly as a fresh
+// call, and refuses to give τ (which it does not keep).
+TEST(FlexibleChainDerivatives, ReusedValuePassGivesTheSameTangents) {
+  FlexibleChainParams p = irregularArm();
+  p.gravity = Eigen::Vector2d(0.0, -9.81);
+  p.damping_alpha = 0.8;
+  for (const FlexibleChainParams& variant : {p, modal(p, 2)}) {
+    const FlexibleChainModel model(variant);
+    FlexibleChainData data(model);
+    FlexibleChainTangentData tangent(model, 3);
+    std::mt19937 rng(12);
+    const State s = randomState(model, rng);
+    const Directions first = randomDirections(model, 3, rng),
+                     second = randomDirections(model, 3, rng);
+    const int nf = model.nf();
+    Eigen::VectorXd phidd(nf), reused_phidd(nf), no_tau(0);
+    Eigen::MatrixXd dphidd(nf, 3), reused(nf, 3), no_dtau(model.nq(), 0);
+    auto call = [&](const Directions& v, Eigen::VectorXd& out_phidd, Eigen::MatrixXd& out,
+                    ValuePass pass) {
+      prescribedMotionTangent(model, data, tangent, s.q, s.qd, s.qdd, s.phi, s.phid, v.dq, v.dqd,
+                              v.dqdd, v.dphi, v.dphid, out_phidd, no_tau, out, no_dtau, pass);
+    };
+    call(second, phidd, dphidd, ValuePass::Compute);  // the reference for the second directions
+    call(first, reused_phidd, reused, ValuePass::Compute);
+    call(second, reused_phidd, reused, ValuePass::Reuse);
+    EXPECT_LE((reused - dphidd).norm(), 1e-14 * dphidd.norm());
+    EXPECT_LE((reused_phidd - phidd).norm(), 1e-14 * phidd.norm());
+    Eigen::VectorXd tau(model.nq());
+    EXPECT_THROW(
+        prescribedMotionTangent(model, data, tangent, s.q, s.qd, s.qdd, s.phi, s.phid, second.dq,
+                                second.dqd, second.dqdd, second.dphi, second.dphid, phidd, tau,
+                                dphidd, no_dtau, ValuePass::Reuse),
+        std::invalid_argument);
+  }
+}
+
 TEST(FlexibleChainDerivatives, TangentsAreLinearInTheDirection) {
   const FlexibleChainModel model(seedArm());
   FlexibleChainData data(model);

@@ -33,14 +33,16 @@ int firstPoint(const FlexibleChainTangentData& t, int link) {
   return link == 0 ? 0 : t.link_end[link - 1];
 }
 
-// Σ_k N_k x[dof_k] over the point's shape functions (x indexed like Φ).
+// v(x) of the point for the coordinates x (indexed like Φ).
 template <class Vector>
 double interpolate(const FlexibleChainTangentData::MassPoint& pt, const Vector& x) {
-  double s = 0.0;
-  for (int k = 0; k < 4; ++k) {
-    if (pt.dof[k] >= 0) s += pt.shape[k] * x[pt.dof[k]];
-  }
-  return s;
+  return pt.deflection.dot(x);
+}
+
+// x.segment(row) += scale · row's coefficients: the transpose of interpolate().
+template <class Vector>
+void scatter(const FlexibleChainModel::ElasticRow& row, double scale, Vector&& x) {
+  x.segment(row.start, row.count()) += scale * row.coefficients.transpose();
 }
 
 // Visits every point with the load it transmits to its link's frame: its own, and at a link's
@@ -110,11 +112,7 @@ void sumLinkLoads(FlexibleChainTangentData& t, int c) {
   t.G[c].setZero();
   sweepLoadsToBase(t, t.load[c], [&](int p, int i, const Eigen::Vector2d& U) {
     t.kappa[c][i] += t.rho.col(p).dot(U);
-    const double along = t.tangent.col(i).dot(U);
-    const auto& pt = t.points[p];
-    for (int k = 0; k < 4; ++k) {
-      if (pt.dof[k] >= 0) t.G[c](pt.dof[k], i) += pt.shape[k] * along;
-    }
+    scatter(t.points[p].deflection, t.tangent.col(i).dot(U), t.G[c].col(i));
   });
 }
 
@@ -162,11 +160,7 @@ void projectDirection(FlexibleChainTangentData& t, int j, int channels) {
     sweepLoadsToBase(t, t.sigma_load[c], [&](int p, int i, const Eigen::Vector2d& U) {
       t.lambda[c](i, j) += perp(t.rho.col(p)).dot(U);
       if (c != 0) return;
-      const double across = t.normal.col(i).dot(U);
-      const auto& pt = t.points[p];
-      for (int k = 0; k < 4; ++k) {
-        if (pt.dof[k] >= 0) t.elastic(pt.dof[k], j) += pt.shape[k] * across;
-      }
+      scatter(t.points[p].deflection, t.normal.col(i).dot(U), t.elastic.col(j));
     });
   }
 }
@@ -208,18 +202,14 @@ FlexibleChainTangentData::FlexibleChainTangentData(const FlexibleChainModel& mod
       pt.link = i;
       pt.x = q.x;
       pt.mass = q.weight;
-      for (int k = 0; k < 4; ++k) {
-        pt.dof[k] = model.elementDof(i, q.element, k);
-        pt.shape[k] = q.shape[k];
-      }
+      pt.deflection = q.deflection;
       points.push_back(pt);
     }
     MassPoint tip;
     tip.link = i;
     tip.x = model.params().links[i].length;
     tip.mass = detail::tipMass(model.params(), i);
-    tip.dof[0] = model.tipDisplacementIndex(i);
-    tip.shape[0] = 1.0;
+    tip.deflection = model.tipDisplacement(i);
     points.push_back(tip);
     link_end.push_back(static_cast<int>(points.size()));
   }
@@ -267,10 +257,8 @@ void prescribedMotionTangent(
     const Eigen::Ref<const Eigen::MatrixXd>& dqd, const Eigen::Ref<const Eigen::MatrixXd>& dqdd,
     const Eigen::Ref<const Eigen::MatrixXd>& dphi, const Eigen::Ref<const Eigen::MatrixXd>& dphid,
     Eigen::Ref<Eigen::VectorXd> phidd, Eigen::Ref<Eigen::VectorXd> tau,
-    Eigen::Ref<Eigen::MatrixXd> dphidd, Eigen::Ref<Eigen::MatrixXd> dtau) {
+    Eigen::Ref<Eigen::MatrixXd> dphidd, Eigen::Ref<Eigen::MatrixXd> dtau, ValuePass value_pass) {
   checkArguments(model, data, tangent, dq, dqd, dqdd, dphi, dphid, dphidd, dtau);
-  // Checks the point's sizes; the tangents read the full M, h and Q_g.
-  prescribedMotion(model, data, q, qd, qdd, phi, phid, phidd, tau, MotionTerms::Full);
   const int n = model.nq();
   const int nf = model.nf();
   const int d = static_cast<int>(dq.cols());
@@ -283,12 +271,24 @@ void prescribedMotionTangent(
   const bool want_tau = dtau.cols() != 0;
   const int channels = (damped && want_tau) ? 2 : 1;
   const int q_channel = channels - 1;
-  t.zdd << qdd, phidd;
-  t.w[0] = t.zdd;
-  if (damped) t.w[0].tail(nf) += p.damping_alpha * phid;
-  t.w[1] = t.zdd;
-  sweepValue(model, t, data.z, data.zd, channels);
-  for (int c = 0; c < channels; ++c) sumLinkLoads(t, c);
+  if (value_pass == ValuePass::Reuse) {
+    if (tau.size() != 0 || want_tau) {
+      throw std::invalid_argument(
+          "flexible chain tangent: ValuePass::Reuse gives Φ̈ and ∂Φ̈ only (tau and dtau must have "
+          "size 0)");
+    }
+    requireSize("phidd", phidd.size(), nf);
+    phidd = t.zdd.tail(nf);
+  } else {
+    // Checks the point's sizes; the tangents read the full M, h and Q_g.
+    prescribedMotion(model, data, q, qd, qdd, phi, phid, phidd, tau, MotionTerms::Full);
+    t.zdd << qdd, phidd;
+    t.w[0] = t.zdd;
+    if (damped) t.w[0].tail(nf) += p.damping_alpha * phid;
+    t.w[1] = t.zdd;
+    sweepValue(model, t, data.z, data.zd, channels);
+    for (int c = 0; c < channels; ++c) sumLinkLoads(t, c);
+  }
 
   const auto Dq = t.dpsi_dz.leftCols(n);
   const auto Df = t.dpsi_dz.rightCols(nf);
@@ -358,12 +358,12 @@ void endpointJacobian(const FlexibleChainModel& model, const Eigen::Ref<const Ei
   J.setZero();
   double psi = 0.0;
   for (int i = 0; i < n; ++i) {
-    psi += q[i] + (i > 0 ? phi[model.tipSlopeIndex(i - 1)] : 0.0);
+    psi += q[i] + (i > 0 ? model.tipSlope(i - 1).dot(phi) : 0.0);
     const Eigen::Matrix2d R = rotation(psi);
-    const int tip = model.tipDisplacementIndex(i);
-    const Eigen::Vector2d rho = R * Eigen::Vector2d(model.params().links[i].length, phi[tip]);
+    const auto& tip = model.tipDisplacement(i);
+    const Eigen::Vector2d rho = R * Eigen::Vector2d(model.params().links[i].length, tip.dot(phi));
     J.noalias() += perp(rho) * model.frameAngleGradient(i);
-    J.col(n + tip) += R.col(1);
+    J.middleCols(n + tip.start, tip.count()).noalias() += R.col(1) * tip.coefficients;
   }
 }
 

@@ -38,13 +38,12 @@ struct FlexibleChainTangentData {
   void reserve(int directions);
   int capacity() const { return static_cast<int>(dpsi.cols()); }
 
-  /// A mass point: a quadrature point or a link's lumped tip (then dof = {tip v, −1, −1, −1}).
+  /// A mass point: a quadrature point or a link's lumped tip (then deflection = the tip's v row).
   struct MassPoint {
     int link = 0;
-    double x = 0.0;                 ///< distance from the joint along the undeformed link, m
-    double mass = 0.0;              ///< kg
-    int dof[4] = {-1, -1, -1, -1};  ///< Φ indices of the point's shape functions (−1: clamped)
-    double shape[4] = {0.0, 0.0, 0.0, 0.0};
+    double x = 0.0;     ///< distance from the joint along the undeformed link, m
+    double mass = 0.0;  ///< kg
+    FlexibleChainModel::ElasticRow deflection;  ///< v(x) as a row over Φ
   };
   std::vector<MassPoint> points;  ///< P = model.massPointCount(): link by link, tip last
   std::vector<int> link_end;      ///< n: one past link i's last point (its tip)
@@ -69,6 +68,12 @@ struct FlexibleChainTangentData {
   Eigen::MatrixXd elastic;  ///< nf x d: the Φ rows of Aᵀ(δA w + δa) beyond ∂ψᵀ(…)
 };
 
+/// Compute: the value pass at the given point (always correct). Reuse: `data` and `tangent` hold
+/// the value pass of the previous call at this very point (same model, q, q̇, q̈, Φ, Φ̇; the caller
+/// vouches for it, e.g. CVODES' sensitivity corrector iterating at a fixed state), so only the
+/// directions are computed; tau and dtau must then have size 0.
+enum class ValuePass { Compute, Reuse };
+
 /// Value and directional derivatives of prescribedMotion() (flexible_chain.hpp) along d directions
 /// at once. Point: q, qd, qdd (n), phi, phid (nf). Directions (columns): dq, dqd, dqdd (n x d),
 /// dphi, dphid (nf x d). Outputs: phidd (nf) and tau (n, or size 0 to skip), exactly as
@@ -84,7 +89,8 @@ void prescribedMotionTangent(
     const Eigen::Ref<const Eigen::MatrixXd>& dqd, const Eigen::Ref<const Eigen::MatrixXd>& dqdd,
     const Eigen::Ref<const Eigen::MatrixXd>& dphi, const Eigen::Ref<const Eigen::MatrixXd>& dphid,
     Eigen::Ref<Eigen::VectorXd> phidd, Eigen::Ref<Eigen::VectorXd> tau,
-    Eigen::Ref<Eigen::MatrixXd> dphidd, Eigen::Ref<Eigen::MatrixXd> dtau);
+    Eigen::Ref<Eigen::MatrixXd> dphidd, Eigen::Ref<Eigen::MatrixXd> dtau,
+    ValuePass value_pass = ValuePass::Compute);
 
 /// Workspace for prescribedMotionStateJacobian(): the tangent scratch for 2 nf directions and the
 /// constant unit directions, made once per thread (no allocation per call).

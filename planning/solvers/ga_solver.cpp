@@ -81,18 +81,24 @@ const std::map<std::string, GaSetter>& gaSetters() {
       {"elite", integer(&GaOptions::elite)},
       {"tournament_size", integer(&GaOptions::tournament_size)},
       {"threads", integer(&GaOptions::threads)},
+      {"islands", integer(&GaOptions::islands)},
+      {"migration_interval", integer(&GaOptions::migration_interval)},
+      {"migration_rate", real(&GaOptions::migration_rate)},
       {"crossover_rate", real(&GaOptions::crossover_rate)},
       {"sbx_eta", real(&GaOptions::sbx_eta)},
       {"mutation_rate", real(&GaOptions::mutation_rate)},
       {"mutation_eta", real(&GaOptions::mutation_eta)},
       {"gaussian_sigma", real(&GaOptions::gaussian_sigma)},
       {"target_objective", real(&GaOptions::target_objective)},
-      {"initial_point", [](GaOptions& o, const std::string& n, const OptionValue& v) { o.initial_point = asBool(n, v); }},
-      {"crossover", [](GaOptions& o, const std::string& n, const OptionValue& v) {
+      {"initial_point", [](GaOptions& o, const std::string& n,
+                           const OptionValue& v) { o.initial_point = asBool(n, v); }},
+      {"crossover",
+       [](GaOptions& o, const std::string& n, const OptionValue& v) {
          o.crossover = asChoice<GaOptions::Crossover>(
              n, v, {{"single_point", GaOptions::Crossover::SinglePoint}, {"sbx", GaOptions::Crossover::Sbx}});
        }},
-      {"mutation", [](GaOptions& o, const std::string& n, const OptionValue& v) {
+      {"mutation",
+       [](GaOptions& o, const std::string& n, const OptionValue& v) {
          o.mutation = asChoice<GaOptions::Mutation>(
              n, v, {{"polynomial", GaOptions::Mutation::Polynomial}, {"gaussian", GaOptions::Mutation::Gaussian}});
        }},
@@ -128,22 +134,42 @@ void GaOptions::validate() const {
     if (!ok) fail(name, expected, number(actual));
   };
   require(population >= 2, "population", "an integer >= 2", double(population));
+  require(islands >= 1 && islands <= population / 2, "islands",
+          "an integer in [1, population / 2] (two members per island at least)", double(islands));
+  const long smallest = islandSize(islands - 1);
   require(generations >= 0, "generations", "an integer >= 0", double(generations));
-  require(elite >= 0 && elite < population, "elite", "an integer in [0, population)", double(elite));
+  require(elite >= 0 && elite < smallest, "elite",
+          islands == 1 ? "an integer in [0, population)" : "an integer in [0, smallest island)",
+          double(elite));
   require(crossover_rate >= 0 && crossover_rate <= 1, "crossover_rate", "a number in [0, 1]", crossover_rate);
   require(sbx_eta >= 0 && std::isfinite(sbx_eta), "sbx_eta", "a finite number >= 0", sbx_eta);
   require(mutation_rate <= 1 && !std::isnan(mutation_rate), "mutation_rate",
           "a number in [0, 1] (or unset for 1/n)", mutation_rate);
   require(mutation_eta >= 0 && std::isfinite(mutation_eta), "mutation_eta", "a finite number >= 0", mutation_eta);
   require(gaussian_sigma > 0 && std::isfinite(gaussian_sigma), "gaussian_sigma", "a finite number > 0", gaussian_sigma);
-  require(tournament_size >= 1 && tournament_size <= population, "tournament_size",
-          "an integer in [1, population]", double(tournament_size));
+  require(tournament_size >= 1 && tournament_size <= smallest, "tournament_size",
+          islands == 1 ? "an integer in [1, population]" : "an integer in [1, smallest island]",
+          double(tournament_size));
+  require(migration_interval >= 1, "migration_interval", "an integer >= 1",
+          double(migration_interval));
+  require(migration_rate >= 0 && migration_rate <= 1, "migration_rate", "a number in [0, 1]",
+          migration_rate);
   require(!std::isnan(target_objective), "target_objective", "a number", target_objective);
   require(threads >= 0 && threads <= 1024, "threads", "an integer in [0, 1024] (0: all cores)", double(threads));
 }
 
 double GaOptions::mutationRate(int num_variables) const {
   return mutation_rate >= 0 ? mutation_rate : 1.0 / std::max(num_variables, 1);
+}
+
+long GaOptions::islandSize(long i) const {
+  return population / islands + (i < population % islands ? 1 : 0);
+}
+
+long GaOptions::migrants() const {
+  if (islands <= 1 || !(migration_rate > 0)) return 0;
+  const long smallest = islandSize(islands - 1);
+  return std::clamp(std::lround(migration_rate * double(smallest)), 1L, smallest - 1);
 }
 
 int GaOptions::threadCount() const {
@@ -186,6 +212,8 @@ class Random {
   std::mt19937_64 engine_;
 };
 
+using Island = std::vector<Individual>;
+
 class GeneticAlgorithm {
  public:
   GeneticAlgorithm(const NlpProblem& problem, const SolverSpec& spec, const GaOptions& options,
@@ -203,9 +231,11 @@ class GeneticAlgorithm {
   bool feasible(const Individual& a) const { return a.violation <= tol_; }
   bool targetReached() const { return feasible(best_) && best_.objective <= options_.target_objective; }
 
-  std::vector<Individual> initialPopulation();
-  void evaluate(std::vector<Individual>& individuals);
-  std::vector<Individual> nextGeneration(std::vector<Individual> population);
+  std::vector<Island> initialPopulation();
+  void evaluate(std::vector<Island>& islands);
+  std::vector<Island> nextGeneration(std::vector<Island> islands);
+  Island breed(Island& island, Island& next);
+  void migrate(std::vector<Island>& islands);
   const Individual& tournament(const std::vector<Individual>& population);
   void crossover(Eigen::VectorXd& a, Eigen::VectorXd& b);
   void sbx(Eigen::VectorXd& a, Eigen::VectorXd& b);
@@ -226,34 +256,45 @@ class GeneticAlgorithm {
   Clock::time_point start_ = Clock::now();
   long evaluations_ = 0;
   long failures_ = 0;
+  long migrations_ = 0;
   std::string first_failure_;  // why the first failed evaluation failed, for the message
   Individual best_;
   std::vector<HistoryEntry> history_;
 };
 
-std::vector<Individual> GeneticAlgorithm::initialPopulation() {
-  std::vector<Individual> population(size_t(options_.population));
-  for (size_t i = 0; i < population.size(); ++i) {
-    Eigen::VectorXd& x = population[i].x;
-    if (i == 0 && options_.initial_point) {
-      x = problem_.startPoint().cwiseMax(bounds_.x_lo).cwiseMin(bounds_.x_hi);
-      continue;
+// Island by island, in one random stream: with one island the plain GA's draws.
+std::vector<Island> GeneticAlgorithm::initialPopulation() {
+  std::vector<Island> islands(size_t(options_.islands));
+  for (size_t k = 0; k < islands.size(); ++k) {
+    islands[k].resize(size_t(options_.islandSize(long(k))));
+    for (size_t i = 0; i < islands[k].size(); ++i) {
+      Eigen::VectorXd& x = islands[k][i].x;
+      if (k == 0 && i == 0 && options_.initial_point) {
+        x = problem_.startPoint().cwiseMax(bounds_.x_lo).cwiseMin(bounds_.x_hi);
+        continue;
+      }
+      x.resize(n_);
+      for (int j = 0; j < n_; ++j) x[j] = random_.uniform(bounds_.x_lo[j], bounds_.x_hi[j]);
     }
-    x.resize(n_);
-    for (int j = 0; j < n_; ++j) x[j] = random_.uniform(bounds_.x_lo[j], bounds_.x_hi[j]);
   }
-  return population;
+  return islands;
 }
 
-void GeneticAlgorithm::evaluate(std::vector<Individual>& individuals) {
+// Every island's members as one batch (island order), so the threads share one generation.
+void GeneticAlgorithm::evaluate(std::vector<Island>& islands) {
+  std::vector<Individual*> individuals;
   std::vector<Eigen::VectorXd> xs;
-  xs.reserve(individuals.size());
-  for (const Individual& ind : individuals) xs.push_back(ind.x);
+  for (Island& island : islands) {
+    for (Individual& ind : island) {
+      individuals.push_back(&ind);
+      xs.push_back(ind.x);
+    }
+  }
   std::vector<NlpEvaluation> evals;
   evaluateBatch(problem_, xs, false, evals, options_.threadCount());
   evaluations_ += long(xs.size());
   for (size_t i = 0; i < individuals.size(); ++i) {
-    Individual& ind = individuals[i];
+    Individual& ind = *individuals[i];
     const bool usable = evals[i].ok && !std::isnan(evals[i].objective);
     ind.objective = usable ? evals[i].objective : kInfinity;
     ind.violation = usable ? bounds_.violation(ind.x, evals[i]) : kInfinity;
@@ -333,12 +374,14 @@ void GeneticAlgorithm::mutate(Eigen::VectorXd& x) {
   }
 }
 
-std::vector<Individual> GeneticAlgorithm::nextGeneration(std::vector<Individual> population) {
+// Ranks `population`, puts its elite into `next` and returns the (unevaluated) children that
+// fill the rest.
+Island GeneticAlgorithm::breed(Island& population, Island& next) {
   // Stable: equal individuals keep their order, so ranking never depends on sort internals.
   std::stable_sort(population.begin(), population.end(),
                    [this](const Individual& a, const Individual& b) { return better(a, b); });
-  std::vector<Individual> next(population.begin(), population.begin() + options_.elite);
-  std::vector<Individual> children;
+  next.assign(population.begin(), population.begin() + options_.elite);
+  Island children;
   const size_t wanted = population.size() - next.size();
   while (children.size() < wanted) {
     Eigen::VectorXd a = tournament(population).x, b = tournament(population).x;
@@ -348,9 +391,34 @@ std::vector<Individual> GeneticAlgorithm::nextGeneration(std::vector<Individual>
     children.push_back({std::move(a)});
     if (children.size() < wanted) children.push_back({std::move(b)});
   }
+  return children;
+}
+
+std::vector<Island> GeneticAlgorithm::nextGeneration(std::vector<Island> islands) {
+  std::vector<Island> next(islands.size()), children(islands.size());
+  for (size_t k = 0; k < islands.size(); ++k) children[k] = breed(islands[k], next[k]);
   evaluate(children);
-  next.insert(next.end(), std::make_move_iterator(children.begin()), std::make_move_iterator(children.end()));
+  for (size_t k = 0; k < islands.size(); ++k)
+    next[k].insert(next[k].end(), std::make_move_iterator(children[k].begin()),
+                   std::make_move_iterator(children[k].end()));
   return next;
+}
+
+// Ring migration: copies of each island's best replace the next island's worst. Emigrants are
+// chosen before any island receives, so the result does not depend on the visiting order.
+void GeneticAlgorithm::migrate(std::vector<Island>& islands) {
+  const auto m = std::ptrdiff_t(options_.migrants());
+  const auto by_rank = [this](const Individual& a, const Individual& b) { return better(a, b); };
+  std::vector<Island> emigrants;
+  for (Island& island : islands) {
+    std::stable_sort(island.begin(), island.end(), by_rank);
+    emigrants.emplace_back(island.begin(), island.begin() + m);
+  }
+  for (size_t k = 0; k < islands.size(); ++k) {
+    Island& receiver = islands[(k + 1) % islands.size()];
+    std::copy(emigrants[k].begin(), emigrants[k].end(), receiver.end() - m);
+  }
+  ++migrations_;
 }
 
 // Appends the generation's history entry; false when the progress callback asks to stop.
@@ -366,20 +434,27 @@ SolveStatus GeneticAlgorithm::finalStatus() const {
 }
 
 SolveResult GeneticAlgorithm::run(SolveResult result) {
-  std::vector<Individual> population = initialPopulation();
-  evaluate(population);
+  std::vector<Island> islands = initialPopulation();
+  evaluate(islands);
   bool go_on = record(0);
   int generation = 0;
   while (go_on && !targetReached() && generation < options_.generations) {
-    population = nextGeneration(std::move(population));
+    islands = nextGeneration(std::move(islands));
     go_on = record(++generation);
+    if (options_.migrants() > 0 && generation % options_.migration_interval == 0) migrate(islands);
   }
   result.status = finalStatus();
-  result.message = "GA: " + std::to_string(generation) + " generation(s)" +
+  const std::string island_text = islands.size() > 1
+                                      ? ", " + std::to_string(islands.size()) + " islands, " +
+                                            std::to_string(migrations_) + " migration(s)"
+                                      : "";
+  result.message = "GA: " + std::to_string(generation) + " generation(s)" + island_text +
                    (targetReached() ? ", target objective reached" : "") +
                    (!go_on ? ", stopped by the progress callback" : "") +
                    (feasible(best_) ? "" : ", no feasible individual found") +
-                   (failures_ > 0 ? "; " + std::to_string(failures_) + " evaluation(s) failed, the first: " + first_failure_ : "");
+                   (failures_ > 0 ? "; " + std::to_string(failures_) +
+                                        " evaluation(s) failed, the first: " + first_failure_
+                                  : "");
   result.x = best_.x;
   result.objective = std::isfinite(best_.violation) ? best_.objective : std::nan("");  // NaN: all failed
   result.max_violation = best_.violation;

@@ -6,6 +6,16 @@
 // spec.seed through our own uniform/normal transforms (the std distributions are
 // implementation-defined); only evaluations run in parallel, each written to its own slot. Hence
 // the same seed gives the same x and history at any thread count (elapsed_s aside).
+//
+// Islands (islands = k > 1): the population is split into k sub-populations of sizes
+// population/k (the first population mod k islands one more), each evolving on its own (its
+// own elite, tournaments among its members only); their offspring are evaluated together, as
+// one batch per generation. Ring migration: after every migration_interval-th generation island
+// i sends copies of its m best members (with their evaluations) to island (i + 1) mod k, where
+// they replace the m worst; m = round(migration_rate · smallest island), at least 1 when
+// migration_rate > 0, at most the smallest island - 1. The islands draw from the one random
+// stream in island order, so islands = 1 is the plain GA and the run is the same at any thread
+// count. The history and the result are those of the best member over all islands.
 #include <limits>
 #include <string>
 
@@ -19,9 +29,10 @@ struct GaOptions {
   enum class Crossover { SinglePoint, Sbx };
   enum class Mutation { Polynomial, Gaussian };
 
-  long population = 50;              ///< individuals per generation (>= 2)
+  long population = 50;              ///< individuals per generation, all islands (>= 2)
   long generations = 200;            ///< offspring generations after the initial one (>= 0)
-  long elite = 2;                    ///< best individuals copied unchanged (0 <= elite < population)
+  long elite = 2;                    ///< best of each island copied unchanged (0 <= elite <
+                                     ///< smallest island)
   Crossover crossover = Crossover::Sbx;   ///< "single_point" | "sbx"
   double crossover_rate = 0.9;       ///< probability that a parent pair is recombined [0, 1]
   double sbx_eta = 15.0;             ///< SBX distribution index (>= 0; larger: children nearer parents)
@@ -29,11 +40,15 @@ struct GaOptions {
   double mutation_rate = -1.0;       ///< per-variable probability [0, 1]; unset (< 0): 1/n
   double mutation_eta = 20.0;        ///< polynomial mutation distribution index (>= 0)
   double gaussian_sigma = 0.1;       ///< Gaussian std dev as a fraction of each range (> 0)
-  long tournament_size = 2;          ///< individuals per tournament (1 <= size <= population)
+  long tournament_size = 2;          ///< individuals per tournament (1 <= size <= smallest island)
   double target_objective = -std::numeric_limits<double>::infinity();  ///< stop once a feasible
                                      ///< best has objective <= this (-inf: never)
   long threads = 0;                  ///< evaluation threads; 0: hardware_concurrency; 1: serial
   bool initial_point = true;         ///< the problem's start point is one initial individual
+                                     ///< (of island 0)
+  long islands = 1;                  ///< sub-populations (1 <= islands <= population / 2)
+  long migration_interval = 10;      ///< generations between ring migrations (>= 1)
+  double migration_rate = 0.1;       ///< share of the smallest island sent on [0, 1]; 0: none
 
   /// Throws std::invalid_argument naming the option, what was expected and what was given, for an
   /// unknown name, a wrong type or (through validate()) a value out of range.
@@ -42,6 +57,10 @@ struct GaOptions {
   void validate() const;
   double mutationRate(int num_variables) const;
   int threadCount() const;
+  /// Members of island i (0 <= i < islands): population split as evenly as possible.
+  long islandSize(long i) const;
+  /// Members sent per migration (see the top of this header); 0 with one island.
+  long migrants() const;
 };
 
 /// Deb's feasibility rules, the GA's only comparison: a feasible point (violation <= tol) beats an

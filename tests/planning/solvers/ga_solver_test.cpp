@@ -245,5 +245,114 @@ TEST(Ga, ExceptionFromEvaluatePropagates) {
   EXPECT_THROW(solveWithGa(p, ga({{"threads", 3L}})), std::domain_error);
 }
 
+// ------------------------------------------------------------------------------------ islands
+
+TEST(GaOptions, IslandOptionsParseAndAreChecked) {
+  const GaOptions o = GaOptions::fromOptions(
+      {{"population", 10L}, {"islands", 3L}, {"migration_interval", 4L}, {"migration_rate", 0.5}});
+  EXPECT_EQ(o.islands, 3);
+  EXPECT_EQ(o.migration_interval, 4);
+  EXPECT_EQ(o.islandSize(0), 4);  // 10 = 4 + 3 + 3
+  EXPECT_EQ(o.islandSize(2), 3);
+  EXPECT_EQ(o.migrants(), 2);  // round(0.5 · 3)
+  EXPECT_EQ(GaOptions::fromOptions({{"migration_rate", 0.0}, {"islands", 2L}}).migrants(), 0);
+  EXPECT_EQ(GaOptions::fromOptions({{"migration_rate", 0.01}, {"islands", 2L}}).migrants(), 1);
+  EXPECT_EQ(GaOptions::fromOptions({{"migration_rate", 1.0}, {"islands", 2L}}).migrants(), 24);
+  EXPECT_NE(optionError({{"population", 10L}, {"islands", 6L}})
+                .find("'islands': expected an integer in [1, population / 2]"),
+            std::string::npos);
+  EXPECT_NE(optionError({{"islands", 0L}}).find("islands"), std::string::npos);
+  EXPECT_NE(optionError({{"population", 10L}, {"islands", 5L}})
+                .find("'elite': expected an integer in [0, smallest island), got 2"),
+            std::string::npos);
+  EXPECT_NE(
+      optionError({{"population", 12L}, {"islands", 4L}, {"elite", 1L}, {"tournament_size", 4L}})
+          .find("tournament_size"),
+      std::string::npos);
+  EXPECT_NE(optionError({{"migration_interval", 0L}}).find("migration_interval"),
+            std::string::npos);
+  EXPECT_NE(optionError({{"migration_rate", 1.5}})
+                .find("'migration_rate': expected a number in [0, 1], got 1.5"),
+            std::string::npos);
+}
+
+// Pinned before islands existed: one island must keep drawing exactly as the plain GA did.
+TEST(GaIslands, OneIslandIsThePlainGa) {
+  const Hs71 p;
+  const OptionMap base = {{"population", 20L}, {"generations", 15L}, {"threads", 1L}};
+  for (const OptionMap& options : {base, OptionMap{{"population", 20L},
+                                                   {"generations", 15L},
+                                                   {"threads", 1L},
+                                                   {"islands", 1L},
+                                                   {"migration_interval", 1L},
+                                                   {"migration_rate", 0.5}}}) {
+    const SolveResult r = solveWithGa(p, ga(options, 3));
+    EXPECT_EQ(r.objective, 0x1.99f3f7327ec53p+6);
+    EXPECT_EQ(r.max_violation, 0x1.8c1a956a3p-10);
+    EXPECT_EQ(r.x, Eigen::Vector4d(0x1.eeb7ec9fe19ccp+1, 0x1.5ff40bde45c9dp+1, 0x1.a43623ac3f66p+1,
+                                   0x1.4bf2bb570487ap+1));
+    EXPECT_EQ(r.evaluations, 290);
+  }
+}
+
+TEST(GaIslands, SameSeedSameRunAtAnyThreadCount) {
+  const Hs71 p;
+  const OptionMap base = {{"population", 30L},    {"generations", 30L}, {"threads", 1L},
+                          {"islands", 3L},        {"elite", 1L},        {"migration_interval", 5L},
+                          {"migration_rate", 0.2}};
+  const SolveResult first = solveWithGa(p, ga(base, 7));
+  EXPECT_NE(first.message.find("3 islands, 6 migration(s)"), std::string::npos) << first.message;
+  EXPECT_EQ(first.evaluations, 30 + 30 * 27);  // one elite per island
+  OptionMap threaded = base;
+  threaded["threads"] = 2L;
+  expectSameRun(first, solveWithGa(p, ga(threaded, 7)));
+  threaded["threads"] = 4L;
+  expectSameRun(first, solveWithGa(p, ga(threaded, 7)));
+  OptionMap isolated = base;
+  isolated["migration_rate"] = 0.0;
+  EXPECT_NE(first.x, solveWithGa(p, ga(isolated, 7)).x);
+}
+
+// Records every evaluated point, in order (threads = 1: the order of the batches).
+struct Recording : Bracken {
+  mutable std::vector<Eigen::VectorXd> seen;
+  Eigen::VectorXd startPoint() const override { return Eigen::Vector2d(1, 1); }  // the optimum
+  void evaluate(const Eigen::VectorXd& x, bool g, NlpEvaluation& out) const override {
+    seen.push_back(x);
+    Bracken::evaluate(x, g, out);
+  }
+};
+
+// Without crossover and mutation children are copies of tournament winners, so the start point
+// (the optimum, island 0's first member) reaches island 1 only by migration. Islands of 4 with
+// one elite: per generation island 0's 3 children are evaluated, then island 1's 3.
+TEST(GaIslands, MigrationCarriesTheBestToTheNextIsland) {
+  const OptionMap base = {
+      {"population", 8L},      {"generations", 3L},    {"threads", 1L},
+      {"islands", 2L},         {"elite", 1L},          {"tournament_size", 4L},
+      {"crossover_rate", 0.0}, {"mutation_rate", 0.0}, {"migration_interval", 1L},
+      {"migration_rate", 0.25}};
+  // Copies of the start among island 1's children of generation g (1-based).
+  auto islandOneCopies = [](const Recording& p, int g) {
+    int copies = 0;
+    for (size_t j = 8 + 6 * size_t(g - 1) + 3; j < 8 + 6 * size_t(g); ++j)
+      copies += p.seen[j] == Eigen::Vector2d(1, 1) ? 1 : 0;
+    return copies;
+  };
+  Recording migrating;
+  const SolveResult r = solveWithGa(migrating, ga(base));
+  ASSERT_EQ(migrating.seen.size(), 8u + 3 * 6);
+  EXPECT_EQ(r.x, Eigen::Vector2d(1, 1));
+  // It migrates after generation 1; from then on island 1's 4-member tournaments (with
+  // replacement) mostly pick it.
+  EXPECT_EQ(islandOneCopies(migrating, 1), 0);
+  EXPECT_GE(islandOneCopies(migrating, 2) + islandOneCopies(migrating, 3), 3);
+  OptionMap isolated = base;
+  isolated["migration_rate"] = 0.0;
+  Recording alone;
+  solveWithGa(alone, ga(isolated));
+  for (int g = 1; g <= 3; ++g) EXPECT_EQ(islandOneCopies(alone, g), 0) << g;
+}
+
 }  // namespace
 }  // namespace flexplan

@@ -4,10 +4,15 @@
 // compare_plot.cpp.
 #include "planning/studies/compare.hpp"
 
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <atomic>
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <map>
+#include <mutex>
 #include <optional>
 #include <set>
 #include <stdexcept>
@@ -16,22 +21,15 @@
 #include <utility>
 #include <vector>
 
-#include <fmt/format.h>
-
 #include "planning/io/gnuplot.hpp"
 #include "planning/io/problem_file.hpp"
 #include "planning/solvers/solver_registry.hpp"
 #include "planning/studies/compare_internal.hpp"
+#include "planning/studies/work_queue.hpp"
 
 namespace flexplan {
 namespace fs = std::filesystem;
 using compare_detail::Contender;
-using compare_detail::contenders;
-using compare_detail::drawStart;
-using compare_detail::RunContextLocal;
-using compare_detail::runOnce;
-using compare_detail::sharedVariables;
-using compare_detail::startFor;
 
 namespace {
 
@@ -172,45 +170,101 @@ void addOptimizerOption(CompareOptions& options, const std::string& text) {
 
 // ------------------------------------------------------------------------------ the comparison
 
+namespace {
+
+/// Task t's runs in task order: the serial loop, stopped (and the stopped run dropped: it would
+/// distort the statistics) when the progress callback says so.
+void runSerially(const CompareRunner& runner, const CompareCallbacks& callbacks,
+                 CompareReport& report) {
+  for (int t = 0; t < runner.tasks(); ++t) {
+    bool stopped = false;
+    CompareRun run = runner.run(t, callbacks, &stopped);
+    if (stopped) {
+      report.interrupted = true;
+      return;
+    }
+    if (callbacks.run_finished) callbacks.run_finished(run);
+    report.runs.push_back(std::move(run));
+    if (callbacks.report_updated) callbacks.report_updated(report);
+  }
+}
+
+std::vector<CompareRun> finishedRuns(const std::vector<std::optional<CompareRun>>& done) {
+  std::vector<CompareRun> runs;
+  for (const auto& run : done)
+    if (run) runs.push_back(*run);
+  return runs;
+}
+
+/// The tasks over the ranks (see "Distributed runs"): slot 0 runs here, slot r on rank r.
+void runDistributed(const CompareRunner& runner, const CompareOptions& options,
+                    const CompareCallbacks& callbacks, CompareReport& report) {
+  std::mutex mutex;  // the callbacks and `done`
+  std::atomic<bool> stopped{false};
+  std::vector<std::optional<CompareRun>> done(std::size_t(runner.tasks()));
+  CompareCallbacks here;
+  here.progress = [&](const std::string& name, int run, const HistoryEntry& e) {
+    const std::lock_guard<std::mutex> lock(mutex);
+    const bool go_on = !callbacks.progress || callbacks.progress(name, run, e);
+    if (!go_on) stopped = true;
+    return go_on;
+  };
+  const auto& impl = runner.prepared();
+  const auto task = [&](int slot, std::size_t t) {
+    CompareRun run;
+    if (slot == 0) {
+      bool cut = false;
+      run = runner.run(int(t), here, &cut);
+      if (cut) return;
+    } else {
+      try {
+        run = options.remote.run(slot, int(t));
+      } catch (const std::invalid_argument&) {
+        throw;  // the optimizer rejects the problem: bad input, as in a serial comparison
+      } catch (const std::exception& e) {
+        run = compare_detail::taskRun(impl.list[impl.tasks[t].contender], impl.tasks[t]);
+        run.result.status = SolveStatus::SolverError;
+        run.result.optimizer = run.optimizer;
+        run.result.message = fmt::format("failed on rank {}: {}", slot, e.what());
+      }
+      run.rank = slot;
+    }
+    const std::lock_guard<std::mutex> lock(mutex);
+    if (callbacks.run_finished) callbacks.run_finished(run);
+    done[t] = std::move(run);
+    if (callbacks.report_updated) {
+      report.runs = finishedRuns(done);
+      callbacks.report_updated(report);
+    }
+  };
+  const bool untaken = runWorkQueue(
+      done.size(), options.remote.ranks, [&] { return stopped.load(); }, task);
+  report.runs = finishedRuns(done);
+  report.interrupted = stopped || untaken;
+}
+
+}  // namespace
+
 CompareReport compareOptimizers(const ProblemSpec& spec, const CompareOptions& options,
                                 const CompareCallbacks& callbacks) {
-  options.validate();
+  const CompareRunner runner(spec, options);  // validates the options
   CompareReport report;
   report.problem_name = spec.name;
   report.problem_source = spec.source;
   report.problem_hash = problemHash(spec);
   report.options = options;
-  report.options.seed = options.seed.value_or(spec.optimizer.seed);
+  report.options.remote = {};
+  report.options.seed = runner.prepared().base_seed;
   report.max_violation = spec.optimizer.max_violation;
-
-  const std::vector<Contender> list = contenders(spec, options);
-  const Contender* reference =
-      nullptr;  // the first local optimizer: perturbed starts are drawn on it
-  for (const Contender& c : list) {
+  report.ranks = std::max(1, options.remote.ranks);
+  for (const Contender& c : runner.prepared().list) {
     report.num_variables.push_back(c.problem->numVariables());
     report.num_constraints.push_back(c.problem->numConstraints());
-    if (!reference && !c.stochastic) reference = &c;
   }
-  const std::set<std::string> shared_names =
-      reference ? sharedVariables(spec, list) : std::set<std::string>{};
-
-  RunContextLocal ctx{options, callbacks, report.max_violation};
-  const unsigned long base = *report.options.seed;
-  for (int r = 0; r < options.runs && !ctx.stopped; ++r) {
-    const unsigned long seed = base + static_cast<unsigned long>(r);
-    std::map<std::string, double> shared;
-    if (r > 0 && reference)
-      shared = drawStart(*reference->problem, shared_names, options.perturbation, seed);
-    for (const Contender& c : list) {
-      const bool perturbed = r > 0 && !c.stochastic;
-      Eigen::VectorXd start = perturbed ? startFor(*c.problem, shared) : c.problem->startPoint();
-      CompareRun run = runOnce(c, r, seed, std::move(start), perturbed, ctx);
-      if (ctx.stopped) break;  // an interrupted run is dropped: it would distort the statistics
-      if (callbacks.run_finished) callbacks.run_finished(run);
-      report.runs.push_back(std::move(run));
-    }
-  }
-  report.interrupted = ctx.stopped;
+  if (report.ranks > 1)
+    runDistributed(runner, options, callbacks, report);
+  else
+    runSerially(runner, callbacks, report);
   return report;
 }
 

@@ -1,6 +1,6 @@
 #pragma once
-// flexplan compare: several optimizers on one planning problem, on equal terms (the "compare" verb of the
-// command"). Every optimizer gets
+// flexplan compare: several optimizers on one planning problem, on equal terms (the "compare" verb
+// of the command"). Every optimizer gets
 //   - its own PlanningProblem built from a copy of the spec whose `optimizer` is that optimizer's
 //     SolverSpec (the objective form may depend on the optimizer, e.g. an epigraph variable for
 //     gradient solvers), hence possibly its own decision variables;
@@ -25,6 +25,17 @@
 //     Without a budget every optimizer runs with its own options: the problem file's for the
 //     file's optimizer, the back-end's defaults for the others (as `flexplan solve --optimizer`).
 // Runs are sequential (timings stay comparable), in rounds: run 0 of every optimizer, then run 1...
+// Task t of a comparison of S optimizers is run t / S of optimizer t mod S (this order).
+//
+// Distributed runs (CompareOptions::remote, set by the MPI front end): ranks 1..R-1 run tasks
+// too, each handed the next task as soon as it is free (the dynamic queue of work_queue.hpp),
+// and this process (rank 0) runs tasks as well. Every rank poses the same problems and draws the
+// same starts and seeds (CompareRunner), so every run's numbers equal the serial run's; the runs
+// are reported in task order, with CompareRun::rank saying where each ran (compare.csv and
+// compare.md gain a `rank` column, compare.md the rank count). A run that fails on a rank (an
+// exception there, or the rank's message) becomes a run with status SolverError and the message;
+// the comparison goes on. Each rank's runs are sequential, so timings stay comparable as long as
+// every rank has a core of its own.
 //
 // Results: best known f* = the lowest objective of a feasible run (violation <= max_violation)
 // over all runs. A run succeeds when it is feasible and f - f* <= tolerance·|f*|. The cost of a
@@ -67,6 +78,18 @@ struct CompareBudget {
   bool exhausted(long evaluations, double elapsed_s) const;
 };
 
+struct CompareRun;
+
+/// Runs tasks of a comparison in other processes; see "Distributed runs" above.
+struct CompareRemote {
+  int ranks = 1;  ///< processes in the job, this one included (1: not distributed)
+  /// Runs task `task` on rank `rank` (1..ranks-1) and returns the run; throws
+  /// std::invalid_argument when the optimizer rejected the problem there, another
+  /// std::exception with the rank's message when the run failed there. Called from one thread
+  /// per remote rank.
+  std::function<CompareRun(int rank, int task)> run;
+};
+
 struct CompareOptions {
   std::vector<std::string>
       optimizers;  ///< SolverSpec names ("ipopt", "nlopt:LD_SLSQP", "ga"), distinct
@@ -81,6 +104,7 @@ struct CompareOptions {
   /// Extra back-end options per optimizer name, applied over the file's (or default) options and
   /// over `threads`; the budget's lifted limits still win.
   std::map<std::string, OptionMap> optimizer_options;
+  CompareRemote remote;  ///< distributed runs (not checked by validate())
 
   /// Throws std::invalid_argument naming the field, what was expected and what was given
   /// (unknown optimizer names included: the message lists the valid ones).
@@ -160,7 +184,13 @@ struct CompareRun {
   /// The record's table_metrics at result.x (name, value), in the record's order; empty when the
   /// run has no point to simulate.
   std::vector<std::pair<std::string, double>> metrics;
+  int rank = 0;  ///< the MPI rank that ran it (0 when not distributed)
 };
+
+/// A run as one JSON object (every field; numbers round-trip exactly, NaN and ±inf as strings)
+/// and back. compareRunFromJson throws std::invalid_argument for malformed text.
+std::string compareRunJson(const CompareRun& run);
+CompareRun compareRunFromJson(const std::string& text);
 
 struct CompareReport {
   std::string problem_name, problem_source, problem_hash;
@@ -168,7 +198,8 @@ struct CompareReport {
   double max_violation = 1e-6;       ///< the feasibility tolerance every optimizer got
   std::vector<int> num_variables;    ///< per optimizer (options.optimizers order)
   std::vector<int> num_constraints;  ///< per optimizer
-  std::vector<CompareRun> runs;      ///< in the order run (round by round)
+  std::vector<CompareRun> runs;      ///< in task order (round by round)
+  int ranks = 1;                     ///< processes that ran them (options.remote.ranks)
   bool interrupted = false;          ///< stopped by the progress callback; finished runs are kept
 };
 
@@ -179,6 +210,34 @@ struct CompareCallbacks {
   std::function<bool(const std::string& optimizer, int run, const HistoryEntry& entry)> progress;
   /// After each finished run.
   std::function<void(const CompareRun& run)> run_finished;
+  /// After each finished run (after run_finished): the report of the runs finished so far, in
+  /// task order, so that the tables can be written as the comparison goes.
+  std::function<void(const CompareReport& so_far)> report_updated;
+};
+// With distributed runs the callbacks are called one at a time, from several threads.
+
+/// The comparison prepared as compareOptimizers prepares it (the same spec and options give the
+/// same problems, starts and seeds), running single tasks on request: the worker side of a
+/// distributed comparison. Throws like compareOptimizers' preparation.
+class CompareRunner {
+ public:
+  CompareRunner(const ProblemSpec& spec, const CompareOptions& options);
+  ~CompareRunner();
+  CompareRunner(const CompareRunner&) = delete;
+  CompareRunner& operator=(const CompareRunner&) = delete;
+  /// runs × optimizers.
+  int tasks() const;
+  /// Runs task `task` (0 <= task < tasks()) within the budget. `progress` as in
+  /// CompareCallbacks; when it stops the run, *stopped is set and the returned run is
+  /// incomplete. Throws std::invalid_argument when the optimizer rejects the problem.
+  CompareRun run(int task, const CompareCallbacks& callbacks = {}, bool* stopped = nullptr) const;
+
+  struct Impl;
+  /// What it prepared, for the comparison's implementation (compare_internal.hpp).
+  const Impl& prepared() const { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
 };
 
 /// Runs the comparison (see the top of this header). Throws std::invalid_argument for bad options
@@ -232,7 +291,8 @@ PerformanceProfile performanceProfile(const CompareReport& report);
 // ------------------------------------------------------------------------------------ outputs
 
 /// compare.csv: one row per run: optimizer,run,seed,kind,start,status,success,feasible,objective,
-/// violation,evaluations,gradient_evaluations,iterations,wall_s,evaluations_to_target,message.
+/// violation,evaluations,gradient_evaluations,iterations,wall_s,evaluations_to_target,message,
+/// then one column per table metric, then `rank` when distributed (report.ranks > 1).
 std::string compareCsvText(const CompareReport& report);
 /// compare_history.csv, long format: optimizer,run,event,evaluations,elapsed_s,best_objective;
 /// one "improvement" row per trace point and one "end" row per run (its final count and best,

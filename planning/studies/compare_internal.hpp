@@ -4,15 +4,16 @@
 //   compare_runs.cpp    TracedProblem, the contenders, their starts, one run
 //   compare_report.cpp  analysis (f*, success, summaries, performance profile) and the tables
 //   compare_plot.cpp    the gnuplot figures
-//   compare.cpp         options, compareOptimizers and writeCompareOutputs
+//   compare_json.cpp    a run as JSON and back (what a rank sends rank 0)
+//   compare.cpp         options, compareOptimizers (serial or distributed), writeCompareOutputs
+#include <Eigen/Core>
+#include <atomic>
 #include <filesystem>
 #include <map>
 #include <memory>
 #include <set>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "planning/io/gnuplot.hpp"
 #include "planning/robots/planning_problem.hpp"
@@ -51,8 +52,20 @@ struct RunContextLocal {
   const CompareOptions& options;
   const CompareCallbacks& callbacks;
   double max_violation;
-  bool stopped = false;
+  std::atomic<bool> stopped{false};
 };
+
+/// Task t of the comparison: which run of which contender, from where.
+struct CompareTask {
+  std::size_t contender = 0;
+  int run = 0;
+  unsigned long seed = 0;
+  bool perturbed = false;
+  Eigen::VectorXd start;
+};
+
+/// The run record of task t before it ran: who, which run, seed and start.
+CompareRun taskRun(const Contender& c, const CompareTask& t);
 
 /// Run r of contender c from `start`, within the budget; sets ctx.stopped when the progress
 /// callback asks to stop. Throws std::invalid_argument when the optimizer rejects the problem.
@@ -72,3 +85,16 @@ std::vector<GnuplotFigure> compareFigures(const std::filesystem::path& dir,
                                           const CompareReport& report);
 
 }  // namespace flexplan::compare_detail
+
+namespace flexplan {
+
+/// What CompareRunner prepares (compare_runs.cpp) and compareOptimizers reads (compare.cpp).
+struct CompareRunner::Impl {
+  CompareOptions options;  ///< without the remote
+  double max_violation = 1e-6;
+  unsigned long base_seed = 1;
+  std::vector<compare_detail::Contender> list;
+  std::vector<compare_detail::CompareTask> tasks;  ///< round by round
+};
+
+}  // namespace flexplan

@@ -201,6 +201,8 @@ std::string compareCsvText(const CompareReport& report) {
       "gradient_evaluations,iterations,wall_s,evaluations_to_target,message");
   const std::vector<std::string> metrics = metricNames(report);
   for (const std::string& name : metrics) fmt::format_to(std::back_inserter(out), ",{}", name);
+  const bool ranks = report.ranks > 1;
+  if (ranks) fmt::format_to(std::back_inserter(out), ",rank");
   out.push_back('\n');
   for (const CompareRun& run : report.runs) {
     const SolveResult& r = run.result;
@@ -214,6 +216,7 @@ std::string compareCsvText(const CompareReport& report) {
         num(targetEvaluations(run, best, tol, report.max_violation)), csvQuoted(r.message));
     out.resize(out.size() - 1);  // the metrics go before the row's newline
     for (const std::string& name : metrics) fmt::format_to(std::back_inserter(out), ",{}", num(runMetric(run, name)));
+    if (ranks) fmt::format_to(std::back_inserter(out), ",{}", run.rank);
     out.push_back('\n');
   }
   return fmt::to_string(out);
@@ -288,6 +291,9 @@ std::string headerText(const CompareReport& report) {
   s += "- evaluations are model evaluations (finite-difference points included) and do not depend "
        "on the "
        "machine; times are wall-clock seconds on the machine that ran the comparison\n";
+  if (report.ranks > 1)
+    s += fmt::format("- distributed over {} MPI ranks (column `rank`: where each run ran)\n",
+                     report.ranks);
   if (report.interrupted) s += "- **interrupted**: only the runs that finished are included\n";
   return s;
 }
@@ -313,6 +319,10 @@ std::string compareMarkdown(const CompareReport& report) {
     metric_head += " " + mdCell(m) + " |";
     metric_rule += "---|";
   }
+  if (report.ranks > 1) {
+    metric_head += " rank |";
+    metric_rule += "---|";
+  }
   for (const std::string& name : report.options.optimizers) {
     s += fmt::format(
         "\n## {}\n\n| run | seed | start | status | objective | violation | evaluations | "
@@ -333,6 +343,7 @@ std::string compareMarkdown(const CompareReport& report) {
           r.iterations, shown(r.wall_time_s, "{:.3g}"), success ? "yes" : "no");
       s.pop_back();  // the metrics go before the row's newline
       for (const std::string& m : metrics) s += " " + shown(runMetric(run, m), "{:.4g}") + " |";
+      if (report.ranks > 1) s += fmt::format(" {} |", run.rank);
       s += "\n";
     }
   }

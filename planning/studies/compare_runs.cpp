@@ -22,6 +22,7 @@
 #include "planning/studies/compare_internal.hpp"
 
 namespace flexplan {
+using compare_detail::CompareTask;
 using compare_detail::Contender;
 using compare_detail::RunContextLocal;
 
@@ -165,16 +166,21 @@ std::vector<std::pair<std::string, double>> tableMetrics(const PlanningProblem& 
 
 }  // namespace
 
-CompareRun compare_detail::runOnce(const Contender& c, int r, unsigned long seed,
-                                   Eigen::VectorXd start, bool perturbed, RunContextLocal& ctx) {
+CompareRun compare_detail::taskRun(const Contender& c, const CompareTask& t) {
   CompareRun run;
   run.optimizer = c.name;
-  run.run = r;
-  run.seed = seed;
+  run.run = t.run;
+  run.seed = t.seed;
   run.stochastic = c.stochastic;
-  run.perturbed_start = perturbed;
+  run.perturbed_start = t.perturbed;
   run.variable_names = c.problem->variableNames();
-  run.start = start;
+  run.start = t.start;
+  return run;
+}
+
+CompareRun compare_detail::runOnce(const Contender& c, int r, unsigned long seed,
+                                   Eigen::VectorXd start, bool perturbed, RunContextLocal& ctx) {
+  CompareRun run = taskRun(c, CompareTask{0, r, seed, perturbed, start});
 
   TracedProblem traced(*c.problem, std::move(start), ctx.max_violation);
   SolverSpec spec = c.spec;
@@ -203,6 +209,52 @@ CompareRun compare_detail::runOnce(const Contender& c, int r, unsigned long seed
   run.evaluations = traced.evaluations();
   run.elapsed_s = traced.elapsedSeconds();
   run.metrics = tableMetrics(*c.problem, run.result);
+  return run;
+}
+
+// ------------------------------------------------------------------------------ CompareRunner
+
+CompareRunner::CompareRunner(const ProblemSpec& spec, const CompareOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  options.validate();
+  Impl& m = *impl_;
+  m.options = options;
+  m.options.remote = {};
+  m.max_violation = spec.optimizer.max_violation;
+  m.base_seed = options.seed.value_or(spec.optimizer.seed);
+  m.list = compare_detail::contenders(spec, options);
+  // The first local optimizer: perturbed starts are drawn on it.
+  const auto local =
+      std::find_if(m.list.begin(), m.list.end(), [](const Contender& c) { return !c.stochastic; });
+  const Contender* reference = local == m.list.end() ? nullptr : &*local;
+  const std::set<std::string> shared_names =
+      reference ? compare_detail::sharedVariables(spec, m.list) : std::set<std::string>{};
+  for (int r = 0; r < options.runs; ++r) {
+    const unsigned long seed = m.base_seed + static_cast<unsigned long>(r);
+    std::map<std::string, double> shared;
+    if (r > 0 && reference)
+      shared =
+          compare_detail::drawStart(*reference->problem, shared_names, options.perturbation, seed);
+    for (std::size_t k = 0; k < m.list.size(); ++k) {
+      const Contender& c = m.list[k];
+      const bool perturbed = r > 0 && !c.stochastic;
+      m.tasks.push_back(
+          {k, r, seed, perturbed,
+           perturbed ? compare_detail::startFor(*c.problem, shared) : c.problem->startPoint()});
+    }
+  }
+}
+
+CompareRunner::~CompareRunner() = default;
+
+int CompareRunner::tasks() const { return static_cast<int>(impl_->tasks.size()); }
+
+CompareRun CompareRunner::run(int task, const CompareCallbacks& callbacks, bool* stopped) const {
+  const CompareTask& t = impl_->tasks.at(static_cast<std::size_t>(task));
+  RunContextLocal ctx{impl_->options, callbacks, impl_->max_violation};
+  CompareRun run =
+      compare_detail::runOnce(impl_->list[t.contender], t.run, t.seed, t.start, t.perturbed, ctx);
+  if (stopped) *stopped = ctx.stopped;
   return run;
 }
 

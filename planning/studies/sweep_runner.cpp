@@ -1,7 +1,5 @@
 // Running a sweep's cases: one case (solved or simulated into its run folder), and the run of
 // the pending cases, serially or on -j threads, with stop requests and progress (ETA) reports.
-#include "planning/studies/sweep.hpp"
-
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -14,7 +12,6 @@
 #include <stdexcept>
 #include <string>
 #include <system_error>
-#include <thread>
 #include <utility>
 #include <vector>
 
@@ -22,7 +19,9 @@
 #include "planning/nlp/nlp_tools.hpp"
 #include "planning/robots/planning_problem.hpp"
 #include "planning/solvers/solver_registry.hpp"
+#include "planning/studies/sweep.hpp"
 #include "planning/studies/sweep_internal.hpp"
+#include "planning/studies/work_queue.hpp"
 
 namespace flexplan {
 namespace fs = std::filesystem;
@@ -165,15 +164,11 @@ class SweepRun {
     report();
     const bool distributed = options_.remote.ranks > 1;
     const int slots = distributed ? options_.remote.ranks : options_.jobs;
-    const std::size_t workers = std::min(pending_.size(), static_cast<std::size_t>(slots));
-    if (workers <= 1) {
-      work(0);
-    } else {
-      std::vector<std::thread> pool;
-      for (std::size_t w = 0; w < workers; ++w) pool.emplace_back([this, w, distributed] { work(distributed ? int(w) : 0); });
-      for (std::thread& t : pool) t.join();
-    }
-    if (fatal_) std::rethrow_exception(fatal_);
+    const bool stopped = runWorkQueue(
+        pending_.size(), slots, [this] { return stopRequested(); },
+        [this, distributed](int slot, std::size_t t) { work(distributed ? slot : 0, t); });
+    std::lock_guard<std::mutex> lock(mutex_);
+    stopped_ = stopped_ || stopped;
   }
 
   SweepReport result() const {
@@ -205,20 +200,6 @@ class SweepRun {
 
   bool stopRequested() const { return stop_ && stop_(); }
 
-  /// The next case to run, or -1 when there is none or the sweep stops.
-  int take() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (fatal_ || next_ >= pending_.size()) return -1;
-    if (stopRequested()) {
-      stopped_ = true;
-      return -1;
-    }
-    ++running_;
-    const int index = pending_[next_++];
-    report();
-    return index;
-  }
-
   /// Case `i` here (rank 0) or on `rank`.
   CaseOutcome runOn(int rank, std::size_t i) {
     if (rank == 0) return runCase(prepared_.cases[i], prepared_.specs[i], CaseContext{options_, prepared_.dir, stop_});
@@ -240,25 +221,27 @@ class SweepRun {
     return outcome;
   }
 
-  void work(int rank) {
-    for (int index; (index = take()) >= 0;) {
-      const auto i = static_cast<std::size_t>(index);
-      try {
-        CaseOutcome outcome;
-        try {
-          outcome = runOn(rank, i);
-        } catch (const std::exception& e) {
-          if (options_.remote.ranks <= 1) throw;
-          outcome = failedCase(rank, i, e);
-        }
-        finish(i, std::move(outcome));
-      } catch (...) {
+  /// The t-th pending case, here (rank 0) or on `rank`; an exception ends the sweep (the queue
+  /// rethrows it), except a distributed case's, which is a failed row.
+  void work(int rank, std::size_t t) {
+    const auto i = static_cast<std::size_t>(pending_[t]);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++running_;
+      report();
+    }
+    CaseOutcome outcome;
+    try {
+      outcome = runOn(rank, i);
+    } catch (const std::exception& e) {
+      if (options_.remote.ranks <= 1) {
         std::lock_guard<std::mutex> lock(mutex_);
         --running_;
-        if (!fatal_) fatal_ = std::current_exception();
-        return;
+        throw;
       }
+      outcome = failedCase(rank, i, e);
     }
+    finish(i, std::move(outcome));
   }
 
   void finish(std::size_t i, CaseOutcome outcome) {
@@ -302,10 +285,8 @@ class SweepRun {
   const SweepStopRequest& stop_;
   std::vector<std::optional<SweepRow>> rows_;
   std::vector<int> pending_;
-  std::size_t next_ = 0;
   int resumed_ = 0, ran_ = 0, running_ = 0;
   bool stopped_ = false;
-  std::exception_ptr fatal_;
   std::vector<std::string> notes_;
   std::mutex mutex_;
   const std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();

@@ -3,22 +3,23 @@
 // the performance profile on hand-made reports, and the files written.
 #include "planning/studies/compare.hpp"
 
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
-#include "planning/robots/planning_problem.hpp"
 #include "planning/io/problem_file.hpp"
+#include "planning/robots/planning_problem.hpp"
 #include "support/test_problems.hpp"
 
 namespace flexplan {
@@ -392,6 +393,152 @@ CompareReport madeReport() {
       madeRun("ga", 2, 1.2, 0.0, 500, 6.0, {{100, 1.0, 1.2}}),
   };
   return report;
+}
+
+// ------------------------------------------------------------------------ distributed runs
+
+/// compare.csv without the columns that may differ between a serial and a distributed run.
+std::string csvWithout(const std::string& text, const std::set<std::string>& dropped) {
+  std::string out;
+  std::vector<bool> keep;
+  for (const std::string& line : lines(text)) {
+    std::vector<std::string> cells;
+    std::stringstream in(line);
+    for (std::string cell; std::getline(in, cell, ',');) cells.push_back(cell);
+    if (keep.empty())
+      for (const std::string& c : cells) keep.push_back(!dropped.count(c));
+    for (std::size_t j = 0; j < cells.size() && j < keep.size(); ++j)
+      if (keep[j]) out += cells[j] + ",";
+    out += "\n";
+  }
+  return out;
+}
+
+CompareOptions smallParking() {
+  CompareOptions o;
+  o.optimizers = {"nlopt:LN_COBYLA", "ga", "nlopt:LD_SLSQP"};
+  o.runs = 2;
+  o.seed = 5;
+  o.budget = CompareBudget::parse("evaluations=25");
+  o.optimizer_options["ga"]["population"] = 8L;
+  return o;
+}
+
+// Ranks 1 and 2 stood in by threads: a second runner, its runs sent through JSON as over MPI.
+TEST(CompareOptimizers, DistributedRunsEqualTheSerialOnesApartFromTimesAndRank) {
+  const ProblemSpec spec = loadProblemFile(kParking);
+  const CompareOptions serial = smallParking();
+  const CompareReport a = compareOptimizers(spec, serial);
+  const CompareRunner worker(spec, serial);
+  ASSERT_EQ(worker.tasks(), 6);
+  std::mutex one_at_a_time;  // the worker's problems are not shared between threads
+  std::set<int> remote_ranks;
+  CompareOptions o = serial;
+  o.remote.ranks = 3;
+  o.remote.run = [&](int rank, int task) {
+    const std::lock_guard<std::mutex> lock(one_at_a_time);
+    remote_ranks.insert(rank);
+    return compareRunFromJson(compareRunJson(worker.run(task)));
+  };
+  int finished = 0, updates = 0;
+  CompareCallbacks callbacks;
+  callbacks.run_finished = [&](const CompareRun&) { ++finished; };
+  callbacks.report_updated = [&](const CompareReport& so_far) {
+    EXPECT_EQ(int(so_far.runs.size()), ++updates);
+  };
+  const CompareReport b = compareOptimizers(spec, o, callbacks);
+  EXPECT_EQ(b.ranks, 3);
+  EXPECT_EQ(finished, 6);
+  EXPECT_EQ(updates, 6);
+  ASSERT_EQ(b.runs.size(), a.runs.size());
+  std::set<int> used;
+  for (std::size_t i = 0; i < a.runs.size(); ++i) {
+    EXPECT_EQ(b.runs[i].optimizer, a.runs[i].optimizer) << i;  // task order, as serially
+    EXPECT_EQ(b.runs[i].result.x, a.runs[i].result.x) << i;
+    EXPECT_EQ(b.runs[i].trace.size(), a.runs[i].trace.size()) << i;
+    used.insert(b.runs[i].rank);
+  }
+  EXPECT_TRUE(used.count(0)) << "rank 0 runs tasks too";
+  EXPECT_FALSE(remote_ranks.empty());
+  for (int r : remote_ranks) EXPECT_TRUE(used.count(r)) << r;
+  const std::set<std::string> times = {"wall_s", "rank"};
+  EXPECT_EQ(csvWithout(compareCsvText(b), times), csvWithout(compareCsvText(a), times));
+  EXPECT_THAT(lines(compareCsvText(b))[0], ::testing::EndsWith(",rank"));
+  EXPECT_THAT(lines(compareCsvText(a))[0], ::testing::Not(::testing::EndsWith(",rank")));
+  EXPECT_THAT(compareMarkdown(b), HasSubstr("distributed over 3 MPI ranks"));
+}
+
+TEST(CompareOptimizers, ARunFailingOnARankIsReportedAndTheOthersGoOn) {
+  const ProblemSpec spec = loadProblemFile(kParking);
+  CompareOptions o = smallParking();
+  const CompareRunner worker(spec, o);
+  std::mutex one_at_a_time;
+  o.remote.ranks = 2;
+  o.remote.run = [&](int, int task) -> CompareRun {
+    const std::lock_guard<std::mutex> lock(one_at_a_time);
+    if (task % 2 == 1) throw std::runtime_error("rank gone wrong");
+    return worker.run(task);
+  };
+  const CompareReport report = compareOptimizers(spec, o);
+  ASSERT_EQ(report.runs.size(), 6u);
+  int failed = 0;
+  for (const CompareRun& run : report.runs) {
+    if (run.result.status != SolveStatus::SolverError) continue;
+    ++failed;
+    EXPECT_EQ(run.rank, 1);
+    EXPECT_EQ(run.result.message, "failed on rank 1: rank gone wrong");
+    EXPECT_EQ(run.start.size(), Eigen::Index(run.variable_names.size()));
+  }
+  EXPECT_GE(failed, 1);
+  // A rejection of the problem on a rank is still bad input.
+  o.remote.run = [](int, int) -> CompareRun { throw std::invalid_argument("optimizer x: no"); };
+  o.optimizers = {"nlopt:LN_COBYLA"};
+  o.runs = 4;
+  o.optimizer_options.clear();
+  EXPECT_THROW(compareOptimizers(spec, o), std::invalid_argument);
+}
+
+TEST(CompareRunJson, RoundTripsEveryFieldExactly) {
+  CompareRun run;
+  run.optimizer = "nlopt:LN_COBYLA";
+  run.run = 3;
+  run.seed = 18446744073709551615ul;
+  run.stochastic = true;
+  run.perturbed_start = true;
+  run.variable_names = {"a", "b, \"quoted\""};
+  run.start = Eigen::Vector2d(0.1, -1.0 / 3.0);
+  run.result.status = SolveStatus::Infeasible;
+  run.result.message = "line 1\nline 2";
+  run.result.optimizer = "nlopt:LN_COBYLA";
+  run.result.x = Eigen::Vector2d(std::nextafter(1.0, 2.0), 5e-324);
+  run.result.objective = kInfinity;
+  run.result.max_violation = std::nan("");
+  run.result.iterations = 7;
+  run.result.evaluations = 123456789012;
+  run.result.gradient_evaluations = 4;
+  run.result.wall_time_s = 0.25;
+  run.result.history = {{0, -kInfinity, 1e300, 1, 0.5}, {1, 2.0 / 3.0, 0.0, 9, 0.75}};
+  run.trace = {{5, 0.125, 3.0}, {9, 0.3, 1.0 / 7.0}};
+  run.evaluations = 9;
+  run.elapsed_s = 0.7;
+  run.metrics = {{"peak", std::nan("")}, {"energy", 1e-17}};
+  run.rank = 2;
+  const CompareRun back = compareRunFromJson(compareRunJson(run));
+  EXPECT_EQ(compareRunJson(back), compareRunJson(run));
+  EXPECT_EQ(back.seed, run.seed);
+  EXPECT_EQ(back.variable_names, run.variable_names);
+  EXPECT_EQ(back.result.x, run.result.x);
+  EXPECT_EQ(back.result.objective, kInfinity);
+  EXPECT_TRUE(std::isnan(back.result.max_violation));
+  EXPECT_EQ(back.result.status, SolveStatus::Infeasible);
+  EXPECT_EQ(back.result.history[0].objective, -kInfinity);
+  EXPECT_EQ(back.result.history[1].objective, 2.0 / 3.0);
+  EXPECT_EQ(back.trace[1].objective, 1.0 / 7.0);
+  EXPECT_EQ(back.metrics[1].second, 1e-17);
+  EXPECT_EQ(back.result.evaluations, 123456789012);
+  EXPECT_EQ(back.rank, 2);
+  EXPECT_THROW(compareRunFromJson("{\"optimizer\": 1}"), std::invalid_argument);
+  EXPECT_THROW(compareRunFromJson("not json"), std::invalid_argument);
 }
 
 TEST(CompareAnalysis, BestKnownSuccessAndMediansOfAHandMadeReport) {

@@ -1,15 +1,16 @@
 #include "compare_command.hpp"
 
+#include <fmt/format.h>
+
+#include <CLI/CLI.hpp>
 #include <filesystem>
 #include <stdexcept>
 
-#include <CLI/CLI.hpp>
-#include <fmt/format.h>
-
 #include "cli_checks.hpp"
-#include "planning/studies/compare.hpp"
-#include "planning/io/problem_file.hpp"
+#include "mpi_job.hpp"
 #include "output_location.hpp"
+#include "planning/io/problem_file.hpp"
+#include "planning/studies/compare.hpp"
 #include "progress.hpp"
 #include "signals.hpp"
 
@@ -50,9 +51,9 @@ void printRun(const CompareRun& run, int runs) {
   const SolveResult& r = run.result;
   fmt::print(
       "{:<20} run {}/{}  {:<16} objective {:<12.6g} violation {:<9.3g} evaluations {:>7}  {:>7.2f} "
-      "s\n",
+      "s{}\n",
       run.optimizer, run.run + 1, runs, toString(r.status), r.objective, r.max_violation,
-      r.evaluations, r.wall_time_s);
+      r.evaluations, r.wall_time_s, run.rank > 0 ? fmt::format("  (rank {})", run.rank) : "");
 }
 
 }  // namespace
@@ -115,7 +116,12 @@ int runCompare(const CompareCommandOptions& options) {
     throw UsageError(e.what());  // a problem that is not there is bad input
   }
   const ProblemSpec spec = loadProblemFile(path, options.problem.sets);
-  const CompareOptions compare = compareOptions(options);
+  CompareOptions compare = compareOptions(options);
+  MpiJob job;  // one rank unless started by mpirun / srun
+  if (job.size() > 1) {
+    if (job.rank() > 0) return job.serveCompare(CompareRunner(spec, compare));
+    compare.remote = job.compareRemote();
+  }
   // Created and locked before the runs: their results must have somewhere to go.
   const OutputFolder folder = prepareOutputFolder(
       options.out.empty() ? std::filesystem::path("results") / spec.name / "compare" : std::filesystem::path(options.out),
@@ -131,6 +137,14 @@ int runCompare(const CompareCommandOptions& options) {
     callbacks.run_finished = [&](const CompareRun& run) {
       progress.finish();
       if (!options.quiet) printRun(run, compare.runs);
+      if (run.rank > 0 && run.result.status == SolveStatus::SolverError)  // even with --quiet
+        fmt::print(stderr, "flexplan: {} run {}: {}\n", run.optimizer, run.run + 1,
+                   run.result.message);
+    };
+    // The tables of what finished, as it finishes: a killed job (or a rank that dies, which
+    // ends an OpenMPI job) leaves the finished runs behind.
+    callbacks.report_updated = [&](const CompareReport& so_far) {
+      writeCompareTables(folder.path(), so_far);
     };
     report = compareOptimizers(spec, compare, callbacks);
   }

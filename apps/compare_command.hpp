@@ -2,6 +2,8 @@
 // `flexplan compare`: several optimizers on one problem on equal terms (planning/compare.hpp).
 // flexplan.cpp parses the command line into CompareCommandOptions; runCompare() returns the exit
 // code: 0 the comparison ran, 1 every run failed (or none finished), 2 bad input (thrown).
+// Under mpirun the runs are spread over the ranks (mpi_job.hpp); rank 0 writes the tables, after
+// every finished run.
 #include <optional>
 #include <string>
 #include <vector>

@@ -12,9 +12,9 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "mpi_job.hpp"
 #include "planning/io/problem_file.hpp"
 #include "planning/studies/sweep.hpp"
-#include "mpi_sweep.hpp"
 
 namespace flexplan::cli {
 namespace {

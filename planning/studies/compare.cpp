@@ -270,10 +270,14 @@ CompareReport compareOptimizers(const ProblemSpec& spec, const CompareOptions& o
 
 // ------------------------------------------------------------------------------------ outputs
 
-PlotReport writeCompareOutputs(const fs::path& dir, const CompareReport& report) {
+void writeCompareTables(const fs::path& dir, const CompareReport& report) {
   writeFileAtomic(dir, "compare.csv", compareCsvText(report));
   writeFileAtomic(dir, "compare_history.csv", compareHistoryCsvText(report));
   writeFileAtomic(dir, "compare.md", compareMarkdown(report));
+}
+
+PlotReport writeCompareOutputs(const fs::path& dir, const CompareReport& report) {
+  writeCompareTables(dir, report);
   try {
     return drawGnuplotFigures(
         dir,

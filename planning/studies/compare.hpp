@@ -302,6 +302,11 @@ std::string compareHistoryCsvText(const CompareReport& report);
 /// table (one row per optimizer) and one table of runs per optimizer.
 std::string compareMarkdown(const CompareReport& report);
 
+/// Writes compare.csv, compare_history.csv and compare.md atomically (the tables of the runs
+/// finished so far, e.g. from CompareCallbacks::report_updated). Throws std::runtime_error when a
+/// file cannot be written.
+void writeCompareTables(const std::filesystem::path& dir, const CompareReport& report);
+
 /// Writes compare.csv, compare_history.csv, compare.md and, through gnuplot (pngcairo; the
 /// script compare.gp and its .dat files stay in dir):
 ///   compare_convergence_evaluations.png  best feasible objective so far vs model evaluations

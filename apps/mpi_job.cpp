@@ -1,4 +1,4 @@
-#include "mpi_sweep.hpp"
+#include "mpi_job.hpp"
 
 #include <unistd.h>
 
@@ -29,12 +29,17 @@ int launcherSize() {
   return 0;
 }
 
-/// FLEXPLAN_MPI_FAULT=<what>:<rank>: true when it names `what` for `rank`.
-bool faultAt(const char* what, int rank) {
+/// FLEXPLAN_MPI_FAULT=<what>:<rank>[:<k>]: true when it names `what` for `rank` and this is
+/// the task numbered k (0-based) or later.
+bool faultAt(const char* what, int rank, int task_number) {
   const char* v = std::getenv("FLEXPLAN_MPI_FAULT");
   if (!v) return false;
   const std::string spec(v), prefix = std::string(what) + ":";
-  return spec.rfind(prefix, 0) == 0 && std::atoi(spec.c_str() + prefix.size()) == rank;
+  if (spec.rfind(prefix, 0) != 0) return false;
+  char* end = nullptr;
+  const long named = std::strtol(spec.c_str() + prefix.size(), &end, 10);
+  const long from = *end == ':' ? std::strtol(end + 1, nullptr, 10) : 0;
+  return named == rank && task_number >= from;
 }
 
 }  // namespace
@@ -50,8 +55,8 @@ MpiJob::MpiJob() {
         "(install libopenmpi-dev and rebuild, or run it without mpirun)");
 }
 MpiJob::~MpiJob() = default;
-SweepRemote MpiJob::sweepRemote() { return {}; }
-int MpiJob::serveSweep(const SweepCaseRunner&) { return kExitOk; }
+std::function<std::string(int, int)> MpiJob::remoteCall() { return {}; }
+int MpiJob::serve(const std::function<std::string(int)>&) { return kExitOk; }
 
 #else
 
@@ -114,22 +119,19 @@ MpiJob::~MpiJob() {
   MPI_Finalize();
 }
 
-SweepRemote MpiJob::sweepRemote() {
-  SweepRemote remote;
-  remote.ranks = size_;
+std::function<std::string(int, int)> MpiJob::remoteCall() {
   std::shared_ptr<State> state = state_;
-  remote.run = [state](int rank, const SweepCase& c) -> std::optional<SweepRow> {
-    state->send(rank, kWork, std::to_string(c.index));
+  return [state](int rank, int task) {
+    state->send(rank, kWork, std::to_string(task));
     const nlohmann::json reply = nlohmann::json::parse(state->receive(rank, kResult));
+    if (reply.contains("invalid")) throw std::invalid_argument(reply["invalid"].get<std::string>());
     if (reply.contains("error")) throw std::runtime_error(reply["error"].get<std::string>());
-    if (reply.contains("stopped")) return std::nullopt;
-    return sweepRowFromJson(reply["row"].get<std::string>(), c);
+    return reply.at("result").get<std::string>();
   };
-  return remote;
 }
 
-int MpiJob::serveSweep(const SweepCaseRunner& runner) {
-  for (;;) {
+int MpiJob::serve(const std::function<std::string(int)>& answer) {
+  for (int handed = 0;;) {
     int flag = 0;
     MPI_Status status;
     MPI_Iprobe(0, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &status);
@@ -141,18 +143,16 @@ int MpiJob::serveSweep(const SweepCaseRunner& runner) {
       MPI_Recv(nullptr, 0, MPI_CHAR, 0, kStop, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
       return kExitOk;
     }
-    const int index = std::stoi(state_->receive(0, kWork));
-    if (faultAt("die", rank_)) _exit(3);
+    const int task = std::stoi(state_->receive(0, kWork));
+    const int number = handed++;  // tasks this rank was handed before this one
+    if (faultAt("die", rank_, number)) _exit(3);
     nlohmann::json reply;
     try {
-      if (faultAt("throw", rank_)) throw std::runtime_error("injected fault (FLEXPLAN_MPI_FAULT)");
-      std::optional<SweepRow> row = runner.run(index);
-      if (row) {
-        row->rank = rank_;
-        reply["row"] = sweepRowJson(*row);
-      } else {
-        reply["stopped"] = true;
-      }
+      if (faultAt("throw", rank_, number))
+        throw std::runtime_error("injected fault (FLEXPLAN_MPI_FAULT)");
+      reply["result"] = answer(task);
+    } catch (const std::invalid_argument& e) {
+      reply = {{"invalid", e.what()}};
     } catch (const std::exception& e) {
       reply = {{"error", e.what()}};
     }
@@ -161,5 +161,42 @@ int MpiJob::serveSweep(const SweepCaseRunner& runner) {
 }
 
 #endif
+
+SweepRemote MpiJob::sweepRemote() {
+  SweepRemote remote;
+  remote.ranks = size_;
+  const auto call = remoteCall();
+  remote.run = [call](int rank, const SweepCase& c) -> std::optional<SweepRow> {
+    const std::string row = call(rank, c.index);
+    if (row.empty()) return std::nullopt;  // stopped there
+    return sweepRowFromJson(row, c);
+  };
+  return remote;
+}
+
+int MpiJob::serveSweep(const SweepCaseRunner& runner) {
+  return serve([&](int index) {
+    std::optional<SweepRow> row = runner.run(index);
+    if (!row) return std::string();
+    row->rank = rank_;
+    return sweepRowJson(*row);
+  });
+}
+
+CompareRemote MpiJob::compareRemote() {
+  CompareRemote remote;
+  remote.ranks = size_;
+  const auto call = remoteCall();
+  remote.run = [call](int rank, int task) { return compareRunFromJson(call(rank, task)); };
+  return remote;
+}
+
+int MpiJob::serveCompare(const CompareRunner& runner) {
+  return serve([&](int task) {
+    CompareRun run = runner.run(task);
+    run.rank = rank_;
+    return compareRunJson(run);
+  });
+}
 
 }  // namespace flexplan::cli

@@ -1,4 +1,4 @@
-// `mpirun -np 3 flexplan sweep`: the same table as a serial sweep, failing and dying ranks.
+// `mpirun -np 3 flexplan sweep|compare`: the same tables as serially, failing and dying ranks.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -50,8 +50,8 @@ class MpiSweep : public FlexplanCommand {
  protected:
   void SetUp() override {
 #ifndef FLEXPLAN_TEST_MPIEXEC
-    GTEST_SKIP()
-        << "flexplan was built without MPI (libopenmpi-dev not found): MPI sweep tests skipped";
+    GTEST_SKIP() << "flexplan was built without MPI (libopenmpi-dev not found, or no mpirun): "
+                    "MPI sweep and compare tests skipped";
 #endif
     FlexplanCommand::SetUp();
   }
@@ -122,6 +122,90 @@ TEST_F(MpiSweep, ARankThatDiesEndsTheJobWithAnErrorAndARerunResumes) {
   const CommandRun serial_resume = run(armSweep("s"));
   ASSERT_EQ(serial_resume.code, 0) << serial_resume.err;
   EXPECT_NE(serial_resume.out.find("(8 resumed"), std::string::npos) << serial_resume.out;
+}
+
+// ----------------------------------------------------------------------------------- compare
+
+/// Three optimizers, two runs each, on the parking problem with a small budget, into `out`.
+std::string parkingCompare(const std::string& out) {
+  return "compare diffdrive-parking --optimizers nlopt:LN_COBYLA,ga,nlopt:LD_SLSQP --runs 2"
+         " --budget evaluations=25 --option ga:population=8 --quiet --out " +
+         out;
+}
+
+/// compare.csv without wall_s and the rank column: what must equal the serial table.
+std::string comparableRuns(const std::string& csv) {
+  std::string out;
+  const auto rows = csvRows(csv);
+  if (rows.empty()) return out;
+  std::vector<bool> keep;
+  for (const std::string& name : rows[0]) keep.push_back(name != "wall_s" && name != "rank");
+  for (const auto& row : rows) {
+    for (std::size_t j = 0; j < row.size() && j < keep.size(); ++j)
+      if (keep[j]) out += row[j] + ",";
+    out += "\n";
+  }
+  return out;
+}
+
+using MpiCompare = MpiSweep;
+
+TEST_F(MpiCompare, ThreeRanksWriteTheSerialTablesWithARankColumn) {
+  const CommandRun serial = run(parkingCompare("serial"));
+  ASSERT_EQ(serial.code, 0) << serial.err;
+  const CommandRun mpi = mpirun(parkingCompare("mpi"));
+  ASSERT_EQ(mpi.code, 0) << mpi.err;
+  const std::string csv = readFile(dir_ / "mpi" / "compare.csv");
+  EXPECT_EQ(comparableRuns(csv), comparableRuns(readFile(dir_ / "serial" / "compare.csv")));
+  EXPECT_FALSE(readFile(dir_ / "mpi" / "compare_history.csv").empty());
+  const auto rows = csvRows(csv);
+  ASSERT_EQ(rows.size(), 7u);
+  EXPECT_EQ(rows[0].back(), "rank");
+  std::set<std::string> ranks;
+  for (std::size_t i = 1; i < rows.size(); ++i) ranks.insert(rows[i].back());
+  for (const std::string& r : ranks) EXPECT_TRUE(r == "0" || r == "1" || r == "2") << r;
+  EXPECT_GE(ranks.size(), 2u) << "the runs were not spread";
+  EXPECT_NE(readFile(dir_ / "mpi" / "compare.md").find("distributed over 3 MPI ranks"),
+            std::string::npos);
+  EXPECT_TRUE(fs::exists(dir_ / "mpi" / "compare_profile.png") ||
+              mpi.err.find("gnuplot") != std::string::npos);
+  EXPECT_EQ(mpi.out.find("outputs:"), mpi.out.rfind("outputs:"));  // only rank 0 reports
+}
+
+TEST_F(MpiCompare, ARunFailingOnARankIsReportedAndTheJobGoesOn) {
+  const CommandRun faulty = mpirun(parkingCompare("c"), "FLEXPLAN_MPI_FAULT=throw:2");
+  EXPECT_NE(faulty.err.find("failed on rank 2: injected fault"), std::string::npos) << faulty.err;
+  const auto rows = csvRows(readFile(dir_ / "c" / "compare.csv"));
+  ASSERT_EQ(rows.size(), 7u);  // every run has its row: the job went on
+  int failed = 0;
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    const bool on_two = rows[i].back() == "2";
+    failed += on_two;
+    EXPECT_EQ(rows[i][5] == "SolverError", on_two) << rows[i][0] << " run " << rows[i][1];
+  }
+  EXPECT_GE(failed, 1);
+  // Exit code as serially: 0 when some run is feasible, 1 when none is.
+  bool feasible = false;
+  for (std::size_t i = 1; i < rows.size(); ++i) feasible = feasible || rows[i][7] == "true";
+  EXPECT_EQ(faulty.code, feasible ? 0 : 1) << faulty.err;
+}
+
+// OpenMPI 4 ends the whole job when a rank exits; the runs rank 0 had received are in the
+// tables. Rank 1 dies on its second run: its first was recorded before it was handed another.
+TEST_F(MpiCompare, ARankThatDiesEndsTheJobAndTheFinishedRunsStayWritten) {
+  const CommandRun dying = mpirun(parkingCompare("d"), "FLEXPLAN_MPI_FAULT=die:1:1");
+  EXPECT_NE(dying.code, 0);
+  const CommandRun serial = run(parkingCompare("serial"));
+  ASSERT_EQ(serial.code, 0) << serial.err;
+  const auto kept = csvRows(comparableRuns(readFile(dir_ / "d" / "compare.csv")));
+  const std::string all = comparableRuns(readFile(dir_ / "serial" / "compare.csv"));
+  ASSERT_GE(kept.size(), 2u) << "no finished run was kept";
+  EXPECT_LT(kept.size(), 7u);
+  for (const auto& row : kept) {
+    std::string line;
+    for (const std::string& f : row) line += f + ",";
+    EXPECT_NE(all.find(line + "\n"), std::string::npos) << line;  // each kept row is the serial one
+  }
 }
 
 }  // namespace

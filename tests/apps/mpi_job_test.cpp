@@ -126,10 +126,10 @@ TEST_F(MpiSweep, ARankThatDiesEndsTheJobWithAnErrorAndARerunResumes) {
 
 // ----------------------------------------------------------------------------------- compare
 
-/// Three optimizers, two runs each, on the parking problem with a small budget, into `out`.
-std::string parkingCompare(const std::string& out) {
-  return "compare diffdrive-parking --optimizers nlopt:LN_COBYLA,ga,nlopt:LD_SLSQP --runs 2"
-         " --budget evaluations=25 --option ga:population=8 --quiet --out " +
+/// Three optimizers, `runs` runs each, on the parking problem with a small budget, into `out`.
+std::string parkingCompare(const std::string& out, int runs = 2) {
+  return "compare diffdrive-parking --optimizers nlopt:LN_COBYLA,ga,nlopt:LD_SLSQP --runs " +
+         std::to_string(runs) + " --budget evaluations=25 --option ga:population=8 --quiet --out " +
          out;
 }
 
@@ -191,16 +191,17 @@ TEST_F(MpiCompare, ARunFailingOnARankIsReportedAndTheJobGoesOn) {
 }
 
 // OpenMPI 4 ends the whole job when a rank exits; the runs rank 0 had received are in the
-// tables. Rank 1 dies on its second run: its first was recorded before it was handed another.
+// tables. Rank 1 dies on its second run (of 12, so it gets a second): its first was recorded
+// before it was handed another.
 TEST_F(MpiCompare, ARankThatDiesEndsTheJobAndTheFinishedRunsStayWritten) {
-  const CommandRun dying = mpirun(parkingCompare("d"), "FLEXPLAN_MPI_FAULT=die:1:1");
+  const CommandRun dying = mpirun(parkingCompare("d", 4), "FLEXPLAN_MPI_FAULT=die:1:1");
   EXPECT_NE(dying.code, 0);
-  const CommandRun serial = run(parkingCompare("serial"));
+  const CommandRun serial = run(parkingCompare("serial", 4));
   ASSERT_EQ(serial.code, 0) << serial.err;
   const auto kept = csvRows(comparableRuns(readFile(dir_ / "d" / "compare.csv")));
   const std::string all = comparableRuns(readFile(dir_ / "serial" / "compare.csv"));
   ASSERT_GE(kept.size(), 2u) << "no finished run was kept";
-  EXPECT_LT(kept.size(), 7u);
+  EXPECT_LT(kept.size(), 13u);
   for (const auto& row : kept) {
     std::string line;
     for (const std::string& f : row) line += f + ",";

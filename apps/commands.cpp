@@ -1,6 +1,6 @@
 #include "commands.hpp"
 
-#include "control_command.hpp"
+#include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
@@ -11,18 +11,19 @@
 #include <iostream>
 #include <map>
 #include <memory>
-
-#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "animate_command.hpp"
+#include "control_command.hpp"
 #include "dynamics/flexible_chain/flexible_chain.hpp"
+#include "mpi_job.hpp"
+#include "output_location.hpp"
+#include "planning/io/problem_file.hpp"
+#include "planning/io/run_output.hpp"
 #include "planning/nlp/gradient_check.hpp"
 #include "planning/robots/planning_problem.hpp"
 #include "planning/robots/robot_kind.hpp"
-#include "planning/io/problem_file.hpp"
-#include "planning/io/run_output.hpp"
-#include "output_location.hpp"
+#include "planning/solvers/solver_registry.hpp"
 #include "progress.hpp"
 #include "signals.hpp"
 
@@ -423,6 +424,17 @@ int runSolve(const SolveOptions& options) {
   const ProblemSpec spec = loadProblemFile(path, solveOverrides(options, path));
   const auto problem = buildProblem(spec);
   problem->startPoint();  // an unknown initial_guess name is bad input before any work is done
+  SolverSpec solver = spec.optimizer;
+  MpiJob job;  // one rank unless started by mpirun / srun: then the GA's generations are shared
+  if (job.size() > 1) {
+    if (job.rank() > 0) return job.serveEvaluations(*problem);
+    solver.batch_evaluator = job.batchEvaluator();
+    if (!solverAbilities(solver.name).batch_evaluations)
+      fmt::print(stderr,
+                 "flexplan: note: {} does not spread its evaluations over MPI ranks; ranks 1..{} "
+                 "stay idle\n",
+                 solver.name, job.size() - 1);
+  }
   // The run folder exists, is writable and is ours before an hour of optimization starts.
   const OutputFolder folder = prepareOutputFolder(outDir(options.out, spec.name, spec.optimizer.name), outOption(options.out));
   const fs::path& dir = folder.path();
@@ -430,7 +442,7 @@ int runSolve(const SolveOptions& options) {
   SolveResult result;
   {
     ProgressReporter progress(!options.quiet);
-    result = solve(*problem, spec.optimizer, [&](const HistoryEntry& e) { return progress.update(e); });
+    result = solve(*problem, solver, [&](const HistoryEntry& e) { return progress.update(e); });
     progress.finish();
   }
   if (result.status == SolveStatus::InvalidProblem) {

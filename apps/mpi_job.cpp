@@ -3,7 +3,10 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
+#include <cstring>
+#include <exception>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -11,6 +14,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "planning/nlp/nlp_tools.hpp"
 
 #ifdef FLEXPLAN_HAVE_MPI
 #include <mpi.h>
@@ -57,12 +61,14 @@ MpiJob::MpiJob() {
 MpiJob::~MpiJob() = default;
 std::function<std::string(int, int)> MpiJob::remoteCall() { return {}; }
 int MpiJob::serve(const std::function<std::string(int)>&) { return kExitOk; }
+BatchEvaluator MpiJob::batchEvaluator() { return {}; }
+int MpiJob::serveEvaluations(const NlpProblem&) { return kExitOk; }
 
 #else
 
 namespace {
 
-enum Tag { kWork = 1, kResult = 2, kStop = 3 };
+enum Tag { kWork = 1, kResult = 2, kStop = 3, kEvaluate = 4, kEvaluated = 5 };
 constexpr auto kPoll = std::chrono::milliseconds(5);
 
 }  // namespace
@@ -94,7 +100,82 @@ struct MpiJob::State {
     std::lock_guard<std::mutex> lock(mpi);
     MPI_Send(bytes.data(), int(bytes.size()), MPI_CHAR, dest, tag, MPI_COMM_WORLD);
   }
+  /// Ranks > 0: waits (polling) for the next message from rank 0 and returns its tag; a kStop is
+  /// received here.
+  int nextFromRankZero() {
+    for (;;) {
+      int flag = 0;
+      MPI_Status status;
+      MPI_Iprobe(0, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &status);
+      if (!flag) {
+        std::this_thread::sleep_for(kPoll);
+        continue;
+      }
+      if (status.MPI_TAG == kStop)
+        MPI_Recv(nullptr, 0, MPI_CHAR, 0, kStop, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      return status.MPI_TAG;
+    }
+  }
 };
+
+// A batch of points travels as raw doubles: [threads, count, n, x_0..., x_1..., ...] (the ranks
+// of a job share one binary format); the evaluations come back as JSON with exact numbers.
+std::string packPoints(const std::vector<Eigen::VectorXd>& xs, std::size_t first, std::size_t last,
+                       int threads) {
+  const Eigen::Index n = xs.empty() ? 0 : xs.front().size();
+  std::vector<double> values = {double(threads), double(last - first), double(n)};
+  for (std::size_t i = first; i < last; ++i)
+    values.insert(values.end(), xs[i].data(), xs[i].data() + n);
+  return std::string(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(double));
+}
+
+std::vector<Eigen::VectorXd> unpackPoints(const std::string& bytes, int& threads) {
+  std::vector<double> values(bytes.size() / sizeof(double));
+  std::memcpy(values.data(), bytes.data(), values.size() * sizeof(double));
+  threads = int(values.at(0));
+  const auto count = std::size_t(values.at(1));
+  const auto n = Eigen::Index(values.at(2));
+  if (values.size() != 3 + count * std::size_t(n))
+    throw std::runtime_error("malformed batch of points from rank 0");
+  std::vector<Eigen::VectorXd> xs(count);
+  for (std::size_t i = 0; i < count; ++i)
+    xs[i] = Eigen::Map<const Eigen::VectorXd>(values.data() + 3 + i * std::size_t(n), n);
+  return xs;
+}
+
+nlohmann::json real(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  return v;
+}
+
+double realOf(const nlohmann::json& j) {
+  if (!j.is_string()) return j.get<double>();
+  const std::string s = j.get<std::string>();
+  return s == "inf" ? kInfinity : s == "-inf" ? -kInfinity : std::nan("");
+}
+
+nlohmann::json evaluationsJson(const std::vector<NlpEvaluation>& evals) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const NlpEvaluation& e : evals) {
+    nlohmann::json g = nlohmann::json::array();
+    for (Eigen::Index i = 0; i < e.constraints.size(); ++i) g.push_back(real(e.constraints[i]));
+    a.push_back({e.ok, real(e.objective), g, e.error});
+  }
+  return a;
+}
+
+void readEvaluations(const nlohmann::json& a, std::vector<NlpEvaluation>& out, std::size_t first) {
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    NlpEvaluation& e = out.at(first + i);
+    e.ok = a[i].at(0).get<bool>();
+    e.objective = realOf(a[i].at(1));
+    const nlohmann::json& g = a[i].at(2);
+    e.constraints.resize(Eigen::Index(g.size()));
+    for (std::size_t j = 0; j < g.size(); ++j) e.constraints[Eigen::Index(j)] = realOf(g[j]);
+    e.error = a[i].at(3).get<std::string>();
+  }
+}
 
 MpiJob::MpiJob() : state_(std::make_shared<State>()) {
   if (launcherSize() == 0) return;
@@ -132,17 +213,7 @@ std::function<std::string(int, int)> MpiJob::remoteCall() {
 
 int MpiJob::serve(const std::function<std::string(int)>& answer) {
   for (int handed = 0;;) {
-    int flag = 0;
-    MPI_Status status;
-    MPI_Iprobe(0, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &status);
-    if (!flag) {
-      std::this_thread::sleep_for(kPoll);
-      continue;
-    }
-    if (status.MPI_TAG == kStop) {
-      MPI_Recv(nullptr, 0, MPI_CHAR, 0, kStop, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-      return kExitOk;
-    }
+    if (state_->nextFromRankZero() == kStop) return kExitOk;
     const int task = std::stoi(state_->receive(0, kWork));
     const int number = handed++;  // tasks this rank was handed before this one
     if (faultAt("die", rank_, number)) _exit(3);
@@ -157,6 +228,60 @@ int MpiJob::serve(const std::function<std::string(int)>& answer) {
       reply = {{"error", e.what()}};
     }
     state_->send(0, kResult, reply.dump());
+  }
+}
+
+// Rank 0 keeps the first share of the batch, rank r evaluates [count·r/size, count·(r+1)/size).
+BatchEvaluator MpiJob::batchEvaluator() {
+  std::shared_ptr<State> state = state_;
+  const int size = size_;
+  return [state, size](const NlpProblem& problem, const std::vector<Eigen::VectorXd>& xs,
+                       std::vector<NlpEvaluation>& out, int threads) {
+    const auto first = [&](int r) { return xs.size() * std::size_t(r) / std::size_t(size); };
+    for (int r = 1; r < size; ++r)
+      state->send(r, kEvaluate, packPoints(xs, first(r), first(r + 1), threads));
+    const std::vector<Eigen::VectorXd> mine(xs.begin(), xs.begin() + std::ptrdiff_t(first(1)));
+    std::vector<NlpEvaluation> local;
+    std::exception_ptr error;
+    try {
+      evaluateBatch(problem, mine, false, local, threads);
+    } catch (...) {
+      error = std::current_exception();
+    }
+    out.assign(xs.size(), NlpEvaluation{});
+    std::move(local.begin(), local.end(), out.begin());
+    std::string remote_error;  // every reply is received, so the next batch starts in step
+    for (int r = 1; r < size; ++r) {
+      const nlohmann::json reply = nlohmann::json::parse(state->receive(r, kEvaluated));
+      if (reply.contains("error") && remote_error.empty())
+        remote_error = "rank " + std::to_string(r) + ": " + reply["error"].get<std::string>();
+      else if (!reply.contains("error"))
+        readEvaluations(reply.at("evaluations"), out, first(r));
+    }
+    if (error) std::rethrow_exception(error);  // the lowest index first, as evaluateBatch
+    if (!remote_error.empty()) throw std::runtime_error(remote_error);
+  };
+}
+
+int MpiJob::serveEvaluations(const NlpProblem& problem) {
+  for (int batch = 0;; ++batch) {
+    const int tag = state_->nextFromRankZero();
+    if (tag == kStop) return kExitOk;
+    if (tag != kEvaluate) throw std::runtime_error("unexpected message from rank 0");
+    nlohmann::json reply;
+    try {
+      int threads = 1;
+      const std::vector<Eigen::VectorXd> xs = unpackPoints(state_->receive(0, kEvaluate), threads);
+      if (faultAt("die", rank_, batch)) _exit(3);
+      if (faultAt("throw", rank_, batch))
+        throw std::runtime_error("injected fault (FLEXPLAN_MPI_FAULT)");
+      std::vector<NlpEvaluation> evals;
+      evaluateBatch(problem, xs, false, evals, threads);
+      reply["evaluations"] = evaluationsJson(evals);
+    } catch (const std::exception& e) {
+      reply = {{"error", e.what()}};
+    }
+    state_->send(0, kEvaluated, reply.dump());
   }
 }
 

@@ -18,6 +18,10 @@
 // nothing changes. Started by mpirun with several ranks but built without MPI is a usage error
 // (the ranks would each run the whole study into the same folder).
 //
+// `mpirun -np N flexplan solve ...` with the GA: every rank poses the same problem; rank 0 runs
+// the GA and each generation is evaluated in shares over the ranks (kEvaluate: the points,
+// kEvaluated: the evaluations; batchEvaluator / serveEvaluations). The run equals a one-rank run.
+//
 // Fault injection for tests: FLEXPLAN_MPI_FAULT=throw:<rank> makes that rank (> 0) report an
 // error for every task it is handed (rank 0 records failed rows/runs and goes on);
 // die:<rank>[:<k>] makes it exit when handed its (k+1)-th task (k = 0 by default; OpenMPI 4
@@ -52,6 +56,13 @@ class MpiJob {
   CompareRemote compareRemote();
   /// Ranks > 0: runs the compare tasks rank 0 hands over until it says stop; the exit code.
   int serveCompare(const CompareRunner& runner);
+  /// Rank 0: the SolverSpec::batch_evaluator that splits each batch into `size()` contiguous
+  /// shares, evaluating the first here and share r on rank r (with the GA's thread count there
+  /// too); results and exceptions as evaluateBatch's.
+  BatchEvaluator batchEvaluator();
+  /// Ranks > 0: evaluates the batches rank 0 sends on `problem` (the same problem as rank 0's)
+  /// until it says stop; the exit code.
+  int serveEvaluations(const NlpProblem& problem);
 
  private:
   /// Rank 0: hands `task` to `rank`, returns its answer; throws std::invalid_argument or

@@ -95,11 +95,24 @@ struct SolveResult {
 using OptionValue = std::variant<bool, long, double, std::string>;
 using OptionMap = std::map<std::string, OptionValue>;
 
+/// Evaluates xs[i] into out[i] (resized to xs.size()) of `problem` elsewhere than in this
+/// process alone, e.g. spread over MPI ranks that hold copies of the same problem; `threads` as
+/// for evaluateBatch (nlp_tools.hpp). It must give what evaluateBatch gives (out[i] depends on
+/// xs[i] only) and rethrow an evaluation's exception.
+using BatchEvaluator =
+    std::function<void(const NlpProblem& problem, const std::vector<Eigen::VectorXd>& xs,
+                       std::vector<NlpEvaluation>& out, int threads)>;
+
 struct SolverSpec {
   std::string name = "ipopt";   ///< "ipopt", "nlopt:<ALGORITHM>", "ga"
   OptionMap options;            ///< passed through by name to the back-end
   unsigned long seed = 1;
   double max_violation = 1e-6;  ///< feasibility tolerance used to classify results
+  /// Where the GA evaluates its generations (empty: evaluateBatch in this process). Not an
+  /// option (never recorded). Only for the very problem whose copies the evaluator holds: a
+  /// decorator around it would miss the remote evaluations, so specs built for decorated
+  /// problems (hybrid stages, compare runs) never carry it.
+  BatchEvaluator batch_evaluator;
   /// Early check, e.g. right after reading a problem file: throws std::invalid_argument for an
   /// unknown name, a negative or NaN max_violation, or options the named solver rejects.
   /// solve() does not call it: there a bad option gives a result with status InvalidProblem.

@@ -218,8 +218,14 @@ class GeneticAlgorithm {
  public:
   GeneticAlgorithm(const NlpProblem& problem, const SolverSpec& spec, const GaOptions& options,
                    const ProgressCallback& progress)
-      : problem_(problem), bounds_(ProblemBounds::of(problem)), options_(options), tol_(spec.max_violation),
-        progress_(progress), random_(spec.seed), n_(problem.numVariables()),
+      : problem_(problem),
+        bounds_(ProblemBounds::of(problem)),
+        options_(options),
+        tol_(spec.max_violation),
+        progress_(progress),
+        batch_evaluator_(spec.batch_evaluator),
+        random_(spec.seed),
+        n_(problem.numVariables()),
         mutation_rate_(options.mutationRate(n_)) {}
 
   SolveResult run(SolveResult result);
@@ -250,6 +256,7 @@ class GeneticAlgorithm {
   GaOptions options_;
   double tol_;
   const ProgressCallback& progress_;
+  const BatchEvaluator& batch_evaluator_;
   Random random_;
   int n_;
   double mutation_rate_;
@@ -291,7 +298,10 @@ void GeneticAlgorithm::evaluate(std::vector<Island>& islands) {
     }
   }
   std::vector<NlpEvaluation> evals;
-  evaluateBatch(problem_, xs, false, evals, options_.threadCount());
+  if (batch_evaluator_)
+    batch_evaluator_(problem_, xs, evals, options_.threadCount());
+  else
+    evaluateBatch(problem_, xs, false, evals, options_.threadCount());
   evaluations_ += long(xs.size());
   for (size_t i = 0; i < individuals.size(); ++i) {
     Individual& ind = *individuals[i];

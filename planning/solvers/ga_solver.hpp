@@ -5,7 +5,8 @@
 // Deterministic: every random draw happens in the calling thread from std::mt19937_64 seeded with
 // spec.seed through our own uniform/normal transforms (the std distributions are
 // implementation-defined); only evaluations run in parallel, each written to its own slot. Hence
-// the same seed gives the same x and history at any thread count (elapsed_s aside).
+// the same seed gives the same x and history at any thread count (elapsed_s aside), and with
+// SolverSpec::batch_evaluator (e.g. a generation spread over MPI ranks) the same as without.
 //
 // Islands (islands = k > 1): the population is split into k sub-populations of sizes
 // population/k (the first population mod k islands one more), each evolving on its own (its

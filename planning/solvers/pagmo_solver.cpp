@@ -56,6 +56,19 @@ std::string validNames() {
 
 std::vector<std::string> pagmoAlgorithmNames() { return populationAlgorithms(); }
 
+std::string unknownPagmoAlgorithm(const std::string& name) {
+  const std::string alg = name.rfind(kPrefix, 0) == 0 ? algorithmOf(name) : name;
+  std::string why;
+  if (alg.rfind("nlopt", 0) == 0)
+    why =
+        ": pagmo's NLopt wrapper is not offered (Debian's pagmo 2.18 is built without NLopt, and "
+        "nlopt:<ALGORITHM> drives NLopt directly, e.g. nlopt:LD_SLSQP or nlopt:LN_COBYLA)";
+  else if (alg == "ipopt")
+    why = ": pagmo's Ipopt wrapper is not offered (the optimizer `ipopt` drives Ipopt directly)";
+  return "unknown pagmo algorithm '" + name + "'" + why +
+         "; valid: pagmo:<ALG> with <ALG> one of " + validNames();
+}
+
 bool isPagmoName(const std::string& name) {
   if (name.rfind(kPrefix, 0) != 0) return false;
   const auto& all = populationAlgorithms();
@@ -485,10 +498,7 @@ SolveResult run(const NlpProblem& problem, const SolverSpec& spec, const Progres
 }  // namespace
 
 void validatePagmoSpec(const SolverSpec& spec) {
-  if (!isPagmoName(spec.name)) {
-    throw std::invalid_argument("unknown pagmo algorithm '" + spec.name +
-                                "'; valid: pagmo:<ALG> with <ALG> one of " + validNames());
-  }
+  if (!isPagmoName(spec.name)) throw std::invalid_argument(unknownPagmoAlgorithm(spec.name));
   setUp(spec, true);
 }
 
@@ -496,7 +506,7 @@ SolveResult solveWithPagmo(const NlpProblem& problem, const SolverSpec& spec,
                            const ProgressCallback& progress) {
   SolveResult result;
   result.optimizer = spec.name;
-  if (!isPagmoName(spec.name)) return invalid(result, "unknown algorithm; valid: " + validNames());
+  if (!isPagmoName(spec.name)) return invalid(result, unknownPagmoAlgorithm(spec.name));
   if (const std::string error = checkProblem(problem); !error.empty())
     return invalid(result, error);
   result.x = problem.startPoint();

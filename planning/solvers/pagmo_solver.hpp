@@ -47,6 +47,9 @@ bool pagmoAvailable();
 /// The accepted algorithm names without prefix ("sga", "de", ...).
 std::vector<std::string> pagmoAlgorithmNames();
 
+/// Why `name` ("pagmo:<ALG>") is refused, and the valid names; says where pagmo:nlopt_* and
+/// pagmo:ipopt went (flexplan drives both libraries itself).
+std::string unknownPagmoAlgorithm(const std::string& name);
 /// True for "pagmo:<ALG>" with a known <ALG>.
 bool isPagmoName(const std::string& name);
 

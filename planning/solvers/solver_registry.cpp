@@ -44,7 +44,7 @@ SolverBackend gaBackend() {
   b.family = "ga";
   b.pattern = "ga";
   b.matches = [](const std::string& name) { return name == "ga"; };
-  b.abilities = [](const std::string&) { return SolverAbilities{false, false, true, true}; };
+  b.abilities = [](const std::string&) { return SolverAbilities{false, false, true, true, true}; };
   b.validate = [](const SolverSpec& spec) { GaOptions::fromOptions(spec.options); };
   b.solve = &solveWithGa;
   b.set_threads = [](SolverSpec& spec, long threads) { spec.options["threads"] = threads; };
@@ -78,7 +78,7 @@ SolverBackend pagmoBackend() {
   b.pattern = "pagmo:<ALGORITHM>";
   b.matches = [](const std::string& name) { return name.rfind("pagmo:", 0) == 0; };
   b.abilities = [](const std::string& name) {
-    if (!isPagmoName(name)) throw std::invalid_argument("unknown pagmo algorithm '" + name + "'");
+    if (!isPagmoName(name)) throw std::invalid_argument(unknownPagmoAlgorithm(name));
     return SolverAbilities{false, false, true, true};
   };
   b.validate = &validatePagmoSpec;

@@ -22,6 +22,8 @@ struct SolverAbilities {
   bool prefers_epigraph = false;
   bool handles_equalities = true;
   bool stochastic = false;
+  /// Evaluates through SolverSpec::batch_evaluator when one is set (the GA).
+  bool batch_evaluations = false;
 };
 
 struct SolverBackend {

@@ -209,5 +209,35 @@ TEST_F(MpiCompare, ARankThatDiesEndsTheJobAndTheFinishedRunsStayWritten) {
   }
 }
 
+// ------------------------------------------------------------------------------------- solve
+
+std::string parkingGa(const std::string& out) {
+  return "solve diffdrive-parking --optimizer ga --quiet --set "
+         "'optimizer.options={population: 12, generations: 4, islands: 2, threads: 1}' --out " +
+         out;
+}
+
+using MpiSolve = MpiSweep;
+
+// Each generation is evaluated in three shares, one per rank: the run equals the one-rank run.
+TEST_F(MpiSolve, TheGaSharesItsGenerationsAndGivesTheOneRankRun) {
+  const CommandRun serial = run(parkingGa("one"));
+  const CommandRun mpi = mpirun(parkingGa("three"));
+  ASSERT_EQ(mpi.code, serial.code) << mpi.err;
+  auto summary = [&](const std::string& folder) {
+    nlohmann::json j = nlohmann::json::parse(readFile(dir_ / folder / "summary.json"));
+    j.erase("wall_time_s");
+    j["simulation"].erase("wall_time_s");
+    j.erase("command");
+    return j;
+  };
+  EXPECT_EQ(summary("three"), summary("one"));
+  EXPECT_GT(summary("one")["evaluations"].get<long>(), 12);
+  // Rank 2 evaluates a share of every generation: a fault there is the run's error.
+  const CommandRun faulty = mpirun(parkingGa("f"), "FLEXPLAN_MPI_FAULT=throw:2:1");
+  EXPECT_NE(faulty.code, 0);
+  EXPECT_NE(faulty.err.find("rank 2: injected fault"), std::string::npos) << faulty.err;
+}
+
 }  // namespace
 }  // namespace flexplan::test

@@ -313,6 +313,38 @@ TEST(GaIslands, SameSeedSameRunAtAnyThreadCount) {
   EXPECT_NE(first.x, solveWithGa(p, ga(isolated, 7)).x);
 }
 
+// A batch evaluator that evaluates the shares of three "ranks" out of order gives the same run.
+TEST(Ga, ABatchEvaluatorGivesTheSameRunAndSeesEveryGeneration) {
+  const Hs71 p;
+  const OptionMap options = {{"population", 20L},
+                             {"generations", 12L},
+                             {"threads", 1L},
+                             {"islands", 2L},
+                             {"migration_interval", 3L}};
+  const SolveResult plain = solveWithGa(p, ga(options, 4));
+  SolverSpec spec = ga(options, 4);
+  int batches = 0;
+  long points = 0;
+  spec.batch_evaluator = [&](const NlpProblem& problem, const std::vector<Eigen::VectorXd>& xs,
+                             std::vector<NlpEvaluation>& out, int threads) {
+    EXPECT_EQ(threads, 1);
+    ++batches;
+    points += long(xs.size());
+    out.assign(xs.size(), NlpEvaluation{});
+    for (int share : {2, 0, 1})
+      for (size_t i = xs.size() * size_t(share) / 3; i < xs.size() * size_t(share + 1) / 3; ++i)
+        problem.evaluate(xs[i], false, out[i]);
+  };
+  const SolveResult shared = solveWithGa(p, spec);
+  expectSameRun(plain, shared);
+  EXPECT_EQ(batches, 13);  // the initial population and 12 generations
+  EXPECT_EQ(points, shared.evaluations);
+  spec.batch_evaluator = [](const NlpProblem&, const std::vector<Eigen::VectorXd>&,
+                            std::vector<NlpEvaluation>&,
+                            int) { throw std::runtime_error("rank 2: lost"); };
+  EXPECT_THROW(solveWithGa(p, spec), std::runtime_error);
+}
+
 // Records every evaluated point, in order (threads = 1: the order of the batches).
 struct Recording : Bracken {
   mutable std::vector<Eigen::VectorXd> seen;

@@ -123,6 +123,11 @@ TEST_F(Pagmo, AlgorithmParametersGoByPagmoNamesAndBadOnesAreClearErrors) {
             std::string::npos);
   EXPECT_FALSE(message(pagmoSpec("sga", {{"cr", 1.5}})).empty());  // pagmo's own range check
   EXPECT_THROW(solverAbilities("pagmo:nope"), std::invalid_argument);
+  // pagmo's NLopt wrapper is not in Debian's pagmo: refused, pointing to nlopt:<ALGORITHM>.
+  const std::string nlopt = message(pagmoSpec("nlopt_slsqp", {}));
+  EXPECT_NE(nlopt.find("built without NLopt"), std::string::npos) << nlopt;
+  EXPECT_NE(nlopt.find("nlopt:LD_SLSQP"), std::string::npos) << nlopt;
+  EXPECT_EQ(solve(Bracken(), pagmoSpec("nlopt_cobyla", {})).status, SolveStatus::InvalidProblem);
   // At solve time a bad option is a status, never an exception.
   Bracken problem;
   EXPECT_EQ(solve(problem, pagmoSpec("de", {{"population", 3L}})).status,

@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <mutex>
 #include <set>
 #include <stdexcept>
@@ -39,16 +40,24 @@ TEST(WorkQueue, OneSlotRunsInOrderInTheCallingThread) {
   EXPECT_EQ(order, (std::vector<std::size_t>{0, 1, 2, 3, 4}));
 }
 
-// A free slot takes the next task: a slot stuck on a long task does not hold the others back.
+// A free slot takes the next task: while one slot is held up by a task until all the others
+// are done, the other slot does them all (a static split would leave half of them waiting).
 TEST(WorkQueue, AFreeSlotTakesTheNextTask) {
-  std::atomic<int> done_by_one{0};
-  runWorkQueue(6, 2, {}, [&](int slot, std::size_t t) {
-    if (t == 0)
-      std::this_thread::sleep_for(std::chrono::milliseconds(200));
-    else if (slot == 1)
-      ++done_by_one;
+  std::mutex m;
+  std::condition_variable others_done;
+  int done = 0;
+  bool released = false;
+  runWorkQueue(6, 2, {}, [&](int, std::size_t t) {
+    std::unique_lock<std::mutex> lock(m);
+    if (t == 0) {
+      released = others_done.wait_for(lock, std::chrono::seconds(20), [&] { return done == 5; });
+      return;
+    }
+    ++done;
+    others_done.notify_all();
   });
-  EXPECT_GE(done_by_one.load(), 4);
+  EXPECT_TRUE(released);
+  EXPECT_EQ(done, 5);
 }
 
 TEST(WorkQueue, StopEndsTheTaking) {

@@ -118,6 +118,8 @@ struct MpiJob::State {
   }
 };
 
+namespace {
+
 // A batch of points travels as raw doubles: [threads, count, n, x_0..., x_1..., ...] (the ranks
 // of a job share one binary format); the evaluations come back as JSON with exact numbers.
 std::string packPoints(const std::vector<Eigen::VectorXd>& xs, std::size_t first, std::size_t last,
@@ -176,6 +178,8 @@ void readEvaluations(const nlohmann::json& a, std::vector<NlpEvaluation>& out, s
     e.error = a[i].at(3).get<std::string>();
   }
 }
+
+}  // namespace
 
 MpiJob::MpiJob() : state_(std::make_shared<State>()) {
   if (launcherSize() == 0) return;

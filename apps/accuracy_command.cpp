@@ -8,6 +8,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "cli_checks.hpp"
 #include "inspect_command.hpp"
 #include "planning/robots/robot_kind.hpp"
 
@@ -97,10 +98,7 @@ CLI::App* addAccuracyCommand(CLI::App& app, AccuracyCommandOptions& o) {
   auto* samples = cmd->add_option("--samples", o.samples,
                                   "this many random workspace poses (default: the file's study)")
                       ->check(CLI::PositiveNumber);
-  auto* q = cmd->add_option("--q", o.q, "one joint configuration instead")
-                ->delimiter(',')
-                ->allow_extra_args(false)
-                ->type_name("V1,V2,...");
+  auto* q = addNumberList(cmd, "--q", o.q, "one joint configuration instead");
   grid->excludes(samples)->excludes(q);
   samples->excludes(q);
   cmd->add_option("--robots", o.robots, "Monte Carlo real robots (default: the problem file's)")

@@ -30,7 +30,70 @@ CLI::Validator numberCheck(const std::string& what, std::function<bool(double)> 
       "NUMBER" + what);
 }
 
+/// The entries of one comma-separated argument, empty ones kept; `name` names the option.
+std::vector<std::string> splitEntries(const std::string& name, const std::string& text) {
+  std::vector<std::string> entries;
+  std::size_t begin = 0;
+  while (true) {
+    const std::size_t end = text.find(',', begin);
+    std::string entry =
+        text.substr(begin, end == std::string::npos ? std::string::npos : end - begin);
+    if (entry.find_first_not_of(" \t\n") == std::string::npos) {
+      throw CLI::ValidationError(
+          name, fmt::format("expected a value in every entry, got \"{}\" (entry {} is empty)", text,
+                            entries.size() + 1));
+    }
+    entries.push_back(std::move(entry));
+    if (end == std::string::npos) return entries;
+    begin = end + 1;
+  }
+}
+
+/// A number as CLI11 reads one, but the whole text must be used.
+double number(const std::string& name, const std::string& text) {
+  try {
+    std::size_t used = 0;
+    const double v = std::stod(text, &used);
+    if (text.find_first_not_of(" \t", used) == std::string::npos) return v;
+  } catch (const std::exception&) {
+  }
+  throw CLI::ValidationError(name, fmt::format("expected a number, got \"{}\"", text));
+}
+
 }  // namespace
+
+CLI::Option* addNumberList(CLI::App* cmd, const std::string& name, std::vector<double>& values,
+                           const std::string& help) {
+  return cmd
+      ->add_option_function<std::vector<std::string>>(
+          name,
+          [name, &values](const std::vector<std::string>& args) {
+            values.clear();
+            for (const std::string& arg : args) {
+              for (const std::string& entry : splitEntries(name, arg))
+                values.push_back(number(name, entry));
+            }
+          },
+          help)
+      ->allow_extra_args(false)
+      ->type_name("V1,V2,...");
+}
+
+CLI::Option* addNameList(CLI::App* cmd, const std::string& name, std::vector<std::string>& values,
+                         const std::string& help) {
+  return cmd
+      ->add_option_function<std::vector<std::string>>(
+          name,
+          [name, &values](const std::vector<std::string>& args) {
+            values.clear();
+            for (const std::string& arg : args) {
+              for (std::string& entry : splitEntries(name, arg)) values.push_back(std::move(entry));
+            }
+          },
+          help)
+      ->allow_extra_args(false)
+      ->type_name("A,B,...");
+}
 
 CLI::Validator positiveNumber() {
   return numberCheck(" > 0", [](double v) { return v > 0.0; });

@@ -5,6 +5,7 @@
 // catch "-1" given to an unsigned option (which would wrap to 18446744073709551615).
 #include <CLI/CLI.hpp>
 #include <string>
+#include <vector>
 
 namespace flexplan::cli {
 
@@ -16,5 +17,15 @@ CLI::Validator nonNegativeNumber();
 CLI::Validator numberIn(double lo, double hi);
 /// Text with something other than blanks ("" and " " are refused, not taken as "not given").
 CLI::Validator notBlank();
+
+/// A comma-separated list as one argument ("--at 0.2,0.8,0.6"; repeating the option appends).
+/// CLI11's own delimiter drops empty entries, so "ga," meant one name and "0.1,,0.3" two
+/// numbers; these split the text themselves and refuse an empty entry ("expected a value in
+/// every entry") and, for numbers, text that is not one (nan and inf pass: the command that
+/// uses the values decides on them).
+CLI::Option* addNumberList(CLI::App* cmd, const std::string& name, std::vector<double>& values,
+                           const std::string& help);
+CLI::Option* addNameList(CLI::App* cmd, const std::string& name, std::vector<std::string>& values,
+                         const std::string& help);
 
 }  // namespace flexplan::cli

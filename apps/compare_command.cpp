@@ -20,7 +20,7 @@ namespace {
 CompareOptions compareOptions(const CompareCommandOptions& o) {
   CompareOptions c;
   for (const std::string& name : o.optimizers) {
-    // CLI11 runs no check on an empty value ("ga," or ''): refused here, not dropped.
+    // addNameList refuses empty entries; a blank one (' ') is refused here.
     if (name.find_first_not_of(" \t") == std::string::npos)
       throw UsageError("--optimizers: expected a name in every entry, got \"" + name + "\"");
   }
@@ -67,13 +67,9 @@ CLI::App* addCompareCommand(CLI::App& app, CompareCommandOptions& o) {
                   "override a value of the problem file: key.path=value (repeatable)")
       ->allow_extra_args(false)
       ->type_name("KEY=VALUE");
-  cmd->add_option("--optimizers", o.optimizers,
-                  "optimizers to compare, e.g. ipopt,nlopt:LD_SLSQP,nlopt:LN_COBYLA,ga")
-      ->required()
-      ->check(notBlank())
-      ->delimiter(',')
-      ->allow_extra_args(false)
-      ->type_name("A,B,...");
+  addNameList(cmd, "--optimizers", o.optimizers,
+              "optimizers to compare, e.g. ipopt,nlopt:LD_SLSQP,nlopt:LN_COBYLA,ga")
+      ->required();
   cmd->add_option("--runs", o.runs,
                   "runs per optimizer: seeds (GA, NLopt G*) or perturbed starts (local solvers)")
       ->check(positiveNumber())

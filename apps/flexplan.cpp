@@ -35,7 +35,7 @@ void addProblemOptions(CLI::App* cmd, ProblemOptions& o) {
 /// A comma-separated list of numbers as one argument ("--at 0.2,0.8,0.6").
 CLI::Option* addList(CLI::App* cmd, const std::string& name, std::vector<double>& values,
                      const std::string& help) {
-  return cmd->add_option(name, values, help)->delimiter(',')->allow_extra_args(false)->type_name("V1,V2,...");
+  return addNumberList(cmd, name, values, help);
 }
 
 std::string errorMessage(const CLI::App*, const CLI::Error& e) {

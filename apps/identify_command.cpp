@@ -7,6 +7,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "cli_checks.hpp"
 #include "planning/io/data_table.hpp"
 #include "planning/robots/robot_kind.hpp"
 
@@ -75,9 +76,7 @@ CLI::App* addIdentifyCommand(CLI::App& app, IdentifyOptions& o) {
       ->type_name("KEY=VALUE");
   cmd->add_option("--data", o.data, "CSV of the measurements (header row; the kind's columns)")
       ->required();
-  cmd->add_option("--weights", o.weights, "per-actuator weights, e.g. 1/sigma (default: all 1)")
-      ->delimiter(',')
-      ->allow_extra_args(false)
+  addNumberList(cmd, "--weights", o.weights, "per-actuator weights, e.g. 1/sigma (default: all 1)")
       ->type_name("W1,W2,...");
   cmd->add_option("--out", o.out, "write identification.csv and identification.json here");
   cmd->add_flag("--json", o.json, "print a JSON object");

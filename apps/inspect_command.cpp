@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli_checks.hpp"
 #include "planning/robots/robot_kind.hpp"
 
 namespace flexplan::cli {
@@ -12,7 +13,7 @@ namespace {
 using json = nlohmann::ordered_json;
 
 CLI::Option* addVector(CLI::App* cmd, const std::string& name, std::vector<double>& values, const std::string& help) {
-  return cmd->add_option(name, values, help)->delimiter(',')->allow_extra_args(false)->type_name("V1,V2,...");
+  return addNumberList(cmd, name, values, help);
 }
 
 void addProblem(CLI::App* cmd, ProblemOptions& o) {

@@ -37,4 +37,24 @@ TEST_F(FlexplanCommand, BlankOptimizerIsBadInput) {
   }
 }
 
+TEST_F(FlexplanCommand, EmptyListEntriesAreRefusedNotDropped) {
+  // CLI11's delimiter dropped the empty entry: "ga," ran the GA alone with exit 0.
+  for (const char* args : {"compare yue2002-frm3 --quiet --optimizers ga,",
+                           "compare yue2002-frm3 --quiet --optimizers ,ga",
+                           "compare yue2002-frm3 --quiet --optimizers ga,,ipopt"}) {
+    const CommandRun r = run(args);
+    EXPECT_EQ(r.code, 2) << args << ": " << r.out;
+    EXPECT_NE(r.err.find("--optimizers"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("expected a value in every entry"), std::string::npos) << r.err;
+  }
+  // The number lists share the check: "0.1,,0.3" was two numbers.
+  const CommandRun r = run("modes yue2002-frm3 --at 0.1,,0.3");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.err.find("--at"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("entry 2 is empty"), std::string::npos) << r.err;
+  const CommandRun bad = run("modes yue2002-frm3 --at 0.1,x,0.3");
+  EXPECT_EQ(bad.code, 2) << bad.out;
+  EXPECT_NE(bad.err.find("expected a number, got \"x\""), std::string::npos) << bad.err;
+}
+
 }  // namespace

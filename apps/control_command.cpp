@@ -7,6 +7,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "output_location.hpp"
 #include "planning/robots/robot_kind.hpp"
 
 namespace flexplan::cli {
@@ -63,11 +64,14 @@ int runControlledSimulate(const SimulateOptions& options) {
     throw UsageError("--controller: not combined with --x or --to");
   const ProblemSpec spec = loadSpec(options.problem.problem, options.problem.sets);
   const RobotKind& kind = controlledKind(spec, options.controller);
+  // Created and locked before the run, as solve and simulate do: a second run into the same
+  // folder is refused up front instead of replacing this one's files.
+  const OutputFolder folder = prepareOutputFolder(
+      options.out.empty() ? fs::path("results") / spec.name / ("simulate-" + options.controller)
+                          : fs::path(options.out),
+      options.out.empty() ? "run folder (from the problem's name)" : "--out");
+  const fs::path& dir = folder.path();
   const ControlledRun run = kind.simulateControlled(spec, options.controller);
-  const fs::path dir = options.out.empty()
-                           ? fs::path("results") / spec.name / ("simulate-" + options.controller)
-                           : fs::path(options.out);
-  fs::create_directories(dir);
   if (run.table.rows() > 0) writeTable(dir / "trajectory.csv", run);
   writeSummary(dir / "summary.json", spec, options.controller, run);
   fmt::print("{}: {} with {}\n", spec.name,

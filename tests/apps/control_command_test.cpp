@@ -1,6 +1,11 @@
 // flexplan simulate --controller, run as a user runs it: kinds without controllers refuse it.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/file.h>
+#include <unistd.h>
 
+#include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -48,6 +53,28 @@ TEST_F(ControlCommand, UnknownControllerIsNamed) {
   const CommandRun r = run("simulate palida-circle --controller pid");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("expected joint_pd | cfc_rigid | cfc_friction"), std::string::npos) << r.err;
+}
+
+TEST_F(ControlCommand, ASecondRunIntoALockedFolderIsRefusedBeforeSimulating) {
+  // The controlled run created its folder only after simulating, with no lock: two runs into one
+  // --out replaced each other's files.
+  std::filesystem::create_directories(dir_ / "busy");
+  const int fd = ::open((dir_ / "busy").c_str(), O_RDONLY | O_DIRECTORY);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);  // as a running flexplan holds it
+  const CommandRun r = run("simulate palida-circle --controller cfc_friction --out busy");
+  ::close(fd);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("another flexplan run is writing this folder"), std::string::npos) << r.err;
+  EXPECT_TRUE(std::filesystem::is_empty(dir_ / "busy"));
+  EXPECT_EQ(r.out.find("simulated"), std::string::npos) << r.out;  // refused before the run
+}
+
+TEST_F(ControlCommand, OutIntoAnExistingFileIsRefused) {
+  std::ofstream(dir_ / "taken") << "x";
+  const CommandRun r = run("simulate palida-circle --controller cfc_friction --out taken");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("--out taken: expected a folder"), std::string::npos) << r.err;
 }
 
 }  // namespace

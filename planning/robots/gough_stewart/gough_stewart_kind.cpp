@@ -227,8 +227,30 @@ InspectionReport hexapodDynamics(const ProblemSpec& spec, const DynamicsQuery& q
   return report;
 }
 
+/// Refuses a pose whose inverse kinematics (closed form, always defined) needs a leg outside its
+/// stroke limits.q: no motion from or to it is feasible, so `check` says so before a solve.
+void requireWithinStrokes(const ProblemSpec& spec, const GoughStewartModel& model,
+                          const Pose6& pose, const std::string& key) {
+  GoughStewartData data(model);
+  evaluateKinematics(model, data, pose.head<3>(), rotationFromZYX(pose.tail<3>()));
+  for (std::size_t j = 0; j < spec.limits.q.size() && j < data.legs.size(); ++j) {
+    const double length = data.legs[j].q(2);
+    const auto [lo, hi] = spec.limits.q[j];
+    if (length < lo || length > hi) {
+      throw std::invalid_argument(key + ": out of reach: leg " + std::to_string(j + 1) +
+                                  " would be " + formatNumber(length) +
+                                  " m long, outside its stroke [" + formatNumber(lo) + ", " +
+                                  formatNumber(hi) + "] m (limits.q[" + std::to_string(j) + "])");
+    }
+  }
+}
+
 void validateHexapodProblem(const ProblemSpec& spec) {
   const GoughStewartRobotSpec& robot = goughStewartSpec(spec);
+  const GoughStewartModel model(robot.params);
+  requireWithinStrokes(spec, model, spec.start_pose, "start.pose");
+  if (spec.goal.kind == GoalSpec::Kind::Pose)
+    requireWithinStrokes(spec, model, spec.goal.pose, "goal.pose");
   if (spec.trajectory.form == "path" && !robot.has_path) {
     throw std::invalid_argument("robot.path: trajectory.form path needs the circle (robot.path)");
   }
@@ -299,8 +321,9 @@ RobotKind goughStewartKind() {
   kind.kinematics = &hexapodKinematics;
   kind.dynamics = &hexapodDynamics;
   kind.dynamics_regressor = true;
-  addGoughStewartControl(kind, [](const ProblemSpec& s) { return goughStewartSpec(s).params; },
-                         &goughStewartCfcOptions);
+  addGoughStewartControl(
+      kind, [](const ProblemSpec& s) { return goughStewartSpec(s).params; },
+      &goughStewartCfcOptions);
   return kind;
 }
 

@@ -2,7 +2,9 @@
 
 #include <Eigen/Geometry>
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <numbers>
 #include <stdexcept>
@@ -337,6 +339,42 @@ AccuracyReport hybridAccuracy(const ProblemSpec& spec, const AccuracyQuery& quer
   return report;
 }
 
+/// An upper bound of the tool point's distance from the carriage's end frame, m: through any
+/// leg i the tool is at A_i + (leg of length l_i <= its stroke's upper end) − R b_i + R t, so
+/// |A_i| + l_i,max + |b_i| + |t|; the smallest over the legs. Infinite without finite strokes.
+double hexapodReachBound(const HybridRobotSpec& robot,
+                         const std::vector<std::pair<double, double>>& q_limits) {
+  const int n = robot.carriageJoints();
+  double best = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < 6; ++i) {
+    const std::size_t j = static_cast<std::size_t>(n + i);
+    if (j >= q_limits.size()) continue;
+    const HexapodLegParams& leg = robot.params.hexapod.legs[static_cast<std::size_t>(i)];
+    best = std::min(best, leg.base_point.norm() + std::abs(q_limits[j].second) +
+                              leg.platform_point.norm() + robot.params.tool_point.norm());
+  }
+  return best;
+}
+
+/// Refuses a seam with a point no carriage pose and leg strokes can reach (a sufficient test:
+/// farther from the base than the carriage's and the hexapod's reach bounds together), at the
+/// seam's ends and its spline knots.
+void requireSeamWithinReach(const ProblemSpec& spec, const HybridRobotSpec& robot) {
+  const double reach = serialChainReachBound(robot.params.carriage, spec.limits.q) +
+                       hexapodReachBound(robot, spec.limits.q);
+  const int points = std::max(robot.redundancy.knots, 2);
+  for (int k = 0; k < points; ++k) {
+    const double s = robot.seam.length() * k / (points - 1);
+    const double distance = robot.seam.toolPose(s).position.norm();
+    if (distance > reach) {
+      throw std::invalid_argument(
+          "robot.seam: out of reach: the seam point at arc length " + formatNumber(s) + " m is " +
+          formatNumber(distance) + " m from the base, the robot reaches at most " +
+          formatNumber(reach) + " m (carriage links, hexapod joints and leg strokes limits.q)");
+    }
+  }
+}
+
 void validateHybridProblem(const ProblemSpec& spec) {
   const HybridRobotSpec& robot = hybridRobotSpec(spec);
   if (!robot.has_seam)
@@ -352,6 +390,7 @@ void validateHybridProblem(const ProblemSpec& spec) {
                                   std::to_string(j + 1) + " is unbounded");
     }
   }
+  requireSeamWithinReach(spec, robot);
 }
 
 }  // namespace

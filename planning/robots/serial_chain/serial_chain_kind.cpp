@@ -1,11 +1,12 @@
 #include "planning/robots/serial_chain/serial_chain_kind.hpp"
 
+#include <Eigen/Dense>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
-#include <Eigen/Dense>
-
 #include "planning/io/schema.hpp"
+#include "planning/robots/environment.hpp"
 #include "planning/robots/serial_chain/serial_chain_problem.hpp"
 #include "planning/terms/goal_pose.hpp"
 #include "planning/trajectory/pose.hpp"
@@ -36,8 +37,9 @@ const MapSchema kSerialChain{{{"type", true},
 SerialJointParams parseJoint(const MapReader& r) {
   SerialJointParams j;
   if (auto v = r.optional("type")) {
-    j.type = choice(*v, {"revolute", "prismatic"}) == "prismatic" ? SerialJointParams::Type::Prismatic
-                                                                   : SerialJointParams::Type::Revolute;
+    j.type = choice(*v, {"revolute", "prismatic"}) == "prismatic"
+                 ? SerialJointParams::Type::Prismatic
+                 : SerialJointParams::Type::Revolute;
   }
   if (auto v = r.optional("a")) j.a = number(*v);
   if (auto v = r.optional("alpha")) j.alpha = number(*v);
@@ -61,8 +63,9 @@ std::shared_ptr<const RobotSpec> parseSerialChain(const MapReader& r) {
   auto robot = std::make_shared<SerialChainRobotSpec>();
   SerialChainParams& p = robot->params;
   if (auto v = r.optional("convention")) {
-    p.convention = choice(*v, {"standard", "modified"}) == "modified" ? SerialChainParams::Convention::Modified
-                                                                       : SerialChainParams::Convention::Standard;
+    p.convention = choice(*v, {"standard", "modified"}) == "modified"
+                       ? SerialChainParams::Convention::Modified
+                       : SerialChainParams::Convention::Standard;
   }
   if (auto v = r.optional("gravity")) p.gravity = vector3(*v, "gx, gy, gz");
   for (const MapReader& joint : r.list("joints")) p.joints.push_back(parseJoint(joint));
@@ -70,7 +73,8 @@ std::shared_ptr<const RobotSpec> parseSerialChain(const MapReader& r) {
   if (auto t = r.map("tool")) {
     if (auto v = t->optional("position")) p.tool_position = vector3(*v);
   }
-  if (auto v = r.optional("coulomb_smoothing")) p.coulomb_smoothing = number(*v, Bound::NonNegative);
+  if (auto v = r.optional("coulomb_smoothing"))
+    p.coulomb_smoothing = number(*v, Bound::NonNegative);
   try {
     p.validate();
   } catch (const std::invalid_argument& e) {
@@ -92,9 +96,10 @@ InspectionReport chainKinematics(const ProblemSpec& spec, const KinematicsQuery&
   if (query.pose) {
     const SerialChainIkResult ik = serialChainInverseKinematics(model, *query.pose, spec.start_q);
     if (!ik.converged) {
-      throw std::invalid_argument("--pose: inverse kinematics did not converge from start.q (position error " +
-                                  formatNumber(ik.position_error) + " m, orientation error " +
-                                  formatNumber(ik.orientation_error) + " rad)");
+      throw std::invalid_argument(
+          "--pose: inverse kinematics did not converge from start.q (position error " +
+          formatNumber(ik.position_error) + " m, orientation error " +
+          formatNumber(ik.orientation_error) + " rad)");
     }
     q = ik.q;
     report.scalar("ik_iterations", ik.iterations);
@@ -108,7 +113,8 @@ InspectionReport chainKinematics(const ProblemSpec& spec, const KinematicsQuery&
   addPoseAndJacobian(report, toolPose(data), data.tool_rotation, J);
   report.scalar("jacobian_condition", conditionNumber(J));
   Eigen::Matrix3Xd origins(3, model.joints());
-  for (int i = 0; i < model.joints(); ++i) origins.col(i) = data.links[static_cast<std::size_t>(i)].origin;
+  for (int i = 0; i < model.joints(); ++i)
+    origins.col(i) = data.links[static_cast<std::size_t>(i)].origin;
   report.matrix("link_origins", origins, "m");
   Eigen::MatrixXd M(model.joints(), model.joints());
   massMatrix(model, data, q, M);
@@ -117,7 +123,9 @@ InspectionReport chainKinematics(const ProblemSpec& spec, const KinematicsQuery&
 }
 
 InspectionReport chainDynamics(const ProblemSpec& spec, const DynamicsQuery& query) {
-  if (!query.q || !query.qd || !query.qdd) throw std::invalid_argument("dynamics: serial_chain needs the joint motion q, qd and qdd (--q, --qd, --qdd)");
+  if (!query.q || !query.qd || !query.qdd)
+    throw std::invalid_argument(
+        "dynamics: serial_chain needs the joint motion q, qd and qdd (--q, --qd, --qdd)");
   const SerialChainModel model(serialChainParams(spec));
   SerialChainData data(model);
   const int n = model.joints();
@@ -134,14 +142,63 @@ InspectionReport chainDynamics(const ProblemSpec& spec, const DynamicsQuery& que
   return report;
 }
 
-void validateChainProblem(const ProblemSpec& spec) {
-  const double rounded = spec.simulation.constraint_dt / spec.simulation.output_dt;
-  if (rounded < 0.5) {
-    throw std::invalid_argument("simulation.constraint_dt: expected >= simulation.output_dt (the grid is a subset of the output samples)");
+/// Refuses a goal pose beyond the reach bound and a start or goal tool point inside an obstacle
+/// (the clearance constraints keep the tool point's ball of environment.robot_radius clear).
+void validateChainTask(const ProblemSpec& spec) {
+  const SerialChainParams& params = serialChainParams(spec);
+  if (spec.goal.kind == GoalSpec::Kind::Pose) {
+    const double distance = spec.goal.pose.head<3>().norm();
+    const double reach = serialChainReachBound(params, spec.limits.q);
+    if (distance > reach) {
+      throw std::invalid_argument(
+          "goal.pose: out of reach: the tool point is " + formatNumber(distance) +
+          " m from the base, the chain reaches at most " + formatNumber(reach) +
+          " m (the sum of its links' DH offsets and the tool offset)");
+    }
+  }
+  if (spec.environment.obstacles.empty()) return;
+  const SerialChainModel model(params);
+  SerialChainData data(model);
+  const double radius = spec.environment.robot_radius.value_or(0.0);
+  if (spec.start_q.size() == model.joints()) {
+    forwardKinematics(model, data, spec.start_q);
+    requireClearOfObstacles(spec.environment, data.tool_position, radius, "start.q");
+  }
+  if (spec.goal.kind == GoalSpec::Kind::Pose) {
+    requireClearOfObstacles(spec.environment, spec.goal.pose.head<3>(), radius, "goal.pose");
+  } else if (spec.goal.kind == GoalSpec::Kind::Joint && spec.goal.q.size() == model.joints()) {
+    forwardKinematics(model, data, spec.goal.q);
+    requireClearOfObstacles(spec.environment, data.tool_position, radius, "goal.q");
   }
 }
 
+void validateChainProblem(const ProblemSpec& spec) {
+  const double rounded = spec.simulation.constraint_dt / spec.simulation.output_dt;
+  if (rounded < 0.5) {
+    throw std::invalid_argument(
+        "simulation.constraint_dt: expected >= simulation.output_dt (the grid is a subset of the "
+        "output samples)");
+  }
+  validateChainTask(spec);
+}
+
 }  // namespace
+
+double serialChainReachBound(const SerialChainParams& params,
+                             const std::vector<std::pair<double, double>>& q_limits) {
+  double reach = params.tool_position.norm();
+  for (std::size_t j = 0; j < params.joints.size(); ++j) {
+    const SerialJointParams& joint = params.joints[j];
+    double d = std::abs(joint.d);
+    if (joint.type == SerialJointParams::Type::Prismatic) {
+      if (j >= q_limits.size()) return std::numeric_limits<double>::infinity();
+      const auto [lo, hi] = q_limits[j];
+      d = std::max(std::abs(joint.d + lo), std::abs(joint.d + hi));
+    }
+    reach += std::hypot(joint.a, d);
+  }
+  return reach;
+}
 
 const SerialChainParams& serialChainParams(const ProblemSpec& spec) {
   return robotSpecAs<SerialChainRobotSpec>(spec, "serial_chain").params;
@@ -157,7 +214,8 @@ std::vector<std::string> serialChainRecordColumns(int joints) {
 }
 
 SerialChainIkResult serialChainInverseKinematics(const SerialChainModel& model, const Pose6& pose,
-                                                 const Eigen::VectorXd& q_guess, int max_iterations) {
+                                                 const Eigen::VectorXd& q_guess,
+                                                 int max_iterations) {
   const Eigen::Vector3d target_position = pose.head<3>();
   const Eigen::Matrix3d target_rotation = rotationFromZYX(pose.tail<3>());
   SerialChainData data(model);
@@ -169,7 +227,8 @@ SerialChainIkResult serialChainInverseKinematics(const SerialChainModel& model, 
   // Damping keeps the steps bounded near singular postures; it fades as the error shrinks.
   for (result.iterations = 0; result.iterations < max_iterations; ++result.iterations) {
     toolJacobian(model, data, result.q, J);
-    error << target_position - data.tool_position, rotationLog(target_rotation * data.tool_rotation.transpose());
+    error << target_position - data.tool_position,
+        rotationLog(target_rotation * data.tool_rotation.transpose());
     result.position_error = error.head<3>().norm();
     result.orientation_error = error.tail<3>().norm();
     if (result.position_error < 1e-10 && result.orientation_error < 1e-10) {
@@ -186,7 +245,9 @@ SerialChainIkResult serialChainInverseKinematics(const SerialChainModel& model, 
 RobotKind serialChainKind() {
   RobotKind kind;
   kind.name = "serial_chain";
-  kind.summary = "rigid spatial serial robot from a DH table (standard or modified; revolute and prismatic joints)";
+  kind.summary =
+      "rigid spatial serial robot from a DH table (standard or modified; revolute and prismatic "
+      "joints)";
   kind.schema = &kSerialChain;
   kind.parse = &parseSerialChain;
   kind.rules.goals = {"q", "pose"};
@@ -194,14 +255,18 @@ RobotKind serialChainKind() {
   kind.rules.environment = true;
   kind.rules.objectives = {"energy", "duration", "peak_torque"};
   kind.rules.gradients = {"finite_difference"};
-  kind.rules.unused_keys = {"objective.window", "objective.settle_time", "simulation.sensitivity",
-                            "simulation.max_order", "environment.workspace", "goal.tolerance",
-                            "objective.terms", "simulation.residual_window"};
+  kind.rules.unused_keys = {"objective.window",       "objective.settle_time",
+                            "simulation.sensitivity", "simulation.max_order",
+                            "environment.workspace",  "goal.tolerance",
+                            "objective.terms",        "simulation.residual_window"};
   kind.validate = &validateChainProblem;
-  kind.makeProblem = [](const ProblemSpec& spec, const Formulation& formulation) -> std::unique_ptr<PlanningProblem> {
+  kind.makeProblem = [](const ProblemSpec& spec,
+                        const Formulation& formulation) -> std::unique_ptr<PlanningProblem> {
     return std::make_unique<SerialChainProblem>(spec, formulation);
   };
-  kind.recordColumns = [](const ProblemSpec& spec) { return serialChainRecordColumns(spec.robot->joints()); };
+  kind.recordColumns = [](const ProblemSpec& spec) {
+    return serialChainRecordColumns(spec.robot->joints());
+  };
   kind.kinematics = &chainKinematics;
   kind.dynamics = &chainDynamics;
   return kind;

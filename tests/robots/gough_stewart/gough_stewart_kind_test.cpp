@@ -115,4 +115,18 @@ TEST(HexapodKind, DynamicsSplitsForcesAndGivesTheRegressor) {
 }
 
 }  // namespace
+TEST(HexapodKind, AStartOrGoalPoseOutsideTheLegStrokesIsRefusedAtLoad) {
+  // The inverse kinematics is closed-form: a pose needing a leg outside limits.q is certainly
+  // out of reach, and the loader says which leg (before, only a solve found it infeasible).
+  const auto high = loadError(kPointToPoint, {"goal.pose=[0, 0, 0.95, 0, 0, 0]"});
+  EXPECT_EQ(high.key_path, "goal.pose");
+  EXPECT_THAT(high.detail, HasSubstr("out of reach: leg 1"));
+  EXPECT_THAT(high.detail, HasSubstr("outside its stroke [0.55, 0.75] m (limits.q[0])"));
+  const auto low = loadError(kPointToPoint, {"start.pose=[0, 0, 0.3, 0, 0, 0]"});
+  EXPECT_EQ(low.key_path, "start.pose");
+  EXPECT_THAT(low.detail, HasSubstr("out of reach"));
+  EXPECT_NO_THROW(loadProblemFile(kPointToPoint));
+  EXPECT_NO_THROW(loadProblemFile(kCircle));
+}
+
 }  // namespace flexplan

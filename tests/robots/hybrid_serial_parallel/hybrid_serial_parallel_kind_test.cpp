@@ -158,4 +158,18 @@ TEST(HybridSerialParallelKind, SeamIsAStraightRunThenATangentArc) {
 }
 
 }  // namespace
+TEST(HybridSerialParallelKind, ASeamBeyondTheReachBoundIsRefusedAtLoad) {
+  // A sufficient test (carriage DH offsets + hexapod joints + leg strokes): a seam 10 m away
+  // cannot be welded, and the loader says so instead of a solve failing at every knot.
+  const std::string seam = std::string(FLEXPLAN_TEST_PROBLEMS) + "/iwr-seam.yaml";
+  try {
+    loadProblemFile(seam, {"robot.seam.start=[10, -0.92, 0.1]"});
+    ADD_FAILURE() << "the file loaded";
+  } catch (const ProblemFileError& e) {
+    EXPECT_EQ(e.key_path, "robot.seam");
+    EXPECT_THAT(e.detail, HasSubstr("out of reach: the seam point at arc length 0 m"));
+  }
+  EXPECT_NO_THROW(loadProblemFile(seam));
+}
+
 }  // namespace flexplan

@@ -107,10 +107,12 @@ TEST(SerialChainKind, DynamicsSplitsIntoInertialGravityAndFriction) {
   query.qd = Eigen::VectorXd::Constant(6, 0.3);
   query.qdd = Eigen::VectorXd::Constant(6, -0.5);
   const InspectionReport r = robotKind("serial_chain").dynamics(spec, query);
-  const Eigen::MatrixXd sum = r.at("inertial").value + r.at("gravity").value + r.at("friction").value;
+  const Eigen::MatrixXd sum =
+      r.at("inertial").value + r.at("gravity").value + r.at("friction").value;
   EXPECT_LT((r.at("tau").value - sum).norm(), 1e-9);
-  EXPECT_GT(r.at("gravity").value.norm(), 1.0);       // the PUMA holds its arm against gravity
-  EXPECT_NEAR(r.at("friction").value(0), 0.5 * 0.3, 1e-3);  // viscous 0.5 N m s/rad (tanh ≈ 1 term is 0)
+  EXPECT_GT(r.at("gravity").value.norm(), 1.0);  // the PUMA holds its arm against gravity
+  EXPECT_NEAR(r.at("friction").value(0), 0.5 * 0.3,
+              1e-3);  // viscous 0.5 N m s/rad (tanh ≈ 1 term is 0)
 }
 
 TEST(SerialChainProblem, StartIsTheStraightLineAndTheObstacleBlocksIt) {
@@ -119,7 +121,8 @@ TEST(SerialChainProblem, StartIsTheStraightLineAndTheObstacleBlocksIt) {
   EXPECT_EQ(problem->numVariables(), 12);
   const RunRecord start = problem->record(problem->startPoint());
   ASSERT_TRUE(start.ok);
-  EXPECT_LT(start.metrics.at("clearance1"), 0.0) << "the file places the sphere across the straight path";
+  EXPECT_LT(start.metrics.at("clearance1"), 0.0)
+      << "the file places the sphere across the straight path";
   // Computed torques replayed through CVODES forward dynamics give the motion back.
   EXPECT_LT(start.metrics.at("replay_error"), 1e-5);
   EXPECT_FALSE(start.planar);
@@ -132,16 +135,21 @@ TEST(SerialChainProblem, APoseGoalIsReachedThroughTheInverseKinematics) {
   forwardKinematics(model, data, joint.goal.q);
   char pose[256];
   const Eigen::Vector3d abg = zyxFromRotation(data.tool_rotation);
-  std::snprintf(pose, sizeof pose, "goal={pose: [%.17g, %.17g, %.17g, %.17g, %.17g, %.17g]}", data.tool_position.x(),
-                data.tool_position.y(), data.tool_position.z(), abg[0], abg[1], abg[2]);
+  std::snprintf(pose, sizeof pose, "goal={pose: [%.17g, %.17g, %.17g, %.17g, %.17g, %.17g]}",
+                data.tool_position.x(), data.tool_position.y(), data.tool_position.z(), abg[0],
+                abg[1], abg[2]);
   const auto by_pose = makePlanningProblem(loadProblemFile(kPuma, {pose}));
   const RunRecord rec = by_pose->record(by_pose->startPoint());
   const Eigen::Index last = rec.table.rows() - 1;
   for (int c = 0; c < 3; ++c) {
-    EXPECT_NEAR(rec.table(last, rec.table.cols() - 3 + c), data.tool_position[c], 1e-9);  // tool_x, tool_y, tool_z
+    EXPECT_NEAR(rec.table(last, rec.table.cols() - 3 + c), data.tool_position[c],
+                1e-9);  // tool_x, tool_y, tool_z
   }
-  EXPECT_THROW(makePlanningProblem(loadProblemFile(kPuma, {"goal={pose: [3, 3, 3, 0, 0, 0]}"})), std::invalid_argument);
-  EXPECT_EQ(loadError({"goal={pose: [0.5, 0.2, 0.5, 0, 0, 0], tolerance: {position: 0.01}}"}).key_path, "goal.tolerance");
+  EXPECT_THROW(makePlanningProblem(loadProblemFile(kPuma, {"goal={pose: [3, 3, 3, 0, 0, 0]}"})),
+               std::invalid_argument);
+  EXPECT_EQ(
+      loadError({"goal={pose: [0.5, 0.2, 0.5, 0, 0, 0], tolerance: {position: 0.01}}"}).key_path,
+      "goal.tolerance");
 }
 
 TEST(SerialChainProblem, TaskSpaceFormMovesTheToolAlongThePoseTrajectory) {
@@ -157,7 +165,8 @@ TEST(SerialChainProblem, TaskSpaceFormMovesTheToolAlongThePoseTrajectory) {
   for (Eigen::Index k = 0; k < m.q.cols(); k += 10) {
     pose.evaluate(m.times[static_cast<std::size_t>(k)], state);
     forwardKinematics(problem.model(), data, m.q.col(k));
-    EXPECT_LT((data.tool_position - state.position).norm(), 1e-9) << "t = " << m.times[static_cast<std::size_t>(k)];
+    EXPECT_LT((data.tool_position - state.position).norm(), 1e-9)
+        << "t = " << m.times[static_cast<std::size_t>(k)];
     EXPECT_LT((data.tool_rotation - state.rotation).norm(), 1e-9);
     // q̇ maps to the pose trajectory's twist.
     Eigen::MatrixXd J(6, 6);
@@ -183,7 +192,8 @@ TEST(SerialChainProblem, TaskSpaceFormMovesTheToolAlongThePoseTrajectory) {
 
 TEST(SerialChainProblem, TaskSpaceIsRefusedWhereAKindHasNoPoseTrajectory) {
   try {
-    loadProblemFile(std::string(FLEXPLAN_TEST_PROBLEMS) + "/yue2002-frm3.yaml", {"trajectory.form=task_space"});
+    loadProblemFile(std::string(FLEXPLAN_TEST_PROBLEMS) + "/yue2002-frm3.yaml",
+                    {"trajectory.form=task_space"});
     FAIL() << "the planar arm accepted a task-space form";
   } catch (const ProblemFileError& e) {
     EXPECT_EQ(e.key_path, "trajectory.form");
@@ -202,10 +212,47 @@ TEST(SerialChainProblem, SlsqpFindsAFeasibleMotionAroundTheObstacle) {
   const RunRecord rec = problem->record(result.x);
   EXPECT_GE(rec.metrics.at("clearance1"), -1e-6);
   for (int j = 1; j <= 6; ++j) {
-    EXPECT_LE(rec.metrics.at("peak_abs_tau" + std::to_string(j)), spec.limits.tau[static_cast<std::size_t>(j - 1)] + 1e-6);
+    EXPECT_LE(rec.metrics.at("peak_abs_tau" + std::to_string(j)),
+              spec.limits.tau[static_cast<std::size_t>(j - 1)] + 1e-6);
   }
   EXPECT_LT(rec.metrics.at("replay_error"), 1e-5);
 }
 
 }  // namespace
+TEST(SerialChainKind, AGoalBeyondTheReachBoundIsRefusedAtLoad) {
+  // The PUMA's DH offsets and tool sum to under 1.5 m: a goal 3 m out cannot be reached, and the
+  // loader says so (before, only the solve's inverse kinematics found it).
+  const auto far = loadError({"goal={pose: [3, 0, 0.5, 0, 0, 0]}"});
+  EXPECT_EQ(far.key_path, "goal.pose");
+  EXPECT_THAT(far.detail, HasSubstr("out of reach"));
+  EXPECT_THAT(far.detail, HasSubstr("reaches at most"));
+  // A reachable goal pose still loads.
+  EXPECT_NO_THROW(loadProblemFile(kPuma, {"goal={pose: [0.5, 0.2, 0.5, 0, 0, 0]}"}));
+}
+
+TEST(SerialChainKind, AStartOrGoalToolPointInsideAnObstacleIsRefusedAtLoad) {
+  // A sphere around the start posture's tool point.
+  const ProblemSpec spec = loadProblemFile(kPuma);
+  const SerialChainModel model(serialChainParams(spec));
+  SerialChainData data(model);
+  forwardKinematics(model, data, spec.start_q);
+  const Eigen::Vector3d start = data.tool_position;
+  const std::string at_start = "environment.obstacles[0].center=[" + std::to_string(start.x()) +
+                               ", " + std::to_string(start.y()) + ", " + std::to_string(start.z()) +
+                               "]";
+  const auto inside = loadError({at_start});
+  EXPECT_EQ(inside.key_path, "start.q");
+  EXPECT_THAT(inside.detail, HasSubstr("inside obstacle 1"));
+  // The same for the joint goal's tool point, and for a goal pose.
+  forwardKinematics(model, data, spec.goal.q);
+  const Eigen::Vector3d goal = data.tool_position;
+  const auto at_goal =
+      loadError({"environment.obstacles[0].center=[" + std::to_string(goal.x()) + ", " +
+                 std::to_string(goal.y()) + ", " + std::to_string(goal.z()) + "]"});
+  EXPECT_EQ(at_goal.key_path, "goal.q");
+  const auto pose = loadError({"goal={pose: [0.55, 0.30, 0.78, 0, 0, 0]}"});
+  EXPECT_EQ(pose.key_path, "goal.pose");
+  EXPECT_THAT(pose.detail, HasSubstr("inside obstacle 1"));
+}
+
 }  // namespace flexplan

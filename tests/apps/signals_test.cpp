@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
@@ -100,6 +101,27 @@ TEST_F(StopSignal, ARunFolderRemovedDuringTheSolveIsWrittenAgain) {
   EXPECT_TRUE(code == 0 || code == 1) << code << " " << readFile(dir_ / "err.txt");
   EXPECT_TRUE(fs::exists(dir_ / "run" / "summary.json")) << readFile(dir_ / "err.txt");
   EXPECT_TRUE(fs::exists(dir_ / "run" / "trajectory.csv"));
+}
+
+TEST_F(StopSignal, ARunFolderReplacedByAFileDuringTheSolveIsAReportedFailure) {
+  // The folder cannot be written again (tests run as root, so a read-only folder would still
+  // be writable; a file in its place is not): the final write fails with a message naming the
+  // path and exit 1, never a crash, and the file in the way is left as it was. (A tmpfs of a
+  // few KB cannot be mounted in the test sandbox; the full disk is the FullDisk tests' limit.)
+  const pid_t pid = start(kLongSolve);
+  ASSERT_TRUE(waitUntilSolving()) << readFile(dir_ / "err.txt");
+  fs::remove_all(dir_ / "run");
+  std::ofstream(dir_ / "run") << "in the way\n";
+  ::kill(pid, SIGINT);
+  const int code = finish(pid);
+  EXPECT_EQ(code, 1) << readFile(dir_ / "err.txt");
+  EXPECT_NE(readFile(dir_ / "err.txt").find("run folder incomplete: cannot create run"),
+            std::string::npos)
+      << readFile(dir_ / "err.txt");
+  // What was finished is not lost: the result is printed on stdout.
+  EXPECT_NE(readFile(dir_ / "out.txt").find("interrupted by Ctrl-C"), std::string::npos)
+      << readFile(dir_ / "out.txt");
+  EXPECT_EQ(readFile(dir_ / "run"), "in the way\n");
 }
 
 }  // namespace

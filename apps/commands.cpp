@@ -458,27 +458,54 @@ namespace {
 
 /// Finite differences of simulated values divide the integrator's error by the step (1e-2 ..
 /// 1e-8 relative): at a problem's working tolerances that noise swamps the reference and the
-/// check fails gradients that are right. The check therefore integrates kTightening times more
-/// accurately than the file asks (both sides, so they describe the same model), and says so.
+/// check fails gradients that are right. The check therefore integrates more accurately than
+/// the file asks (both sides, so they describe the same model), and says so: with the kind's
+/// own integrator settings for gradient checks where it has them (the simulation.* entries of
+/// its gradientCheckOverrides, e.g. a higher BDF order: at BDF2 a 1e-10 tolerance takes so many
+/// steps that round-off spoils the reference again), else kTightening times the file's.
 constexpr double kTightening = 1e-3;
 constexpr double kTightestRtol = 1e-10;  // CVODES' limit in double precision, about
+/// Default tolerance when the integrator was tightened: even at rtol 1e-10 the sensitivities
+/// and the differenced simulations of a stiff flexible mesh agree to ~1e-4 relative, so 1e-5
+/// failed right gradients; 1e-3 still catches a wrong derivative (errors of order one).
+constexpr double kSimulatedTolerance = 1e-3;
 
-std::vector<std::string> tightIntegrator(const ProblemSpec& spec, std::string& note) {
-  const SimulationSpec& sim = spec.simulation;
-  const double rtol = std::max(sim.rtol * kTightening, kTightestRtol);
-  const double atol = std::max(sim.atol * kTightening, kTightestRtol * 1e-2);
-  if (!(rtol < sim.rtol || atol < sim.atol)) return {};
-  note = fmt::format("# integrator tightened for an accurate finite-difference reference: rtol {} -> {}, atol {} -> {}\n",
-                     num(sim.rtol), num(rtol), num(sim.atol), num(atol));
-  return {fmt::format("simulation.rtol={:.17g}", std::min(rtol, sim.rtol)),
-          fmt::format("simulation.atol={:.17g}", std::min(atol, sim.atol)),
-          fmt::format("simulation.max_steps={}", std::max<long>(sim.max_steps, 20 * sim.max_steps))};
+/// The simulation.* entries of the kind's gradientCheckOverrides; never its model coarsening,
+/// so the check is of the file's model.
+std::vector<std::string> kindIntegratorSettings(const ProblemSpec& spec) {
+  const RobotKind& kind = robotKind(spec.robot_type);
+  std::vector<std::string> sets;
+  if (!kind.gradientCheckOverrides) return sets;
+  for (std::string& set : kind.gradientCheckOverrides(spec)) {
+    if (set.rfind("simulation.", 0) == 0) sets.push_back(std::move(set));
+  }
+  return sets;
+}
+
+std::vector<std::string> tightIntegrator(const std::string& problem, const std::vector<std::string>& sets,
+                                         std::string& note) {
+  const SimulationSpec sim = loadSpec(problem, sets).simulation;
+  std::vector<std::string> tight = kindIntegratorSettings(loadSpec(problem, sets));
+  if (tight.empty()) {
+    tight.push_back(fmt::format("simulation.rtol={:.17g}", std::max(sim.rtol * kTightening, kTightestRtol)));
+    tight.push_back(fmt::format("simulation.atol={:.17g}", std::max(sim.atol * kTightening, kTightestRtol * 1e-2)));
+  }
+  tight.push_back(fmt::format("simulation.max_steps={}", std::max<long>(sim.max_steps, 20 * sim.max_steps)));
+  std::vector<std::string> all = sets;
+  all.insert(all.end(), tight.begin(), tight.end());
+  const SimulationSpec after = loadSpec(problem, all).simulation;
+  if (!(after.rtol < sim.rtol || after.atol < sim.atol)) return {};  // the file is as tight already
+  note = fmt::format(
+      "# integrator tightened for an accurate finite-difference reference: rtol {} -> {}, atol {} -> {}, "
+      "max_order {} -> {}\n",
+      num(sim.rtol), num(after.rtol), num(sim.atol), num(after.atol), sim.max_order, after.max_order);
+  return tight;
 }
 
 int runGradientCheck(const CheckOptions& options) {
   std::vector<std::string> sets = options.problem.sets;
   std::string note;
-  const std::vector<std::string> tight = tightIntegrator(loadSpec(options.problem.problem, sets), note);
+  const std::vector<std::string> tight = tightIntegrator(options.problem.problem, sets, note);
   sets.insert(sets.end(), tight.begin(), tight.end());
   const ProblemSpec spec = loadSpec(options.problem.problem, sets);
   const auto problem = buildProblem(spec);
@@ -491,7 +518,13 @@ int runGradientCheck(const CheckOptions& options) {
   const std::vector<Eigen::VectorXd> points =
       options.random > 0 ? randomPointsInBounds(*problem, options.random, options.seed)
                          : std::vector<Eigen::VectorXd>{simulatePoint(*problem, options.x)};
-  const GradientCheckOptions check{options.tolerance, 0.0, options.threads};
+  const bool simulated_default = !tight.empty() && !options.tolerance_given;
+  const double tolerance = simulated_default ? kSimulatedTolerance : options.tolerance;
+  if (simulated_default) {
+    note += fmt::format("# tolerance {} for simulated gradients (what the tightened integration resolves; "
+                        "--tolerance to change)\n", num(tolerance));
+  }
+  const GradientCheckOptions check{tolerance, 0.0, options.threads};
   check.validate();
   fmt::print("# {} from {}, hash {}\n{}", spec.name, spec.source, problemHash(spec), note);
   std::size_t passed = 0;

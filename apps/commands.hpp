@@ -40,6 +40,9 @@ struct CheckOptions {
   int random = 0;                  ///< > 0: this many random points inside the bounds instead
   unsigned long seed = 1;          ///< of the random points
   double tolerance = 1e-5;         ///< largest relative error that passes
+  /// false: --tolerance not given, so a simulated problem whose integrator the check tightens
+  /// is checked at kSimulatedTolerance (commands.cpp), what integration resolves.
+  bool tolerance_given = false;
   int threads = 1;                 ///< for the perturbed evaluations
 };
 

@@ -143,6 +143,7 @@ int main(int argc, char** argv) {
     return code == 0 ? kExitOk : kExitBadInput;
   }
 
+  check.tolerance_given = tolerance_opt->count() > 0;
   try {
     if (list->parsed()) return runList();
     if (check_cmd->parsed()) return runCheck(check);

@@ -70,6 +70,55 @@ TEST_F(FlexplanCommand, SolveWhoseEvaluationsAllFailGivesTheReason) {
   EXPECT_NE(summary.dump().find("the first:"), std::string::npos) << summary.dump(2);
 }
 
+TEST_F(FlexplanCommand, IpoptAndNloptWhoseEvaluationsFailReportAStatusAndKeepTheRunFolder) {
+  // Fault injection: CVODES hits its step limit in every evaluation, so Ipopt and NLopt get
+  // failed evaluations from the start and return an error; the command reports it, exit 1.
+  for (const std::string optimizer : {"ipopt", "nlopt:LN_COBYLA", "nlopt:LD_SLSQP"}) {
+    const CommandRun r = run("solve yue2002-frm3 --optimizer " + optimizer +
+                             " --quiet --out run --set simulation.max_steps=3" + kSmall);
+    EXPECT_EQ(r.code, 1) << optimizer << ": " << r.err;
+    const auto summary = nlohmann::json::parse(readFile(dir_ / "run" / "summary.json"));
+    const std::string status = summary["status"].get<std::string>();
+    EXPECT_FALSE(status == "Solved" || status == "Feasible") << optimizer << ": " << status;
+    EXPECT_NE(summary.dump().find("CV_TOO_MUCH_WORK"), std::string::npos)
+        << optimizer << ": " << summary.dump(2);  // the reason, from the first failed evaluation
+    fs::remove_all(dir_ / "run");
+  }
+}
+
+TEST_F(FlexplanCommand, UnreachableOrObstructedTasksAreRefusedByCheckAndSimulate) {
+  // Every kind with a task-space start or goal refuses it through its own validate hook; before,
+  // check and simulate exited 0 and only a solve found the task infeasible.
+  const std::pair<std::string, std::string> cases[] = {
+      {"puma-point-to-point --set 'goal={pose: [3, 0, 0.5, 0, 0, 0]}'", "goal.pose: out of reach"},
+      {"puma-point-to-point --set 'goal={pose: [0.55, 0.30, 0.78, 0, 0, 0]}'",
+       "goal.pose: inside obstacle 1"},
+      {"palida-point-to-point --set 'goal.pose=[0, 0, 0.95, 0, 0, 0]'", "goal.pose: out of reach"},
+      {"h4-pick-place --set 'start.pose=[0, 0, -2, 0, 0, 0]'", "start.pose: outside the workspace"},
+      {"iwr-seam --set 'robot.seam.start=[10, -0.92, 0.1]'", "robot.seam: out of reach"},
+      {"yue2002-frm3 --set 'goal.position=[5, 0]'", "goal.position: out of reach"},
+  };
+  for (const auto& [args, message] : cases) {
+    for (const std::string verb : {"check ", "simulate -q --out sim "}) {
+      const CommandRun r = run(verb + args);
+      EXPECT_EQ(r.code, 2) << verb << args << ": " << r.err;
+      EXPECT_NE(r.err.find(message), std::string::npos) << verb << args << ": " << r.err;
+    }
+  }
+}
+
+TEST_F(FlexplanCommand, GradientCheckTightensTheIntegratorForItsReferenceAndSaysSo) {
+  // At the file's tolerances the finite-difference reference is integrator noise and the check
+  // failed right gradients (exit 1); it tightens rtol/atol itself and says so (small model here).
+  const CommandRun r = run("check yue2002-frm3 --gradients" + kSmall);
+  EXPECT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("# integrator tightened for an accurate finite-difference reference"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("max_order 2 -> 5"), std::string::npos) << r.out;  // the kind's settings
+  EXPECT_NE(r.out.find("# tolerance 0.001 for simulated gradients"), std::string::npos) << r.out;
+}
+
 TEST_F(FlexplanCommand, CheckGroupsGridConstraintsByQuantityAndIndex) {
   const CommandRun r = run("check yue2002-frm3");
   ASSERT_EQ(r.code, 0) << r.err;

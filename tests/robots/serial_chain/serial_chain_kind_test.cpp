@@ -145,8 +145,8 @@ TEST(SerialChainProblem, APoseGoalIsReachedThroughTheInverseKinematics) {
     EXPECT_NEAR(rec.table(last, rec.table.cols() - 3 + c), data.tool_position[c],
                 1e-9);  // tool_x, tool_y, tool_z
   }
-  EXPECT_THROW(makePlanningProblem(loadProblemFile(kPuma, {"goal={pose: [3, 3, 3, 0, 0, 0]}"})),
-               std::invalid_argument);
+  // Beyond the chain's reach bound: refused when the file is loaded, before any IK.
+  EXPECT_EQ(loadError({"goal={pose: [3, 3, 3, 0, 0, 0]}"}).key_path, "goal.pose");
   EXPECT_EQ(
       loadError({"goal={pose: [0.5, 0.2, 0.5, 0, 0, 0], tolerance: {position: 0.01}}"}).key_path,
       "goal.tolerance");

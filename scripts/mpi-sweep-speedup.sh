@@ -3,7 +3,8 @@
 # this machine and writes results/benchmarks/mpi_sweep_speedup.txt: wall seconds per rank count,
 # the ratio to one rank and the load average before each run (a shared machine shows it).
 # The sweep: the seed arm with one element per link, solved by a small GA (population 8,
-# 3 generations, one thread) over 8 payload masses; each rank count in a fresh folder.
+# 3 generations, one thread) over FLEXPLAN_SWEEP_CASES payload masses (default 24: a short sweep
+# measures MPI start-up more than the work); each rank count in a fresh folder.
 #   FLEXPLAN_BUILD_DIR=dir   build directory (default: build)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -17,7 +18,7 @@ trap 'rm -rf "$work"' EXIT
 args=(sweep yue2002-frm3 --quiet --optimizer ga
       --set 'optimizer.options={population: 8, generations: 3, threads: 1}'
       --set simulation.output_dt=0.01
-      --grid robot.payload.mass=0.05:0.2:8)
+      --grid "robot.payload.mass=0.05:0.2:${FLEXPLAN_SWEEP_CASES:-24}")
 for i in 0 1 2; do args+=(--set "robot.links[$i].elements=1"); done
 mkdir -p results/benchmarks
 out=results/benchmarks/mpi_sweep_speedup.txt

@@ -581,7 +581,10 @@ void runCvodes(const IntegratorOptions& opt, OdeSystem& system, double t0,
   if (sens.parameters) restorer.save(sens.parameters, sens.ns);
   r.states.resize(y0.size(), static_cast<Eigen::Index>(samples.size()));
   r.times.reserve(samples.size());
-  if (request) r.sensitivities.assign(samples.size(), Eigen::MatrixXd(y0.size(), sens.ns));
+  if (request) {
+    r.sensitivities.resize(samples.size());
+    for (Eigen::MatrixXd& S : r.sensitivities) S.resize(y0.size(), sens.ns);  // kept if the same
+  }
 
   CallbackState cb;
   cb.system = &system;
@@ -601,13 +604,22 @@ void runCvodes(const IntegratorOptions& opt, OdeSystem& system, double t0,
   r.warnings = std::move(cb.warnings);
 }
 
-// The never-throwing, timed shell around runCvodes().
-IntegrationResult runGuarded(const IntegratorOptions& opt, OdeSystem& system, double t0,
-                             const Eigen::VectorXd& y0, const std::vector<double>& samples,
-                             const SensitivityRequest* request) {
+// The never-throwing, timed shell around runCvodes(). `result` is reset; its states and
+// sensitivity matrices keep their storage, so a caller that reuses one result does not allocate
+// them again for the same shape.
+void runGuarded(const IntegratorOptions& opt, OdeSystem& system, double t0,
+                const Eigen::VectorXd& y0, const std::vector<double>& samples,
+                const SensitivityRequest* request, IntegrationResult& result) {
   const auto start = std::chrono::steady_clock::now();
-  IntegrationResult result;
+  result.status = IntegratorStatus::Success;
+  result.flag = 0;
+  result.flag_name.clear();
+  result.message.clear();
+  result.times.clear();
+  result.warnings.clear();
+  result.stats = {};
   result.t_reached = t0;
+  if (!request) result.sensitivities.clear();
   try {
     runCvodes(opt, system, t0, y0, samples, request, result);
   } catch (const std::exception& e) {  // e.g. std::bad_alloc sizing the result: report, not throw
@@ -617,9 +629,15 @@ IntegrationResult runGuarded(const IntegratorOptions& opt, OdeSystem& system, do
     result.status = IntegratorStatus::SetupFailure;
     result.message = "integration aborted by an unknown exception";
   }
+  // Whatever path ended the run (early invalid input included), no stale column of a previous
+  // run is left beyond the samples reached.
+  const auto reached = static_cast<Eigen::Index>(result.times.size());
+  if (result.states.cols() != reached) result.states.conservativeResize(y0.size(), reached);
+  if (request && result.sensitivities.size() != result.times.size()) {
+    result.sensitivities.resize(result.times.size());
+  }
   result.stats.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return result;
 }
 
 }  // namespace
@@ -693,11 +711,12 @@ std::string validateIntegrationInput(const OdeSystem& system, double t0, const E
   double previous = t0;
   for (std::size_t k = 0; k < sample_times.size(); ++k) {
     const double t = sample_times[k];
-    const std::string at = "sample_times[" + std::to_string(k) + "] = " + num(t);
-    if (!std::isfinite(t)) return at + " is not finite";
-    if (t < t0) return at + " is before t0 = " + num(t0);
+    // The text is formed only for a bad sample: a valid run checks thousands of them.
+    auto at = [&] { return "sample_times[" + std::to_string(k) + "] = " + num(t); };
+    if (!std::isfinite(t)) return at() + " is not finite";
+    if (t < t0) return at() + " is before t0 = " + num(t0);
     if (t < previous) {
-      return at + " is before sample_times[" + std::to_string(k - 1) + "] = " + num(previous) +
+      return at() + " is before sample_times[" + std::to_string(k - 1) + "] = " + num(previous) +
              "; sample times must be non-decreasing";
     }
     previous = t;
@@ -725,14 +744,31 @@ CvodesIntegrator::CvodesIntegrator(IntegratorOptions options) : options_(options
 IntegrationResult CvodesIntegrator::integrate(OdeSystem& system, double t0,
                                               const Eigen::VectorXd& y0,
                                               const std::vector<double>& sample_times) const {
-  return runGuarded(options_, system, t0, y0, sample_times, nullptr);
+  IntegrationResult result;
+  integrate(system, t0, y0, sample_times, result);
+  return result;
+}
+
+void CvodesIntegrator::integrate(OdeSystem& system, double t0, const Eigen::VectorXd& y0,
+                                 const std::vector<double>& sample_times,
+                                 IntegrationResult& result) const {
+  runGuarded(options_, system, t0, y0, sample_times, nullptr, result);
 }
 
 IntegrationResult CvodesIntegrator::integrateWithSensitivities(
     OdeSystem& system, double t0, const Eigen::VectorXd& y0, const Eigen::MatrixXd& S0,
     const std::vector<double>& sample_times, const SensitivityOptions& sensitivity) const {
+  IntegrationResult result;
+  integrateWithSensitivities(system, t0, y0, S0, sample_times, sensitivity, result);
+  return result;
+}
+
+void CvodesIntegrator::integrateWithSensitivities(
+    OdeSystem& system, double t0, const Eigen::VectorXd& y0, const Eigen::MatrixXd& S0,
+    const std::vector<double>& sample_times, const SensitivityOptions& sensitivity,
+    IntegrationResult& result) const {
   const SensitivityRequest request{S0, sensitivity};
-  return runGuarded(options_, system, t0, y0, sample_times, &request);
+  runGuarded(options_, system, t0, y0, sample_times, &request, result);
 }
 
 }  // namespace flexplan

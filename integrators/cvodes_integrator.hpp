@@ -146,6 +146,16 @@ class CvodesIntegrator {
                                                const std::vector<double>& sample_times,
                                                const SensitivityOptions& sensitivity) const;
 
+  /// The same two into an existing result, which is reset first: its states and sensitivity
+  /// matrices keep their storage, so repeated runs of one shape (an optimizer's evaluations) do
+  /// not allocate them again.
+  void integrate(OdeSystem& system, double t0, const Eigen::VectorXd& y0,
+                 const std::vector<double>& sample_times, IntegrationResult& result) const;
+  void integrateWithSensitivities(OdeSystem& system, double t0, const Eigen::VectorXd& y0,
+                                  const Eigen::MatrixXd& S0, const std::vector<double>& sample_times,
+                                  const SensitivityOptions& sensitivity,
+                                  IntegrationResult& result) const;
+
  private:
   IntegratorOptions options_;
 };

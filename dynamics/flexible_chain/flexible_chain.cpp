@@ -8,6 +8,7 @@
 #include <string>
 
 #include "dynamics/flexible_chain/flexible_chain_kinematics.hpp"
+#include "dynamics/flexible_chain/flexible_chain_moments.hpp"
 
 namespace flexplan {
 namespace {
@@ -124,6 +125,33 @@ FlexibleChainModel::FlexibleChainModel(FlexibleChainParams params) : params_(std
   buildFiniteElements();
   buildRigidCoupling();
   if (params_.model == ElasticModel::Modal) reduceToModes();
+  buildLinkInertia();
+}
+
+// Sums over each link's mass points in the final coordinates (after any modal reduction).
+void FlexibleChainModel::buildLinkInertia() {
+  inertia_.assign(nq_, {});
+  for (int i = 0; i < nq_; ++i) {
+    LinkInertia& in = inertia_[i];
+    const int c = link_count_[i];
+    in.shape = Eigen::RowVectorXd::Zero(c);
+    in.first_shape = Eigen::RowVectorXd::Zero(c);
+    in.shape_shape = Eigen::MatrixXd::Zero(c, c);
+    auto add = [&](double m, double x, const ElasticRow& row) {
+      Eigen::RowVectorXd N = Eigen::RowVectorXd::Zero(c);
+      N.segment(row.start - link_offset_[i], row.count()) = row.coefficients;
+      in.mass += m;
+      in.first += m * x;
+      in.second += m * x * x;
+      in.shape += m * N;
+      in.first_shape += (m * x) * N;
+      in.shape_shape.noalias() += m * N.transpose() * N;
+    };
+    for (const QuadraturePoint& pt : points_) {
+      if (pt.link == i) add(pt.weight, pt.x, pt.deflection);
+    }
+    add(tipMass(params_, i), params_.links[i].length, tip_displacement_[i]);
+  }
 }
 
 // Φ = Φ_FE: K, the quadrature points' Hermite rows and the tip rows in nodal coordinates.
@@ -298,7 +326,24 @@ FlexibleChainData::FlexibleChainData(const FlexibleChainModel& model)
       z(model.nz()),
       zd(model.nz()),
       llt_full(model.nz()),
-      llt_ff(model.nf()) {}
+      llt_ff(model.nf()),
+      link_motion(static_cast<std::size_t>(model.nq())),
+      frame_B(Eigen::MatrixXd::Zero(2 * model.nq(), model.nz())),
+      frame_J(Eigen::MatrixXd::Zero(2 * model.nq(), model.nz())),
+      frame_dJ(2, model.nz()),
+      frame_dB(2, model.nz()),
+      tangent_rhs(model.nf()),
+      tangent_w(model.nf()),
+      tangent_scratch(model.nf()),
+      frame_V(3, model.nf()),
+      frame_CV(3, model.nf()),
+      generalized_f(model.nf()) {
+  int widest = 0;
+  for (int i = 0; i < model.nq(); ++i) widest = std::max(widest, model.elasticCount(i));
+  frame_cross.resize(model.nf(), widest);
+  shape_phi.resize(widest);
+  shape_dphi.resize(widest);
+}
 
 void computeDynamicsTerms(const FlexibleChainModel& model, FlexibleChainData& data,
                           const Eigen::Ref<const Eigen::VectorXd>& z,
@@ -463,6 +508,10 @@ void prescribedMotion(const FlexibleChainModel& model, FlexibleChainData& data,
   if (tau.size() != 0) requireSize("tau", tau.size(), n);
   data.z << q, phi;
   data.zd << qd, phid;
+  if (terms == MotionTerms::LinkMoments) {
+    detail::prescribedMotionFromMoments(model, data, qdd, phi, phid, phidd, tau);
+    return;
+  }
   if (terms == MotionTerms::ElasticRows) {
     prescribedMotionElastic(model, data, qdd, phi, phid, phidd, tau);
     return;

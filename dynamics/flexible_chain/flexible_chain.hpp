@@ -94,10 +94,25 @@ class FlexibleChainModel {
   /// ∂ψ_i/∂z, constant because ψ is linear in z (nz).
   const Eigen::RowVectorXd& frameAngleGradient(int link) const { return dpsi_dz_[link]; }
 
+  /// Link i's mass moments in its floating frame, over its mass points p (the quadrature points
+  /// and the lumped tip, m_p kg at distance x_p with deflection row N_p, v_p = N_p Φ_i; c =
+  /// elasticCount(i)). Every mass term of the link is a combination of these (Galerkin: the same
+  /// sums as the point-by-point evaluation, formed once). N_p is over Φ_i (local columns).
+  struct LinkInertia {
+    double mass = 0.0;               ///< Σ m_p, kg
+    double first = 0.0;              ///< Σ m_p x_p, kg m
+    double second = 0.0;             ///< Σ m_p x_p², kg m²
+    Eigen::RowVectorXd shape;        ///< Σ m_p N_p (c)
+    Eigen::RowVectorXd first_shape;  ///< Σ m_p x_p N_p (c)
+    Eigen::MatrixXd shape_shape;     ///< Σ m_p N_pᵀ N_p (c x c), the link's own elastic mass
+  };
+  const LinkInertia& linkInertia(int link) const { return inertia_[link]; }
+
  private:
   void buildFiniteElements();
   void buildRigidCoupling();
   void reduceToModes();
+  void buildLinkInertia();
 
   FlexibleChainParams params_;
   int nq_ = 0;
@@ -110,6 +125,7 @@ class FlexibleChainModel {
   std::vector<ElasticRow> tip_displacement_, tip_slope_;
   std::vector<Eigen::MatrixXd> basis_;
   std::vector<Eigen::RowVectorXd> dpsi_dz_;
+  std::vector<LinkInertia> inertia_;
 };
 
 /// Workspace for one thread: made once from a model, reused for every evaluation (no allocation
@@ -133,6 +149,32 @@ struct FlexibleChainData {
   Eigen::VectorXd generalized;
   Eigen::VectorXd z, zd;
   Eigen::LLT<Eigen::MatrixXd> llt_full, llt_ff;
+
+  // Scratch of the link-moment path (MotionTerms::LinkMoments), per link i: the frame's
+  // Jacobian rows B_i = R(ψ_i)ᵀ ∂O_i/∂z, its bias and the Φ_i-dependent moments, kept from the
+  // Φ̈ pass for the τ pass.
+  struct LinkMotion {
+    Eigen::Matrix2d R;         ///< R(ψ_i)
+    double psid = 0.0;         ///< ψ̇_i
+    Eigen::Vector2d bias;      ///< R(ψ_i)ᵀ (Ö_i bias − g)
+    double v = 0.0, vd = 0.0;  ///< Σ m v, Σ m v̇
+    double vv = 0.0, vvd = 0.0, xv = 0.0;  ///< Σ m v², Σ m v v̇, Σ m x v
+    Eigen::Vector2d tip;       ///< (L_i, v_i(L_i)), the tip in the link frame
+    double tip_vd = 0.0;       ///< v̇_i(L_i)
+    Eigen::Vector2d beta;      ///< B_i,q q̈ + bias (the Φ̈ pass's β)
+    double gamma = 0.0;        ///< ∂ψ_i/∂q q̈
+    Eigen::Vector3d loads;     ///< the Φ̈ pass's Σ m w_x, Σ m w_y, Σ m (x w_y − v w_x)
+  };
+  std::vector<LinkMotion> link_motion;  ///< n
+  Eigen::MatrixXd frame_B;              ///< 2n x nz: rows 2i, 2i+1 = B_i
+  Eigen::MatrixXd frame_J;              ///< 2n x nz: rows 2i, 2i+1 = ∂O_i/∂z
+  Eigen::Matrix<double, 2, Eigen::Dynamic> frame_dJ, frame_dB;  ///< 2 x nz, one direction
+  Eigen::VectorXd tangent_rhs, tangent_w, tangent_scratch;  ///< nf each
+  Eigen::Matrix<double, 3, Eigen::Dynamic> frame_V, frame_CV;  ///< 3 x nf
+  Eigen::MatrixXd frame_cross;          ///< nf x max c
+  Eigen::VectorXd shape_phi;            ///< max c: Σ m N_pᵀ N_p Φ_i
+  Eigen::VectorXd shape_dphi;           ///< max c: Σ m N_pᵀ N_p δΦ_i (tangents)
+  Eigen::VectorXd generalized_f;        ///< nf
 };
 
 /// Fills data.M, data.h, data.gravity_force, data.potential_energy at (z, ż), both nz.
@@ -154,6 +196,10 @@ enum class MotionTerms {
   /// Also data.M (all nz x nz), data.h, data.gravity_force, as computeDynamicsTerms() (what the
   /// tangents of flexible_chain_derivatives.hpp read).
   Full,
+  /// As ElasticRows (the same data members), from each link's mass moments (linkInertia()) in
+  /// its floating frame instead of point by point: the cost no longer grows with the quadrature
+  /// points (flexible_chain_moments.hpp). The simulations' default.
+  LinkMoments,
 };
 
 /// Prescribed joint motion (seed eqs. 1–2): given q, q̇, q̈ (n) and Φ, Φ̇ (nf), returns
@@ -171,7 +217,7 @@ void prescribedMotion(const FlexibleChainModel& model, FlexibleChainData& data,
                       const Eigen::Ref<const Eigen::VectorXd>& phi,
                       const Eigen::Ref<const Eigen::VectorXd>& phid,
                       Eigen::Ref<Eigen::VectorXd> phidd, Eigen::Ref<Eigen::VectorXd> tau,
-                      MotionTerms terms = MotionTerms::ElasticRows);
+                      MotionTerms terms = MotionTerms::LinkMoments);
 
 /// Endpoint r_n(L_n) of the deformed arm (q: n, phi: nf).
 Eigen::Vector2d endpointPosition(const FlexibleChainModel& model,

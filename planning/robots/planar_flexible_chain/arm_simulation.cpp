@@ -228,7 +228,7 @@ void recordSamples(const FlexibleChainModel& model, const JointMotionFn& motion,
   const int n = model.nq();
   const int nf = model.nf();
   const int K = static_cast<int>(out.integration.times.size());
-  out.times = out.integration.times;
+  out.times.assign(out.integration.times.begin(), out.integration.times.end());
   out.q.resize(n, K);
   out.qd.resize(n, K);
   out.qdd.resize(n, K);
@@ -249,7 +249,6 @@ void recordSamples(const FlexibleChainModel& model, const JointMotionFn& motion,
     out.tip_deflection.col(k) = tipDeflection(model, out.q.col(k), out.phi.col(k));
     out.tip_deflection_norm[k] = out.tip_deflection.col(k).norm();
   }
-  out.integration.states.resize(0, 0);
 }
 
 // ∂q, ∂τ and ∂(tip deflection) with respect to σ at every sample reached (∂τ only where the mask
@@ -262,9 +261,15 @@ void recordSensitivities(const FlexibleChainModel& model, const ParametricJointM
   const int nf = model.nf();
   const int ns = motion.parameters;
   const std::size_t K = response.times.size();
-  out.dq.assign(K, Eigen::MatrixXd(n, ns));
-  out.dtau.assign(K, Eigen::MatrixXd::Constant(n, ns, std::numeric_limits<double>::quiet_NaN()));
-  out.dtip.assign(K, Eigen::Matrix2Xd(2, ns));
+  // Resized in place: a reused ArmSensitivities of the same shape keeps its storage.
+  out.dq.resize(K);
+  out.dtau.resize(K);
+  out.dtip.resize(K);
+  for (std::size_t k = 0; k < K; ++k) {
+    out.dq[k].resize(n, ns);
+    out.dtau[k].setConstant(n, ns, std::numeric_limits<double>::quiet_NaN());
+    out.dtip[k].resize(2, ns);
+  }
   FlexibleChainData data(model);
   FlexibleChainTangentData tangent(model, ns);
   Eigen::VectorXd q(n), qd(n), qdd(n), phidd(nf), tau(n);
@@ -287,26 +292,34 @@ void recordSensitivities(const FlexibleChainModel& model, const ParametricJointM
 
 }  // namespace
 
+void simulatePrescribedMotion(const FlexibleChainModel& model, const JointMotionFn& motion,
+                              const std::vector<double>& sample_times,
+                              const IntegratorOptions& options, const ArmOutputOptions& outputs,
+                              ArmResponse& out) {
+  const std::vector<char> mask = torqueMask(outputs, sample_times.size());
+  PrescribedMotionOde ode(model, motion);
+  const Eigen::VectorXd rest = Eigen::VectorXd::Zero(ode.size());
+  CvodesIntegrator(options).integrate(ode, 0.0, rest, sample_times, out.integration);
+  recordSamples(model, motion, mask, out);
+}
+
 ArmResponse simulatePrescribedMotion(const FlexibleChainModel& model, const JointMotionFn& motion,
                                      const std::vector<double>& sample_times,
                                      const IntegratorOptions& options,
                                      const ArmOutputOptions& outputs) {
-  const std::vector<char> mask = torqueMask(outputs, sample_times.size());
-  PrescribedMotionOde ode(model, motion);
-  const Eigen::VectorXd rest = Eigen::VectorXd::Zero(ode.size());
   ArmResponse out;
-  out.integration = CvodesIntegrator(options).integrate(ode, 0.0, rest, sample_times);
-  recordSamples(model, motion, mask, out);
+  simulatePrescribedMotion(model, motion, sample_times, options, outputs, out);
+  out.integration.states.resize(0, 0);
   return out;
 }
 
-ArmResponse simulatePrescribedMotionWithSensitivities(const FlexibleChainModel& model,
-                                                      const ParametricJointMotion& motion,
-                                                      const std::vector<double>& sample_times,
-                                                      const IntegratorOptions& options,
-                                                      const SensitivityOptions& sensitivity,
-                                                      ArmSensitivities& sensitivities,
-                                                      const ArmOutputOptions& outputs) {
+void simulatePrescribedMotionWithSensitivities(const FlexibleChainModel& model,
+                                               const ParametricJointMotion& motion,
+                                               const std::vector<double>& sample_times,
+                                               const IntegratorOptions& options,
+                                               const SensitivityOptions& sensitivity,
+                                               const ArmOutputOptions& outputs, ArmResponse& out,
+                                               ArmSensitivities& sensitivities) {
   const std::vector<char> mask = torqueMask(outputs, sample_times.size());
   if (motion.parameters < 1 || !motion.values || !motion.with_derivatives) {
     throw std::invalid_argument(
@@ -316,13 +329,24 @@ ArmResponse simulatePrescribedMotionWithSensitivities(const FlexibleChainModel& 
   PrescribedMotionSensitivityOde ode(model, motion);
   const Eigen::VectorXd rest = Eigen::VectorXd::Zero(ode.size());
   const Eigen::MatrixXd S0 = Eigen::MatrixXd::Zero(ode.size(), motion.parameters);
-  ArmResponse out;
-  out.integration = CvodesIntegrator(options).integrateWithSensitivities(ode, 0.0, rest, S0,
-                                                                         sample_times, sensitivity);
-  const std::vector<Eigen::MatrixXd> state_sensitivities = std::move(out.integration.sensitivities);
-  out.integration.sensitivities.clear();
+  CvodesIntegrator(options).integrateWithSensitivities(ode, 0.0, rest, S0, sample_times,
+                                                       sensitivity, out.integration);
   recordSamples(model, motion.values, mask, out);
-  recordSensitivities(model, motion, state_sensitivities, out, mask, sensitivities);
+  recordSensitivities(model, motion, out.integration.sensitivities, out, mask, sensitivities);
+}
+
+ArmResponse simulatePrescribedMotionWithSensitivities(const FlexibleChainModel& model,
+                                                      const ParametricJointMotion& motion,
+                                                      const std::vector<double>& sample_times,
+                                                      const IntegratorOptions& options,
+                                                      const SensitivityOptions& sensitivity,
+                                                      ArmSensitivities& sensitivities,
+                                                      const ArmOutputOptions& outputs) {
+  ArmResponse out;
+  simulatePrescribedMotionWithSensitivities(model, motion, sample_times, options, sensitivity,
+                                            outputs, out, sensitivities);
+  out.integration.states.resize(0, 0);
+  out.integration.sensitivities.clear();
   return out;
 }
 

@@ -40,7 +40,7 @@ class PrescribedMotionOde final : public OdeSystem {
   /// `terms` chooses the right-hand side's path (MotionTerms::Full, the full mass matrix, is kept
   /// for comparisons; both give the same ẏ to round-off).
   PrescribedMotionOde(const FlexibleChainModel& model, const JointMotionFn& motion,
-                      MotionTerms terms = MotionTerms::ElasticRows);
+                      MotionTerms terms = MotionTerms::LinkMoments);
   int size() const override { return 2 * model_.nf(); }
   void rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
            Eigen::Ref<Eigen::VectorXd> ydot) override;
@@ -66,7 +66,10 @@ class PrescribedMotionOde final : public OdeSystem {
 /// Time histories at the sample times; K = times.size() columns. On an integration failure
 /// they hold the prefix reached (integration.status says why).
 struct ArmResponse {
-  IntegrationResult integration;        ///< status, SUNDIALS flag, statistics (states cleared)
+  /// Status, SUNDIALS flag, statistics. The functions that return a response clear its raw
+  /// states (they are in phi, phid); the overloads that fill a given response keep them (and the
+  /// raw sensitivities) as storage for the next simulation into it.
+  IntegrationResult integration;
   std::vector<double> times;            ///< K
   Eigen::MatrixXd q, qd, qdd, tau;      ///< n x K
   Eigen::MatrixXd phi, phid;            ///< nf x K
@@ -92,6 +95,13 @@ ArmResponse simulatePrescribedMotion(const FlexibleChainModel& model, const Join
                                      const std::vector<double>& sample_times,
                                      const IntegratorOptions& options,
                                      const ArmOutputOptions& outputs = {});
+/// The same into `out`, whose storage is reused: an optimizer's repeated simulations of one
+/// shape allocate nothing for the histories after the first (fresh pages cost more than the
+/// right-hand sides on a virtual machine).
+void simulatePrescribedMotion(const FlexibleChainModel& model, const JointMotionFn& motion,
+                              const std::vector<double>& sample_times,
+                              const IntegratorOptions& options, const ArmOutputOptions& outputs,
+                              ArmResponse& out);
 
 /// Forward dynamics from (z0, ż0) (nz each) under τ(t); returns the state (2 nz x K) at the
 /// samples, as CVODES gives it.
@@ -140,5 +150,13 @@ ArmResponse simulatePrescribedMotionWithSensitivities(const FlexibleChainModel& 
                                                       const SensitivityOptions& sensitivity,
                                                       ArmSensitivities& sensitivities,
                                                       const ArmOutputOptions& outputs = {});
+/// The same into `out` and `sensitivities`, whose storage is reused (see above).
+void simulatePrescribedMotionWithSensitivities(const FlexibleChainModel& model,
+                                               const ParametricJointMotion& motion,
+                                               const std::vector<double>& sample_times,
+                                               const IntegratorOptions& options,
+                                               const SensitivityOptions& sensitivity,
+                                               const ArmOutputOptions& outputs, ArmResponse& out,
+                                               ArmSensitivities& sensitivities);
 
 }  // namespace flexplan

@@ -305,13 +305,22 @@ std::pair<double, double> FlexibleArmProblem::objectiveWindow(const std::string&
 
 ArmResponse FlexibleArmProblem::simulate(const Eigen::VectorXd& x, const std::vector<double>& times,
                                          const ArmOutputOptions& outputs) const {
-  const QuarticQuinticTrajectory trajectory(trajectoryParameters(x));
+  ArmResponse out;
+  simulateInto(trajectoryParameters(x), times, outputs, out);
+  out.integration.states.resize(0, 0);
+  return out;
+}
+
+void FlexibleArmProblem::simulateInto(const TrajectoryParameters& params,
+                                      const std::vector<double>& times,
+                                      const ArmOutputOptions& outputs, ArmResponse& out) const {
+  const QuarticQuinticTrajectory trajectory(params);
   const JointMotionFn motion = [&trajectory](double t, Eigen::Ref<Eigen::VectorXd> q,
                                              Eigen::Ref<Eigen::VectorXd> qd,
                                              Eigen::Ref<Eigen::VectorXd> qdd) {
     trajectory.evaluate(t, q, qd, qdd);
   };
-  return simulatePrescribedMotion(model_, motion, times, integrator_, outputs);
+  simulatePrescribedMotion(model_, motion, times, integrator_, outputs, out);
 }
 
 ArmOutputOptions FlexibleArmProblem::evaluationOutputs(std::size_t samples) const {
@@ -356,16 +365,32 @@ void FlexibleArmProblem::responseObjective(const WeightedObjective& o, const Arm
 
 // One evaluate() call: the trajectory, its response and, with gradients, ∂p/∂x and the
 // sensitivities of the recorded histories (columns = sensitivity_variables_).
+namespace {
+// The histories of one thread's evaluations, reused by the next one (same shapes: no new pages).
+struct EvaluationHistories {
+  ArmResponse response;
+  ArmSensitivities sensitivities;
+};
+EvaluationHistories& threadHistories() {
+  thread_local EvaluationHistories histories;
+  return histories;
+}
+}  // namespace
+
 struct FlexibleArmProblem::Evaluation {
-  Evaluation(const Eigen::VectorXd& point, bool with_gradients) : x(point), gradients(with_gradients) {}
+  Evaluation(const Eigen::VectorXd& point, bool with_gradients)
+      : x(point),
+        gradients(with_gradients),
+        response(threadHistories().response),
+        sensitivities(threadHistories().sensitivities) {}
   const Eigen::VectorXd& x;
   bool gradients = false;
   GoalPosture goal;  ///< the IK at x, computed once
   TrajectoryParameters params;
   double motion_end = 0.0;
   Eigen::MatrixXd P;  ///< ∂p/∂x, parameterCount() x Ns
-  ArmResponse response;
-  ArmSensitivities sensitivities;
+  ArmResponse& response;
+  ArmSensitivities& sensitivities;
   /// One term's Jacobian over the sensitivity columns (and s) before it is scattered into x's.
   Eigen::MatrixXd scratch;
 };
@@ -389,11 +414,12 @@ Eigen::MatrixXd FlexibleArmProblem::trajectoryJacobian(const GoalPosture& goal) 
   return P;
 }
 
-ArmResponse FlexibleArmProblem::simulateWithSensitivities(const TrajectoryParameters& params,
-                                                          const Eigen::MatrixXd& P,
-                                                          const std::vector<double>& times,
-                                                          ArmSensitivities& sensitivities,
-                                                          const ArmOutputOptions& outputs) const {
+void FlexibleArmProblem::simulateWithSensitivities(const TrajectoryParameters& params,
+                                                   const Eigen::MatrixXd& P,
+                                                   const std::vector<double>& times,
+                                                   const ArmOutputOptions& outputs,
+                                                   ArmResponse& out,
+                                                   ArmSensitivities& sensitivities) const {
   const QuarticQuinticTrajectory trajectory(params);
   const int n = model_.nq();
   const TrajectoryParameterLayout layout{n, params.viaPoints()};
@@ -424,8 +450,8 @@ ArmResponse FlexibleArmProblem::simulateWithSensitivities(const TrajectoryParame
     }
     perturbed->evaluate(t, q, qd, qdd);
   };
-  return simulatePrescribedMotionWithSensitivities(model_, motion, times, integrator_, sensitivity_,
-                                                   sensitivities, outputs);
+  simulatePrescribedMotionWithSensitivities(model_, motion, times, integrator_, sensitivity_,
+                                            outputs, out, sensitivities);
 }
 
 void FlexibleArmProblem::evaluateConstraints(Evaluation& e, NlpEvaluation& out) const {
@@ -520,13 +546,13 @@ void FlexibleArmProblem::evaluate(const Eigen::VectorXd& x, bool want_gradients,
                                           : uniformTimes(simulatedEnd(e.motion_end), spec().simulation.output_dt);
     if (e.gradients) {
       e.P = trajectoryJacobian(e.goal);
-      e.response = simulateWithSensitivities(e.params, e.P, times, e.sensitivities,
-                                             evaluationOutputs(times.size()));
+      simulateWithSensitivities(e.params, e.P, times, evaluationOutputs(times.size()), e.response,
+                                e.sensitivities);
       out.gradient.setZero(numVariables());
       out.jacobian.setZero(numConstraints(), numVariables());
       e.scratch.resize(scratch_rows_, static_cast<Eigen::Index>(sensitivity_variables_.size()) + 1);
     } else {
-      e.response = simulate(x, times, evaluationOutputs(times.size()));
+      simulateInto(e.params, times, evaluationOutputs(times.size()), e.response);
     }
     if (!e.response.ok()) {
       out.ok = false;

@@ -116,10 +116,12 @@ class FlexibleArmProblem final : public PlanningProblem {
   void checkSize(const Eigen::VectorXd& x) const;
   /// trajectoryParameters(x) with the goal posture already solved for x.
   TrajectoryParameters trajectoryParameters(const Eigen::VectorXd& x, const GoalPosture& goal) const;
-  ArmResponse simulateWithSensitivities(const TrajectoryParameters& params, const Eigen::MatrixXd& P,
-                                        const std::vector<double>& times,
-                                        ArmSensitivities& sensitivities,
-                                        const ArmOutputOptions& outputs) const;
+  /// The simulation of `params` into `out` (its storage reused), without / with sensitivities.
+  void simulateInto(const TrajectoryParameters& params, const std::vector<double>& times,
+                    const ArmOutputOptions& outputs, ArmResponse& out) const;
+  void simulateWithSensitivities(const TrajectoryParameters& params, const Eigen::MatrixXd& P,
+                                 const std::vector<double>& times, const ArmOutputOptions& outputs,
+                                 ArmResponse& out, ArmSensitivities& sensitivities) const;
   /// What evaluate() reads of τ on `samples` output samples: the constraint grid, unless an
   /// energy term integrates τ over every sample.
   ArmOutputOptions evaluationOutputs(std::size_t samples) const;

@@ -1,0 +1,324 @@
+#include "dynamics/flexible_chain/flexible_chain_moments.hpp"
+
+#include "dynamics/flexible_chain/flexible_chain_kinematics.hpp"
+
+namespace flexplan::detail {
+namespace {
+
+using LinkInertia = FlexibleChainModel::LinkInertia;
+using LinkMotion = FlexibleChainData::LinkMotion;
+
+// Σ_p m_p L_pᵀ w_p for the link-frame loads w_p = L_p ζ + Rᵀ(J̇_p ż − g) of a fixed ζ ∈ R^nz,
+//   w_p = β + γ S u_p − ψ̇² u_p − 2 ψ̇ v̇_p e_x + e_y N_p α,
+// β = B ζ + Rᵀ(Ö bias − g), γ = ∂ψ/∂z ζ, α = E_i ζ, reduces to
+//   B_xᵀ along_x + B_yᵀ along_y + (∂ψ/∂z)ᵀ turning + E_iᵀ (elastic, c entries; not formed here).
+struct FrameLoads {
+  double along_x = 0.0;  ///< Σ m w_x
+  double along_y = 0.0;  ///< Σ m w_y
+  double turning = 0.0;  ///< Σ m (x w_y − v w_x)
+};
+
+FrameLoads frameLoads(const LinkInertia& in, const LinkMotion& lm, const Eigen::Vector2d& beta,
+                      double gamma, double shape_alpha, double first_shape_alpha) {
+  const double psid2 = lm.psid * lm.psid;
+  FrameLoads f;
+  f.along_x = in.mass * beta.x() - gamma * lm.v - psid2 * in.first - 2.0 * lm.psid * lm.vd;
+  f.along_y = in.mass * beta.y() + gamma * in.first - psid2 * lm.v + shape_alpha;
+  const double x_wy = beta.y() * in.first + gamma * in.second - psid2 * lm.xv + first_shape_alpha;
+  const double v_wx = beta.x() * lm.v - gamma * lm.vv - psid2 * lm.xv - 2.0 * lm.psid * lm.vvd;
+  f.turning = x_wy - v_wx;
+  return f;
+}
+
+// Link i's contribution to M_ff = Σ m L_fᵀ L_f: with V = [B_x; B_y; ∂ψ/∂z] over the elastic
+// columns, Vᵀ C V + (Vᵀ D E_i + its transpose) + E_iᵀ (Σ m NᵀN) E_i, where C is the 3 x 3
+// moment matrix of (1, x, v) and D = [0; Σ m N; Σ m x N].
+void addLinkMass(const LinkInertia& in, const LinkMotion& lm, int offset, int count,
+                 FlexibleChainData& data) {
+  const int cols = offset + count;
+  const auto V = data.frame_V.leftCols(cols);
+  Eigen::Matrix3d C;
+  C << in.mass, 0.0, -lm.v,  //
+      0.0, in.mass, in.first,  //
+      -lm.v, in.first, lm.vv + in.second;
+  auto CV = data.frame_CV.leftCols(cols);
+  CV.noalias() = C * V;
+  data.M_ff.topLeftCorner(cols, cols).noalias() += V.transpose().lazyProduct(CV);
+  auto cross = data.frame_cross.topLeftCorner(cols, count);
+  cross.noalias() = V.row(1).transpose() * in.shape;
+  cross.noalias() += V.row(2).transpose() * in.first_shape;
+  data.M_ff.block(0, offset, cols, count) += cross;
+  data.M_ff.block(offset, 0, count, cols) += cross.transpose();
+  data.M_ff.block(offset, offset, count, count) += in.shape_shape;
+}
+
+// The Φ_i-dependent moments Σ m v, Σ m v̇, Σ m v², Σ m v v̇, Σ m x v; data.shape_phi = Σ m NᵀN Φ_i.
+void linkDeflectionMoments(const LinkInertia& in, const Eigen::Ref<const Eigen::VectorXd>& phi_i,
+                           const Eigen::Ref<const Eigen::VectorXd>& phid_i, LinkMotion& lm,
+                           FlexibleChainData& data) {
+  auto P = data.shape_phi.head(phi_i.size());
+  P.noalias() = in.shape_shape * phi_i;
+  lm.v = in.shape.dot(phi_i);
+  lm.vd = in.shape.dot(phid_i);
+  lm.vv = phi_i.dot(P);
+  lm.vvd = phid_i.dot(P);
+  lm.xv = in.first_shape.dot(phi_i);
+}
+
+// Forward sweep: every link's B_i, moments, M_ff block and Φ-row loads at ζ = [q̈; 0].
+void sweepLinks(const FlexibleChainModel& model, FlexibleChainData& data,
+                const Eigen::Ref<const Eigen::VectorXd>& qdd,
+                const Eigen::Ref<const Eigen::VectorXd>& phi,
+                const Eigen::Ref<const Eigen::VectorXd>& phid) {
+  const int n = model.nq();
+  const Eigen::Vector2d gravity = model.params().gravity;
+  Eigen::Vector2d origin_bias = Eigen::Vector2d::Zero();
+  data.J_origin.setZero();
+  data.M_ff.setZero();
+  data.generalized_f.setZero();
+  for (int i = 0; i < n; ++i) {
+    const LinkInertia& in = model.linkInertia(i);
+    LinkMotion& lm = data.link_motion[static_cast<std::size_t>(i)];
+    const int offset = model.elasticOffset(i), count = model.elasticCount(i);
+    const int cols = offset + count, active = n + cols;
+    const Eigen::RowVectorXd& dpsi = model.frameAngleGradient(i);
+    lm.R = rotation(dpsi.dot(data.z));
+    const Eigen::Matrix2d& R = lm.R;
+    lm.psid = dpsi.dot(data.zd);
+    data.frame_J.block<2, Eigen::Dynamic>(2 * i, 0, 2, active) = data.J_origin.leftCols(active);
+    auto B = data.frame_B.block<2, Eigen::Dynamic>(2 * i, 0, 2, active);
+    B.noalias() = R.transpose() * data.J_origin.leftCols(active);
+    lm.bias = R.transpose() * (origin_bias - gravity);
+    const auto phi_i = phi.segment(offset, count);
+    const auto phid_i = phid.segment(offset, count);
+    linkDeflectionMoments(in, phi_i, phid_i, lm, data);
+
+    data.frame_V.row(0).head(cols) = B.row(0).segment(n, cols);
+    data.frame_V.row(1).head(cols) = B.row(1).segment(n, cols);
+    data.frame_V.row(2).head(cols) = dpsi.segment(n, cols);
+    addLinkMass(in, lm, offset, count, data);
+
+    lm.beta = B.leftCols(n) * qdd + lm.bias;
+    lm.gamma = dpsi.head(n).dot(qdd);
+    const Eigen::Vector2d& beta = lm.beta;
+    const double gamma = lm.gamma;
+    const FrameLoads f = frameLoads(in, lm, beta, gamma, 0.0, 0.0);
+    lm.loads = {f.along_x, f.along_y, f.turning};
+    const auto V = data.frame_V.leftCols(cols);
+    data.generalized_f.head(cols).noalias() +=
+        (f.along_x * V.row(0) + f.along_y * V.row(1) + f.turning * V.row(2)).transpose();
+    data.generalized_f.segment(offset, count).noalias() +=
+        (beta.y() * in.shape + gamma * in.first_shape).transpose() -
+        (lm.psid * lm.psid) * data.shape_phi.head(count);
+
+    // The tip is the next link's origin: J_tip = R (B + (S u) ∂ψ/∂z + e_y N_tip E_i).
+    const auto& tip = model.tipDisplacement(i);
+    lm.tip = {model.params().links[static_cast<std::size_t>(i)].length, tip.dot(phi)};
+    lm.tip_vd = tip.dot(phid);
+    const Eigen::Vector2d& u = lm.tip;
+    auto J = data.J.leftCols(active);
+    J = B;
+    J.noalias() += perp(u) * dpsi.head(active);
+    J.row(1).segment(n + tip.start, tip.count()) += tip.coefficients;
+    data.J_origin.leftCols(active).noalias() = R * J;
+    origin_bias -= (lm.psid * lm.psid) * (R * u) + (2.0 * lm.psid * lm.tip_vd) * R.col(0);
+  }
+}
+
+// τ = Σ m L_qᵀ w(ζ = z̈) + [M_rot z̈]_q from the kept B_i and moments.
+void jointTorques(const FlexibleChainModel& model, FlexibleChainData& data,
+                  Eigen::Ref<Eigen::VectorXd> tau) {
+  const int n = model.nq();
+  tau.noalias() = model.rotaryMass().topRows(n) * data.zdd;
+  for (int i = 0; i < n; ++i) {
+    const LinkInertia& in = model.linkInertia(i);
+    const LinkMotion& lm = data.link_motion[static_cast<std::size_t>(i)];
+    const int offset = model.elasticOffset(i), count = model.elasticCount(i);
+    const int active = n + offset + count;
+    const Eigen::RowVectorXd& dpsi = model.frameAngleGradient(i);
+    const auto B = data.frame_B.block<2, Eigen::Dynamic>(2 * i, 0, 2, active);
+    const auto zdd = data.zdd.head(active);
+    const Eigen::Vector2d beta = B * zdd + lm.bias;
+    const double gamma = dpsi.head(active).dot(zdd);
+    const auto alpha = data.zdd.segment(n + offset, count);
+    const FrameLoads f =
+        frameLoads(in, lm, beta, gamma, in.shape.dot(alpha), in.first_shape.dot(alpha));
+    tau.noalias() += (f.along_x * B.row(0).head(n) + f.along_y * B.row(1).head(n) +
+                      f.turning * dpsi.head(n))
+                         .transpose();
+  }
+}
+
+}  // namespace
+
+void prescribedMotionFromMoments(const FlexibleChainModel& model, FlexibleChainData& data,
+                                 const Eigen::Ref<const Eigen::VectorXd>& qdd,
+                                 const Eigen::Ref<const Eigen::VectorXd>& phi,
+                                 const Eigen::Ref<const Eigen::VectorXd>& phid,
+                                 Eigen::Ref<Eigen::VectorXd> phidd,
+                                 Eigen::Ref<Eigen::VectorXd> tau) {
+  const int n = model.nq();
+  const int nf = model.nf();
+  const auto& p = model.params();
+  sweepLinks(model, data, qdd, phi, phid);
+  data.M_ff += model.rotaryMass().bottomRightCorner(nf, nf);
+  data.rhs_f = -data.generalized_f;
+  data.rhs_f.noalias() -= model.rotaryMass().bottomLeftCorner(nf, n) * qdd;
+  data.phidd = phi + p.damping_beta * phid;  // scratch, so the product needs no temporary
+  data.rhs_f.noalias() -= model.stiffness() * data.phidd;
+  if (p.damping_alpha > 0.0) data.rhs_f.noalias() -= p.damping_alpha * (data.M_ff * phid);
+  data.llt_ff.compute(data.M_ff);
+  phidd = data.llt_ff.solve(data.rhs_f);
+  if (tau.size() == 0) return;
+  data.zdd << qdd, phidd;
+  jointTorques(model, data, tau);
+}
+
+}  // namespace flexplan::detail
+
+namespace flexplan::detail {
+namespace {
+
+// target −= factor · S rows, column by column (S [a; b] = [−b; a]).
+template <class Rows, class Target>
+void subtractTurned(double factor, const Rows& rows, Target& target) {
+  target.row(0) += factor * rows.row(1);
+  target.row(1) -= factor * rows.row(0);
+}
+
+// One direction of prescribedMotionTangentFromMoments(): the forward sweep of δ(every link
+// quantity), accumulated into data.tangent_rhs = M_ff δΦ̈.
+struct Direction {
+  Eigen::Ref<const Eigen::VectorXd> dq, dqd, dqdd, dphi, dphid;
+};
+
+void tangentLinkRows(const FlexibleChainModel& model, FlexibleChainData& data, int i,
+                     const Eigen::Ref<const Eigen::VectorXd>& qdd,
+                     const Eigen::Ref<const Eigen::VectorXd>& phi,
+                     const Eigen::Ref<const Eigen::VectorXd>& phid, const Eigen::VectorXd& w,
+                     const Direction& d, double dpsi, double dpsid, const Eigen::Vector2d& da_origin) {
+  const int n = model.nq();
+  const LinkInertia& in = model.linkInertia(i);
+  const LinkMotion& lm = data.link_motion[static_cast<std::size_t>(i)];
+  const int offset = model.elasticOffset(i), count = model.elasticCount(i);
+  const int cols = offset + count, active = n + cols;
+  const Eigen::RowVectorXd& g = model.frameAngleGradient(i);
+  const auto B = data.frame_B.block<2, Eigen::Dynamic>(2 * i, 0, 2, active);
+  auto dB = data.frame_dB.leftCols(active);
+  dB.noalias() = lm.R.transpose() * data.frame_dJ.leftCols(active);
+  subtractTurned(dpsi, B, dB);
+  const Eigen::Vector2d dbias =
+      lm.R.transpose() * da_origin + dpsi * Eigen::Vector2d(lm.bias.y(), -lm.bias.x());
+
+  const auto dphi_i = d.dphi.segment(offset, count);
+  const auto dphid_i = d.dphid.segment(offset, count);
+  auto P = data.shape_phi.head(count);
+  auto dP = data.shape_dphi.head(count);
+  P.noalias() = in.shape_shape * phi.segment(offset, count);
+  dP.noalias() = in.shape_shape * dphi_i;
+  const double dv = in.shape.dot(dphi_i), dvd = in.shape.dot(dphid_i);
+  const double dvv = 2.0 * P.dot(dphi_i);
+  const double dvvd = dphid_i.dot(P) + phid.segment(offset, count).dot(dP);
+  const double dxv = in.first_shape.dot(dphi_i);
+
+  // −δM_ff w (w = Φ̈ + α Φ̇), from δ(Vᵀ C V) and the cross blocks (δ(Σ m NᵀN) = 0).
+  const auto Bx = B.row(0).segment(n, cols), By = B.row(1).segment(n, cols);
+  const auto dBx = dB.row(0).segment(n, cols), dBy = dB.row(1).segment(n, cols);
+  const auto gf = g.segment(n, cols);
+  const auto wf = w.head(cols);
+  Eigen::Matrix3d C;
+  C << in.mass, 0.0, -lm.v, 0.0, in.mass, in.first, -lm.v, in.first, lm.vv + in.second;
+  const Eigen::Vector3d Vw(Bx.dot(wf), By.dot(wf), gf.dot(wf));
+  const Eigen::Vector3d CVw = C * Vw;
+  const Eigen::Vector3d dVw(dBx.dot(wf), dBy.dot(wf), 0.0);
+  Eigen::Matrix3d dC = Eigen::Matrix3d::Zero();
+  dC(0, 2) = dC(2, 0) = -dv;
+  dC(2, 2) = dvv;
+  const Eigen::Vector3d inner = dC * Vw + C * dVw;
+  const double sw = in.shape.dot(w.segment(offset, count));
+  auto rhs = data.tangent_rhs.head(cols);
+  rhs.noalias() -= (CVw[0] * dBx + (CVw[1] + sw) * dBy + inner[0] * Bx + inner[1] * By +
+                    inner[2] * gf)
+                       .transpose();
+  data.tangent_rhs.segment(offset, count).noalias() -= dVw[1] * in.shape.transpose();
+
+  // −δ(Σ m L_fᵀ w_p) of the Φ̈ pass (ζ = [q̈; 0]).
+  const Eigen::Vector2d dbeta = dB.leftCols(n) * qdd + B.leftCols(n) * d.dqdd + dbias;
+  const double dgamma = g.head(n).dot(d.dqdd);
+  const double psid = lm.psid, psid2 = psid * psid, dpsid2 = 2.0 * psid * dpsid;
+  const double dfx = in.mass * dbeta.x() - dgamma * lm.v - lm.gamma * dv - dpsid2 * in.first -
+                     2.0 * (dpsid * lm.vd + psid * dvd);
+  const double dfy = in.mass * dbeta.y() + dgamma * in.first - dpsid2 * lm.v - psid2 * dv;
+  const double dxwy =
+      dbeta.y() * in.first + dgamma * in.second - dpsid2 * lm.xv - psid2 * dxv;
+  const double dvwx = dbeta.x() * lm.v + lm.beta.x() * dv - dgamma * lm.vv - lm.gamma * dvv -
+                      dpsid2 * lm.xv - psid2 * dxv - 2.0 * (dpsid * lm.vvd + psid * dvvd);
+  const double dft = dxwy - dvwx;
+  rhs.noalias() -= (lm.loads[0] * dBx + lm.loads[1] * dBy + dfx * Bx + dfy * By + dft * gf)
+                       .transpose();
+  data.tangent_rhs.segment(offset, count).noalias() -=
+      (dbeta.y() * in.shape + dgamma * in.first_shape).transpose() - dpsid2 * P - psid2 * dP;
+}
+
+// δ of the next link's origin Jacobian and bias (the tip of link i), from δB in data.frame_dB.
+void tangentTip(const FlexibleChainModel& model, FlexibleChainData& data, int i,
+                const Direction& d, double dpsi, double dpsid, Eigen::Vector2d& da_origin) {
+  const int n = model.nq();
+  const LinkMotion& lm = data.link_motion[static_cast<std::size_t>(i)];
+  const int active = n + model.elasticOffset(i) + model.elasticCount(i);
+  const Eigen::RowVectorXd& g = model.frameAngleGradient(i);
+  const auto& tip = model.tipDisplacement(i);
+  const double dv_tip = tip.dot(d.dphi), dvd_tip = tip.dot(d.dphid);
+  auto dL = data.frame_dB.leftCols(active);  // δL_tip = δB + (S δu) ∂ψ/∂z, δu = (0, δv_tip)
+  dL.row(0).noalias() -= dv_tip * g.head(active);
+  const auto J_next = data.frame_J.block<2, Eigen::Dynamic>(2 * (i + 1), 0, 2, active);
+  auto dJ = data.frame_dJ.leftCols(active);
+  dJ.noalias() = lm.R * dL;
+  dJ.row(0) -= dpsi * J_next.row(1);
+  dJ.row(1) += dpsi * J_next.row(0);
+  const Eigen::Vector2d Ru = lm.R * lm.tip, Rx = lm.R.col(0);
+  const Eigen::Vector2d SRu(-Ru.y(), Ru.x()), SRx(-Rx.y(), Rx.x());
+  const double psid = lm.psid;
+  da_origin -= (2.0 * psid * dpsid) * Ru + (psid * psid) * (dpsi * SRu + dv_tip * lm.R.col(1)) +
+               (2.0 * (dpsid * lm.tip_vd + psid * dvd_tip)) * Rx +
+               (2.0 * psid * lm.tip_vd * dpsi) * SRx;
+}
+
+}  // namespace
+
+void prescribedMotionTangentFromMoments(
+    const FlexibleChainModel& model, FlexibleChainData& data,
+    const Eigen::Ref<const Eigen::VectorXd>& qdd, const Eigen::Ref<const Eigen::VectorXd>& phi,
+    const Eigen::Ref<const Eigen::VectorXd>& phid, const Eigen::Ref<const Eigen::VectorXd>& phidd,
+    const Eigen::Ref<const Eigen::MatrixXd>& dq, const Eigen::Ref<const Eigen::MatrixXd>& dqd,
+    const Eigen::Ref<const Eigen::MatrixXd>& dqdd, const Eigen::Ref<const Eigen::MatrixXd>& dphi,
+    const Eigen::Ref<const Eigen::MatrixXd>& dphid, Eigen::Ref<Eigen::MatrixXd> dphidd) {
+  const int n = model.nq();
+  const int nf = model.nf();
+  const auto& p = model.params();
+  // w = Φ̈ + α Φ̇: δM_ff multiplies both the acceleration and the mass-proportional damping.
+  data.tangent_w = phidd + p.damping_alpha * phid;
+  for (Eigen::Index j = 0; j < dphidd.cols(); ++j) {
+    const Direction d{dq.col(j), dqd.col(j), dqdd.col(j), dphi.col(j), dphid.col(j)};
+    data.tangent_rhs.setZero();
+    data.frame_dJ.setZero();
+    Eigen::Vector2d da_origin = Eigen::Vector2d::Zero();
+    for (int i = 0; i < n; ++i) {
+      const Eigen::RowVectorXd& g = model.frameAngleGradient(i);
+      const double dpsi = g.head(n).dot(d.dq) + g.tail(nf).dot(d.dphi);
+      const double dpsid = g.head(n).dot(d.dqd) + g.tail(nf).dot(d.dphid);
+      tangentLinkRows(model, data, i, qdd, phi, phid, data.tangent_w, d, dpsi, dpsid, da_origin);
+      if (i + 1 < n) tangentTip(model, data, i, d, dpsi, dpsid, da_origin);
+    }
+    data.tangent_rhs.noalias() -= model.rotaryMass().bottomLeftCorner(nf, n) * d.dqdd;
+    data.tangent_scratch = d.dphi + p.damping_beta * d.dphid;  // so the product needs no temporary
+    data.tangent_rhs.noalias() -= model.stiffness() * data.tangent_scratch;
+    if (p.damping_alpha > 0.0) {
+      data.tangent_rhs.noalias() -= p.damping_alpha * (data.M_ff * d.dphid);
+    }
+    data.llt_ff.solveInPlace(data.tangent_rhs);
+    dphidd.col(j) = data.tangent_rhs;
+  }
+}
+
+}  // namespace flexplan::detail

@@ -1,0 +1,172 @@
+// The link-moment path (MotionTerms::LinkMoments) against the two point-by-point paths: the same
+// Φ̈, τ and M_ff to round-off on arms that exercise every moment (unequal links, tip masses and
+// inertias, payload, gravity, damping, large deflections), in finite-element and modal coordinates.
+#include "dynamics/flexible_chain/flexible_chain_moments.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "dynamics/flexible_chain/flexible_chain_derivatives.hpp"
+#include "robots/planar_flexible_chain/test_arms.hpp"
+
+namespace flexplan {
+namespace {
+
+using testing::aluminiumStrip;
+using testing::modal;
+using testing::seedArm;
+
+FlexibleChainParams unequalArm() {
+  FlexibleChainParams p;
+  p.hub_inertia = {1.5e-3, 0.0, 0.7e-3};
+  p.links = {aluminiumStrip(0.3, 2), aluminiumStrip(0.2, 3), aluminiumStrip(0.15, 1)};
+  p.links[0].tip_mass = 0.2;
+  p.links[0].tip_inertia = 3e-4;
+  p.links[1].tip_inertia = 1e-4;
+  p.payload_mass = 0.08;
+  p.payload_inertia = 1e-4;
+  p.gravity = Eigen::Vector2d(2.0, -9.81);
+  p.damping_alpha = 2.0;
+  p.damping_beta = 5e-4;
+  return p;
+}
+
+Eigen::VectorXd uniform(int n, std::mt19937& rng, double scale) {
+  std::uniform_real_distribution<double> u(-scale, scale);
+  Eigen::VectorXd v(n);
+  for (int i = 0; i < n; ++i) v[i] = u(rng);
+  return v;
+}
+
+struct MotionPoint {
+  Eigen::VectorXd q, qd, qdd, phi, phid;
+};
+// Elastic coordinates up to `deflection` (m, rad): 1e-3 is realistic, 5e-2 makes the
+// deflection-dependent moments (Σ m v, Σ m v²) matter.
+MotionPoint randomPoint(const FlexibleChainModel& model, std::mt19937& rng, double deflection) {
+  const int n = model.nq(), nf = model.nf();
+  return {uniform(n, rng, 2.0), uniform(n, rng, 3.0), uniform(n, rng, 20.0),
+          uniform(nf, rng, deflection), uniform(nf, rng, 0.5)};
+}
+
+struct MotionOut {
+  Eigen::VectorXd phidd, tau;
+  Eigen::MatrixXd M_ff;
+};
+MotionOut evaluate(const FlexibleChainModel& model, const MotionPoint& s, MotionTerms terms) {
+  FlexibleChainData data(model);
+  MotionOut out{Eigen::VectorXd(model.nf()), Eigen::VectorXd(model.nq()), {}};
+  prescribedMotion(model, data, s.q, s.qd, s.qdd, s.phi, s.phid, out.phidd, out.tau, terms);
+  out.M_ff = data.M_ff;
+  return out;
+}
+
+void expectSameMotion(const FlexibleChainParams& params) {
+  const FlexibleChainModel model(params);
+  std::mt19937 rng(5);
+  for (const double deflection : {1e-3, 5e-2}) {
+    for (int trial = 0; trial < 3; ++trial) {
+      SCOPED_TRACE(::testing::Message() << "deflection " << deflection << ", trial " << trial);
+      const MotionPoint s = randomPoint(model, rng, deflection);
+      const MotionOut moments = evaluate(model, s, MotionTerms::LinkMoments);
+      for (const MotionTerms reference : {MotionTerms::ElasticRows, MotionTerms::Full}) {
+        const MotionOut r = evaluate(model, s, reference);
+        EXPECT_LT((moments.phidd - r.phidd).norm(), 1e-10 * r.phidd.norm());
+        EXPECT_LT((moments.tau - r.tau).norm(), 1e-10 * r.tau.norm());
+        EXPECT_LT((moments.M_ff - r.M_ff).norm(), 1e-12 * r.M_ff.norm());
+      }
+    }
+  }
+}
+
+TEST(FlexibleChainMoments, FiniteElementsMatchThePointByPointPaths) {
+  expectSameMotion(unequalArm());
+}
+
+TEST(FlexibleChainMoments, ModalCoordinatesMatchThePointByPointPaths) {
+  for (const int k : {1, 2}) {  // the last link has 1 element: at most 2 modes
+    SCOPED_TRACE(::testing::Message() << "k = " << k);
+    expectSameMotion(modal(unequalArm(), k));
+  }
+}
+
+TEST(FlexibleChainMoments, SeedArmMatchesThePointByPointPaths) {
+  expectSameMotion(seedArm(4));
+  expectSameMotion(modal(seedArm(4), 2));
+}
+
+Eigen::MatrixXd uniformMatrix(int rows, int cols, std::mt19937& rng, double scale) {
+  Eigen::MatrixXd m(rows, cols);
+  for (int j = 0; j < cols; ++j) m.col(j) = uniform(rows, rng, scale);
+  return m;
+}
+
+// The moments' tangent against the point-by-point tangents (flexible_chain_derivatives.hpp, itself
+// checked against finite differences) and against central differences of the moments' Φ̈.
+void expectSameTangents(const FlexibleChainParams& params) {
+  const FlexibleChainModel model(params);
+  const int n = model.nq(), nf = model.nf(), d = 4;
+  std::mt19937 rng(9);
+  for (const double deflection : {1e-3, 5e-2}) {
+    SCOPED_TRACE(::testing::Message() << "deflection " << deflection);
+    const MotionPoint s = randomPoint(model, rng, deflection);
+    const Eigen::MatrixXd dq = uniformMatrix(n, d, rng, 1.0), dqd = uniformMatrix(n, d, rng, 1.0),
+                          dqdd = uniformMatrix(n, d, rng, 1.0),
+                          dphi = uniformMatrix(nf, d, rng, 1e-3),
+                          dphid = uniformMatrix(nf, d, rng, 1e-1);
+    FlexibleChainData data(model);
+    Eigen::VectorXd phidd(nf), no_tau(0);
+    prescribedMotion(model, data, s.q, s.qd, s.qdd, s.phi, s.phid, phidd, no_tau);
+    Eigen::MatrixXd moments(nf, d);
+    detail::prescribedMotionTangentFromMoments(model, data, s.qdd, s.phi, s.phid, phidd, dq, dqd,
+                                               dqdd, dphi, dphid, moments);
+    FlexibleChainData other(model);
+    FlexibleChainTangentData tangent(model, d);
+    Eigen::VectorXd phidd_ref(nf);
+    Eigen::MatrixXd reference(nf, d), no_dtau(n, 0);
+    prescribedMotionTangent(model, other, tangent, s.q, s.qd, s.qdd, s.phi, s.phid, dq, dqd, dqdd,
+                            dphi, dphid, phidd_ref, no_tau, reference, no_dtau);
+    EXPECT_LT((moments - reference).norm(), 1e-9 * reference.norm());
+    const double h = 1e-6;
+    for (int j = 0; j < d; ++j) {
+      Eigen::VectorXd plus(nf), minus(nf);
+      auto at = [&](double e, Eigen::VectorXd& out) {
+        prescribedMotion(model, other, s.q + e * dq.col(j), s.qd + e * dqd.col(j),
+                         s.qdd + e * dqdd.col(j), s.phi + e * dphi.col(j), s.phid + e * dphid.col(j),
+                         out, no_tau);
+      };
+      at(h, plus);
+      at(-h, minus);
+      const Eigen::VectorXd fd = (plus - minus) / (2.0 * h);
+      EXPECT_LT((moments.col(j) - fd).norm(), 1e-6 * fd.norm() + 1e-9) << "direction " << j;
+    }
+  }
+}
+
+TEST(FlexibleChainMoments, TangentsMatchPointByPointTangentsAndDifferences) {
+  expectSameTangents(unequalArm());
+  expectSameTangents(modal(unequalArm(), 2));
+  expectSameTangents(seedArm(4));
+  expectSameTangents(modal(seedArm(4), 2));
+}
+
+// A link's moments are the sums over its mass points: total mass = ρA L + tip masses.
+TEST(FlexibleChainMoments, LinkMassIsDistributedPlusLumped) {
+  const FlexibleChainParams p = unequalArm();
+  const FlexibleChainModel model(p);
+  for (int i = 0; i < model.nq(); ++i) {
+    const auto& link = p.links[static_cast<std::size_t>(i)];
+    double lumped = link.tip_mass + (i + 1 == model.nq() ? p.payload_mass : 0.0);
+    const auto& in = model.linkInertia(i);
+    EXPECT_NEAR(in.mass, link.massPerLength() * link.length + lumped, 1e-12);
+    EXPECT_NEAR(in.first,
+                link.massPerLength() * link.length * link.length / 2.0 + lumped * link.length,
+                1e-12);
+    EXPECT_EQ(in.shape_shape.rows(), model.elasticCount(i));
+    EXPECT_LT((in.shape_shape - in.shape_shape.transpose()).norm(), 1e-15);
+  }
+}
+
+}  // namespace
+}  // namespace flexplan

@@ -343,6 +343,7 @@ FlexibleChainData::FlexibleChainData(const FlexibleChainModel& model)
   frame_cross.resize(model.nf(), widest);
   shape_phi.resize(widest);
   shape_dphi.resize(widest);
+  link_shape_phi.resize(widest, model.nq());
 }
 
 void computeDynamicsTerms(const FlexibleChainModel& model, FlexibleChainData& data,

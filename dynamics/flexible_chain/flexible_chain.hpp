@@ -164,6 +164,10 @@ struct FlexibleChainData {
     Eigen::Vector2d beta;      ///< B_i,q q̈ + bias (the Φ̈ pass's β)
     double gamma = 0.0;        ///< ∂ψ_i/∂q q̈
     Eigen::Vector3d loads;     ///< the Φ̈ pass's Σ m w_x, Σ m w_y, Σ m (x w_y − v w_x)
+    Eigen::Matrix3d C;         ///< the moment matrix of (1, x, v): Σ m [1 x v]ᵀ[1 x v]-like
+    // Tangent preparation for w = Φ̈ + α Φ̇ (direction-independent): V w, C V w, Σ m N w_i.
+    Eigen::Vector3d Vw, CVw;
+    double shape_w = 0.0;
   };
   std::vector<LinkMotion> link_motion;  ///< n
   Eigen::MatrixXd frame_B;              ///< 2n x nz: rows 2i, 2i+1 = B_i
@@ -174,6 +178,7 @@ struct FlexibleChainData {
   Eigen::MatrixXd frame_cross;          ///< nf x max c
   Eigen::VectorXd shape_phi;            ///< max c: Σ m N_pᵀ N_p Φ_i
   Eigen::VectorXd shape_dphi;           ///< max c: Σ m N_pᵀ N_p δΦ_i (tangents)
+  Eigen::MatrixXd link_shape_phi;       ///< max c x n: column i = Σ m N_pᵀ N_p Φ_i of link i
   Eigen::VectorXd generalized_f;        ///< nf
 };
 

@@ -33,11 +33,11 @@ FrameLoads frameLoads(const LinkInertia& in, const LinkMotion& lm, const Eigen::
 // Link i's contribution to M_ff = Σ m L_fᵀ L_f: with V = [B_x; B_y; ∂ψ/∂z] over the elastic
 // columns, Vᵀ C V + (Vᵀ D E_i + its transpose) + E_iᵀ (Σ m NᵀN) E_i, where C is the 3 x 3
 // moment matrix of (1, x, v) and D = [0; Σ m N; Σ m x N].
-void addLinkMass(const LinkInertia& in, const LinkMotion& lm, int offset, int count,
+void addLinkMass(const LinkInertia& in, LinkMotion& lm, int offset, int count,
                  FlexibleChainData& data) {
   const int cols = offset + count;
   const auto V = data.frame_V.leftCols(cols);
-  Eigen::Matrix3d C;
+  Eigen::Matrix3d& C = lm.C;
   C << in.mass, 0.0, -lm.v,  //
       0.0, in.mass, in.first,  //
       -lm.v, in.first, lm.vv + in.second;
@@ -92,6 +92,7 @@ void sweepLinks(const FlexibleChainModel& model, FlexibleChainData& data,
     const auto phi_i = phi.segment(offset, count);
     const auto phid_i = phid.segment(offset, count);
     linkDeflectionMoments(in, phi_i, phid_i, lm, data);
+    data.link_shape_phi.col(i).head(count) = data.shape_phi.head(count);
 
     data.frame_V.row(0).head(cols) = B.row(0).segment(n, cols);
     data.frame_V.row(1).head(cols) = B.row(1).segment(n, cols);
@@ -192,11 +193,26 @@ struct Direction {
   Eigen::Ref<const Eigen::VectorXd> dq, dqd, dqdd, dphi, dphid;
 };
 
+// Per link, what every direction shares: V w, C V w, Σ m N w_i for w = data.tangent_w.
+void prepareTangents(const FlexibleChainModel& model, FlexibleChainData& data) {
+  const int n = model.nq();
+  for (int i = 0; i < n; ++i) {
+    LinkMotion& lm = data.link_motion[static_cast<std::size_t>(i)];
+    const int offset = model.elasticOffset(i), count = model.elasticCount(i);
+    const int cols = offset + count;
+    const auto B = data.frame_B.block<2, Eigen::Dynamic>(2 * i, 0, 2, n + cols);
+    const auto wf = data.tangent_w.head(cols);
+    lm.Vw = {B.row(0).segment(n, cols).dot(wf), B.row(1).segment(n, cols).dot(wf),
+             model.frameAngleGradient(i).segment(n, cols).dot(wf)};
+    lm.CVw = lm.C * lm.Vw;
+    lm.shape_w = model.linkInertia(i).shape.dot(data.tangent_w.segment(offset, count));
+  }
+}
+
 void tangentLinkRows(const FlexibleChainModel& model, FlexibleChainData& data, int i,
                      const Eigen::Ref<const Eigen::VectorXd>& qdd,
-                     const Eigen::Ref<const Eigen::VectorXd>& phi,
-                     const Eigen::Ref<const Eigen::VectorXd>& phid, const Eigen::VectorXd& w,
-                     const Direction& d, double dpsi, double dpsid, const Eigen::Vector2d& da_origin) {
+                     const Eigen::Ref<const Eigen::VectorXd>& phid, const Direction& d,
+                     double dpsi, double dpsid, const Eigen::Vector2d& da_origin) {
   const int n = model.nq();
   const LinkInertia& in = model.linkInertia(i);
   const LinkMotion& lm = data.link_motion[static_cast<std::size_t>(i)];
@@ -212,9 +228,8 @@ void tangentLinkRows(const FlexibleChainModel& model, FlexibleChainData& data, i
 
   const auto dphi_i = d.dphi.segment(offset, count);
   const auto dphid_i = d.dphid.segment(offset, count);
-  auto P = data.shape_phi.head(count);
+  const auto P = data.link_shape_phi.col(i).head(count);
   auto dP = data.shape_dphi.head(count);
-  P.noalias() = in.shape_shape * phi.segment(offset, count);
   dP.noalias() = in.shape_shape * dphi_i;
   const double dv = in.shape.dot(dphi_i), dvd = in.shape.dot(dphid_i);
   const double dvv = 2.0 * P.dot(dphi_i);
@@ -225,20 +240,16 @@ void tangentLinkRows(const FlexibleChainModel& model, FlexibleChainData& data, i
   const auto Bx = B.row(0).segment(n, cols), By = B.row(1).segment(n, cols);
   const auto dBx = dB.row(0).segment(n, cols), dBy = dB.row(1).segment(n, cols);
   const auto gf = g.segment(n, cols);
-  const auto wf = w.head(cols);
-  Eigen::Matrix3d C;
-  C << in.mass, 0.0, -lm.v, 0.0, in.mass, in.first, -lm.v, in.first, lm.vv + in.second;
-  const Eigen::Vector3d Vw(Bx.dot(wf), By.dot(wf), gf.dot(wf));
-  const Eigen::Vector3d CVw = C * Vw;
+  const auto wf = data.tangent_w.head(cols);
+  const Eigen::Vector3d& CVw = lm.CVw;
   const Eigen::Vector3d dVw(dBx.dot(wf), dBy.dot(wf), 0.0);
-  Eigen::Matrix3d dC = Eigen::Matrix3d::Zero();
-  dC(0, 2) = dC(2, 0) = -dv;
-  dC(2, 2) = dvv;
-  const Eigen::Vector3d inner = dC * Vw + C * dVw;
-  const double sw = in.shape.dot(w.segment(offset, count));
+  // δC V w + C δV w (δC: the v and v² entries).
+  const Eigen::Vector3d inner(-dv * lm.Vw[2], 0.0, -dv * lm.Vw[0] + dvv * lm.Vw[2]);
+  const Eigen::Vector3d inner_total = inner + lm.C * dVw;
+  const double sw = lm.shape_w;
   auto rhs = data.tangent_rhs.head(cols);
-  rhs.noalias() -= (CVw[0] * dBx + (CVw[1] + sw) * dBy + inner[0] * Bx + inner[1] * By +
-                    inner[2] * gf)
+  rhs.noalias() -= (CVw[0] * dBx + (CVw[1] + sw) * dBy + inner_total[0] * Bx +
+                    inner_total[1] * By + inner_total[2] * gf)
                        .transpose();
   data.tangent_rhs.segment(offset, count).noalias() -= dVw[1] * in.shape.transpose();
 
@@ -288,8 +299,8 @@ void tangentTip(const FlexibleChainModel& model, FlexibleChainData& data, int i,
 
 void prescribedMotionTangentFromMoments(
     const FlexibleChainModel& model, FlexibleChainData& data,
-    const Eigen::Ref<const Eigen::VectorXd>& qdd, const Eigen::Ref<const Eigen::VectorXd>& phi,
-    const Eigen::Ref<const Eigen::VectorXd>& phid, const Eigen::Ref<const Eigen::VectorXd>& phidd,
+    const Eigen::Ref<const Eigen::VectorXd>& qdd, const Eigen::Ref<const Eigen::VectorXd>& phid,
+    const Eigen::Ref<const Eigen::VectorXd>& phidd,
     const Eigen::Ref<const Eigen::MatrixXd>& dq, const Eigen::Ref<const Eigen::MatrixXd>& dqd,
     const Eigen::Ref<const Eigen::MatrixXd>& dqdd, const Eigen::Ref<const Eigen::MatrixXd>& dphi,
     const Eigen::Ref<const Eigen::MatrixXd>& dphid, Eigen::Ref<Eigen::MatrixXd> dphidd) {
@@ -298,6 +309,7 @@ void prescribedMotionTangentFromMoments(
   const auto& p = model.params();
   // w = Φ̈ + α Φ̇: δM_ff multiplies both the acceleration and the mass-proportional damping.
   data.tangent_w = phidd + p.damping_alpha * phid;
+  prepareTangents(model, data);
   for (Eigen::Index j = 0; j < dphidd.cols(); ++j) {
     const Direction d{dq.col(j), dqd.col(j), dqdd.col(j), dphi.col(j), dphid.col(j)};
     data.tangent_rhs.setZero();
@@ -307,7 +319,7 @@ void prescribedMotionTangentFromMoments(
       const Eigen::RowVectorXd& g = model.frameAngleGradient(i);
       const double dpsi = g.head(n).dot(d.dq) + g.tail(nf).dot(d.dphi);
       const double dpsid = g.head(n).dot(d.dqd) + g.tail(nf).dot(d.dphid);
-      tangentLinkRows(model, data, i, qdd, phi, phid, data.tangent_w, d, dpsi, dpsid, da_origin);
+      tangentLinkRows(model, data, i, qdd, phid, d, dpsi, dpsid, da_origin);
       if (i + 1 < n) tangentTip(model, data, i, d, dpsi, dpsid, da_origin);
     }
     data.tangent_rhs.noalias() -= model.rotaryMass().bottomLeftCorner(nf, n) * d.dqdd;

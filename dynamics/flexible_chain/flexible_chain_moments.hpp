@@ -28,12 +28,12 @@ void prescribedMotionFromMoments(const FlexibleChainModel& model, FlexibleChainD
 /// Exact directional derivatives of Φ̈ (forward mode, the derivative of the computation above)
 /// along d directions (columns) dq, dqd, dqdd (n x d), dphi, dphid (nf x d), at the point of the
 /// last prescribedMotionFromMoments() call on `data`, whose value pass and factor of M_ff it
-/// reuses: qdd (n), phi, phid, phidd (nf) are that call's q̈, Φ, Φ̇ and result. dphidd: nf x d.
+/// reuses: qdd (n), phid, phidd (nf) are that call's q̈, Φ̇ and result. dphidd: nf x d.
 /// Cost O(d · n · nz) plus one triangular solve per direction. No allocation.
 void prescribedMotionTangentFromMoments(
     const FlexibleChainModel& model, FlexibleChainData& data,
-    const Eigen::Ref<const Eigen::VectorXd>& qdd, const Eigen::Ref<const Eigen::VectorXd>& phi,
-    const Eigen::Ref<const Eigen::VectorXd>& phid, const Eigen::Ref<const Eigen::VectorXd>& phidd,
+    const Eigen::Ref<const Eigen::VectorXd>& qdd, const Eigen::Ref<const Eigen::VectorXd>& phid,
+    const Eigen::Ref<const Eigen::VectorXd>& phidd,
     const Eigen::Ref<const Eigen::MatrixXd>& dq, const Eigen::Ref<const Eigen::MatrixXd>& dqd,
     const Eigen::Ref<const Eigen::MatrixXd>& dqdd, const Eigen::Ref<const Eigen::MatrixXd>& dphi,
     const Eigen::Ref<const Eigen::MatrixXd>& dphid, Eigen::Ref<Eigen::MatrixXd> dphidd);

@@ -9,21 +9,31 @@
 #include <utility>
 
 #include "dynamics/flexible_chain/flexible_chain_derivatives.hpp"
+#include "dynamics/flexible_chain/flexible_chain_moments.hpp"
 
 namespace flexplan {
 namespace {
 
 // ∂ẏ/∂y of y = (Φ, Φ̇): the kinematic identity block and the model's exact elastic rows. J is
 // zero on entry (the integrator's contract), so only the non-zero blocks are written.
+// `terms` = LinkMoments: the tangent of the link-moment evaluation along the 2 nf unit directions;
+// otherwise the point-by-point tangents (kept for the benchmarks' comparisons).
 void elasticStateJacobian(const FlexibleChainModel& model, FlexibleChainData& data,
-                          PrescribedMotionJacobianData& work, const Eigen::VectorXd& q,
-                          const Eigen::VectorXd& qd, const Eigen::VectorXd& qdd,
-                          const Eigen::Ref<const Eigen::VectorXd>& y,
+                          PrescribedMotionJacobianData& work, MotionTerms terms,
+                          const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                          const Eigen::VectorXd& qdd, const Eigen::Ref<const Eigen::VectorXd>& y,
                           Eigen::Ref<Eigen::MatrixXd> J) {
   const int nf = model.nf();
   J.topRightCorner(nf, nf).setIdentity();
-  prescribedMotionStateJacobian(model, data, work, q, qd, qdd, y.head(nf), y.tail(nf),
-                                J.bottomRows(nf));
+  if (terms != MotionTerms::LinkMoments) {
+    prescribedMotionStateJacobian(model, data, work, q, qd, qdd, y.head(nf), y.tail(nf),
+                                  J.bottomRows(nf));
+    return;
+  }
+  prescribedMotion(model, data, q, qd, qdd, y.head(nf), y.tail(nf), work.phidd, work.no_tau);
+  detail::prescribedMotionTangentFromMoments(model, data, qdd, y.tail(nf), work.phidd,
+                                             work.zero_q, work.zero_q, work.zero_q, work.unit_phi,
+                                             work.unit_phid, J.bottomRows(nf));
 }
 
 }  // namespace
@@ -75,7 +85,7 @@ void PrescribedMotionOde::jacobian(double t, const Eigen::Ref<const Eigen::Vecto
                                    const Eigen::Ref<const Eigen::VectorXd>& /*fy*/,
                                    Eigen::Ref<Eigen::MatrixXd> J) {
   motion_(t, q_, qd_, qdd_);
-  elasticStateJacobian(model_, data_, jacobian_, q_, qd_, qdd_, y, J);
+  elasticStateJacobian(model_, data_, jacobian_, terms_, q_, qd_, qdd_, y, J);
 }
 
 namespace {
@@ -111,7 +121,6 @@ class PrescribedMotionSensitivityOde final : public OdeSystem {
       : model_(model),
         motion_(motion),
         data_(model),
-        tangent_(model, motion.parameters),
         jacobian_(model),
         q_(model.nq()),
         qd_(model.nq()),
@@ -122,7 +131,6 @@ class PrescribedMotionSensitivityOde final : public OdeSystem {
         phidd_(model.nf()),
         dphidd_(model.nf(), motion.parameters),
         no_tau_(0),
-        no_dtau_(model.nq(), 0),
         sigma_(Eigen::VectorXd::Zero(motion.parameters)) {}
 
   int size() const override { return 2 * model_.nf(); }
@@ -137,7 +145,8 @@ class PrescribedMotionSensitivityOde final : public OdeSystem {
                 const Eigen::Ref<const Eigen::VectorXd>& /*fy*/,
                 Eigen::Ref<Eigen::MatrixXd> J) override {
     motion_.values(t, q_, qd_, qdd_);
-    elasticStateJacobian(model_, data_, jacobian_, q_, qd_, qdd_, y, J);
+    elasticStateJacobian(model_, data_, jacobian_, MotionTerms::LinkMoments, q_, qd_, qdd_, y, J);
+    keepValuePass(t, y, jacobian_.phidd);
   }
 
   void rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
@@ -151,6 +160,11 @@ class PrescribedMotionSensitivityOde final : public OdeSystem {
     }
     ydot.head(nf) = y.tail(nf);
     prescribedMotion(model_, data_, q_, qd_, qdd_, y.head(nf), y.tail(nf), ydot.tail(nf), no_tau_);
+    if (sigma_.isZero(0.0)) {
+      keepValuePass(t, y, ydot.tail(nf));
+    } else {
+      has_value_pass_ = false;  // a perturbed motion's pass is not the sensitivities' point
+    }
   }
 
   void sensitivityRhs(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
@@ -159,15 +173,14 @@ class PrescribedMotionSensitivityOde final : public OdeSystem {
                       Eigen::Ref<Eigen::MatrixXd> Sdot) override {
     const int nf = model_.nf();
     motion_.with_derivatives(t, q_, qd_, qdd_, dq_, dqd_, dqdd_);
-    // The staggered corrector iterates S at a converged, fixed (t, y): the value pass of the
-    // previous call is still valid then (its own workspace: rhs() and jacobian() use data_).
-    const bool same_point = has_value_pass_ && t == value_t_ && y == value_y_;
-    prescribedMotionTangent(model_, tangent_data_, tangent_, q_, qd_, qdd_, y.head(nf), y.tail(nf),
-                            dq_, dqd_, dqdd_, S.topRows(nf), S.bottomRows(nf), phidd_, no_tau_,
-                            dphidd_, no_dtau_, same_point ? ValuePass::Reuse : ValuePass::Compute);
-    has_value_pass_ = true;
-    value_t_ = t;
-    value_y_ = y;
+    // CVODES evaluates f(t, y) just before it asks for Ṡ at (t, y) (both correctors), and the
+    // staggered one iterates S at a fixed (t, y): the value pass in data_ is then reused.
+    if (!(has_value_pass_ && t == value_t_ && y == value_y_)) {
+      prescribedMotion(model_, data_, q_, qd_, qdd_, y.head(nf), y.tail(nf), phidd_, no_tau_);
+      keepValuePass(t, y, phidd_);
+    }
+    detail::prescribedMotionTangentFromMoments(model_, data_, qdd_, y.tail(nf), phidd_, dq_, dqd_,
+                                               dqdd_, S.topRows(nf), S.bottomRows(nf), dphidd_);
     Sdot.topRows(nf) = S.bottomRows(nf);
     Sdot.bottomRows(nf) = dphidd_;
   }
@@ -175,9 +188,16 @@ class PrescribedMotionSensitivityOde final : public OdeSystem {
  private:
   const FlexibleChainModel& model_;
   const ParametricJointMotion& motion_;
+  // data_ holds the value pass at (value_t_, value_y_) with Φ̈ = phidd_ when has_value_pass_.
+  void keepValuePass(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
+                     const Eigen::Ref<const Eigen::VectorXd>& phidd) {
+    has_value_pass_ = true;
+    value_t_ = t;
+    value_y_ = y;
+    phidd_ = phidd;
+  }
+
   FlexibleChainData data_;
-  FlexibleChainTangentData tangent_;
-  FlexibleChainData tangent_data_{model_};  ///< the sensitivity rhs' value pass, kept between calls
   bool has_value_pass_ = false;
   double value_t_ = 0.0;
   Eigen::VectorXd value_y_ = Eigen::VectorXd::Zero(2 * model_.nf());
@@ -188,7 +208,6 @@ class PrescribedMotionSensitivityOde final : public OdeSystem {
   Eigen::VectorXd phidd_;
   Eigen::MatrixXd dphidd_;
   Eigen::VectorXd no_tau_;
-  Eigen::MatrixXd no_dtau_;
   Eigen::VectorXd sigma_;
 };
 

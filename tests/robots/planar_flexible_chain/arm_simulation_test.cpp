@@ -280,19 +280,23 @@ TEST(ArmSimulation, NearRigidLinksIntegrateAtTheSeedTolerances) {
   o.atol = 1e-7;
   o.max_order = 2;
   double previous_peak = 0.0;
-  for (double scale : {1.0, 1e2, 1e4, 1e6, 1e8}) {
+  // Stiffness ratios 100 apart. Between about x3e5 and x1e6 whether BDF2 gets through the
+  // motion's end is decided by round-off: the Newton matrix's stiff block (~1e17) leaves the
+  // corrector near the error test's floor, and a 1e-12 relative change of an exact Jacobian flips
+  // the outcome either way (measured with both the point-by-point and the link-moment paths).
+  for (double scale : {1.0, 1e1, 1e3, 1e5, 1e7}) {
     const FlexibleChainParams p = seedArm(scale);
     const FlexibleChainModel model(p);
     const ArmResponse r =
         simulatePrescribedMotion(model, quintic(kStart, kGoal, 1.0), uniformTimes(1.0, 0.001), o);
     ASSERT_TRUE(r.ok()) << "stiffness x" << scale << ": " << r.integration.message;
     const double peak = r.tip_deflection_norm.maxCoeff();
-    if (scale >= 1e4) {
+    if (scale >= 1e5) {
       // Quasi-static: 100 x stiffer, 100 x smaller (within 10 %).
       EXPECT_NEAR(previous_peak / peak, 100.0, 10.0) << "stiffness x" << scale;
     }
     previous_peak = peak;
-    if (scale == 1e8) {
+    if (scale == 1e7) {
       double worst = 0.0, biggest = 0.0;
       for (std::size_t k = 0; k < r.times.size(); k += 10) {
         const Eigen::Vector3d rigid = rigidTorque(p, r.q.col(k), r.qd.col(k), r.qdd.col(k));

@@ -119,8 +119,8 @@ void expectSameTangents(const FlexibleChainParams& params) {
     Eigen::VectorXd phidd(nf), no_tau(0);
     prescribedMotion(model, data, s.q, s.qd, s.qdd, s.phi, s.phid, phidd, no_tau);
     Eigen::MatrixXd moments(nf, d);
-    detail::prescribedMotionTangentFromMoments(model, data, s.qdd, s.phi, s.phid, phidd, dq, dqd,
-                                               dqdd, dphi, dphid, moments);
+    detail::prescribedMotionTangentFromMoments(model, data, s.qdd, s.phid, phidd, dq, dqd, dqdd,
+                                               dphi, dphid, moments);
     FlexibleChainData other(model);
     FlexibleChainTangentData tangent(model, d);
     Eigen::VectorXd phidd_ref(nf);

@@ -87,13 +87,19 @@ struct SeedProblems {
   std::unique_ptr<FlexibleArmProblem> values;         ///< simulation.gradient = finite_difference
   std::unique_ptr<FlexibleArmProblem> sensitivities;  ///< = sensitivity (null if not accepted)
   std::string sensitivity_error;
-  /// The same two on the modal model (robot.model = modal, kModalModes per link).
-  std::unique_ptr<FlexibleArmProblem> modal_values, modal_sensitivities;
+  /// The same two on the modal model (modalOverrides()), and its sensitivities with the
+  /// sensitivities in CVODES' error test (the problem files' default leaves them out).
+  std::unique_ptr<FlexibleArmProblem> modal_values, modal_sensitivities, modal_error_controlled;
 };
 
+/// The fast configuration: k = 2 modes per link, atol tightened to kModalAtol (the modal model
+/// takes larger steps than the element model at the seed tolerances; 4e-8 brings its tip error
+/// under 5 µm, see the lever table).
 constexpr int kModalModes = 2;
+constexpr double kModalAtol = 4e-8;
 std::vector<std::string> modalOverrides() {
-  return {"robot.model=modal", fmt::format("robot.modes_per_link={}", kModalModes)};
+  return {"robot.model=modal", fmt::format("robot.modes_per_link={}", kModalModes),
+          fmt::format("simulation.atol={:g}", kModalAtol)};
 }
 std::vector<std::string> withModal(std::vector<std::string> sets) {
   for (const std::string& s : modalOverrides()) sets.push_back(s);
@@ -115,6 +121,8 @@ const SeedProblems& seedProblems() {
         seedSpec(withModal({"simulation.gradient=finite_difference"})));
     p.modal_sensitivities = std::make_unique<FlexibleArmProblem>(
         seedSpec(withModal({"simulation.gradient=sensitivity"})));
+    p.modal_error_controlled = std::make_unique<FlexibleArmProblem>(seedSpec(withModal(
+        {"simulation.gradient=sensitivity", "simulation.sensitivity.error_control=true"})));
     return p;
   }();
   return problems;
@@ -155,8 +163,10 @@ void BM_B_SimulationWithSensitivities(benchmark::State& state) {
     return;
   }
   guarded(state, [&] {
-    const FlexibleArmProblem& p =
-        state.range(0) ? *seedProblems().modal_sensitivities : *seedProblems().sensitivities;
+    const SeedProblems& problems = seedProblems();
+    const FlexibleArmProblem& p = state.range(0) == 0   ? *problems.sensitivities
+                                  : state.range(0) == 1 ? *problems.modal_sensitivities
+                                                        : *problems.modal_error_controlled;
     const Eigen::VectorXd x = p.startPoint();
     NlpEvaluation e;
     for (auto _ : state) {
@@ -270,14 +280,16 @@ constexpr SimulationConfig kConfigs[] = {
     {"FE, full M, DQ Jacobian (before)", MotionTerms::Full, false},
     {"FE, full M, exact Jacobian", MotionTerms::Full, true},
     {"FE, elastic rows, exact Jacobian", MotionTerms::ElasticRows, true},
-    {"modal k = 1, elastic rows, exact J", MotionTerms::ElasticRows, true, 1},
+    {"FE, link moments", MotionTerms::LinkMoments, true},
     {"modal k = 2, elastic rows, exact J", MotionTerms::ElasticRows, true, 2},
-    {"modal k = 3, elastic rows, exact J", MotionTerms::ElasticRows, true, 3},
-    {"modal k = 2, rtol / 2, atol / 10", MotionTerms::ElasticRows, true, 2, 2, 0.5, 0.1},
-    {"modal k = 2, BDF3", MotionTerms::ElasticRows, true, 2, 3},
-    {"modal k = 2, BDF5", MotionTerms::ElasticRows, true, 2, 5},
-    {"modal k = 3, BDF5", MotionTerms::ElasticRows, true, 3, 5},
+    {"modal k = 1, link moments", MotionTerms::LinkMoments, true, 1},
+    {"modal k = 2, link moments", MotionTerms::LinkMoments, true, 2},
+    {"modal k = 3, link moments", MotionTerms::LinkMoments, true, 3},
+    {"modal k = 2, link moments, atol 4e-8", MotionTerms::LinkMoments, true, 2, 2, 1.0, 0.4},
+    {"modal k = 2, link moments, BDF5", MotionTerms::LinkMoments, true, 2, 5},
 };
+/// The row of the fast configuration (modalOverrides()): its error is (a)'s.
+constexpr int kModalConfig = 8;
 constexpr int kConfigCount = int(sizeof(kConfigs) / sizeof(kConfigs[0]));
 
 /// simulatePrescribedMotion()'s work (integration, then q, τ and the tip at every sample) in one
@@ -608,15 +620,17 @@ void BM_F_SeedSolve(benchmark::State& state) {
   });
 }
 
-/// The GA of (e) on the modal model, its full 200 generations (the "GA ≤ 30 s").
+/// The GA of (e) on the modal model, its full 200 generations on both cores (wall time is what a
+/// user waits for; CPU time is reported too).
 GaOutcome g_ga_modal;
+constexpr int kGaModalThreads = 2;
 
 void BM_G_GaModal(benchmark::State& state) {
   guarded(state, [&] {
     const ProblemSpec spec = seedSpec(
         withModal({"simulation.gradient=finite_difference", "optimizer.name=ga",
                    fmt::format("optimizer.options={{population: {}, generations: {}, threads: {}}}",
-                               kGaPopulation, 200, gaThreads())}));
+                               kGaPopulation, 200, kGaModalThreads)}));
     const FlexibleArmProblem problem(spec);
     for (auto _ : state) {
       const double cpu0 = cpuSeconds();
@@ -631,7 +645,7 @@ void BM_G_GaModal(benchmark::State& state) {
 
 BENCHMARK(BM_A_Simulation)->DenseRange(0, 1)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_B_SimulationWithSensitivities)
-    ->DenseRange(0, 1)
+    ->DenseRange(0, 2)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK(BM_C_FiniteDifferenceGradient)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -720,10 +734,14 @@ void printTimings(const CollectingReporter& rep) {
              ratio(c, a));
   const Timing* am = rep.find("BM_A_Simulation/1");
   const Timing* bm = rep.find("BM_B_SimulationWithSensitivities/1");
-  fmt::print("(a) modal k = {}: evaluate(x0, false) {}, FE/modal = {}\n", kModalModes, ms(am),
-             ratio(a, am));
-  fmt::print("(b) modal k = {}: evaluate(x0, true)  {}, (b)/(a) = {}\n", kModalModes, ms(bm),
-             ratio(bm, am));
+  const Timing* be = rep.find("BM_B_SimulationWithSensitivities/2");
+  const std::string error = fmt::format("{:.2f} um", 1e6 * accuracyStudy().config_error[kModalConfig]);
+  fmt::print("(a) modal k = {}, atol {:g}: evaluate(x0, false) {}, tip error {}, FE/modal = {}\n",
+             kModalModes, kModalAtol, ms(am), error, ratio(a, am));
+  fmt::print("(b) modal k = {}, atol {:g}: evaluate(x0, true)  {}, (b)/(a) = {}\n", kModalModes,
+             kModalAtol, ms(bm), ratio(bm, am));
+  fmt::print("    the same with the sensitivities in the error test: {}, (b)/(a) = {}\n", ms(be),
+             ratio(be, am));
 }
 
 /// One line per lever configuration: CPU time, its error against the reference, and the ratio
@@ -809,7 +827,7 @@ void printOptimizers() {
 
 void printSeedSolve() {
   for (int m = 0; m < 2; ++m) {
-    const char* model = m ? "modal k = 2" : "finite elements";
+    const char* model = m ? "modal k = 2, atol 4e-8" : "finite elements";
     if (!g_seed_solve[m].ran) {
       fmt::print("(f) seed solve, {}: not run\n", model);
       continue;
@@ -826,8 +844,8 @@ void printSeedSolve() {
     fmt::print(
         "(g) GA on the modal model ({} x 200 generations, {} thread(s)): {}, {:.5g} mm "
         "(violation {:.2g}) in {:.1f} s CPU ({:.1f} s wall), {} evaluations\n",
-        kGaPopulation, gaThreads(), toString(ga.status), 1e3 * ga.objective, ga.max_violation,
-        g_ga_modal.cpu_s, ga.wall_time_s, ga.evaluations);
+        kGaPopulation, kGaModalThreads, toString(ga.status), 1e3 * ga.objective,
+        ga.max_violation, g_ga_modal.cpu_s, ga.wall_time_s, ga.evaluations);
     if (g_seed_solve[1].ran && g_seed_solve[1].cpu_s > 0) {
       fmt::print(
           "    GA time / SLSQP time, both modal = {:.1f} (CPU); objectives {:.5g} / {:.5g} mm\n",

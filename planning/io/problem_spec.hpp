@@ -117,7 +117,10 @@ struct ObjectiveSpec {
 struct SensitivitySpec {
   std::string method = "staggered";  ///< staggered | simultaneous
   std::string rhs = "exact";         ///< exact (model tangents) | difference_quotient (CVODES')
-  bool error_control = true;         ///< sensitivities in the local error test
+  /// Sensitivities in the local error test. Off by default: the steps are then the simulation's
+  /// own (with it on, the seed arm takes 2.2x the steps), and the seed gradient stays within
+  /// 6e-5 (modal) / 3e-5 (finite elements) relative of a rtol 1e-9 reference (on: 3e-5 / 1e-5).
+  bool error_control = false;
   double rtol = 0.0;                 ///< 0: simulation.rtol
   double atol = 0.0;                 ///< 0: simulation.atol
 };

@@ -437,9 +437,10 @@ void FlexibleArmProblem::simulateWithSensitivities(const TrajectoryParameters& p
                                 Eigen::Ref<Eigen::VectorXd> qdd, Eigen::Ref<Eigen::MatrixXd> dq,
                                 Eigen::Ref<Eigen::MatrixXd> dqd, Eigen::Ref<Eigen::MatrixXd> dqdd) {
     trajectory.evaluateWithDerivatives(t, q, qd, qdd, dq_dp, dqd_dp, dqdd_dp);
-    dq.noalias() = dq_dp * P;
-    dqd.noalias() = dqd_dp * P;
-    dqdd.noalias() = dqdd_dp * P;
+    // A few hundred products: the blocked kernel's packing would cost more than they do.
+    dq.noalias() = dq_dp.lazyProduct(P);
+    dqd.noalias() = dqd_dp.lazyProduct(P);
+    dqdd.noalias() = dqdd_dp.lazyProduct(P);
   };
   // For CVODES' difference quotients: the trajectory at p0 + P σ (rebuilt when σ changes).
   motion.perturbed = [&](const Eigen::VectorXd& s, double t, Eigen::Ref<Eigen::VectorXd> q,

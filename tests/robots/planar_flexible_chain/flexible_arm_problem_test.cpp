@@ -307,10 +307,12 @@ Eigen::VectorXd randomPointNear(const FlexibleArmProblem& problem, unsigned seed
 }
 
 // Tight integration (BDF5 pays off there) and light damping, so that central differences are
-// accurate to well below 1e-5. `elements` per link: 1 for speed, 4 for the seed mesh.
+// accurate to well below 1e-5, and the sensitivities in the error test so that they are too.
+// `elements` per link: 1 for speed, 4 for the seed mesh.
 std::vector<std::string> tight(std::vector<std::string> extra = {}, int elements = 1) {
   std::vector<std::string> overrides = {"simulation.output_dt=0.01", "simulation.rtol=1e-10",
                                         "simulation.atol=1e-12", "simulation.max_order=5",
+                                        "simulation.sensitivity.error_control=true",
                                         "simulation.max_steps=2000000", "robot.damping={alpha: 0.5, beta: 1.0e-4}"};
   for (int i = 0; i < 3; ++i) overrides.push_back("robot.links[" + std::to_string(i) + "].elements=" + std::to_string(elements));
   overrides.insert(overrides.end(), extra.begin(), extra.end());

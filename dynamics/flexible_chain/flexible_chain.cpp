@@ -442,8 +442,6 @@ void prescribedMotionElastic(const FlexibleChainModel& model, FlexibleChainData&
                              const Eigen::Ref<const Eigen::VectorXd>& phid,
                              Eigen::Ref<Eigen::VectorXd> phidd, Eigen::Ref<Eigen::VectorXd> tau) {
   const int n = model.nq();
-  const int nf = model.nf();
-  const auto& p = model.params();
   stackMassPoints(model, data, data.z, data.zd);
   const auto& A = data.J_stack;
   data.M_ff.setZero();
@@ -467,13 +465,7 @@ void prescribedMotionElastic(const FlexibleChainModel& model, FlexibleChainData&
     row += b.rows;
   }
   data.M_ff.triangularView<Eigen::StrictlyUpper>() = data.M_ff.transpose();
-  data.M_ff += model.rotaryMass().bottomRightCorner(nf, nf);
-  data.rhs_f.noalias() -= model.rotaryMass().bottomLeftCorner(nf, n) * qdd;
-  data.phidd = phi + p.damping_beta * phid;  // scratch, so the product needs no temporary
-  data.rhs_f.noalias() -= model.stiffness() * data.phidd;
-  if (p.damping_alpha > 0.0) data.rhs_f.noalias() -= p.damping_alpha * (data.M_ff * phid);
-  data.llt_ff.compute(data.M_ff);
-  phidd = data.llt_ff.solve(data.rhs_f);
+  detail::solveElasticAccelerations(model, data, qdd, phi, phid, phidd);
   if (tau.size() == 0) return;
   data.zdd << qdd, phidd;
   tau.noalias() = model.rotaryMass().topRows(n) * data.zdd;

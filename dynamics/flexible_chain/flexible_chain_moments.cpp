@@ -152,24 +152,32 @@ void jointTorques(const FlexibleChainModel& model, FlexibleChainData& data,
 
 }  // namespace
 
-void prescribedMotionFromMoments(const FlexibleChainModel& model, FlexibleChainData& data,
-                                 const Eigen::Ref<const Eigen::VectorXd>& qdd,
-                                 const Eigen::Ref<const Eigen::VectorXd>& phi,
-                                 const Eigen::Ref<const Eigen::VectorXd>& phid,
-                                 Eigen::Ref<Eigen::VectorXd> phidd,
-                                 Eigen::Ref<Eigen::VectorXd> tau) {
+void solveElasticAccelerations(const FlexibleChainModel& model, FlexibleChainData& data,
+                               const Eigen::Ref<const Eigen::VectorXd>& qdd,
+                               const Eigen::Ref<const Eigen::VectorXd>& phi,
+                               const Eigen::Ref<const Eigen::VectorXd>& phid,
+                               Eigen::Ref<Eigen::VectorXd> phidd) {
   const int n = model.nq();
   const int nf = model.nf();
   const auto& p = model.params();
-  sweepLinks(model, data, qdd, phi, phid);
   data.M_ff += model.rotaryMass().bottomRightCorner(nf, nf);
-  data.rhs_f = -data.generalized_f;
   data.rhs_f.noalias() -= model.rotaryMass().bottomLeftCorner(nf, n) * qdd;
   data.phidd = phi + p.damping_beta * phid;  // scratch, so the product needs no temporary
   data.rhs_f.noalias() -= model.stiffness() * data.phidd;
   if (p.damping_alpha > 0.0) data.rhs_f.noalias() -= p.damping_alpha * (data.M_ff * phid);
   data.llt_ff.compute(data.M_ff);
   phidd = data.llt_ff.solve(data.rhs_f);
+}
+
+void prescribedMotionFromMoments(const FlexibleChainModel& model, FlexibleChainData& data,
+                                 const Eigen::Ref<const Eigen::VectorXd>& qdd,
+                                 const Eigen::Ref<const Eigen::VectorXd>& phi,
+                                 const Eigen::Ref<const Eigen::VectorXd>& phid,
+                                 Eigen::Ref<Eigen::VectorXd> phidd,
+                                 Eigen::Ref<Eigen::VectorXd> tau) {
+  sweepLinks(model, data, qdd, phi, phid);
+  data.rhs_f = -data.generalized_f;
+  solveElasticAccelerations(model, data, qdd, phi, phid, phidd);
   if (tau.size() == 0) return;
   data.zdd << qdd, phidd;
   jointTorques(model, data, tau);

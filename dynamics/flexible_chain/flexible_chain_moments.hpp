@@ -25,6 +25,15 @@ void prescribedMotionFromMoments(const FlexibleChainModel& model, FlexibleChainD
                                  const Eigen::Ref<const Eigen::VectorXd>& phid,
                                  Eigen::Ref<Eigen::VectorXd> phidd, Eigen::Ref<Eigen::VectorXd> tau);
 
+/// Shared by the point-by-point and the moment paths: given data.M_ff = A_fᵀA_f (full, both
+/// triangles) and data.rhs_f = −A_fᵀ b (nf), adds the rotary inertias, stiffness and damping and
+/// solves M_ff Φ̈ = Q_g,f − M_fq q̈ − h_f − K Φ − C Φ̇ (factor kept in data.llt_ff).
+void solveElasticAccelerations(const FlexibleChainModel& model, FlexibleChainData& data,
+                               const Eigen::Ref<const Eigen::VectorXd>& qdd,
+                               const Eigen::Ref<const Eigen::VectorXd>& phi,
+                               const Eigen::Ref<const Eigen::VectorXd>& phid,
+                               Eigen::Ref<Eigen::VectorXd> phidd);
+
 /// Exact directional derivatives of Φ̈ (forward mode, the derivative of the computation above)
 /// along d directions (columns) dq, dqd, dqdd (n x d), dphi, dphid (nf x d), at the point of the
 /// last prescribedMotionFromMoments() call on `data`, whose value pass and factor of M_ff it

@@ -70,6 +70,8 @@ if (figure eq "all" || figure eq "tip_deflection") {
   set xlabel "t [s]"
   set ylabel "tip deflection [mm]"
   set title "Tip deflection"
+  set object 1 rect from 2, graph 0 to 3, graph 1 behind fc rgb "#e8e8e8" fs solid 1.0 noborder
+  set label 1 "settling window" at 2, graph 0.95 offset 0.5, 0 tc rgb "#606060"
   plot "trajectory.csv" skip 1 using 1:(1e3*column(14)) with lines lw 2 title "tip_dx", "trajectory.csv" skip 1 using 1:(1e3*column(15)) with lines lw 2 title "tip_dy", "trajectory.csv" skip 1 using 1:(1e3*column(16)) with lines lw 2 title "tip_deflection"
   unset output
 }

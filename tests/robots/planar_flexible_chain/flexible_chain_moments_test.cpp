@@ -13,24 +13,9 @@
 namespace flexplan {
 namespace {
 
-using testing::aluminiumStrip;
 using testing::modal;
 using testing::seedArm;
-
-FlexibleChainParams unequalArm() {
-  FlexibleChainParams p;
-  p.hub_inertia = {1.5e-3, 0.0, 0.7e-3};
-  p.links = {aluminiumStrip(0.3, 2), aluminiumStrip(0.2, 3), aluminiumStrip(0.15, 1)};
-  p.links[0].tip_mass = 0.2;
-  p.links[0].tip_inertia = 3e-4;
-  p.links[1].tip_inertia = 1e-4;
-  p.payload_mass = 0.08;
-  p.payload_inertia = 1e-4;
-  p.gravity = Eigen::Vector2d(2.0, -9.81);
-  p.damping_alpha = 2.0;
-  p.damping_beta = 5e-4;
-  return p;
-}
+using testing::unequalArm;
 
 Eigen::VectorXd uniform(int n, std::mt19937& rng, double scale) {
   std::uniform_real_distribution<double> u(-scale, scale);

@@ -319,18 +319,7 @@ TEST(FlexibleChain, ComputedTorqueRoundTripsThroughForwardDynamics) {
 // The fast path (elastic rows, link-by-link blocks) and the full mass matrix give the same Φ̈ and τ,
 // on an arm whose links differ in length, elements and rotary inertias, with gravity and damping.
 TEST(FlexibleChain, ElasticRowsPathEqualsFullMassMatrixPath) {
-  FlexibleChainParams p;
-  p.hub_inertia = {1.5e-3, 0.0, 0.7e-3};
-  p.links = {aluminiumStrip(0.3, 2), aluminiumStrip(0.2, 3), aluminiumStrip(0.15, 1)};
-  p.links[0].tip_mass = 0.2;
-  p.links[0].tip_inertia = 3e-4;
-  p.links[1].tip_inertia = 1e-4;
-  p.payload_mass = 0.08;
-  p.payload_inertia = 1e-4;
-  p.gravity = Eigen::Vector2d(2.0, -9.81);
-  p.damping_alpha = 2.0;
-  p.damping_beta = 5e-4;
-  for (const FlexibleChainParams& variant : finiteElementAndModal(p, 2)) {
+  for (const FlexibleChainParams& variant : finiteElementAndModal(testing::unequalArm(), 2)) {
     SCOPED_TRACE(modelName(variant));
     const FlexibleChainModel model(variant);
     FlexibleChainData fast(model), full(model);

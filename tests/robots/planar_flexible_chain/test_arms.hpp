@@ -27,6 +27,23 @@ inline FlexibleChainParams seedArm(int elements = 4) {
   return p;
 }
 
+/// Links that differ in length and elements, tip masses and inertias, a payload, gravity with a
+/// horizontal component and Rayleigh damping: every mass and damping term is exercised.
+inline FlexibleChainParams unequalArm() {
+  FlexibleChainParams p;
+  p.hub_inertia = {1.5e-3, 0.0, 0.7e-3};
+  p.links = {aluminiumStrip(0.3, 2), aluminiumStrip(0.2, 3), aluminiumStrip(0.15, 1)};
+  p.links[0].tip_mass = 0.2;
+  p.links[0].tip_inertia = 3e-4;
+  p.links[1].tip_inertia = 1e-4;
+  p.payload_mass = 0.08;
+  p.payload_inertia = 1e-4;
+  p.gravity = Eigen::Vector2d(2.0, -9.81);
+  p.damping_alpha = 2.0;
+  p.damping_beta = 5e-4;
+  return p;
+}
+
 /// The same arm on its first k modes per link (ElasticModel::Modal).
 inline FlexibleChainParams modal(FlexibleChainParams p, int k) {
   p.model = ElasticModel::Modal;

@@ -289,6 +289,9 @@ void prescribedMotionTangent(
     sweepValue(model, t, data.z, data.zd, channels);
     for (int c = 0; c < channels; ++c) sumLinkLoads(t, c);
   }
+  // No direction: nothing more to compute (and Eigen's triangular solve binds a reference to the
+  // first entry of its right-hand side, which a 0-column block does not have).
+  if (d == 0) return;
 
   const auto Dq = t.dpsi_dz.leftCols(n);
   const auto Df = t.dpsi_dz.rightCols(nf);

@@ -253,7 +253,7 @@ SetupError buildSession(const IntegratorOptions& opt, bool analytic_jacobian, do
   if (!s.y) return fail(CV_MEM_FAIL, "N_VNew_Serial");
   view(s.y.get()) = y0;
 
-  s.mem.reset(CVodeCreate(CV_BDF, ctx));
+  s.mem.reset(CVodeCreate(opt.method == MultistepMethod::Adams ? CV_ADAMS : CV_BDF, ctx));
   if (!s.mem) return fail(CV_MEM_FAIL, "CVodeCreate");
   void* mem = s.mem.get();
   // The handler goes first so that every later error is captured instead of printed.
@@ -653,8 +653,14 @@ void IntegratorOptions::validate() const {
   if (!(std::isfinite(initial_step) && initial_step >= 0.0)) {
     badOption("initial_step", "a finite value >= 0 (0 = CVODES' estimate)", num(initial_step));
   }
-  if (max_order < 1 || max_order > 5) {
-    badOption("max_order", "an integer in [1, 5]", std::to_string(max_order));
+  const bool adams = method == MultistepMethod::Adams;
+  if (!adams && method != MultistepMethod::Bdf) {
+    badOption("method", "Bdf or Adams", std::to_string(static_cast<int>(method)));
+  }
+  const int highest = adams ? 12 : 5;
+  if (max_order < 1 || max_order > highest) {
+    badOption("max_order", adams ? "an integer in [1, 12] (Adams)" : "an integer in [1, 5] (BDF)",
+              std::to_string(max_order));
   }
 }
 

@@ -16,6 +16,11 @@
 
 namespace flexplan {
 
+/// CVODES' linear multistep family. Bdf: backward differentiation, orders 1..5; Adams:
+/// Adams-Moulton, orders 1..12 (order 2 is the trapezoidal rule: A-stable and, unlike BDF2,
+/// without numerical damping of undamped oscillations). Both use the Newton iteration below.
+enum class MultistepMethod { Bdf, Adams };
+
 struct IntegratorOptions {
   double rtol = 1e-6;          ///< relative tolerance (finite, > 0)
   /// Absolute tolerance (finite, > 0): the same for every component, or times the system's
@@ -34,6 +39,7 @@ struct IntegratorOptions {
   /// Newton matrix from system.jacobian() when the system has one (true), or always from CVODES'
   /// difference quotients, size() extra rhs calls per Jacobian (false: for comparisons).
   bool use_system_jacobian = true;
+  MultistepMethod method = MultistepMethod::Bdf;
   /// Throws std::invalid_argument naming the field, expected and actual value.
   void validate() const;
 };

@@ -75,6 +75,7 @@ const MapSchema kSimulation{{{"rtol"},
                              {"output_dt"},
                              {"constraint_dt"},
                              {"gradient"},
+                             {"method"},
                              {"max_order"},
                              {"residual_window"},
                              {"sensitivity", false, Shape::Map, &kSensitivity}}};
@@ -101,6 +102,7 @@ const std::vector<std::string_view> kObjectiveTypes{"peak_tip_deflection", "resi
 const std::vector<std::string_view> kGradients{"finite_difference", "sensitivity"};
 const std::vector<std::string_view> kObjectiveForms{"auto", "direct", "epigraph"};
 const std::vector<std::string_view> kSensitivityMethods{"staggered", "simultaneous"};
+const std::vector<std::string_view> kMultistepMethods{"bdf", "adams"};
 const std::vector<std::string_view> kSensitivityRhs{"exact", "difference_quotient"};
 const std::vector<std::string_view> kElbows{"up", "down", "free"};
 const std::vector<std::string_view> kObstacleShapes{"sphere", "box", "cylinder"};
@@ -355,7 +357,10 @@ SimulationSpec parseSimulation(const MapReader& r, const RobotKind& kind) {
               joinChoices(views(kind.rules.gradients)) + ")");
     }
   }
-  if (auto v = r.optional("max_order")) s.max_order = static_cast<int>(integer(*v, 1, 5));
+  if (auto v = r.optional("method")) s.method = choice(*v, kMultistepMethods);
+  if (auto v = r.optional("max_order")) {
+    s.max_order = static_cast<int>(s.method == "adams" ? integer(*v, 1, 12) : integer(*v, 1, 5));
+  }
   if (auto v = r.optional("residual_window")) s.residual_window = number(*v, Bound::NonNegative);
   if (auto m = r.map("sensitivity")) {
     if (auto v = m->optional("method")) s.sensitivity.method = choice(*v, kSensitivityMethods);

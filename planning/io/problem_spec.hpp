@@ -134,8 +134,11 @@ struct SimulationSpec {
   /// sensitivity | finite_difference; the robot kind's default when the file does not say.
   std::string gradient;
   SensitivitySpec sensitivity;
-  /// Highest BDF order of CVODES for the arm (1..5). 2 is A-stable on the undamped element modes
-  /// (see IntegratorOptions::max_order); higher orders pay off only at tight tolerances.
+  /// CVODES' multistep family for the arm: bdf | adams (IntegratorOptions::method).
+  std::string method = "bdf";
+  /// Highest order of that family for the arm (bdf 1..5, adams 1..12). Order 2 is A-stable on
+  /// the undamped element modes for both (see IntegratorOptions::max_order); higher orders pay
+  /// off only at tight tolerances.
   int max_order = 2;
   /// simulation.residual_window: time simulated after arrival for the run record only (the
   /// residual vibration reported in summary.json, tables and plots), s (>= 0). Independent of the

@@ -90,6 +90,46 @@ TEST(CvodesIntegrator, HarmonicOscillatorKeepsEnergyAndPhaseOverTenPeriods) {
 }
 
 
+// The trapezoidal rule (Adams order 2) has |R(iωh)| = 1: an undamped oscillator keeps its
+// amplitude however coarse the steps, where BDF2 damps it. At the same loose tolerances over 20
+// periods BDF2 loses 2e-3 of the energy, the trapezoid 3e-6 (measured).
+TEST(CvodesIntegrator, TrapezoidalRuleKeepsAnUndampedAmplitudeThatBdf2Damps) {
+  const double w = 2.0 * std::numbers::pi;
+  FunctionSystem sys(2, [w](double, ConstRef y, Eigen::Ref<Vec> yd) {
+    yd[0] = y[1];
+    yd[1] = -w * w * y[0];
+  });
+  auto energyDrift = [&](MultistepMethod method) {
+    IntegratorOptions opt;
+    opt.method = method;
+    opt.max_order = 2;
+    opt.rtol = 1e-4;
+    opt.atol = 1e-6;
+    const auto r = CvodesIntegrator(opt).integrate(sys, 0.0, vec({1.0, 0.0}), linspace(0.0, 20.0, 81));
+    EXPECT_TRUE(r.ok()) << r.message;
+    const auto y = r.states.col(r.states.cols() - 1);
+    const double e = (0.5 * y[1] * y[1] + 0.5 * w * w * y[0] * y[0]) / (0.5 * w * w);
+    return std::abs(e - 1.0);
+  };
+  const double bdf = energyDrift(MultistepMethod::Bdf);
+  const double trapezoid = energyDrift(MultistepMethod::Adams);
+  EXPECT_LT(trapezoid, 1e-4);
+  EXPECT_GT(bdf, 100.0 * trapezoid) << "BDF2 " << bdf << ", trapezoid " << trapezoid;
+}
+
+TEST(CvodesIntegrator, AdamsAtHighOrderMatchesTheExactDecay) {
+  FunctionSystem sys = decay(2.0);
+  IntegratorOptions opt = tight();
+  opt.method = MultistepMethod::Adams;
+  opt.max_order = 12;
+  const auto samples = linspace(0.0, 3.0, 7);
+  const auto r = CvodesIntegrator(opt).integrate(sys, 0.0, vec({1.0}), samples);
+  ASSERT_TRUE(r.ok()) << r.message;
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    EXPECT_NEAR(r.states(0, Eigen::Index(k)), std::exp(-2.0 * samples[k]), 1e-7);
+  }
+}
+
 TEST(CvodesIntegrator, StiffLinearSystemNeedsFewStepsAndMatchesAnalytic) {
   auto sys = stiffLinear(false);
   const auto samples = std::vector<double>{0.0, 1e-4, 1e-3, 0.01, 0.1, 1.0, 5.0, 10.0};
@@ -389,7 +429,11 @@ TEST(IntegratorOptions, EachBadFieldIsRejectedByName) {
       {"max_steps", [](auto& o) { o.max_steps = 0; }},
       {"max_step", [](auto& o) { o.max_step = -1.0; }},
       {"initial_step", [](auto& o) { o.initial_step = -0.5; }},
-      {"initial_step", [&](auto& o) { o.initial_step = nan; }}};
+      {"initial_step", [&](auto& o) { o.initial_step = nan; }},
+      {"max_order", [](auto& o) { o.max_order = 6; }},
+      {"max_order", [](auto& o) { o.max_order = 0; }},
+      {"max_order", [](auto& o) { o.method = MultistepMethod::Adams, o.max_order = 13; }},
+      {"method", [](auto& o) { o.method = static_cast<MultistepMethod>(7); }}};
   for (const auto& [field, spoil] : cases) {
     IntegratorOptions o;
     spoil(o);

@@ -240,6 +240,26 @@ INSTANTIATE_TEST_SUITE_P(
         SensitivityCase{SensitivityMethod::Staggered, SensitivityRhs::DifferenceQuotient, false}),
     caseName);
 
+// The Adams family carries the sensitivities as BDF does (order 2, the trapezoidal rule, and
+// CVODES' default highest Adams order 12).
+TEST(CvodesIntegrator, AdamsSensitivitiesMatchTheOscillatorClosedForm) {
+  const double w = 2.0 * std::numbers::pi, zeta = 0.1, x0 = 1.0;
+  const auto samples = linspace(0.0, 3.0, 31);
+  std::vector<Mat> ref;
+  for (double t : samples) ref.push_back(oscillatorExactS(t, w, zeta, x0));
+  for (const int order : {2, 12}) {
+    auto sys = oscillator(w, zeta, x0);
+    IntegratorOptions options = sensitivityTolerances();
+    options.method = MultistepMethod::Adams;
+    options.max_order = order;
+    const auto r = CvodesIntegrator(options).integrateWithSensitivities(
+        sys, 0.0, vec({x0, kV0}), oscillatorS0(), samples,
+        sensitivityOptions(SensitivityMethod::Staggered, SensitivityRhs::Exact));
+    ASSERT_TRUE(r.ok()) << r.message;
+    EXPECT_LT(relativeError(r.sensitivities, ref), 5e-6) << "Adams order " << order;
+  }
+}
+
 // A nonlinear system without closed form: the damped pendulum th'' = -k sin th - c th',
 // p = (k, c), against central differences of integrate() at tight tolerances.
 TEST(CvodesIntegrator, PendulumSensitivitiesMatchCentralDifferencesOfIntegrate) {

@@ -308,7 +308,7 @@ RobotKind goughStewartKind() {
   kind.rules.unused_keys = {"objective.window",
                             "objective.settle_time",
                             "simulation.sensitivity",
-                            "simulation.max_order",
+                            "simulation.max_order", "simulation.method",
                             "environment.workspace",
                             "goal.tolerance",
                             "limits.qdd"};

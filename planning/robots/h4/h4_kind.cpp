@@ -295,7 +295,7 @@ RobotKind h4Kind() {
   kind.rules.unused_keys = {"objective.window",
                             "objective.settle_time",
                             "simulation.sensitivity",
-                            "simulation.max_order",
+                            "simulation.max_order", "simulation.method",
                             "goal.tolerance",
                             "limits.q",
                             "limits.qd",

@@ -456,7 +456,7 @@ RobotKind hybridSerialParallelKind() {
   kind.rules.unused_keys = {"objective.window",
                             "objective.settle_time",
                             "simulation.sensitivity",
-                            "simulation.max_order",
+                            "simulation.max_order", "simulation.method",
                             "goal.tolerance",
                             "trajectory.via_points",
                             "trajectory.segment_durations",

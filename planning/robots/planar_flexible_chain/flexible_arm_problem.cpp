@@ -60,6 +60,7 @@ FlexibleArmProblem::FlexibleArmProblem(const ProblemSpec& spec, const Formulatio
   integrator_.max_steps = sim.max_steps;
   // BDF2 is A-stable on the undamped high-frequency element modes (see IntegratorOptions).
   integrator_.max_order = sim.max_order;
+  integrator_.method = sim.method == "adams" ? MultistepMethod::Adams : MultistepMethod::Bdf;
   integrator_.validate();
   if (!spec.environment.empty()) {
     throw std::invalid_argument("environment: obstacles and workspaces are not supported for a flexible arm yet");

@@ -256,7 +256,7 @@ RobotKind serialChainKind() {
   kind.rules.objectives = {"energy", "duration", "peak_torque"};
   kind.rules.gradients = {"finite_difference"};
   kind.rules.unused_keys = {"objective.window",       "objective.settle_time",
-                            "simulation.sensitivity", "simulation.max_order",
+                            "simulation.sensitivity", "simulation.max_order", "simulation.method",
                             "environment.workspace",  "goal.tolerance",
                             "objective.terms",        "simulation.residual_window"};
   kind.validate = &validateChainProblem;

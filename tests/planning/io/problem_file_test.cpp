@@ -410,6 +410,23 @@ TEST(ProblemFile, OverridesMayAddKeysTheSchemaKnows) {
   EXPECT_EQ(spec.limits.q[1], (std::pair<double, double>{-1, 1}));
 }
 
+TEST(ProblemFile, MultistepMethodSetsTheOrderRange) {
+  EXPECT_EQ(loadProblemText(minimal(), "t.yaml").simulation.method, "bdf");
+  const ProblemSpec adams =
+      loadProblemText(minimalPlus("simulation: {method: adams, max_order: 12}\n"), "t.yaml");
+  EXPECT_EQ(adams.simulation.method, "adams");
+  EXPECT_EQ(adams.simulation.max_order, 12);
+
+  const auto bdf_order = loadError(minimalPlus("simulation: {method: bdf, max_order: 6}\n"));
+  EXPECT_EQ(bdf_order.key_path, "simulation.max_order");
+  EXPECT_THAT(bdf_order.what(), HasSubstr("[1, 5], got \"6\""));
+  const auto adams_order = loadError(minimalPlus("simulation: {max_order: 13, method: adams}\n"));
+  EXPECT_EQ(adams_order.key_path, "simulation.max_order");
+  const auto method = loadError(minimalPlus("simulation: {method: rk45}\n"));
+  EXPECT_EQ(method.key_path, "simulation.method");
+  EXPECT_THAT(method.what(), HasSubstr("adams"));
+}
+
 TEST(ProblemFile, InvalidOverriddenValueIsReportedAgainstTheOverride) {
   const auto e = loadError(minimal(), {"robot.links[1].elements=abc"});
   EXPECT_EQ(e.file, "--set");

@@ -260,6 +260,29 @@ TEST(ArmSimulation, ModalTipDeflectionConvergesToTheFiniteElementModel) {
   EXPECT_LT(history_error[3], 1e-5);  // k = 8: the FE model
 }
 
+// The trapezoidal rule (Adams order 2) does not damp the resolved vibration numerically as BDF2
+// does: at the same loose tolerances its tip history is closer to a tight reference. Measured
+// on this motion: BDF2 9.8e-5 m, the trapezoid 2.5e-5 m.
+TEST(ArmSimulation, TrapezoidalRuleTracksTheTipCloserThanBdf2) {
+  const auto motion = quintic(kStart, kGoal, 1.0);
+  const auto times = uniformTimes(1.5, 0.001);
+  const FlexibleChainModel model(modal(seedArm(), 2));
+  auto tip = [&](const IntegratorOptions& o) {
+    const ArmResponse r = simulatePrescribedMotion(model, motion, times, o);
+    EXPECT_TRUE(r.ok()) << r.integration.message;
+    return Eigen::Matrix2Xd(r.tip_deflection);
+  };
+  const Eigen::Matrix2Xd reference = tip(tight(1e-10));
+  IntegratorOptions loose = tight(1e-4);
+  loose.atol = 2e-7;
+  const double bdf = (tip(loose) - reference).colwise().norm().maxCoeff();
+  loose.method = MultistepMethod::Adams;
+  const double trapezoid = (tip(loose) - reference).colwise().norm().maxCoeff();
+  std::cout << "tip error at rtol 1e-4: BDF2 " << bdf << " m, trapezoid " << trapezoid << " m\n";
+  EXPECT_LT(trapezoid, 0.5 * bdf);
+  EXPECT_LT(trapezoid, 5e-5);
+}
+
 TEST(ArmSimulation, IntegrationFailureIsAReportedStatus) {
   const FlexibleChainModel model(seedArm());
   IntegratorOptions o;

@@ -11,7 +11,7 @@ if(NOT benchmark_FOUND)
   return()
 endif()
 
-add_executable(seed_benchmark seed_benchmark.cpp)
+add_executable(seed_benchmark seed_benchmark.cpp simulation_accuracy.cpp)
 target_link_libraries(seed_benchmark PRIVATE flexplan::planning benchmark::benchmark fmt::fmt flexplan_warnings)
 target_compile_definitions(seed_benchmark PRIVATE
   FLEXPLAN_BENCH_SEED_PROBLEM="${PROJECT_SOURCE_DIR}/problems/yue2002-frm3.yaml")

@@ -2,14 +2,17 @@
 // in the same run; a ratio table follows the Google Benchmark output.
 //   (a) one simulation: problem.evaluate(x0, false) at the start point
 //   (b) simulation + forward sensitivities: evaluate(x0, true) with simulation.gradient =
-//   sensitivity (c) gradient + Jacobian by central finite differences (FiniteDifferenceGradients,
-//   relative step
-//       1e-3 = the seed file's fd_step, one thread): 2n + 1 simulations
+//       sensitivity
+//   (c) gradient + Jacobian by central finite differences (FiniteDifferenceGradients, relative
+//       step 1e-3 = the seed file's fd_step, one thread): 2n + 1 simulations
 //   (d) CVODES BDF2 at the seed tolerances vs fixed-step RK4 at the same maximum error of the tip
-//       deflection history, both measured against a BDF2 reference at rtol 1e-10
+//       deflection history, both measured against a BDF2 reference at rtol 1e-10, and the lever
+//       table (a'): one simulation per speed-up configuration (simulation_accuracy.hpp)
 //   (e) the GA with the seed settings (population 24, 200 generations) vs Ipopt with sensitivities
 //       (obj_scaling_factor 100) until the best feasible point Ipopt has evaluated reaches the
 //       GA's final objective F_GA
+//   (f) the seed solve (the file's SLSQP) on finite elements and on the fast configuration;
+//   (g) the GA at 200 generations on the fast configuration
 // Ratios use CPU time: every measured run is single-threaded (GA: FLEXPLAN_BENCH_THREADS = 1), and
 // on a shared machine the wall time mostly measures the other users. (e) uses the process CPU
 // clock (std::clock) around the GA and up to the Ipopt iteration that reaches F_GA.
@@ -35,10 +38,10 @@
 #include <utility>
 #include <vector>
 
+#include "bench/simulation_accuracy.hpp"
 #include "dynamics/flexible_chain/flexible_chain.hpp"
 #include "integrators/cvodes_integrator.hpp"
 #include "integrators/ode_system.hpp"
-#include "integrators/rk4_integrator.hpp"
 #include "planning/io/problem_file.hpp"
 #include "planning/nlp/nlp_tools.hpp"
 #include "planning/robots/planar_flexible_chain/arm_simulation.hpp"
@@ -49,6 +52,7 @@
 namespace {
 
 using namespace flexplan;
+using namespace flexplan::bench;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // ------------------------------------------------------------------------------------ settings
@@ -64,8 +68,6 @@ long gaThreads() { return std::stol(envOr("FLEXPLAN_BENCH_THREADS", "1")); }
 constexpr long kGaPopulation = 24;  // seed GA settings
 long gaGenerations() { return quickMode() ? 20 : 200; }
 constexpr double kFdStep = 1e-3;          // the seed file's fd_step
-constexpr double kReferenceRtol = 1e-10;  // (d) reference
-constexpr double kReferenceAtol = 1e-12;
 
 ProblemSpec seedSpec(const std::vector<std::string>& overrides) {
   return loadProblemFile(problemPath(), overrides);
@@ -92,14 +94,21 @@ struct SeedProblems {
   std::unique_ptr<FlexibleArmProblem> modal_values, modal_sensitivities, modal_error_controlled;
 };
 
-/// The fast configuration: k = 2 modes per link, atol tightened to kModalAtol (the modal model
-/// takes larger steps than the element model at the seed tolerances; 4e-8 brings its tip error
-/// under 5 µm, see the lever table).
+/// The fast configuration: k = 2 modes per link, integrated by the trapezoidal rule (CVODES
+/// Adams, order 2) at rtol kModalRtol, atol kModalAtol. The trapezoid does not damp the resolved
+/// vibration as BDF2 does, so at ten times the seed rtol its tip error is still under 5 µm (the
+/// lever table shows BDF2's at several tolerances).
 constexpr int kModalModes = 2;
-constexpr double kModalAtol = 4e-8;
+constexpr double kModalRtol = 1e-4;
+constexpr double kModalAtol = 2e-7;
 std::vector<std::string> modalOverrides() {
   return {"robot.model=modal", fmt::format("robot.modes_per_link={}", kModalModes),
+          "simulation.method=adams", fmt::format("simulation.rtol={:g}", kModalRtol),
           fmt::format("simulation.atol={:g}", kModalAtol)};
+}
+std::string modalName() {
+  return fmt::format("modal k = {}, trapezoid, rtol {:g}, atol {:g}", kModalModes, kModalRtol,
+                     kModalAtol);
 }
 std::vector<std::string> withModal(std::vector<std::string> sets) {
   for (const std::string& s : modalOverrides()) sets.push_back(s);
@@ -194,234 +203,13 @@ void BM_C_FiniteDifferenceGradient(benchmark::State& state) {
 
 // ----------------------------------------------------------------------------------------- (d)
 
-/// The start point's motion on the seed's output grid, with the seed's integrator settings.
-struct MotionCase {
-  const FlexibleChainModel* model = nullptr;
-  std::unique_ptr<QuarticQuinticTrajectory> trajectory;
-  JointMotionFn motion;
-  std::vector<double> times;
-  IntegratorOptions seed_options;
-};
-
-const MotionCase& motionCase() {
-  static const MotionCase c = [] {
-    const FlexibleArmProblem& p = *seedProblems().values;
-    const Eigen::VectorXd x = p.startPoint();
-    MotionCase m;
-    m.model = &p.model();
-    m.trajectory = std::make_unique<QuarticQuinticTrajectory>(p.trajectoryParameters(x));
-    const QuarticQuinticTrajectory* trajectory = m.trajectory.get();
-    m.motion = [trajectory](double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> qd,
-                            Eigen::Ref<Eigen::VectorXd> qdd) {
-      trajectory->evaluate(t, q, qd, qdd);
-    };
-    m.times = uniformTimes(p.simulatedDuration(x), p.spec().simulation.output_dt);
-    m.seed_options.rtol = p.spec().simulation.rtol;
-    m.seed_options.atol = p.spec().simulation.atol;
-    m.seed_options.max_steps = p.spec().simulation.max_steps;
-    m.seed_options.max_order = 2;  // as FlexibleArmProblem: BDF2, A-stable on the element modes
-    return m;
-  }();
+/// The start point's motion and the accuracy study on it, made once.
+const bench::MotionCase& motionCase() {
+  static const bench::MotionCase c = bench::startPointMotion(*seedProblems().values);
   return c;
 }
-
-/// Tip deflection (2 x K) from an integration of (Φ, Φ̇), with the same per-sample work as
-/// simulatePrescribedMotion() (q, q̇, q̈, τ and the tip), so both integrators are timed alike.
-Eigen::Matrix2Xd tipHistory(const MotionCase& c, const IntegrationResult& r) {
-  const FlexibleChainModel& model = *c.model;
-  const int n = model.nq(), nf = model.nf();
-  const Eigen::Index K = Eigen::Index(r.times.size());
-  FlexibleChainData data(model);
-  Eigen::VectorXd q(n), qd(n), qdd(n), tau(n), phidd(nf);
-  Eigen::Matrix2Xd tip(2, K);
-  for (Eigen::Index k = 0; k < K; ++k) {
-    c.motion(r.times[std::size_t(k)], q, qd, qdd);
-    const auto phi = r.states.col(k).head(nf);
-    prescribedMotion(model, data, q, qd, qdd, phi, r.states.col(k).tail(nf), phidd, tau);
-    tip.col(k) = endpointPosition(model, q, phi) - rigidEndpointPosition(model, q);
-  }
-  return tip;
-}
-
-struct TipRun {
-  Eigen::Matrix2Xd tip;
-  IntegratorStats stats;
-  bool ok = false;
-};
-
-TipRun runBdf(const MotionCase& c, const IntegratorOptions& options) {
-  const ArmResponse r = simulatePrescribedMotion(*c.model, c.motion, c.times, options);
-  return {r.tip_deflection, r.integration.stats, r.ok()};
-}
-
-TipRun runRk4(const MotionCase& c, double h) {
-  PrescribedMotionOde ode(*c.model, c.motion);
-  Rk4Options options;
-  options.step = h;
-  const IntegrationResult r =
-      Rk4Integrator(options).integrate(ode, 0.0, Eigen::VectorXd::Zero(ode.size()), c.times);
-  return {tipHistory(c, r), r.stats, r.ok()};
-}
-
-/// The simulation's configurations, one per speed-up lever, oldest first: the right-hand side
-/// through the full nz x nz mass matrix or the elastic rows only; the Newton matrix from CVODES'
-/// difference quotients (2 nf extra right-hand sides each) or from the model's exact tangents.
-/// modes = 0: the problem's finite-element model; k > 0: robot.model = modal with k modes per link.
-struct SimulationConfig {
-  const char* name;
-  MotionTerms terms;
-  bool exact_jacobian;
-  int modes = 0;
-  int max_order = 2;         ///< BDF order limit
-  double rtol_factor = 1.0;  ///< times the seed file's rtol
-  double atol_factor = 1.0;  ///< times the seed file's atol
-};
-constexpr SimulationConfig kConfigs[] = {
-    {"FE, full M, DQ Jacobian (before)", MotionTerms::Full, false},
-    {"FE, full M, exact Jacobian", MotionTerms::Full, true},
-    {"FE, elastic rows, exact Jacobian", MotionTerms::ElasticRows, true},
-    {"FE, link moments", MotionTerms::LinkMoments, true},
-    {"modal k = 2, elastic rows, exact J", MotionTerms::ElasticRows, true, 2},
-    {"modal k = 1, link moments", MotionTerms::LinkMoments, true, 1},
-    {"modal k = 2, link moments", MotionTerms::LinkMoments, true, 2},
-    {"modal k = 3, link moments", MotionTerms::LinkMoments, true, 3},
-    {"modal k = 2, link moments, atol 4e-8", MotionTerms::LinkMoments, true, 2, 2, 1.0, 0.4},
-    {"modal k = 2, link moments, BDF5", MotionTerms::LinkMoments, true, 2, 5},
-};
-/// The row of the fast configuration (modalOverrides()): its error is (a)'s.
-constexpr int kModalConfig = 8;
-constexpr int kConfigCount = int(sizeof(kConfigs) / sizeof(kConfigs[0]));
-
-/// simulatePrescribedMotion()'s work (integration, then q, τ and the tip at every sample) in one
-/// configuration at the seed tolerances.
-/// The problem's model on its first k modes per link (k >= 1), made once per k.
-const FlexibleChainModel& modalModel(const FlexibleChainModel& fe, int k) {
-  static std::map<int, std::unique_ptr<FlexibleChainModel>> models;
-  auto& model = models[k];
-  if (!model) {
-    FlexibleChainParams p = fe.params();
-    p.model = ElasticModel::Modal;
-    p.modes_per_link = k;
-    model = std::make_unique<FlexibleChainModel>(p);
-  }
-  return *model;
-}
-
-TipRun runConfig(const MotionCase& c, const SimulationConfig& config) {
-  if (config.modes > 0) {
-    MotionCase reduced;
-    reduced.model = &modalModel(*c.model, config.modes);
-    reduced.motion = c.motion;
-    reduced.times = c.times;
-    reduced.seed_options = c.seed_options;
-    SimulationConfig fe = config;
-    fe.modes = 0;
-    return runConfig(reduced, fe);
-  }
-  PrescribedMotionOde ode(*c.model, c.motion, config.terms);
-  IntegratorOptions options = c.seed_options;
-  options.use_system_jacobian = config.exact_jacobian;
-  options.max_order = config.max_order;
-  options.rtol *= config.rtol_factor;
-  options.atol *= config.atol_factor;
-  const IntegrationResult r =
-      CvodesIntegrator(options).integrate(ode, 0.0, Eigen::VectorXd::Zero(ode.size()), c.times);
-  return {tipHistory(c, r), r.stats, r.ok()};
-}
-
-/// max_k ‖tip(t_k) − reference(t_k)‖ (m); inf for a failed or diverged run.
-double maxError(const TipRun& run, const Eigen::Matrix2Xd& reference) {
-  if (!run.ok || run.tip.cols() != reference.cols()) return kInf;
-  const double e = (run.tip - reference).colwise().norm().maxCoeff();
-  return std::isfinite(e) ? e : kInf;
-}
-
-struct AccuracyStudy {
-  double reference_peak = 0.0;
-  long reference_steps = 0;
-  double bdf_error = kInf;  ///< the target
-  long bdf_steps = 0;
-  double rk4_step = 0.0;  ///< largest step found with error <= bdf_error
-  double rk4_error = kInf;
-  long rk4_steps = 0;
-  double rk4_failing_step = 0.0;  ///< the bracket's other end (error > target)
-  double rk4_failing_error = kInf;
-  std::vector<std::pair<double, double>> trials;  ///< (h, error) in search order
-  double config_error[kConfigCount] = {};         ///< per SimulationConfig
-  IntegratorStats config_stats[kConfigCount];
-  std::string message;  ///< non-empty when the study failed
-};
-
-/// Largest RK4 step whose error is <= target: halving from the output spacing until the error
-/// is met, then 6 bisections on log h (bracket ratio 2 → 2^(1/64)). Above the stability limit of
-/// the undamped element modes (|λ h| ≈ 2.8 on the imaginary axis) RK4 diverges: error inf.
-void searchRk4Step(const MotionCase& c, const Eigen::Matrix2Xd& reference, AccuracyStudy& s) {
-  auto error = [&](double h) {
-    const TipRun run = runRk4(c, h);
-    const double e = maxError(run, reference);
-    s.trials.emplace_back(h, e);
-    return std::make_pair(e, run.stats.steps);
-  };
-  const double target = s.bdf_error;
-  double hi = c.times.size() > 1 ? c.times[1] - c.times[0] : 1e-3;
-  auto [e_lo, steps_lo] = error(hi);
-  double lo = hi, e_hi = e_lo;
-  while (e_lo > target && lo > 1e-7) {
-    hi = lo;
-    e_hi = e_lo;
-    lo = hi / 2.0;
-    std::tie(e_lo, steps_lo) = error(lo);
-  }
-  if (e_lo > target) {
-    s.message =
-        fmt::format("RK4 did not reach the BDF error {:.3g} m down to h = {:.3g} s", target, lo);
-    return;
-  }
-  for (int i = 0; i < 6 && hi > lo; ++i) {
-    const double mid = std::sqrt(lo * hi);
-    const auto [e, steps] = error(mid);
-    if (e <= target) {
-      lo = mid, e_lo = e, steps_lo = steps;
-    } else {
-      hi = mid, e_hi = e;
-    }
-  }
-  s.rk4_step = lo;
-  s.rk4_error = e_lo;
-  s.rk4_steps = steps_lo;
-  s.rk4_failing_step = hi;
-  s.rk4_failing_error = e_hi;
-}
-
-const AccuracyStudy& accuracyStudy() {
-  static const AccuracyStudy study = [] {
-    AccuracyStudy s;
-    const MotionCase& c = motionCase();
-    IntegratorOptions tight = c.seed_options;
-    tight.rtol = kReferenceRtol;
-    tight.atol = kReferenceAtol;
-    const TipRun reference = runBdf(c, tight);
-    if (!reference.ok) {
-      s.message = "the reference simulation failed";
-      return s;
-    }
-    s.reference_peak = reference.tip.colwise().norm().maxCoeff();
-    s.reference_steps = reference.stats.steps;
-    const TipRun bdf = runBdf(c, c.seed_options);
-    s.bdf_error = maxError(bdf, reference.tip);
-    s.bdf_steps = bdf.stats.steps;
-    if (!std::isfinite(s.bdf_error)) {
-      s.message = "the BDF simulation at the seed tolerances failed";
-      return s;
-    }
-    for (int k = 0; k < kConfigCount; ++k) {
-      const TipRun run = runConfig(c, kConfigs[k]);
-      s.config_error[k] = maxError(run, reference.tip);
-      s.config_stats[k] = run.stats;
-    }
-    searchRk4Step(c, reference.tip, s);
-    return s;
-  }();
+const bench::AccuracyStudy& accuracyStudy() {
+  static const bench::AccuracyStudy study = bench::runAccuracyStudy(motionCase());
   return study;
 }
 
@@ -735,11 +523,12 @@ void printTimings(const CollectingReporter& rep) {
   const Timing* am = rep.find("BM_A_Simulation/1");
   const Timing* bm = rep.find("BM_B_SimulationWithSensitivities/1");
   const Timing* be = rep.find("BM_B_SimulationWithSensitivities/2");
-  const std::string error = fmt::format("{:.2f} um", 1e6 * accuracyStudy().config_error[kModalConfig]);
-  fmt::print("(a) modal k = {}, atol {:g}: evaluate(x0, false) {}, tip error {}, FE/modal = {}\n",
-             kModalModes, kModalAtol, ms(am), error, ratio(a, am));
-  fmt::print("(b) modal k = {}, atol {:g}: evaluate(x0, true)  {}, (b)/(a) = {}\n", kModalModes,
-             kModalAtol, ms(bm), ratio(bm, am));
+  const std::string error =
+      fmt::format("{:.2f} um", 1e6 * accuracyStudy().config_error[kModalConfig]);
+  fmt::print("(a) {}: evaluate(x0, false) {}, tip error {}, FE/modal = {}\n", modalName(),
+             ms(am), error, ratio(a, am));
+  fmt::print("(b) {}: evaluate(x0, true)  {}, (b)/(a) = {}\n", modalName(), ms(bm),
+             ratio(bm, am));
   fmt::print("    the same with the sensitivities in the error test: {}, (b)/(a) = {}\n", ms(be),
              ratio(be, am));
 }
@@ -756,7 +545,7 @@ void printLevers(const CollectingReporter& rep) {
   for (int k = 0; k < kConfigCount; ++k) {
     const Timing* t = rep.find(fmt::format("BM_A_Lever/{}", k));
     const IntegratorStats& st = s.config_stats[k];
-    fmt::print("    {:<36} {}  error {:.3e} m, {} steps, {} rhs, {} Jacobians, before/this = {}\n",
+    fmt::print("    {:<42} {}  error {:.3e} m, {} steps, {} rhs, {} Jacobians, before/this = {}\n",
                kConfigs[k].name, ms(t), s.config_error[k], st.steps, st.rhs_evaluations,
                st.jacobian_evaluations, ratio(before, t));
   }
@@ -827,7 +616,7 @@ void printOptimizers() {
 
 void printSeedSolve() {
   for (int m = 0; m < 2; ++m) {
-    const char* model = m ? "modal k = 2, atol 4e-8" : "finite elements";
+    const std::string model = m ? modalName() : "finite elements";
     if (!g_seed_solve[m].ran) {
       fmt::print("(f) seed solve, {}: not run\n", model);
       continue;

@@ -1,4 +1,5 @@
-// CVODES back-end: BDF + Newton + dense direct linear solver (SUNDIALS 6.4 API).
+// CVODES back-end: BDF or Adams + Newton + dense direct linear solver (SUNDIALS 6.4 API; the
+// solver is ours, inverse_dense_solver.hpp).
 //
 // Shape: buildSession() owns every SUNDIALS object of one run (RAII, so nothing leaks on any
 // path); marchToSamples() advances to each sample time; the C callbacks never let an exception
@@ -6,6 +7,7 @@
 // runs the same path: prepareSensitivities() checks its extra input, addSensitivities() puts
 // CVodeSensInit on the memory buildSession() made, and marchToSamples() also fetches S.
 #include "integrators/cvodes_integrator.hpp"
+#include "integrators/inverse_dense_solver.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -24,7 +26,6 @@
 #include <cvodes/cvodes.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
-#include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
 namespace flexplan {
@@ -282,8 +283,8 @@ SetupError buildSession(const IntegratorOptions& opt, bool analytic_jacobian, do
 
   s.A.reset(SUNDenseMatrix(n, n, ctx));
   if (!s.A) return fail(CV_MEM_FAIL, "SUNDenseMatrix");
-  s.ls.reset(SUNLinSol_Dense(s.y.get(), s.A.get(), ctx));
-  if (!s.ls) return fail(CV_MEM_FAIL, "SUNLinSol_Dense");
+  s.ls.reset(newInverseDenseSolver(n, ctx));
+  if (!s.ls) return fail(CV_MEM_FAIL, "newInverseDenseSolver");
   if (int f = CVodeSetLinearSolver(mem, s.ls.get(), s.A.get())) {
     return fail(f, "CVodeSetLinearSolver");
   }

@@ -1,7 +1,7 @@
 #pragma once
-// SUNDIALS CVODES (variable-order BDF, Newton with dense direct linear solver) behind the
-// OdeSystem contract. Returns the state at the requested sample times and a status that carries
-// SUNDIALS' own flag name and message on failure. Never aborts, never lets an exception through:
+// SUNDIALS CVODES (variable-order BDF or Adams, Newton with a dense direct linear solver) behind
+// the OdeSystem contract. Returns the state at the requested sample times and a status that
+// carries SUNDIALS' own flag name and message on failure. Never aborts, never lets an exception through:
 // a failed integration is a reported status, never a crash or a throw.
 //
 // Dimensions: n = system.size() >= 1; y0 ∈ R^n; result.states is n x result.times.size().
@@ -28,10 +28,11 @@ struct IntegratorOptions {
   double atol = 1e-9;
   long max_steps = 200000;     ///< max internal steps between two sample times (> 0)
   double max_step = 0.0;       ///< max internal step size, 0 = unlimited (finite, >= 0)
-  /// Highest BDF order (1..5). Undamped structural models have eigenvalues on the imaginary
-  /// axis far beyond the resolved band; BDF orders 3–5 are not A-stable there and CVODES then
-  /// crawls at the stability limit (the seed arm's step counts at orders 5 and 2 are in the
-  /// README). Choose 2 (A-stable) for such models.
+  /// Highest order of the method (BDF 1..5, Adams 1..12). Undamped structural models have
+  /// eigenvalues on the imaginary axis far beyond the resolved band; BDF orders 3–5 and Adams
+  /// orders 3 and up are not A-stable there and CVODES then crawls at the stability limit (the
+  /// seed arm's step counts at orders 5 and 2 are in the README). Choose 2 (A-stable) for such
+  /// models: BDF2 damps the resolved vibration slightly, Adams 2 (the trapezoidal rule) not.
   int max_order = 5;
   /// CVODES' BDF stability-limit detection (useful when max_order > 2 with oscillatory modes).
   bool stability_limit_detection = false;

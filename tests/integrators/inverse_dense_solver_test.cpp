@@ -1,0 +1,114 @@
+// The inverse-based dense linear solver CVODES uses: solutions against Eigen's LU, in-place
+// solves, and the recoverable failure on a singular matrix (the whole integrator suite runs on it).
+#include "integrators/inverse_dense_solver.hpp"
+
+#include <memory>
+#include <type_traits>
+
+#include <Eigen/LU>
+#include <Eigen/QR>
+#include <gtest/gtest.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+namespace flexplan {
+namespace {
+
+struct Fixture {
+  explicit Fixture(sunindextype n) {
+    SUNContext_Create(nullptr, &context);
+    solver = newInverseDenseSolver(n, context);
+    A = SUNDenseMatrix(n, n, context);
+    x = N_VNew_Serial(n, context);
+    b = N_VNew_Serial(n, context);
+  }
+  ~Fixture() {
+    SUNLinSolFree(solver);
+    SUNMatDestroy(A);
+    N_VDestroy(x);
+    N_VDestroy(b);
+    SUNContext_Free(&context);
+  }
+  Eigen::Map<Eigen::MatrixXd> matrix() {
+    return {SUNDenseMatrix_Data(A), SUNDenseMatrix_Rows(A), SUNDenseMatrix_Columns(A)};
+  }
+  static Eigen::Map<Eigen::VectorXd> view(N_Vector v) {
+    return {N_VGetArrayPointer(v), N_VGetLength(v)};
+  }
+  SUNContext context = nullptr;
+  SUNLinearSolver solver = nullptr;
+  SUNMatrix A = nullptr;
+  N_Vector x = nullptr, b = nullptr;
+};
+
+TEST(InverseDenseSolver, SolvesLikeLuIncludingInPlace) {
+  for (const int n : {1, 5, 12, 48}) {
+    Fixture f(n);
+    ASSERT_NE(f.solver, nullptr);
+    EXPECT_EQ(SUNLinSolGetType(f.solver), SUNLINEARSOLVER_DIRECT);
+    // A Newton matrix of CVODES' shape: I - gamma J with a nonsymmetric J.
+    const Eigen::MatrixXd J = Eigen::MatrixXd::Random(n, n) * 3.0;
+    const Eigen::MatrixXd M = Eigen::MatrixXd::Identity(n, n) - 0.2 * J;
+    f.matrix() = M;
+    ASSERT_EQ(SUNLinSolInitialize(f.solver), SUNLS_SUCCESS);
+    ASSERT_EQ(SUNLinSolSetup(f.solver, f.A), SUNLS_SUCCESS);
+    const Eigen::VectorXd rhs = Eigen::VectorXd::Random(n);
+    const Eigen::VectorXd expected = M.partialPivLu().solve(rhs);
+    Fixture::view(f.b) = rhs;
+    ASSERT_EQ(SUNLinSolSolve(f.solver, f.A, f.x, f.b, 0.0), SUNLS_SUCCESS);
+    EXPECT_LT((Fixture::view(f.x) - expected).norm(), 1e-12 * expected.norm()) << "n = " << n;
+    EXPECT_EQ(Fixture::view(f.b), rhs) << "the right-hand side is left alone";
+    ASSERT_EQ(SUNLinSolSolve(f.solver, f.A, f.b, f.b, 0.0), SUNLS_SUCCESS);
+    EXPECT_LT((Fixture::view(f.b) - expected).norm(), 1e-12 * expected.norm()) << "in place";
+    EXPECT_EQ(SUNLinSolLastFlag(f.solver), SUNLS_SUCCESS);
+  }
+}
+
+// An ill-conditioned M (a stiff Newton matrix) is solved with the LU factors, as accurately as
+// Eigen's own LU solve, not through an explicit inverse.
+TEST(InverseDenseSolver, IllConditionedMatrixKeepsTheLuAccuracy) {
+  const int n = 6;
+  Fixture f(n);
+  Eigen::VectorXd scales(n);
+  scales << 1.0, 1e-3, 1e-6, 1e-9, 1e-11, 1e-12;
+  const Eigen::MatrixXd Q = Eigen::MatrixXd::Random(n, n).householderQr().householderQ();
+  const Eigen::MatrixXd M = Q * scales.asDiagonal() * Q.transpose();
+  f.matrix() = M;
+  ASSERT_EQ(SUNLinSolSetup(f.solver, f.A), SUNLS_SUCCESS);
+  const Eigen::VectorXd rhs = Eigen::VectorXd::Random(n);
+  const Eigen::VectorXd lu = M.partialPivLu().solve(rhs);
+  Fixture::view(f.b) = rhs;
+  ASSERT_EQ(SUNLinSolSolve(f.solver, f.A, f.x, f.b, 0.0), SUNLS_SUCCESS);
+  EXPECT_EQ(Fixture::view(f.x), lu);
+}
+
+TEST(InverseDenseSolver, SingularMatrixIsARecoverableSetupFailure) {
+  Fixture f(3);
+  Eigen::Matrix3d M;
+  M << 1, 2, 3, 2, 4, 6, 0, 1, 1;  // row 2 = 2 x row 1
+  f.matrix() = M;
+  EXPECT_EQ(SUNLinSolSetup(f.solver, f.A), SUNLS_LUFACT_FAIL);
+  EXPECT_EQ(SUNLinSolLastFlag(f.solver), SUNLS_LUFACT_FAIL);
+  EXPECT_GT(SUNLS_LUFACT_FAIL, 0) << "positive: CVODES retries with a smaller step";
+}
+
+TEST(InverseDenseSolver, MatrixOfAnotherSizeIsIllegalInput) {
+  Fixture f(4);
+  SUNContext context = nullptr;
+  SUNContext_Create(nullptr, &context);
+  SUNMatrix other = SUNDenseMatrix(3, 3, context);
+  EXPECT_EQ(SUNLinSolSetup(f.solver, other), SUNLS_ILL_INPUT);
+  SUNMatDestroy(other);
+  SUNContext_Free(&context);
+}
+
+TEST(InverseDenseSolver, EmptySystemIsRefused) {
+  SUNContext context = nullptr;
+  SUNContext_Create(nullptr, &context);
+  EXPECT_EQ(newInverseDenseSolver(0, context), nullptr);
+  SUNContext_Free(&context);
+}
+
+}  // namespace
+}  // namespace flexplan

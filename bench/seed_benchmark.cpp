@@ -431,6 +431,34 @@ void BM_G_GaModal(benchmark::State& state) {
   });
 }
 
+/// The modal seed solve of (f) again, watched for the first feasible point at or below the modal
+/// GA's final objective (g): the GA-time / gradient-solver-time ratio at equal objective.
+IpoptOutcome g_slsqp_modal;
+
+void BM_H_SlsqpToGaModalObjective(benchmark::State& state) {
+  if (!g_ga_modal.ran || !isSuccess(g_ga_modal.result.status)) {
+    g_slsqp_modal.unavailable = "needs a successful modal GA run first (BM_G_GaModal)";
+    return state.SkipWithError(("(h) " + g_slsqp_modal.unavailable).c_str());
+  }
+  guarded(state, [&] {
+    const ProblemSpec spec = seedSpec(modalOverrides());
+    const FlexibleArmProblem problem(spec, formulationFor(spec.optimizer.name));
+    TargetWatch watch(problem, g_ga_modal.result.objective, spec.optimizer.max_violation);
+    for (auto _ : state) {
+      watch.start();
+      g_slsqp_modal.result = solve(watch, spec.optimizer);
+    }
+    g_slsqp_modal.ran = true;
+    g_slsqp_modal.reached = watch.reached();
+    g_slsqp_modal.time_to_target = watch.wallToTarget();
+    g_slsqp_modal.cpu_to_target = watch.cpuToTarget();
+    g_slsqp_modal.objective_at = watch.objectiveAt();
+    g_slsqp_modal.evaluations_at = watch.evaluationsAt();
+    state.counters["objective_um"] = 1e6 * g_slsqp_modal.result.objective;
+    state.counters["evaluations"] = double(g_slsqp_modal.result.evaluations);
+  });
+}
+
 BENCHMARK(BM_A_Simulation)->DenseRange(0, 1)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_B_SimulationWithSensitivities)
     ->DenseRange(0, 2)
@@ -445,6 +473,7 @@ BENCHMARK(BM_D_Bdf)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_D_Rk4EqualError)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_F_SeedSolve)->DenseRange(0, 1)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 BENCHMARK(BM_G_GaModal)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
+BENCHMARK(BM_H_SlsqpToGaModalObjective)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 BENCHMARK(BM_E_Ga)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 BENCHMARK(BM_E_IpoptToGaObjective)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 
@@ -641,6 +670,22 @@ void printSeedSolve() {
           g_ga_modal.cpu_s / g_seed_solve[1].cpu_s, 1e3 * ga.objective,
           1e3 * g_seed_solve[1].result.objective);
     }
+  }
+  const IpoptOutcome& h = g_slsqp_modal;
+  if (!h.ran) {
+    fmt::print("(h) SLSQP to the modal GA's objective: {}\n",
+               h.unavailable.empty() ? "not run" : h.unavailable);
+  } else if (!h.reached) {
+    fmt::print("(h) SLSQP (modal) did not reach the GA's {:.5g} mm: stopped at {:.5g} mm\n",
+               1e3 * g_ga_modal.result.objective, 1e3 * h.result.objective);
+  } else {
+    fmt::print(
+        "(h) SLSQP (modal): a feasible {:.5g} mm <= the GA's {:.5g} mm at evaluation {}, after "
+        "{:.3f} s CPU ({:.3f} s wall)\n    GA time / SLSQP time to the GA's objective = {:.0f} "
+        "(CPU), {:.0f} (wall)\n",
+        1e3 * h.objective_at, 1e3 * g_ga_modal.result.objective, h.evaluations_at, h.cpu_to_target,
+        h.time_to_target, g_ga_modal.cpu_s / h.cpu_to_target,
+        g_ga_modal.result.wall_time_s / h.time_to_target);
   }
 }
 

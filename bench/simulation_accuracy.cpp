@@ -136,6 +136,7 @@ TipRun runConfig(const MotionCase& c, const SimulationConfig& config) {
   options.use_system_jacobian = config.exact_jacobian;
   options.max_order = config.max_order;
   options.method = config.method;
+  if (config.sundials_solver) options.linear_solver = DenseLinearSolver::SundialsDense;
   options.rtol *= config.rtol_factor;
   options.atol *= config.atol_factor;
   const IntegrationResult r =

@@ -57,12 +57,19 @@ struct SimulationConfig {
   double rtol_factor = 1.0;  ///< times the seed file's rtol
   double atol_factor = 1.0;  ///< times the seed file's atol
   MultistepMethod method = MultistepMethod::Bdf;
+  /// SUNDIALS' dense LU for the Newton systems instead of ours (the configurations before it).
+  bool sundials_solver = false;
 };
 inline constexpr SimulationConfig kConfigs[] = {
-    {"FE, full M, DQ Jacobian (before)", MotionTerms::Full, false},
-    {"FE, full M, exact Jacobian", MotionTerms::Full, true},
-    {"FE, elastic rows, exact Jacobian", MotionTerms::ElasticRows, true},
-    {"FE, link moments", MotionTerms::LinkMoments, true},
+    {.name = "FE, full M, DQ Jacobian (before)", .terms = MotionTerms::Full,
+     .exact_jacobian = false, .sundials_solver = true},
+    {.name = "FE, full M, exact Jacobian", .terms = MotionTerms::Full, .exact_jacobian = true,
+     .sundials_solver = true},
+    {.name = "FE, elastic rows, exact Jacobian", .terms = MotionTerms::ElasticRows,
+     .exact_jacobian = true, .sundials_solver = true},
+    {.name = "FE, link moments", .terms = MotionTerms::LinkMoments, .exact_jacobian = true,
+     .sundials_solver = true},
+    {"FE, link moments, our dense solver", MotionTerms::LinkMoments, true},
     {"modal k = 2, elastic rows, exact J", MotionTerms::ElasticRows, true, 2},
     {"modal k = 1, link moments", MotionTerms::LinkMoments, true, 1},
     {"modal k = 2, link moments", MotionTerms::LinkMoments, true, 2},
@@ -77,7 +84,7 @@ inline constexpr SimulationConfig kConfigs[] = {
      MultistepMethod::Adams},
 };
 /// The row of the fast configuration (modalOverrides()): its error is (a)'s.
-inline constexpr int kModalConfig = 12;
+inline constexpr int kModalConfig = 13;
 inline constexpr int kConfigCount = int(sizeof(kConfigs) / sizeof(kConfigs[0]));
 
 /// simulatePrescribedMotion()'s work (integration, then q, τ and the tip at every sample) in one

@@ -26,6 +26,7 @@
 #include <cvodes/cvodes.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
 namespace flexplan {
@@ -283,8 +284,9 @@ SetupError buildSession(const IntegratorOptions& opt, bool analytic_jacobian, do
 
   s.A.reset(SUNDenseMatrix(n, n, ctx));
   if (!s.A) return fail(CV_MEM_FAIL, "SUNDenseMatrix");
-  s.ls.reset(newInverseDenseSolver(n, ctx));
-  if (!s.ls) return fail(CV_MEM_FAIL, "newInverseDenseSolver");
+  const bool ours = opt.linear_solver == DenseLinearSolver::InverseLu;
+  s.ls.reset(ours ? newInverseDenseSolver(n, ctx) : SUNLinSol_Dense(s.y.get(), s.A.get(), ctx));
+  if (!s.ls) return fail(CV_MEM_FAIL, ours ? "newInverseDenseSolver" : "SUNLinSol_Dense");
   if (int f = CVodeSetLinearSolver(mem, s.ls.get(), s.A.get())) {
     return fail(f, "CVodeSetLinearSolver");
   }
@@ -657,6 +659,11 @@ void IntegratorOptions::validate() const {
   const bool adams = method == MultistepMethod::Adams;
   if (!adams && method != MultistepMethod::Bdf) {
     badOption("method", "Bdf or Adams", std::to_string(static_cast<int>(method)));
+  }
+  if (linear_solver != DenseLinearSolver::InverseLu &&
+      linear_solver != DenseLinearSolver::SundialsDense) {
+    badOption("linear_solver", "InverseLu or SundialsDense",
+              std::to_string(static_cast<int>(linear_solver)));
   }
   const int highest = adams ? 12 : 5;
   if (max_order < 1 || max_order > highest) {

@@ -149,6 +149,23 @@ TEST(CvodesIntegrator, StiffLinearSystemNeedsFewStepsAndMatchesAnalytic) {
   EXPECT_GE(r.stats.rhs_evaluations, r.stats.steps + 2 * r.stats.jacobian_evaluations);
 }
 
+// Our Newton solver and SUNDIALS' dense LU give the same integration to the tolerance (the
+// steps may differ by round-off), on a stiff system where the Newton matrix matters.
+TEST(CvodesIntegrator, BothDenseSolversGiveTheSameAnswer) {
+  IntegratorOptions opt = tight();
+  auto run = [&](DenseLinearSolver solver) {
+    opt.linear_solver = solver;
+    FunctionSystem sys = stiffLinear(true);
+    return CvodesIntegrator(opt).integrate(sys, 0.0, vec({1.0, 0.0}), linspace(0.0, 2.0, 21));
+  };
+  const IntegrationResult ours = run(DenseLinearSolver::InverseLu);
+  const IntegrationResult sundials = run(DenseLinearSolver::SundialsDense);
+  ASSERT_TRUE(ours.ok()) << ours.message;
+  ASSERT_TRUE(sundials.ok()) << sundials.message;
+  EXPECT_LT((ours.states - sundials.states).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_NEAR(double(ours.stats.steps), double(sundials.stats.steps), 5.0);
+}
+
 TEST(CvodesIntegrator, AnalyticJacobianGivesSameAnswerAsDifferenceQuotients) {
   auto dq_sys = stiffLinear(false);
   auto an_sys = stiffLinear(true);
@@ -433,7 +450,8 @@ TEST(IntegratorOptions, EachBadFieldIsRejectedByName) {
       {"max_order", [](auto& o) { o.max_order = 6; }},
       {"max_order", [](auto& o) { o.max_order = 0; }},
       {"max_order", [](auto& o) { o.method = MultistepMethod::Adams, o.max_order = 13; }},
-      {"method", [](auto& o) { o.method = static_cast<MultistepMethod>(7); }}};
+      {"method", [](auto& o) { o.method = static_cast<MultistepMethod>(7); }},
+      {"linear_solver", [](auto& o) { o.linear_solver = static_cast<DenseLinearSolver>(5); }}};
   for (const auto& [field, spoil] : cases) {
     IntegratorOptions o;
     spoil(o);

@@ -1,5 +1,5 @@
 // CVODES back-end: BDF or Adams + Newton + dense direct linear solver (SUNDIALS 6.4 API; the
-// solver is ours, inverse_dense_solver.hpp).
+// solver is ours, dense_lu_solver.hpp).
 //
 // Shape: buildSession() owns every SUNDIALS object of one run (RAII, so nothing leaks on any
 // path); marchToSamples() advances to each sample time; the C callbacks never let an exception
@@ -7,7 +7,6 @@
 // runs the same path: prepareSensitivities() checks its extra input, addSensitivities() puts
 // CVodeSensInit on the memory buildSession() made, and marchToSamples() also fetches S.
 #include "integrators/cvodes_integrator.hpp"
-#include "integrators/inverse_dense_solver.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -28,6 +27,8 @@
 #include <sundials/sundials_context.h>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
+
+#include "integrators/dense_lu_solver.hpp"
 
 namespace flexplan {
 namespace {
@@ -284,9 +285,9 @@ SetupError buildSession(const IntegratorOptions& opt, bool analytic_jacobian, do
 
   s.A.reset(SUNDenseMatrix(n, n, ctx));
   if (!s.A) return fail(CV_MEM_FAIL, "SUNDenseMatrix");
-  const bool ours = opt.linear_solver == DenseLinearSolver::InverseLu;
-  s.ls.reset(ours ? newInverseDenseSolver(n, ctx) : SUNLinSol_Dense(s.y.get(), s.A.get(), ctx));
-  if (!s.ls) return fail(CV_MEM_FAIL, ours ? "newInverseDenseSolver" : "SUNLinSol_Dense");
+  const bool ours = opt.linear_solver == DenseLinearSolver::EigenLu;
+  s.ls.reset(ours ? newDenseLuSolver(n, ctx) : SUNLinSol_Dense(s.y.get(), s.A.get(), ctx));
+  if (!s.ls) return fail(CV_MEM_FAIL, ours ? "newDenseLuSolver" : "SUNLinSol_Dense");
   if (int f = CVodeSetLinearSolver(mem, s.ls.get(), s.A.get())) {
     return fail(f, "CVodeSetLinearSolver");
   }
@@ -660,9 +661,9 @@ void IntegratorOptions::validate() const {
   if (!adams && method != MultistepMethod::Bdf) {
     badOption("method", "Bdf or Adams", std::to_string(static_cast<int>(method)));
   }
-  if (linear_solver != DenseLinearSolver::InverseLu &&
+  if (linear_solver != DenseLinearSolver::EigenLu &&
       linear_solver != DenseLinearSolver::SundialsDense) {
-    badOption("linear_solver", "InverseLu or SundialsDense",
+    badOption("linear_solver", "EigenLu or SundialsDense",
               std::to_string(static_cast<int>(linear_solver)));
   }
   const int highest = adams ? 12 : 5;

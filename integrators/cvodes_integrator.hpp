@@ -20,7 +20,7 @@ namespace flexplan {
 /// Adams-Moulton, orders 1..12 (order 2 is the trapezoidal rule: A-stable and, unlike BDF2,
 /// without numerical damping of undamped oscillations). Both use the Newton iteration below.
 enum class MultistepMethod { Bdf, Adams };
-enum class DenseLinearSolver { InverseLu, SundialsDense };
+enum class DenseLinearSolver { EigenLu, SundialsDense };
 
 struct IntegratorOptions {
   double rtol = 1e-6;          ///< relative tolerance (finite, > 0)
@@ -42,9 +42,9 @@ struct IntegratorOptions {
   /// difference quotients, size() extra rhs calls per Jacobian (false: for comparisons).
   bool use_system_jacobian = true;
   MultistepMethod method = MultistepMethod::Bdf;
-  /// The Newton systems' solver: ours (inverse_dense_solver.hpp: LU, solves by the explicit
-  /// inverse when well conditioned) or SUNDIALS' dense LU (SUNLinSol_Dense; for comparisons).
-  DenseLinearSolver linear_solver = DenseLinearSolver::InverseLu;
+  /// The Newton systems' solver: ours (dense_lu_solver.hpp, Eigen's LU) or SUNDIALS' dense LU
+  /// (SUNLinSol_Dense; for comparisons).
+  DenseLinearSolver linear_solver = DenseLinearSolver::EigenLu;
   /// Throws std::invalid_argument naming the field, expected and actual value.
   void validate() const;
 };

@@ -158,7 +158,7 @@ TEST(CvodesIntegrator, BothDenseSolversGiveTheSameAnswer) {
     FunctionSystem sys = stiffLinear(true);
     return CvodesIntegrator(opt).integrate(sys, 0.0, vec({1.0, 0.0}), linspace(0.0, 2.0, 21));
   };
-  const IntegrationResult ours = run(DenseLinearSolver::InverseLu);
+  const IntegrationResult ours = run(DenseLinearSolver::EigenLu);
   const IntegrationResult sundials = run(DenseLinearSolver::SundialsDense);
   ASSERT_TRUE(ours.ok()) << ours.message;
   ASSERT_TRUE(sundials.ok()) << sundials.message;

@@ -1,4 +1,4 @@
-#include "integrators/inverse_dense_solver.hpp"
+#include "integrators/dense_lu_solver.hpp"
 
 #include <Eigen/LU>
 #include <nvector/nvector_serial.h>
@@ -8,18 +8,11 @@ namespace flexplan {
 namespace {
 
 struct Content {
-  explicit Content(sunindextype n) : lu(n), inverse(n, n), scratch(n) {}
+  explicit Content(sunindextype n) : lu(n), solution(n) {}
   Eigen::PartialPivLU<Eigen::MatrixXd> lu;
-  Eigen::MatrixXd inverse;
-  Eigen::VectorXd scratch;  ///< the solution before it goes to x (x may be b)
-  bool use_inverse = false;
+  Eigen::VectorXd solution;  ///< before it goes to x (x may be b)
   sunindextype last_flag = SUNLS_SUCCESS;
 };
-
-// Below this reciprocal condition estimate the explicit inverse would lose more digits than the
-// LU solve does (its error grows like eps / rcond): solve with the factors instead. Stiff Newton
-// matrices reach it (the near-rigid-link test of the arm, stiffness x 1e5).
-constexpr double kInverseRcond = 1e-6;
 
 using MatrixMap = Eigen::Map<const Eigen::MatrixXd>;
 using VectorMap = Eigen::Map<Eigen::VectorXd>;
@@ -36,34 +29,21 @@ int initialize(SUNLinearSolver s) {
 int setup(SUNLinearSolver s, SUNMatrix A) {
   Content& c = content(s);
   const sunindextype n = SUNDenseMatrix_Rows(A);
-  if (n != c.inverse.rows() || SUNDenseMatrix_Columns(A) != n) {
+  if (n != c.solution.size() || SUNDenseMatrix_Columns(A) != n) {
     return static_cast<int>(c.last_flag = SUNLS_ILL_INPUT);
   }
-  try {
-    c.lu.compute(MatrixMap(SUNDenseMatrix_Data(A), n, n));
-    // A zero pivot (singular M) makes the factor non-finite: recoverable for CVODES.
-    const double rcond = c.lu.rcond();
-    c.use_inverse = rcond >= kInverseRcond;
-    if (c.use_inverse) c.inverse = c.lu.inverse();
-    const bool finite = c.use_inverse ? c.inverse.allFinite() : c.lu.matrixLU().allFinite();
-    c.last_flag = finite && rcond > 0.0 ? SUNLS_SUCCESS : SUNLS_LUFACT_FAIL;
-  } catch (...) {
-    c.last_flag = SUNLS_LUFACT_FAIL;
-  }
+  c.lu.compute(MatrixMap(SUNDenseMatrix_Data(A), n, n));
+  // A zero pivot (singular M) leaves an infinite or NaN factor; rcond() is then 0 or NaN.
+  const bool usable = c.lu.matrixLU().allFinite() && c.lu.rcond() > 0.0;
+  c.last_flag = usable ? SUNLS_SUCCESS : SUNLS_LUFACT_FAIL;
   return static_cast<int>(c.last_flag);
 }
 
 int solve(SUNLinearSolver s, SUNMatrix, N_Vector x, N_Vector b, sunrealtype) {
   Content& c = content(s);
-  const sunindextype n = c.inverse.rows();
-  VectorMap xv(N_VGetArrayPointer(x), n);
-  const VectorMap bv(N_VGetArrayPointer(b), n);  // may be x itself: CVODES solves in place
-  if (c.use_inverse) {
-    c.scratch.noalias() = c.inverse * bv;
-  } else {
-    c.scratch = c.lu.solve(bv);
-  }
-  xv = c.scratch;
+  const sunindextype n = c.solution.size();
+  c.solution = c.lu.solve(VectorMap(N_VGetArrayPointer(b), n));
+  VectorMap(N_VGetArrayPointer(x), n) = c.solution;
   c.last_flag = SUNLS_SUCCESS;
   return SUNLS_SUCCESS;
 }
@@ -71,9 +51,9 @@ int solve(SUNLinearSolver s, SUNMatrix, N_Vector x, N_Vector b, sunrealtype) {
 sunindextype lastFlag(SUNLinearSolver s) { return content(s).last_flag; }
 
 int space(SUNLinearSolver s, long* real_words, long* int_words) {
-  const long n = static_cast<long>(content(s).inverse.rows());
-  *real_words = 3 * n * n;
-  *int_words = n;
+  const long n = static_cast<long>(content(s).solution.size());
+  *real_words = n * n + n;
+  *int_words = 2 * n;
   return SUNLS_SUCCESS;
 }
 
@@ -87,7 +67,7 @@ int freeSolver(SUNLinearSolver s) {
 
 }  // namespace
 
-SUNLinearSolver newInverseDenseSolver(sunindextype n, SUNContext context) {
+SUNLinearSolver newDenseLuSolver(sunindextype n, SUNContext context) {
   if (n < 1) return nullptr;
   SUNLinearSolver s = SUNLinSolNewEmpty(context);
   if (s == nullptr) return nullptr;

@@ -1,6 +1,6 @@
-// The inverse-based dense linear solver CVODES uses: solutions against Eigen's LU, in-place
-// solves, and the recoverable failure on a singular matrix (the whole integrator suite runs on it).
-#include "integrators/inverse_dense_solver.hpp"
+// The dense LU solver CVODES uses: solutions against Eigen's LU, in-place solves, and the
+// recoverable failure on a singular matrix (the whole integrator suite runs on it).
+#include "integrators/dense_lu_solver.hpp"
 
 #include <memory>
 #include <type_traits>
@@ -18,7 +18,7 @@ namespace {
 struct Fixture {
   explicit Fixture(sunindextype n) {
     SUNContext_Create(nullptr, &context);
-    solver = newInverseDenseSolver(n, context);
+    solver = newDenseLuSolver(n, context);
     A = SUNDenseMatrix(n, n, context);
     x = N_VNew_Serial(n, context);
     b = N_VNew_Serial(n, context);
@@ -42,7 +42,7 @@ struct Fixture {
   N_Vector x = nullptr, b = nullptr;
 };
 
-TEST(InverseDenseSolver, SolvesLikeLuIncludingInPlace) {
+TEST(DenseLuSolver, SolvesLikeLuIncludingInPlace) {
   for (const int n : {1, 5, 12, 48}) {
     Fixture f(n);
     ASSERT_NE(f.solver, nullptr);
@@ -65,9 +65,9 @@ TEST(InverseDenseSolver, SolvesLikeLuIncludingInPlace) {
   }
 }
 
-// An ill-conditioned M (a stiff Newton matrix) is solved with the LU factors, as accurately as
-// Eigen's own LU solve, not through an explicit inverse.
-TEST(InverseDenseSolver, IllConditionedMatrixKeepsTheLuAccuracy) {
+// An ill-conditioned M (a stiff, badly scaled Newton matrix) is solved exactly as Eigen's own LU
+// solve does it.
+TEST(DenseLuSolver, IllConditionedMatrixKeepsTheLuAccuracy) {
   const int n = 6;
   Fixture f(n);
   Eigen::VectorXd scales(n);
@@ -83,7 +83,7 @@ TEST(InverseDenseSolver, IllConditionedMatrixKeepsTheLuAccuracy) {
   EXPECT_EQ(Fixture::view(f.x), lu);
 }
 
-TEST(InverseDenseSolver, SingularMatrixIsARecoverableSetupFailure) {
+TEST(DenseLuSolver, SingularMatrixIsARecoverableSetupFailure) {
   Fixture f(3);
   Eigen::Matrix3d M;
   M << 1, 2, 3, 2, 4, 6, 0, 1, 1;  // row 2 = 2 x row 1
@@ -93,7 +93,7 @@ TEST(InverseDenseSolver, SingularMatrixIsARecoverableSetupFailure) {
   EXPECT_GT(SUNLS_LUFACT_FAIL, 0) << "positive: CVODES retries with a smaller step";
 }
 
-TEST(InverseDenseSolver, MatrixOfAnotherSizeIsIllegalInput) {
+TEST(DenseLuSolver, MatrixOfAnotherSizeIsIllegalInput) {
   Fixture f(4);
   SUNContext context = nullptr;
   SUNContext_Create(nullptr, &context);
@@ -103,10 +103,10 @@ TEST(InverseDenseSolver, MatrixOfAnotherSizeIsIllegalInput) {
   SUNContext_Free(&context);
 }
 
-TEST(InverseDenseSolver, EmptySystemIsRefused) {
+TEST(DenseLuSolver, EmptySystemIsRefused) {
   SUNContext context = nullptr;
   SUNContext_Create(nullptr, &context);
-  EXPECT_EQ(newInverseDenseSolver(0, context), nullptr);
+  EXPECT_EQ(newDenseLuSolver(0, context), nullptr);
   SUNContext_Free(&context);
 }
 

@@ -507,10 +507,13 @@ std::vector<std::string> tightIntegrator(const std::string& problem, const std::
   all.insert(all.end(), tight.begin(), tight.end());
   const SimulationSpec after = loadSpec(problem, all).simulation;
   if (!(after.rtol < sim.rtol || after.atol < sim.atol)) return {};  // the file is as tight already
+  const std::string method =
+      after.method == sim.method ? "" : fmt::format(", method {} -> {}", sim.method, after.method);
   note = fmt::format(
       "# integrator tightened for an accurate finite-difference reference: rtol {} -> {}, atol {} -> {}, "
-      "max_order {} -> {}\n",
-      num(sim.rtol), num(after.rtol), num(sim.atol), num(after.atol), sim.max_order, after.max_order);
+      "max_order {} -> {}{}\n",
+      num(sim.rtol), num(after.rtol), num(sim.atol), num(after.atol), sim.max_order, after.max_order,
+      method);
   return tight;
 }
 

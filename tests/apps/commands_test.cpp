@@ -107,6 +107,14 @@ TEST_F(FlexplanCommand, UnreachableOrObstructedTasksAreRefusedByCheckAndSimulate
   }
 }
 
+// The trapezoidal rule of a fast file is not the reference's: the check says it switches to BDF
+// (Adams orders 3 and up would crawl on the undamped modes at its tight tolerances).
+TEST_F(FlexplanCommand, GradientCheckOfAnAdamsFileSaysItUsesBdf) {
+  const CommandRun r = run("check yue2002-frm3 --gradients --set simulation.method=adams" + kSmall);
+  EXPECT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("method adams -> bdf"), std::string::npos) << r.out;
+}
+
 TEST_F(FlexplanCommand, GradientCheckTightensTheIntegratorForItsReferenceAndSaysSo) {
   // At the file's tolerances the finite-difference reference is integrator noise and the check
   // failed right gradients (exit 1); it tightens rtol/atol itself and says so (small model here).

@@ -312,17 +312,30 @@ class TargetWatch final : public NlpProblem {
   mutable double wall_to_target_ = 0.0, cpu_to_target_ = 0.0, objective_at_ = 0.0;
 };
 
-struct IpoptOutcome {
+/// A gradient solve watched for a target objective (TargetWatch).
+struct WatchedOutcome {
   bool ran = false;
   std::string unavailable;
   bool reached = false;
-  double time_to_target = 0.0;  ///< wall s, from Ipopt's start to the first feasible point <= F_GA
+  double time_to_target = 0.0;  ///< wall s, from the start to the first feasible point <= target
   double cpu_to_target = 0.0;   ///< process CPU s, the same span
   double objective_at = 0.0;
   long evaluations_at = 0;
   SolveResult result;
+
+  /// Keeps what `watch` saw and reports the solve's objective and evaluations as counters.
+  void record(const TargetWatch& watch, benchmark::State& state) {
+    ran = true;
+    reached = watch.reached();
+    time_to_target = watch.wallToTarget();
+    cpu_to_target = watch.cpuToTarget();
+    objective_at = watch.objectiveAt();
+    evaluations_at = watch.evaluationsAt();
+    state.counters["objective_um"] = 1e6 * result.objective;
+    state.counters["evaluations"] = double(result.evaluations);
+  }
 };
-IpoptOutcome g_ipopt;
+WatchedOutcome g_ipopt;
 
 void BM_E_Ga(benchmark::State& state) {
   guarded(state, [&] {
@@ -370,14 +383,7 @@ void BM_E_IpoptToGaObjective(benchmark::State& state) {
       g_ipopt.result =
           solve(watch, spec.optimizer, [&](const HistoryEntry&) { return !watch.reached(); });
     }
-    g_ipopt.ran = true;
-    g_ipopt.reached = watch.reached();
-    g_ipopt.time_to_target = watch.wallToTarget();
-    g_ipopt.cpu_to_target = watch.cpuToTarget();
-    g_ipopt.objective_at = watch.objectiveAt();
-    g_ipopt.evaluations_at = watch.evaluationsAt();
-    state.counters["objective_um"] = 1e6 * g_ipopt.result.objective;
-    state.counters["evaluations"] = double(g_ipopt.result.evaluations);
+    g_ipopt.record(watch, state);
   });
 }
 
@@ -433,7 +439,7 @@ void BM_G_GaModal(benchmark::State& state) {
 
 /// The modal seed solve of (f) again, watched for the first feasible point at or below the modal
 /// GA's final objective (g): the GA-time / gradient-solver-time ratio at equal objective.
-IpoptOutcome g_slsqp_modal;
+WatchedOutcome g_slsqp_modal;
 
 void BM_H_SlsqpToGaModalObjective(benchmark::State& state) {
   if (!g_ga_modal.ran || !isSuccess(g_ga_modal.result.status)) {
@@ -448,14 +454,7 @@ void BM_H_SlsqpToGaModalObjective(benchmark::State& state) {
       watch.start();
       g_slsqp_modal.result = solve(watch, spec.optimizer);
     }
-    g_slsqp_modal.ran = true;
-    g_slsqp_modal.reached = watch.reached();
-    g_slsqp_modal.time_to_target = watch.wallToTarget();
-    g_slsqp_modal.cpu_to_target = watch.cpuToTarget();
-    g_slsqp_modal.objective_at = watch.objectiveAt();
-    g_slsqp_modal.evaluations_at = watch.evaluationsAt();
-    state.counters["objective_um"] = 1e6 * g_slsqp_modal.result.objective;
-    state.counters["evaluations"] = double(g_slsqp_modal.result.evaluations);
+    g_slsqp_modal.record(watch, state);
   });
 }
 
@@ -671,7 +670,7 @@ void printSeedSolve() {
           1e3 * g_seed_solve[1].result.objective);
     }
   }
-  const IpoptOutcome& h = g_slsqp_modal;
+  const WatchedOutcome& h = g_slsqp_modal;
   if (!h.ran) {
     fmt::print("(h) SLSQP to the modal GA's objective: {}\n",
                h.unavailable.empty() ? "not run" : h.unavailable);

@@ -1,8 +1,8 @@
 #pragma once
 // SUNDIALS CVODES (variable-order BDF or Adams, Newton with a dense direct linear solver) behind
 // the OdeSystem contract. Returns the state at the requested sample times and a status that
-// carries SUNDIALS' own flag name and message on failure. Never aborts, never lets an exception through:
-// a failed integration is a reported status, never a crash or a throw.
+// carries SUNDIALS' own flag name and message on failure. Never aborts, never lets an exception
+// through: a failed integration is a reported status, never a crash or a throw.
 //
 // Dimensions: n = system.size() >= 1; y0 ∈ R^n; result.states is n x result.times.size().
 // With forward sensitivities (integrateWithSensitivities): Ns = system.numSensitivityParameters()
@@ -20,6 +20,7 @@ namespace flexplan {
 /// Adams-Moulton, orders 1..12 (order 2 is the trapezoidal rule: A-stable and, unlike BDF2,
 /// without numerical damping of undamped oscillations). Both use the Newton iteration below.
 enum class MultistepMethod { Bdf, Adams };
+/// The Newton systems' solver (IntegratorOptions::linear_solver).
 enum class DenseLinearSolver { EigenLu, SundialsDense };
 
 struct IntegratorOptions {

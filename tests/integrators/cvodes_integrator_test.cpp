@@ -105,7 +105,8 @@ TEST(CvodesIntegrator, TrapezoidalRuleKeepsAnUndampedAmplitudeThatBdf2Damps) {
     opt.max_order = 2;
     opt.rtol = 1e-4;
     opt.atol = 1e-6;
-    const auto r = CvodesIntegrator(opt).integrate(sys, 0.0, vec({1.0, 0.0}), linspace(0.0, 20.0, 81));
+    const auto r =
+        CvodesIntegrator(opt).integrate(sys, 0.0, vec({1.0, 0.0}), linspace(0.0, 20.0, 81));
     EXPECT_TRUE(r.ok()) << r.message;
     const auto y = r.states.col(r.states.cols() - 1);
     const double e = (0.5 * y[1] * y[1] + 0.5 * w * w * y[0] * y[0]) / (0.5 * w * w);

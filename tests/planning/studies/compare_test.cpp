@@ -474,9 +474,12 @@ TEST(CompareOptimizers, ARunFailingOnARankIsReportedAndTheOthersGoOn) {
   const CompareRunner worker(spec, o);
   std::mutex one_at_a_time;
   o.remote.ranks = 2;
+  // The first task rank 1 receives fails, whichever it is: which tasks reach rank 1 depends on
+  // how fast rank 0 works through its own (failing odd tasks only missed rank 1 now and then).
+  int remote_calls = 0;
   o.remote.run = [&](int, int task) -> CompareRun {
     const std::lock_guard<std::mutex> lock(one_at_a_time);
-    if (task % 2 == 1) throw std::runtime_error("rank gone wrong");
+    if (remote_calls++ == 0) throw std::runtime_error("rank gone wrong");
     return worker.run(task);
   };
   const CompareReport report = compareOptimizers(spec, o);

@@ -90,7 +90,10 @@ TEST(DenseLuSolver, SingularMatrixIsARecoverableSetupFailure) {
   f.matrix() = M;
   EXPECT_EQ(SUNLinSolSetup(f.solver, f.A), SUNLS_LUFACT_FAIL);
   EXPECT_EQ(SUNLinSolLastFlag(f.solver), SUNLS_LUFACT_FAIL);
-  EXPECT_GT(SUNLS_LUFACT_FAIL, 0) << "positive: CVODES retries with a smaller step";
+  // Recoverable: CVODES retries with a smaller step, and the next setup succeeds.
+  f.matrix() = Eigen::Matrix3d::Identity() - 0.1 * M;
+  EXPECT_EQ(SUNLinSolSetup(f.solver, f.A), SUNLS_SUCCESS);
+  EXPECT_EQ(SUNLinSolLastFlag(f.solver), SUNLS_SUCCESS);
 }
 
 TEST(DenseLuSolver, MatrixOfAnotherSizeIsIllegalInput) {

@@ -58,7 +58,8 @@ FlexibleArmProblem::FlexibleArmProblem(const ProblemSpec& spec, const Formulatio
   integrator_.rtol = sim.rtol;
   integrator_.atol = sim.atol;
   integrator_.max_steps = sim.max_steps;
-  // BDF2 is A-stable on the undamped high-frequency element modes (see IntegratorOptions).
+  // Order 2 (BDF2, or the trapezoidal rule with adams) is A-stable on the undamped
+  // high-frequency element modes (see IntegratorOptions).
   integrator_.max_order = sim.max_order;
   integrator_.method = sim.method == "adams" ? MultistepMethod::Adams : MultistepMethod::Bdf;
   integrator_.validate();

@@ -255,8 +255,9 @@ RobotKind planarFlexibleChainKind() {
     return std::make_unique<FlexibleArmProblem>(spec, formulation);
   };
   kind.gradientCheckOverrides = [](const ProblemSpec& spec) {
-    // One element per link and BDF5 (whatever the file's method) at tight tolerances: central differences then resolve every
-    // entry, in seconds rather than minutes. The sensitivities join the error test, so that they
+    // One element per link and BDF5 (whatever the file's method) at tight tolerances: central
+    // differences then resolve every entry, in seconds rather than minutes (Adams orders >= 3
+    // would crawl on the undamped modes). The sensitivities join the error test, so that they
     // are as accurate as the differenced states (off, a duration's derivative is 5e-5 out).
     std::vector<std::string> sets{"simulation.rtol=1e-10", "simulation.atol=1e-12",
                                   "simulation.method=bdf", "simulation.max_order=5",

@@ -254,6 +254,11 @@ SetupError buildSession(const IntegratorOptions& opt, bool analytic_jacobian, do
   const auto n = static_cast<sunindextype>(y0.size());
   s.y.reset(N_VNew_Serial(n, ctx));
   if (!s.y) return fail(CV_MEM_FAIL, "N_VNew_Serial");
+  // CVODES' multi-vector updates (Nordsieck history, sensitivity arrays) as single loops; off,
+  // each is a chain of two-vector operations, a large share of the sensitivity runs' time.
+  if (N_VEnableFusedOps_Serial(s.y.get(), SUNTRUE) != 0) {
+    return fail(CV_MEM_FAIL, "N_VEnableFusedOps_Serial");
+  }
   view(s.y.get()) = y0;
 
   s.mem.reset(CVodeCreate(opt.method == MultistepMethod::Adams ? CV_ADAMS : CV_BDF, ctx));

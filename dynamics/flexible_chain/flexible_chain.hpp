@@ -168,12 +168,23 @@ struct FlexibleChainData {
     // Tangent preparation for w = Φ̈ + α Φ̇ (direction-independent): V w, C V w, Σ m N w_i.
     Eigen::Vector3d Vw, CVw;
     double shape_w = 0.0;
+    // The τ pass's β, γ and loads at ζ = z̈ (tangents with δτ only).
+    Eigen::Vector2d torque_beta;
+    double torque_gamma = 0.0;
+    Eigen::Vector3d torque_loads;
+    // δ of the bias and of the moments along the current tangent direction (δB_i: frame_dB).
+    struct Tangent {
+      Eigen::Vector2d dbias;
+      double dv = 0.0, dvd = 0.0, dvv = 0.0, dvvd = 0.0, dxv = 0.0, dpsid = 0.0;
+    } tangent;
   };
   std::vector<LinkMotion> link_motion;  ///< n
   Eigen::MatrixXd frame_B;              ///< 2n x nz: rows 2i, 2i+1 = B_i
   Eigen::MatrixXd frame_J;              ///< 2n x nz: rows 2i, 2i+1 = ∂O_i/∂z
-  Eigen::Matrix<double, 2, Eigen::Dynamic> frame_dJ, frame_dB;  ///< 2 x nz, one direction
+  Eigen::Matrix<double, 2, Eigen::Dynamic> frame_dJ;  ///< 2 x nz, one direction
+  Eigen::MatrixXd frame_dB;  ///< 2n x nz: rows 2i, 2i+1 = δB_i along the current direction
   Eigen::VectorXd tangent_rhs, tangent_w, tangent_scratch;  ///< nf each
+  Eigen::VectorXd tangent_zdd;  ///< nz: δz̈ = (δq̈, δΦ̈) of one direction (δτ)
   Eigen::Matrix<double, 3, Eigen::Dynamic> frame_V, frame_CV;  ///< 3 x nf
   Eigen::MatrixXd frame_cross;          ///< nf x max c
   Eigen::VectorXd shape_phi;            ///< max c: Σ m N_pᵀ N_p Φ_i

@@ -1,5 +1,8 @@
 #include "dynamics/flexible_chain/flexible_chain_moments.hpp"
 
+#include <stdexcept>
+#include <string>
+
 #include "dynamics/flexible_chain/flexible_chain_kinematics.hpp"
 
 namespace flexplan::detail {
@@ -217,32 +220,57 @@ void prepareTangents(const FlexibleChainModel& model, FlexibleChainData& data) {
   }
 }
 
+// δ(frameLoads()) along one direction from δβ, δγ, the moments' δ (lm.tangent) and
+// δ(Σ m N α), δ(Σ m x N α) (both 0 in the Φ̈ pass, where ζ = [q̈; 0]).
+FrameLoads frameLoadsTangent(const LinkInertia& in, const LinkMotion& lm,
+                             const Eigen::Vector2d& beta, double gamma,
+                             const Eigen::Vector2d& dbeta, double dgamma, double dshape_alpha,
+                             double dfirst_shape_alpha) {
+  const LinkMotion::Tangent& t = lm.tangent;
+  const double psid = lm.psid, psid2 = psid * psid, dpsid2 = 2.0 * psid * t.dpsid;
+  FrameLoads df;
+  df.along_x = in.mass * dbeta.x() - dgamma * lm.v - gamma * t.dv - dpsid2 * in.first -
+               2.0 * (t.dpsid * lm.vd + psid * t.dvd);
+  df.along_y =
+      in.mass * dbeta.y() + dgamma * in.first - dpsid2 * lm.v - psid2 * t.dv + dshape_alpha;
+  const double dxwy = dbeta.y() * in.first + dgamma * in.second - dpsid2 * lm.xv -
+                      psid2 * t.dxv + dfirst_shape_alpha;
+  const double dvwx = dbeta.x() * lm.v + beta.x() * t.dv - dgamma * lm.vv - gamma * t.dvv -
+                      dpsid2 * lm.xv - psid2 * t.dxv - 2.0 * (t.dpsid * lm.vvd + psid * t.dvvd);
+  df.turning = dxwy - dvwx;
+  return df;
+}
+
+// Link i's share of one direction: δB_i (into data.frame_dB), δbias and the moments' δ (into
+// lm.tangent), and −δ(M_ff w + Σ m L_fᵀ w_p) accumulated into data.tangent_rhs.
 void tangentLinkRows(const FlexibleChainModel& model, FlexibleChainData& data, int i,
                      const Eigen::Ref<const Eigen::VectorXd>& qdd,
                      const Eigen::Ref<const Eigen::VectorXd>& phid, const Direction& d,
                      double dpsi, double dpsid, const Eigen::Vector2d& da_origin) {
   const int n = model.nq();
   const LinkInertia& in = model.linkInertia(i);
-  const LinkMotion& lm = data.link_motion[static_cast<std::size_t>(i)];
+  LinkMotion& lm = data.link_motion[static_cast<std::size_t>(i)];
   const int offset = model.elasticOffset(i), count = model.elasticCount(i);
   const int cols = offset + count, active = n + cols;
   const Eigen::RowVectorXd& g = model.frameAngleGradient(i);
   const auto B = data.frame_B.block<2, Eigen::Dynamic>(2 * i, 0, 2, active);
-  auto dB = data.frame_dB.leftCols(active);
+  auto dB = data.frame_dB.block<2, Eigen::Dynamic>(2 * i, 0, 2, active);
   dB.noalias() = lm.R.transpose() * data.frame_dJ.leftCols(active);
   subtractTurned(dpsi, B, dB);
-  const Eigen::Vector2d dbias =
-      lm.R.transpose() * da_origin + dpsi * Eigen::Vector2d(lm.bias.y(), -lm.bias.x());
+  LinkMotion::Tangent& t = lm.tangent;
+  t.dbias = lm.R.transpose() * da_origin + dpsi * Eigen::Vector2d(lm.bias.y(), -lm.bias.x());
+  t.dpsid = dpsid;
 
   const auto dphi_i = d.dphi.segment(offset, count);
   const auto dphid_i = d.dphid.segment(offset, count);
   const auto P = data.link_shape_phi.col(i).head(count);
   auto dP = data.shape_dphi.head(count);
   dP.noalias() = in.shape_shape * dphi_i;
-  const double dv = in.shape.dot(dphi_i), dvd = in.shape.dot(dphid_i);
-  const double dvv = 2.0 * P.dot(dphi_i);
-  const double dvvd = dphid_i.dot(P) + phid.segment(offset, count).dot(dP);
-  const double dxv = in.first_shape.dot(dphi_i);
+  t.dv = in.shape.dot(dphi_i);
+  t.dvd = in.shape.dot(dphid_i);
+  t.dvv = 2.0 * P.dot(dphi_i);
+  t.dvvd = dphid_i.dot(P) + phid.segment(offset, count).dot(dP);
+  t.dxv = in.first_shape.dot(dphi_i);
 
   // −δM_ff w (w = Φ̈ + α Φ̇), from δ(Vᵀ C V) and the cross blocks (δ(Σ m NᵀN) = 0).
   const auto Bx = B.row(0).segment(n, cols), By = B.row(1).segment(n, cols);
@@ -252,7 +280,7 @@ void tangentLinkRows(const FlexibleChainModel& model, FlexibleChainData& data, i
   const Eigen::Vector3d& CVw = lm.CVw;
   const Eigen::Vector3d dVw(dBx.dot(wf), dBy.dot(wf), 0.0);
   // δC V w + C δV w (δC: the v and v² entries).
-  const Eigen::Vector3d inner(-dv * lm.Vw[2], 0.0, -dv * lm.Vw[0] + dvv * lm.Vw[2]);
+  const Eigen::Vector3d inner(-t.dv * lm.Vw[2], 0.0, -t.dv * lm.Vw[0] + t.dvv * lm.Vw[2]);
   const Eigen::Vector3d inner_total = inner + lm.C * dVw;
   const double sw = lm.shape_w;
   auto rhs = data.tangent_rhs.head(cols);
@@ -262,24 +290,19 @@ void tangentLinkRows(const FlexibleChainModel& model, FlexibleChainData& data, i
   data.tangent_rhs.segment(offset, count).noalias() -= dVw[1] * in.shape.transpose();
 
   // −δ(Σ m L_fᵀ w_p) of the Φ̈ pass (ζ = [q̈; 0]).
-  const Eigen::Vector2d dbeta = dB.leftCols(n) * qdd + B.leftCols(n) * d.dqdd + dbias;
+  const Eigen::Vector2d dbeta = dB.leftCols(n) * qdd + B.leftCols(n) * d.dqdd + t.dbias;
   const double dgamma = g.head(n).dot(d.dqdd);
-  const double psid = lm.psid, psid2 = psid * psid, dpsid2 = 2.0 * psid * dpsid;
-  const double dfx = in.mass * dbeta.x() - dgamma * lm.v - lm.gamma * dv - dpsid2 * in.first -
-                     2.0 * (dpsid * lm.vd + psid * dvd);
-  const double dfy = in.mass * dbeta.y() + dgamma * in.first - dpsid2 * lm.v - psid2 * dv;
-  const double dxwy =
-      dbeta.y() * in.first + dgamma * in.second - dpsid2 * lm.xv - psid2 * dxv;
-  const double dvwx = dbeta.x() * lm.v + lm.beta.x() * dv - dgamma * lm.vv - lm.gamma * dvv -
-                      dpsid2 * lm.xv - psid2 * dxv - 2.0 * (dpsid * lm.vvd + psid * dvvd);
-  const double dft = dxwy - dvwx;
-  rhs.noalias() -= (lm.loads[0] * dBx + lm.loads[1] * dBy + dfx * Bx + dfy * By + dft * gf)
+  const FrameLoads df = frameLoadsTangent(in, lm, lm.beta, lm.gamma, dbeta, dgamma, 0.0, 0.0);
+  rhs.noalias() -= (lm.loads[0] * dBx + lm.loads[1] * dBy + df.along_x * Bx +
+                    df.along_y * By + df.turning * gf)
                        .transpose();
+  const double psid2 = lm.psid * lm.psid, dpsid2 = 2.0 * lm.psid * dpsid;
   data.tangent_rhs.segment(offset, count).noalias() -=
       (dbeta.y() * in.shape + dgamma * in.first_shape).transpose() - dpsid2 * P - psid2 * dP;
 }
 
-// δ of the next link's origin Jacobian and bias (the tip of link i), from δB in data.frame_dB.
+// δ of the next link's origin Jacobian and bias (the tip of link i), from δB_i:
+// δJ_tip = R (δB + (S δu) ∂ψ/∂z) + δψ S J_tip, δu = (0, δv_tip).
 void tangentTip(const FlexibleChainModel& model, FlexibleChainData& data, int i,
                 const Direction& d, double dpsi, double dpsid, Eigen::Vector2d& da_origin) {
   const int n = model.nq();
@@ -288,11 +311,11 @@ void tangentTip(const FlexibleChainModel& model, FlexibleChainData& data, int i,
   const Eigen::RowVectorXd& g = model.frameAngleGradient(i);
   const auto& tip = model.tipDisplacement(i);
   const double dv_tip = tip.dot(d.dphi), dvd_tip = tip.dot(d.dphid);
-  auto dL = data.frame_dB.leftCols(active);  // δL_tip = δB + (S δu) ∂ψ/∂z, δu = (0, δv_tip)
-  dL.row(0).noalias() -= dv_tip * g.head(active);
+  const auto dB = data.frame_dB.block<2, Eigen::Dynamic>(2 * i, 0, 2, active);
   const auto J_next = data.frame_J.block<2, Eigen::Dynamic>(2 * (i + 1), 0, 2, active);
   auto dJ = data.frame_dJ.leftCols(active);
-  dJ.noalias() = lm.R * dL;
+  dJ.noalias() = lm.R * dB;
+  dJ.noalias() -= (dv_tip * lm.R.col(0)) * g.head(active);
   dJ.row(0) -= dpsi * J_next.row(1);
   dJ.row(1) += dpsi * J_next.row(0);
   const Eigen::Vector2d Ru = lm.R * lm.tip, Rx = lm.R.col(0);
@@ -303,6 +326,55 @@ void tangentTip(const FlexibleChainModel& model, FlexibleChainData& data, int i,
                (2.0 * psid * lm.tip_vd * dpsi) * SRx;
 }
 
+// Per link, the τ pass's β, γ and loads at ζ = z̈ = data.zdd (what jointTorques() forms).
+void prepareTorqueTangents(const FlexibleChainModel& model, FlexibleChainData& data) {
+  const int n = model.nq();
+  for (int i = 0; i < n; ++i) {
+    const LinkInertia& in = model.linkInertia(i);
+    LinkMotion& lm = data.link_motion[static_cast<std::size_t>(i)];
+    const int offset = model.elasticOffset(i), count = model.elasticCount(i);
+    const int active = n + offset + count;
+    const auto B = data.frame_B.block<2, Eigen::Dynamic>(2 * i, 0, 2, active);
+    const auto zdd = data.zdd.head(active);
+    lm.torque_beta = B * zdd + lm.bias;
+    lm.torque_gamma = model.frameAngleGradient(i).head(active).dot(zdd);
+    const auto alpha = data.zdd.segment(n + offset, count);
+    const FrameLoads f = frameLoads(in, lm, lm.torque_beta, lm.torque_gamma,
+                                    in.shape.dot(alpha), in.first_shape.dot(alpha));
+    lm.torque_loads = {f.along_x, f.along_y, f.turning};
+  }
+}
+
+// δτ of jointTorques() along the direction whose sweep just ran (δB_i, lm.tangent), with
+// δz̈ = data.tangent_zdd = (δq̈, δΦ̈).
+void tangentJointTorques(const FlexibleChainModel& model, FlexibleChainData& data,
+                         Eigen::Ref<Eigen::VectorXd> dtau) {
+  const int n = model.nq();
+  const auto& dzdd = data.tangent_zdd;
+  dtau.noalias() = model.rotaryMass().topRows(n) * dzdd;
+  for (int i = 0; i < n; ++i) {
+    const LinkInertia& in = model.linkInertia(i);
+    const LinkMotion& lm = data.link_motion[static_cast<std::size_t>(i)];
+    const int offset = model.elasticOffset(i), count = model.elasticCount(i);
+    const int active = n + offset + count;
+    const Eigen::RowVectorXd& g = model.frameAngleGradient(i);
+    const auto B = data.frame_B.block<2, Eigen::Dynamic>(2 * i, 0, 2, active);
+    const auto dB = data.frame_dB.block<2, Eigen::Dynamic>(2 * i, 0, 2, active);
+    const Eigen::Vector2d dbeta =
+        dB * data.zdd.head(active) + B * dzdd.head(active) + lm.tangent.dbias;
+    const double dgamma = g.head(active).dot(dzdd.head(active));
+    const auto dalpha = dzdd.segment(n + offset, count);
+    const FrameLoads df =
+        frameLoadsTangent(in, lm, lm.torque_beta, lm.torque_gamma, dbeta, dgamma,
+                          in.shape.dot(dalpha), in.first_shape.dot(dalpha));
+    const Eigen::Vector3d& f = lm.torque_loads;
+    dtau.noalias() += (df.along_x * B.row(0).head(n) + f[0] * dB.row(0).head(n) +
+                       df.along_y * B.row(1).head(n) + f[1] * dB.row(1).head(n) +
+                       df.turning * g.head(n))
+                          .transpose();
+  }
+}
+
 }  // namespace
 
 void prescribedMotionTangentFromMoments(
@@ -311,13 +383,25 @@ void prescribedMotionTangentFromMoments(
     const Eigen::Ref<const Eigen::VectorXd>& phidd,
     const Eigen::Ref<const Eigen::MatrixXd>& dq, const Eigen::Ref<const Eigen::MatrixXd>& dqd,
     const Eigen::Ref<const Eigen::MatrixXd>& dqdd, const Eigen::Ref<const Eigen::MatrixXd>& dphi,
-    const Eigen::Ref<const Eigen::MatrixXd>& dphid, Eigen::Ref<Eigen::MatrixXd> dphidd) {
+    const Eigen::Ref<const Eigen::MatrixXd>& dphid, Eigen::Ref<Eigen::MatrixXd> dphidd,
+    Eigen::Ref<Eigen::MatrixXd> dtau) {
   const int n = model.nq();
   const int nf = model.nf();
   const auto& p = model.params();
+  const bool torques = dtau.cols() > 0;
+  if (torques && (dtau.rows() != n || dtau.cols() != dphidd.cols())) {
+    throw std::invalid_argument(
+        "prescribedMotionTangentFromMoments: dtau expected " + std::to_string(n) + " x " +
+        std::to_string(dphidd.cols()) + " or no columns, got " + std::to_string(dtau.rows()) +
+        " x " + std::to_string(dtau.cols()));
+  }
   // w = Φ̈ + α Φ̇: δM_ff multiplies both the acceleration and the mass-proportional damping.
   data.tangent_w = phidd + p.damping_alpha * phid;
   prepareTangents(model, data);
+  if (torques) {
+    data.zdd << qdd, phidd;
+    prepareTorqueTangents(model, data);
+  }
   for (Eigen::Index j = 0; j < dphidd.cols(); ++j) {
     const Direction d{dq.col(j), dqd.col(j), dqdd.col(j), dphi.col(j), dphid.col(j)};
     data.tangent_rhs.setZero();
@@ -338,6 +422,10 @@ void prescribedMotionTangentFromMoments(
     }
     data.llt_ff.solveInPlace(data.tangent_rhs);
     dphidd.col(j) = data.tangent_rhs;
+    if (torques) {
+      data.tangent_zdd << d.dqdd, data.tangent_rhs;
+      tangentJointTorques(model, data, dtau.col(j));
+    }
   }
 }
 

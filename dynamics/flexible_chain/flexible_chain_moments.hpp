@@ -34,17 +34,20 @@ void solveElasticAccelerations(const FlexibleChainModel& model, FlexibleChainDat
                                const Eigen::Ref<const Eigen::VectorXd>& phid,
                                Eigen::Ref<Eigen::VectorXd> phidd);
 
-/// Exact directional derivatives of Φ̈ (forward mode, the derivative of the computation above)
-/// along d directions (columns) dq, dqd, dqdd (n x d), dphi, dphid (nf x d), at the point of the
-/// last prescribedMotionFromMoments() call on `data`, whose value pass and factor of M_ff it
-/// reuses: qdd (n), phid, phidd (nf) are that call's q̈, Φ̇ and result. dphidd: nf x d.
-/// Cost O(d · n · nz) plus one triangular solve per direction. No allocation.
+/// Exact directional derivatives of Φ̈ and τ (forward mode, the derivative of the computation
+/// above) along d directions (columns) dq, dqd, dqdd (n x d), dphi, dphid (nf x d), at the point
+/// of the last prescribedMotionFromMoments() call on `data`, whose value pass and factor of M_ff
+/// it reuses: qdd (n), phid, phidd (nf) are that call's q̈, Φ̇ and result. dphidd: nf x d; dtau:
+/// n x d, or no columns to skip δτ (one more pass over the links per direction; a wrong shape
+/// throws std::invalid_argument). Cost O(d · n · nz) plus one triangular solve per direction.
+/// No allocation.
 void prescribedMotionTangentFromMoments(
     const FlexibleChainModel& model, FlexibleChainData& data,
     const Eigen::Ref<const Eigen::VectorXd>& qdd, const Eigen::Ref<const Eigen::VectorXd>& phid,
     const Eigen::Ref<const Eigen::VectorXd>& phidd,
     const Eigen::Ref<const Eigen::MatrixXd>& dq, const Eigen::Ref<const Eigen::MatrixXd>& dqd,
     const Eigen::Ref<const Eigen::MatrixXd>& dqdd, const Eigen::Ref<const Eigen::MatrixXd>& dphi,
-    const Eigen::Ref<const Eigen::MatrixXd>& dphid, Eigen::Ref<Eigen::MatrixXd> dphidd);
+    const Eigen::Ref<const Eigen::MatrixXd>& dphid, Eigen::Ref<Eigen::MatrixXd> dphidd,
+    Eigen::Ref<Eigen::MatrixXd> dtau);
 
 }  // namespace flexplan::detail

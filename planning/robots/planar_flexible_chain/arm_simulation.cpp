@@ -33,7 +33,7 @@ void elasticStateJacobian(const FlexibleChainModel& model, FlexibleChainData& da
   prescribedMotion(model, data, q, qd, qdd, y.head(nf), y.tail(nf), work.phidd, work.no_tau);
   detail::prescribedMotionTangentFromMoments(model, data, qdd, y.tail(nf), work.phidd,
                                              work.zero_q, work.zero_q, work.zero_q, work.unit_phi,
-                                             work.unit_phid, J.bottomRows(nf));
+                                             work.unit_phid, J.bottomRows(nf), work.no_dtau);
 }
 
 }  // namespace
@@ -131,6 +131,7 @@ class PrescribedMotionSensitivityOde final : public OdeSystem {
         phidd_(model.nf()),
         dphidd_(model.nf(), motion.parameters),
         no_tau_(0),
+        no_dtau_(model.nq(), 0),
         sigma_(Eigen::VectorXd::Zero(motion.parameters)) {}
 
   int size() const override { return 2 * model_.nf(); }
@@ -180,7 +181,8 @@ class PrescribedMotionSensitivityOde final : public OdeSystem {
       keepValuePass(t, y, phidd_);
     }
     detail::prescribedMotionTangentFromMoments(model_, data_, qdd_, y.tail(nf), phidd_, dq_, dqd_,
-                                               dqdd_, S.topRows(nf), S.bottomRows(nf), dphidd_);
+                                               dqdd_, S.topRows(nf), S.bottomRows(nf), dphidd_,
+                                               no_dtau_);
     Sdot.topRows(nf) = S.bottomRows(nf);
     Sdot.bottomRows(nf) = dphidd_;
   }
@@ -208,6 +210,7 @@ class PrescribedMotionSensitivityOde final : public OdeSystem {
   Eigen::VectorXd phidd_;
   Eigen::MatrixXd dphidd_;
   Eigen::VectorXd no_tau_;
+  Eigen::MatrixXd no_dtau_;
   Eigen::VectorXd sigma_;
 };
 
@@ -290,8 +293,7 @@ void recordSensitivities(const FlexibleChainModel& model, const ParametricJointM
     out.dtip[k].resize(2, ns);
   }
   FlexibleChainData data(model);
-  FlexibleChainTangentData tangent(model, ns);
-  Eigen::VectorXd q(n), qd(n), qdd(n), phidd(nf), tau(n);
+  Eigen::VectorXd q(n), qd(n), qdd(n), phidd(nf), no_tau(0);
   Eigen::MatrixXd dqd(n, ns), dqdd(n, ns), dphidd(nf, ns);
   Eigen::Matrix2Xd J_end(2, model.nz()), J_rigid(2, n);
   for (std::size_t k = 0; k < K; ++k) {
@@ -299,9 +301,11 @@ void recordSensitivities(const FlexibleChainModel& model, const ParametricJointM
     const auto kk = static_cast<Eigen::Index>(k);
     motion.with_derivatives(response.times[k], q, qd, qdd, out.dq[k], dqd, dqdd);
     if (torque_mask[k]) {
-      prescribedMotionTangent(model, data, tangent, q, qd, qdd, response.phi.col(kk),
-                              response.phid.col(kk), out.dq[k], dqd, dqdd, S.topRows(nf),
-                              S.bottomRows(nf), phidd, tau, dphidd, out.dtau[k]);
+      const auto phi = response.phi.col(kk), phid = response.phid.col(kk);
+      prescribedMotion(model, data, q, qd, qdd, phi, phid, phidd, no_tau);
+      detail::prescribedMotionTangentFromMoments(model, data, qdd, phid, phidd, out.dq[k], dqd,
+                                                 dqdd, S.topRows(nf), S.bottomRows(nf), dphidd,
+                                                 out.dtau[k]);
     }
     endpointJacobian(model, q, response.phi.col(kk), J_end);
     rigidEndpointJacobian(model, q, J_rigid);

@@ -138,7 +138,7 @@ struct ArmSensitivities {
 /// simulatePrescribedMotion() at σ = 0 plus forward sensitivities S = ∂(Φ, Φ̇)/∂σ (CVODES, from
 /// S(0) = 0: the arm starts at rest whatever σ), chained at every sample with the motion's
 /// derivatives and the model's exact tangents into ∂τ/∂σ and ∂(tip deflection)/∂σ:
-///   ∂τ/∂σ = τ_q ∂q/∂σ + τ_q̇ ∂q̇/∂σ + τ_q̈ ∂q̈/∂σ + τ_Φ S_Φ + τ_Φ̇ S_Φ̇  (prescribedMotionTangent)
+///   ∂τ/∂σ = τ_q ∂q/∂σ + τ_q̇ ∂q̇/∂σ + τ_q̈ ∂q̈/∂σ + τ_Φ S_Φ + τ_Φ̇ S_Φ̇  (link-moment tangent)
 ///   ∂δ/∂σ = (∂r/∂q − ∂r_rigid/∂q) ∂q/∂σ + ∂r/∂Φ S_Φ                 (endpoint Jacobians)
 /// The sensitivity right-hand side is exact (model tangents) unless sensitivity.rhs asks for
 /// CVODES' difference quotients (then motion.perturbed is required). On failure the response

@@ -87,8 +87,8 @@ Eigen::MatrixXd uniformMatrix(int rows, int cols, std::mt19937& rng, double scal
   return m;
 }
 
-// The moments' tangent against the point-by-point tangents (flexible_chain_derivatives.hpp, itself
-// checked against finite differences) and against central differences of the moments' Φ̈.
+// The moments' tangents (δΦ̈ and δτ) against the point-by-point tangents (flexible_chain_derivatives.hpp, itself
+// checked against finite differences) and against central differences of the moments' Φ̈, τ.
 void expectSameTangents(const FlexibleChainParams& params) {
   const FlexibleChainModel model(params);
   const int n = model.nq(), nf = model.nf(), d = 4;
@@ -103,28 +103,36 @@ void expectSameTangents(const FlexibleChainParams& params) {
     FlexibleChainData data(model);
     Eigen::VectorXd phidd(nf), no_tau(0);
     prescribedMotion(model, data, s.q, s.qd, s.qdd, s.phi, s.phid, phidd, no_tau);
-    Eigen::MatrixXd moments(nf, d);
+    Eigen::MatrixXd moments(nf, d), moments_dtau(n, d), moments_alone(nf, d), no_dtau(n, 0);
     detail::prescribedMotionTangentFromMoments(model, data, s.qdd, s.phid, phidd, dq, dqd, dqdd,
-                                               dphi, dphid, moments);
+                                               dphi, dphid, moments, moments_dtau);
+    // Asking for δτ leaves δΦ̈ as it is.
+    detail::prescribedMotionTangentFromMoments(model, data, s.qdd, s.phid, phidd, dq, dqd, dqdd,
+                                               dphi, dphid, moments_alone, no_dtau);
+    EXPECT_EQ(moments, moments_alone);
     FlexibleChainData other(model);
     FlexibleChainTangentData tangent(model, d);
-    Eigen::VectorXd phidd_ref(nf);
-    Eigen::MatrixXd reference(nf, d), no_dtau(n, 0);
+    Eigen::VectorXd phidd_ref(nf), tau_ref(n);
+    Eigen::MatrixXd reference(nf, d), reference_dtau(n, d);
     prescribedMotionTangent(model, other, tangent, s.q, s.qd, s.qdd, s.phi, s.phid, dq, dqd, dqdd,
-                            dphi, dphid, phidd_ref, no_tau, reference, no_dtau);
+                            dphi, dphid, phidd_ref, tau_ref, reference, reference_dtau);
     EXPECT_LT((moments - reference).norm(), 1e-9 * reference.norm());
+    EXPECT_LT((moments_dtau - reference_dtau).norm(), 1e-9 * reference_dtau.norm());
     const double h = 1e-6;
     for (int j = 0; j < d; ++j) {
-      Eigen::VectorXd plus(nf), minus(nf);
-      auto at = [&](double e, Eigen::VectorXd& out) {
+      Eigen::VectorXd plus(nf), minus(nf), tau_plus(n), tau_minus(n);
+      auto at = [&](double e, Eigen::VectorXd& out, Eigen::VectorXd& tau) {
         prescribedMotion(model, other, s.q + e * dq.col(j), s.qd + e * dqd.col(j),
                          s.qdd + e * dqdd.col(j), s.phi + e * dphi.col(j), s.phid + e * dphid.col(j),
-                         out, no_tau);
+                         out, tau);
       };
-      at(h, plus);
-      at(-h, minus);
+      at(h, plus, tau_plus);
+      at(-h, minus, tau_minus);
       const Eigen::VectorXd fd = (plus - minus) / (2.0 * h);
       EXPECT_LT((moments.col(j) - fd).norm(), 1e-6 * fd.norm() + 1e-9) << "direction " << j;
+      const Eigen::VectorXd fd_tau = (tau_plus - tau_minus) / (2.0 * h);
+      EXPECT_LT((moments_dtau.col(j) - fd_tau).norm(), 1e-6 * fd_tau.norm() + 1e-9)
+          << "direction " << j;
     }
   }
 }
@@ -134,6 +142,21 @@ TEST(FlexibleChainMoments, TangentsMatchPointByPointTangentsAndDifferences) {
   expectSameTangents(modal(unequalArm(), 2));
   expectSameTangents(seedArm(4));
   expectSameTangents(modal(seedArm(4), 2));
+}
+
+TEST(FlexibleChainMoments, TangentRefusesATorqueMatrixOfTheWrongShape) {
+  const FlexibleChainModel model(modal(seedArm(4), 2));
+  const int n = model.nq(), nf = model.nf(), d = 2;
+  std::mt19937 rng(3);
+  const MotionPoint s = randomPoint(model, rng, 1e-3);
+  FlexibleChainData data(model);
+  Eigen::VectorXd phidd(nf), no_tau(0);
+  prescribedMotion(model, data, s.q, s.qd, s.qdd, s.phi, s.phid, phidd, no_tau);
+  const Eigen::MatrixXd dq = Eigen::MatrixXd::Ones(n, d), dphi = Eigen::MatrixXd::Zero(nf, d);
+  Eigen::MatrixXd dphidd(nf, d), dtau(n, d + 1);
+  EXPECT_THROW(detail::prescribedMotionTangentFromMoments(model, data, s.qdd, s.phid, phidd, dq, dq,
+                                                          dq, dphi, dphi, dphidd, dtau),
+               std::invalid_argument);
 }
 
 // A link's moments are the sums over its mass points: total mass = ρA L + tip masses.

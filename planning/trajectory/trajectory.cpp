@@ -375,6 +375,32 @@ void QuarticQuinticTrajectory::evaluate(double t, Eigen::Ref<Eigen::VectorXd> q,
   }
 }
 
+template <class Visit>
+void QuarticQuinticTrajectory::visitDerivatives(double t, Eigen::Ref<Eigen::VectorXd> q,
+                                                Eigen::Ref<Eigen::VectorXd> qd,
+                                                Eigen::Ref<Eigen::VectorXd> qdd,
+                                                const Visit& visit) const {
+  const int n = joints();
+  evaluate(t, q, qd, qdd);
+  if (t <= 0.0) return;  // the fixed start
+  if (t > duration()) {  // resting at the goal
+    for (int j = 0; j < n; ++j) visit(j, layout_.goal(j), 1.0, 0.0, 0.0);
+    return;
+  }
+  const int k = segmentAt(t);
+  const Eigen::Matrix<double, 6, 4> b = monomialBases(t - starts_[static_cast<std::size_t>(k)]);
+  for (int j = 0; j < n; ++j) {
+    const SegmentPolynomial& sp = poly(k, j);
+    for (int l = 0; l < localCount(); ++l) {
+      visit(j, globalIndex(j, l), b.col(0).dot(sp.da.col(l)), b.col(1).dot(sp.da.col(l)),
+            b.col(2).dot(sp.da.col(l)));
+    }
+    // Earlier durations move this segment's start: τ = t - t_k, ∂τ/∂T_i = -1 for i < k.
+    const double jerk = b.col(3).dot(sp.a);
+    for (int i = 0; i < k; ++i) visit(j, layout_.duration(i), -qd(j), -qdd(j), -jerk);
+  }
+}
+
 void QuarticQuinticTrajectory::evaluateWithDerivatives(
     double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> qd,
     Eigen::Ref<Eigen::VectorXd> qdd, Eigen::Ref<Eigen::MatrixXd> dq_dp,
@@ -387,34 +413,45 @@ void QuarticQuinticTrajectory::evaluateWithDerivatives(
           "QuarticQuinticTrajectory::evaluateWithDerivatives: derivative matrices expected " +
           shape(n, np) + " (n x parameterCount()), got " + shape(d->rows(), d->cols()));
   }
-  evaluate(t, q, qd, qdd);
   dq_dp.setZero();
   dqd_dp.setZero();
   dqdd_dp.setZero();
-  if (t <= 0.0) return;  // the fixed start
-  if (t > duration()) {  // resting at the goal
-    for (int j = 0; j < n; ++j) dq_dp(j, layout_.goal(j)) = 1.0;
-    return;
+  visitDerivatives(t, q, qd, qdd, [&](int j, int col, double dq, double dqd, double dqdd) {
+    dq_dp(j, col) += dq;
+    dqd_dp(j, col) += dqd;
+    dqdd_dp(j, col) += dqdd;
+  });
+}
+
+void QuarticQuinticTrajectory::evaluateAlong(double t, const Eigen::Ref<const Eigen::MatrixXd>& P,
+                                             Eigen::Ref<Eigen::VectorXd> q,
+                                             Eigen::Ref<Eigen::VectorXd> qd,
+                                             Eigen::Ref<Eigen::VectorXd> qdd,
+                                             Eigen::Ref<Eigen::MatrixXd> dq,
+                                             Eigen::Ref<Eigen::MatrixXd> dqd,
+                                             Eigen::Ref<Eigen::MatrixXd> dqdd) const {
+  const int n = joints();
+  const Eigen::Index d = P.cols();
+  if (P.rows() != parameterCount()) {
+    throw std::invalid_argument("QuarticQuinticTrajectory::evaluateAlong: P expected " +
+                                std::to_string(parameterCount()) +
+                                " rows (parameterCount()), got " + std::to_string(P.rows()));
   }
-  const int k = segmentAt(t);
-  const Eigen::Matrix<double, 6, 4> b = monomialBases(t - starts_[static_cast<std::size_t>(k)]);
-  for (int j = 0; j < n; ++j) {
-    const SegmentPolynomial& sp = poly(k, j);
-    for (int l = 0; l < localCount(); ++l) {
-      const int col = globalIndex(j, l);
-      dq_dp(j, col) = b.col(0).dot(sp.da.col(l));
-      dqd_dp(j, col) = b.col(1).dot(sp.da.col(l));
-      dqdd_dp(j, col) = b.col(2).dot(sp.da.col(l));
-    }
-    // Earlier durations move this segment's start: τ = t - t_k, ∂τ/∂T_i = -1 for i < k.
-    const double jerk = b.col(3).dot(sp.a);
-    for (int i = 0; i < k; ++i) {
-      const int col = layout_.duration(i);
-      dq_dp(j, col) -= qd(j);
-      dqd_dp(j, col) -= qdd(j);
-      dqdd_dp(j, col) -= jerk;
-    }
+  for (const auto* m : {&dq, &dqd, &dqdd}) {
+    if (m->rows() != n || m->cols() != d)
+      throw std::invalid_argument(
+          "QuarticQuinticTrajectory::evaluateAlong: derivative matrices expected " +
+          shape(n, d) + " (n x P.cols()), got " + shape(m->rows(), m->cols()));
   }
+  dq.setZero();
+  dqd.setZero();
+  dqdd.setZero();
+  visitDerivatives(t, q, qd, qdd, [&](int j, int col, double cq, double cqd, double cqdd) {
+    const auto row = P.row(col);
+    dq.row(j) += cq * row;
+    dqd.row(j) += cqd * row;
+    dqdd.row(j) += cqdd * row;
+  });
 }
 
 std::vector<JointExtrema> QuarticQuinticTrajectory::jointExtrema() const {

@@ -123,6 +123,15 @@ class QuarticQuinticTrajectory {
                                Eigen::Ref<Eigen::MatrixXd> dq_dp, Eigen::Ref<Eigen::MatrixXd> dqd_dp,
                                Eigen::Ref<Eigen::MatrixXd> dqdd_dp) const;
 
+  /// As evaluateWithDerivatives(), but along d directions in parameter space: with P
+  /// (parameterCount() x d), dq = (∂q/∂p) P, dqd = (∂q̇/∂p) P, dqdd = (∂q̈/∂p) P (n x d each).
+  /// Only the few parameters a joint's segment depends on are visited, so this is cheaper than
+  /// the dense derivatives times P. No heap allocation.
+  void evaluateAlong(double t, const Eigen::Ref<const Eigen::MatrixXd>& P,
+                     Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> qd,
+                     Eigen::Ref<Eigen::VectorXd> qdd, Eigen::Ref<Eigen::MatrixXd> dq,
+                     Eigen::Ref<Eigen::MatrixXd> dqd, Eigen::Ref<Eigen::MatrixXd> dqdd) const;
+
   /// Exact max and min of q, q̇, q̈ per joint (joints() entries) over [0, duration()].
   /// Candidates per segment: both ends, the real roots in (0, T_k) of the time derivative of the
   /// quantity, and the roots of its second derivative (harmless extras). Roots are isolated by
@@ -155,6 +164,11 @@ class QuarticQuinticTrajectory {
     return polys_[static_cast<std::size_t>(segment * layout_.joints + joint)];
   }
   void buildJoint(int joint);
+  // evaluate(t, q, qd, qdd), then visit(j, col, ∂q_j/∂p_col, ∂q̇_j/∂p_col, ∂q̈_j/∂p_col) for
+  // every non-zero derivative (a column may be visited more than once: the terms add up).
+  template <class Visit>
+  void visitDerivatives(double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> qd,
+                        Eigen::Ref<Eigen::VectorXd> qdd, const Visit& visit) const;
 
   TrajectoryParameters params_;
   TrajectoryParameterLayout layout_;

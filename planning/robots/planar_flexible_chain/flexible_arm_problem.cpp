@@ -426,8 +426,6 @@ void FlexibleArmProblem::simulateWithSensitivities(const TrajectoryParameters& p
   const int n = model_.nq();
   const TrajectoryParameterLayout layout{n, params.viaPoints()};
   const Eigen::VectorXd p0 = layout.pack(params);
-  // Scratch reused by every callback of this one simulation (single-threaded, no allocation).
-  Eigen::MatrixXd dq_dp(n, P.rows()), dqd_dp(n, P.rows()), dqdd_dp(n, P.rows());
   Eigen::VectorXd sigma;
   std::optional<QuarticQuinticTrajectory> perturbed;
 
@@ -438,11 +436,7 @@ void FlexibleArmProblem::simulateWithSensitivities(const TrajectoryParameters& p
   motion.with_derivatives = [&](double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> qd,
                                 Eigen::Ref<Eigen::VectorXd> qdd, Eigen::Ref<Eigen::MatrixXd> dq,
                                 Eigen::Ref<Eigen::MatrixXd> dqd, Eigen::Ref<Eigen::MatrixXd> dqdd) {
-    trajectory.evaluateWithDerivatives(t, q, qd, qdd, dq_dp, dqd_dp, dqdd_dp);
-    // A few hundred products: the blocked kernel's packing would cost more than they do.
-    dq.noalias() = dq_dp.lazyProduct(P);
-    dqd.noalias() = dqd_dp.lazyProduct(P);
-    dqdd.noalias() = dqdd_dp.lazyProduct(P);
+    trajectory.evaluateAlong(t, P, q, qd, qdd, dq, dqd, dqdd);
   };
   // For CVODES' difference quotients: the trajectory at p0 + P σ (rebuilt when σ changes).
   motion.perturbed = [&](const Eigen::VectorXd& s, double t, Eigen::Ref<Eigen::VectorXd> q,

@@ -185,6 +185,44 @@ TEST_P(TrajectoryByViaCount, DerivativesMatchCentralDifferences) {
   }
 }
 
+TEST_P(TrajectoryByViaCount, DerivativesAlongDirectionsAreTheDenseOnesTimesTheDirections) {
+  const int m = GetParam();
+  const int n = 3, d = 4;
+  const QuarticQuinticTrajectory traj(randomParams(n, m, 17 + m));
+  const int np = traj.parameterCount();
+  std::mt19937 rng(99 + m);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Eigen::MatrixXd P(np, d);
+  for (Eigen::Index i = 0; i < P.size(); ++i) P.data()[i] = u(rng);
+  std::vector<double> times = {-0.5, 0.0, traj.duration(), traj.duration() + 0.5};
+  for (int k = 0; k < traj.segments(); ++k) {
+    times.push_back(traj.segmentStart(k));
+    times.push_back(traj.segmentStart(k) + 0.37 * (traj.segmentStart(k + 1) - traj.segmentStart(k)));
+  }
+  for (const double t : times) {
+    Eigen::VectorXd q(n), qd(n), qdd(n), q_along(n), qd_along(n), qdd_along(n);
+    Eigen::MatrixXd dq(n, np), dqd(n, np), dqdd(n, np), aq(n, d), aqd(n, d), aqdd(n, d);
+    traj.evaluateWithDerivatives(t, q, qd, qdd, dq, dqd, dqdd);
+    traj.evaluateAlong(t, P, q_along, qd_along, qdd_along, aq, aqd, aqdd);
+    EXPECT_EQ(q, q_along) << "t=" << t;
+    EXPECT_EQ(qdd, qdd_along) << "t=" << t;
+    EXPECT_LT((aq - dq * P).norm(), 1e-12 * (1.0 + (dq * P).norm())) << "t=" << t;
+    EXPECT_LT((aqd - dqd * P).norm(), 1e-12 * (1.0 + (dqd * P).norm())) << "t=" << t;
+    EXPECT_LT((aqdd - dqdd * P).norm(), 1e-12 * (1.0 + (dqdd * P).norm())) << "t=" << t;
+  }
+}
+
+TEST(QuarticQuinticTrajectory, DerivativesAlongDirectionsCheckTheShapes) {
+  const QuarticQuinticTrajectory traj(randomParams(3, 1, 5));
+  const int np = traj.parameterCount();
+  Eigen::VectorXd q(3), qd(3), qdd(3);
+  Eigen::MatrixXd ok(3, 2), wrong(2, 2);
+  EXPECT_THROW(traj.evaluateAlong(0.1, Eigen::MatrixXd::Zero(np + 1, 2), q, qd, qdd, ok, ok, ok),
+               std::invalid_argument);
+  EXPECT_THROW(traj.evaluateAlong(0.1, Eigen::MatrixXd::Zero(np, 2), q, qd, qdd, ok, wrong, ok),
+               std::invalid_argument);
+}
+
 // The three quantities of a joint's extrema, with a sampler for each.
 const TrajectoryQuantityExtrema& quantity(const JointExtrema& e, int r) {
   return r == 0 ? e.position : r == 1 ? e.velocity : e.acceleration;

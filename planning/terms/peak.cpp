@@ -50,6 +50,30 @@ void normSlope(double alpha, const MatrixView& values, Eigen::Index k, const Mat
   }
 }
 
+// The first k in grid order with the largest |v_kc|; grid not empty.
+Eigen::Index peakAbsSample(const MatrixView& values, int c, std::span<const Eigen::Index> grid) {
+  Eigen::Index peak = grid.front();
+  for (const Eigen::Index k : grid) {
+    if (std::abs(values(c, k)) > std::abs(values(c, peak))) peak = k;
+  }
+  return peak;
+}
+
+// The first k in window order with the largest ||v_k||, or -1 for an empty window.
+Eigen::Index peakNormSample(const MatrixView& values, std::span<const Eigen::Index> window) {
+  if (window.empty()) return -1;
+  Eigen::Index at = window.front();
+  double d = values.col(at).norm();
+  for (const Eigen::Index k : window) {
+    const double norm = values.col(k).norm();
+    if (norm > d) {
+      at = k;
+      d = norm;
+    }
+  }
+  return at;
+}
+
 }  // namespace
 
 // ---- PeakAbsTerm --------------------------------------------------------------------------------
@@ -74,15 +98,20 @@ void PeakAbsTerm::evaluate(const SampledSignal& v, std::span<const Eigen::Index>
       if (out.withJacobian()) out.jacobian().row(c).setZero();
       continue;
     }
-    Eigen::Index peak = grid.front();
-    for (const Eigen::Index k : grid) {
-      if (std::abs(values(c, k)) > std::abs(values(c, peak))) peak = k;
-    }
+    const Eigen::Index peak = peakAbsSample(values, c, grid);
     out.value()[c] = std::abs(values(c, peak));
     if (!out.withJacobian()) continue;
     const double sign = values(c, peak) >= 0.0 ? 1.0 : -1.0;
     out.jacobian().row(c) = sign * v.jacobians.at(peak).row(c);
   }
+}
+
+void PeakAbsTerm::jacobianSamples(const SampledSignal& v, std::span<const Eigen::Index> grid,
+                                  std::vector<Eigen::Index>& samples) const {
+  v.check("peak", size(), false, -1);
+  checkIndices("peak", grid, v.samples());
+  if (grid.empty()) return;
+  for (int c = 0; c < size(); ++c) samples.push_back(peakAbsSample(v.values, c, grid));
 }
 
 // ---- SampleBoundsTerm ---------------------------------------------------------------------------
@@ -130,19 +159,20 @@ void NormPeakTerm::evaluate(const SampledSignal& v, std::span<const Eigen::Index
   out.value()[0] = peak;
   if (!out.withJacobian()) return;
   out.jacobian().setZero();
-  if (window.empty()) return;
-  Eigen::Index at = window.front();
-  double d = v.values.col(at).norm();
-  for (const Eigen::Index k : window) {
-    const double norm = v.values.col(k).norm();
-    if (norm > d) {
-      at = k;
-      d = norm;
-    }
-  }
+  const Eigen::Index at = peakNormSample(v.values, window);
+  if (at < 0) return;
+  const double d = v.values.col(at).norm();
   if (!(d > 0.0)) return;
   normSlope(2.0, v.values, at, v.jacobians.at(at), out.jacobian().row(0), false);
   out.jacobian().row(0) /= 2.0 * d;
+}
+
+Eigen::Index NormPeakTerm::jacobianSample(const SampledSignal& v,
+                                          std::span<const Eigen::Index> window) const {
+  v.check("norm_peak", -1, false, -1);
+  checkIndices("norm_peak", window, v.samples());
+  const Eigen::Index at = peakNormSample(v.values, window);
+  return at >= 0 && v.values.col(at).norm() > 0.0 ? at : -1;
 }
 
 // ---- NormRmsTerm --------------------------------------------------------------------------------

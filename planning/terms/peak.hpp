@@ -35,6 +35,10 @@ class PeakAbsTerm {
   int size() const { return rows_.size(); }
   /// v: size() channels, Jacobians c x n (n = out.columns()) with a Jacobian; grid indices < K.
   void evaluate(const SampledSignal& v, std::span<const Eigen::Index> grid, TermOutput out) const;
+  /// Appends to `samples` the k* of every channel: the only samples whose Jacobians evaluate()
+  /// reads at these values (v.jacobians is not used). Nothing for an empty grid.
+  void jacobianSamples(const SampledSignal& v, std::span<const Eigen::Index> grid,
+                       std::vector<Eigen::Index>& samples) const;
 
  private:
   TermRows rows_;
@@ -68,6 +72,9 @@ class NormPeakTerm {
   const TermRows& rows() const { return rows_; }
   int size() const { return 1; }
   void evaluate(const SampledSignal& v, std::span<const Eigen::Index> window, TermOutput out) const;
+  /// k*, the only sample whose Jacobian evaluate() reads at these values, or -1 when it reads
+  /// none (empty window, zero peak). v.jacobians is not used.
+  Eigen::Index jacobianSample(const SampledSignal& v, std::span<const Eigen::Index> window) const;
 
  private:
   TermRows rows_;
@@ -102,6 +109,7 @@ class NormEpigraphTerm {
   int size() const { return rows_.size(); }
   double scale() const { return scale_; }
   int sColumn() const { return s_column_; }
+  const std::vector<Eigen::Index>& samples() const { return samples_; }
   /// s = x[s_column]; with a Jacobian, s_column < out.columns().
   void evaluate(const SampledSignal& v, double s, TermOutput out) const;
 

@@ -446,11 +446,15 @@ void QuarticQuinticTrajectory::evaluateAlong(double t, const Eigen::Ref<const Ei
   dq.setZero();
   dqd.setZero();
   dqdd.setZero();
+  // Scalar loops: rows of a few entries, where Eigen's strided row expressions cost more than
+  // the arithmetic.
   visitDerivatives(t, q, qd, qdd, [&](int j, int col, double cq, double cqd, double cqdd) {
-    const auto row = P.row(col);
-    dq.row(j) += cq * row;
-    dqd.row(j) += cqd * row;
-    dqdd.row(j) += cqdd * row;
+    for (Eigen::Index c = 0; c < d; ++c) {
+      const double p = P(col, c);
+      dq(j, c) += cq * p;
+      dqd(j, c) += cqd * p;
+      dqdd(j, c) += cqdd * p;
+    }
   });
 }
 

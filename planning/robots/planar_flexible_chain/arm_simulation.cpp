@@ -273,11 +273,40 @@ void recordSamples(const FlexibleChainModel& model, const JointMotionFn& motion,
   }
 }
 
-// ∂q, ∂τ and ∂(tip deflection) with respect to σ at every sample reached (∂τ only where the mask
-// asks for τ: it alone needs the tangent pass).
+// Per sample: chain ∂tip (and ∂q) / ∂τ (and ∂q) there? From outputs.chained_samples, or every
+// sample (∂τ: every torque sample). ∂τ is chained only where τ is recorded.
+struct ChainMasks {
+  std::vector<char> tip, torque;
+};
+ChainMasks chainMasks(const ArmOutputOptions& outputs, const ArmResponse& response,
+                      const std::vector<char>& torque_mask) {
+  const std::size_t K = response.times.size();
+  if (!outputs.chained_samples) return {std::vector<char>(K, 1), torque_mask};
+  std::vector<Eigen::Index> tip, torque;
+  outputs.chained_samples(response, tip, torque);
+  ChainMasks masks{std::vector<char>(K, 0), std::vector<char>(K, 0)};
+  const auto mark = [&](const std::vector<Eigen::Index>& samples, std::vector<char>& mask,
+                        const char* which) {
+    for (const Eigen::Index k : samples) {
+      if (k < 0 || static_cast<std::size_t>(k) >= K) {
+        throw std::invalid_argument("ArmOutputOptions.chained_samples: " + std::string(which) +
+                                    " sample " + std::to_string(k) + " is outside the " +
+                                    std::to_string(K) + " samples reached");
+      }
+      mask[static_cast<std::size_t>(k)] = 1;
+    }
+  };
+  mark(tip, masks.tip, "tip");
+  mark(torque, masks.torque, "torque");
+  for (std::size_t k = 0; k < K; ++k) masks.torque[k] = masks.torque[k] && torque_mask[k];
+  return masks;
+}
+
+// ∂q, ∂τ and ∂(tip deflection) with respect to σ at the samples the masks ask for (NaN at the
+// others; ∂τ alone needs the value and tangent passes).
 void recordSensitivities(const FlexibleChainModel& model, const ParametricJointMotion& motion,
                          const std::vector<Eigen::MatrixXd>& state_sensitivities,
-                         const ArmResponse& response, const std::vector<char>& torque_mask,
+                         const ArmResponse& response, const ChainMasks& masks,
                          ArmSensitivities& out) {
   const int n = model.nq();
   const int nf = model.nf();
@@ -287,26 +316,29 @@ void recordSensitivities(const FlexibleChainModel& model, const ParametricJointM
   out.dq.resize(K);
   out.dtau.resize(K);
   out.dtip.resize(K);
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   for (std::size_t k = 0; k < K; ++k) {
-    out.dq[k].resize(n, ns);
-    out.dtau[k].setConstant(n, ns, std::numeric_limits<double>::quiet_NaN());
-    out.dtip[k].resize(2, ns);
+    out.dq[k].setConstant(n, ns, kNaN);
+    out.dtau[k].setConstant(n, ns, kNaN);
+    out.dtip[k].setConstant(2, ns, kNaN);
   }
   FlexibleChainData data(model);
   Eigen::VectorXd q(n), qd(n), qdd(n), phidd(nf), no_tau(0);
   Eigen::MatrixXd dqd(n, ns), dqdd(n, ns), dphidd(nf, ns);
   Eigen::Matrix2Xd J_end(2, model.nz()), J_rigid(2, n);
   for (std::size_t k = 0; k < K; ++k) {
+    if (!masks.tip[k] && !masks.torque[k]) continue;
     const Eigen::MatrixXd& S = state_sensitivities[k];
     const auto kk = static_cast<Eigen::Index>(k);
     motion.with_derivatives(response.times[k], q, qd, qdd, out.dq[k], dqd, dqdd);
-    if (torque_mask[k]) {
+    if (masks.torque[k]) {
       const auto phi = response.phi.col(kk), phid = response.phid.col(kk);
       prescribedMotion(model, data, q, qd, qdd, phi, phid, phidd, no_tau);
       detail::prescribedMotionTangentFromMoments(model, data, qdd, phid, phidd, out.dq[k], dqd,
                                                  dqdd, S.topRows(nf), S.bottomRows(nf), dphidd,
                                                  out.dtau[k]);
     }
+    if (!masks.tip[k]) continue;
     endpointJacobian(model, q, response.phi.col(kk), J_end);
     rigidEndpointJacobian(model, q, J_rigid);
     out.dtip[k] = (J_end.leftCols(n) - J_rigid) * out.dq[k] + J_end.rightCols(nf) * S.topRows(nf);
@@ -355,7 +387,8 @@ void simulatePrescribedMotionWithSensitivities(const FlexibleChainModel& model,
   CvodesIntegrator(options).integrateWithSensitivities(ode, 0.0, rest, S0, sample_times,
                                                        sensitivity, out.integration);
   recordSamples(model, motion.values, mask, out);
-  recordSensitivities(model, motion, out.integration.sensitivities, out, mask, sensitivities);
+  recordSensitivities(model, motion, out.integration.sensitivities, out,
+                      chainMasks(outputs, out, mask), sensitivities);
 }
 
 ArmResponse simulatePrescribedMotionWithSensitivities(const FlexibleChainModel& model,

@@ -86,6 +86,15 @@ struct ArmOutputOptions {
   /// torque costs one right-hand side (with sensitivities: one tangent pass) per sample, as much
   /// as the integration itself on a fine output grid.
   std::vector<Eigen::Index> torque_samples;
+  /// With sensitivities: given the simulated response (every value recorded), appends the
+  /// samples where ∂q and ∂tip (`tip`) and ∂q and ∂τ (`torque`, torque samples only) are chained
+  /// from S; the others hold NaN. Empty function: every sample (∂τ: every torque sample). A
+  /// caller whose terms read a few samples' Jacobians (peaks) skips the chaining of the rest, a
+  /// tangent pass and two endpoint Jacobians per sample. S itself is kept at every sample in
+  /// response.integration.sensitivities by the overloads that fill a given response.
+  std::function<void(const ArmResponse& response, std::vector<Eigen::Index>& tip,
+                     std::vector<Eigen::Index>& torque)>
+      chained_samples;
 };
 
 /// Integrates Φ from rest (Φ = Φ̇ = 0 at t = sample_times.front() or 0) under the prescribed
@@ -128,7 +137,8 @@ struct ParametricJointMotion {
       perturbed;
 };
 
-/// Derivatives with respect to σ of the recorded histories, one matrix per sample k.
+/// Derivatives with respect to σ of the recorded histories, one matrix per sample k; NaN at the
+/// samples not chained (ArmOutputOptions::chained_samples, torque_samples).
 struct ArmSensitivities {
   std::vector<Eigen::MatrixXd> dq;     ///< n x Ns: joint angles
   std::vector<Eigen::MatrixXd> dtau;   ///< n x Ns: computed joint torques

@@ -333,6 +333,38 @@ ArmOutputOptions FlexibleArmProblem::evaluationOutputs(std::size_t samples) cons
   return {constraintGrid(static_cast<Eigen::Index>(samples), sim.constraint_dt, sim.output_dt)};
 }
 
+void FlexibleArmProblem::chainedSamples(const ArmResponse& r, double motion_end,
+                                        std::vector<Eigen::Index>& tip,
+                                        std::vector<Eigen::Index>& torque) const {
+  const auto all = [&](std::vector<Eigen::Index>& samples) {
+    for (Eigen::Index k = 0; k < static_cast<Eigen::Index>(r.times.size()); ++k) samples.push_back(k);
+  };
+  if (torque_samples_) {
+    torque.insert(torque.end(), torque_samples_->samples().begin(), torque_samples_->samples().end());
+  } else if (torque_peaks_.size() > 0) {
+    const SimulationSpec& sim = spec().simulation;
+    torque_peaks_.jacobianSamples(SampledSignal(r.times, viewOf(r.tau)),
+                                  constraintGrid(r.tau.cols(), sim.constraint_dt, sim.output_dt), torque);
+  }
+  if (tip_bound_) tip.insert(tip.end(), tip_bound_->samples().begin(), tip_bound_->samples().end());
+  if (form_ == ObjectiveForm::Epigraph) return;  // the objective is the bound s itself
+  for (const WeightedObjective& o : objectives_) {
+    if (std::holds_alternative<DurationTerm>(o.term)) continue;
+    if (std::holds_alternative<EnergyTerm>(o.term)) {
+      all(torque);
+      continue;
+    }
+    const auto [t0, t1] = objectiveWindow(o.type, motion_end);
+    const std::vector<Eigen::Index> window = samplesInWindow(r.times, t0, t1);
+    if (const auto* peak = std::get_if<NormPeakTerm>(&o.term)) {
+      const Eigen::Index k = peak->jacobianSample(SampledSignal(r.times, viewOf(r.tip_deflection)), window);
+      if (k >= 0) tip.push_back(k);
+    } else {
+      tip.insert(tip.end(), window.begin(), window.end());
+    }
+  }
+}
+
 double FlexibleArmProblem::objectiveValue(const Eigen::VectorXd& x, const ArmResponse& r,
                                           double motion_end) const {
   double total = 0.0;
@@ -543,8 +575,12 @@ void FlexibleArmProblem::evaluate(const Eigen::VectorXd& x, bool want_gradients,
                                           : uniformTimes(simulatedEnd(e.motion_end), spec().simulation.output_dt);
     if (e.gradients) {
       e.P = trajectoryJacobian(e.goal);
-      simulateWithSensitivities(e.params, e.P, times, evaluationOutputs(times.size()), e.response,
-                                e.sensitivities);
+      ArmOutputOptions outputs = evaluationOutputs(times.size());
+      outputs.chained_samples = [&](const ArmResponse& r, std::vector<Eigen::Index>& tip,
+                                    std::vector<Eigen::Index>& torque) {
+        chainedSamples(r, e.motion_end, tip, torque);
+      };
+      simulateWithSensitivities(e.params, e.P, times, outputs, e.response, e.sensitivities);
       out.gradient.setZero(numVariables());
       out.jacobian.setZero(numConstraints(), numVariables());
       e.scratch.resize(scratch_rows_, static_cast<Eigen::Index>(sensitivity_variables_.size()) + 1);

@@ -125,6 +125,11 @@ class FlexibleArmProblem final : public PlanningProblem {
   /// What evaluate() reads of τ on `samples` output samples: the constraint grid, unless an
   /// energy term integrates τ over every sample.
   ArmOutputOptions evaluationOutputs(std::size_t samples) const;
+  /// The samples whose tip and torque sensitivities the constraints and the objective read at
+  /// response r (ArmOutputOptions::chained_samples): the epigraph's rows, the peaks' argmax
+  /// samples, every sample of an RMS window or of an energy integral.
+  void chainedSamples(const ArmResponse& r, double motion_end, std::vector<Eigen::Index>& tip,
+                      std::vector<Eigen::Index>& torque) const;
   double simulatedEnd(double motion_end) const;
   /// [t0, t1] an objective of `type` looks at, for a motion ending at motion_end.
   std::pair<double, double> objectiveWindow(const std::string& type, double motion_end) const;

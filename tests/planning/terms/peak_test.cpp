@@ -4,6 +4,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -269,6 +270,65 @@ TEST(NormRmsTerm, ReproducesTheArmProblemsRmsObjectiveBitForBit) {
       expectBitwiseEqual(mine.gradient, ref.gradient);
     }
   }
+}
+
+// Jacobians that are NaN except at `keep`: a term reading any other sample gives NaN.
+template <class Matrix>
+std::vector<Matrix> onlyAt(const std::vector<Matrix>& jacobians,
+                           const std::vector<Eigen::Index>& keep) {
+  std::vector<Matrix> out = jacobians;
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    if (std::find(keep.begin(), keep.end(), static_cast<Eigen::Index>(k)) == keep.end()) {
+      out[k].setConstant(std::numeric_limits<double>::quiet_NaN());
+    }
+  }
+  return out;
+}
+
+TEST(PeakAbsTerm, ReadsOnlyTheJacobiansOfTheSamplesItDeclares) {
+  for (const unsigned seed : {1u, 2u, 3u}) {
+    const ArmData r(seed);
+    const std::vector<Eigen::Index> grid = armGrid(r.K);
+    const PeakAbsTerm term("tau_peak", {50, 60, 70});
+    std::vector<Eigen::Index> declared;
+    term.jacobianSamples(SampledSignal(r.times, viewOf(r.tau)), grid, declared);
+    EXPECT_EQ(declared.size(), 3u);
+    const std::vector<MatrixXd> sparse = onlyAt(r.dtau, declared);
+    VectorXd g(3), g_sparse(3);
+    MatrixXd J(3, r.Ns), J_sparse(3, r.Ns);
+    term.evaluate(SampledSignal(r.times, viewOf(r.tau), r.dtau), grid, TermOutput(g, J));
+    term.evaluate(SampledSignal(r.times, viewOf(r.tau), sparse), grid, TermOutput(g_sparse, J_sparse));
+    EXPECT_EQ(g, g_sparse);
+    EXPECT_EQ(J, J_sparse);  // NaN anywhere would make them differ
+  }
+  const ArmData r(1);
+  const MatrixXd first = r.tau.topRows(1);
+  std::vector<Eigen::Index> none;
+  PeakAbsTerm("p", {1.0}).jacobianSamples(SampledSignal(r.times, viewOf(first)), {}, none);
+  EXPECT_TRUE(none.empty());
+}
+
+TEST(NormPeakTerm, ReadsOnlyTheJacobianOfTheSampleItDeclares) {
+  for (const unsigned seed : {4u, 5u}) {
+    const ArmData r(seed);
+    const std::vector<Eigen::Index> window = samplesInWindow(r.times, 0.1, 0.3);
+    const NormPeakTerm term("peak");
+    const Eigen::Index k = term.jacobianSample(SampledSignal(r.times, viewOf(r.tip)), window);
+    ASSERT_GE(k, 0);
+    const std::vector<Eigen::Matrix2Xd> sparse = onlyAt(r.dtip, {k});
+    VectorXd f(1), f_sparse(1);
+    MatrixXd J(1, r.Ns), J_sparse(1, r.Ns);
+    term.evaluate(SampledSignal(r.times, viewOf(r.tip), r.dtip), window, TermOutput(f, J));
+    term.evaluate(SampledSignal(r.times, viewOf(r.tip), sparse), window, TermOutput(f_sparse, J_sparse));
+    EXPECT_EQ(f, f_sparse);
+    EXPECT_EQ(J, J_sparse);
+  }
+  const ArmData r(6);
+  EXPECT_EQ(NormPeakTerm("peak").jacobianSample(SampledSignal(r.times, viewOf(r.tip)), {}), -1);
+  const Eigen::Matrix2Xd rest = Eigen::Matrix2Xd::Zero(2, r.K);
+  EXPECT_EQ(NormPeakTerm("peak").jacobianSample(SampledSignal(r.times, viewOf(rest)),
+                                                samplesInWindow(r.times, 0.0, 0.2)),
+            -1);
 }
 
 TEST(NormEpigraphTerm, SmallestFeasibleBoundIsTheDirectPeak) {

@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <iostream>
+#include <utility>
+#include <vector>
 
 namespace flexplan {
 namespace {
@@ -329,6 +331,86 @@ TEST(ArmSimulation, NearRigidLinksIntegrateAtTheSeedTolerances) {
       EXPECT_LT(worst, 1e-2 * biggest);  // the bound of StiffLinksApproachRigidArmTorques
     }
   }
+}
+
+// The quintic to kGoal + σ0 e_0 + σ1 e_2 (σ = 0 simulated): exact derivatives for the
+// sensitivities, and the motion at any σ for central differences.
+ParametricJointMotion quinticToMovedGoal(double T) {
+  ParametricJointMotion m;
+  m.parameters = 2;
+  m.values = quintic(kStart, kGoal, T);
+  m.with_derivatives = [T](double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> qd,
+                           Eigen::Ref<Eigen::VectorXd> qdd, Eigen::Ref<Eigen::MatrixXd> dq,
+                           Eigen::Ref<Eigen::MatrixXd> dqd, Eigen::Ref<Eigen::MatrixXd> dqdd) {
+    quintic(kStart, kGoal, T)(t, q, qd, qdd);
+    const Eigen::Vector3d unit = Eigen::Vector3d::Ones();
+    Eigen::VectorXd p(3), dp(3), ddp(3);
+    quintic(Eigen::Vector3d::Zero(), unit, T)(t, p, dp, ddp);  // the shape and its rates
+    dq.setZero();
+    dqd.setZero();
+    dqdd.setZero();
+    for (const auto& [column, joint] : {std::pair{0, 0}, {1, 2}}) {
+      dq(joint, column) = p[joint];
+      dqd(joint, column) = dp[joint];
+      dqdd(joint, column) = ddp[joint];
+    }
+  };
+  return m;
+}
+
+// ∂tip and ∂τ chained from CVODES' S against central differences of whole simulations, and the
+// chaining restricted to chosen samples: the same numbers there, NaN elsewhere.
+TEST(ArmSimulation, ChainedSensitivitiesMatchDifferencesAndCanBeRestrictedToSamples) {
+  const FlexibleChainModel model(modal(seedArm(), 2));
+  const double T = 0.5;
+  const std::vector<double> times = uniformTimes(T, 0.01);
+  const ParametricJointMotion motion = quinticToMovedGoal(T);
+  SensitivityOptions sensitivity;
+  sensitivity.error_control = true;
+  ArmSensitivities full;
+  const ArmResponse r = simulatePrescribedMotionWithSensitivities(model, motion, times, tight(1e-9),
+                                                                  sensitivity, full);
+  ASSERT_TRUE(r.ok());
+  const Eigen::Index k_tip = 37, k_tau = 30;
+  // Large enough that the two integrations' own errors (~1e-10 m over the motion) stay far below
+  // the difference; the truncation error is O(h²).
+  const double h = 1e-3;
+  for (int c = 0; c < 2; ++c) {
+    const Eigen::Vector3d e = c == 0 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitZ();
+    const ArmResponse plus =
+        simulatePrescribedMotion(model, quintic(kStart, kGoal + h * e, T), times, tight(1e-9));
+    const ArmResponse minus =
+        simulatePrescribedMotion(model, quintic(kStart, kGoal - h * e, T), times, tight(1e-9));
+    const Eigen::Vector2d dtip = (plus.tip_deflection.col(k_tip) - minus.tip_deflection.col(k_tip)) / (2 * h);
+    const Eigen::Vector3d dtau = (plus.tau.col(k_tau) - minus.tau.col(k_tau)) / (2 * h);
+    EXPECT_LT((full.dtip[k_tip].col(c) - dtip).norm(), 1e-5 * dtip.norm()) << "column " << c;
+    EXPECT_LT((full.dtau[k_tau].col(c) - dtau).norm(), 1e-5 * dtau.norm()) << "column " << c;
+  }
+
+  ArmOutputOptions outputs;
+  outputs.chained_samples = [&](const ArmResponse& response, std::vector<Eigen::Index>& tip,
+                                std::vector<Eigen::Index>& torque) {
+    EXPECT_EQ(response.times.size(), times.size());
+    tip.push_back(k_tip);
+    torque.push_back(k_tau);
+  };
+  ArmSensitivities some;
+  simulatePrescribedMotionWithSensitivities(model, motion, times, tight(1e-9), sensitivity, some,
+                                            outputs);
+  EXPECT_EQ(some.dtip[k_tip], full.dtip[k_tip]);
+  EXPECT_EQ(some.dtau[k_tau], full.dtau[k_tau]);
+  EXPECT_EQ(some.dq[k_tau], full.dq[k_tau]);
+  EXPECT_TRUE(some.dtip[k_tau].array().isNaN().all());
+  EXPECT_TRUE(some.dtau[k_tip].array().isNaN().all());
+  EXPECT_TRUE(some.dq[0].array().isNaN().all());
+
+  outputs.chained_samples = [&](const ArmResponse&, std::vector<Eigen::Index>& tip,
+                                std::vector<Eigen::Index>&) {
+    tip.push_back(static_cast<Eigen::Index>(times.size()));
+  };
+  EXPECT_THROW(simulatePrescribedMotionWithSensitivities(model, motion, times, tight(1e-9),
+                                                         sensitivity, some, outputs),
+               std::invalid_argument);
 }
 
 TEST(ArmSimulation, UniformTimesIncludeTheEnd) {

@@ -137,6 +137,7 @@ TipRun runConfig(const MotionCase& c, const SimulationConfig& config) {
   options.max_order = config.max_order;
   options.method = config.method;
   if (config.sundials_solver) options.linear_solver = DenseLinearSolver::SundialsDense;
+  if (config.sundials_vector_ops) options.vector_operations = VectorOperations::Sundials;
   options.rtol *= config.rtol_factor;
   options.atol *= config.atol_factor;
   const IntegrationResult r =

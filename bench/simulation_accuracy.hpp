@@ -59,17 +59,20 @@ struct SimulationConfig {
   MultistepMethod method = MultistepMethod::Bdf;
   /// SUNDIALS' dense LU for the Newton systems instead of ours (the configurations before it).
   bool sundials_solver = false;
+  /// SUNDIALS' own (unoptimized Debian build of the) vector operations instead of ours.
+  bool sundials_vector_ops = false;
 };
 inline constexpr SimulationConfig kConfigs[] = {
     {.name = "FE, full M, DQ Jacobian (before)", .terms = MotionTerms::Full,
-     .exact_jacobian = false, .sundials_solver = true},
+     .exact_jacobian = false, .sundials_solver = true, .sundials_vector_ops = true},
     {.name = "FE, full M, exact Jacobian", .terms = MotionTerms::Full, .exact_jacobian = true,
-     .sundials_solver = true},
+     .sundials_solver = true, .sundials_vector_ops = true},
     {.name = "FE, elastic rows, exact Jacobian", .terms = MotionTerms::ElasticRows,
-     .exact_jacobian = true, .sundials_solver = true},
+     .exact_jacobian = true, .sundials_solver = true, .sundials_vector_ops = true},
     {.name = "FE, link moments", .terms = MotionTerms::LinkMoments, .exact_jacobian = true,
-     .sundials_solver = true},
-    {"FE, link moments, our dense solver", MotionTerms::LinkMoments, true},
+     .sundials_solver = true, .sundials_vector_ops = true},
+    {.name = "FE, link moments, our dense solver", .terms = MotionTerms::LinkMoments,
+     .exact_jacobian = true, .sundials_vector_ops = true},
     {"modal k = 2, elastic rows, exact J", MotionTerms::ElasticRows, true, 2},
     {"modal k = 1, link moments", MotionTerms::LinkMoments, true, 1},
     {"modal k = 2, link moments", MotionTerms::LinkMoments, true, 2},
@@ -82,6 +85,10 @@ inline constexpr SimulationConfig kConfigs[] = {
      MultistepMethod::Adams},
     {"modal k = 2, trapezoid, rtol x10, atol x2", MotionTerms::LinkMoments, true, 2, 2, 10.0, 2.0,
      MultistepMethod::Adams},
+    {"FE, link moments, our solver + vector ops", MotionTerms::LinkMoments, true},
+    {.name = "modal fast, SUNDIALS' vector ops", .terms = MotionTerms::LinkMoments,
+     .exact_jacobian = true, .modes = 2, .rtol_factor = 10.0, .atol_factor = 2.0,
+     .method = MultistepMethod::Adams, .sundials_vector_ops = true},
 };
 /// The row of the fast configuration (modalOverrides()): its error is (a)'s.
 inline constexpr int kModalConfig = 13;

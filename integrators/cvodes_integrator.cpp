@@ -29,6 +29,7 @@
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include "integrators/dense_lu_solver.hpp"
+#include "integrators/serial_vector_ops.hpp"
 
 namespace flexplan {
 namespace {
@@ -255,8 +256,10 @@ SetupError buildSession(const IntegratorOptions& opt, bool analytic_jacobian, do
   s.y.reset(N_VNew_Serial(n, ctx));
   if (!s.y) return fail(CV_MEM_FAIL, "N_VNew_Serial");
   // CVODES' multi-vector updates (Nordsieck history, sensitivity arrays) as single loops; off,
-  // each is a chain of two-vector operations, a large share of the sensitivity runs' time.
-  if (N_VEnableFusedOps_Serial(s.y.get(), SUNTRUE) != 0) {
+  // each is a chain of two-vector operations. Every vector CVODES clones from y inherits them.
+  if (opt.vector_operations == VectorOperations::Project) {
+    installSerialVectorOps(s.y.get());
+  } else if (N_VEnableFusedOps_Serial(s.y.get(), SUNTRUE) != 0) {
     return fail(CV_MEM_FAIL, "N_VEnableFusedOps_Serial");
   }
   view(s.y.get()) = y0;
@@ -670,6 +673,11 @@ void IntegratorOptions::validate() const {
       linear_solver != DenseLinearSolver::SundialsDense) {
     badOption("linear_solver", "EigenLu or SundialsDense",
               std::to_string(static_cast<int>(linear_solver)));
+  }
+  if (vector_operations != VectorOperations::Project &&
+      vector_operations != VectorOperations::Sundials) {
+    badOption("vector_operations", "Project or Sundials",
+              std::to_string(static_cast<int>(vector_operations)));
   }
   const int highest = adams ? 12 : 5;
   if (max_order < 1 || max_order > highest) {

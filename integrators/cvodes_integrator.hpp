@@ -22,6 +22,8 @@ namespace flexplan {
 enum class MultistepMethod { Bdf, Adams };
 /// The Newton systems' solver (IntegratorOptions::linear_solver).
 enum class DenseLinearSolver { EigenLu, SundialsDense };
+/// CVODES' vector arithmetic (IntegratorOptions::vector_operations).
+enum class VectorOperations { Project, Sundials };
 
 struct IntegratorOptions {
   double rtol = 1e-6;          ///< relative tolerance (finite, > 0)
@@ -46,6 +48,9 @@ struct IntegratorOptions {
   /// The Newton systems' solver: ours (dense_lu_solver.hpp, Eigen's LU) or SUNDIALS' dense LU
   /// (SUNLinSol_Dense; for comparisons).
   DenseLinearSolver linear_solver = DenseLinearSolver::EigenLu;
+  /// The serial vector operations CVODES runs on: this project's build of them
+  /// (serial_vector_ops.hpp) or the SUNDIALS library's own (for comparisons).
+  VectorOperations vector_operations = VectorOperations::Project;
   /// Throws std::invalid_argument naming the field, expected and actual value.
   void validate() const;
 };

@@ -330,7 +330,10 @@ ArmOutputOptions FlexibleArmProblem::evaluationOutputs(std::size_t samples) cons
                                   [](const WeightedObjective& o) { return o.type == "energy"; });
   if (energy) return {};
   const SimulationSpec& sim = spec().simulation;
-  return {constraintGrid(static_cast<Eigen::Index>(samples), sim.constraint_dt, sim.output_dt)};
+  ArmOutputOptions outputs;
+  outputs.torque_samples =
+      constraintGrid(static_cast<Eigen::Index>(samples), sim.constraint_dt, sim.output_dt);
+  return outputs;
 }
 
 void FlexibleArmProblem::chainedSamples(const ArmResponse& r, double motion_end,

@@ -115,13 +115,15 @@ double minimum(N_Vector x) {
 
 // ---- fused and vector-array operations ----------------------------------------------------------
 
-// z = Σ_k c_k X_k, summed per entry (z may be one of the X_k).
+// z = Σ_k c_k X_k, summed in k order as the library does; z may be X_0 (not another X_k).
 int linearCombination(int count, double* c, N_Vector* X, N_Vector z) {
   double* zd = data(z);
-  for (Index i = 0, n = length(z); i < n; ++i) {
-    double sum = 0.0;
-    for (int k = 0; k < count; ++k) sum += c[k] * data(X[k])[i];
-    zd[i] = sum;
+  const Index n = length(z);
+  const double* x0 = data(X[0]);
+  for (Index i = 0; i < n; ++i) zd[i] = c[0] * x0[i];
+  for (int k = 1; k < count; ++k) {
+    const double* xk = data(X[k]);
+    for (Index i = 0; i < n; ++i) zd[i] += c[k] * xk[i];
   }
   return 0;
 }
@@ -176,10 +178,12 @@ int scaleAddMultiArray(int count, int sums, double* a, N_Vector* X, N_Vector** Y
 int linearCombinationArray(int count, int sums, double* c, N_Vector** X, N_Vector* Z) {
   for (int k = 0; k < count; ++k) {
     double* zd = data(Z[k]);
-    for (Index i = 0, n = length(Z[k]); i < n; ++i) {
-      double sum = 0.0;
-      for (int j = 0; j < sums; ++j) sum += c[j] * data(X[j][k])[i];
-      zd[i] = sum;
+    const Index n = length(Z[k]);
+    const double* x0 = data(X[0][k]);
+    for (Index i = 0; i < n; ++i) zd[i] = c[0] * x0[i];
+    for (int j = 1; j < sums; ++j) {
+      const double* xj = data(X[j][k]);
+      for (Index i = 0; i < n; ++i) zd[i] += c[j] * xj[i];
     }
   }
   return 0;

@@ -282,23 +282,23 @@ void tangentLinkRows(const FlexibleChainModel& model, FlexibleChainData& data, i
   // δC V w + C δV w (δC: the v and v² entries).
   const Eigen::Vector3d inner(-t.dv * lm.Vw[2], 0.0, -t.dv * lm.Vw[0] + t.dvv * lm.Vw[2]);
   const Eigen::Vector3d inner_total = inner + lm.C * dVw;
-  const double sw = lm.shape_w;
-  auto rhs = data.tangent_rhs.head(cols);
-  rhs.noalias() -= (CVw[0] * dBx + (CVw[1] + sw) * dBy + inner_total[0] * Bx +
-                    inner_total[1] * By + inner_total[2] * gf)
-                       .transpose();
-  data.tangent_rhs.segment(offset, count).noalias() -= dVw[1] * in.shape.transpose();
 
   // −δ(Σ m L_fᵀ w_p) of the Φ̈ pass (ζ = [q̈; 0]).
   const Eigen::Vector2d dbeta = dB.leftCols(n) * qdd + B.leftCols(n) * d.dqdd + t.dbias;
   const double dgamma = g.head(n).dot(d.dqdd);
   const FrameLoads df = frameLoadsTangent(in, lm, lm.beta, lm.gamma, dbeta, dgamma, 0.0, 0.0);
-  rhs.noalias() -= (lm.loads[0] * dBx + lm.loads[1] * dBy + df.along_x * Bx +
-                    df.along_y * By + df.turning * gf)
-                       .transpose();
+
+  // Both parts in one pass over the columns: the δB terms with the loads they multiply (C V w of
+  // the mass part, the Φ̈ pass's loads), the B and ∂ψ/∂z terms with their δ coefficients.
+  const double on_dBx = CVw[0] + lm.loads[0], on_dBy = CVw[1] + lm.shape_w + lm.loads[1];
+  data.tangent_rhs.head(cols).noalias() -=
+      (on_dBx * dBx + on_dBy * dBy + (inner_total[0] + df.along_x) * Bx +
+       (inner_total[1] + df.along_y) * By + (inner_total[2] + df.turning) * gf)
+          .transpose();
   const double psid2 = lm.psid * lm.psid, dpsid2 = 2.0 * lm.psid * dpsid;
   data.tangent_rhs.segment(offset, count).noalias() -=
-      (dbeta.y() * in.shape + dgamma * in.first_shape).transpose() - dpsid2 * P - psid2 * dP;
+      ((dVw[1] + dbeta.y()) * in.shape + dgamma * in.first_shape).transpose() - dpsid2 * P -
+      psid2 * dP;
 }
 
 // δ of the next link's origin Jacobian and bias (the tip of link i), from δB_i:

@@ -39,10 +39,29 @@ int setup(SUNLinearSolver s, SUNMatrix A) {
   return static_cast<int>(c.last_flag);
 }
 
+// x := U⁻¹ L⁻¹ x with the unit lower L and the upper U stored in one column-major n x n factor,
+// column by column (contiguous axpys). At a few dozen unknowns Eigen's blocked triangular solves
+// cost more than this arithmetic.
+void substitute(const Eigen::MatrixXd& LU, Eigen::VectorXd& x) {
+  const Eigen::Index n = x.size();
+  double* xd = x.data();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double xj = xd[j];
+    const double* column = LU.col(j).data();
+    for (Eigen::Index i = j + 1; i < n; ++i) xd[i] -= column[i] * xj;
+  }
+  for (Eigen::Index j = n - 1; j >= 0; --j) {
+    const double* column = LU.col(j).data();
+    const double xj = xd[j] /= column[j];
+    for (Eigen::Index i = 0; i < j; ++i) xd[i] -= column[i] * xj;
+  }
+}
+
 int solve(SUNLinearSolver s, SUNMatrix, N_Vector x, N_Vector b, sunrealtype) {
   Content& c = content(s);
   const sunindextype n = c.solution.size();
-  c.solution = c.lu.solve(VectorMap(N_VGetArrayPointer(b), n));
+  c.solution.noalias() = c.lu.permutationP() * VectorMap(N_VGetArrayPointer(b), n);
+  substitute(c.lu.matrixLU(), c.solution);
   VectorMap(N_VGetArrayPointer(x), n) = c.solution;
   c.last_flag = SUNLS_SUCCESS;
   return SUNLS_SUCCESS;

@@ -1,7 +1,7 @@
 #pragma once
 // A SUNDIALS direct linear solver for the small dense Newton matrices of CVODES
 // (M = I − γ J, n x n, n up to a few dozen): setup() factors M by Eigen's LU with partial
-// pivoting, solve() applies the factors.
+// pivoting, solve() applies the factors (our forward and back substitution on them).
 //
 // Why: CVODES solves with the same M many times between setups (every Newton iteration of the
 // state and, with forward sensitivities, of each sensitivity: ~9 000 solves against ~50 setups

@@ -11,6 +11,26 @@ namespace {
 using LinkInertia = FlexibleChainModel::LinkInertia;
 using LinkMotion = FlexibleChainData::LinkMotion;
 
+// x := (L Lᵀ)⁻¹ x with L the factor in llt (its lower triangle), column by column (contiguous
+// axpys and dot products). At nf up to a few dozen Eigen's blocked triangular solves cost more
+// than this arithmetic, and the tangents solve once per direction.
+void solveWithFactor(const Eigen::LLT<Eigen::MatrixXd>& llt, Eigen::Ref<Eigen::VectorXd> x) {
+  const Eigen::MatrixXd& L = llt.matrixLLT();
+  const Eigen::Index n = x.size();
+  double* xd = x.data();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double* column = L.col(j).data();
+    const double xj = xd[j] /= column[j];
+    for (Eigen::Index i = j + 1; i < n; ++i) xd[i] -= column[i] * xj;
+  }
+  for (Eigen::Index j = n - 1; j >= 0; --j) {
+    const double* column = L.col(j).data();
+    double sum = xd[j];
+    for (Eigen::Index i = j + 1; i < n; ++i) sum -= column[i] * xd[i];
+    xd[j] = sum / column[j];
+  }
+}
+
 // Σ_p m_p L_pᵀ w_p for the link-frame loads w_p = L_p ζ + Rᵀ(J̇_p ż − g) of a fixed ζ ∈ R^nz,
 //   w_p = β + γ S u_p − ψ̇² u_p − 2 ψ̇ v̇_p e_x + e_y N_p α,
 // β = B ζ + Rᵀ(Ö bias − g), γ = ∂ψ/∂z ζ, α = E_i ζ, reduces to
@@ -169,7 +189,8 @@ void solveElasticAccelerations(const FlexibleChainModel& model, FlexibleChainDat
   data.rhs_f.noalias() -= model.stiffness() * data.phidd;
   if (p.damping_alpha > 0.0) data.rhs_f.noalias() -= p.damping_alpha * (data.M_ff * phid);
   data.llt_ff.compute(data.M_ff);
-  phidd = data.llt_ff.solve(data.rhs_f);
+  phidd = data.rhs_f;
+  solveWithFactor(data.llt_ff, phidd);
 }
 
 void prescribedMotionFromMoments(const FlexibleChainModel& model, FlexibleChainData& data,
@@ -420,7 +441,7 @@ void prescribedMotionTangentFromMoments(
     if (p.damping_alpha > 0.0) {
       data.tangent_rhs.noalias() -= p.damping_alpha * (data.M_ff * d.dphid);
     }
-    data.llt_ff.solveInPlace(data.tangent_rhs);
+    solveWithFactor(data.llt_ff, data.tangent_rhs);
     dphidd.col(j) = data.tangent_rhs;
     if (torques) {
       data.tangent_zdd << d.dqdd, data.tangent_rhs;

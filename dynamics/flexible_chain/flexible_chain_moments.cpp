@@ -212,13 +212,6 @@ void prescribedMotionFromMoments(const FlexibleChainModel& model, FlexibleChainD
 namespace flexplan::detail {
 namespace {
 
-// target −= factor · S rows, column by column (S [a; b] = [−b; a]).
-template <class Rows, class Target>
-void subtractTurned(double factor, const Rows& rows, Target& target) {
-  target.row(0) += factor * rows.row(1);
-  target.row(1) -= factor * rows.row(0);
-}
-
 // One direction of prescribedMotionTangentFromMoments(): the forward sweep of δ(every link
 // quantity), accumulated into data.tangent_rhs = M_ff δΦ̈.
 struct Direction {
@@ -273,14 +266,42 @@ void tangentLinkRows(const FlexibleChainModel& model, FlexibleChainData& data, i
   LinkMotion& lm = data.link_motion[static_cast<std::size_t>(i)];
   const int offset = model.elasticOffset(i), count = model.elasticCount(i);
   const int cols = offset + count, active = n + cols;
-  const Eigen::RowVectorXd& g = model.frameAngleGradient(i);
-  const auto B = data.frame_B.block<2, Eigen::Dynamic>(2 * i, 0, 2, active);
-  auto dB = data.frame_dB.block<2, Eigen::Dynamic>(2 * i, 0, 2, active);
-  dB.noalias() = lm.R.transpose() * data.frame_dJ.leftCols(active);
-  subtractTurned(dpsi, B, dB);
+  const double* g = model.frameAngleGradient(i).data();
   LinkMotion::Tangent& t = lm.tangent;
   t.dbias = lm.R.transpose() * da_origin + dpsi * Eigen::Vector2d(lm.bias.y(), -lm.bias.x());
   t.dpsid = dpsid;
+
+  // Column by column (the rows are a few entries long; Eigen's expressions would cost more than
+  // the arithmetic): δB = Rᵀ δJ − δψ S B (S [a; b] = [−b; a]) into data.frame_dB, and the sums
+  // over it the rows below need, δβ = δB_q q̈ + B_q δq̈ + δbias, δγ = ∂ψ/∂q δq̈ and
+  // δV w = (δB_x·w, δB_y·w) over the elastic columns.
+  const Eigen::Index stride = data.frame_B.outerStride();
+  const double* B = data.frame_B.data() + 2 * i;
+  double* dB = data.frame_dB.data() + 2 * i;
+  const double* dJ = data.frame_dJ.data();
+  const Eigen::Matrix2d& R = lm.R;
+  const auto turnBack = [&](int c) {
+    const double* b = B + c * stride;
+    double* db = dB + c * stride;
+    db[0] = R(0, 0) * dJ[2 * c] + R(1, 0) * dJ[2 * c + 1] + dpsi * b[1];
+    db[1] = R(0, 1) * dJ[2 * c] + R(1, 1) * dJ[2 * c + 1] - dpsi * b[0];
+  };
+  Eigen::Vector2d dbeta = t.dbias;
+  double dgamma = 0.0;
+  for (int c = 0; c < n; ++c) {
+    turnBack(c);
+    const double *b = B + c * stride, *db = dB + c * stride;
+    dbeta.x() += db[0] * qdd[c] + b[0] * d.dqdd[c];
+    dbeta.y() += db[1] * qdd[c] + b[1] * d.dqdd[c];
+    dgamma += g[c] * d.dqdd[c];
+  }
+  const double* w = data.tangent_w.data();
+  Eigen::Vector3d dVw = Eigen::Vector3d::Zero();
+  for (int c = n; c < active; ++c) {
+    turnBack(c);
+    dVw.x() += dB[c * stride] * w[c - n];
+    dVw.y() += dB[c * stride + 1] * w[c - n];
+  }
 
   const auto dphi_i = d.dphi.segment(offset, count);
   const auto dphid_i = d.dphid.segment(offset, count);
@@ -293,29 +314,24 @@ void tangentLinkRows(const FlexibleChainModel& model, FlexibleChainData& data, i
   t.dvvd = dphid_i.dot(P) + phid.segment(offset, count).dot(dP);
   t.dxv = in.first_shape.dot(dphi_i);
 
-  // −δM_ff w (w = Φ̈ + α Φ̇), from δ(Vᵀ C V) and the cross blocks (δ(Σ m NᵀN) = 0).
-  const auto Bx = B.row(0).segment(n, cols), By = B.row(1).segment(n, cols);
-  const auto dBx = dB.row(0).segment(n, cols), dBy = dB.row(1).segment(n, cols);
-  const auto gf = g.segment(n, cols);
-  const auto wf = data.tangent_w.head(cols);
-  const Eigen::Vector3d& CVw = lm.CVw;
-  const Eigen::Vector3d dVw(dBx.dot(wf), dBy.dot(wf), 0.0);
+  // −δM_ff w (w = Φ̈ + α Φ̇), from δ(Vᵀ C V) and the cross blocks (δ(Σ m NᵀN) = 0):
   // δC V w + C δV w (δC: the v and v² entries).
+  const Eigen::Vector3d& CVw = lm.CVw;
   const Eigen::Vector3d inner(-t.dv * lm.Vw[2], 0.0, -t.dv * lm.Vw[0] + t.dvv * lm.Vw[2]);
   const Eigen::Vector3d inner_total = inner + lm.C * dVw;
-
   // −δ(Σ m L_fᵀ w_p) of the Φ̈ pass (ζ = [q̈; 0]).
-  const Eigen::Vector2d dbeta = dB.leftCols(n) * qdd + B.leftCols(n) * d.dqdd + t.dbias;
-  const double dgamma = g.head(n).dot(d.dqdd);
   const FrameLoads df = frameLoadsTangent(in, lm, lm.beta, lm.gamma, dbeta, dgamma, 0.0, 0.0);
 
-  // Both parts in one pass over the columns: the δB terms with the loads they multiply (C V w of
-  // the mass part, the Φ̈ pass's loads), the B and ∂ψ/∂z terms with their δ coefficients.
+  // Both parts in one pass over the elastic columns: the δB terms with the loads they multiply
+  // (C V w of the mass part, the Φ̈ pass's loads), the B and ∂ψ/∂z terms with their δ factors.
   const double on_dBx = CVw[0] + lm.loads[0], on_dBy = CVw[1] + lm.shape_w + lm.loads[1];
-  data.tangent_rhs.head(cols).noalias() -=
-      (on_dBx * dBx + on_dBy * dBy + (inner_total[0] + df.along_x) * Bx +
-       (inner_total[1] + df.along_y) * By + (inner_total[2] + df.turning) * gf)
-          .transpose();
+  const double on_Bx = inner_total[0] + df.along_x, on_By = inner_total[1] + df.along_y;
+  const double on_g = inner_total[2] + df.turning;
+  double* rhs = data.tangent_rhs.data();
+  for (int c = n; c < active; ++c) {
+    const double *b = B + c * stride, *db = dB + c * stride;
+    rhs[c - n] -= on_dBx * db[0] + on_dBy * db[1] + on_Bx * b[0] + on_By * b[1] + on_g * g[c];
+  }
   const double psid2 = lm.psid * lm.psid, dpsid2 = 2.0 * lm.psid * dpsid;
   data.tangent_rhs.segment(offset, count).noalias() -=
       ((dVw[1] + dbeta.y()) * in.shape + dgamma * in.first_shape).transpose() - dpsid2 * P -
@@ -332,13 +348,18 @@ void tangentTip(const FlexibleChainModel& model, FlexibleChainData& data, int i,
   const Eigen::RowVectorXd& g = model.frameAngleGradient(i);
   const auto& tip = model.tipDisplacement(i);
   const double dv_tip = tip.dot(d.dphi), dvd_tip = tip.dot(d.dphid);
-  const auto dB = data.frame_dB.block<2, Eigen::Dynamic>(2 * i, 0, 2, active);
-  const auto J_next = data.frame_J.block<2, Eigen::Dynamic>(2 * (i + 1), 0, 2, active);
-  auto dJ = data.frame_dJ.leftCols(active);
-  dJ.noalias() = lm.R * dB;
-  dJ.noalias() -= (dv_tip * lm.R.col(0)) * g.head(active);
-  dJ.row(0) -= dpsi * J_next.row(1);
-  dJ.row(1) += dpsi * J_next.row(0);
+  // Column by column, as tangentLinkRows() (S [a; b] = [−b; a]).
+  const Eigen::Index stride = data.frame_B.outerStride();
+  const double* dB = data.frame_dB.data() + 2 * i;
+  const double* J_next = data.frame_J.data() + 2 * (i + 1);
+  double* dJ = data.frame_dJ.data();
+  const Eigen::Matrix2d& R = lm.R;
+  const double tip_x = dv_tip * R(0, 0), tip_y = dv_tip * R(1, 0);
+  for (int c = 0; c < active; ++c) {
+    const double *db = dB + c * stride, *j = J_next + c * stride;
+    dJ[2 * c] = R(0, 0) * db[0] + R(0, 1) * db[1] - tip_x * g[c] - dpsi * j[1];
+    dJ[2 * c + 1] = R(1, 0) * db[0] + R(1, 1) * db[1] - tip_y * g[c] + dpsi * j[0];
+  }
   const Eigen::Vector2d Ru = lm.R * lm.tip, Rx = lm.R.col(0);
   const Eigen::Vector2d SRu(-Ru.y(), Ru.x()), SRx(-Rx.y(), Rx.x());
   const double psid = lm.psid;

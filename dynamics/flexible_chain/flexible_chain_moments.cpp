@@ -149,26 +149,36 @@ void sweepLinks(const FlexibleChainModel& model, FlexibleChainData& data,
   }
 }
 
+// Link i's β, γ and loads of the τ pass at ζ = z̈ = data.zdd, kept in lm.torque_* (the torque
+// tangents reuse them).
+const Eigen::Vector3d& torqueLoads(const FlexibleChainModel& model, FlexibleChainData& data,
+                                   int i) {
+  const int n = model.nq();
+  const LinkInertia& in = model.linkInertia(i);
+  LinkMotion& lm = data.link_motion[static_cast<std::size_t>(i)];
+  const int offset = model.elasticOffset(i), count = model.elasticCount(i);
+  const int active = n + offset + count;
+  const auto B = data.frame_B.block<2, Eigen::Dynamic>(2 * i, 0, 2, active);
+  const auto zdd = data.zdd.head(active);
+  lm.torque_beta = B * zdd + lm.bias;
+  lm.torque_gamma = model.frameAngleGradient(i).head(active).dot(zdd);
+  const auto alpha = data.zdd.segment(n + offset, count);
+  const FrameLoads f = frameLoads(in, lm, lm.torque_beta, lm.torque_gamma, in.shape.dot(alpha),
+                                  in.first_shape.dot(alpha));
+  lm.torque_loads = {f.along_x, f.along_y, f.turning};
+  return lm.torque_loads;
+}
+
 // τ = Σ m L_qᵀ w(ζ = z̈) + [M_rot z̈]_q from the kept B_i and moments.
 void jointTorques(const FlexibleChainModel& model, FlexibleChainData& data,
                   Eigen::Ref<Eigen::VectorXd> tau) {
   const int n = model.nq();
   tau.noalias() = model.rotaryMass().topRows(n) * data.zdd;
   for (int i = 0; i < n; ++i) {
-    const LinkInertia& in = model.linkInertia(i);
-    const LinkMotion& lm = data.link_motion[static_cast<std::size_t>(i)];
-    const int offset = model.elasticOffset(i), count = model.elasticCount(i);
-    const int active = n + offset + count;
-    const Eigen::RowVectorXd& dpsi = model.frameAngleGradient(i);
-    const auto B = data.frame_B.block<2, Eigen::Dynamic>(2 * i, 0, 2, active);
-    const auto zdd = data.zdd.head(active);
-    const Eigen::Vector2d beta = B * zdd + lm.bias;
-    const double gamma = dpsi.head(active).dot(zdd);
-    const auto alpha = data.zdd.segment(n + offset, count);
-    const FrameLoads f =
-        frameLoads(in, lm, beta, gamma, in.shape.dot(alpha), in.first_shape.dot(alpha));
-    tau.noalias() += (f.along_x * B.row(0).head(n) + f.along_y * B.row(1).head(n) +
-                      f.turning * dpsi.head(n))
+    const Eigen::Vector3d& f = torqueLoads(model, data, i);
+    const auto B = data.frame_B.block<2, Eigen::Dynamic>(2 * i, 0, 2, n);
+    tau.noalias() += (f[0] * B.row(0) + f[1] * B.row(1) +
+                      f[2] * model.frameAngleGradient(i).head(n))
                          .transpose();
   }
 }
@@ -368,25 +378,6 @@ void tangentTip(const FlexibleChainModel& model, FlexibleChainData& data, int i,
                (2.0 * psid * lm.tip_vd * dpsi) * SRx;
 }
 
-// Per link, the τ pass's β, γ and loads at ζ = z̈ = data.zdd (what jointTorques() forms).
-void prepareTorqueTangents(const FlexibleChainModel& model, FlexibleChainData& data) {
-  const int n = model.nq();
-  for (int i = 0; i < n; ++i) {
-    const LinkInertia& in = model.linkInertia(i);
-    LinkMotion& lm = data.link_motion[static_cast<std::size_t>(i)];
-    const int offset = model.elasticOffset(i), count = model.elasticCount(i);
-    const int active = n + offset + count;
-    const auto B = data.frame_B.block<2, Eigen::Dynamic>(2 * i, 0, 2, active);
-    const auto zdd = data.zdd.head(active);
-    lm.torque_beta = B * zdd + lm.bias;
-    lm.torque_gamma = model.frameAngleGradient(i).head(active).dot(zdd);
-    const auto alpha = data.zdd.segment(n + offset, count);
-    const FrameLoads f = frameLoads(in, lm, lm.torque_beta, lm.torque_gamma,
-                                    in.shape.dot(alpha), in.first_shape.dot(alpha));
-    lm.torque_loads = {f.along_x, f.along_y, f.turning};
-  }
-}
-
 // δτ of jointTorques() along the direction whose sweep just ran (δB_i, lm.tangent), with
 // δz̈ = data.tangent_zdd = (δq̈, δΦ̈).
 void tangentJointTorques(const FlexibleChainModel& model, FlexibleChainData& data,
@@ -442,7 +433,7 @@ void prescribedMotionTangentFromMoments(
   prepareTangents(model, data);
   if (torques) {
     data.zdd << qdd, phidd;
-    prepareTorqueTangents(model, data);
+    for (int i = 0; i < n; ++i) torqueLoads(model, data, i);  // the τ pass's loads at z̈
   }
   for (Eigen::Index j = 0; j < dphidd.cols(); ++j) {
     const Direction d{dq.col(j), dqd.col(j), dqdd.col(j), dphi.col(j), dphid.col(j)};

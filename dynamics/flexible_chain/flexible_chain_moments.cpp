@@ -313,16 +313,24 @@ void tangentLinkRows(const FlexibleChainModel& model, FlexibleChainData& data, i
     dVw.y() += dB[c * stride + 1] * w[c - n];
   }
 
-  const auto dphi_i = d.dphi.segment(offset, count);
-  const auto dphid_i = d.dphid.segment(offset, count);
-  const auto P = data.link_shape_phi.col(i).head(count);
-  auto dP = data.shape_dphi.head(count);
-  dP.noalias() = in.shape_shape * dphi_i;
-  t.dv = in.shape.dot(dphi_i);
-  t.dvd = in.shape.dot(dphid_i);
-  t.dvv = 2.0 * P.dot(dphi_i);
-  t.dvvd = dphid_i.dot(P) + phid.segment(offset, count).dot(dP);
-  t.dxv = in.first_shape.dot(dphi_i);
+  // The moments' δ in one pass over the link's c elastic coordinates (δΦ_i, δΦ̇_i), with
+  // dP = Σ m NᵀN δΦ_i; P = Σ m NᵀN Φ_i from the value pass.
+  const double* dphi_i = d.dphi.data() + offset;
+  const double* dphid_i = d.dphid.data() + offset;
+  const double* phid_i = phid.data() + offset;
+  const double* P = data.link_shape_phi.col(i).data();
+  double* dP = data.shape_dphi.data();
+  t.dv = t.dvd = t.dvv = t.dvvd = t.dxv = 0.0;
+  for (int r = 0; r < count; ++r) {
+    double sum = 0.0;
+    for (int c = 0; c < count; ++c) sum += in.shape_shape(r, c) * dphi_i[c];
+    dP[r] = sum;
+    t.dv += in.shape[r] * dphi_i[r];
+    t.dvd += in.shape[r] * dphid_i[r];
+    t.dvv += 2.0 * P[r] * dphi_i[r];
+    t.dvvd += dphid_i[r] * P[r] + phid_i[r] * sum;
+    t.dxv += in.first_shape[r] * dphi_i[r];
+  }
 
   // −δM_ff w (w = Φ̈ + α Φ̇), from δ(Vᵀ C V) and the cross blocks (δ(Σ m NᵀN) = 0):
   // δC V w + C δV w (δC: the v and v² entries).
@@ -343,9 +351,11 @@ void tangentLinkRows(const FlexibleChainModel& model, FlexibleChainData& data, i
     rhs[c - n] -= on_dBx * db[0] + on_dBy * db[1] + on_Bx * b[0] + on_By * b[1] + on_g * g[c];
   }
   const double psid2 = lm.psid * lm.psid, dpsid2 = 2.0 * lm.psid * dpsid;
-  data.tangent_rhs.segment(offset, count).noalias() -=
-      ((dVw[1] + dbeta.y()) * in.shape + dgamma * in.first_shape).transpose() - dpsid2 * P -
-      psid2 * dP;
+  const double on_shape = dVw[1] + dbeta.y();
+  double* rhs_i = rhs + offset;
+  for (int r = 0; r < count; ++r) {
+    rhs_i[r] -= on_shape * in.shape[r] + dgamma * in.first_shape[r] - dpsid2 * P[r] - psid2 * dP[r];
+  }
 }
 
 // δ of the next link's origin Jacobian and bias (the tip of link i), from δB_i:
@@ -441,15 +451,32 @@ void prescribedMotionTangentFromMoments(
     data.frame_dJ.setZero();
     Eigen::Vector2d da_origin = Eigen::Vector2d::Zero();
     for (int i = 0; i < n; ++i) {
-      const Eigen::RowVectorXd& g = model.frameAngleGradient(i);
-      const double dpsi = g.head(n).dot(d.dq) + g.tail(nf).dot(d.dphi);
-      const double dpsid = g.head(n).dot(d.dqd) + g.tail(nf).dot(d.dphid);
+      const double* g = model.frameAngleGradient(i).data();
+      double dpsi = 0.0, dpsid = 0.0;
+      for (int c = 0; c < n; ++c) {
+        dpsi += g[c] * d.dq[c];
+        dpsid += g[c] * d.dqd[c];
+      }
+      for (int c = 0; c < nf; ++c) {
+        dpsi += g[n + c] * d.dphi[c];
+        dpsid += g[n + c] * d.dphid[c];
+      }
       tangentLinkRows(model, data, i, qdd, phid, d, dpsi, dpsid, da_origin);
       if (i + 1 < n) tangentTip(model, data, i, d, dpsi, dpsid, da_origin);
     }
-    data.tangent_rhs.noalias() -= model.rotaryMass().bottomLeftCorner(nf, n) * d.dqdd;
-    data.tangent_scratch = d.dphi + p.damping_beta * d.dphid;  // so the product needs no temporary
-    data.tangent_rhs.noalias() -= model.stiffness() * data.tangent_scratch;
+    // −M_fq δq̈ − K (δΦ + β δΦ̇) by columns (Eigen's general products cost more at these sizes).
+    const Eigen::MatrixXd& rotary = model.rotaryMass();
+    const Eigen::MatrixXd& K = model.stiffness();
+    double* rhs = data.tangent_rhs.data();
+    for (int c = 0; c < n; ++c) {
+      const double* column = rotary.col(c).data() + n;
+      for (int r = 0; r < nf; ++r) rhs[r] -= column[r] * d.dqdd[c];
+    }
+    for (int c = 0; c < nf; ++c) {
+      const double* column = K.col(c).data();
+      const double step = d.dphi[c] + p.damping_beta * d.dphid[c];
+      for (int r = 0; r < nf; ++r) rhs[r] -= column[r] * step;
+    }
     if (p.damping_alpha > 0.0) {
       data.tangent_rhs.noalias() -= p.damping_alpha * (data.M_ff * d.dphid);
     }

@@ -47,8 +47,17 @@ std::string num(double v) {
                               ", got " + actual);
 }
 
+constexpr const char* kOptions = "IntegratorOptions";
 [[noreturn]] void badOption(const char* field, const char* expected, const std::string& actual) {
-  badField("IntegratorOptions", field, expected, actual);
+  badField(kOptions, field, expected, actual);
+}
+
+// An enum field holding neither of its two enumerators (an integer cast into it) is refused.
+template <class Enum>
+void requireEither(const char* object, const char* field, Enum value, Enum first, Enum second,
+                   const char* names) {
+  if (value == first || value == second) return;
+  badField(object, field, names, std::to_string(static_cast<int>(value)));
 }
 
 // ---- RAII owners for the SUNDIALS handles (all are pointers to opaque structs) ----------------
@@ -255,8 +264,7 @@ SetupError buildSession(const IntegratorOptions& opt, bool analytic_jacobian, do
   const auto n = static_cast<sunindextype>(y0.size());
   s.y.reset(N_VNew_Serial(n, ctx));
   if (!s.y) return fail(CV_MEM_FAIL, "N_VNew_Serial");
-  // CVODES' multi-vector updates (Nordsieck history, sensitivity arrays) as single loops; off,
-  // each is a chain of two-vector operations. Every vector CVODES clones from y inherits them.
+  // Fused/array operations on (else chains of two-vector ones); CVODES' clones of y inherit them.
   if (opt.vector_operations == VectorOperations::Project) {
     installSerialVectorOps(s.y.get());
   } else if (N_VEnableFusedOps_Serial(s.y.get(), SUNTRUE) != 0) {
@@ -665,20 +673,13 @@ void IntegratorOptions::validate() const {
   if (!(std::isfinite(initial_step) && initial_step >= 0.0)) {
     badOption("initial_step", "a finite value >= 0 (0 = CVODES' estimate)", num(initial_step));
   }
+  requireEither(kOptions, "method", method, MultistepMethod::Bdf, MultistepMethod::Adams,
+                "Bdf or Adams");
+  requireEither(kOptions, "linear_solver", linear_solver, DenseLinearSolver::EigenLu,
+                DenseLinearSolver::SundialsDense, "EigenLu or SundialsDense");
+  requireEither(kOptions, "vector_operations", vector_operations, VectorOperations::Project,
+                VectorOperations::Sundials, "Project or Sundials");
   const bool adams = method == MultistepMethod::Adams;
-  if (!adams && method != MultistepMethod::Bdf) {
-    badOption("method", "Bdf or Adams", std::to_string(static_cast<int>(method)));
-  }
-  if (linear_solver != DenseLinearSolver::EigenLu &&
-      linear_solver != DenseLinearSolver::SundialsDense) {
-    badOption("linear_solver", "EigenLu or SundialsDense",
-              std::to_string(static_cast<int>(linear_solver)));
-  }
-  if (vector_operations != VectorOperations::Project &&
-      vector_operations != VectorOperations::Sundials) {
-    badOption("vector_operations", "Project or Sundials",
-              std::to_string(static_cast<int>(vector_operations)));
-  }
   const int highest = adams ? 12 : 5;
   if (max_order < 1 || max_order > highest) {
     badOption("max_order", adams ? "an integer in [1, 12] (Adams)" : "an integer in [1, 5] (BDF)",
@@ -688,13 +689,10 @@ void IntegratorOptions::validate() const {
 
 void SensitivityOptions::validate() const {
   constexpr const char* kObject = "SensitivityOptions";
-  if (method != SensitivityMethod::Simultaneous && method != SensitivityMethod::Staggered) {
-    badField(kObject, "method", "Simultaneous or Staggered",
-             std::to_string(static_cast<int>(method)));
-  }
-  if (rhs != SensitivityRhs::Exact && rhs != SensitivityRhs::DifferenceQuotient) {
-    badField(kObject, "rhs", "Exact or DifferenceQuotient", std::to_string(static_cast<int>(rhs)));
-  }
+  requireEither(kObject, "method", method, SensitivityMethod::Simultaneous,
+                SensitivityMethod::Staggered, "Simultaneous or Staggered");
+  requireEither(kObject, "rhs", rhs, SensitivityRhs::Exact, SensitivityRhs::DifferenceQuotient,
+                "Exact or DifferenceQuotient");
   if (!(std::isfinite(rtol) && rtol >= 0.0)) {
     badField(kObject, "rtol", "a finite value >= 0 (0 = the state rtol)", num(rtol));
   }

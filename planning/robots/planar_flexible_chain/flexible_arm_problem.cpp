@@ -145,10 +145,9 @@ void FlexibleArmProblem::buildEpigraph() {
   const double scale = addPeakBoundVariable();
   epigraph_columns_ = sensitivity_variables_;
   epigraph_columns_.push_back(bound_index_);
-  const auto samples = static_cast<Eigen::Index>(epigraph_times_.size());
-  const SimulationSpec& sim = s.simulation;
   torque_samples_.emplace("tau", s.limits.tau,
-                          constraintGrid(samples, sim.constraint_dt, sim.output_dt), epigraph_times_);
+                          torqueGrid(static_cast<Eigen::Index>(epigraph_times_.size())),
+                          epigraph_times_);
   tip_bound_.emplace("tip_bound", samplesInWindow(epigraph_times_, t0, t1), epigraph_times_, scale,
                      static_cast<int>(sensitivity_variables_.size()));
 }
@@ -329,11 +328,14 @@ ArmOutputOptions FlexibleArmProblem::evaluationOutputs(std::size_t samples) cons
   const bool energy = std::any_of(objectives_.begin(), objectives_.end(),
                                   [](const WeightedObjective& o) { return o.type == "energy"; });
   if (energy) return {};
-  const SimulationSpec& sim = spec().simulation;
   ArmOutputOptions outputs;
-  outputs.torque_samples =
-      constraintGrid(static_cast<Eigen::Index>(samples), sim.constraint_dt, sim.output_dt);
+  outputs.torque_samples = torqueGrid(static_cast<Eigen::Index>(samples));
   return outputs;
+}
+
+std::vector<Eigen::Index> FlexibleArmProblem::torqueGrid(Eigen::Index samples) const {
+  const SimulationSpec& sim = spec().simulation;
+  return constraintGrid(samples, sim.constraint_dt, sim.output_dt);
 }
 
 void FlexibleArmProblem::chainedSamples(const ArmResponse& r, double motion_end,
@@ -345,9 +347,8 @@ void FlexibleArmProblem::chainedSamples(const ArmResponse& r, double motion_end,
   if (torque_samples_) {
     torque.insert(torque.end(), torque_samples_->samples().begin(), torque_samples_->samples().end());
   } else if (torque_peaks_.size() > 0) {
-    const SimulationSpec& sim = spec().simulation;
-    torque_peaks_.jacobianSamples(SampledSignal(r.times, viewOf(r.tau)),
-                                  constraintGrid(r.tau.cols(), sim.constraint_dt, sim.output_dt), torque);
+    torque_peaks_.jacobianSamples(SampledSignal(r.times, viewOf(r.tau)), torqueGrid(r.tau.cols()),
+                                  torque);
   }
   if (tip_bound_) tip.insert(tip.end(), tip_bound_->samples().begin(), tip_bound_->samples().end());
   if (form_ == ObjectiveForm::Epigraph) return;  // the objective is the bound s itself
@@ -513,9 +514,7 @@ void FlexibleArmProblem::evaluateConstraints(Evaluation& e, NlpEvaluation& out) 
     term(torque_samples_->size(), sensitivity_variables_,
          [&](TermOutput o) { torque_samples_->evaluate(tau, o); });
   } else if (torque_peaks_.size() > 0) {
-    const SimulationSpec& sim = spec().simulation;
-    const std::vector<Eigen::Index> grid =
-        constraintGrid(r.tau.cols(), sim.constraint_dt, sim.output_dt);
+    const std::vector<Eigen::Index> grid = torqueGrid(r.tau.cols());
     term(torque_peaks_.size(), sensitivity_variables_,
          [&](TermOutput o) { torque_peaks_.evaluate(tau, grid, o); });
   }

@@ -125,6 +125,9 @@ class FlexibleArmProblem final : public PlanningProblem {
   /// What evaluate() reads of τ on `samples` output samples: the constraint grid, unless an
   /// energy term integrates τ over every sample.
   ArmOutputOptions evaluationOutputs(std::size_t samples) const;
+  /// The torque constraints' samples among `samples` output samples (constraintGrid() on the
+  /// file's constraint_dt and output_dt).
+  std::vector<Eigen::Index> torqueGrid(Eigen::Index samples) const;
   /// The samples whose tip and torque sensitivities the constraints and the objective read at
   /// response r (ArmOutputOptions::chained_samples): the epigraph's rows, the peaks' argmax
   /// samples, every sample of an RMS window or of an energy integral.

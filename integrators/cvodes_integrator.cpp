@@ -302,7 +302,8 @@ SetupError buildSession(const IntegratorOptions& opt, bool analytic_jacobian, do
   s.A.reset(SUNDenseMatrix(n, n, ctx));
   if (!s.A) return fail(CV_MEM_FAIL, "SUNDenseMatrix");
   const bool ours = opt.linear_solver == DenseLinearSolver::EigenLu;
-  s.ls.reset(ours ? newDenseLuSolver(n, ctx) : SUNLinSol_Dense(s.y.get(), s.A.get(), ctx));
+  s.ls.reset(ours ? newDenseLuSolver(n, ctx, opt.first_order_elimination)
+                  : SUNLinSol_Dense(s.y.get(), s.A.get(), ctx));
   if (!s.ls) return fail(CV_MEM_FAIL, ours ? "newDenseLuSolver" : "SUNLinSol_Dense");
   if (int f = CVodeSetLinearSolver(mem, s.ls.get(), s.A.get())) {
     return fail(f, "CVodeSetLinearSolver");

@@ -48,6 +48,10 @@ struct IntegratorOptions {
   /// The Newton systems' solver: ours (dense_lu_solver.hpp, Eigen's LU) or SUNDIALS' dense LU
   /// (SUNLinSol_Dense; for comparisons).
   DenseLinearSolver linear_solver = DenseLinearSolver::EigenLu;
+  /// Ours only: solve the Newton systems of a second-order system in first-order form through
+  /// the half-size Schur complement when M has that block form (dense_lu_solver.hpp; detected
+  /// at every setup, so any other system is unaffected). false: always the full LU.
+  bool first_order_elimination = true;
   /// The serial vector operations CVODES runs on: this project's build of them
   /// (serial_vector_ops.hpp) or the SUNDIALS library's own (for comparisons).
   VectorOperations vector_operations = VectorOperations::Project;

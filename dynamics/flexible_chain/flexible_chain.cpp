@@ -334,6 +334,7 @@ FlexibleChainData::FlexibleChainData(const FlexibleChainModel& model)
       frame_dB(Eigen::MatrixXd::Zero(2 * model.nq(), model.nz())),
       tangent_rhs(model.nf()),
       tangent_w(model.nf()),
+      tangent_step(model.nf()),
       tangent_zdd(model.nz()),
       frame_V(3, model.nf()),
       frame_CV(3, model.nf()),

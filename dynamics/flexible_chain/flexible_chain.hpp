@@ -183,7 +183,7 @@ struct FlexibleChainData {
   Eigen::MatrixXd frame_J;              ///< 2n x nz: rows 2i, 2i+1 = ∂O_i/∂z
   Eigen::Matrix<double, 2, Eigen::Dynamic> frame_dJ;  ///< 2 x nz, one direction
   Eigen::MatrixXd frame_dB;  ///< 2n x nz: rows 2i, 2i+1 = δB_i along the current direction
-  Eigen::VectorXd tangent_rhs, tangent_w;  ///< nf each
+  Eigen::VectorXd tangent_rhs, tangent_w, tangent_step;  ///< nf each (step: δΦ + β δΦ̇)
   Eigen::VectorXd tangent_zdd;  ///< nz: δz̈ = (δq̈, δΦ̈) of one direction (δτ)
   Eigen::Matrix<double, 3, Eigen::Dynamic> frame_V, frame_CV;  ///< 3 x nf
   Eigen::MatrixXd frame_cross;          ///< nf x max c

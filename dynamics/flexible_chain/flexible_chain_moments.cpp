@@ -31,6 +31,22 @@ void solveWithFactor(const Eigen::LLT<Eigen::MatrixXd>& llt, Eigen::Ref<Eigen::V
   }
 }
 
+// y −= K x for the stiffness K, link block by link block (K is block diagonal by links: an
+// eighth of the dense product's arithmetic on the seed arm's elements, a third on its modes),
+// row r as a dot product with column r (K is symmetric; the blocks are too short to vectorize).
+void subtractStiffnessProduct(const FlexibleChainModel& model, const double* x, double* y) {
+  const Eigen::MatrixXd& K = model.stiffness();
+  for (int i = 0; i < model.nq(); ++i) {
+    const int first = model.elasticOffset(i), end = first + model.elasticCount(i);
+    for (int r = first; r < end; ++r) {
+      const double* column = K.col(r).data();
+      double sum = 0.0;
+      for (int c = first; c < end; ++c) sum += column[c] * x[c];
+      y[r] -= sum;
+    }
+  }
+}
+
 // Σ_p m_p L_pᵀ w_p for the link-frame loads w_p = L_p ζ + Rᵀ(J̇_p ż − g) of a fixed ζ ∈ R^nz,
 //   w_p = β + γ S u_p − ψ̇² u_p − 2 ψ̇ v̇_p e_x + e_y N_p α,
 // β = B ζ + Rᵀ(Ö bias − g), γ = ∂ψ/∂z ζ, α = E_i ζ, reduces to
@@ -196,7 +212,7 @@ void solveElasticAccelerations(const FlexibleChainModel& model, FlexibleChainDat
   data.M_ff += model.rotaryMass().bottomRightCorner(nf, nf);
   data.rhs_f.noalias() -= model.rotaryMass().bottomLeftCorner(nf, n) * qdd;
   data.phidd = phi + p.damping_beta * phid;  // scratch, so the product needs no temporary
-  data.rhs_f.noalias() -= model.stiffness() * data.phidd;
+  subtractStiffnessProduct(model, data.phidd.data(), data.rhs_f.data());
   if (p.damping_alpha > 0.0) data.rhs_f.noalias() -= p.damping_alpha * (data.M_ff * phid);
   data.llt_ff.compute(data.M_ff);
   phidd = data.rhs_f;
@@ -466,17 +482,14 @@ void prescribedMotionTangentFromMoments(
     }
     // −M_fq δq̈ − K (δΦ + β δΦ̇) by columns (Eigen's general products cost more at these sizes).
     const Eigen::MatrixXd& rotary = model.rotaryMass();
-    const Eigen::MatrixXd& K = model.stiffness();
     double* rhs = data.tangent_rhs.data();
     for (int c = 0; c < n; ++c) {
       const double* column = rotary.col(c).data() + n;
       for (int r = 0; r < nf; ++r) rhs[r] -= column[r] * d.dqdd[c];
     }
-    for (int c = 0; c < nf; ++c) {
-      const double* column = K.col(c).data();
-      const double step = d.dphi[c] + p.damping_beta * d.dphid[c];
-      for (int r = 0; r < nf; ++r) rhs[r] -= column[r] * step;
-    }
+    double* step = data.tangent_step.data();
+    for (int c = 0; c < nf; ++c) step[c] = d.dphi[c] + p.damping_beta * d.dphid[c];
+    subtractStiffnessProduct(model, step, rhs);
     if (p.damping_alpha > 0.0) {
       data.tangent_rhs.noalias() -= p.damping_alpha * (data.M_ff * d.dphid);
     }

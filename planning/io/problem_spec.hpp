@@ -115,7 +115,7 @@ struct ObjectiveSpec {
 
 /// CVODES forward-sensitivity settings (simulation.gradient = sensitivity).
 struct SensitivitySpec {
-  std::string method = "staggered";  ///< staggered | simultaneous
+  std::string method = "simultaneous";  ///< simultaneous | staggered
   std::string rhs = "exact";         ///< exact (model tangents) | difference_quotient (CVODES')
   /// Sensitivities in the local error test. Off by default: the steps are then the simulation's
   /// own (with it on, the seed arm takes 2.2x the steps), and the seed gradient stays within

@@ -92,6 +92,8 @@ struct SeedProblems {
   /// The same two on the modal model (modalOverrides()), and its sensitivities with the
   /// sensitivities in CVODES' error test (the problem files' default leaves them out).
   std::unique_ptr<FlexibleArmProblem> modal_values, modal_sensitivities, modal_error_controlled;
+  /// Both models' sensitivities by the staggered corrector (the default is the simultaneous one).
+  std::unique_ptr<FlexibleArmProblem> staggered, modal_staggered;
 };
 
 /// The fast configuration: k = 2 modes per link, integrated by the trapezoidal rule (CVODES
@@ -132,6 +134,10 @@ const SeedProblems& seedProblems() {
         seedSpec(withModal({"simulation.gradient=sensitivity"})));
     p.modal_error_controlled = std::make_unique<FlexibleArmProblem>(seedSpec(withModal(
         {"simulation.gradient=sensitivity", "simulation.sensitivity.error_control=true"})));
+    const std::vector<std::string> staggered{"simulation.gradient=sensitivity",
+                                             "simulation.sensitivity.method=staggered"};
+    p.staggered = std::make_unique<FlexibleArmProblem>(seedSpec(staggered));
+    p.modal_staggered = std::make_unique<FlexibleArmProblem>(seedSpec(withModal(staggered)));
     return p;
   }();
   return problems;
@@ -173,9 +179,11 @@ void BM_B_SimulationWithSensitivities(benchmark::State& state) {
   }
   guarded(state, [&] {
     const SeedProblems& problems = seedProblems();
-    const FlexibleArmProblem& p = state.range(0) == 0   ? *problems.sensitivities
-                                  : state.range(0) == 1 ? *problems.modal_sensitivities
-                                                        : *problems.modal_error_controlled;
+    const FlexibleArmProblem* variants[] = {
+        problems.sensitivities.get(), problems.modal_sensitivities.get(),
+        problems.modal_error_controlled.get(), problems.staggered.get(),
+        problems.modal_staggered.get()};
+    const FlexibleArmProblem& p = *variants[state.range(0)];
     const Eigen::VectorXd x = p.startPoint();
     NlpEvaluation e;
     for (auto _ : state) {
@@ -460,7 +468,7 @@ void BM_H_SlsqpToGaModalObjective(benchmark::State& state) {
 
 BENCHMARK(BM_A_Simulation)->DenseRange(0, 1)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_B_SimulationWithSensitivities)
-    ->DenseRange(0, 2)
+    ->DenseRange(0, 4)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK(BM_C_FiniteDifferenceGradient)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -559,6 +567,15 @@ void printTimings(const CollectingReporter& rep) {
              ratio(bm, am));
   fmt::print("    the same with the sensitivities in the error test: {}, (b)/(a) = {}\n", ms(be),
              ratio(be, am));
+  const Timing* bs = rep.find("BM_B_SimulationWithSensitivities/3");
+  const Timing* bms = rep.find("BM_B_SimulationWithSensitivities/4");
+  fmt::print("    staggered corrector (the simultaneous one is the default): finite elements {}, "
+             "(b)/(a) = {}; modal {}, (b)/(a) = {}\n",
+             ms(bs), ratio(bs, a), ms(bms), ratio(bms, am));
+  const Timing* before = rep.find("BM_A_Lever/0");
+  fmt::print("(a) {} against the configuration before the levers ((a'), first row: the same "
+             "outputs, this run): {} x faster\n",
+             modalName(), ratio(before, am));
 }
 
 /// One line per lever configuration: CPU time, its error against the reference, and the ratio

@@ -26,7 +26,9 @@ Eigen::Matrix2Xd tipHistory(const MotionCase& c, const IntegrationResult& r) {
   for (Eigen::Index k = 0; k < K; ++k) {
     c.motion(r.times[std::size_t(k)], q, qd, qdd);
     const auto phi = r.states.col(k).head(nf);
-    prescribedMotion(model, data, q, qd, qdd, phi, r.states.col(k).tail(nf), phidd, tau);
+    if (c.torque_at[std::size_t(k)]) {
+      prescribedMotion(model, data, q, qd, qdd, phi, r.states.col(k).tail(nf), phidd, tau);
+    }
     tip.col(k) = endpointPosition(model, q, phi) - rigidEndpointPosition(model, q);
   }
   return tip;
@@ -99,6 +101,9 @@ MotionCase startPointMotion(const FlexibleArmProblem& p) {
     trajectory->evaluate(t, q, qd, qdd);
   };
   m.times = uniformTimes(p.simulatedDuration(x), p.spec().simulation.output_dt);
+  const ArmOutputOptions outputs = p.evaluationOutputs(m.times.size());
+  m.torque_at.assign(m.times.size(), outputs.torque_samples.empty() ? 1 : 0);
+  for (const Eigen::Index k : outputs.torque_samples) m.torque_at[std::size_t(k)] = 1;
   m.seed_options.rtol = p.spec().simulation.rtol;
   m.seed_options.atol = p.spec().simulation.atol;
   m.seed_options.max_steps = p.spec().simulation.max_steps;
@@ -107,7 +112,11 @@ MotionCase startPointMotion(const FlexibleArmProblem& p) {
 }
 
 TipRun runBdf(const MotionCase& c, const IntegratorOptions& options) {
-  const ArmResponse r = simulatePrescribedMotion(*c.model, c.motion, c.times, options);
+  ArmOutputOptions outputs;
+  for (std::size_t k = 0; k < c.torque_at.size(); ++k) {
+    if (c.torque_at[k]) outputs.torque_samples.push_back(Eigen::Index(k));
+  }
+  const ArmResponse r = simulatePrescribedMotion(*c.model, c.motion, c.times, options, outputs);
   return {r.tip_deflection, r.integration.stats, r.ok()};
 }
 
@@ -126,6 +135,7 @@ TipRun runConfig(const MotionCase& c, const SimulationConfig& config) {
     reduced.model = &modalModel(*c.model, config.modes);
     reduced.motion = c.motion;
     reduced.times = c.times;
+    reduced.torque_at = c.torque_at;
     reduced.seed_options = c.seed_options;
     SimulationConfig fe = config;
     fe.modes = 0;
@@ -138,6 +148,7 @@ TipRun runConfig(const MotionCase& c, const SimulationConfig& config) {
   options.method = config.method;
   if (config.sundials_solver) options.linear_solver = DenseLinearSolver::SundialsDense;
   if (config.sundials_vector_ops) options.vector_operations = VectorOperations::Sundials;
+  options.first_order_elimination = !config.full_lu;
   options.rtol *= config.rtol_factor;
   options.atol *= config.atol_factor;
   const IntegrationResult r =

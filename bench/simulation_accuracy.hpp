@@ -27,6 +27,9 @@ struct MotionCase {
   std::unique_ptr<QuarticQuinticTrajectory> trajectory;
   JointMotionFn motion;
   std::vector<double> times;
+  /// Where the configurations record τ: where the problem's evaluate() does (its torque grid;
+  /// every sample when an energy term integrates τ), so that each row does (a)'s work.
+  std::vector<char> torque_at;
   IntegratorOptions seed_options;
 };
 
@@ -61,6 +64,9 @@ struct SimulationConfig {
   bool sundials_solver = false;
   /// SUNDIALS' own (unoptimized Debian build of the) vector operations instead of ours.
   bool sundials_vector_ops = false;
+  /// Our solver on the full n x n LU, not the half-size Schur complement (the configurations
+  /// before it; IntegratorOptions::first_order_elimination).
+  bool full_lu = false;
 };
 inline constexpr SimulationConfig kConfigs[] = {
     {.name = "FE, full M, DQ Jacobian (before)", .terms = MotionTerms::Full,
@@ -72,7 +78,7 @@ inline constexpr SimulationConfig kConfigs[] = {
     {.name = "FE, link moments", .terms = MotionTerms::LinkMoments, .exact_jacobian = true,
      .sundials_solver = true, .sundials_vector_ops = true},
     {.name = "FE, link moments, our dense solver", .terms = MotionTerms::LinkMoments,
-     .exact_jacobian = true, .sundials_vector_ops = true},
+     .exact_jacobian = true, .sundials_vector_ops = true, .full_lu = true},
     {"modal k = 2, elastic rows, exact J", MotionTerms::ElasticRows, true, 2},
     {"modal k = 1, link moments", MotionTerms::LinkMoments, true, 1},
     {"modal k = 2, link moments", MotionTerms::LinkMoments, true, 2},
@@ -85,17 +91,22 @@ inline constexpr SimulationConfig kConfigs[] = {
      MultistepMethod::Adams},
     {"modal k = 2, trapezoid, rtol x10, atol x2", MotionTerms::LinkMoments, true, 2, 2, 10.0, 2.0,
      MultistepMethod::Adams},
-    {"FE, link moments, our solver + vector ops", MotionTerms::LinkMoments, true},
+    {.name = "FE, link moments, our solver + vector ops", .terms = MotionTerms::LinkMoments,
+     .exact_jacobian = true, .full_lu = true},
     {.name = "modal fast, SUNDIALS' vector ops", .terms = MotionTerms::LinkMoments,
      .exact_jacobian = true, .modes = 2, .rtol_factor = 10.0, .atol_factor = 2.0,
      .method = MultistepMethod::Adams, .sundials_vector_ops = true},
+    {"FE, link moments, + Schur-complement solves", MotionTerms::LinkMoments, true},
+    {.name = "modal fast, full-LU Newton solves", .terms = MotionTerms::LinkMoments,
+     .exact_jacobian = true, .modes = 2, .rtol_factor = 10.0, .atol_factor = 2.0,
+     .method = MultistepMethod::Adams, .full_lu = true},
 };
 /// The row of the fast configuration (modalOverrides()): its error is (a)'s.
 inline constexpr int kModalConfig = 13;
 inline constexpr int kConfigCount = int(sizeof(kConfigs) / sizeof(kConfigs[0]));
 
-/// simulatePrescribedMotion()'s work (integration, then q, τ and the tip at every sample) in one
-/// configuration at the seed tolerances.
+/// evaluate()'s simulation work (integration, then q and the tip at every sample, τ at
+/// MotionCase::torque_at) in one configuration at the seed tolerances.
 TipRun runConfig(const MotionCase& c, const SimulationConfig& config);
 
 /// max_k ‖tip(t_k) − reference(t_k)‖ (m); inf for a failed or diverged run.

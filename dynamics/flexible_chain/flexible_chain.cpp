@@ -341,7 +341,6 @@ FlexibleChainData::FlexibleChainData(const FlexibleChainModel& model)
       generalized_f(model.nf()) {
   int widest = 0;
   for (int i = 0; i < model.nq(); ++i) widest = std::max(widest, model.elasticCount(i));
-  frame_cross.resize(model.nf(), widest);
   shape_phi.resize(widest);
   shape_dphi.resize(widest);
   link_shape_phi.resize(widest, model.nq());

@@ -186,7 +186,6 @@ struct FlexibleChainData {
   Eigen::VectorXd tangent_rhs, tangent_w, tangent_step;  ///< nf each (step: δΦ + β δΦ̇)
   Eigen::VectorXd tangent_zdd;  ///< nz: δz̈ = (δq̈, δΦ̈) of one direction (δτ)
   Eigen::Matrix<double, 3, Eigen::Dynamic> frame_V, frame_CV;  ///< 3 x nf
-  Eigen::MatrixXd frame_cross;          ///< nf x max c
   Eigen::VectorXd shape_phi;            ///< max c: Σ m N_pᵀ N_p Φ_i
   Eigen::VectorXd shape_dphi;           ///< max c: Σ m N_pᵀ N_p δΦ_i (tangents)
   Eigen::MatrixXd link_shape_phi;       ///< max c x n: column i = Σ m N_pᵀ N_p Φ_i of link i

@@ -70,25 +70,41 @@ FrameLoads frameLoads(const LinkInertia& in, const LinkMotion& lm, const Eigen::
 }
 
 // Link i's contribution to M_ff = Σ m L_fᵀ L_f: with V = [B_x; B_y; ∂ψ/∂z] over the elastic
-// columns, Vᵀ C V + (Vᵀ D E_i + its transpose) + E_iᵀ (Σ m NᵀN) E_i, where C is the 3 x 3
-// moment matrix of (1, x, v) and D = [0; Σ m N; Σ m x N].
+// columns, Vᵀ C V + (X + Xᵀ) + E_iᵀ (Σ m NᵀN) E_i, where C is the 3 x 3 moment matrix of
+// (1, x, v) and X = Vᵀ D E_i with D = [0; Σ m N; Σ m x N]. Only the lower triangle (the caller
+// mirrors it once after the last link), entry by entry: at these sizes the loops cost a fraction
+// of Eigen's product expressions.
 void addLinkMass(const LinkInertia& in, LinkMotion& lm, int offset, int count,
                  FlexibleChainData& data) {
   const int cols = offset + count;
-  const auto V = data.frame_V.leftCols(cols);
   Eigen::Matrix3d& C = lm.C;
   C << in.mass, 0.0, -lm.v,  //
       0.0, in.mass, in.first,  //
       -lm.v, in.first, lm.vv + in.second;
   auto CV = data.frame_CV.leftCols(cols);
-  CV.noalias() = C * V;
-  data.M_ff.topLeftCorner(cols, cols).noalias() += V.transpose().lazyProduct(CV);
-  auto cross = data.frame_cross.topLeftCorner(cols, count);
-  cross.noalias() = V.row(1).transpose() * in.shape;
-  cross.noalias() += V.row(2).transpose() * in.first_shape;
-  data.M_ff.block(0, offset, cols, count) += cross;
-  data.M_ff.block(offset, 0, count, cols) += cross.transpose();
-  data.M_ff.block(offset, offset, count, count) += in.shape_shape;
+  CV.noalias() = C * data.frame_V.leftCols(cols);
+  const double* V = data.frame_V.data();  // 3 x cols, column-major
+  const double* W = CV.data();
+  const double* shape = in.shape.data();
+  const double* first_shape = in.first_shape.data();
+  // X(r, offset + s) = V_y(r) N_s + V_ψ(r) (x N)_s.
+  const auto cross = [&](int r, int s) {
+    return V[3 * r + 1] * shape[s] + V[3 * r + 2] * first_shape[s];
+  };
+  for (int b = 0; b < cols; ++b) {
+    double* column = data.M_ff.col(b).data();
+    const double* w = W + 3 * b;
+    for (int a = b; a < cols; ++a) {
+      const double* v = V + 3 * a;
+      double g = v[0] * w[0] + v[1] * w[1] + v[2] * w[2];
+      if (b >= offset) g += cross(a, b - offset);
+      if (a >= offset) {
+        g += cross(b, a - offset);
+        if (b >= offset) g += in.shape_shape(a - offset, b - offset);
+      }
+      column[a] += g;
+    }
+  }
 }
 
 // The Φ_i-dependent moments Σ m v, Σ m v̇, Σ m v², Σ m v v̇, Σ m x v; data.shape_phi = Σ m NᵀN Φ_i.
@@ -163,6 +179,7 @@ void sweepLinks(const FlexibleChainModel& model, FlexibleChainData& data,
     data.J_origin.leftCols(active).noalias() = R * J;
     origin_bias -= (lm.psid * lm.psid) * (R * u) + (2.0 * lm.psid * lm.tip_vd) * R.col(0);
   }
+  data.M_ff.triangularView<Eigen::StrictlyUpper>() = data.M_ff.transpose();  // addLinkMass()
 }
 
 // Link i's β, γ and loads of the τ pass at ζ = z̈ = data.zdd, kept in lm.torque_* (the torque

@@ -77,6 +77,9 @@ class FlexibleArmProblem final : public PlanningProblem {
                        const ArmOutputOptions& outputs = {}) const;
   /// End of the simulated interval: max(motion + settle_time, objective window end).
   double simulatedDuration(const Eigen::VectorXd& x) const;
+  /// What evaluate() reads of τ on `samples` output samples: the constraint grid, unless an
+  /// energy term integrates τ over every sample.
+  ArmOutputOptions evaluationOutputs(std::size_t samples) const;
 
  private:
   struct GoalPosture {
@@ -122,9 +125,6 @@ class FlexibleArmProblem final : public PlanningProblem {
   void simulateWithSensitivities(const TrajectoryParameters& params, const Eigen::MatrixXd& P,
                                  const std::vector<double>& times, const ArmOutputOptions& outputs,
                                  ArmResponse& out, ArmSensitivities& sensitivities) const;
-  /// What evaluate() reads of τ on `samples` output samples: the constraint grid, unless an
-  /// energy term integrates τ over every sample.
-  ArmOutputOptions evaluationOutputs(std::size_t samples) const;
   /// The torque constraints' samples among `samples` output samples (constraintGrid() on the
   /// file's constraint_dt and output_dt).
   std::vector<Eigen::Index> torqueGrid(Eigen::Index samples) const;

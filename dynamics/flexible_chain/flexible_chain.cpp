@@ -330,19 +330,13 @@ FlexibleChainData::FlexibleChainData(const FlexibleChainModel& model)
       link_motion(static_cast<std::size_t>(model.nq())),
       frame_B(Eigen::MatrixXd::Zero(2 * model.nq(), model.nz())),
       frame_J(Eigen::MatrixXd::Zero(2 * model.nq(), model.nz())),
-      frame_dJ(2, model.nz()),
-      frame_dB(Eigen::MatrixXd::Zero(2 * model.nq(), model.nz())),
-      tangent_rhs(model.nf()),
       tangent_w(model.nf()),
-      tangent_step(model.nf()),
-      tangent_zdd(model.nz()),
       frame_V(3, model.nf()),
       frame_CV(3, model.nf()),
       generalized_f(model.nf()) {
   int widest = 0;
   for (int i = 0; i < model.nq(); ++i) widest = std::max(widest, model.elasticCount(i));
   shape_phi.resize(widest);
-  shape_dphi.resize(widest);
   link_shape_phi.resize(widest, model.nq());
 }
 

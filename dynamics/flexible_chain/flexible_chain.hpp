@@ -172,22 +172,26 @@ struct FlexibleChainData {
     Eigen::Vector2d torque_beta;
     double torque_gamma = 0.0;
     Eigen::Vector3d torque_loads;
-    // δ of the bias and of the moments along the current tangent direction (δB_i: frame_dB).
-    struct Tangent {
-      Eigen::Vector2d dbias;
-      double dv = 0.0, dvd = 0.0, dvv = 0.0, dvvd = 0.0, dxv = 0.0, dpsid = 0.0;
-    } tangent;
   };
   std::vector<LinkMotion> link_motion;  ///< n
   Eigen::MatrixXd frame_B;              ///< 2n x nz: rows 2i, 2i+1 = B_i
   Eigen::MatrixXd frame_J;              ///< 2n x nz: rows 2i, 2i+1 = ∂O_i/∂z
-  Eigen::Matrix<double, 2, Eigen::Dynamic> frame_dJ;  ///< 2 x nz, one direction
-  Eigen::MatrixXd frame_dB;  ///< 2n x nz: rows 2i, 2i+1 = δB_i along the current direction
-  Eigen::VectorXd tangent_rhs, tangent_w, tangent_step;  ///< nf each (step: δΦ + β δΦ̇)
-  Eigen::VectorXd tangent_zdd;  ///< nz: δz̈ = (δq̈, δΦ̈) of one direction (δτ)
+  Eigen::VectorXd tangent_w;            ///< nf: Φ̈ + α Φ̇ of the tangents' value pass
+  // Scratch of the link-moment tangents, d directions at once, each quantity stored
+  // direction-fastest in L lanes (entry (k, j) at j + L k; L = d rounded up to a multiple of 4,
+  // the padding lanes hold zero directions); sized by the first call with d directions.
+  struct TangentBatch {
+    int directions = 0;                       ///< d
+    int lanes = 0;                            ///< L
+    Eigen::VectorXd dq, dqd, dqdd, dtau;      ///< L n
+    Eigen::VectorXd dphi, dphid, rhs, step;   ///< L nf (rhs: M_ff δΦ̈, then δΦ̈)
+    Eigen::VectorXd dJ;                       ///< L 2nz: δ ∂O/∂z of the current link's origin
+    Eigen::VectorXd dB;                       ///< L 2nz n: every link's δB_i
+    Eigen::VectorXd dzdd;                     ///< L nz: (δq̈, δΦ̈) for δτ
+    Eigen::VectorXd link, work, dP;           ///< per-link δ fields, the link's sums, δ(NᵀN Φ)
+  } tangent_batch;
   Eigen::Matrix<double, 3, Eigen::Dynamic> frame_V, frame_CV;  ///< 3 x nf
   Eigen::VectorXd shape_phi;            ///< max c: Σ m N_pᵀ N_p Φ_i
-  Eigen::VectorXd shape_dphi;           ///< max c: Σ m N_pᵀ N_p δΦ_i (tangents)
   Eigen::MatrixXd link_shape_phi;       ///< max c x n: column i = Σ m N_pᵀ N_p Φ_i of link i
   Eigen::VectorXd generalized_f;        ///< nf
 };

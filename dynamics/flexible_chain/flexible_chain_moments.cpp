@@ -1,5 +1,6 @@
 #include "dynamics/flexible_chain/flexible_chain_moments.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
@@ -255,11 +256,60 @@ void prescribedMotionFromMoments(const FlexibleChainModel& model, FlexibleChainD
 namespace flexplan::detail {
 namespace {
 
-// One direction of prescribedMotionTangentFromMoments(): the forward sweep of δ(every link
-// quantity), accumulated into data.tangent_rhs = M_ff δΦ̈.
-struct Direction {
-  Eigen::Ref<const Eigen::VectorXd> dq, dqd, dqdd, dphi, dphid;
+// prescribedMotionTangentFromMoments() runs its d directions together, link by link: every
+// per-direction quantity is stored direction-fastest (entry (k, j) at j + d k) in
+// data.tangent_batch, so that each configuration-dependent coefficient is loaded once for all d
+// directions and the innermost loops run over the directions.
+using Batch = FlexibleChainData::TangentBatch;
+
+// The fields kept per link (Batch::link, read again by δτ) and the current link's sums
+// (Batch::work; δa, the origin bias's δ, carries over from link to link), d entries each.
+enum LinkField { kDbiasX, kDbiasY, kDpsid, kDv, kDvd, kDvv, kDvvd, kDxv, kLinkFields };
+enum WorkField {
+  kDpsi, kDbetaX, kDbetaY, kDgamma, kDVwX, kDVwY, kDaX, kDaY,
+  kFx, kFy, kFg, kOnShape, kDpsid2, kDvTip, kDvdTip, kWorkFields
 };
+
+// Sizes the batch for `directions` directions in lanes rounded up to a multiple of 4 (the
+// padding lanes hold zero directions), allocating only when the count changes.
+void sizeBatch(const FlexibleChainModel& model, Batch& b, int directions) {
+  if (b.directions == directions) return;
+  const int n = model.nq(), nf = model.nf(), nz = model.nz();
+  int widest = 0;
+  for (int i = 0; i < n; ++i) widest = std::max(widest, model.elasticCount(i));
+  b.directions = directions;
+  b.lanes = (directions + 3) / 4 * 4;
+  const int d = b.lanes;
+  for (Eigen::VectorXd* v : {&b.dq, &b.dqd, &b.dqdd, &b.dtau}) v->resize(d * n);
+  for (Eigen::VectorXd* v : {&b.dphi, &b.dphid, &b.rhs, &b.step}) v->resize(d * nf);
+  b.dJ.resize(d * 2 * nz);
+  b.dB.resize(d * 2 * nz * n);
+  b.dzdd.resize(d * nz);
+  b.link.resize(d * kLinkFields * n);
+  b.work.resize(d * kWorkFields);
+  b.dP.resize(d * widest);
+}
+
+// x (rows x directions) into the batch layout, zero in the padding lanes.
+void gather(const Eigen::Ref<const Eigen::MatrixXd>& x, int lanes, Eigen::VectorXd& to) {
+  for (Eigen::Index k = 0; k < x.rows(); ++k) {
+    for (Eigen::Index j = 0; j < lanes; ++j) to[j + lanes * k] = j < x.cols() ? x(k, j) : 0.0;
+  }
+}
+
+// The lane count of a kernel: W when the dispatch fixed it at compile time (the innermost loops
+// then unroll without remainders), else the batch's.
+template <int W>
+int lanesOf(const Batch& b) {
+  return W > 0 ? W : b.lanes;
+}
+
+// One row of a batch quantity, its lanes as an Eigen array (fixed-size W: Eigen's own packet
+// code, no alias checks or remainders).
+template <int W>
+using LaneMap = Eigen::Map<Eigen::Array<double, (W > 0 ? W : Eigen::Dynamic), 1>>;
+template <int W>
+using ConstLaneMap = Eigen::Map<const Eigen::Array<double, (W > 0 ? W : Eigen::Dynamic), 1>>;
 
 // Per link, what every direction shares: V w, C V w, Σ m N w_i for w = data.tangent_w.
 void prepareTangents(const FlexibleChainModel& model, FlexibleChainData& data) {
@@ -277,13 +327,23 @@ void prepareTangents(const FlexibleChainModel& model, FlexibleChainData& data) {
   }
 }
 
-// δ(frameLoads()) along one direction from δβ, δγ, the moments' δ (lm.tangent) and
-// δ(Σ m N α), δ(Σ m x N α) (both 0 in the Φ̈ pass, where ζ = [q̈; 0]).
-FrameLoads frameLoadsTangent(const LinkInertia& in, const LinkMotion& lm,
+// One direction's δ of link i's bias, ψ̇ and moments (gathered from Batch::link).
+struct LinkTangent {
+  double dbias_x, dbias_y, dpsid, dv, dvd, dvv, dvvd, dxv;
+};
+LinkTangent linkTangent(const Batch& b, int i, int j) {
+  const int d = b.lanes;
+  const double* f = b.link.data() + i * kLinkFields * d + j;
+  return {f[kDbiasX * d], f[kDbiasY * d], f[kDpsid * d], f[kDv * d],
+          f[kDvd * d],    f[kDvv * d],    f[kDvvd * d],  f[kDxv * d]};
+}
+
+// δ(frameLoads()) along one direction from δβ, δγ, the moments' δ (t) and δ(Σ m N α),
+// δ(Σ m x N α) (both 0 in the Φ̈ pass, where ζ = [q̈; 0]).
+FrameLoads frameLoadsTangent(const LinkInertia& in, const LinkMotion& lm, const LinkTangent& t,
                              const Eigen::Vector2d& beta, double gamma,
                              const Eigen::Vector2d& dbeta, double dgamma, double dshape_alpha,
                              double dfirst_shape_alpha) {
-  const LinkMotion::Tangent& t = lm.tangent;
   const double psid = lm.psid, psid2 = psid * psid, dpsid2 = 2.0 * psid * t.dpsid;
   FrameLoads df;
   df.along_x = in.mass * dbeta.x() - dgamma * lm.v - gamma * t.dv - dpsid2 * in.first -
@@ -298,156 +358,325 @@ FrameLoads frameLoadsTangent(const LinkInertia& in, const LinkMotion& lm,
   return df;
 }
 
-// Link i's share of one direction: δB_i (into data.frame_dB), δbias and the moments' δ (into
-// lm.tangent), and −δ(M_ff w + Σ m L_fᵀ w_p) accumulated into data.tangent_rhs.
-void tangentLinkRows(const FlexibleChainModel& model, FlexibleChainData& data, int i,
-                     const Eigen::Ref<const Eigen::VectorXd>& qdd,
-                     const Eigen::Ref<const Eigen::VectorXd>& phid, const Direction& d,
-                     double dpsi, double dpsid, const Eigen::Vector2d& da_origin) {
-  const int n = model.nq();
-  const LinkInertia& in = model.linkInertia(i);
-  LinkMotion& lm = data.link_motion[static_cast<std::size_t>(i)];
-  const int offset = model.elasticOffset(i), count = model.elasticCount(i);
-  const int cols = offset + count, active = n + cols;
+// δψ_i (work) and δψ̇_i (link) of every direction: ∂ψ_i/∂z · (δq, δΦ) and (δq̇, δΦ̇).
+template <int W>
+void frameAngleTangents(const FlexibleChainModel& model, Batch& b, int i) {
+  const int n = model.nq(), nf = model.nf(), d = lanesOf<W>(b);
   const double* g = model.frameAngleGradient(i).data();
-  LinkMotion::Tangent& t = lm.tangent;
-  t.dbias = lm.R.transpose() * da_origin + dpsi * Eigen::Vector2d(lm.bias.y(), -lm.bias.x());
-  t.dpsid = dpsid;
-
-  // Column by column (the rows are a few entries long; Eigen's expressions would cost more than
-  // the arithmetic): δB = Rᵀ δJ − δψ S B (S [a; b] = [−b; a]) into data.frame_dB, and the sums
-  // over it the rows below need, δβ = δB_q q̈ + B_q δq̈ + δbias, δγ = ∂ψ/∂q δq̈ and
-  // δV w = (δB_x·w, δB_y·w) over the elastic columns.
-  const Eigen::Index stride = data.frame_B.outerStride();
-  const double* B = data.frame_B.data() + 2 * i;
-  double* dB = data.frame_dB.data() + 2 * i;
-  const double* dJ = data.frame_dJ.data();
-  const Eigen::Matrix2d& R = lm.R;
-  const auto turnBack = [&](int c) {
-    const double* b = B + c * stride;
-    double* db = dB + c * stride;
-    db[0] = R(0, 0) * dJ[2 * c] + R(1, 0) * dJ[2 * c + 1] + dpsi * b[1];
-    db[1] = R(0, 1) * dJ[2 * c] + R(1, 1) * dJ[2 * c + 1] - dpsi * b[0];
+  double* dpsi = b.work.data() + kDpsi * d;
+  double* dpsid = b.link.data() + (i * kLinkFields + kDpsid) * d;
+  for (int j = 0; j < d; ++j) dpsi[j] = dpsid[j] = 0.0;
+  LaneMap<W> psi(dpsi, d), psid(dpsid, d);
+  const auto add = [&](const double* x, const double* xd, double gc) {
+    psi += gc * ConstLaneMap<W>(x, d);
+    psid += gc * ConstLaneMap<W>(xd, d);
   };
-  Eigen::Vector2d dbeta = t.dbias;
-  double dgamma = 0.0;
-  for (int c = 0; c < n; ++c) {
-    turnBack(c);
-    const double *b = B + c * stride, *db = dB + c * stride;
-    dbeta.x() += db[0] * qdd[c] + b[0] * d.dqdd[c];
-    dbeta.y() += db[1] * qdd[c] + b[1] * d.dqdd[c];
-    dgamma += g[c] * d.dqdd[c];
-  }
-  const double* w = data.tangent_w.data();
-  Eigen::Vector3d dVw = Eigen::Vector3d::Zero();
-  for (int c = n; c < active; ++c) {
-    turnBack(c);
-    dVw.x() += dB[c * stride] * w[c - n];
-    dVw.y() += dB[c * stride + 1] * w[c - n];
-  }
-
-  // The moments' δ in one pass over the link's c elastic coordinates (δΦ_i, δΦ̇_i), with
-  // dP = Σ m NᵀN δΦ_i; P = Σ m NᵀN Φ_i from the value pass.
-  const double* dphi_i = d.dphi.data() + offset;
-  const double* dphid_i = d.dphid.data() + offset;
-  const double* phid_i = phid.data() + offset;
-  const double* P = data.link_shape_phi.col(i).data();
-  double* dP = data.shape_dphi.data();
-  t.dv = t.dvd = t.dvv = t.dvvd = t.dxv = 0.0;
-  for (int r = 0; r < count; ++r) {
-    double sum = 0.0;
-    for (int c = 0; c < count; ++c) sum += in.shape_shape(r, c) * dphi_i[c];
-    dP[r] = sum;
-    t.dv += in.shape[r] * dphi_i[r];
-    t.dvd += in.shape[r] * dphid_i[r];
-    t.dvv += 2.0 * P[r] * dphi_i[r];
-    t.dvvd += dphid_i[r] * P[r] + phid_i[r] * sum;
-    t.dxv += in.first_shape[r] * dphi_i[r];
-  }
-
-  // −δM_ff w (w = Φ̈ + α Φ̇), from δ(Vᵀ C V) and the cross blocks (δ(Σ m NᵀN) = 0):
-  // δC V w + C δV w (δC: the v and v² entries).
-  const Eigen::Vector3d& CVw = lm.CVw;
-  const Eigen::Vector3d inner(-t.dv * lm.Vw[2], 0.0, -t.dv * lm.Vw[0] + t.dvv * lm.Vw[2]);
-  const Eigen::Vector3d inner_total = inner + lm.C * dVw;
-  // −δ(Σ m L_fᵀ w_p) of the Φ̈ pass (ζ = [q̈; 0]).
-  const FrameLoads df = frameLoadsTangent(in, lm, lm.beta, lm.gamma, dbeta, dgamma, 0.0, 0.0);
-
-  // Both parts in one pass over the elastic columns: the δB terms with the loads they multiply
-  // (C V w of the mass part, the Φ̈ pass's loads), the B and ∂ψ/∂z terms with their δ factors.
-  const double on_dBx = CVw[0] + lm.loads[0], on_dBy = CVw[1] + lm.shape_w + lm.loads[1];
-  const double on_Bx = inner_total[0] + df.along_x, on_By = inner_total[1] + df.along_y;
-  const double on_g = inner_total[2] + df.turning;
-  double* rhs = data.tangent_rhs.data();
-  for (int c = n; c < active; ++c) {
-    const double *b = B + c * stride, *db = dB + c * stride;
-    rhs[c - n] -= on_dBx * db[0] + on_dBy * db[1] + on_Bx * b[0] + on_By * b[1] + on_g * g[c];
-  }
-  const double psid2 = lm.psid * lm.psid, dpsid2 = 2.0 * lm.psid * dpsid;
-  const double on_shape = dVw[1] + dbeta.y();
-  double* rhs_i = rhs + offset;
-  for (int r = 0; r < count; ++r) {
-    rhs_i[r] -= on_shape * in.shape[r] + dgamma * in.first_shape[r] - dpsid2 * P[r] - psid2 * dP[r];
-  }
+  for (int c = 0; c < n; ++c) add(b.dq.data() + c * d, b.dqd.data() + c * d, g[c]);
+  for (int c = 0; c < nf; ++c) add(b.dphi.data() + c * d, b.dphid.data() + c * d, g[n + c]);
 }
 
-// δ of the next link's origin Jacobian and bias (the tip of link i), from δB_i:
-// δJ_tip = R (δB + (S δu) ∂ψ/∂z) + δψ S J_tip, δu = (0, δv_tip).
-void tangentTip(const FlexibleChainModel& model, FlexibleChainData& data, int i,
-                const Direction& d, double dpsi, double dpsid, Eigen::Vector2d& da_origin) {
-  const int n = model.nq();
+// Link i's δbias (link), δB_i (Batch::dB) from the origin's δJ and δa, and the sums the rows
+// need (work): δB = Rᵀ δJ − δψ S B (S [a; b] = [−b; a]), δβ = δB_q q̈ + B_q δq̈ + δbias,
+// δγ = ∂ψ/∂q δq̈ and δV w = (δB_x·w, δB_y·w) over the elastic columns.
+template <int W>
+void frameRowTangents(const FlexibleChainModel& model, FlexibleChainData& data, int i,
+                      const Eigen::Ref<const Eigen::VectorXd>& qdd) {
+  Batch& b = data.tangent_batch;
+  const int n = model.nq(), d = lanesOf<W>(b);
   const LinkMotion& lm = data.link_motion[static_cast<std::size_t>(i)];
   const int active = n + model.elasticOffset(i) + model.elasticCount(i);
-  const Eigen::RowVectorXd& g = model.frameAngleGradient(i);
-  const auto& tip = model.tipDisplacement(i);
-  const double dv_tip = tip.dot(d.dphi), dvd_tip = tip.dot(d.dphid);
-  // Column by column, as tangentLinkRows() (S [a; b] = [−b; a]).
-  const Eigen::Index stride = data.frame_B.outerStride();
-  const double* dB = data.frame_dB.data() + 2 * i;
-  const double* J_next = data.frame_J.data() + 2 * (i + 1);
-  double* dJ = data.frame_dJ.data();
+  const double* g = model.frameAngleGradient(i).data();
   const Eigen::Matrix2d& R = lm.R;
-  const double tip_x = dv_tip * R(0, 0), tip_y = dv_tip * R(1, 0);
-  for (int c = 0; c < active; ++c) {
-    const double *db = dB + c * stride, *j = J_next + c * stride;
-    dJ[2 * c] = R(0, 0) * db[0] + R(0, 1) * db[1] - tip_x * g[c] - dpsi * j[1];
-    dJ[2 * c + 1] = R(1, 0) * db[0] + R(1, 1) * db[1] - tip_y * g[c] + dpsi * j[0];
+  const Eigen::Index stride = data.frame_B.outerStride();
+  const double* B = data.frame_B.data() + 2 * i;
+  double* dB = b.dB.data() + 2 * model.nz() * d * i;
+  double* w = b.work.data();
+  double* link = b.link.data() + i * kLinkFields * d;
+  const double* dpsi = w + kDpsi * d;
+  double *dbeta_x = w + kDbetaX * d, *dbeta_y = w + kDbetaY * d, *dgamma = w + kDgamma * d;
+  double *dVw_x = w + kDVwX * d, *dVw_y = w + kDVwY * d;
+  for (int j = 0; j < d; ++j) {
+    const double ax = w[kDaX * d + j], ay = w[kDaY * d + j];
+    dbeta_x[j] = link[kDbiasX * d + j] = R(0, 0) * ax + R(1, 0) * ay + dpsi[j] * lm.bias.y();
+    dbeta_y[j] = link[kDbiasY * d + j] = R(0, 1) * ax + R(1, 1) * ay - dpsi[j] * lm.bias.x();
+    dgamma[j] = dVw_x[j] = dVw_y[j] = 0.0;
   }
-  const Eigen::Vector2d Ru = lm.R * lm.tip, Rx = lm.R.col(0);
-  const Eigen::Vector2d SRu(-Ru.y(), Ru.x()), SRx(-Rx.y(), Rx.x());
-  const double psid = lm.psid;
-  da_origin -= (2.0 * psid * dpsid) * Ru + (psid * psid) * (dpsi * SRu + dv_tip * lm.R.col(1)) +
-               (2.0 * (dpsid * lm.tip_vd + psid * dvd_tip)) * Rx +
-               (2.0 * psid * lm.tip_vd * dpsi) * SRx;
+  for (int c = 0; c < active; ++c) {
+    const double b0 = B[c * stride], b1 = B[c * stride + 1];
+    const double* dJx = b.dJ.data() + 2 * c * d;
+    const double* dJy = dJx + d;
+    LaneMap<W> db0(dB + 2 * c * d, d), db1(dB + (2 * c + 1) * d, d);
+    const ConstLaneMap<W> Jx(dJx, d), Jy(dJy, d), psi(dpsi, d);
+    db0 = R(0, 0) * Jx + R(1, 0) * Jy + psi * b1;
+    db1 = R(0, 1) * Jx + R(1, 1) * Jy - psi * b0;
+    if (c < n) {
+      const ConstLaneMap<W> dqdd(b.dqdd.data() + c * d, d);
+      LaneMap<W>(dbeta_x, d) += db0 * qdd[c] + b0 * dqdd;
+      LaneMap<W>(dbeta_y, d) += db1 * qdd[c] + b1 * dqdd;
+      LaneMap<W>(dgamma, d) += g[c] * dqdd;
+    } else {
+      const double wc = data.tangent_w[c - n];
+      LaneMap<W>(dVw_x, d) += db0 * wc;
+      LaneMap<W>(dVw_y, d) += db1 * wc;
+    }
+  }
 }
 
-// δτ of jointTorques() along the direction whose sweep just ran (δB_i, lm.tangent), with
-// δz̈ = data.tangent_zdd = (δq̈, δΦ̈).
-void tangentJointTorques(const FlexibleChainModel& model, FlexibleChainData& data,
-                         Eigen::Ref<Eigen::VectorXd> dtau) {
-  const int n = model.nq();
-  const auto& dzdd = data.tangent_zdd;
-  dtau.noalias() = model.rotaryMass().topRows(n) * dzdd;
-  for (int i = 0; i < n; ++i) {
-    const LinkInertia& in = model.linkInertia(i);
-    const LinkMotion& lm = data.link_motion[static_cast<std::size_t>(i)];
-    const int offset = model.elasticOffset(i), count = model.elasticCount(i);
-    const int active = n + offset + count;
-    const Eigen::RowVectorXd& g = model.frameAngleGradient(i);
-    const auto B = data.frame_B.block<2, Eigen::Dynamic>(2 * i, 0, 2, active);
-    const auto dB = data.frame_dB.block<2, Eigen::Dynamic>(2 * i, 0, 2, active);
-    const Eigen::Vector2d dbeta =
-        dB * data.zdd.head(active) + B * dzdd.head(active) + lm.tangent.dbias;
-    const double dgamma = g.head(active).dot(dzdd.head(active));
-    const auto dalpha = dzdd.segment(n + offset, count);
+// The moments' δ over the link's c elastic coordinates (δΦ_i, δΦ̇_i) into Batch::link, with
+// dP = Σ m NᵀN δΦ_i into Batch::dP; P = Σ m NᵀN Φ_i from the value pass.
+template <int W>
+void momentTangents(const FlexibleChainModel& model, FlexibleChainData& data, int i,
+                    const Eigen::Ref<const Eigen::VectorXd>& phid) {
+  Batch& b = data.tangent_batch;
+  const int d = lanesOf<W>(b);
+  const LinkInertia& in = model.linkInertia(i);
+  const int offset = model.elasticOffset(i), count = model.elasticCount(i);
+  const double* P = data.link_shape_phi.col(i).data();
+  double* link = b.link.data() + i * kLinkFields * d;
+  double *dv = link + kDv * d, *dvd = link + kDvd * d, *dvv = link + kDvv * d;
+  double *dvvd = link + kDvvd * d, *dxv = link + kDxv * d;
+  for (int j = 0; j < d; ++j) dv[j] = dvd[j] = dvv[j] = dvvd[j] = dxv[j] = 0.0;
+  for (int r = 0; r < count; ++r) {
+    LaneMap<W> dP(b.dP.data() + r * d, d);
+    dP.setZero();
+    for (int c = 0; c < count; ++c) {
+      dP += in.shape_shape(r, c) * ConstLaneMap<W>(b.dphi.data() + (offset + c) * d, d);
+    }
+    const ConstLaneMap<W> dphi(b.dphi.data() + (offset + r) * d, d);
+    const ConstLaneMap<W> dphid(b.dphid.data() + (offset + r) * d, d);
+    const double shape = in.shape[r], first_shape = in.first_shape[r];
+    const double p = P[r], phid_r = phid[offset + r];
+    LaneMap<W>(dv, d) += shape * dphi;
+    LaneMap<W>(dvd, d) += shape * dphid;
+    LaneMap<W>(dvv, d) += 2.0 * p * dphi;
+    LaneMap<W>(dvvd, d) += dphid * p + phid_r * dP;
+    LaneMap<W>(dxv, d) += first_shape * dphi;
+  }
+}
+
+// Link i's −δ(M_ff w + Σ m L_fᵀ w_p) into Batch::rhs (w = Φ̈ + α Φ̇; δ(Σ m NᵀN) = 0): the mass
+// part δC V w + C δV w (δC: the v and v² entries) and the Φ̈ pass's loads (ζ = [q̈; 0]). First
+// each direction's factors of B_x, B_y, ∂ψ/∂z and of the link's own rows, then one pass over the
+// elastic columns: the δB terms with the loads they multiply, the B and ∂ψ/∂z terms with theirs.
+template <int W>
+void linkRowTangents(const FlexibleChainModel& model, FlexibleChainData& data, int i) {
+  Batch& b = data.tangent_batch;
+  const int n = model.nq(), d = lanesOf<W>(b);
+  const LinkInertia& in = model.linkInertia(i);
+  const LinkMotion& lm = data.link_motion[static_cast<std::size_t>(i)];
+  const int offset = model.elasticOffset(i), count = model.elasticCount(i);
+  const int active = n + offset + count;
+  double* w = b.work.data();
+  double *fx = w + kFx * d, *fy = w + kFy * d, *fg = w + kFg * d;
+  double *on_shape = w + kOnShape * d, *dpsid2 = w + kDpsid2 * d;
+  const double* dgamma = w + kDgamma * d;
+  for (int j = 0; j < d; ++j) {
+    const LinkTangent t = linkTangent(b, i, j);
+    const Eigen::Vector2d dbeta(w[kDbetaX * d + j], w[kDbetaY * d + j]);
+    const Eigen::Vector3d dVw(w[kDVwX * d + j], w[kDVwY * d + j], 0.0);
+    const Eigen::Vector3d inner(-t.dv * lm.Vw[2], 0.0, -t.dv * lm.Vw[0] + t.dvv * lm.Vw[2]);
+    const Eigen::Vector3d inner_total = inner + lm.C * dVw;
     const FrameLoads df =
-        frameLoadsTangent(in, lm, lm.torque_beta, lm.torque_gamma, dbeta, dgamma,
-                          in.shape.dot(dalpha), in.first_shape.dot(dalpha));
-    const Eigen::Vector3d& f = lm.torque_loads;
-    dtau.noalias() += (df.along_x * B.row(0).head(n) + f[0] * dB.row(0).head(n) +
-                       df.along_y * B.row(1).head(n) + f[1] * dB.row(1).head(n) +
-                       df.turning * g.head(n))
-                          .transpose();
+        frameLoadsTangent(in, lm, t, lm.beta, lm.gamma, dbeta, dgamma[j], 0.0, 0.0);
+    fx[j] = inner_total[0] + df.along_x;
+    fy[j] = inner_total[1] + df.along_y;
+    fg[j] = inner_total[2] + df.turning;
+    on_shape[j] = dVw[1] + dbeta.y();
+    dpsid2[j] = 2.0 * lm.psid * t.dpsid;
+  }
+  const double on_dBx = lm.CVw[0] + lm.loads[0], on_dBy = lm.CVw[1] + lm.shape_w + lm.loads[1];
+  const double* g = model.frameAngleGradient(i).data();
+  const Eigen::Index stride = data.frame_B.outerStride();
+  const double* B = data.frame_B.data() + 2 * i;
+  const double* dB = b.dB.data() + 2 * model.nz() * d * i;
+  for (int c = n; c < active; ++c) {
+    const double b0 = B[c * stride], b1 = B[c * stride + 1], gc = g[c];
+    const ConstLaneMap<W> db0(dB + 2 * c * d, d), db1(dB + (2 * c + 1) * d, d);
+    LaneMap<W>(b.rhs.data() + (c - n) * d, d) -=
+        on_dBx * db0 + on_dBy * db1 + ConstLaneMap<W>(fx, d) * b0 + ConstLaneMap<W>(fy, d) * b1 +
+        ConstLaneMap<W>(fg, d) * gc;
+  }
+  const double psid2 = lm.psid * lm.psid;
+  for (int r = 0; r < count; ++r) {
+    const double shape = in.shape[r], first_shape = in.first_shape[r];
+    const double p = data.link_shape_phi(r, i);
+    LaneMap<W>(b.rhs.data() + (offset + r) * d, d) -=
+        ConstLaneMap<W>(on_shape, d) * shape + ConstLaneMap<W>(dgamma, d) * first_shape -
+        ConstLaneMap<W>(dpsid2, d) * p - psid2 * ConstLaneMap<W>(b.dP.data() + r * d, d);
+  }
+}
+
+// δ of the next link's origin Jacobian (Batch::dJ) and bias (work δa) at the tip of link i,
+// from δB_i: δJ_tip = R (δB + (S δu) ∂ψ/∂z) + δψ S J_tip, δu = (0, δv_tip).
+template <int W>
+void tipTangents(const FlexibleChainModel& model, FlexibleChainData& data, int i) {
+  Batch& b = data.tangent_batch;
+  const int n = model.nq(), d = lanesOf<W>(b);
+  const LinkMotion& lm = data.link_motion[static_cast<std::size_t>(i)];
+  const int active = n + model.elasticOffset(i) + model.elasticCount(i);
+  const double* g = model.frameAngleGradient(i).data();
+  const auto& tip = model.tipDisplacement(i);
+  double* w = b.work.data();
+  double *dv_tip = w + kDvTip * d, *dvd_tip = w + kDvdTip * d;
+  for (int j = 0; j < d; ++j) dv_tip[j] = dvd_tip[j] = 0.0;
+  for (Eigen::Index k = 0; k < tip.count(); ++k) {
+    const double coefficient = tip.coefficients[k];
+    LaneMap<W>(dv_tip, d) += coefficient * ConstLaneMap<W>(b.dphi.data() + (tip.start + k) * d, d);
+    LaneMap<W>(dvd_tip, d) +=
+        coefficient * ConstLaneMap<W>(b.dphid.data() + (tip.start + k) * d, d);
+  }
+  const Eigen::Matrix2d& R = lm.R;
+  const double* dpsi = w + kDpsi * d;
+  const Eigen::Index stride = data.frame_J.outerStride();
+  const double* J_next = data.frame_J.data() + 2 * (i + 1);
+  const double* dB = b.dB.data() + 2 * model.nz() * d * i;
+  for (int c = 0; c < active; ++c) {
+    const double j0 = J_next[c * stride], j1 = J_next[c * stride + 1], gc = g[c];
+    const ConstLaneMap<W> db0(dB + 2 * c * d, d), db1(dB + (2 * c + 1) * d, d);
+    const ConstLaneMap<W> tip_v(dv_tip, d), psi(dpsi, d);
+    LaneMap<W>(b.dJ.data() + 2 * c * d, d) =
+        R(0, 0) * db0 + R(0, 1) * db1 - tip_v * R(0, 0) * gc - psi * j1;
+    LaneMap<W>(b.dJ.data() + (2 * c + 1) * d, d) =
+        R(1, 0) * db0 + R(1, 1) * db1 - tip_v * R(1, 0) * gc + psi * j0;
+  }
+  const Eigen::Vector2d Ru = R * lm.tip, Rx = R.col(0);
+  const Eigen::Vector2d SRu(-Ru.y(), Ru.x()), SRx(-Rx.y(), Rx.x());
+  const double psid = lm.psid;
+  const double* dpsid = b.link.data() + (i * kLinkFields + kDpsid) * d;
+  for (int j = 0; j < d; ++j) {
+    const Eigen::Vector2d step =
+        (2.0 * psid * dpsid[j]) * Ru + (psid * psid) * (dpsi[j] * SRu + dv_tip[j] * R.col(1)) +
+        (2.0 * (dpsid[j] * lm.tip_vd + psid * dvd_tip[j])) * Rx +
+        (2.0 * psid * lm.tip_vd * dpsi[j]) * SRx;
+    w[kDaX * d + j] -= step.x();
+    w[kDaY * d + j] -= step.y();
+  }
+}
+
+// −M_fq δq̈ − K (δΦ + β δΦ̇) − α M_ff δΦ̇ into Batch::rhs (K link block by link block).
+template <int W>
+void constantMatrixTangents(const FlexibleChainModel& model, FlexibleChainData& data) {
+  Batch& b = data.tangent_batch;
+  const int n = model.nq(), nf = model.nf(), d = lanesOf<W>(b);
+  const auto& p = model.params();
+  double* rhs = b.rhs.data();
+  for (int c = 0; c < n; ++c) {
+    const double* column = model.rotaryMass().col(c).data() + n;
+    const ConstLaneMap<W> dqdd(b.dqdd.data() + c * d, d);
+    for (int r = 0; r < nf; ++r) LaneMap<W>(rhs + r * d, d) -= column[r] * dqdd;
+  }
+  double* step = b.step.data();
+  for (int k = 0; k < d * nf; ++k) step[k] = b.dphi[k] + p.damping_beta * b.dphid[k];
+  const Eigen::MatrixXd& K = model.stiffness();
+  for (int i = 0; i < n; ++i) {
+    const int first = model.elasticOffset(i), end = first + model.elasticCount(i);
+    for (int c = first; c < end; ++c) {
+      const double* column = K.col(c).data();
+      const ConstLaneMap<W> step_c(step + c * d, d);
+      for (int r = first; r < end; ++r) LaneMap<W>(rhs + r * d, d) -= column[r] * step_c;
+    }
+  }
+  if (!(p.damping_alpha > 0.0)) return;
+  for (int c = 0; c < nf; ++c) {
+    const double* column = data.M_ff.col(c).data();
+    const ConstLaneMap<W> dphid(b.dphid.data() + c * d, d);
+    for (int r = 0; r < nf; ++r) {
+      LaneMap<W>(rhs + r * d, d) -= p.damping_alpha * column[r] * dphid;
+    }
+  }
+}
+
+// X := (L Lᵀ)⁻¹ X for the d right-hand sides in the batch layout (solveWithFactor()'s column
+// order, the directions innermost).
+template <int W>
+void solveBatchWithFactor(const Eigen::LLT<Eigen::MatrixXd>& llt, const Batch& b, double* x) {
+  const int d = lanesOf<W>(b);
+  const Eigen::MatrixXd& L = llt.matrixLLT();
+  const Eigen::Index n = L.rows();
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const double* column = L.col(k).data();
+    LaneMap<W> xk(x + k * d, d);
+    xk /= column[k];
+    for (Eigen::Index i = k + 1; i < n; ++i) LaneMap<W>(x + i * d, d) -= column[i] * xk;
+  }
+  for (Eigen::Index k = n - 1; k >= 0; --k) {
+    const double* column = L.col(k).data();
+    LaneMap<W> xk(x + k * d, d);
+    for (Eigen::Index i = k + 1; i < n; ++i) xk -= column[i] * LaneMap<W>(x + i * d, d);
+    xk /= column[k];
+  }
+}
+
+// The forward sweep of every direction's δ over the links, the constant-matrix terms and the
+// solve: Batch::rhs = δΦ̈.
+template <int W>
+void tangentSweep(const FlexibleChainModel& model, FlexibleChainData& data,
+                  const Eigen::Ref<const Eigen::VectorXd>& qdd,
+                  const Eigen::Ref<const Eigen::VectorXd>& phid) {
+  Batch& b = data.tangent_batch;
+  const int n = model.nq(), d = lanesOf<W>(b);
+  b.rhs.setZero();
+  b.dJ.setZero();  // the base's origin is fixed: δJ_0 = 0, δa_0 = 0
+  b.work.segment(kDaX * d, 2 * d).setZero();
+  for (int i = 0; i < n; ++i) {
+    frameAngleTangents<W>(model, b, i);
+    frameRowTangents<W>(model, data, i, qdd);
+    momentTangents<W>(model, data, i, phid);
+    linkRowTangents<W>(model, data, i);
+    if (i + 1 < n) tipTangents<W>(model, data, i);
+  }
+  constantMatrixTangents<W>(model, data);
+  solveBatchWithFactor<W>(data.llt_ff, b, b.rhs.data());
+}
+
+// δτ of jointTorques() along every direction, from δB_i, the link tangents and
+// δz̈ = (δq̈, δΦ̈) (Batch::dzdd), into dtau (n x d).
+void jointTorqueTangents(const FlexibleChainModel& model, FlexibleChainData& data,
+                         Eigen::Ref<Eigen::MatrixXd> dtau) {
+  Batch& b = data.tangent_batch;
+  const int n = model.nq(), nf = model.nf(), nz = model.nz(), d = b.lanes;
+  for (int c = 0; c < n; ++c) {
+    for (int j = 0; j < d; ++j) b.dzdd[c * d + j] = b.dqdd[c * d + j];
+  }
+  for (int k = 0; k < d * nf; ++k) b.dzdd[n * d + k] = b.rhs[k];
+  const Eigen::Index stride = data.frame_B.outerStride();
+  for (int j = 0; j < b.directions; ++j) {
+    const auto dzdd = [&](int c) { return b.dzdd[c * d + j]; };
+    for (int k = 0; k < n; ++k) {
+      double sum = 0.0;
+      for (int c = 0; c < nz; ++c) sum += model.rotaryMass()(k, c) * dzdd(c);
+      dtau(k, j) = sum;
+    }
+    for (int i = 0; i < n; ++i) {
+      const LinkInertia& in = model.linkInertia(i);
+      const LinkMotion& lm = data.link_motion[static_cast<std::size_t>(i)];
+      const int offset = model.elasticOffset(i), count = model.elasticCount(i);
+      const int active = n + offset + count;
+      const double* g = model.frameAngleGradient(i).data();
+      const double* B = data.frame_B.data() + 2 * i;
+      const double* dB = b.dB.data() + 2 * nz * d * i + j;
+      const LinkTangent t = linkTangent(b, i, j);
+      Eigen::Vector2d dbeta(t.dbias_x, t.dbias_y);
+      double dgamma = 0.0, dshape_alpha = 0.0, dfirst_shape_alpha = 0.0;
+      for (int c = 0; c < active; ++c) {
+        const double zdd = data.zdd[c];
+        dbeta.x() += dB[2 * c * d] * zdd + B[c * stride] * dzdd(c);
+        dbeta.y() += dB[(2 * c + 1) * d] * zdd + B[c * stride + 1] * dzdd(c);
+        dgamma += g[c] * dzdd(c);
+      }
+      for (int r = 0; r < count; ++r) {
+        dshape_alpha += in.shape[r] * dzdd(n + offset + r);
+        dfirst_shape_alpha += in.first_shape[r] * dzdd(n + offset + r);
+      }
+      const FrameLoads df = frameLoadsTangent(in, lm, t, lm.torque_beta, lm.torque_gamma, dbeta,
+                                              dgamma, dshape_alpha, dfirst_shape_alpha);
+      const Eigen::Vector3d& f = lm.torque_loads;
+      for (int k = 0; k < n; ++k) {
+        dtau(k, j) += df.along_x * B[k * stride] + f[0] * dB[2 * k * d] +
+                      df.along_y * B[k * stride + 1] + f[1] * dB[(2 * k + 1) * d] +
+                      df.turning * g[k];
+      }
+    }
   }
 }
 
@@ -463,7 +692,7 @@ void prescribedMotionTangentFromMoments(
     Eigen::Ref<Eigen::MatrixXd> dtau) {
   const int n = model.nq();
   const int nf = model.nf();
-  const auto& p = model.params();
+  const auto d = static_cast<int>(dphidd.cols());
   const bool torques = dtau.cols() > 0;
   if (torques && (dtau.rows() != n || dtau.cols() != dphidd.cols())) {
     throw std::invalid_argument(
@@ -471,52 +700,27 @@ void prescribedMotionTangentFromMoments(
         std::to_string(dphidd.cols()) + " or no columns, got " + std::to_string(dtau.rows()) +
         " x " + std::to_string(dtau.cols()));
   }
+  if (d == 0) return;
+  Batch& b = data.tangent_batch;
+  sizeBatch(model, b, d);
   // w = Φ̈ + α Φ̇: δM_ff multiplies both the acceleration and the mass-proportional damping.
-  data.tangent_w = phidd + p.damping_alpha * phid;
+  data.tangent_w = phidd + model.params().damping_alpha * phid;
   prepareTangents(model, data);
   if (torques) {
     data.zdd << qdd, phidd;
     for (int i = 0; i < n; ++i) torqueLoads(model, data, i);  // the τ pass's loads at z̈
   }
-  for (Eigen::Index j = 0; j < dphidd.cols(); ++j) {
-    const Direction d{dq.col(j), dqd.col(j), dqdd.col(j), dphi.col(j), dphid.col(j)};
-    data.tangent_rhs.setZero();
-    data.frame_dJ.setZero();
-    Eigen::Vector2d da_origin = Eigen::Vector2d::Zero();
-    for (int i = 0; i < n; ++i) {
-      const double* g = model.frameAngleGradient(i).data();
-      double dpsi = 0.0, dpsid = 0.0;
-      for (int c = 0; c < n; ++c) {
-        dpsi += g[c] * d.dq[c];
-        dpsid += g[c] * d.dqd[c];
-      }
-      for (int c = 0; c < nf; ++c) {
-        dpsi += g[n + c] * d.dphi[c];
-        dpsid += g[n + c] * d.dphid[c];
-      }
-      tangentLinkRows(model, data, i, qdd, phid, d, dpsi, dpsid, da_origin);
-      if (i + 1 < n) tangentTip(model, data, i, d, dpsi, dpsid, da_origin);
-    }
-    // −M_fq δq̈ − K (δΦ + β δΦ̇) by columns (Eigen's general products cost more at these sizes).
-    const Eigen::MatrixXd& rotary = model.rotaryMass();
-    double* rhs = data.tangent_rhs.data();
-    for (int c = 0; c < n; ++c) {
-      const double* column = rotary.col(c).data() + n;
-      for (int r = 0; r < nf; ++r) rhs[r] -= column[r] * d.dqdd[c];
-    }
-    double* step = data.tangent_step.data();
-    for (int c = 0; c < nf; ++c) step[c] = d.dphi[c] + p.damping_beta * d.dphid[c];
-    subtractStiffnessProduct(model, step, rhs);
-    if (p.damping_alpha > 0.0) {
-      data.tangent_rhs.noalias() -= p.damping_alpha * (data.M_ff * d.dphid);
-    }
-    solveWithFactor(data.llt_ff, data.tangent_rhs);
-    dphidd.col(j) = data.tangent_rhs;
-    if (torques) {
-      data.tangent_zdd << d.dqdd, data.tangent_rhs;
-      tangentJointTorques(model, data, dtau.col(j));
-    }
+  gather(dq, b.lanes, b.dq), gather(dqd, b.lanes, b.dqd), gather(dqdd, b.lanes, b.dqdd);
+  gather(dphi, b.lanes, b.dphi), gather(dphid, b.lanes, b.dphid);
+  switch (b.lanes) {
+    case 4: tangentSweep<4>(model, data, qdd, phid); break;
+    case 8: tangentSweep<8>(model, data, qdd, phid); break;
+    default: tangentSweep<0>(model, data, qdd, phid);
   }
+  for (int j = 0; j < d; ++j) {
+    for (int r = 0; r < nf; ++r) dphidd(r, j) = b.rhs[r * b.lanes + j];
+  }
+  if (torques) jointTorqueTangents(model, data, dtau);
 }
 
 }  // namespace flexplan::detail

@@ -39,8 +39,9 @@ void solveElasticAccelerations(const FlexibleChainModel& model, FlexibleChainDat
 /// of the last prescribedMotionFromMoments() call on `data`, whose value pass and factor of M_ff
 /// it reuses: qdd (n), phid, phidd (nf) are that call's q̈, Φ̇ and result. dphidd: nf x d; dtau:
 /// n x d, or no columns to skip δτ (one more pass over the links per direction; a wrong shape
-/// throws std::invalid_argument). Cost O(d · n · nz) plus one triangular solve per direction.
-/// No allocation.
+/// throws std::invalid_argument). Cost O(d · n · nz) plus one triangular solve per direction;
+/// the directions run together, link by link (data.tangent_batch, allocated only when d differs
+/// from the last call's).
 void prescribedMotionTangentFromMoments(
     const FlexibleChainModel& model, FlexibleChainData& data,
     const Eigen::Ref<const Eigen::VectorXd>& qdd, const Eigen::Ref<const Eigen::VectorXd>& phid,

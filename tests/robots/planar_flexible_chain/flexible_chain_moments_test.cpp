@@ -89,9 +89,12 @@ Eigen::MatrixXd uniformMatrix(int rows, int cols, std::mt19937& rng, double scal
 
 // The moments' tangents (δΦ̈ and δτ) against the point-by-point tangents (flexible_chain_derivatives.hpp, itself
 // checked against finite differences) and against central differences of the moments' Φ̈, τ.
-void expectSameTangents(const FlexibleChainParams& params) {
+// d directions: the batch runs in lanes padded to a multiple of 4 (4 and 8 lanes compiled for
+// fixed widths, wider ones not), so d = 1, 4, 7 and 9 reach every path.
+void expectSameTangents(const FlexibleChainParams& params, int d) {
+  SCOPED_TRACE(::testing::Message() << d << " directions");
   const FlexibleChainModel model(params);
-  const int n = model.nq(), nf = model.nf(), d = 4;
+  const int n = model.nq(), nf = model.nf();
   std::mt19937 rng(9);
   for (const double deflection : {1e-3, 5e-2}) {
     SCOPED_TRACE(::testing::Message() << "deflection " << deflection);
@@ -138,10 +141,40 @@ void expectSameTangents(const FlexibleChainParams& params) {
 }
 
 TEST(FlexibleChainMoments, TangentsMatchPointByPointTangentsAndDifferences) {
-  expectSameTangents(unequalArm());
-  expectSameTangents(modal(unequalArm(), 2));
-  expectSameTangents(seedArm(4));
-  expectSameTangents(modal(seedArm(4), 2));
+  for (const int d : {1, 4, 7, 9}) {
+    expectSameTangents(unequalArm(), d);
+    expectSameTangents(modal(unequalArm(), 2), d);
+    expectSameTangents(seedArm(4), d);
+    expectSameTangents(modal(seedArm(4), 2), d);
+  }
+}
+
+// One workspace serves calls with different numbers of directions (the batch is resized), and
+// each direction's tangent does not depend on the others in its batch.
+TEST(FlexibleChainMoments, TangentsOfOneDirectionDoNotDependOnTheBatch) {
+  const FlexibleChainModel model(modal(seedArm(4), 2));
+  const int n = model.nq(), nf = model.nf(), d = 7;
+  std::mt19937 rng(5);
+  const MotionPoint s = randomPoint(model, rng, 1e-2);
+  const Eigen::MatrixXd dq = uniformMatrix(n, d, rng, 1.0), dqd = uniformMatrix(n, d, rng, 1.0),
+                        dqdd = uniformMatrix(n, d, rng, 1.0),
+                        dphi = uniformMatrix(nf, d, rng, 1e-3),
+                        dphid = uniformMatrix(nf, d, rng, 1e-1);
+  FlexibleChainData data(model);
+  Eigen::VectorXd phidd(nf), no_tau(0);
+  prescribedMotion(model, data, s.q, s.qd, s.qdd, s.phi, s.phid, phidd, no_tau);
+  Eigen::MatrixXd all(nf, d), all_dtau(n, d);
+  detail::prescribedMotionTangentFromMoments(model, data, s.qdd, s.phid, phidd, dq, dqd, dqdd,
+                                             dphi, dphid, all, all_dtau);
+  for (int j = 0; j < d; ++j) {
+    Eigen::MatrixXd one(nf, 1), one_dtau(n, 1);
+    detail::prescribedMotionTangentFromMoments(model, data, s.qdd, s.phid, phidd, dq.col(j),
+                                               dqd.col(j), dqdd.col(j), dphi.col(j),
+                                               dphid.col(j), one, one_dtau);
+    EXPECT_LT((one.col(0) - all.col(j)).norm(), 1e-13 * all.col(j).norm()) << "direction " << j;
+    EXPECT_LT((one_dtau.col(0) - all_dtau.col(j)).norm(), 1e-13 * all_dtau.col(j).norm())
+        << "direction " << j;
+  }
 }
 
 TEST(FlexibleChainMoments, TangentRefusesATorqueMatrixOfTheWrongShape) {

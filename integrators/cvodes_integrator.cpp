@@ -298,7 +298,6 @@ SetupError buildSession(const IntegratorOptions& opt, bool analytic_jacobian, do
   if (opt.initial_step > 0.0) {
     if (int f = CVodeSetInitStep(mem, opt.initial_step)) return fail(f, "CVodeSetInitStep");
   }
-
   s.A.reset(SUNDenseMatrix(n, n, ctx));
   if (!s.A) return fail(CV_MEM_FAIL, "SUNDenseMatrix");
   const bool ours = opt.linear_solver == DenseLinearSolver::EigenLu;

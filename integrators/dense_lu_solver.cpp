@@ -104,12 +104,9 @@ void permuteAndSubstitute(const Eigen::PartialPivLU<Eigen::MatrixXd>& lu, const 
 void solveBlocked(Content& c, const double* b, double* x) {
   const Eigen::Index h = c.half;
   double* r = c.solution.data();  // b2 − M21 b1, then permuted into x2 by the substitution
-  for (Eigen::Index i = 0; i < h; ++i) r[i] = b[h + i];
-  for (Eigen::Index j = 0; j < h; ++j) {
-    const double* column = c.lower.col(j).data();
-    const double bj = b[j];
-    for (Eigen::Index i = 0; i < h; ++i) r[i] -= column[i] * bj;
-  }
+  Eigen::Map<Eigen::VectorXd> residual(r, h);
+  residual = Eigen::Map<const Eigen::VectorXd>(b + h, h);
+  residual.noalias() -= c.lower * Eigen::Map<const Eigen::VectorXd>(b, h);
   double* x2 = c.solution.data() + h;
   permuteAndSubstitute(c.schur_lu, r, x2);
   for (Eigen::Index i = 0; i < h; ++i) x[i] = b[i] - c.coupling * x2[i];

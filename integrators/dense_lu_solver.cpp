@@ -9,13 +9,17 @@ namespace {
 
 struct Content {
   Content(sunindextype n, bool eliminate)
-      : lu(n), solution(n), half(eliminate && n % 2 == 0 ? n / 2 : 0), lower(half, half),
-        schur(half, half), schur_lu(half) {}
+      : lu(n),
+        solution(n),
+        half(eliminate && n % 2 == 0 ? n / 2 : 0),
+        lower(half, half),
+        schur(half, half),
+        schur_lu(half) {}
   Eigen::PartialPivLU<Eigen::MatrixXd> lu;  ///< M, when it is not in the block form
   Eigen::VectorXd solution;                 ///< before it goes to x (x may be b)
   /// The block form M = [I, c I; M21, M22] (half x half blocks; half = 0: never looked for).
   Eigen::Index half;
-  bool blocked = false;  ///< the last setup found the block form
+  bool blocked = false;   ///< the last setup found the block form
   double coupling = 0.0;  ///< c
   Eigen::MatrixXd lower;  ///< M21
   Eigen::MatrixXd schur;  ///< M22 − c M21

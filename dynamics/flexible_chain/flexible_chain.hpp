@@ -181,17 +181,17 @@ struct FlexibleChainData {
   // direction-fastest in L lanes (entry (k, j) at j + L k; L = d rounded up to a multiple of 4,
   // the padding lanes hold zero directions); sized by the first call with d directions.
   struct TangentBatch {
-    int directions = 0;                       ///< d
-    int lanes = 0;                            ///< L
-    Eigen::VectorXd dq, dqd, dqdd, dtau;      ///< L n
-    Eigen::VectorXd dphi, dphid, rhs, step;   ///< L nf (rhs: M_ff δΦ̈, then δΦ̈)
-    Eigen::VectorXd dJ;                       ///< L 2nz: δ ∂O/∂z of the current link's origin
-    Eigen::VectorXd dB;                       ///< L 2nz n: every link's δB_i
-    Eigen::VectorXd dzdd;                     ///< L nz: (δq̈, δΦ̈) for δτ
-    Eigen::VectorXd link, work, dP;           ///< per-link δ fields, the link's sums, δ(NᵀN Φ)
+    int directions = 0;                      ///< d
+    int lanes = 0;                           ///< L
+    Eigen::VectorXd dq, dqd, dqdd, dtau;     ///< L n
+    Eigen::VectorXd dphi, dphid, rhs, step;  ///< L nf (rhs: M_ff δΦ̈, then δΦ̈)
+    Eigen::VectorXd dJ;                      ///< L 2nz: δ ∂O/∂z of the current link's origin
+    Eigen::VectorXd dB;                      ///< L 2nz n: every link's δB_i
+    Eigen::VectorXd dzdd;                    ///< L nz: (δq̈, δΦ̈) for δτ
+    Eigen::VectorXd link, work, dP;          ///< per-link δ fields, the link's sums, δ(NᵀN Φ)
   } tangent_batch;
   Eigen::Matrix<double, 3, Eigen::Dynamic> frame_V, frame_CV;  ///< 3 x nf
-  Eigen::VectorXd shape_phi;            ///< max c: Σ m N_pᵀ N_p Φ_i
+  Eigen::VectorXd shape_phi;                                   ///< max c: Σ m N_pᵀ N_p Φ_i
   Eigen::MatrixXd link_shape_phi;       ///< max c x n: column i = Σ m N_pᵀ N_p Φ_i of link i
   Eigen::VectorXd generalized_f;        ///< nf
 };

@@ -266,9 +266,24 @@ using Batch = FlexibleChainData::TangentBatch;
 // (Batch::work; δa, the origin bias's δ, carries over from link to link), d entries each.
 enum LinkField { kDbiasX, kDbiasY, kDpsid, kDv, kDvd, kDvv, kDvvd, kDxv, kLinkFields };
 enum WorkField {
-  kDpsi, kDbetaX, kDbetaY, kDgamma, kDVwX, kDVwY, kDaX, kDaY,
-  kFx, kFy, kFg, kOnShape, kDpsid2, kDvTip, kDvdTip, kWorkFields
+  kDpsi,
+  kDbetaX,
+  kDbetaY,
+  kDgamma,
+  kDVwX,
+  kDVwY,
+  kDaX,
+  kDaY,
+  kFx,
+  kFy,
+  kFg,
+  kOnShape,
+  kDpsid2,
+  kDvTip,
+  kDvdTip,
+  kWorkFields
 };
+static_assert(kDaY == kDaX + 1, "tipTangents() updates δa as the two fields from kDaX on");
 
 // Sizes the batch for `directions` directions in lanes rounded up to a multiple of 4 (the
 // padding lanes hold zero directions), allocating only when the count changes.
@@ -395,11 +410,14 @@ void frameRowTangents(const FlexibleChainModel& model, FlexibleChainData& data, 
   const double* dpsi = w + kDpsi * d;
   double *dbeta_x = w + kDbetaX * d, *dbeta_y = w + kDbetaY * d, *dgamma = w + kDgamma * d;
   double *dVw_x = w + kDVwX * d, *dVw_y = w + kDVwY * d;
-  for (int j = 0; j < d; ++j) {
-    const double ax = w[kDaX * d + j], ay = w[kDaY * d + j];
-    dbeta_x[j] = link[kDbiasX * d + j] = R(0, 0) * ax + R(1, 0) * ay + dpsi[j] * lm.bias.y();
-    dbeta_y[j] = link[kDbiasY * d + j] = R(0, 1) * ax + R(1, 1) * ay - dpsi[j] * lm.bias.x();
-    dgamma[j] = dVw_x[j] = dVw_y[j] = 0.0;
+  {
+    const ConstLaneMap<W> ax(w + kDaX * d, d), ay(w + kDaY * d, d), psi(dpsi, d);
+    LaneMap<W> dbias_x(link + kDbiasX * d, d), dbias_y(link + kDbiasY * d, d);
+    dbias_x = R(0, 0) * ax + R(1, 0) * ay + psi * lm.bias.y();
+    dbias_y = R(0, 1) * ax + R(1, 1) * ay - psi * lm.bias.x();
+    LaneMap<W>(dbeta_x, d) = dbias_x;
+    LaneMap<W>(dbeta_y, d) = dbias_y;
+    for (double* zero : {dgamma, dVw_x, dVw_y}) LaneMap<W>(zero, d).setZero();
   }
   for (int c = 0; c < active; ++c) {
     const double b0 = B[c * stride], b1 = B[c * stride + 1];
@@ -467,23 +485,32 @@ void linkRowTangents(const FlexibleChainModel& model, FlexibleChainData& data, i
   const int offset = model.elasticOffset(i), count = model.elasticCount(i);
   const int active = n + offset + count;
   double* w = b.work.data();
-  double *fx = w + kFx * d, *fy = w + kFy * d, *fg = w + kFg * d;
-  double *on_shape = w + kOnShape * d, *dpsid2 = w + kDpsid2 * d;
-  const double* dgamma = w + kDgamma * d;
-  for (int j = 0; j < d; ++j) {
-    const LinkTangent t = linkTangent(b, i, j);
-    const Eigen::Vector2d dbeta(w[kDbetaX * d + j], w[kDbetaY * d + j]);
-    const Eigen::Vector3d dVw(w[kDVwX * d + j], w[kDVwY * d + j], 0.0);
-    const Eigen::Vector3d inner(-t.dv * lm.Vw[2], 0.0, -t.dv * lm.Vw[0] + t.dvv * lm.Vw[2]);
-    const Eigen::Vector3d inner_total = inner + lm.C * dVw;
-    const FrameLoads df =
-        frameLoadsTangent(in, lm, t, lm.beta, lm.gamma, dbeta, dgamma[j], 0.0, 0.0);
-    fx[j] = inner_total[0] + df.along_x;
-    fy[j] = inner_total[1] + df.along_y;
-    fg[j] = inner_total[2] + df.turning;
-    on_shape[j] = dVw[1] + dbeta.y();
-    dpsid2[j] = 2.0 * lm.psid * t.dpsid;
-  }
+  const double* link = b.link.data() + i * kLinkFields * d;
+  const auto field = [&](const double* base, int f) { return ConstLaneMap<W>(base + f * d, d); };
+  const auto dv = field(link, kDv), dvd = field(link, kDvd), dvv = field(link, kDvv);
+  const auto dvvd = field(link, kDvvd), dxv = field(link, kDxv), dpsid = field(link, kDpsid);
+  const auto dbx = field(w, kDbetaX), dby = field(w, kDbetaY), dgamma = field(w, kDgamma);
+  const auto dVwx = field(w, kDVwX), dVwy = field(w, kDVwY);
+  const double psid = lm.psid, psid2 = psid * psid, gamma = lm.gamma;
+  const Eigen::Matrix3d& C = lm.C;
+  const Eigen::Vector3d& Vw = lm.Vw;
+  LaneMap<W>(w + kDpsid2 * d, d) = 2.0 * psid * dpsid;
+  const auto dpsid2 = field(w, kDpsid2);
+  // frameLoadsTangent() of the Φ̈ pass (β, γ of the value pass; δ(Σ m N α) = 0) plus the mass
+  // part δC V w + C δV w (δV w = (δV_x w, δV_y w, 0)), lane by lane.
+  LaneMap<W>(w + kFx * d, d) = (-dv * Vw[2] + (C(0, 0) * dVwx + C(0, 1) * dVwy)) +
+                               (in.mass * dbx - dgamma * lm.v - gamma * dv - dpsid2 * in.first -
+                                2.0 * (dpsid * lm.vd + psid * dvd));
+  LaneMap<W>(w + kFy * d, d) = (C(1, 0) * dVwx + C(1, 1) * dVwy) +
+                               (in.mass * dby + dgamma * in.first - dpsid2 * lm.v - psid2 * dv);
+  LaneMap<W>(w + kFg * d, d) =
+      (-dv * Vw[0] + dvv * Vw[2] + (C(2, 0) * dVwx + C(2, 1) * dVwy)) +
+      ((dby * in.first + dgamma * in.second - dpsid2 * lm.xv - psid2 * dxv) -
+       (dbx * lm.v + lm.beta.x() * dv - dgamma * lm.vv - gamma * dvv - dpsid2 * lm.xv -
+        psid2 * dxv - 2.0 * (dpsid * lm.vvd + psid * dvvd)));
+  LaneMap<W>(w + kOnShape * d, d) = dVwy + dby;
+  const double *fx = w + kFx * d, *fy = w + kFy * d, *fg = w + kFg * d;
+  const double* on_shape = w + kOnShape * d;
   const double on_dBx = lm.CVw[0] + lm.loads[0], on_dBy = lm.CVw[1] + lm.shape_w + lm.loads[1];
   const double* g = model.frameAngleGradient(i).data();
   const Eigen::Index stride = data.frame_B.outerStride();
@@ -496,13 +523,12 @@ void linkRowTangents(const FlexibleChainModel& model, FlexibleChainData& data, i
         on_dBx * db0 + on_dBy * db1 + ConstLaneMap<W>(fx, d) * b0 + ConstLaneMap<W>(fy, d) * b1 +
         ConstLaneMap<W>(fg, d) * gc;
   }
-  const double psid2 = lm.psid * lm.psid;
   for (int r = 0; r < count; ++r) {
     const double shape = in.shape[r], first_shape = in.first_shape[r];
     const double p = data.link_shape_phi(r, i);
     LaneMap<W>(b.rhs.data() + (offset + r) * d, d) -=
-        ConstLaneMap<W>(on_shape, d) * shape + ConstLaneMap<W>(dgamma, d) * first_shape -
-        ConstLaneMap<W>(dpsid2, d) * p - psid2 * ConstLaneMap<W>(b.dP.data() + r * d, d);
+        ConstLaneMap<W>(on_shape, d) * shape + dgamma * first_shape - dpsid2 * p -
+        psid2 * ConstLaneMap<W>(b.dP.data() + r * d, d);
   }
 }
 
@@ -543,13 +569,12 @@ void tipTangents(const FlexibleChainModel& model, FlexibleChainData& data, int i
   const Eigen::Vector2d SRu(-Ru.y(), Ru.x()), SRx(-Rx.y(), Rx.x());
   const double psid = lm.psid;
   const double* dpsid = b.link.data() + (i * kLinkFields + kDpsid) * d;
-  for (int j = 0; j < d; ++j) {
-    const Eigen::Vector2d step =
-        (2.0 * psid * dpsid[j]) * Ru + (psid * psid) * (dpsi[j] * SRu + dv_tip[j] * R.col(1)) +
-        (2.0 * (dpsid[j] * lm.tip_vd + psid * dvd_tip[j])) * Rx +
-        (2.0 * psid * lm.tip_vd * dpsi[j]) * SRx;
-    w[kDaX * d + j] -= step.x();
-    w[kDaY * d + j] -= step.y();
+  const ConstLaneMap<W> psid_d(dpsid, d), psi(dpsi, d), tip_v(dv_tip, d), tip_vd(dvd_tip, d);
+  for (int e = 0; e < 2; ++e) {
+    LaneMap<W>(w + (kDaX + e) * d, d) -= (2.0 * psid * psid_d) * Ru[e] +
+                                         (psid * psid) * (psi * SRu[e] + tip_v * R(e, 1)) +
+                                         (2.0 * (psid_d * lm.tip_vd + psid * tip_vd)) * Rx[e] +
+                                         (2.0 * psid * lm.tip_vd * psi) * SRx[e];
   }
 }
 
@@ -713,9 +738,14 @@ void prescribedMotionTangentFromMoments(
   gather(dq, b.lanes, b.dq), gather(dqd, b.lanes, b.dqd), gather(dqdd, b.lanes, b.dqdd);
   gather(dphi, b.lanes, b.dphi), gather(dphid, b.lanes, b.dphid);
   switch (b.lanes) {
-    case 4: tangentSweep<4>(model, data, qdd, phid); break;
-    case 8: tangentSweep<8>(model, data, qdd, phid); break;
-    default: tangentSweep<0>(model, data, qdd, phid);
+    case 4:
+      tangentSweep<4>(model, data, qdd, phid);
+      break;
+    case 8:
+      tangentSweep<8>(model, data, qdd, phid);
+      break;
+    default:
+      tangentSweep<0>(model, data, qdd, phid);
   }
   for (int j = 0; j < d; ++j) {
     for (int r = 0; r < nf; ++r) dphidd(r, j) = b.rhs[r * b.lanes + j];

@@ -87,6 +87,17 @@ Eigen::MatrixXd uniformMatrix(int rows, int cols, std::mt19937& rng, double scal
   return m;
 }
 
+// d random tangent directions (δq, δq̇, δq̈: n x d; δΦ, δΦ̇: nf x d) at the scales of the tests.
+struct Directions {
+  Eigen::MatrixXd dq, dqd, dqdd, dphi, dphid;
+};
+Directions randomDirections(const FlexibleChainModel& model, int d, std::mt19937& rng) {
+  const int n = model.nq(), nf = model.nf();
+  return {uniformMatrix(n, d, rng, 1.0), uniformMatrix(n, d, rng, 1.0),
+          uniformMatrix(n, d, rng, 1.0), uniformMatrix(nf, d, rng, 1e-3),
+          uniformMatrix(nf, d, rng, 1e-1)};
+}
+
 // The moments' tangents (δΦ̈ and δτ) against the point-by-point tangents (flexible_chain_derivatives.hpp, itself
 // checked against finite differences) and against central differences of the moments' Φ̈, τ.
 // d directions: the batch runs in lanes padded to a multiple of 4 (4 and 8 lanes compiled for
@@ -99,10 +110,7 @@ void expectSameTangents(const FlexibleChainParams& params, int d) {
   for (const double deflection : {1e-3, 5e-2}) {
     SCOPED_TRACE(::testing::Message() << "deflection " << deflection);
     const MotionPoint s = randomPoint(model, rng, deflection);
-    const Eigen::MatrixXd dq = uniformMatrix(n, d, rng, 1.0), dqd = uniformMatrix(n, d, rng, 1.0),
-                          dqdd = uniformMatrix(n, d, rng, 1.0),
-                          dphi = uniformMatrix(nf, d, rng, 1e-3),
-                          dphid = uniformMatrix(nf, d, rng, 1e-1);
+    const auto [dq, dqd, dqdd, dphi, dphid] = randomDirections(model, d, rng);
     FlexibleChainData data(model);
     Eigen::VectorXd phidd(nf), no_tau(0);
     prescribedMotion(model, data, s.q, s.qd, s.qdd, s.phi, s.phid, phidd, no_tau);
@@ -156,10 +164,7 @@ TEST(FlexibleChainMoments, TangentsOfOneDirectionDoNotDependOnTheBatch) {
   const int n = model.nq(), nf = model.nf(), d = 7;
   std::mt19937 rng(5);
   const MotionPoint s = randomPoint(model, rng, 1e-2);
-  const Eigen::MatrixXd dq = uniformMatrix(n, d, rng, 1.0), dqd = uniformMatrix(n, d, rng, 1.0),
-                        dqdd = uniformMatrix(n, d, rng, 1.0),
-                        dphi = uniformMatrix(nf, d, rng, 1e-3),
-                        dphid = uniformMatrix(nf, d, rng, 1e-1);
+  const auto [dq, dqd, dqdd, dphi, dphid] = randomDirections(model, d, rng);
   FlexibleChainData data(model);
   Eigen::VectorXd phidd(nf), no_tau(0);
   prescribedMotion(model, data, s.q, s.qd, s.qdd, s.phi, s.phid, phidd, no_tau);

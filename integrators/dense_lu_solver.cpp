@@ -13,7 +13,6 @@ struct Content {
         solution(n),
         half(eliminate && n % 2 == 0 ? n / 2 : 0),
         lower(half, half),
-        schur(half, half),
         schur_lu(half) {}
   Eigen::PartialPivLU<Eigen::MatrixXd> lu;  ///< M, when it is not in the block form
   Eigen::VectorXd solution;                 ///< before it goes to x (x may be b)
@@ -22,8 +21,7 @@ struct Content {
   bool blocked = false;   ///< the last setup found the block form
   double coupling = 0.0;  ///< c
   Eigen::MatrixXd lower;  ///< M21
-  Eigen::MatrixXd schur;  ///< M22 − c M21
-  Eigen::PartialPivLU<Eigen::MatrixXd> schur_lu;
+  Eigen::PartialPivLU<Eigen::MatrixXd> schur_lu;  ///< of M22 − c M21
   sunindextype last_flag = SUNLS_SUCCESS;
 };
 
@@ -72,8 +70,7 @@ int setup(SUNLinearSolver s, SUNMatrix A) {
   if (c.blocked) {
     // x1 = b1 − c x2 leaves (M22 − c M21) x2 = b2 − M21 b1: det M = det(M22 − c M21).
     c.lower = M.bottomLeftCorner(h, h);
-    c.schur = M.bottomRightCorner(h, h) - c.coupling * c.lower;
-    c.schur_lu.compute(c.schur);
+    c.schur_lu.compute(M.bottomRightCorner(h, h) - c.coupling * c.lower);
     ok = usable(c.schur_lu);
   } else {
     c.lu.compute(M);
@@ -137,7 +134,7 @@ sunindextype lastFlag(SUNLinearSolver s) { return content(s).last_flag; }
 int space(SUNLinearSolver s, long* real_words, long* int_words) {
   const long n = static_cast<long>(content(s).solution.size());
   const long h = static_cast<long>(content(s).half);
-  *real_words = n * n + n + 2 * h * h;
+  *real_words = n * n + n + 2 * h * h;  // M21 and the complement's factor
   *int_words = 2 * (n + h);
   return SUNLS_SUCCESS;
 }

@@ -179,15 +179,15 @@ struct FlexibleChainData {
   Eigen::VectorXd tangent_w;            ///< nf: Φ̈ + α Φ̇ of the tangents' value pass
   // Scratch of the link-moment tangents, d directions at once, each quantity stored
   // direction-fastest in L lanes (entry (k, j) at j + L k; L = d rounded up to a multiple of 4,
-  // the padding lanes hold zero directions); sized by the first call with d directions.
+  // the padding lanes hold zero directions); grown on the first call with more lanes than before.
   struct TangentBatch {
     int directions = 0;                      ///< d
     int lanes = 0;                           ///< L
-    Eigen::VectorXd dq, dqd, dqdd, dtau;     ///< L n
+    int capacity = 0;                        ///< the largest L the buffers hold
+    Eigen::VectorXd dq, dqd, dqdd;           ///< L n
     Eigen::VectorXd dphi, dphid, rhs, step;  ///< L nf (rhs: M_ff δΦ̈, then δΦ̈)
     Eigen::VectorXd dJ;                      ///< L 2nz: δ ∂O/∂z of the current link's origin
     Eigen::VectorXd dB;                      ///< L 2nz n: every link's δB_i
-    Eigen::VectorXd dzdd;                    ///< L nz: (δq̈, δΦ̈) for δτ
     Eigen::VectorXd link, work, dP;          ///< per-link δ fields, the link's sums, δ(NᵀN Φ)
   } tangent_batch;
   Eigen::Matrix<double, 3, Eigen::Dynamic> frame_V, frame_CV;  ///< 3 x nf

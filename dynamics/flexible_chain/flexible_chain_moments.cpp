@@ -12,23 +12,31 @@ namespace {
 using LinkInertia = FlexibleChainModel::LinkInertia;
 using LinkMotion = FlexibleChainData::LinkMotion;
 
-// x := (L Lᵀ)⁻¹ x with L the factor in llt (its lower triangle), column by column (contiguous
-// axpys and dot products). At nf up to a few dozen Eigen's blocked triangular solves cost more
-// than this arithmetic, and the tangents solve once per direction.
-void solveWithFactor(const Eigen::LLT<Eigen::MatrixXd>& llt, Eigen::Ref<Eigen::VectorXd> x) {
+// Eigen arrays over the `lanes` entries of one row of direction-fastest data: fixed-size W gives
+// Eigen's own packet code without alias checks or remainders, W = 0 a run-time width.
+template <int W>
+using LaneMap = Eigen::Map<Eigen::Array<double, (W > 0 ? W : Eigen::Dynamic), 1>>;
+template <int W>
+using ConstLaneMap = Eigen::Map<const Eigen::Array<double, (W > 0 ? W : Eigen::Dynamic), 1>>;
+
+// X := (L Lᵀ)⁻¹ X with L the factor in llt (its lower triangle), for `lanes` right-hand sides
+// stored direction-fastest (entry (k, j) at j + lanes k), column by column of L. At nf up to a
+// few dozen Eigen's blocked triangular solves cost more than this arithmetic.
+template <int W>
+void solveWithFactor(const Eigen::LLT<Eigen::MatrixXd>& llt, double* x, int lanes) {
   const Eigen::MatrixXd& L = llt.matrixLLT();
-  const Eigen::Index n = x.size();
-  double* xd = x.data();
-  for (Eigen::Index j = 0; j < n; ++j) {
-    const double* column = L.col(j).data();
-    const double xj = xd[j] /= column[j];
-    for (Eigen::Index i = j + 1; i < n; ++i) xd[i] -= column[i] * xj;
+  const Eigen::Index n = L.rows();
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const double* column = L.col(k).data();
+    LaneMap<W> xk(x + k * lanes, lanes);
+    xk /= column[k];
+    for (Eigen::Index i = k + 1; i < n; ++i) LaneMap<W>(x + i * lanes, lanes) -= column[i] * xk;
   }
-  for (Eigen::Index j = n - 1; j >= 0; --j) {
-    const double* column = L.col(j).data();
-    double sum = xd[j];
-    for (Eigen::Index i = j + 1; i < n; ++i) sum -= column[i] * xd[i];
-    xd[j] = sum / column[j];
+  for (Eigen::Index k = n - 1; k >= 0; --k) {
+    const double* column = L.col(k).data();
+    LaneMap<W> xk(x + k * lanes, lanes);
+    for (Eigen::Index i = k + 1; i < n; ++i) xk -= column[i] * LaneMap<W>(x + i * lanes, lanes);
+    xk /= column[k];
   }
 }
 
@@ -234,7 +242,7 @@ void solveElasticAccelerations(const FlexibleChainModel& model, FlexibleChainDat
   if (p.damping_alpha > 0.0) data.rhs_f.noalias() -= p.damping_alpha * (data.M_ff * phid);
   data.llt_ff.compute(data.M_ff);
   phidd = data.rhs_f;
-  solveWithFactor(data.llt_ff, phidd);
+  solveWithFactor<1>(data.llt_ff, phidd.data(), 1);
 }
 
 void prescribedMotionFromMoments(const FlexibleChainModel& model, FlexibleChainData& data,
@@ -285,21 +293,21 @@ enum WorkField {
 };
 static_assert(kDaY == kDaX + 1, "tipTangents() updates δa as the two fields from kDaX on");
 
-// Sizes the batch for `directions` directions in lanes rounded up to a multiple of 4 (the
-// padding lanes hold zero directions), allocating only when the count changes.
+// Sets the batch up for `directions` directions in lanes rounded up to a multiple of 4 (the
+// padding lanes hold zero directions). The buffers only grow: a workspace that alternates
+// between the sensitivities' directions and the Newton Jacobian's 2 nf allocates once.
 void sizeBatch(const FlexibleChainModel& model, Batch& b, int directions) {
-  if (b.directions == directions) return;
+  b.directions = directions;
+  b.lanes = (directions + 3) / 4 * 4;
+  if (b.lanes <= b.capacity) return;
   const int n = model.nq(), nf = model.nf(), nz = model.nz();
   int widest = 0;
   for (int i = 0; i < n; ++i) widest = std::max(widest, model.elasticCount(i));
-  b.directions = directions;
-  b.lanes = (directions + 3) / 4 * 4;
-  const int d = b.lanes;
-  for (Eigen::VectorXd* v : {&b.dq, &b.dqd, &b.dqdd, &b.dtau}) v->resize(d * n);
+  const int d = b.capacity = b.lanes;
+  for (Eigen::VectorXd* v : {&b.dq, &b.dqd, &b.dqdd}) v->resize(d * n);
   for (Eigen::VectorXd* v : {&b.dphi, &b.dphid, &b.rhs, &b.step}) v->resize(d * nf);
   b.dJ.resize(d * 2 * nz);
   b.dB.resize(d * 2 * nz * n);
-  b.dzdd.resize(d * nz);
   b.link.resize(d * kLinkFields * n);
   b.work.resize(d * kWorkFields);
   b.dP.resize(d * widest);
@@ -318,13 +326,6 @@ template <int W>
 int lanesOf(const Batch& b) {
   return W > 0 ? W : b.lanes;
 }
-
-// One row of a batch quantity, its lanes as an Eigen array (fixed-size W: Eigen's own packet
-// code, no alias checks or remainders).
-template <int W>
-using LaneMap = Eigen::Map<Eigen::Array<double, (W > 0 ? W : Eigen::Dynamic), 1>>;
-template <int W>
-using ConstLaneMap = Eigen::Map<const Eigen::Array<double, (W > 0 ? W : Eigen::Dynamic), 1>>;
 
 // Per link, what every direction shares: V w, C V w, Σ m N w_i for w = data.tangent_w.
 void prepareTangents(const FlexibleChainModel& model, FlexibleChainData& data) {
@@ -380,8 +381,9 @@ void frameAngleTangents(const FlexibleChainModel& model, Batch& b, int i) {
   const double* g = model.frameAngleGradient(i).data();
   double* dpsi = b.work.data() + kDpsi * d;
   double* dpsid = b.link.data() + (i * kLinkFields + kDpsid) * d;
-  for (int j = 0; j < d; ++j) dpsi[j] = dpsid[j] = 0.0;
   LaneMap<W> psi(dpsi, d), psid(dpsid, d);
+  psi.setZero();
+  psid.setZero();
   const auto add = [&](const double* x, const double* xd, double gc) {
     psi += gc * ConstLaneMap<W>(x, d);
     psid += gc * ConstLaneMap<W>(xd, d);
@@ -611,27 +613,6 @@ void constantMatrixTangents(const FlexibleChainModel& model, FlexibleChainData& 
   }
 }
 
-// X := (L Lᵀ)⁻¹ X for the d right-hand sides in the batch layout (solveWithFactor()'s column
-// order, the directions innermost).
-template <int W>
-void solveBatchWithFactor(const Eigen::LLT<Eigen::MatrixXd>& llt, const Batch& b, double* x) {
-  const int d = lanesOf<W>(b);
-  const Eigen::MatrixXd& L = llt.matrixLLT();
-  const Eigen::Index n = L.rows();
-  for (Eigen::Index k = 0; k < n; ++k) {
-    const double* column = L.col(k).data();
-    LaneMap<W> xk(x + k * d, d);
-    xk /= column[k];
-    for (Eigen::Index i = k + 1; i < n; ++i) LaneMap<W>(x + i * d, d) -= column[i] * xk;
-  }
-  for (Eigen::Index k = n - 1; k >= 0; --k) {
-    const double* column = L.col(k).data();
-    LaneMap<W> xk(x + k * d, d);
-    for (Eigen::Index i = k + 1; i < n; ++i) xk -= column[i] * LaneMap<W>(x + i * d, d);
-    xk /= column[k];
-  }
-}
-
 // The forward sweep of every direction's δ over the links, the constant-matrix terms and the
 // solve: Batch::rhs = δΦ̈.
 template <int W>
@@ -640,8 +621,8 @@ void tangentSweep(const FlexibleChainModel& model, FlexibleChainData& data,
                   const Eigen::Ref<const Eigen::VectorXd>& phid) {
   Batch& b = data.tangent_batch;
   const int n = model.nq(), d = lanesOf<W>(b);
-  b.rhs.setZero();
-  b.dJ.setZero();  // the base's origin is fixed: δJ_0 = 0, δa_0 = 0
+  b.rhs.head(d * model.nf()).setZero();
+  b.dJ.head(d * 2 * model.nz()).setZero();  // the base's origin is fixed: δJ_0 = 0, δa_0 = 0
   b.work.segment(kDaX * d, 2 * d).setZero();
   for (int i = 0; i < n; ++i) {
     frameAngleTangents<W>(model, b, i);
@@ -651,7 +632,7 @@ void tangentSweep(const FlexibleChainModel& model, FlexibleChainData& data,
     if (i + 1 < n) tipTangents<W>(model, data, i);
   }
   constantMatrixTangents<W>(model, data);
-  solveBatchWithFactor<W>(data.llt_ff, b, b.rhs.data());
+  solveWithFactor<W>(data.llt_ff, b.rhs.data(), d);
 }
 
 // δτ of jointTorques() along every direction, from δB_i, the link tangents and
@@ -659,14 +640,11 @@ void tangentSweep(const FlexibleChainModel& model, FlexibleChainData& data,
 void jointTorqueTangents(const FlexibleChainModel& model, FlexibleChainData& data,
                          Eigen::Ref<Eigen::MatrixXd> dtau) {
   Batch& b = data.tangent_batch;
-  const int n = model.nq(), nf = model.nf(), nz = model.nz(), d = b.lanes;
-  for (int c = 0; c < n; ++c) {
-    for (int j = 0; j < d; ++j) b.dzdd[c * d + j] = b.dqdd[c * d + j];
-  }
-  for (int k = 0; k < d * nf; ++k) b.dzdd[n * d + k] = b.rhs[k];
+  const int n = model.nq(), nz = model.nz(), d = b.lanes;
   const Eigen::Index stride = data.frame_B.outerStride();
   for (int j = 0; j < b.directions; ++j) {
-    const auto dzdd = [&](int c) { return b.dzdd[c * d + j]; };
+    // δz̈_c = δq̈_c for the joints, δΦ̈ (Batch::rhs after the solve) for the elastic coordinates.
+    const auto dzdd = [&](int c) { return c < n ? b.dqdd[c * d + j] : b.rhs[(c - n) * d + j]; };
     for (int k = 0; k < n; ++k) {
       double sum = 0.0;
       for (int c = 0; c < nz; ++c) sum += model.rotaryMass()(k, c) * dzdd(c);

@@ -40,8 +40,8 @@ void solveElasticAccelerations(const FlexibleChainModel& model, FlexibleChainDat
 /// it reuses: qdd (n), phid, phidd (nf) are that call's q̈, Φ̇ and result. dphidd: nf x d; dtau:
 /// n x d, or no columns to skip δτ (one more pass over the links per direction; a wrong shape
 /// throws std::invalid_argument). Cost O(d · n · nz) plus one triangular solve per direction;
-/// the directions run together, link by link (data.tangent_batch, allocated only when d differs
-/// from the last call's).
+/// the directions run together, link by link (data.tangent_batch, allocated only when a call
+/// needs more lanes than any before it on `data`).
 void prescribedMotionTangentFromMoments(
     const FlexibleChainModel& model, FlexibleChainData& data,
     const Eigen::Ref<const Eigen::VectorXd>& qdd, const Eigen::Ref<const Eigen::VectorXd>& phid,

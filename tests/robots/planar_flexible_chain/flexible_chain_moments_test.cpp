@@ -157,8 +157,8 @@ TEST(FlexibleChainMoments, TangentsMatchPointByPointTangentsAndDifferences) {
   }
 }
 
-// One workspace serves calls with different numbers of directions (the batch is resized), and
-// each direction's tangent does not depend on the others in its batch.
+// One workspace serves calls with different numbers of directions (7, then 1: the batch keeps its
+// larger buffers), and each direction's tangent does not depend on the others in its batch.
 TEST(FlexibleChainMoments, TangentsOfOneDirectionDoNotDependOnTheBatch) {
   const FlexibleChainModel model(modal(seedArm(4), 2));
   const int n = model.nq(), nf = model.nf(), d = 7;

@@ -10,7 +10,7 @@
 
 #include "cli_checks.hpp"
 #include "inspect_command.hpp"
-#include "planning/robots/robot_kind.hpp"
+#include "planning/kinds/accuracy.hpp"
 
 namespace flexplan::cli {
 namespace {
@@ -111,12 +111,11 @@ CLI::App* addAccuracyCommand(CLI::App& app, AccuracyCommandOptions& o) {
 
 int runAccuracyCommand(const AccuracyCommandOptions& o) {
   const ProblemSpec spec = loadSpec(o.problem.problem, o.problem.sets);
-  const RobotKind& kind =
-      kindOffering(spec, "accuracy", [](const RobotKind& k) { return bool(k.accuracy); });
+  const auto& study = capabilityOffered<AccuracyCapability>(spec, "accuracy");
   const std::filesystem::path dir = o.out.empty()
                                         ? std::filesystem::path("results") / spec.name / "accuracy"
                                         : std::filesystem::path(o.out);
-  const AccuracyReport report = kind.accuracy(spec, queryOf(o, spec, dir));
+  const AccuracyReport report = study.accuracy(spec, queryOf(o, spec, dir));
   for (const std::string& warning : report.warnings) fmt::print(stderr, "warning: {}\n", warning);
   if (hasTables(report)) {
     writeTables(dir, spec, report);

@@ -4,6 +4,7 @@
 
 #include "planning/io/animation.hpp"
 #include "run_folder.hpp"
+#include "planning/robots/robot_registry.hpp"
 
 namespace flexplan::cli {
 

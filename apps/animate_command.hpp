@@ -11,7 +11,7 @@
 
 #include "commands.hpp"
 #include "planning/io/run_output.hpp"
-#include "planning/robots/planning_problem.hpp"
+#include "planning/kinds/planning_problem.hpp"
 
 namespace flexplan::cli {
 

@@ -5,10 +5,13 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include "planning/io/gnuplot.hpp"
+#include "planning/output/gnuplot.hpp"
 #include "planning/io/run_output.hpp"
-#include "planning/robots/planning_problem.hpp"
-#include "planning/robots/robot_kind.hpp"
+#include "planning/kinds/planning_problem.hpp"
+#include "planning/robots/robot_registry.hpp"
+#include "planning/kinds/baselines.hpp"
+#include "planning/robots/robot_registry.hpp"
+#include "planning/solvers/solver_registry.hpp"
 #include "run_folder.hpp"
 
 namespace flexplan::cli {
@@ -19,6 +22,7 @@ namespace fs = std::filesystem;
 BaselineQuery query(const BaselinesOptions& o, const ProblemSpec& spec) {
   BaselineQuery q;
   q.modes = o.modes;
+  q.formulation = formulationFor(spec.optimizer.name);
   if (o.run.empty()) return q;
   const RunFolder run = readRunFolder(o.run);
   if (!run.problem_name.empty() && run.problem_name != spec.name) {
@@ -57,9 +61,8 @@ CLI::App* addBaselinesCommand(CLI::App& app, BaselinesOptions& o) {
 
 int runBaselines(const BaselinesOptions& o) {
   const ProblemSpec spec = loadSpec(o.problem.problem, o.problem.sets);
-  const RobotKind& kind =
-      kindOffering(spec, "baselines", [](const RobotKind& k) { return bool(k.baselines); });
-  const BaselineReport report = kind.baselines(spec, query(o, spec));
+  const auto& baselines = capabilityOffered<BaselinesCapability>(spec, "baselines");
+  const BaselineReport report = baselines.baselines(spec, query(o, spec));
   const fs::path dir =
       o.out.empty() ? fs::path("results") / spec.name / "baselines" : fs::path(o.out);
   const std::string markdown = baselineMarkdown(report);

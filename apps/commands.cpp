@@ -15,14 +15,14 @@
 
 #include "animate_command.hpp"
 #include "control_command.hpp"
-#include "dynamics/flexible_chain/flexible_chain.hpp"
 #include "mpi_job.hpp"
 #include "output_location.hpp"
 #include "planning/io/problem_file.hpp"
 #include "planning/io/run_output.hpp"
 #include "planning/nlp/gradient_check.hpp"
-#include "planning/robots/planning_problem.hpp"
-#include "planning/robots/robot_kind.hpp"
+#include "planning/kinds/planning_problem.hpp"
+#include "planning/kinds/modes.hpp"
+#include "planning/robots/robot_registry.hpp"
 #include "planning/solvers/solver_registry.hpp"
 #include "progress.hpp"
 #include "signals.hpp"
@@ -266,11 +266,12 @@ int runModes(const ModesOptions& options) {
     q = Eigen::Map<const Eigen::VectorXd>(options.at.data(), q.size());
   }
   const RobotKind& kind = robotKind(spec.robot_type);
-  if (!kind.modes) {
+  const auto* modes = kind.capability<ModesCapability>();
+  if (modes == nullptr) {
     throw UsageError(fmt::format("modes: robot.type {} has no flexible modes (kinds with modes: {})", kind.name,
-                                 robotKindsWith([](const RobotKind& k) { return bool(k.modes); })));
+                                 robotKindsWith<ModesCapability>()));
   }
-  std::vector<double> hz = kind.modes(spec, {q, options.joints == "free"});
+  std::vector<double> hz = modes->modes(spec, {q, options.joints == "free"});
   if (options.count > 0 && hz.size() > static_cast<std::size_t>(options.count))
     hz.resize(static_cast<std::size_t>(options.count));
 

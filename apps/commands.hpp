@@ -9,11 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "planning/io/problem_spec.hpp"
-
-namespace flexplan {
-struct RobotKind;
-}
+#include "planning/kinds/robot_kind.hpp"
+#include "planning/spec/problem_spec.hpp"
 
 namespace flexplan::cli {
 
@@ -86,6 +83,14 @@ flexplan::ProblemSpec loadSpec(const std::string& name_or_path, const std::vecto
 /// robot.type K (available for: the kinds that offer it)".
 const flexplan::RobotKind& kindOffering(const flexplan::ProblemSpec& spec, const char* verb,
                                         const std::function<bool(const flexplan::RobotKind&)>& offers);
+/// The problem's kind's `Capability`, or the UsageError of kindOffering().
+template <class Capability>
+const Capability& capabilityOffered(const flexplan::ProblemSpec& spec, const char* verb) {
+  const flexplan::RobotKind& kind = kindOffering(spec, verb, [](const flexplan::RobotKind& k) {
+    return k.capability<Capability>() != nullptr;
+  });
+  return *kind.capability<Capability>();
+}
 
 int runList();
 /// Without `gradients`: validate and print the resolved problem. With it: compare the problem's

@@ -8,7 +8,8 @@
 #include <nlohmann/json.hpp>
 
 #include "output_location.hpp"
-#include "planning/robots/robot_kind.hpp"
+#include "planning/kinds/control.hpp"
+#include "planning/robots/robot_registry.hpp"
 
 namespace flexplan::cli {
 namespace {
@@ -23,12 +24,13 @@ std::string joined(const std::vector<std::string>& names) {
 
 const RobotKind& controlledKind(const ProblemSpec& spec, const std::string& controller) {
   const RobotKind& kind = kindOffering(spec, "--controller", [](const RobotKind& k) {
-    return bool(k.simulateControlled) && !k.controllers.empty();
+    return k.capability<ControlCapability>() != nullptr;
   });
-  if (std::find(kind.controllers.begin(), kind.controllers.end(), controller) ==
-      kind.controllers.end()) {
+  const auto& control = *kind.capability<ControlCapability>();
+  if (std::find(control.controllers.begin(), control.controllers.end(), controller) ==
+      control.controllers.end()) {
     throw UsageError(fmt::format("--controller: expected {} for robot.type {}, got '{}'",
-                                 joined(kind.controllers), kind.name, controller));
+                                 joined(control.controllers), kind.name, controller));
   }
   return kind;
 }
@@ -71,7 +73,7 @@ int runControlledSimulate(const SimulateOptions& options) {
                           : fs::path(options.out),
       options.out.empty() ? "run folder (from the problem's name)" : "--out");
   const fs::path& dir = folder.path();
-  const ControlledRun run = kind.simulateControlled(spec, options.controller);
+  const ControlledRun run = kind.capability<ControlCapability>()->simulate(spec, options.controller);
   if (run.table.rows() > 0) writeTable(dir / "trajectory.csv", run);
   writeSummary(dir / "summary.json", spec, options.controller, run);
   fmt::print("{}: {} with {}\n", spec.name,

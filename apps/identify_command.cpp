@@ -8,8 +8,8 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_checks.hpp"
-#include "planning/io/data_table.hpp"
-#include "planning/robots/robot_kind.hpp"
+#include "planning/output/data_table.hpp"
+#include "planning/kinds/identification.hpp"
 
 namespace flexplan::cli {
 namespace {
@@ -85,12 +85,11 @@ CLI::App* addIdentifyCommand(CLI::App& app, IdentifyOptions& o) {
 
 int runIdentify(const IdentifyOptions& o) {
   const ProblemSpec spec = loadSpec(o.problem.problem, o.problem.sets);
-  const RobotKind& kind =
-      kindOffering(spec, "identify", [](const RobotKind& k) { return bool(k.identify); });
+  const auto& identification = capabilityOffered<IdentificationCapability>(spec, "identify");
   IdentifyQuery query;
   query.data = readDataTable(o.data);
   query.weights = o.weights;
-  const IdentificationReport report = kind.identify(spec, query);
+  const IdentificationReport report = identification.identify(spec, query);
   const json j = reportJson(spec, report);
   if (!o.out.empty()) writeFiles(o.out, j, report);
   if (o.json) {

@@ -5,7 +5,8 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_checks.hpp"
-#include "planning/robots/robot_kind.hpp"
+#include "planning/kinds/inspection.hpp"
+#include "planning/robots/robot_registry.hpp"
 
 namespace flexplan::cli {
 namespace {
@@ -147,19 +148,19 @@ CLI::App* addDynamicsCommand(CLI::App& app, InspectOptions& o) {
 int runKinematics(const InspectOptions& o) {
   const ProblemSpec spec = loadSpec(o.problem.problem, o.problem.sets);
   const RobotKind& kind = robotKind(spec.robot_type);
-  kindOffering(spec, "kinematics", [](const RobotKind& k) { return bool(k.kinematics); });
+  const auto& inspection = capabilityOffered<KinematicsCapability>(spec, "kinematics");
   KinematicsQuery query;
   query.q = jointArgument(o.q, spec.robot->joints(), "--q");
   query.pose = poseArgument(o.pose, kind, "--pose");
   if (!o.carriage.empty()) query.fixed_joints = Eigen::Map<const Eigen::VectorXd>(o.carriage.data(), static_cast<Eigen::Index>(o.carriage.size()));
   if (!query.q && !query.pose) query.q = spec.start_q;  // the problem's start configuration
-  return printReport(spec, "kinematics", kind.kinematics(spec, query), o.json);
+  return printReport(spec, "kinematics", inspection.kinematics(spec, query), o.json);
 }
 
 int runDynamics(const InspectOptions& o) {
   const ProblemSpec spec = loadSpec(o.problem.problem, o.problem.sets);
   const RobotKind& kind = robotKind(spec.robot_type);
-  kindOffering(spec, "dynamics", [](const RobotKind& k) { return bool(k.dynamics); });
+  const auto& inspection = capabilityOffered<DynamicsCapability>(spec, "dynamics");
   const int n = spec.robot->joints();
   DynamicsQuery query;
   query.q = jointArgument(o.q, n, "--q");
@@ -169,10 +170,13 @@ int runDynamics(const InspectOptions& o) {
   query.velocity = poseArgument(o.velocity, kind, "--velocity");
   query.acceleration = poseArgument(o.acceleration, kind, "--acceleration");
   if (o.regressor) {
-    kindOffering(spec, "dynamics --regressor", [](const RobotKind& k) { return k.dynamics_regressor; });
+    kindOffering(spec, "dynamics --regressor", [](const RobotKind& k) {
+      const auto* dynamics = k.capability<DynamicsCapability>();
+      return dynamics != nullptr && dynamics->regressor;
+    });
   }
   query.regressor = o.regressor;
-  return printReport(spec, "inverse dynamics", kind.dynamics(spec, query), o.json);
+  return printReport(spec, "inverse dynamics", inspection.dynamics(spec, query), o.json);
 }
 
 }  // namespace flexplan::cli

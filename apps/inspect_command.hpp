@@ -11,7 +11,7 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
-#include "planning/robots/inspection.hpp"
+#include "planning/kinds/inspection.hpp"
 
 namespace flexplan::cli {
 

@@ -6,7 +6,7 @@
 // the current iteration, so the run folder is still written.
 #include <chrono>
 
-#include "planning/nlp/nlp.hpp"
+#include "planning/nlp/solver_spec.hpp"
 
 namespace flexplan::cli {
 

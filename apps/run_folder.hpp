@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "planning/io/problem_spec.hpp"
-#include "planning/robots/planning_problem.hpp"
+#include "planning/spec/problem_spec.hpp"
+#include "planning/kinds/planning_problem.hpp"
 
 namespace flexplan::cli {
 

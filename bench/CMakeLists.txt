@@ -3,7 +3,7 @@
 # The hexapod's control and identification study (a plain program, run by
 # scripts/run-palida-control.sh; independent of Google Benchmark).
 add_executable(palida_control_study palida_control_study.cpp)
-target_link_libraries(palida_control_study PRIVATE flexplan::planning flexplan_warnings)
+target_link_libraries(palida_control_study PRIVATE flexplan::planning flexplan::kind_gough_stewart flexplan_warnings)
 
 find_package(benchmark CONFIG)
 if(NOT benchmark_FOUND)
@@ -12,7 +12,7 @@ if(NOT benchmark_FOUND)
 endif()
 
 add_executable(seed_benchmark seed_benchmark.cpp simulation_accuracy.cpp)
-target_link_libraries(seed_benchmark PRIVATE flexplan::planning benchmark::benchmark fmt::fmt flexplan_warnings)
+target_link_libraries(seed_benchmark PRIVATE flexplan::planning flexplan::kind_planar_flexible_chain benchmark::benchmark fmt::fmt flexplan_warnings)
 target_compile_definitions(seed_benchmark PRIVATE
   FLEXPLAN_BENCH_SEED_PROBLEM="${PROJECT_SOURCE_DIR}/problems/yue2002-frm3.yaml")
 
@@ -27,7 +27,7 @@ endif()
 
 # The hexapod's inverse dynamics: recursive 19-body form vs the regressor form, allocations.
 add_executable(gough_stewart_benchmark gough_stewart_benchmark.cpp)
-target_link_libraries(gough_stewart_benchmark PRIVATE flexplan::dynamics benchmark::benchmark flexplan_warnings)
+target_link_libraries(gough_stewart_benchmark PRIVATE flexplan::dynamics flexplan::test_support benchmark::benchmark flexplan_warnings)
 # Our GA against pagmo's algorithms (CEC 2006 and the seed case), when built with pagmo.
 if(FLEXPLAN_HAVE_PAGMO)
   add_executable(ga_vs_pagmo_benchmark ga_vs_pagmo_benchmark.cpp)

@@ -22,7 +22,8 @@
 
 #include "planning/io/problem_file.hpp"
 #include "planning/nlp/nlp.hpp"
-#include "planning/robots/planning_problem.hpp"
+#include "planning/kinds/planning_problem.hpp"
+#include "planning/robots/robot_registry.hpp"
 #include "planning/solvers/solver_registry.hpp"
 
 namespace {

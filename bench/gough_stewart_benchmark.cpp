@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "dynamics/gough_stewart/gough_stewart.hpp"
-#include "tests/support/allocation_counter.hpp"
+#include "support/allocation_counter.hpp"
 
 namespace {
 
@@ -45,7 +45,7 @@ std::vector<State> randomStates() {
         0.15 * unit(rng), 0.15 * unit(rng);
     State s;
     s.position = pose.head<3>();
-    s.rotation = flexplan::hexapodRotation(pose);
+    s.rotation = flexplan::goughStewartRotation(pose);
     for (int i = 0; i < 6; ++i) {
       s.twist(i) = unit(rng);
       s.twist_rate(i) = 5.0 * unit(rng);
@@ -59,10 +59,10 @@ struct Fixture {
   GoughStewartModel model{GoughStewartParams::palidaReconstruction()};
   GoughStewartData data{model};
   std::vector<State> states = randomStates();
-  Eigen::Matrix<double, flexplan::kHexapodBaseParameters, 1> base = flexplan::baseParameters(model);
-  Eigen::Matrix<double, flexplan::kHexapodFrictionParameters, 1> friction =
+  Eigen::Matrix<double, flexplan::kGoughStewartBaseParameters, 1> base = flexplan::baseParameters(model);
+  Eigen::Matrix<double, flexplan::kGoughStewartFrictionParameters, 1> friction =
       flexplan::frictionParameters(model);
-  flexplan::HexapodRegressor regressor;
+  flexplan::GoughStewartRegressor regressor;
 };
 
 Fixture& fixture() {

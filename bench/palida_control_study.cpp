@@ -2,7 +2,7 @@
 // on the benchmark circle at 1 m/s, a plant-mismatch case, a speed sweep of the circle, and the
 // identification of the 24 parameters from an exciting data set with and without force noise.
 // Writes into the folder given as the first argument:
-//   trajectory-<controller>.csv   the closed-loop runs (columns of hexapodCfcColumns())
+//   trajectory-<controller>.csv   the closed-loop runs (columns of goughStewartCfcColumns())
 //   sweep.csv                     speed, controller, rms_error, peak_error (m)
 //   controllers.csv               controller, plant, rms_error, peak_error (m)
 //   identification.csv            name, nominal, noise-free estimate, noisy estimate, std_dev
@@ -20,25 +20,25 @@ namespace {
 
 using namespace flexplan;
 
-const HexapodController kControllers[] = {HexapodController::JointPd, HexapodController::CfcRigid,
-                                          HexapodController::CfcFriction};
+const GoughStewartController kControllers[] = {GoughStewartController::JointPd, GoughStewartController::CfcRigid,
+                                          GoughStewartController::CfcFriction};
 
-HexapodCfcResult run(HexapodController c, double speed, double mass_scale, double friction_scale) {
-  HexapodCfcOptions o;
+GoughStewartCfcResult run(GoughStewartController c, double speed, double mass_scale, double friction_scale) {
+  GoughStewartCfcOptions o;
   o.controller = c;
   o.circle.peak_speed = speed;
   o.plant_mass_scale = mass_scale;
   o.plant_friction_scale = friction_scale;
-  return simulateHexapodCfc(GoughStewartParams::palidaReconstruction(), o);
+  return simulateGoughStewartCfc(GoughStewartParams::palidaReconstruction(), o);
 }
 
 /// Random states about the home pose (an exciting data set), forces from the full model + noise.
-std::vector<HexapodMeasurement> excitingData(const GoughStewartModel& model, double noise) {
+std::vector<GoughStewartMeasurement> excitingData(const GoughStewartModel& model, double noise) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::normal_distribution<double> gauss(0.0, 1.0);
   GoughStewartData data(model);
-  std::vector<HexapodMeasurement> out(500);
+  std::vector<GoughStewartMeasurement> out(500);
   for (auto& s : out) {
     s.pose << 0.05 * u(rng), 0.05 * u(rng), 0.6 + 0.04 * u(rng), 0.15 * u(rng), 0.15 * u(rng),
         0.15 * u(rng);
@@ -46,7 +46,7 @@ std::vector<HexapodMeasurement> excitingData(const GoughStewartModel& model, dou
       s.twist(i) = (i < 3 ? 0.5 : 1.0) * u(rng);
       s.twist_rate(i) = (i < 3 ? 5.0 : 10.0) * u(rng);
     }
-    inverseDynamics(model, data, s.pose.head<3>(), hexapodRotation(s.pose), s.twist, s.twist_rate,
+    inverseDynamics(model, data, s.pose.head<3>(), goughStewartRotation(s.pose), s.twist, s.twist_rate,
                     s.forces);
     for (int j = 0; j < 6; ++j) s.forces(j) += noise * gauss(rng);
   }
@@ -62,7 +62,7 @@ void controllers(const std::string& dir, std::ofstream& md) {
     const bool exact = plant[0] == 'e';
     for (auto c : kControllers) {
       const auto r = run(c, 1.0, exact ? 1.0 : 1.2, exact ? 1.0 : 0.8);
-      if (exact) writeHexapodCfcCsv(dir + "/trajectory-" + toString(c) + ".csv", r);
+      if (exact) writeGoughStewartCfcCsv(dir + "/trajectory-" + toString(c) + ".csv", r);
       csv << toString(c) << ',' << plant << ',' << r.rms_error << ',' << r.peak_error << '\n';
       char row[256];
       std::snprintf(row, sizeof row, "| %s | %s | %.4g | %.4g |%s\n", toString(c), plant,
@@ -97,11 +97,11 @@ void sweep(const std::string& dir, std::ofstream& md) {
 
 void identification(const std::string& dir, std::ofstream& md) {
   const GoughStewartModel model(GoughStewartParams::palidaReconstruction());
-  const auto exact = identifyHexapod(model, excitingData(model, 0.0));
-  HexapodIdentificationOptions o;
+  const auto exact = identifyGoughStewart(model, excitingData(model, 0.0));
+  GoughStewartIdentificationOptions o;
   const double sigma = 2.0;
   o.leg_weights = Vector6d::Constant(1.0 / sigma);
-  const auto noisy = identifyHexapod(model, excitingData(model, sigma), o);
+  const auto noisy = identifyGoughStewart(model, excitingData(model, sigma), o);
   std::ofstream csv(dir + "/identification.csv");
   csv << "name,nominal,noise_free,noisy,std_dev\n";
   char row[512];
@@ -113,7 +113,7 @@ void identification(const std::string& dir, std::ofstream& md) {
       "|---|---|---|---|---|---|\n",
       exact.condition_number);
   md << row;
-  for (int i = 0; i < kHexapodIdentifiedParameters; ++i) {
+  for (int i = 0; i < kGoughStewartIdentifiedParameters; ++i) {
     const auto& n = exact.names[static_cast<std::size_t>(i)];
     csv << n << ',' << exact.nominal(i) << ',' << exact.estimate(i) << ',' << noisy.estimate(i)
         << ',' << noisy.std_dev(i) << '\n';

@@ -44,8 +44,8 @@
 #include "integrators/ode_system.hpp"
 #include "planning/io/problem_file.hpp"
 #include "planning/nlp/nlp_tools.hpp"
-#include "planning/robots/planar_flexible_chain/arm_simulation.hpp"
-#include "planning/robots/planar_flexible_chain/flexible_arm_problem.hpp"
+#include "planning/robots/planar_flexible_chain/planar_flexible_chain_simulation.hpp"
+#include "planning/robots/planar_flexible_chain/planar_flexible_chain_problem.hpp"
 #include "planning/solvers/solver_registry.hpp"
 #include "planning/trajectory/trajectory.hpp"
 
@@ -86,14 +86,14 @@ void guarded(benchmark::State& state, Body&& body) {
 // ------------------------------------------------------------------ the seed problem, posed twice
 
 struct SeedProblems {
-  std::unique_ptr<FlexibleArmProblem> values;         ///< simulation.gradient = finite_difference
-  std::unique_ptr<FlexibleArmProblem> sensitivities;  ///< = sensitivity (null if not accepted)
+  std::unique_ptr<PlanarFlexibleChainProblem> values;         ///< simulation.gradient = finite_difference
+  std::unique_ptr<PlanarFlexibleChainProblem> sensitivities;  ///< = sensitivity (null if not accepted)
   std::string sensitivity_error;
   /// The same two on the modal model (modalOverrides()), and its sensitivities with the
   /// sensitivities in CVODES' error test (the problem files' default leaves them out).
-  std::unique_ptr<FlexibleArmProblem> modal_values, modal_sensitivities, modal_error_controlled;
+  std::unique_ptr<PlanarFlexibleChainProblem> modal_values, modal_sensitivities, modal_error_controlled;
   /// Both models' sensitivities by the staggered corrector (the default is the simultaneous one).
-  std::unique_ptr<FlexibleArmProblem> staggered, modal_staggered;
+  std::unique_ptr<PlanarFlexibleChainProblem> staggered, modal_staggered;
 };
 
 /// The fast configuration: k = 2 modes per link, integrated by the trapezoidal rule (CVODES
@@ -121,23 +121,23 @@ const SeedProblems& seedProblems() {
   static const SeedProblems problems = [] {
     SeedProblems p;
     p.values =
-        std::make_unique<FlexibleArmProblem>(seedSpec({"simulation.gradient=finite_difference"}));
+        std::make_unique<PlanarFlexibleChainProblem>(seedSpec({"simulation.gradient=finite_difference"}));
     try {
       p.sensitivities =
-          std::make_unique<FlexibleArmProblem>(seedSpec({"simulation.gradient=sensitivity"}));
+          std::make_unique<PlanarFlexibleChainProblem>(seedSpec({"simulation.gradient=sensitivity"}));
     } catch (const std::exception& e) {
       p.sensitivity_error = e.what();
     }
-    p.modal_values = std::make_unique<FlexibleArmProblem>(
+    p.modal_values = std::make_unique<PlanarFlexibleChainProblem>(
         seedSpec(withModal({"simulation.gradient=finite_difference"})));
-    p.modal_sensitivities = std::make_unique<FlexibleArmProblem>(
+    p.modal_sensitivities = std::make_unique<PlanarFlexibleChainProblem>(
         seedSpec(withModal({"simulation.gradient=sensitivity"})));
-    p.modal_error_controlled = std::make_unique<FlexibleArmProblem>(seedSpec(withModal(
+    p.modal_error_controlled = std::make_unique<PlanarFlexibleChainProblem>(seedSpec(withModal(
         {"simulation.gradient=sensitivity", "simulation.sensitivity.error_control=true"})));
     const std::vector<std::string> staggered{"simulation.gradient=sensitivity",
                                              "simulation.sensitivity.method=staggered"};
-    p.staggered = std::make_unique<FlexibleArmProblem>(seedSpec(staggered));
-    p.modal_staggered = std::make_unique<FlexibleArmProblem>(seedSpec(withModal(staggered)));
+    p.staggered = std::make_unique<PlanarFlexibleChainProblem>(seedSpec(staggered));
+    p.modal_staggered = std::make_unique<PlanarFlexibleChainProblem>(seedSpec(withModal(staggered)));
     return p;
   }();
   return problems;
@@ -156,7 +156,7 @@ std::string sensitivitiesUnavailable() {
 
 void BM_A_Simulation(benchmark::State& state) {
   guarded(state, [&] {
-    const FlexibleArmProblem& p =
+    const PlanarFlexibleChainProblem& p =
         state.range(0) ? *seedProblems().modal_values : *seedProblems().values;
     const Eigen::VectorXd x = p.startPoint();
     NlpEvaluation e;
@@ -179,11 +179,11 @@ void BM_B_SimulationWithSensitivities(benchmark::State& state) {
   }
   guarded(state, [&] {
     const SeedProblems& problems = seedProblems();
-    const FlexibleArmProblem* variants[] = {
+    const PlanarFlexibleChainProblem* variants[] = {
         problems.sensitivities.get(), problems.modal_sensitivities.get(),
         problems.modal_error_controlled.get(), problems.staggered.get(),
         problems.modal_staggered.get()};
-    const FlexibleArmProblem& p = *variants[state.range(0)];
+    const PlanarFlexibleChainProblem& p = *variants[state.range(0)];
     const Eigen::VectorXd x = p.startPoint();
     NlpEvaluation e;
     for (auto _ : state) {
@@ -196,7 +196,7 @@ void BM_B_SimulationWithSensitivities(benchmark::State& state) {
 
 void BM_C_FiniteDifferenceGradient(benchmark::State& state) {
   guarded(state, [&] {
-    const FlexibleArmProblem& p = *seedProblems().values;
+    const PlanarFlexibleChainProblem& p = *seedProblems().values;
     const FiniteDifferenceGradients fd(p, {1, kFdStep});
     const Eigen::VectorXd x = p.startPoint();
     NlpEvaluation e;
@@ -351,7 +351,7 @@ void BM_E_Ga(benchmark::State& state) {
         seedSpec({"simulation.gradient=finite_difference", "optimizer.name=ga",
                   fmt::format("optimizer.options={{population: {}, generations: {}, threads: {}}}",
                               kGaPopulation, gaGenerations(), gaThreads())});
-    const FlexibleArmProblem problem(spec);
+    const PlanarFlexibleChainProblem problem(spec);
     for (auto _ : state) {
       const double cpu0 = cpuSeconds();
       g_ga.result = solve(problem, spec.optimizer);
@@ -383,7 +383,7 @@ void BM_E_IpoptToGaObjective(benchmark::State& state) {
     const ProblemSpec spec =
         seedSpec({"simulation.gradient=sensitivity", "optimizer.name=ipopt",
                   "optimizer.options={max_iter: 100, obj_scaling_factor: 100.0}"});
-    const FlexibleArmProblem problem(spec);
+    const PlanarFlexibleChainProblem problem(spec);
     TargetWatch watch(problem, g_ga.result.objective, spec.optimizer.max_violation);
     for (auto _ : state) {
       watch.start();
@@ -410,7 +410,7 @@ void BM_F_SeedSolve(benchmark::State& state) {
     const ProblemSpec spec =
         seedSpec(state.range(0) ? modalOverrides() : std::vector<std::string>{});
     // The form the solver asks for, as `flexplan solve` poses it (SLSQP: the epigraph).
-    const FlexibleArmProblem problem(spec, formulationFor(spec.optimizer.name));
+    const PlanarFlexibleChainProblem problem(spec, formulationFor(spec.optimizer.name));
     for (auto _ : state) {
       const double cpu0 = cpuSeconds();
       out.result = solve(problem, spec.optimizer);
@@ -433,7 +433,7 @@ void BM_G_GaModal(benchmark::State& state) {
         withModal({"simulation.gradient=finite_difference", "optimizer.name=ga",
                    fmt::format("optimizer.options={{population: {}, generations: {}, threads: {}}}",
                                kGaPopulation, 200, kGaModalThreads)}));
-    const FlexibleArmProblem problem(spec);
+    const PlanarFlexibleChainProblem problem(spec);
     for (auto _ : state) {
       const double cpu0 = cpuSeconds();
       g_ga_modal.result = solve(problem, spec.optimizer);
@@ -456,7 +456,7 @@ void BM_H_SlsqpToGaModalObjective(benchmark::State& state) {
   }
   guarded(state, [&] {
     const ProblemSpec spec = seedSpec(modalOverrides());
-    const FlexibleArmProblem problem(spec, formulationFor(spec.optimizer.name));
+    const PlanarFlexibleChainProblem problem(spec, formulationFor(spec.optimizer.name));
     TargetWatch watch(problem, g_ga_modal.result.objective, spec.optimizer.max_violation);
     for (auto _ : state) {
       watch.start();

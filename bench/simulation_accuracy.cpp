@@ -90,7 +90,7 @@ void searchRk4Step(const MotionCase& c, const Eigen::Matrix2Xd& reference, Accur
 
 }  // namespace
 
-MotionCase startPointMotion(const FlexibleArmProblem& p) {
+MotionCase startPointMotion(const PlanarFlexibleChainProblem& p) {
   const Eigen::VectorXd x = p.startPoint();
   MotionCase m;
   m.model = &p.model();
@@ -101,22 +101,22 @@ MotionCase startPointMotion(const FlexibleArmProblem& p) {
     trajectory->evaluate(t, q, qd, qdd);
   };
   m.times = uniformTimes(p.simulatedDuration(x), p.spec().simulation.output_dt);
-  const ArmOutputOptions outputs = p.evaluationOutputs(m.times.size());
+  const PlanarFlexibleChainOutputOptions outputs = p.evaluationOutputs(m.times.size());
   m.torque_at.assign(m.times.size(), outputs.torque_samples.empty() ? 1 : 0);
   for (const Eigen::Index k : outputs.torque_samples) m.torque_at[std::size_t(k)] = 1;
   m.seed_options.rtol = p.spec().simulation.rtol;
   m.seed_options.atol = p.spec().simulation.atol;
   m.seed_options.max_steps = p.spec().simulation.max_steps;
-  m.seed_options.max_order = 2;  // as FlexibleArmProblem: BDF2, A-stable on the element modes
+  m.seed_options.max_order = 2;  // as PlanarFlexibleChainProblem: BDF2, A-stable on the element modes
   return m;
 }
 
 TipRun runBdf(const MotionCase& c, const IntegratorOptions& options) {
-  ArmOutputOptions outputs;
+  PlanarFlexibleChainOutputOptions outputs;
   for (std::size_t k = 0; k < c.torque_at.size(); ++k) {
     if (c.torque_at[k]) outputs.torque_samples.push_back(Eigen::Index(k));
   }
-  const ArmResponse r = simulatePrescribedMotion(*c.model, c.motion, c.times, options, outputs);
+  const PlanarFlexibleChainResponse r = simulatePrescribedMotion(*c.model, c.motion, c.times, options, outputs);
   return {r.tip_deflection, r.integration.stats, r.ok()};
 }
 

@@ -12,8 +12,8 @@
 
 #include "dynamics/flexible_chain/flexible_chain.hpp"
 #include "integrators/cvodes_integrator.hpp"
-#include "planning/robots/planar_flexible_chain/arm_simulation.hpp"
-#include "planning/robots/planar_flexible_chain/flexible_arm_problem.hpp"
+#include "planning/robots/planar_flexible_chain/planar_flexible_chain_simulation.hpp"
+#include "planning/robots/planar_flexible_chain/planar_flexible_chain_problem.hpp"
 #include "planning/trajectory/trajectory.hpp"
 
 namespace flexplan::bench {
@@ -34,7 +34,7 @@ struct MotionCase {
 };
 
 /// The start point of `problem` on its output grid, with its integrator settings.
-MotionCase startPointMotion(const FlexibleArmProblem& problem);
+MotionCase startPointMotion(const PlanarFlexibleChainProblem& problem);
 
 struct TipRun {
   Eigen::Matrix2Xd tip;

@@ -25,7 +25,7 @@ set(package_dir ${CMAKE_CURRENT_BINARY_DIR}/flexplan)
 set_target_properties(flexplan_python PROPERTIES
   OUTPUT_NAME _flexplan
   LIBRARY_OUTPUT_DIRECTORY ${package_dir})
-target_link_libraries(flexplan_python PRIVATE flexplan::planning yaml-cpp flexplan_warnings)
+target_link_libraries(flexplan_python PRIVATE flexplan::planning flexplan::version yaml-cpp flexplan_warnings)
 # Named problems are found as the command finds them: in the source tree when built, in the
 # installed share directory when installed.
 target_compile_definitions(flexplan_python PRIVATE

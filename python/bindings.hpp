@@ -19,8 +19,9 @@
 #include <vector>
 
 #include "planning/nlp/nlp.hpp"
-#include "planning/robots/planning_problem.hpp"
-#include "planning/io/problem_spec.hpp"
+#include "planning/kinds/planning_problem.hpp"
+#include "planning/spec/problem_spec.hpp"
+#include "planning/solvers/solver_registry.hpp"
 
 namespace flexplan::python {
 

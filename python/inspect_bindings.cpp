@@ -1,6 +1,6 @@
 // flexplan.robot_kinds() and the model-inspection verbs on a loaded Problem (kinematics,
 // dynamics, modes): what `flexplan kinematics | dynamics | modes` print, as Python values.
-// Generic over robot kinds: everything comes from the registry (planning/robots/robot_kind.hpp),
+// Generic over robot kinds: everything comes from the registry (planning/robots/robot_registry.hpp),
 // a kind without a verb is a ValueError naming the kinds that have it.
 #include <pybind11/stl.h>
 
@@ -11,8 +11,10 @@
 #include <vector>
 
 #include "bindings.hpp"
-#include "planning/robots/inspection.hpp"
-#include "planning/robots/robot_kind.hpp"
+#include "planning/kinds/inspection.hpp"
+#include "planning/kinds/inspection.hpp"
+#include "planning/kinds/modes.hpp"
+#include "planning/robots/robot_registry.hpp"
 
 namespace flexplan::python {
 namespace {
@@ -22,9 +24,9 @@ constexpr const char* kPoseFields[6] = {"x", "y", "z", "alpha", "beta", "gamma"}
 /// The verbs `kind` has, in the order the command lists them.
 std::vector<std::string> verbsOf(const RobotKind& kind) {
   std::vector<std::string> verbs;
-  if (kind.kinematics) verbs.emplace_back("kinematics");
-  if (kind.dynamics) verbs.emplace_back("dynamics");
-  if (kind.modes) verbs.emplace_back("modes");
+  if (kind.capability<KinematicsCapability>()) verbs.emplace_back("kinematics");
+  if (kind.capability<DynamicsCapability>()) verbs.emplace_back("dynamics");
+  if (kind.capability<ModesCapability>()) verbs.emplace_back("modes");
   return verbs;
 }
 
@@ -51,6 +53,13 @@ const RobotKind& kindWith(const LoadedProblem& p, const char* verb,
                           " (available for: " + robotKindsWith(has) + ")");
   }
   return kind;
+}
+
+template <class Capability>
+const Capability& capabilityWith(const LoadedProblem& p, const char* verb) {
+  const RobotKind& kind =
+      kindWith(p, verb, [](const RobotKind& k) { return k.capability<Capability>() != nullptr; });
+  return *kind.capability<Capability>();
 }
 
 int joints(const LoadedProblem& p) { return p.spec.robot->joints(); }
@@ -118,8 +127,7 @@ py::dict reportDict(const InspectionReport& report) {
 }
 
 py::dict kinematicsAt(const LoadedProblem& p, const py::object& q, const py::object& pose) {
-  const RobotKind& kind =
-      kindWith(p, "kinematics", [](const RobotKind& k) { return bool(k.kinematics); });
+  const auto& inspection = capabilityWith<KinematicsCapability>(p, "kinematics");
   if (!q.is_none() && !pose.is_none())
     throw py::value_error("kinematics: give q (forward) or pose (inverse), not both");
   KinematicsQuery query;
@@ -129,7 +137,7 @@ py::dict kinematicsAt(const LoadedProblem& p, const py::object& q, const py::obj
   InspectionReport report;
   {
     py::gil_scoped_release release;
-    report = kind.kinematics(p.spec, query);
+    report = inspection.kinematics(p.spec, query);
   }
   return reportDict(report);
 }
@@ -137,8 +145,7 @@ py::dict kinematicsAt(const LoadedProblem& p, const py::object& q, const py::obj
 py::dict dynamicsAt(const LoadedProblem& p, const py::object& q, const py::object& qd,
                     const py::object& qdd, const py::object& pose, const py::object& velocity,
                     const py::object& acceleration) {
-  const RobotKind& kind =
-      kindWith(p, "dynamics", [](const RobotKind& k) { return bool(k.dynamics); });
+  const auto& inspection = capabilityWith<DynamicsCapability>(p, "dynamics");
   DynamicsQuery query;
   query.q = jointArg(q, p, "q");
   query.qd = jointArg(qd, p, "qd");
@@ -149,13 +156,13 @@ py::dict dynamicsAt(const LoadedProblem& p, const py::object& q, const py::objec
   InspectionReport report;
   {
     py::gil_scoped_release release;
-    report = kind.dynamics(p.spec, query);
+    report = inspection.dynamics(p.spec, query);
   }
   return reportDict(report);
 }
 
 py::dict modesAt(const LoadedProblem& p, const py::object& q, const std::string& joints_condition) {
-  const RobotKind& kind = kindWith(p, "modes", [](const RobotKind& k) { return bool(k.modes); });
+  const auto& modes = capabilityWith<ModesCapability>(p, "modes");
   if (joints_condition != "locked" && joints_condition != "free") {
     throw py::value_error("joints: expected \"locked\" or \"free\", got \"" + joints_condition +
                           "\"");
@@ -166,7 +173,7 @@ py::dict modesAt(const LoadedProblem& p, const py::object& q, const std::string&
   std::vector<double> hz;
   {
     py::gil_scoped_release release;
-    hz = kind.modes(p.spec, query);
+    hz = modes.modes(p.spec, query);
   }
   py::dict d;
   d["q"] = toNumpy(query.q);

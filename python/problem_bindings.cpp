@@ -14,6 +14,8 @@
 #include "bindings.hpp"
 #include "planning/nlp/nlp_tools.hpp"
 #include "planning/io/problem_file.hpp"
+#include "planning/robots/robot_registry.hpp"
+#include "planning/solvers/solver_registry.hpp"
 
 namespace flexplan::python {
 
@@ -47,7 +49,7 @@ std::shared_ptr<LoadedProblem> pose(std::string path, std::string text,
                                     std::vector<std::string> overrides) {
   auto loaded = std::make_shared<LoadedProblem>();
   loaded->spec = loadProblemText(text, path, overrides);
-  loaded->spec.optimizer.validate();
+  validateSolverSpec(loaded->spec.optimizer);
   loaded->problem = makePlanningProblem(loaded->spec);
   loaded->problem->startPoint();
   loaded->path = std::move(path);

@@ -23,6 +23,7 @@
 #include <tuple>
 
 #include "bindings.hpp"
+#include "planning/solvers/solver_registry.hpp"
 
 namespace flexplan::python {
 namespace {
@@ -206,7 +207,7 @@ py::dict solveObject(const py::object& obj, const std::string& optimizer, const 
   spec.options = optionMap(options, "options");
   spec.seed = seed;
   spec.max_violation = max_violation;
-  spec.validate();
+  validateSolverSpec(spec);
   SolveResult result;
   {
     py::gil_scoped_release release;

@@ -20,11 +20,31 @@ function(flexplan_layer_tests layer)
   gtest_discover_tests(${layer}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
+flexplan_layer_tests(dynamics flexplan::dynamics flexplan::integrators flexplan::trajectory)
 flexplan_layer_tests(integrators flexplan::integrators)
-flexplan_layer_tests(planning flexplan::planning yaml-cpp nlohmann_json::nlohmann_json)
-flexplan_layer_tests(robots flexplan::planning yaml-cpp nlohmann_json::nlohmann_json ${orocos_kdl_LIBRARIES})
-target_include_directories(robots_tests SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
-flexplan_layer_tests(apps flexplan::planning nlohmann_json::nlohmann_json)
+# Tests may reach below the registry: the loader and kind tests look at the kinds' own specs.
+flexplan_layer_tests(planning flexplan::planning ${flexplan_kind_targets} flexplan::version yaml-cpp nlohmann_json::nlohmann_json)
+flexplan_layer_tests(robots flexplan::planning ${flexplan_kind_targets} yaml-cpp nlohmann_json::nlohmann_json)
+target_include_directories(dynamics_tests SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+target_link_libraries(dynamics_tests PRIVATE ${orocos_kdl_LIBRARIES})
+flexplan_layer_tests(project)
+
+# The build enforces the layers: a source linking only the kinds layer cannot include an io
+# header (the first test); linking io it can (the second, so the first fails for that reason).
+add_library(flexplan_upward_include_probe OBJECT EXCLUDE_FROM_ALL project/upward_include_probe.cpp)
+target_link_libraries(flexplan_upward_include_probe PRIVATE flexplan::kinds)
+add_library(flexplan_allowed_include_probe OBJECT EXCLUDE_FROM_ALL project/upward_include_probe.cpp)
+target_link_libraries(flexplan_allowed_include_probe PRIVATE flexplan::io)
+add_test(NAME architecture.upward_include_fails
+  COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target flexplan_upward_include_probe)
+set_tests_properties(architecture.upward_include_fails PROPERTIES
+  PASS_REGULAR_EXPRESSION "planning/io/problem_file.hpp: No such file|'planning/io/problem_file.hpp' file not found"
+  RESOURCE_LOCK build_tree)
+add_test(NAME architecture.declared_include_compiles
+  COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target flexplan_allowed_include_probe)
+set_tests_properties(architecture.declared_include_compiles PROPERTIES RESOURCE_LOCK build_tree)
+
+flexplan_layer_tests(apps flexplan::planning flexplan::version nlohmann_json::nlohmann_json)
 if(TARGET apps_tests)
   add_dependencies(apps_tests flexplan)
   if(FLEXPLAN_HAVE_MPI)

@@ -43,7 +43,7 @@ void requireNonNegative(double value, const std::string& field) {
   }
 }
 
-void validateBody(const HexapodBodyParams& body, const std::string& field) {
+void validateBody(const GoughStewartBodyParams& body, const std::string& field) {
   requireNonNegative(body.mass, field + ".mass");
   for (int k = 0; k < 3; ++k) requireFinite(body.com(k), field + ".com");
   for (double value : body.inertia) requireFinite(value, field + ".inertia");
@@ -62,8 +62,8 @@ void validateBody(const HexapodBodyParams& body, const std::string& field) {
   }
 }
 
-HexapodBodyConstants bodyConstants(const HexapodBodyParams& body) {
-  HexapodBodyConstants c;
+GoughStewartBodyConstants bodyConstants(const GoughStewartBodyParams& body) {
+  GoughStewartBodyConstants c;
   c.mass = body.mass;
   c.first_moment = body.mass * body.com;
   const auto [ixx, iyy, izz, ixy, ixz, iyz] = body.inertia;
@@ -81,7 +81,7 @@ HexapodBodyConstants bodyConstants(const HexapodBodyParams& body) {
 struct BodyWrench {
   Eigen::Vector3d force, moment;
 };
-BodyWrench bodyWrench(const HexapodBodyConstants& body, const Eigen::Matrix3d& rotation,
+BodyWrench bodyWrench(const GoughStewartBodyConstants& body, const Eigen::Matrix3d& rotation,
                       const Eigen::Vector3d& w, const Eigen::Vector3d& wd,
                       const Eigen::Vector3d& a) {
   const Eigen::Vector3d wb = rotation.transpose() * w;
@@ -127,7 +127,7 @@ struct LegMotion {
   Eigen::Vector3d z1, z2, w1, wd1, w2, wd2, slider_acceleration, base_acceleration;
   Eigen::Matrix3d stator_rotation, slider_rotation;
 };
-LegMotion legMotion(const HexapodLegState& s, bool moving, const Eigen::Vector3d& base_acc) {
+LegMotion legMotion(const GoughStewartLegState& s, bool moving, const Eigen::Vector3d& base_acc) {
   LegMotion m;
   m.z1 = s.axis1;
   m.z2 = -s.e_alpha;
@@ -150,7 +150,7 @@ LegMotion legMotion(const HexapodLegState& s, bool moving, const Eigen::Vector3d
 
 /// Partial velocities of body b of a leg w.r.t. (α̇, β̇, l̇), base frame: translational P_T of
 /// the frame origin and rotational P_R (3 x 3, one column per joint rate).
-void partialVelocities(const HexapodLegState& s, const LegMotion& m, int body,
+void partialVelocities(const GoughStewartLegState& s, const LegMotion& m, int body,
                        Eigen::Matrix3d& translational, Eigen::Matrix3d& rotational) {
   translational.setZero();
   rotational.setZero();
@@ -164,20 +164,20 @@ void partialVelocities(const HexapodLegState& s, const LegMotion& m, int body,
   translational.col(2) = s.u;
 }
 
-Eigen::Vector3d frictionForce(const HexapodStrutFriction& f, const Eigen::Vector3d& qd,
+Eigen::Vector3d frictionForce(const GoughStewartStrutFriction& f, const Eigen::Vector3d& qd,
                               double epsilon) {
   return {f.alpha_dry * smoothSign(qd(0), epsilon), f.beta_dry * smoothSign(qd(1), epsilon),
           f.length_dry * smoothSign(qd(2), epsilon) + f.length_viscous * qd(2)};
 }
 
 /// Body-frame kinematics of body b of a leg for the regressor.
-const Eigen::Matrix3d& bodyRotation(const HexapodLegState& s, const LegMotion& m, int body) {
+const Eigen::Matrix3d& bodyRotation(const GoughStewartLegState& s, const LegMotion& m, int body) {
   if (body == kRing) return s.ring_rotation;
   return body == kStator ? m.stator_rotation : m.slider_rotation;
 }
 
 /// The leg body's 3 x 10 joint-space regressor Q_j = Y p (standard parameters p of the body).
-Matrix3x10 legBodyRegressor(const HexapodLegState& s, const LegMotion& m, int body) {
+Matrix3x10 legBodyRegressor(const GoughStewartLegState& s, const LegMotion& m, int body) {
   const Eigen::Matrix3d& r = bodyRotation(s, m, body);
   const Eigen::Vector3d w = body == kRing ? m.w1 : m.w2;
   const Eigen::Vector3d wd = body == kRing ? m.wd1 : m.wd2;
@@ -200,8 +200,8 @@ void GoughStewartParams::validate() const {
   for (int k = 0; k < 3; ++k) requireFinite(gravity(k), "gravity");
   requireNonNegative(coulomb_smoothing, "coulomb_smoothing");
   validateBody(platform, "platform");
-  for (int j = 0; j < kHexapodLegs; ++j) {
-    const HexapodLegParams& leg = legs[static_cast<std::size_t>(j)];
+  for (int j = 0; j < kGoughStewartLegs; ++j) {
+    const GoughStewartLegParams& leg = legs[static_cast<std::size_t>(j)];
     const std::string field = "legs[" + std::to_string(j) + "]";
     for (int k = 0; k < 3; ++k) {
       requireFinite(leg.base_point(k), field + ".base_point");
@@ -227,7 +227,7 @@ GoughStewartParams GoughStewartParams::palidaReconstruction() {
   p.platform.mass = 4.0;
   p.platform.inertia = {0.04, 0.04, 0.08, 0.0, 0.0, 0.0};
   for (std::size_t j = 0; j < 6; ++j) {
-    HexapodLegParams& leg = p.legs[j];
+    GoughStewartLegParams& leg = p.legs[j];
     const double phi = kBaseAngles[j] * kDeg, psi = kPlatformAngles[j] * kDeg;
     leg.base_point = 0.40 * Eigen::Vector3d(std::cos(phi), std::sin(phi), 0.0);
     leg.platform_point = 0.20 * Eigen::Vector3d(std::cos(psi), std::sin(psi), 0.0);
@@ -244,8 +244,8 @@ GoughStewartModel::GoughStewartModel(GoughStewartParams params) : params_(std::m
   params_.validate();
   platform_ = bodyConstants(params_.platform);
   for (std::size_t j = 0; j < legs_.size(); ++j) {
-    const HexapodLegParams& p = params_.legs[j];
-    HexapodLegConstants& c = legs_[j];
+    const GoughStewartLegParams& p = params_.legs[j];
+    GoughStewartLegConstants& c = legs_[j];
     c.base_point = p.base_point;
     c.platform_point = p.platform_point;
     c.frame = rotZ(p.frame_angle);
@@ -263,9 +263,9 @@ void evaluateKinematics(const GoughStewartModel& model, GoughStewartData& data,
                         const Eigen::Vector3d& position, const Eigen::Matrix3d& rotation) {
   data.position = position;
   data.rotation = rotation;
-  for (int j = 0; j < kHexapodLegs; ++j) {
-    const HexapodLegConstants& c = model.leg(j);
-    HexapodLegState& s = data.legs[static_cast<std::size_t>(j)];
+  for (int j = 0; j < kGoughStewartLegs; ++j) {
+    const GoughStewartLegConstants& c = model.leg(j);
+    GoughStewartLegState& s = data.legs[static_cast<std::size_t>(j)];
     s.platform_point = rotation * c.platform_point;
     s.strut = position + s.platform_point - c.base_point;
     s.local = c.frame.transpose() * s.strut;
@@ -298,8 +298,8 @@ void evaluateRates(const GoughStewartModel& /*model*/, GoughStewartData& data,
   const Eigen::Vector3d a = twist_rate.head<3>(), wd = twist_rate.tail<3>();
   data.twist = twist;
   data.twist_rate = twist_rate;
-  for (int j = 0; j < kHexapodLegs; ++j) {
-    HexapodLegState& s = data.legs[static_cast<std::size_t>(j)];
+  for (int j = 0; j < kGoughStewartLegs; ++j) {
+    GoughStewartLegState& s = data.legs[static_cast<std::size_t>(j)];
     const Eigen::Vector3d& p = s.platform_point;
     s.point_velocity = v + w.cross(p);
     s.point_acceleration = a + wd.cross(p) + w.cross(w.cross(p));
@@ -327,7 +327,7 @@ double conditionNumber(const GoughStewartData& data) {
 
 std::array<Eigen::Isometry3d, 3> strutChainFrames(const GoughStewartModel& model, int leg,
                                                   const Eigen::Vector3d& joints) {
-  const HexapodLegConstants& c = model.leg(leg);
+  const GoughStewartLegConstants& c = model.leg(leg);
   const double half_pi = std::numbers::pi / 2.0;
   const std::array<double, 3> theta{joints(0) + half_pi, joints(1) + half_pi, 0.0};
   const std::array<double, 3> d{0.0, 0.0, joints(2)};
@@ -345,7 +345,7 @@ std::array<Eigen::Isometry3d, 3> strutChainFrames(const GoughStewartModel& model
 }
 
 void platformWrench(const GoughStewartModel& model, GoughStewartData& data,
-                    const HexapodForceTerms& terms, Eigen::Ref<Vector6d> wrench) {
+                    const GoughStewartForceTerms& terms, Eigen::Ref<Vector6d> wrench) {
   const Eigen::Vector3d base_acc =
       terms.gravity ? Eigen::Vector3d(-model.params().gravity) : Eigen::Vector3d::Zero();
   const double epsilon = model.params().coulomb_smoothing;
@@ -356,9 +356,9 @@ void platformWrench(const GoughStewartModel& model, GoughStewartData& data,
                                          rate.tail<3>(), rate.head<3>() + base_acc);
   wrench.head<3>() = platform.force;
   wrench.tail<3>() = platform.moment;
-  for (int j = 0; j < kHexapodLegs; ++j) {
-    const HexapodLegConstants& c = model.leg(j);
-    HexapodLegState& s = data.legs[static_cast<std::size_t>(j)];
+  for (int j = 0; j < kGoughStewartLegs; ++j) {
+    const GoughStewartLegConstants& c = model.leg(j);
+    GoughStewartLegState& s = data.legs[static_cast<std::size_t>(j)];
     const LegMotion m = legMotion(s, moving, base_acc);
     const BodyWrench ring = bodyWrench(c.bodies[kRing], s.ring_rotation, m.w1, m.wd1, base_acc);
     const BodyWrench stator =
@@ -379,20 +379,20 @@ void platformWrench(const GoughStewartModel& model, GoughStewartData& data,
 void inverseDynamics(const GoughStewartModel& model, GoughStewartData& data,
                      const Eigen::Vector3d& position, const Eigen::Matrix3d& rotation,
                      const Vector6d& twist, const Vector6d& twist_rate, Eigen::Ref<Vector6d> forces,
-                     const HexapodForceTerms& terms) {
+                     const GoughStewartForceTerms& terms) {
   evaluateKinematics(model, data, position, rotation);
   evaluateRates(model, data, twist, twist_rate);
   platformWrench(model, data, terms, data.wrench);
   forces = data.transpose_lu.solve(data.wrench);
 }
 
-HexapodForceSplit inverseDynamicsSplit(const GoughStewartModel& model, GoughStewartData& data,
+GoughStewartForceSplit inverseDynamicsSplit(const GoughStewartModel& model, GoughStewartData& data,
                                        const Eigen::Vector3d& position,
                                        const Eigen::Matrix3d& rotation, const Vector6d& twist,
                                        const Vector6d& twist_rate) {
   evaluateKinematics(model, data, position, rotation);
   evaluateRates(model, data, twist, twist_rate);
-  HexapodForceSplit split;
+  GoughStewartForceSplit split;
   Vector6d wrench;
   platformWrench(model, data, {true, false, false}, wrench);
   split.inertial = forceTransform(data, wrench);
@@ -409,7 +409,7 @@ Vector6d forceTransform(const GoughStewartData& data, const Vector6d& wrench) {
 }
 
 void fullRegressor(const GoughStewartModel& model, GoughStewartData& data,
-                   Eigen::Ref<Eigen::Matrix<double, 6, kHexapodFullParameters>> regressor) {
+                   Eigen::Ref<Eigen::Matrix<double, 6, kGoughStewartFullParameters>> regressor) {
   const Eigen::Vector3d base_acc = -model.params().gravity;
   const Eigen::Matrix3d& r = data.rotation;
   Matrix3x10 force, moment;
@@ -417,8 +417,8 @@ void fullRegressor(const GoughStewartModel& model, GoughStewartData& data,
                 r.transpose() * (data.twist_rate.head<3>() + base_acc), force, moment);
   regressor.block<3, 10>(0, 0) = r * force;
   regressor.block<3, 10>(3, 0) = r * moment;
-  for (int j = 0; j < kHexapodLegs; ++j) {
-    const HexapodLegState& s = data.legs[static_cast<std::size_t>(j)];
+  for (int j = 0; j < kGoughStewartLegs; ++j) {
+    const GoughStewartLegState& s = data.legs[static_cast<std::size_t>(j)];
     const LegMotion m = legMotion(s, true, base_acc);
     for (int b = 0; b < 3; ++b) {
       regressor.block<6, 10>(0, 10 + 30 * j + 10 * b) =
@@ -428,7 +428,7 @@ void fullRegressor(const GoughStewartModel& model, GoughStewartData& data,
 }
 
 void baseRegressor(const GoughStewartModel& model, GoughStewartData& data,
-                   HexapodRegressor& regressor) {
+                   GoughStewartRegressor& regressor) {
   const Eigen::Vector3d base_acc = -model.params().gravity;
   const double epsilon = model.params().coulomb_smoothing;
   const Eigen::Matrix3d& r = data.rotation;
@@ -442,8 +442,8 @@ void baseRegressor(const GoughStewartModel& model, GoughStewartData& data,
   }
   regressor.rigid.leftCols<5>().setZero();
   regressor.friction.setZero();
-  for (int j = 0; j < kHexapodLegs; ++j) {
-    const HexapodLegState& s = data.legs[static_cast<std::size_t>(j)];
+  for (int j = 0; j < kGoughStewartLegs; ++j) {
+    const GoughStewartLegState& s = data.legs[static_cast<std::size_t>(j)];
     const LegMotion m = legMotion(s, true, base_acc);
     const Matrix3x10 ring = legBodyRegressor(s, m, kRing);
     const Matrix3x10 stator = legBodyRegressor(s, m, kStator);
@@ -460,22 +460,22 @@ void baseRegressor(const GoughStewartModel& model, GoughStewartData& data,
   regressor.actuator_friction = data.transpose_lu.solve(regressor.friction);
 }
 
-Eigen::Matrix<double, kHexapodBaseParameters, 1> baseParameters(const GoughStewartModel& model) {
-  const HexapodLegConstants& leg = model.leg(0);
+Eigen::Matrix<double, kGoughStewartBaseParameters, 1> baseParameters(const GoughStewartModel& model) {
+  const GoughStewartLegConstants& leg = model.leg(0);
   const Eigen::Matrix3d& i1 = leg.bodies[kRing].inertia_origin;
   const Eigen::Matrix3d& i2 = leg.bodies[kStator].inertia_origin;
   const Eigen::Matrix3d& i3 = leg.bodies[kSlider].inertia_origin;
-  const HexapodBodyConstants& e = model.platform();
+  const GoughStewartBodyConstants& e = model.platform();
   Eigen::Vector3d squares = Eigen::Vector3d::Zero();  // Σ m3 b², per axis
   double sum_z = 0.0, slider_mass = 0.0;
-  for (int j = 0; j < kHexapodLegs; ++j) {
+  for (int j = 0; j < kGoughStewartLegs; ++j) {
     const double m3 = model.leg(j).bodies[kSlider].mass;
     const Eigen::Vector3d& b = model.leg(j).platform_point;
     squares += m3 * b.cwiseProduct(b);
     sum_z += m3 * b.z();
     slider_mass += m3;
   }
-  Eigen::Matrix<double, kHexapodBaseParameters, 1> p;
+  Eigen::Matrix<double, kGoughStewartBaseParameters, 1> p;
   p << i1(2, 2) + i2(1, 1) + i3(2, 2), i2(0, 0) + i3(0, 0) - i2(1, 1) - i3(2, 2),
       i2(2, 2) + i3(1, 1), leg.bodies[kStator].first_moment.y(),
       leg.bodies[kSlider].first_moment.z(), e.inertia_origin(0, 0) + squares.y() + squares.z(),
@@ -485,10 +485,10 @@ Eigen::Matrix<double, kHexapodBaseParameters, 1> baseParameters(const GoughStewa
   return p;
 }
 
-Eigen::Matrix<double, kHexapodFrictionParameters, 1> frictionParameters(
+Eigen::Matrix<double, kGoughStewartFrictionParameters, 1> frictionParameters(
     const GoughStewartModel& model) {
-  Eigen::Matrix<double, kHexapodFrictionParameters, 1> p;
-  for (int j = 0; j < kHexapodLegs; ++j) {
+  Eigen::Matrix<double, kGoughStewartFrictionParameters, 1> p;
+  for (int j = 0; j < kGoughStewartLegs; ++j) {
     p(j) = model.leg(j).friction.length_dry;
     p(6 + j) = model.leg(j).friction.length_viscous;
   }
@@ -497,10 +497,10 @@ Eigen::Matrix<double, kHexapodFrictionParameters, 1> frictionParameters(
   return p;
 }
 
-Eigen::Matrix<double, kHexapodFullParameters, 1> fullParameters(const GoughStewartModel& model) {
-  Eigen::Matrix<double, kHexapodFullParameters, 1> p;
+Eigen::Matrix<double, kGoughStewartFullParameters, 1> fullParameters(const GoughStewartModel& model) {
+  Eigen::Matrix<double, kGoughStewartFullParameters, 1> p;
   p.head<10>() = model.platform().standard;
-  for (int j = 0; j < kHexapodLegs; ++j) {
+  for (int j = 0; j < kGoughStewartLegs; ++j) {
     for (int b = 0; b < 3; ++b) {
       p.segment<10>(10 + 30 * j + 10 * b) =
           model.leg(j).bodies[static_cast<std::size_t>(b)].standard;
@@ -514,9 +514,9 @@ std::string baseParameterAssumptions(const GoughStewartModel& model, double tol)
   const double limit = tol * scale;
   auto off = [&](double value) { return std::abs(value) > limit; };
   constexpr std::array<const char*, 3> kNames{"ring", "stator", "slider"};
-  const HexapodLegConstants& first = model.leg(0);
-  for (int j = 0; j < kHexapodLegs; ++j) {
-    const HexapodLegConstants& leg = model.leg(j);
+  const GoughStewartLegConstants& first = model.leg(0);
+  for (int j = 0; j < kGoughStewartLegs; ++j) {
+    const GoughStewartLegConstants& leg = model.leg(j);
     const std::string field = "legs[" + std::to_string(j) + "].";
     for (std::size_t b = 0; b < 3; ++b) {
       const Eigen::Matrix<double, 10, 1>& p = leg.bodies[b].standard;
@@ -542,7 +542,7 @@ std::string baseParameterAssumptions(const GoughStewartModel& model, double tol)
   if (off(e(kIxy)) || off(e(kIxz)) || off(e(kIyz))) return "platform: inertia not diagonal";
   if (off(e(kSx)) || off(e(kSy))) return "platform: centre of mass off the z axis";
   Eigen::Vector3d sum = Eigen::Vector3d::Zero(), products = Eigen::Vector3d::Zero();
-  for (int j = 0; j < kHexapodLegs; ++j) {
+  for (int j = 0; j < kGoughStewartLegs; ++j) {
     const Eigen::Vector3d& b = model.leg(j).platform_point;
     sum += b;
     products += Eigen::Vector3d(b.x() * b.y(), b.x() * b.z(), b.y() * b.z());
@@ -552,8 +552,8 @@ std::string baseParameterAssumptions(const GoughStewartModel& model, double tol)
   return {};
 }
 
-const std::array<const char*, kHexapodBaseParameters>& baseParameterNames() {
-  static const std::array<const char*, kHexapodBaseParameters> names{"Izz1+Iyy2+Izz3",
+const std::array<const char*, kGoughStewartBaseParameters>& baseParameterNames() {
+  static const std::array<const char*, kGoughStewartBaseParameters> names{"Izz1+Iyy2+Izz3",
                                                                      "Ixx2+Ixx3-Iyy2-Izz3",
                                                                      "Izz2+Iyy3",
                                                                      "sy2",
@@ -566,8 +566,8 @@ const std::array<const char*, kHexapodBaseParameters>& baseParameterNames() {
   return names;
 }
 
-const std::array<const char*, kHexapodFrictionParameters>& frictionParameterNames() {
-  static const std::array<const char*, kHexapodFrictionParameters> names{
+const std::array<const char*, kGoughStewartFrictionParameters>& frictionParameterNames() {
+  static const std::array<const char*, kGoughStewartFrictionParameters> names{
       "r1_l1", "r1_l2", "r1_l3", "r1_l4", "r1_l5", "r1_l6",    "r2_l1",
       "r2_l2", "r2_l3", "r2_l4", "r2_l5", "r2_l6", "r1_alpha", "r1_beta"};
   return names;
@@ -624,20 +624,20 @@ double kineticEnergy(const GoughStewartModel& model, GoughStewartData& data,
                      const Vector6d& twist) {
   evaluateKinematics(model, data, position, rotation);
   evaluateRates(model, data, twist, Vector6d::Zero());
-  auto rotational = [](const HexapodBodyConstants& b, const Eigen::Matrix3d& r,
+  auto rotational = [](const GoughStewartBodyConstants& b, const Eigen::Matrix3d& r,
                        const Eigen::Vector3d& w) {
     const Eigen::Vector3d wb = r.transpose() * w;
     return 0.5 * wb.dot(b.inertia_origin * wb);
   };
-  auto moving = [&](const HexapodBodyConstants& b, const Eigen::Matrix3d& r,
+  auto moving = [&](const GoughStewartBodyConstants& b, const Eigen::Matrix3d& r,
                     const Eigen::Vector3d& v, const Eigen::Vector3d& w) {
     return 0.5 * b.mass * v.squaredNorm() + v.dot(w.cross(r * b.first_moment)) +
            rotational(b, r, w);
   };
   double energy = moving(model.platform(), rotation, twist.head<3>(), twist.tail<3>());
-  for (int j = 0; j < kHexapodLegs; ++j) {
-    const HexapodLegConstants& c = model.leg(j);
-    const HexapodLegState& s = data.legs[static_cast<std::size_t>(j)];
+  for (int j = 0; j < kGoughStewartLegs; ++j) {
+    const GoughStewartLegConstants& c = model.leg(j);
+    const GoughStewartLegState& s = data.legs[static_cast<std::size_t>(j)];
     const LegMotion m = legMotion(s, true, Eigen::Vector3d::Zero());
     energy += rotational(c.bodies[kRing], s.ring_rotation, m.w1) +
               rotational(c.bodies[kStator], m.stator_rotation, m.w2) +
@@ -650,14 +650,14 @@ double potentialEnergy(const GoughStewartModel& model, GoughStewartData& data,
                        const Eigen::Vector3d& position, const Eigen::Matrix3d& rotation) {
   evaluateKinematics(model, data, position, rotation);
   const Eigen::Vector3d& g = model.params().gravity;
-  auto weight = [&](const HexapodBodyConstants& b, const Eigen::Vector3d& origin,
+  auto weight = [&](const GoughStewartBodyConstants& b, const Eigen::Vector3d& origin,
                     const Eigen::Matrix3d& r) {
     return -g.dot(b.mass * origin + r * b.first_moment);
   };
   double energy = weight(model.platform(), position, rotation);
-  for (int j = 0; j < kHexapodLegs; ++j) {
-    const HexapodLegConstants& c = model.leg(j);
-    const HexapodLegState& s = data.legs[static_cast<std::size_t>(j)];
+  for (int j = 0; j < kGoughStewartLegs; ++j) {
+    const GoughStewartLegConstants& c = model.leg(j);
+    const GoughStewartLegState& s = data.legs[static_cast<std::size_t>(j)];
     const LegMotion m = legMotion(s, false, Eigen::Vector3d::Zero());
     energy += weight(c.bodies[kRing], c.base_point, s.ring_rotation) +
               weight(c.bodies[kStator], c.base_point, m.stator_rotation) +
@@ -672,28 +672,28 @@ double frictionPower(const GoughStewartModel& model, GoughStewartData& data,
   evaluateKinematics(model, data, position, rotation);
   evaluateRates(model, data, twist, Vector6d::Zero());
   double power = 0.0;
-  for (int j = 0; j < kHexapodLegs; ++j) {
-    const HexapodLegState& s = data.legs[static_cast<std::size_t>(j)];
+  for (int j = 0; j < kGoughStewartLegs; ++j) {
+    const GoughStewartLegState& s = data.legs[static_cast<std::size_t>(j)];
     power += frictionForce(model.leg(j).friction, s.qd, model.params().coulomb_smoothing).dot(s.qd);
   }
   return power;
 }
 
-const char* toString(HexapodFkStatus status) {
+const char* toString(GoughStewartFkStatus status) {
   switch (status) {
-    case HexapodFkStatus::Converged:
+    case GoughStewartFkStatus::Converged:
       return "Converged";
-    case HexapodFkStatus::MaxIterations:
+    case GoughStewartFkStatus::MaxIterations:
       return "MaxIterations";
-    case HexapodFkStatus::Singular:
+    case GoughStewartFkStatus::Singular:
       return "Singular";
-    case HexapodFkStatus::InvalidInput:
+    case GoughStewartFkStatus::InvalidInput:
       return "InvalidInput";
   }
   return "Unknown";
 }
 
-void HexapodFkOptions::validate() const {
+void GoughStewartFkOptions::validate() const {
   if (max_iterations <= 0) {
     throw std::invalid_argument("hexapod forward kinematics: max_iterations must be > 0, got " +
                                 std::to_string(max_iterations));
@@ -704,36 +704,36 @@ void HexapodFkOptions::validate() const {
   }
 }
 
-Eigen::Matrix3d hexapodRotation(const Vector6d& pose) {
+Eigen::Matrix3d goughStewartRotation(const Vector6d& pose) {
   return (Eigen::AngleAxisd(pose(3), Eigen::Vector3d::UnitZ()) *
           Eigen::AngleAxisd(pose(4), Eigen::Vector3d::UnitY()) *
           Eigen::AngleAxisd(pose(5), Eigen::Vector3d::UnitX()))
       .toRotationMatrix();
 }
 
-HexapodFkResult forwardKinematics(const GoughStewartModel& model, GoughStewartData& data,
+GoughStewartFkResult forwardKinematics(const GoughStewartModel& model, GoughStewartData& data,
                                   const Vector6d& lengths, const Vector6d& start,
-                                  const HexapodFkOptions& options) {
+                                  const GoughStewartFkOptions& options) {
   options.validate();
-  HexapodFkResult result;
+  GoughStewartFkResult result;
   result.pose = start;
   if (!lengths.allFinite() || !start.allFinite() || (lengths.array() <= 0.0).any()) return result;
   for (result.iterations = 0;; ++result.iterations) {
-    evaluateKinematics(model, data, result.pose.head<3>(), hexapodRotation(result.pose));
+    evaluateKinematics(model, data, result.pose.head<3>(), goughStewartRotation(result.pose));
     Vector6d residual;
-    for (int j = 0; j < kHexapodLegs; ++j)
+    for (int j = 0; j < kGoughStewartLegs; ++j)
       residual(j) = data.legs[static_cast<std::size_t>(j)].q(2) - lengths(j);
     result.residual = residual.cwiseAbs().maxCoeff();
     if (!std::isfinite(result.residual)) {
-      result.status = HexapodFkStatus::Singular;
+      result.status = GoughStewartFkStatus::Singular;
       return result;
     }
     if (result.residual <= options.tolerance) {
-      result.status = HexapodFkStatus::Converged;
+      result.status = GoughStewartFkStatus::Converged;
       return result;
     }
     if (result.iterations == options.max_iterations) {
-      result.status = HexapodFkStatus::MaxIterations;
+      result.status = GoughStewartFkStatus::MaxIterations;
       return result;
     }
     // ∂l/∂s = J⁻¹ diag(I, E(ψ)): twist = (ṗ, E ψ̇).
@@ -742,7 +742,7 @@ HexapodFkResult forwardKinematics(const GoughStewartModel& model, GoughStewartDa
         data.inverse_jacobian.rightCols<3>() * zyxRateMatrix(result.pose(3), result.pose(4));
     const Eigen::PartialPivLU<Matrix6d> lu(jacobian);
     if (!finiteAndInvertible(lu)) {
-      result.status = HexapodFkStatus::Singular;
+      result.status = GoughStewartFkStatus::Singular;
       return result;
     }
     result.pose -= lu.solve(residual);

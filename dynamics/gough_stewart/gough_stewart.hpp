@@ -72,41 +72,41 @@ namespace flexplan {
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
 
-inline constexpr int kHexapodLegs = 6;
-inline constexpr int kHexapodBaseParameters = 10;
-inline constexpr int kHexapodFrictionParameters = 14;
-inline constexpr int kHexapodBodies = 19;
-inline constexpr int kHexapodFullParameters = 10 * kHexapodBodies;  // 190
+inline constexpr int kGoughStewartLegs = 6;
+inline constexpr int kGoughStewartBaseParameters = 10;
+inline constexpr int kGoughStewartFrictionParameters = 14;
+inline constexpr int kGoughStewartBodies = 19;
+inline constexpr int kGoughStewartFullParameters = 10 * kGoughStewartBodies;  // 190
 
 /// One rigid body: mass, centre of mass and inertia about the centre of mass in the body's frame.
-struct HexapodBodyParams {
+struct GoughStewartBodyParams {
   double mass = 0.0;                              ///< kg (>= 0)
   Eigen::Vector3d com = Eigen::Vector3d::Zero();  ///< m, centre of mass in the body frame
   /// kg m², (ixx, iyy, izz, ixy, ixz, iyz) about the centre of mass, body axes (tensor entries).
   std::array<double, 6> inertia{};
 };
 
-struct HexapodStrutFriction {
+struct GoughStewartStrutFriction {
   double length_dry = 0.0;      ///< N, r1 on l_j (>= 0)
   double length_viscous = 0.0;  ///< N s/m, r2 on l_j (>= 0)
   double alpha_dry = 0.0;       ///< N m, r1 on α_j (>= 0)
   double beta_dry = 0.0;        ///< N m, r1 on β_j (>= 0)
 };
 
-struct HexapodLegParams {
+struct GoughStewartLegParams {
   Eigen::Vector3d base_point = Eigen::Vector3d::Zero();      ///< A_j, m, base frame
   Eigen::Vector3d platform_point = Eigen::Vector3d::Zero();  ///< ^E b_j, m, platform frame
   double frame_angle = 0.0;  ///< φ_j, rad: leg frame Rz(φ_j) (U-joint's first axis = its y)
-  HexapodBodyParams ring;    ///< frame 1
-  HexapodBodyParams stator;  ///< frame 2 (strut axis = y₂)
-  HexapodBodyParams slider;  ///< frame 3 (origin B_j, strut axis = z₃)
-  HexapodStrutFriction friction;
+  GoughStewartBodyParams ring;    ///< frame 1
+  GoughStewartBodyParams stator;  ///< frame 2 (strut axis = y₂)
+  GoughStewartBodyParams slider;  ///< frame 3 (origin B_j, strut axis = z₃)
+  GoughStewartStrutFriction friction;
 };
 
 struct GoughStewartParams {
   Eigen::Vector3d gravity{0.0, 0.0, -9.81};  ///< m/s², base frame
-  HexapodBodyParams platform;                ///< platform frame E
-  std::array<HexapodLegParams, kHexapodLegs> legs;
+  GoughStewartBodyParams platform;                ///< platform frame E
+  std::array<GoughStewartLegParams, kGoughStewartLegs> legs;
   /// ε, m/s and rad/s (>= 0): the smooth dry-friction sign tanh(q̇/ε); 0 = exact sign.
   double coulomb_smoothing = 1e-3;
 
@@ -124,19 +124,19 @@ struct GoughStewartParams {
 };
 
 /// Body constants about the frame origin, in the body frame.
-struct HexapodBodyConstants {
+struct GoughStewartBodyConstants {
   double mass = 0.0;
   Eigen::Vector3d first_moment = Eigen::Vector3d::Zero();    ///< s = m c
   Eigen::Matrix3d inertia_origin = Eigen::Matrix3d::Zero();  ///< I_O = I_c − m [c]ײ
   Eigen::Matrix<double, 10, 1> standard;  ///< [Ixx Ixy Ixz Iyy Iyz Izz sx sy sz m] of I_O, s
 };
 
-struct HexapodLegConstants {
+struct GoughStewartLegConstants {
   Eigen::Vector3d base_point = Eigen::Vector3d::Zero();
   Eigen::Vector3d platform_point = Eigen::Vector3d::Zero();
   Eigen::Matrix3d frame = Eigen::Matrix3d::Identity();  ///< R_Lj = Rz(φ_j)
-  std::array<HexapodBodyConstants, 3> bodies;           ///< ring, stator, slider
-  HexapodStrutFriction friction;
+  std::array<GoughStewartBodyConstants, 3> bodies;           ///< ring, stator, slider
+  GoughStewartStrutFriction friction;
 };
 
 class GoughStewartModel {
@@ -144,17 +144,17 @@ class GoughStewartModel {
   /// Validates params (std::invalid_argument naming the field) and precomputes the constants.
   explicit GoughStewartModel(GoughStewartParams params);
   const GoughStewartParams& params() const { return params_; }
-  const HexapodLegConstants& leg(int j) const { return legs_[static_cast<std::size_t>(j)]; }
-  const HexapodBodyConstants& platform() const { return platform_; }
+  const GoughStewartLegConstants& leg(int j) const { return legs_[static_cast<std::size_t>(j)]; }
+  const GoughStewartBodyConstants& platform() const { return platform_; }
 
  private:
   GoughStewartParams params_;
-  HexapodBodyConstants platform_;
-  std::array<HexapodLegConstants, kHexapodLegs> legs_;
+  GoughStewartBodyConstants platform_;
+  std::array<GoughStewartLegConstants, kGoughStewartLegs> legs_;
 };
 
 /// Per-strut results of the last evaluation; vectors in the base frame.
-struct HexapodLegState {
+struct GoughStewartLegState {
   Eigen::Vector3d platform_point = Eigen::Vector3d::Zero();  ///< R_E ^E b_j
   Eigen::Vector3d strut = Eigen::Vector3d::Zero();           ///< B_j − A_j
   Eigen::Vector3d local = Eigen::Vector3d::Zero();           ///< (x, y, z) in the leg frame
@@ -178,7 +178,7 @@ struct GoughStewartData {
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  ///< R_E of the last kinematics
   Vector6d twist = Vector6d::Zero();                       ///< θ̇ of the last evaluateRates
   Vector6d twist_rate = Vector6d::Zero();                  ///< θ̈ of the last evaluateRates
-  std::array<HexapodLegState, kHexapodLegs> legs;
+  std::array<GoughStewartLegState, kGoughStewartLegs> legs;
   Matrix6d inverse_jacobian = Matrix6d::Zero();       ///< J⁻¹
   Matrix6d inverse_jacobian_rate = Matrix6d::Zero();  ///< J̇⁻¹ (after evaluateRates)
   Eigen::PartialPivLU<Matrix6d> transpose_lu;  ///< LU of (J⁻¹)ᵀ (after evaluateKinematics)
@@ -204,7 +204,7 @@ std::array<Eigen::Isometry3d, 3> strutChainFrames(const GoughStewartModel& model
                                                   const Eigen::Vector3d& joints);
 
 /// Which parts of inverse dynamics to include.
-struct HexapodForceTerms {
+struct GoughStewartForceTerms {
   bool inertial = true;  ///< accelerations and velocity terms
   bool gravity = true;
   bool friction = true;
@@ -213,20 +213,20 @@ struct HexapodForceTerms {
 /// Platform-space wrench τ (6) of the chosen terms, at the state of the last evaluateKinematics +
 /// evaluateRates. Fills legs[j].joint_force / friction_force and data.wrench.
 void platformWrench(const GoughStewartModel& model, GoughStewartData& data,
-                    const HexapodForceTerms& terms, Eigen::Ref<Vector6d> wrench);
+                    const GoughStewartForceTerms& terms, Eigen::Ref<Vector6d> wrench);
 
 /// Actuator forces Q_a (6, N) = Jᵀ τ: evaluateKinematics + evaluateRates + platformWrench + solve.
 void inverseDynamics(const GoughStewartModel& model, GoughStewartData& data,
                      const Eigen::Vector3d& position, const Eigen::Matrix3d& rotation,
                      const Vector6d& twist, const Vector6d& twist_rate, Eigen::Ref<Vector6d> forces,
-                     const HexapodForceTerms& terms = {});
+                     const GoughStewartForceTerms& terms = {});
 
 /// Q_a and its exact split (all 6, N): total = inertial + gravity + friction.
-struct HexapodForceSplit {
+struct GoughStewartForceSplit {
   Vector6d total = Vector6d::Zero(), inertial = Vector6d::Zero(), gravity = Vector6d::Zero(),
            friction = Vector6d::Zero();
 };
-HexapodForceSplit inverseDynamicsSplit(const GoughStewartModel& model, GoughStewartData& data,
+GoughStewartForceSplit inverseDynamicsSplit(const GoughStewartModel& model, GoughStewartData& data,
                                        const Eigen::Vector3d& position,
                                        const Eigen::Matrix3d& rotation, const Vector6d& twist,
                                        const Vector6d& twist_rate);
@@ -236,29 +236,29 @@ Vector6d forceTransform(const GoughStewartData& data, const Vector6d& wrench);
 
 /// Regressors at the state of the last evaluateKinematics + evaluateRates (platform space, and
 /// the actuator-space versions Jᵀ H, Jᵀ F): Q_a = actuator_rigid p_rb + actuator_friction p_f.
-struct HexapodRegressor {
-  Eigen::Matrix<double, 6, kHexapodBaseParameters> rigid;
-  Eigen::Matrix<double, 6, kHexapodFrictionParameters> friction;
-  Eigen::Matrix<double, 6, kHexapodBaseParameters> actuator_rigid;
-  Eigen::Matrix<double, 6, kHexapodFrictionParameters> actuator_friction;
+struct GoughStewartRegressor {
+  Eigen::Matrix<double, 6, kGoughStewartBaseParameters> rigid;
+  Eigen::Matrix<double, 6, kGoughStewartFrictionParameters> friction;
+  Eigen::Matrix<double, 6, kGoughStewartBaseParameters> actuator_rigid;
+  Eigen::Matrix<double, 6, kGoughStewartFrictionParameters> actuator_friction;
 };
 void baseRegressor(const GoughStewartModel& model, GoughStewartData& data,
-                   HexapodRegressor& regressor);
+                   GoughStewartRegressor& regressor);
 /// Full platform-space rigid-body regressor (6 x 190): τ_rb = H_full fullParameters(params).
 void fullRegressor(const GoughStewartModel& model, GoughStewartData& data,
-                   Eigen::Ref<Eigen::Matrix<double, 6, kHexapodFullParameters>> regressor);
+                   Eigen::Ref<Eigen::Matrix<double, 6, kGoughStewartFullParameters>> regressor);
 
-Eigen::Matrix<double, kHexapodBaseParameters, 1> baseParameters(const GoughStewartModel& model);
-Eigen::Matrix<double, kHexapodFrictionParameters, 1> frictionParameters(
+Eigen::Matrix<double, kGoughStewartBaseParameters, 1> baseParameters(const GoughStewartModel& model);
+Eigen::Matrix<double, kGoughStewartFrictionParameters, 1> frictionParameters(
     const GoughStewartModel& model);
-Eigen::Matrix<double, kHexapodFullParameters, 1> fullParameters(const GoughStewartModel& model);
+Eigen::Matrix<double, kGoughStewartFullParameters, 1> fullParameters(const GoughStewartModel& model);
 /// Empty when the base-parameter reduction is exact for the model (tolerance tol, relative to the
 /// model's scale), else the first assumption that fails, e.g. "legs[3].stator differs from
 /// legs[0]".
 std::string baseParameterAssumptions(const GoughStewartModel& model, double tol = 1e-12);
 /// Names of the base parameters ("Izz1+Iyy2+Izz3", ...) and friction parameters ("r1_l1", ...).
-const std::array<const char*, kHexapodBaseParameters>& baseParameterNames();
-const std::array<const char*, kHexapodFrictionParameters>& frictionParameterNames();
+const std::array<const char*, kGoughStewartBaseParameters>& baseParameterNames();
+const std::array<const char*, kGoughStewartFrictionParameters>& frictionParameterNames();
 
 /// Platform-space mass matrix M (6x6, twist coordinates) at the pose; into data.mass_matrix.
 void massMatrix(const GoughStewartModel& model, GoughStewartData& data,
@@ -288,23 +288,23 @@ double smoothSign(double v, double epsilon);
 
 /// Forward kinematics: the pose coordinates s = (x, y, z, α, β, γ) (R = Rz(α)Ry(β)Rx(γ)) with
 /// leg lengths l(s) = lengths (6, m), by Newton's method from a start pose.
-enum class HexapodFkStatus { Converged, MaxIterations, Singular, InvalidInput };
-const char* toString(HexapodFkStatus status);
-struct HexapodFkOptions {
+enum class GoughStewartFkStatus { Converged, MaxIterations, Singular, InvalidInput };
+const char* toString(GoughStewartFkStatus status);
+struct GoughStewartFkOptions {
   int max_iterations = 50;   ///< > 0
   double tolerance = 1e-12;  ///< m, max |l_j(s) − lengths_j| (> 0)
   void validate() const;     ///< throws std::invalid_argument naming the field
 };
-struct HexapodFkResult {
-  HexapodFkStatus status = HexapodFkStatus::InvalidInput;
+struct GoughStewartFkResult {
+  GoughStewartFkStatus status = GoughStewartFkStatus::InvalidInput;
   Vector6d pose = Vector6d::Zero();  ///< last iterate
   int iterations = 0;
   double residual = 0.0;  ///< max |l_j − lengths_j|, m
 };
-HexapodFkResult forwardKinematics(const GoughStewartModel& model, GoughStewartData& data,
+GoughStewartFkResult forwardKinematics(const GoughStewartModel& model, GoughStewartData& data,
                                   const Vector6d& lengths, const Vector6d& start,
-                                  const HexapodFkOptions& options = {});
+                                  const GoughStewartFkOptions& options = {});
 /// R = Rz(α) Ry(β) Rx(γ) from the last three pose coordinates.
-Eigen::Matrix3d hexapodRotation(const Vector6d& pose);
+Eigen::Matrix3d goughStewartRotation(const Vector6d& pose);
 
 }  // namespace flexplan

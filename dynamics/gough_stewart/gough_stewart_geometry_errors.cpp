@@ -14,9 +14,9 @@ bool invertible(const GoughStewartData& data) {
 
 }  // namespace
 
-void jointPositionJacobian(const GoughStewartData& data, HexapodJointJacobian& jacobian) {
+void jointPositionJacobian(const GoughStewartData& data, GoughStewartJointJacobian& jacobian) {
   jacobian.setZero();
-  for (int j = 0; j < kHexapodLegs; ++j) {
+  for (int j = 0; j < kGoughStewartLegs; ++j) {
     const Eigen::Vector3d& u = data.legs[static_cast<std::size_t>(j)].u;
     jacobian.block<1, 3>(j, 6 * j) = -u.transpose();
     jacobian.block<1, 3>(j, 6 * j + 3) = u.transpose() * data.rotation;
@@ -34,7 +34,7 @@ bool geometryPoseError(const GoughStewartData& data, const Vector6d& leg_errors,
                        const Vector36d& joint_errors, Vector6d& pose_error) {
   if (!invertible(data)) return false;
   Vector6d rhs = leg_errors;
-  for (int j = 0; j < kHexapodLegs; ++j) {
+  for (int j = 0; j < kGoughStewartLegs; ++j) {
     const Eigen::Vector3d& u = data.legs[static_cast<std::size_t>(j)].u;
     rhs(j) -= -u.dot(joint_errors.segment<3>(6 * j)) +
               u.dot(data.rotation * joint_errors.segment<3>(6 * j + 3));
@@ -46,15 +46,15 @@ bool geometryPoseError(const GoughStewartData& data, const Vector6d& leg_errors,
 GoughStewartParams withJointErrors(const GoughStewartParams& nominal,
                                    const Vector36d& joint_errors) {
   GoughStewartParams real = nominal;
-  for (int j = 0; j < kHexapodLegs; ++j) {
-    HexapodLegParams& leg = real.legs[static_cast<std::size_t>(j)];
+  for (int j = 0; j < kGoughStewartLegs; ++j) {
+    GoughStewartLegParams& leg = real.legs[static_cast<std::size_t>(j)];
     leg.base_point += joint_errors.segment<3>(6 * j);
     leg.platform_point += joint_errors.segment<3>(6 * j + 3);
   }
   return real;
 }
 
-Vector6d hexapodPoseCoordinates(const Eigen::Vector3d& position, const Eigen::Matrix3d& rotation) {
+Vector6d goughStewartPoseCoordinates(const Eigen::Vector3d& position, const Eigen::Matrix3d& rotation) {
   // First column (cα cβ, sα cβ, −sβ); at cβ = 0 only α + γ (or α − γ) is defined: take γ = 0,
   // then the second column is (−sα, cα, 0).
   const double cb = std::hypot(rotation(0, 0), rotation(1, 0));

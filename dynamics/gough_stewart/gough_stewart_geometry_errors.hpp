@@ -23,14 +23,14 @@
 
 namespace flexplan {
 
-inline constexpr int kHexapodJointCoordinates = 36;
+inline constexpr int kGoughStewartJointCoordinates = 36;
 /// Joint-position errors (δA_1, δb_1, …, δA_6, δb_6), 36, m.
-using Vector36d = Eigen::Matrix<double, kHexapodJointCoordinates, 1>;
+using Vector36d = Eigen::Matrix<double, kGoughStewartJointCoordinates, 1>;
 /// J₂ = ∂l/∂p (6 x 36) on the stacking of Vector36d.
-using HexapodJointJacobian = Eigen::Matrix<double, kHexapodLegs, kHexapodJointCoordinates>;
+using GoughStewartJointJacobian = Eigen::Matrix<double, kGoughStewartLegs, kGoughStewartJointCoordinates>;
 
 /// J₂ (6 x 36) at the pose of the last evaluateKinematics.
-void jointPositionJacobian(const GoughStewartData& data, HexapodJointJacobian& jacobian);
+void jointPositionJacobian(const GoughStewartData& data, GoughStewartJointJacobian& jacobian);
 
 /// The forward Jacobian J = (J⁻¹)⁻¹ (6 x 6, δX = J δl) at the pose of the last
 /// evaluateKinematics. Returns false (and leaves jacobian untouched) when J⁻¹ is singular.
@@ -48,8 +48,8 @@ GoughStewartParams withJointErrors(const GoughStewartParams& nominal,
                                    const Vector36d& joint_errors);
 
 /// Pose coordinates s = (x, y, z, α, β, γ) of forwardKinematics (R = Rz(α) Ry(β) Rx(γ)) of a
-/// position (3, m) and rotation (3 x 3); β in [−π/2, π/2]. The inverse of hexapodRotation away
+/// position (3, m) and rotation (3 x 3); β in [−π/2, π/2]. The inverse of goughStewartRotation away
 /// from β = ±π/2.
-Vector6d hexapodPoseCoordinates(const Eigen::Vector3d& position, const Eigen::Matrix3d& rotation);
+Vector6d goughStewartPoseCoordinates(const Eigen::Vector3d& position, const Eigen::Matrix3d& rotation);
 
 }  // namespace flexplan

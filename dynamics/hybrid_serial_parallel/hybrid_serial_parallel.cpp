@@ -52,7 +52,7 @@ RigidPose carriagePose(const SerialChainData& data) {
 RigidPose toolInPlatform(const HybridParams& p) { return {p.tool_point, Matrix3d::Identity()}; }
 
 /// Forward-kinematics options of every hexapod solve here: leg residual below 1e-13 m.
-const HexapodFkOptions kHexapodFk{50, 1e-13};
+const GoughStewartFkOptions kGoughStewartFk{50, 1e-13};
 
 struct PlatformSolve {
   RigidPose pose;
@@ -62,9 +62,9 @@ struct PlatformSolve {
 /// The platform pose (carriage frame) with leg lengths `legs`, Newton from `guess`.
 PlatformSolve solvePlatform(const GoughStewartModel& hexapod, GoughStewartData& data,
                             const Vector6d& legs, const RigidPose& guess) {
-  const HexapodFkResult fk = forwardKinematics(
-      hexapod, data, legs, hexapodPoseCoordinates(guess.position, guess.rotation), kHexapodFk);
-  return {{fk.pose.head<3>(), hexapodRotation(fk.pose)}, fk.status == HexapodFkStatus::Converged};
+  const GoughStewartFkResult fk = forwardKinematics(
+      hexapod, data, legs, goughStewartPoseCoordinates(guess.position, guess.rotation), kGoughStewartFk);
+  return {{fk.pose.head<3>(), goughStewartRotation(fk.pose)}, fk.status == GoughStewartFkStatus::Converged};
 }
 
 /// J₁⁻¹ at the platform pose (data.hexapod left there).
@@ -78,10 +78,10 @@ Matrix6d forwardJacobianAt(const HybridModel& model, HybridData& data, const Rig
 
 void requireDistinct(const GoughStewartParams& hexapod, const char* point) {
   const auto at = [&](int j) -> const Vector3d& {
-    const HexapodLegParams& leg = hexapod.legs[static_cast<std::size_t>(j)];
+    const GoughStewartLegParams& leg = hexapod.legs[static_cast<std::size_t>(j)];
     return point[0] == 'b' ? leg.base_point : leg.platform_point;
   };
-  for (int i = 0; i < kHexapodLegs; ++i) {
+  for (int i = 0; i < kGoughStewartLegs; ++i) {
     for (int j = 0; j < i; ++j) {
       if ((at(i) - at(j)).norm() < 1e-9) {
         throw std::invalid_argument("hexapod.legs[" + std::to_string(i) + "]." + point +
@@ -131,15 +131,15 @@ HybridParams HybridParams::iwr() {
     base[i] = 0.28 * Vector3d(std::cos(phi), std::sin(phi), 0.0);
     platform[i] = 0.15 * Vector3d(std::cos(psi), std::sin(psi), 0.0);
   }
-  setHexapodJoints(p.hexapod, base, platform);
+  setGoughStewartJoints(p.hexapod, base, platform);
   p.hexapod_home.position = Vector3d(0.0, 0.0, 0.5);
   return p;
 }
 
-void setHexapodJoints(GoughStewartParams& hexapod, const std::array<Vector3d, 6>& base,
+void setGoughStewartJoints(GoughStewartParams& hexapod, const std::array<Vector3d, 6>& base,
                       const std::array<Vector3d, 6>& platform) {
   for (std::size_t i = 0; i < 6; ++i) {
-    HexapodLegParams& leg = hexapod.legs[i];
+    GoughStewartLegParams& leg = hexapod.legs[i];
     leg.base_point = base[i];
     leg.platform_point = platform[i];
     leg.frame_angle = std::atan2(base[i].y(), base[i].x());
@@ -159,7 +159,7 @@ HybridData::HybridData(const HybridModel& model)
 Vector6d hybridLegLengths(const HybridModel& model, HybridData& data, const RigidPose& platform) {
   evaluateKinematics(model.hexapod(), data.hexapod, platform.position, platform.rotation);
   Vector6d l;
-  for (int j = 0; j < kHexapodLegs; ++j) l(j) = data.hexapod.legs[static_cast<std::size_t>(j)].q(2);
+  for (int j = 0; j < kGoughStewartLegs; ++j) l(j) = data.hexapod.legs[static_cast<std::size_t>(j)].q(2);
   return l;
 }
 
@@ -301,7 +301,7 @@ HybridCovariance propagateCovariance(const HybridErrorMaps& maps, const HybridEr
     const Vector6d c = maps.J_L.col(k);
     out.hexapod.noalias() += (std_devs.legs(k) * std_devs.legs(k)) * c * c.transpose();
   }
-  for (int k = 0; k < kHexapodJointCoordinates; ++k) {
+  for (int k = 0; k < kGoughStewartJointCoordinates; ++k) {
     const Vector6d c = maps.J_P.col(k);
     out.hexapod.noalias() += (std_devs.joints(k) * std_devs.joints(k)) * c * c.transpose();
   }

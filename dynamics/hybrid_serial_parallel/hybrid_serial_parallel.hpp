@@ -65,7 +65,7 @@ struct HybridParams {
 
 /// Sets the hexapod's joints: A_i = base[i] (carriage frame), b_i = platform[i] (platform frame),
 /// leg frame angles φ_i = the azimuth of A_i (m, rad).
-void setHexapodJoints(GoughStewartParams& hexapod, const std::array<Eigen::Vector3d, 6>& base,
+void setGoughStewartJoints(GoughStewartParams& hexapod, const std::array<Eigen::Vector3d, 6>& base,
                       const std::array<Eigen::Vector3d, 6>& platform);
 
 class HybridModel {
@@ -137,10 +137,10 @@ struct HybridErrorMaps {
   Eigen::MatrixXd G;         ///< 6 x 4n, δX_C = G Δρ
   Matrix6d J_C;              ///< carriage end-frame error → tool error
   Matrix6d J_L;              ///< leg errors → tool error
-  HexapodJointJacobian J_P;  ///< joint-position errors → tool error
+  GoughStewartJointJacobian J_P;  ///< joint-position errors → tool error
   Matrix6d to_base;          ///< B K: platform error (carriage frame) → hexapod error at the tool
   Matrix6d J1_inverse;       ///< J₁⁻¹
-  HexapodJointJacobian J2;
+  GoughStewartJointJacobian J2;
 };
 
 /// Fills maps at q_C (n) and the platform pose; maps.G must be 6 x 4n (made here if not, else no

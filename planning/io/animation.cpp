@@ -6,7 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "planning/io/gnuplot.hpp"
+#include "planning/output/gnuplot.hpp"
 
 namespace flexplan {
 namespace {

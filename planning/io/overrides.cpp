@@ -1,6 +1,6 @@
 #include <yaml-cpp/yaml.h>
 
-#include "planning/io/schema.hpp"
+#include "planning/spec/schema.hpp"
 
 namespace flexplan::schema {
 namespace {

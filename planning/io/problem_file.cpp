@@ -18,8 +18,8 @@
 
 #include <fmt/format.h>
 
-#include "planning/io/schema.hpp"
-#include "planning/robots/robot_kind.hpp"
+#include "planning/spec/schema.hpp"
+#include "planning/robots/robot_registry.hpp"
 #include "planning/solvers/solver_registry.hpp"
 
 namespace flexplan {
@@ -653,25 +653,9 @@ std::string readFile(const std::string& path) {
   return text.str();
 }
 
-std::string formatMessage(const std::string& file, int line, int column, const std::string& path,
-                          const std::string& detail) {
-  std::string out = file;
-  if (line > 0) out += ":" + std::to_string(line) + ":" + std::to_string(column);
-  out += ": ";
-  if (!path.empty()) out += path + ": ";
-  return out + detail;
-}
 
 }  // namespace
 
-ProblemFileError::ProblemFileError(std::string file_name, int line_number, int column_number,
-                                   std::string path, std::string message)
-    : std::runtime_error(formatMessage(file_name, line_number, column_number, path, message)),
-      file(std::move(file_name)),
-      line(line_number),
-      column(column_number),
-      key_path(std::move(path)),
-      detail(std::move(message)) {}
 
 ProblemFileError errorAtKey(const ProblemSpec& spec, const std::string& key_path,
                             const std::string& detail) {
@@ -685,7 +669,7 @@ ProblemFileError errorAtKey(const ProblemSpec& spec, const std::string& key_path
 
 void validateOptimizer(const ProblemSpec& spec) {
   try {
-    spec.optimizer.validate();
+    validateSolverSpec(spec.optimizer);
   } catch (const SolverOptionError& e) {
     throw errorAtKey(spec, e.option.empty() ? "optimizer.name" : "optimizer.options." + e.option, e.what());
   }

@@ -7,31 +7,17 @@
 #include <string>
 #include <vector>
 
-#include "planning/io/problem_spec.hpp"
+#include "planning/spec/problem_file_error.hpp"
+#include "planning/spec/problem_spec.hpp"
 
 namespace flexplan {
 
-/// A problem file that cannot be used. what() reads like a compiler message:
-///   problems/x.yaml:12:7: robot.links[1].elements: expected an integer >= 1, got "abc"
-/// Errors caused by a --set override have file "--set" and line = column = 0, and the detail
-/// names the override.
-class ProblemFileError : public std::runtime_error {
- public:
-  ProblemFileError(std::string file_name, int line_number, int column_number, std::string path,
-                   std::string message);
-
-  std::string file;      ///< source name (file path, or "--set")
-  int line = 0;          ///< 1-based; 0 when there is no position (overrides, unreadable file)
-  int column = 0;        ///< 1-based; 0 when there is no position
-  std::string key_path;  ///< e.g. "robot.links[1].elements"; empty for document-level errors
-  std::string detail;    ///< the message without location and key path
-};
 
 /// The error for a check made after loading, at the place `key_path` was written
 /// (spec.origins); without a recorded origin it names the file alone.
 ProblemFileError errorAtKey(const ProblemSpec& spec, const std::string& key_path, const std::string& detail);
 
-/// SolverSpec::validate() of spec.optimizer, its SolverOptionError rethrown by errorAtKey at the
+/// validateSolverSpec() of spec.optimizer, its SolverOptionError rethrown by errorAtKey at the
 /// option (or optimizer.name) it names.
 void validateOptimizer(const ProblemSpec& spec);
 

@@ -16,7 +16,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "planning/io/gnuplot.hpp"
+#include "planning/output/gnuplot.hpp"
 #include "planning/io/problem_file.hpp"
 #include "flexplan/version.hpp"
 
@@ -38,33 +38,6 @@ RunContext makeRunContext(const std::string& command, const ProblemSpec& spec,
   return c;
 }
 
-void writeFileAtomic(const fs::path& dir, const std::string& name, const std::string& content) {
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw std::runtime_error(fmt::format("cannot create {}: {}", dir.string(), ec.message()));
-  const fs::path target = dir / name;
-  fs::path tmp = target;
-  tmp += ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << content;
-    out.flush();
-    const int error = errno;  // what the failing write said (ENOSPC, EFBIG, ENOENT)
-    if (!out) {
-      out.close();
-      fs::remove(tmp, ec);
-      throw std::runtime_error(fmt::format("cannot write {}: {}", tmp.string(), std::strerror(error)));
-    }
-  }
-  // rename() replaces the target in one step on POSIX: readers see the old or the new file.
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    std::error_code ignored;
-    fs::remove(tmp, ignored);
-    throw std::runtime_error(fmt::format("cannot rename {} to {}: {}", tmp.string(),
-                                         target.string(), ec.message()));
-  }
-}
 
 namespace {
 

@@ -12,8 +12,10 @@
 #include <Eigen/Core>
 
 #include "planning/nlp/nlp.hpp"
-#include "planning/robots/planning_problem.hpp"
-#include "planning/io/problem_spec.hpp"
+#include "planning/kinds/planning_problem.hpp"
+#include "planning/output/atomic_file.hpp"
+#include "planning/output/gnuplot.hpp"
+#include "planning/spec/problem_spec.hpp"
 
 namespace flexplan {
 
@@ -31,11 +33,6 @@ struct RunContext {
 /// The context of a run of `spec` with decision variables named `variable_names`.
 RunContext makeRunContext(const std::string& command, const ProblemSpec& spec,
                           std::vector<std::string> variable_names);
-
-/// Writes `content` to dir/name through dir/name.tmp and a rename; creates dir. Throws
-/// std::runtime_error naming the file when it cannot be written.
-void writeFileAtomic(const std::filesystem::path& dir, const std::string& name,
-                     const std::string& content);
 
 /// trajectory.csv: header = record.columns, one row per sample, %.10g.
 void writeTrajectoryCsv(const std::filesystem::path& dir, const RunRecord& record);
@@ -68,11 +65,6 @@ std::string framesDataText(const RunRecord& record);
 /// files (obstacles.dat, obstacle_outlines.dat, targets.dat) written into dir: x–y for planar
 /// records (plot), 3-D otherwise (splot).
 std::string drawingExtras(const std::filesystem::path& dir, const RunRecord& record);
-
-struct PlotReport {
-  std::vector<std::string> files;     ///< PNG names written into dir
-  std::vector<std::string> warnings;  ///< why some or all plots are missing
-};
 
 /// gnuplot (pngcairo) figures, from the CSVs written above (write them first):
 ///   joint<i>.png        q_i, qd_i, qdd_i, tau_i over t (stacked), limits dashed

@@ -4,7 +4,7 @@
 #include "planning/robots/h4/h4_kind.hpp"
 #include "planning/robots/hybrid_serial_parallel/hybrid_serial_parallel_kind.hpp"
 #include "planning/robots/planar_flexible_chain/planar_flexible_chain_kind.hpp"
-#include "planning/robots/robot_kind.hpp"
+#include "planning/robots/robot_registry.hpp"
 #include "planning/robots/serial_chain/serial_chain_kind.hpp"
 
 namespace flexplan {

@@ -20,7 +20,7 @@
 #include <limits>
 #include <string>
 
-#include "planning/nlp/nlp.hpp"
+#include "planning/nlp/solver_spec.hpp"
 
 namespace flexplan {
 

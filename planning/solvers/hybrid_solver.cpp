@@ -188,8 +188,8 @@ void setHybridStageOptions(SolverSpec& spec, bool global, const OptionMap& optio
 void validateHybridSpec(const SolverSpec& spec) {
   hybridParts(spec.name);
   hybridOptions(spec);
-  hybridStageSpec(spec, true).validate();
-  hybridStageSpec(spec, false).validate();
+  validateSolverSpec(hybridStageSpec(spec, true));
+  validateSolverSpec(hybridStageSpec(spec, false));
 }
 
 SolveResult solveWithHybrid(const NlpProblem& problem, const SolverSpec& spec,

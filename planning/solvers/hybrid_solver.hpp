@@ -22,7 +22,7 @@
 #include <string>
 #include <utility>
 
-#include "planning/nlp/nlp.hpp"
+#include "planning/nlp/solver_spec.hpp"
 
 namespace flexplan {
 

@@ -8,7 +8,7 @@
 // option), double -> numeric (or integer option when integral), string -> string. One option is
 // ours and not Ipopt's: fd_threads (long, default 1), threads for finite-difference gradients
 // when the problem provides none. An ipopt.opt file in the working directory is ignored.
-#include "planning/nlp/nlp.hpp"
+#include "planning/nlp/solver_spec.hpp"
 
 namespace flexplan {
 

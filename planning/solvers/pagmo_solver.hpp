@@ -37,7 +37,7 @@
 #include <string>
 #include <vector>
 
-#include "planning/nlp/nlp.hpp"
+#include "planning/nlp/solver_spec.hpp"
 
 namespace flexplan {
 

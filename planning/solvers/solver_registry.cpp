@@ -161,12 +161,12 @@ void setSolverThreads(SolverSpec& spec, long threads) { solverBackend(spec.name)
 
 void liftSolverLimits(SolverSpec& spec) { solverBackend(spec.name).lift_limits(spec); }
 
-void SolverSpec::validate() const {
-  if (!(max_violation >= 0.0) || !std::isfinite(max_violation)) {
-    throw std::invalid_argument("solver '" + name + "': max_violation must be finite and >= 0, got " +
-                                std::to_string(max_violation));
+void validateSolverSpec(const SolverSpec& spec) {
+  if (!(spec.max_violation >= 0.0) || !std::isfinite(spec.max_violation)) {
+    throw std::invalid_argument("solver '" + spec.name + "': max_violation must be finite and >= 0, got " +
+                                std::to_string(spec.max_violation));
   }
-  solverBackend(name).validate(*this);
+  solverBackend(spec.name).validate(spec);
 }
 
 bool usesGradients(const std::string& optimizer_name) {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "planning/nlp/nlp.hpp"
+#include "planning/nlp/solver_spec.hpp"
 #include "planning/nlp/formulation.hpp"
 
 namespace flexplan {
@@ -32,7 +33,7 @@ struct SolverBackend {
   std::function<bool(const std::string& name)> matches;
   /// Throws std::invalid_argument for an unknown algorithm name.
   std::function<SolverAbilities(const std::string& name)> abilities;
-  /// Throws std::invalid_argument for bad options (SolverSpec::validate()).
+  /// Throws std::invalid_argument for bad options (validateSolverSpec()).
   std::function<void(const SolverSpec&)> validate;
   std::function<SolveResult(const NlpProblem&, const SolverSpec&, const ProgressCallback&)> solve;
   /// Sets the options that make the run use `threads` threads (evaluations in parallel).
@@ -41,6 +42,11 @@ struct SolverBackend {
   /// progress callback) is what stops the run.
   std::function<void(SolverSpec&)> lift_limits;
 };
+
+/// Early check of a spec, e.g. right after reading a problem file: throws std::invalid_argument
+/// for an unknown name, a negative or NaN max_violation, or options the named solver rejects.
+/// solve() does not call it: there a bad option gives a result with status InvalidProblem.
+void validateSolverSpec(const SolverSpec& spec);
 
 /// The registered back-ends, in registration order.
 const std::vector<SolverBackend>& solverBackends();
@@ -56,5 +62,16 @@ void runSingleThreaded(SolverSpec& spec);
 void setSolverThreads(SolverSpec& spec, long threads);
 /// Lifts spec's back-end limits (see SolverBackend::lift_limits).
 void liftSolverLimits(SolverSpec& spec);
+
+/// True when the named optimizer uses gradients: "ipopt", and "nlopt:..." when the algorithm or
+/// its local optimizer is a gradient one (LD_*, GD_*); false for "ga" and derivative-free NLopt
+/// algorithms. Problems use it to pose a smooth form for gradient solvers.
+bool usesGradients(const std::string& optimizer_name);
+
+/// Dispatch by spec.name through the solver registry (solvers/solver_registry.hpp). Throws std::invalid_argument for an unknown optimizer name (the message
+/// lists the valid ones). Bad options or problem definitions give status InvalidProblem. An
+/// exception thrown by problem.evaluate() propagates out of solve() after the back-end returned.
+SolveResult solve(const NlpProblem& problem, const SolverSpec& spec,
+                  const ProgressCallback& progress = {});
 
 }  // namespace flexplan

@@ -21,7 +21,7 @@
 #include <utility>
 #include <vector>
 
-#include "planning/io/gnuplot.hpp"
+#include "planning/output/gnuplot.hpp"
 #include "planning/io/problem_file.hpp"
 #include "planning/solvers/solver_registry.hpp"
 #include "planning/studies/compare_internal.hpp"
@@ -129,7 +129,7 @@ void CompareOptions::validate() const {
       throw std::invalid_argument(fmt::format("compare: optimizer '{}' is listed twice", name));
     SolverSpec spec;
     spec.name = name;
-    spec.validate();  // an unknown name throws, listing the valid ones
+    validateSolverSpec(spec);  // an unknown name throws, listing the valid ones
   }
   for (const auto& [name, map] : optimizer_options) {
     if (!seen.count(name))

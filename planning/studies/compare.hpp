@@ -57,7 +57,7 @@
 
 #include "planning/nlp/nlp.hpp"
 #include "planning/nlp/nlp_tools.hpp"
-#include "planning/io/problem_spec.hpp"
+#include "planning/spec/problem_spec.hpp"
 #include "planning/io/run_output.hpp"
 
 namespace flexplan {

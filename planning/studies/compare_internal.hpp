@@ -15,8 +15,8 @@
 #include <string>
 #include <vector>
 
-#include "planning/io/gnuplot.hpp"
-#include "planning/robots/planning_problem.hpp"
+#include "planning/output/gnuplot.hpp"
+#include "planning/kinds/planning_problem.hpp"
 #include "planning/studies/compare.hpp"
 
 namespace flexplan::compare_detail {

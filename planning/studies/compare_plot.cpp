@@ -14,7 +14,7 @@
 
 #include <fmt/format.h>
 
-#include "planning/io/gnuplot.hpp"
+#include "planning/output/gnuplot.hpp"
 #include "planning/studies/compare_internal.hpp"
 
 namespace flexplan {

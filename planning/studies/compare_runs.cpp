@@ -17,7 +17,8 @@
 #include <fmt/format.h>
 
 #include "planning/io/run_output.hpp"
-#include "planning/robots/planning_problem.hpp"
+#include "planning/kinds/planning_problem.hpp"
+#include "planning/robots/robot_registry.hpp"
 #include "planning/solvers/solver_registry.hpp"
 #include "planning/studies/compare_internal.hpp"
 
@@ -78,7 +79,7 @@ SolverSpec contenderSpec(const ProblemSpec& spec, const std::string& name,
   if (const auto it = o.optimizer_options.find(name); it != o.optimizer_options.end())
     for (const auto& [key, value] : it->second) s.options[key] = value;
   if (o.budget.kind != CompareBudget::Kind::None) liftSolverLimits(s);
-  s.validate();
+  validateSolverSpec(s);
   return s;
 }
 

@@ -15,8 +15,10 @@
 #include <vector>
 
 #include "planning/io/problem_file.hpp"
-#include "planning/robots/planning_problem.hpp"
+#include "planning/kinds/planning_problem.hpp"
+#include "planning/robots/robot_registry.hpp"
 #include "planning/studies/sweep_internal.hpp"
+#include "planning/solvers/solver_registry.hpp"
 
 namespace flexplan {
 namespace fs = std::filesystem;
@@ -54,7 +56,7 @@ ProblemSpec prepareCase(const std::string& text, const std::string& path,
   sets.insert(sets.end(), c.overrides.begin(), c.overrides.end());
   try {
     ProblemSpec spec = loadProblemText(text, path, sets);
-    if (!simulate) spec.optimizer.validate();
+    if (!simulate) validateSolverSpec(spec.optimizer);
     makePlanningProblem(spec)->startPoint();  // posable, initial_guess names valid
     return spec;
   } catch (const std::exception& e) {

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "planning/io/problem_spec.hpp"
+#include "planning/spec/problem_spec.hpp"
 #include "planning/studies/sweep.hpp"
 
 namespace flexplan::sweep_detail {

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "planning/io/gnuplot.hpp"
+#include "planning/output/gnuplot.hpp"
 #include "planning/io/run_output.hpp"
 #include "planning/studies/sweep_internal.hpp"
 

@@ -17,7 +17,8 @@
 
 #include "planning/io/run_output.hpp"
 #include "planning/nlp/nlp_tools.hpp"
-#include "planning/robots/planning_problem.hpp"
+#include "planning/kinds/planning_problem.hpp"
+#include "planning/robots/robot_registry.hpp"
 #include "planning/solvers/solver_registry.hpp"
 #include "planning/studies/sweep.hpp"
 #include "planning/studies/sweep_internal.hpp"

@@ -117,8 +117,8 @@ MatrixView viewOf(const Eigen::DenseBase<Derived>& m) {
 
 /// Per-sample Jacobians ∂v_k/∂x (c x n each, k = 0..K-1) of a sampled signal, not owned. Accepted
 /// layouts, none copied:
-///   - one matrix per sample: std::vector<Eigen::MatrixXd> (ArmSensitivities::dtau),
-///     std::vector<Eigen::Matrix2Xd> (ArmSensitivities::dtip) or std::vector<Eigen::Matrix3Xd>;
+///   - one matrix per sample: std::vector<Eigen::MatrixXd> (PlanarFlexibleChainSensitivities::dtau),
+///     std::vector<Eigen::Matrix2Xd> (PlanarFlexibleChainSensitivities::dtip) or std::vector<Eigen::Matrix3Xd>;
 ///   - one stacked (K c) x n matrix, sample-major: rows k c .. k c + c - 1 hold sample k.
 /// Default-constructed: none (values only).
 class SampleJacobians {
@@ -147,7 +147,7 @@ class SampleJacobians {
 };
 
 /// A signal v(t) with c channels sampled at K times, and optionally its Jacobians. Values are c x
-/// K, one column per sample, as the simulations record them (ArmResponse::tau is n x K, the diff
+/// K, one column per sample, as the simulations record them (PlanarFlexibleChainResponse::tau is n x K, the diff
 /// drive's pose 3 x K): a view, so passing a history costs nothing.
 struct SampledSignal {
   SampledSignal(std::span<const double> sample_times, MatrixView sample_values,

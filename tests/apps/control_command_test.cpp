@@ -31,7 +31,7 @@ TEST_F(ControlCommand, ControllerIsNotCombinedWithAGoal) {
   EXPECT_EQ(r.code, 2);
 }
 
-TEST_F(ControlCommand, HexapodComputedForceControlWritesTrajectoryAndSummary) {
+TEST_F(ControlCommand, GoughStewartComputedForceControlWritesTrajectoryAndSummary) {
   const CommandRun r = run("simulate palida-circle --controller cfc_friction --out run");
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string csv = flexplan::test::readFile(dir_ / "run" / "trajectory.csv");

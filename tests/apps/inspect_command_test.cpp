@@ -51,7 +51,7 @@ TEST_F(InspectCommand, SerialChainDynamicsSplitsTheTorque) {
   }
 }
 
-TEST_F(InspectCommand, HexapodKinematicsAndDynamicsJsonHaveTheLegFields) {
+TEST_F(InspectCommand, GoughStewartKinematicsAndDynamicsJsonHaveTheLegFields) {
   const CommandRun k = run("kinematics palida-circle --pose 0,0,0.6,0,0,0 --json");
   ASSERT_EQ(k.code, 0) << k.err;
   const auto kj = nlohmann::json::parse(k.out);

@@ -15,9 +15,10 @@
 #include "planning/io/problem_file.hpp"
 #include "planning/io/run_output.hpp"
 #include "planning/nlp/gradient_check.hpp"
-#include "planning/robots/planning_problem.hpp"
-#include "planning/robots/robot_kind.hpp"
+#include "planning/kinds/planning_problem.hpp"
+#include "planning/robots/robot_registry.hpp"
 #include "planning/solvers/solver_registry.hpp"
+#include "planning/kinds/inspection.hpp"
 
 namespace flexplan {
 namespace {
@@ -41,7 +42,7 @@ TEST(RobotKindRegistry, EveryKindIsCompleteAndHasANamedProblem) {
     EXPECT_TRUE(kind.parse && kind.makeProblem && kind.recordColumns);
     EXPECT_FALSE(kind.rules.objectives.empty());
     EXPECT_FALSE(kind.rules.gradients.empty());
-    EXPECT_TRUE(kind.kinematics && kind.dynamics) << "every kind answers the inspection verbs";
+    EXPECT_TRUE(kind.capability<KinematicsCapability>() && kind.capability<DynamicsCapability>()) << "every kind answers the inspection verbs";
     EXPECT_TRUE(used.count(kind.name)) << "no file in problems/ uses robot.type " << kind.name;
   }
 }

@@ -1,11 +1,12 @@
+#include "planning/kinds/inspection.hpp"
 #include "planning/robots/differential_drive/differential_drive_kind.hpp"
 
 #include <algorithm>
 #include <stdexcept>
 
-#include "planning/io/schema.hpp"
-#include "planning/robots/environment.hpp"
-#include "planning/robots/differential_drive/diff_drive_problem.hpp"
+#include "planning/spec/schema.hpp"
+#include "planning/kinds/environment.hpp"
+#include "planning/robots/differential_drive/differential_drive_problem.hpp"
 #include "planning/trajectory/pose.hpp"
 
 namespace flexplan {
@@ -13,7 +14,7 @@ namespace {
 
 using namespace schema;
 
-const MapSchema kDiffDrive{{{"type", true},
+const MapSchema kDifferentialDrive{{{"type", true},
                             {"body_mass", true},
                             {"body_radius", true},
                             {"wheel_mass", true},
@@ -24,9 +25,9 @@ const MapSchema kDiffDrive{{{"type", true},
                             {"rolling_smoothing"},
                             {"decoupled"}}};
 
-std::shared_ptr<const RobotSpec> parseDiffDrive(const MapReader& r) {
-  auto robot = std::make_shared<DiffDriveRobotSpec>();
-  DiffDriveParams& p = robot->params;
+std::shared_ptr<const RobotSpec> parseDifferentialDrive(const MapReader& r) {
+  auto robot = std::make_shared<DifferentialDriveRobotSpec>();
+  DifferentialDriveParams& p = robot->params;
   p.body_mass = number(r.required("body_mass"), Bound::Positive);
   p.body_radius = number(r.required("body_radius"), Bound::NonNegative);
   p.wheel_mass = number(r.required("wheel_mass"), Bound::NonNegative);
@@ -49,7 +50,7 @@ std::shared_ptr<const RobotSpec> parseDiffDrive(const MapReader& r) {
 
 bool isPlanar(const Pose6& pose) { return pose[2] == 0.0 && pose[4] == 0.0 && pose[5] == 0.0; }
 
-void validateDiffDriveProblem(const ProblemSpec& spec) {
+void validateDifferentialDriveProblem(const ProblemSpec& spec) {
   if (spec.objective.form == "epigraph") {
     throw std::invalid_argument("objective.form: epigraph is only available for peak objectives (expected auto or direct)");
   }
@@ -64,15 +65,15 @@ void validateDiffDriveProblem(const ProblemSpec& spec) {
                                   "; a mobile robot in the plane avoids circles (cylinders) only");
     }
   }
-  const DiffDriveParams& p = robotSpecAs<DiffDriveRobotSpec>(spec, "differential_drive").params;
+  const DifferentialDriveParams& p = robotSpecAs<DifferentialDriveRobotSpec>(spec, "differential_drive").params;
   const double radius = spec.environment.robot_radius.value_or(std::max(p.body_radius, p.wheel_separation / 2));
   const auto centre = [](const Pose6& pose) { return Eigen::Vector3d(pose[0], pose[1], 0.0); };
   requireClearOfObstacles(spec.environment, centre(spec.start_pose), radius, "start.pose");
   if (spec.goal.kind == GoalSpec::Kind::Pose) requireClearOfObstacles(spec.environment, centre(spec.goal.pose), radius, "goal.pose");
 }
 
-const DiffDriveParams& params(const ProblemSpec& spec) {
-  return robotSpecAs<DiffDriveRobotSpec>(spec, "differential_drive").params;
+const DifferentialDriveParams& params(const ProblemSpec& spec) {
+  return robotSpecAs<DifferentialDriveRobotSpec>(spec, "differential_drive").params;
 }
 
 std::vector<std::string> driveColumns(const ProblemSpec&) {
@@ -83,7 +84,7 @@ std::vector<std::string> driveColumns(const ProblemSpec&) {
 /// pose and the pose-rate Jacobian ∂ṗ/∂q̇ there.
 InspectionReport driveKinematics(const ProblemSpec& spec, const KinematicsQuery& query) {
   if (query.pose) throw std::invalid_argument("--pose: a differential drive has no inverse kinematics (non-holonomic)");
-  const DiffDriveModel model(params(spec));
+  const DifferentialDriveModel model(params(spec));
   const Eigen::Vector3d planar = planarPose(spec.start_pose);
   InspectionReport report;
   report.vector("q", *query.q, "rad");
@@ -99,8 +100,8 @@ InspectionReport driveKinematics(const ProblemSpec& spec, const KinematicsQuery&
 
 InspectionReport driveDynamics(const ProblemSpec& spec, const DynamicsQuery& query) {
   if (!query.qd || !query.qdd) throw std::invalid_argument("dynamics: differential_drive needs the wheel rates qd and accelerations qdd (--qd, --qdd)");
-  const DiffDriveModel model(params(spec));
-  const DiffDriveModel::Vector2 qd = *query.qd, qdd = *query.qdd;
+  const DifferentialDriveModel model(params(spec));
+  const DifferentialDriveModel::Vector2 qd = *query.qd, qdd = *query.qdd;
   InspectionReport report;
   report.vector("tau", model.inverseDynamics(qd, qdd), "N m");
   report.vector("inertial", model.inertia() * qdd, "N m");
@@ -115,8 +116,8 @@ RobotKind differentialDriveKind() {
   RobotKind kind;
   kind.name = "differential_drive";
   kind.summary = "two-wheeled differential-drive mobile robot, Lagrangian dynamics in the wheel frame";
-  kind.schema = &kDiffDrive;
-  kind.parse = &parseDiffDrive;
+  kind.schema = &kDifferentialDrive;
+  kind.parse = &parseDifferentialDrive;
   kind.rules.goals = {"pose"};
   kind.rules.start_q_required = false;
   kind.rules.start_pose = true;
@@ -127,13 +128,13 @@ RobotKind differentialDriveKind() {
                             "simulation.max_order", "simulation.method", "objective.terms",
                             "simulation.residual_window"};
   kind.rules.planar = true;
-  kind.validate = &validateDiffDriveProblem;
+  kind.validate = &validateDifferentialDriveProblem;
   kind.makeProblem = [](const ProblemSpec& spec, const Formulation& formulation) -> std::unique_ptr<PlanningProblem> {
-    return std::make_unique<DiffDriveProblem>(spec, formulation);
+    return std::make_unique<DifferentialDriveProblem>(spec, formulation);
   };
   kind.recordColumns = &driveColumns;
-  kind.kinematics = &driveKinematics;
-  kind.dynamics = &driveDynamics;
+  kind.provide(KinematicsCapability{&driveKinematics});
+  kind.provide(DynamicsCapability{&driveDynamics});
   return kind;
 }
 

@@ -24,13 +24,13 @@ double smoothStep(double x) { return x * x * x * (10.0 + x * (-15.0 + 6.0 * x));
 double smoothStepRate(double x) { return 30.0 * x * x * (1.0 - x) * (1.0 - x); }
 double smoothStepIntegral(double x) { return x * x * x * x * (2.5 + x * (-3.0 + x)); }
 
-double pathLength(const HexapodCircle& c) { return 2.0 * kPi * c.radius * c.revolutions; }
-double cruiseTime(const HexapodCircle& c) {
+double pathLength(const GoughStewartCircle& c) { return 2.0 * kPi * c.radius * c.revolutions; }
+double cruiseTime(const GoughStewartCircle& c) {
   return (pathLength(c) - c.peak_speed * c.ramp_time) / c.peak_speed;
 }
 
 /// Arc length, path speed and path acceleration at t.
-Eigen::Vector3d timeLaw(const HexapodCircle& c, double t) {
+Eigen::Vector3d timeLaw(const GoughStewartCircle& c, double t) {
   const double v = c.peak_speed, tr = c.ramp_time, tc = cruiseTime(c), length = pathLength(c);
   if (t <= 0.0) return Eigen::Vector3d::Zero();
   if (t < tr) {
@@ -56,9 +56,9 @@ Eigen::Matrix3d eulerRateMap(double a, double b) {
 }
 
 /// The plant in platform coordinates with the actuator forces held constant.
-class HexapodPlantOde final : public OdeSystem {
+class GoughStewartPlantOde final : public OdeSystem {
  public:
-  HexapodPlantOde(const GoughStewartModel& model, const Vector6d& forces)
+  GoughStewartPlantOde(const GoughStewartModel& model, const Vector6d& forces)
       : model_(model), forces_(forces), data_(model) {}
   int size() const override { return 12; }
   void rhs(double /*t*/, const Eigen::Ref<const Eigen::VectorXd>& y,
@@ -66,7 +66,7 @@ class HexapodPlantOde final : public OdeSystem {
     const Vector6d pose = y.head<6>();
     const Vector6d twist = y.tail<6>();
     Vector6d twist_rate;
-    if (!forwardDynamics(model_, data_, pose.head<3>(), hexapodRotation(pose), twist, forces_,
+    if (!forwardDynamics(model_, data_, pose.head<3>(), goughStewartRotation(pose), twist, forces_,
                          twist_rate)) {
       throw std::runtime_error("hexapod plant: singular inverse Jacobian or mass matrix");
     }
@@ -81,7 +81,7 @@ class HexapodPlantOde final : public OdeSystem {
   GoughStewartData data_;
 };
 
-void scaleBody(HexapodBodyParams& body, double scale) {
+void scaleBody(GoughStewartBodyParams& body, double scale) {
   body.mass *= scale;
   for (double& entry : body.inertia) entry *= scale;
 }
@@ -89,7 +89,7 @@ void scaleBody(HexapodBodyParams& body, double scale) {
 /// Leg lengths (6) and their rates (6) of the last evaluateKinematics at `twist`.
 std::pair<Vector6d, Vector6d> legState(const GoughStewartData& data, const Vector6d& twist) {
   Vector6d l;
-  for (int j = 0; j < kHexapodLegs; ++j) l(j) = data.legs[static_cast<std::size_t>(j)].q(2);
+  for (int j = 0; j < kGoughStewartLegs; ++j) l(j) = data.legs[static_cast<std::size_t>(j)].q(2);
   return {l, data.inverse_jacobian * twist};
 }
 
@@ -99,27 +99,27 @@ struct Sample {
 
 /// Desired leg lengths, rates and the model's rigid/friction forces at t.
 Sample desiredSample(const GoughStewartModel& model, GoughStewartData& data,
-                     const HexapodCircle& circle, double t) {
-  const HexapodDesired d = circleDesired(circle, t);
-  const HexapodForceSplit split = inverseDynamicsSplit(
+                     const GoughStewartCircle& circle, double t) {
+  const GoughStewartDesired d = circleDesired(circle, t);
+  const GoughStewartForceSplit split = inverseDynamicsSplit(
       model, data, d.position, Eigen::Matrix3d::Identity(), d.twist, d.twist_rate);
   const auto [l, ld] = legState(data, d.twist);
   return {l, ld, split.inertial + split.gravity, split.friction};
 }
 
-Vector6d feedForward(HexapodController controller, const Sample& s) {
+Vector6d feedForward(GoughStewartController controller, const Sample& s) {
   switch (controller) {
-    case HexapodController::JointPd:
+    case GoughStewartController::JointPd:
       return Vector6d::Zero();
-    case HexapodController::CfcRigid:
+    case GoughStewartController::CfcRigid:
       return s.rigid;
-    case HexapodController::CfcFriction:
+    case GoughStewartController::CfcFriction:
       return s.rigid + s.friction;
   }
   return Vector6d::Zero();
 }
 
-void summarize(HexapodCfcResult& r) {
+void summarize(GoughStewartCfcResult& r) {
   double sum = 0.0;
   for (const Vector6d& e : r.errors) {
     sum += e.squaredNorm();
@@ -131,33 +131,33 @@ void summarize(HexapodCfcResult& r) {
 
 }  // namespace
 
-const char* toString(HexapodController controller) {
+const char* toString(GoughStewartController controller) {
   switch (controller) {
-    case HexapodController::JointPd:
+    case GoughStewartController::JointPd:
       return "joint_pd";
-    case HexapodController::CfcRigid:
+    case GoughStewartController::CfcRigid:
       return "cfc_rigid";
-    case HexapodController::CfcFriction:
+    case GoughStewartController::CfcFriction:
       return "cfc_friction";
   }
   return "?";
 }
 
-const std::vector<std::string>& hexapodControllerNames() {
+const std::vector<std::string>& goughStewartControllerNames() {
   static const std::vector<std::string> names{"joint_pd", "cfc_rigid", "cfc_friction"};
   return names;
 }
 
-HexapodController hexapodControllerFromString(const std::string& name) {
-  for (HexapodController c :
-       {HexapodController::JointPd, HexapodController::CfcRigid, HexapodController::CfcFriction}) {
+GoughStewartController goughStewartControllerFromString(const std::string& name) {
+  for (GoughStewartController c :
+       {GoughStewartController::JointPd, GoughStewartController::CfcRigid, GoughStewartController::CfcFriction}) {
     if (name == toString(c)) return c;
   }
   throw std::invalid_argument(
       fmt::format("controller: expected joint_pd | cfc_rigid | cfc_friction, got '{}'", name));
 }
 
-void HexapodCircle::validate() const {
+void GoughStewartCircle::validate() const {
   for (int i = 0; i < 3; ++i) {
     requireRange(centre(i), true, "circle.centre", "a finite number");
     requireRange(orientation(i), true, "circle.orientation", "a finite angle");
@@ -175,26 +175,26 @@ void HexapodCircle::validate() const {
   }
 }
 
-double HexapodCircle::duration() const { return 2.0 * ramp_time + cruiseTime(*this) + dwell; }
+double GoughStewartCircle::duration() const { return 2.0 * ramp_time + cruiseTime(*this) + dwell; }
 
-HexapodDesired circleDesired(const HexapodCircle& circle, double t) {
+GoughStewartDesired circleDesired(const GoughStewartCircle& circle, double t) {
   const Eigen::Vector3d law = timeLaw(circle, t);
   const Eigen::Vector3d e1 = Eigen::Vector3d::UnitX();
   const Eigen::Vector3d e2(0.0, std::cos(circle.inclination), std::sin(circle.inclination));
   const double phi = law(0) / circle.radius;
   const Eigen::Vector3d radial = std::cos(phi) * e1 + std::sin(phi) * e2;
   const Eigen::Vector3d tangent = -std::sin(phi) * e1 + std::cos(phi) * e2;
-  HexapodDesired d;
+  GoughStewartDesired d;
   d.position = circle.centre + circle.radius * radial;
   Vector6d pose;
   pose << d.position, circle.orientation;
-  d.rotation = hexapodRotation(pose);
+  d.rotation = goughStewartRotation(pose);
   d.twist.head<3>() = law(1) * tangent;
   d.twist_rate.head<3>() = law(2) * tangent - law(1) * law(1) / circle.radius * radial;
   return d;
 }
 
-void HexapodCfcOptions::validate() const {
+void GoughStewartCfcOptions::validate() const {
   circle.validate();
   requireRange(sample_time, sample_time > 0.0, "sample_time", "> 0 s");
   requireRange(kp, kp >= 0.0, "kp", ">= 0 N/m");
@@ -204,11 +204,11 @@ void HexapodCfcOptions::validate() const {
   integrator.validate();
 }
 
-GoughStewartParams scaledHexapodParams(const GoughStewartParams& params, double mass_scale,
+GoughStewartParams scaledGoughStewartParams(const GoughStewartParams& params, double mass_scale,
                                        double friction_scale) {
   GoughStewartParams out = params;
   scaleBody(out.platform, mass_scale);
-  for (HexapodLegParams& leg : out.legs) {
+  for (GoughStewartLegParams& leg : out.legs) {
     scaleBody(leg.ring, mass_scale);
     scaleBody(leg.stator, mass_scale);
     scaleBody(leg.slider, mass_scale);
@@ -220,15 +220,15 @@ GoughStewartParams scaledHexapodParams(const GoughStewartParams& params, double 
   return out;
 }
 
-HexapodCfcResult simulateHexapodCfc(const GoughStewartParams& params,
-                                    const HexapodCfcOptions& options) {
+GoughStewartCfcResult simulateGoughStewartCfc(const GoughStewartParams& params,
+                                    const GoughStewartCfcOptions& options) {
   options.validate();
   const GoughStewartModel model(params);
   const GoughStewartModel plant(
-      scaledHexapodParams(params, options.plant_mass_scale, options.plant_friction_scale));
+      scaledGoughStewartParams(params, options.plant_mass_scale, options.plant_friction_scale));
   GoughStewartData model_data(model), plant_data(plant);
   Vector6d held = Vector6d::Zero();
-  HexapodPlantOde ode(plant, held);
+  GoughStewartPlantOde ode(plant, held);
   const CvodesIntegrator integrator(options.integrator);
 
   Eigen::VectorXd y = Eigen::VectorXd::Zero(12);
@@ -236,17 +236,17 @@ HexapodCfcResult simulateHexapodCfc(const GoughStewartParams& params,
   y.segment<3>(3) = options.circle.orientation;
   const double ts = options.sample_time;
   const long samples = static_cast<long>(std::floor(options.circle.duration() / ts + 1e-9));
-  HexapodCfcResult r;
+  GoughStewartCfcResult r;
   for (long k = 0; k <= samples; ++k) {
     const double t = static_cast<double>(k) * ts;
     const Sample want = desiredSample(model, model_data, options.circle, t);
     const Vector6d pose = y.head<6>(), twist = y.tail<6>();
-    evaluateKinematics(plant, plant_data, pose.head<3>(), hexapodRotation(pose));
+    evaluateKinematics(plant, plant_data, pose.head<3>(), goughStewartRotation(pose));
     const auto [l, ld] = legState(plant_data, twist);
     held = feedForward(options.controller, want) + options.kp * (want.lengths - l) +
            options.kd * (want.rates - ld);
     Vector6d twist_rate = Vector6d::Zero();
-    forwardDynamics(plant, plant_data, pose.head<3>(), hexapodRotation(pose), twist, held,
+    forwardDynamics(plant, plant_data, pose.head<3>(), goughStewartRotation(pose), twist, held,
                     twist_rate);
     r.t.push_back(t);
     r.pose.push_back(pose);
@@ -272,19 +272,19 @@ HexapodCfcResult simulateHexapodCfc(const GoughStewartParams& params,
   return r;
 }
 
-std::vector<std::string> hexapodCfcColumns() {
+std::vector<std::string> goughStewartCfcColumns() {
   std::vector<std::string> cols{"t",  "x",  "y",  "z",  "a",  "b",  "c",   "vx",  "vy", "vz",
                                 "wx", "wy", "wz", "ax", "ay", "az", "dwx", "dwy", "dwz"};
   for (const char* prefix : {"l", "e", "Q", "Qrb", "Qf"}) {
-    for (int j = 1; j <= kHexapodLegs; ++j) cols.push_back(fmt::format("{}{}", prefix, j));
+    for (int j = 1; j <= kGoughStewartLegs; ++j) cols.push_back(fmt::format("{}{}", prefix, j));
   }
   return cols;
 }
 
-void writeHexapodCfcCsv(const std::string& path, const HexapodCfcResult& r) {
+void writeGoughStewartCfcCsv(const std::string& path, const GoughStewartCfcResult& r) {
   std::ofstream out(path);
   if (!out) throw std::runtime_error("cannot write " + path);
-  const auto cols = hexapodCfcColumns();
+  const auto cols = goughStewartCfcColumns();
   for (std::size_t i = 0; i < cols.size(); ++i) out << (i ? "," : "") << cols[i];
   out << '\n';
   for (std::size_t k = 0; k < r.t.size(); ++k) {

@@ -39,16 +39,16 @@
 
 namespace flexplan {
 
-enum class HexapodController { JointPd, CfcRigid, CfcFriction };
+enum class GoughStewartController { JointPd, CfcRigid, CfcFriction };
 /// "joint_pd", "cfc_rigid", "cfc_friction".
-const char* toString(HexapodController controller);
+const char* toString(GoughStewartController controller);
 /// The controller named `name`; throws std::invalid_argument listing the three names.
-HexapodController hexapodControllerFromString(const std::string& name);
+GoughStewartController goughStewartControllerFromString(const std::string& name);
 /// {"joint_pd", "cfc_rigid", "cfc_friction"}.
-const std::vector<std::string>& hexapodControllerNames();
+const std::vector<std::string>& goughStewartControllerNames();
 
 /// The benchmark circle and its time law (see the top of the file).
-struct HexapodCircle {
+struct GoughStewartCircle {
   Eigen::Vector3d centre{0.0, 0.0, 0.60};   ///< m, base frame
   double radius = 0.10;                     ///< m (> 0)
   double inclination = 0.5235987755982988;  ///< rad, 30° (finite)
@@ -62,17 +62,17 @@ struct HexapodCircle {
 };
 
 /// Desired platform state at time t: position (3), rotation, twist (6), twist rate (6).
-struct HexapodDesired {
+struct GoughStewartDesired {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
   Vector6d twist = Vector6d::Zero();
   Vector6d twist_rate = Vector6d::Zero();
 };
-HexapodDesired circleDesired(const HexapodCircle& circle, double t);
+GoughStewartDesired circleDesired(const GoughStewartCircle& circle, double t);
 
-struct HexapodCfcOptions {
-  HexapodController controller = HexapodController::CfcFriction;
-  HexapodCircle circle;
+struct GoughStewartCfcOptions {
+  GoughStewartController controller = GoughStewartController::CfcFriction;
+  GoughStewartCircle circle;
   double sample_time = 5e-4;          ///< T_s, s (> 0)
   double kp = 1e5;                    ///< N/m (>= 0)
   double kd = 1e3;                    ///< N s/m (>= 0)
@@ -83,7 +83,7 @@ struct HexapodCfcOptions {
 };
 
 /// One row per sample t_k (k = 0..N, N T_s <= duration).
-struct HexapodCfcResult {
+struct GoughStewartCfcResult {
   bool ok = true;
   std::string message;          ///< the integrator's message when !ok (the rows reached are kept)
   std::vector<double> t;        ///< s
@@ -101,18 +101,18 @@ struct HexapodCfcResult {
 };
 
 /// Simulates the closed loop with the controller's model built from `params`.
-HexapodCfcResult simulateHexapodCfc(const GoughStewartParams& params,
-                                    const HexapodCfcOptions& options);
+GoughStewartCfcResult simulateGoughStewartCfc(const GoughStewartParams& params,
+                                    const GoughStewartCfcOptions& options);
 
 /// `params` with masses/first moments/inertias scaled by mass_scale and friction by
 /// friction_scale (the plant of a mismatch study).
-GoughStewartParams scaledHexapodParams(const GoughStewartParams& params, double mass_scale,
+GoughStewartParams scaledGoughStewartParams(const GoughStewartParams& params, double mass_scale,
                                        double friction_scale);
 
 /// trajectory.csv header: t, x y z a b c, vx vy vz wx wy wz, ax ay az dwx dwy dwz, l1..l6,
 /// e1..e6, Q1..Q6, Qrb1..Qrb6, Qf1..Qf6.
-std::vector<std::string> hexapodCfcColumns();
+std::vector<std::string> goughStewartCfcColumns();
 /// Writes the result as CSV with that header (throws std::runtime_error if the file fails).
-void writeHexapodCfcCsv(const std::string& path, const HexapodCfcResult& result);
+void writeGoughStewartCfcCsv(const std::string& path, const GoughStewartCfcResult& result);
 
 }  // namespace flexplan

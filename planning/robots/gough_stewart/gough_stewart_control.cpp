@@ -5,6 +5,10 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
+
+#include "planning/kinds/control.hpp"
+#include "planning/kinds/identification.hpp"
 
 #include "planning/robots/gough_stewart/gough_stewart_kind.hpp"
 
@@ -30,7 +34,7 @@ std::array<Eigen::Index, 6> indices(const DataTable& table,
   return out;
 }
 
-IdentificationReport identificationReport(const HexapodIdentification& id) {
+IdentificationReport identificationReport(const GoughStewartIdentification& id) {
   IdentificationReport r;
   r.names = id.names;
   r.estimate = id.estimate;
@@ -43,8 +47,8 @@ IdentificationReport identificationReport(const HexapodIdentification& id) {
   return r;
 }
 
-HexapodIdentificationOptions identificationOptions(const std::vector<double>& weights) {
-  HexapodIdentificationOptions o;
+GoughStewartIdentificationOptions identificationOptions(const std::vector<double>& weights) {
+  GoughStewartIdentificationOptions o;
   if (weights.empty()) return o;
   if (weights.size() != 6) {
     throw std::invalid_argument(
@@ -57,14 +61,14 @@ HexapodIdentificationOptions identificationOptions(const std::vector<double>& we
 
 }  // namespace
 
-std::vector<HexapodMeasurement> hexapodMeasurements(const DataTable& table) {
+std::vector<GoughStewartMeasurement> goughStewartMeasurements(const DataTable& table) {
   const auto pose = indices(table, {"x", "y", "z", "a", "b", "c"});
   const auto twist = indices(table, {"vx", "vy", "vz", "wx", "wy", "wz"});
   const auto rate = indices(table, {"ax", "ay", "az", "dwx", "dwy", "dwz"});
   const auto forces = indices(table, {"Q1", "Q2", "Q3", "Q4", "Q5", "Q6"});
-  std::vector<HexapodMeasurement> out(static_cast<std::size_t>(table.values.rows()));
+  std::vector<GoughStewartMeasurement> out(static_cast<std::size_t>(table.values.rows()));
   for (Eigen::Index r = 0; r < table.values.rows(); ++r) {
-    HexapodMeasurement& m = out[static_cast<std::size_t>(r)];
+    GoughStewartMeasurement& m = out[static_cast<std::size_t>(r)];
     m.pose = sixColumns(table, pose, r);
     m.twist = sixColumns(table, twist, r);
     m.twist_rate = sixColumns(table, rate, r);
@@ -73,9 +77,9 @@ std::vector<HexapodMeasurement> hexapodMeasurements(const DataTable& table) {
   return out;
 }
 
-HexapodCfcOptions goughStewartCfcOptions(const ProblemSpec& spec) {
+GoughStewartCfcOptions goughStewartCfcOptions(const ProblemSpec& spec) {
   const GoughStewartRobotSpec& robot = goughStewartSpec(spec);
-  HexapodCfcOptions o;
+  GoughStewartCfcOptions o;
   if (robot.has_path) {
     o.circle.centre = robot.path.center;
     o.circle.radius = robot.path.radius;
@@ -86,11 +90,11 @@ HexapodCfcOptions goughStewartCfcOptions(const ProblemSpec& spec) {
   return o;
 }
 
-ControlledRun controlledRun(const HexapodCfcResult& result) {
+ControlledRun controlledRun(const GoughStewartCfcResult& result) {
   ControlledRun run;
   run.ok = result.ok;
   run.message = result.message;
-  run.columns = hexapodCfcColumns();
+  run.columns = goughStewartCfcColumns();
   run.table.resize(static_cast<Eigen::Index>(result.t.size()),
                    static_cast<Eigen::Index>(run.columns.size()));
   for (std::size_t k = 0; k < result.t.size(); ++k) {
@@ -112,18 +116,19 @@ ControlledRun controlledRun(const HexapodCfcResult& result) {
 
 void addGoughStewartControl(RobotKind& kind, GoughStewartParamsOf params,
                             GoughStewartCfcOptionsOf options) {
-  kind.controllers = hexapodControllerNames();
-  kind.simulateControlled = [params, options](const ProblemSpec& spec,
-                                              const std::string& controller) {
-    HexapodCfcOptions o = options ? options(spec) : HexapodCfcOptions{};
-    o.controller = hexapodControllerFromString(controller);
-    return controlledRun(simulateHexapodCfc(params(spec), o));
+  ControlCapability control;
+  control.controllers = goughStewartControllerNames();
+  control.simulate = [params, options](const ProblemSpec& spec, const std::string& controller) {
+    GoughStewartCfcOptions o = options ? options(spec) : GoughStewartCfcOptions{};
+    o.controller = goughStewartControllerFromString(controller);
+    return controlledRun(simulateGoughStewartCfc(params(spec), o));
   };
-  kind.identify = [params](const ProblemSpec& spec, const IdentifyQuery& query) {
+  kind.provide(std::move(control));
+  kind.provide(IdentificationCapability{[params](const ProblemSpec& spec, const IdentifyQuery& query) {
     const GoughStewartModel model(params(spec));
-    return identificationReport(identifyHexapod(model, hexapodMeasurements(query.data),
-                                                identificationOptions(query.weights)));
-  };
+    return identificationReport(identifyGoughStewart(model, goughStewartMeasurements(query.data),
+                                                     identificationOptions(query.weights)));
+  }});
 }
 
 }  // namespace flexplan

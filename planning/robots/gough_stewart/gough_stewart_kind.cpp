@@ -1,10 +1,11 @@
+#include "planning/kinds/inspection.hpp"
 #include "planning/robots/gough_stewart/gough_stewart_kind.hpp"
 
 #include <Eigen/Dense>
 #include <cmath>
 #include <stdexcept>
 
-#include "planning/io/schema.hpp"
+#include "planning/spec/schema.hpp"
 #include "planning/robots/gough_stewart/gough_stewart_control.hpp"
 #include "planning/robots/gough_stewart/gough_stewart_problem.hpp"
 #include "planning/trajectory/pose.hpp"
@@ -66,7 +67,7 @@ std::array<double, 6> axisymmetricInertia(const At& at, int axial_axis) {
 }
 
 void parseBodies(const MapReader& r, GoughStewartParams& p) {
-  HexapodBodyParams ring, stator, slider;
+  GoughStewartBodyParams ring, stator, slider;
   if (auto b = r.map("ring")) {
     if (auto v = b->optional("mass")) ring.mass = number(*v, Bound::NonNegative);
     if (auto v = b->optional("inertia")) ring.inertia = axisymmetricInertia(*v, 2);
@@ -81,7 +82,7 @@ void parseBodies(const MapReader& r, GoughStewartParams& p) {
     if (auto v = b->optional("com")) slider.com = Eigen::Vector3d(0.0, 0.0, -number(*v));
     if (auto v = b->optional("inertia")) slider.inertia = axisymmetricInertia(*v, 2);
   }
-  HexapodStrutFriction friction;
+  GoughStewartStrutFriction friction;
   if (auto f = r.map("friction")) {
     if (auto v = f->optional("length_dry")) friction.length_dry = number(*v, Bound::NonNegative);
     if (auto v = f->optional("length_viscous")) {
@@ -90,7 +91,7 @@ void parseBodies(const MapReader& r, GoughStewartParams& p) {
     if (auto v = f->optional("alpha_dry")) friction.alpha_dry = number(*v, Bound::NonNegative);
     if (auto v = f->optional("beta_dry")) friction.beta_dry = number(*v, Bound::NonNegative);
   }
-  for (HexapodLegParams& leg : p.legs) {
+  for (GoughStewartLegParams& leg : p.legs) {
     leg.ring = ring;
     leg.stator = stator;
     leg.slider = slider;
@@ -98,7 +99,7 @@ void parseBodies(const MapReader& r, GoughStewartParams& p) {
   }
 }
 
-void parsePlatformBody(const MapReader& r, HexapodBodyParams& body) {
+void parsePlatformBody(const MapReader& r, GoughStewartBodyParams& body) {
   if (auto v = r.optional("mass")) body.mass = number(*v, Bound::NonNegative);
   if (auto v = r.optional("com")) body.com = vector3(*v);
   if (auto v = r.optional("inertia")) {
@@ -166,8 +167,8 @@ Pose6 queryPose(const ProblemSpec& spec, const GoughStewartModel& model,
   // No leg lengths (start.q is all zeros unless given): the problem's start pose.
   if (!q || q->isZero()) return spec.start_pose;
   GoughStewartData data(model);
-  const HexapodFkResult fk = forwardKinematics(model, data, *q, spec.start_pose);
-  if (fk.status != HexapodFkStatus::Converged) {
+  const GoughStewartFkResult fk = forwardKinematics(model, data, *q, spec.start_pose);
+  if (fk.status != GoughStewartFkStatus::Converged) {
     throw std::invalid_argument(std::string("--q: forward kinematics from start.pose failed (") +
                                 toString(fk.status) + ", leg-length residual " +
                                 formatNumber(fk.residual) + " m)");
@@ -176,7 +177,7 @@ Pose6 queryPose(const ProblemSpec& spec, const GoughStewartModel& model,
   return fk.pose;
 }
 
-InspectionReport hexapodKinematics(const ProblemSpec& spec, const KinematicsQuery& query) {
+InspectionReport goughStewartKinematics(const ProblemSpec& spec, const KinematicsQuery& query) {
   const GoughStewartModel model(goughStewartSpec(spec).params);
   GoughStewartData data(model);
   InspectionReport report;
@@ -200,14 +201,14 @@ InspectionReport hexapodKinematics(const ProblemSpec& spec, const KinematicsQuer
 
 Vector6d twistOf(const std::optional<Pose6>& v) { return v ? Vector6d(*v) : Vector6d::Zero(); }
 
-InspectionReport hexapodDynamics(const ProblemSpec& spec, const DynamicsQuery& query) {
+InspectionReport goughStewartDynamics(const ProblemSpec& spec, const DynamicsQuery& query) {
   const GoughStewartModel model(goughStewartSpec(spec).params);
   GoughStewartData data(model);
   InspectionReport report;
   const Pose6 pose = queryPose(spec, model, query.pose, query.q, report);
   const Eigen::Matrix3d rotation = rotationFromZYX(pose.tail<3>());
   const Vector6d twist = twistOf(query.velocity), rate = twistOf(query.acceleration);
-  const HexapodForceSplit split =
+  const GoughStewartForceSplit split =
       inverseDynamicsSplit(model, data, pose.head<3>(), rotation, twist, rate);
   report.vector("forces", split.total, "N");
   report.vector("inertial", split.inertial, "N");
@@ -215,7 +216,7 @@ InspectionReport hexapodDynamics(const ProblemSpec& spec, const DynamicsQuery& q
   report.vector("friction", split.friction, "N");
   report.vector("leg_rates", data.inverse_jacobian * twist, "m/s");
   if (query.regressor) {
-    HexapodRegressor regressor;
+    GoughStewartRegressor regressor;
     baseRegressor(model, data, regressor);
     report.matrix("regressor", regressor.actuator_rigid);
     report.vector("base_parameters", baseParameters(model));
@@ -245,7 +246,7 @@ void requireWithinStrokes(const ProblemSpec& spec, const GoughStewartModel& mode
   }
 }
 
-void validateHexapodProblem(const ProblemSpec& spec) {
+void validateGoughStewartProblem(const ProblemSpec& spec) {
   const GoughStewartRobotSpec& robot = goughStewartSpec(spec);
   const GoughStewartModel model(robot.params);
   requireWithinStrokes(spec, model, spec.start_pose, "start.pose");
@@ -255,7 +256,7 @@ void validateHexapodProblem(const ProblemSpec& spec) {
     throw std::invalid_argument("robot.path: trajectory.form path needs the circle (robot.path)");
   }
   if (spec.trajectory.form == "path") {
-    const HexapodCirclePath& c = robot.path;
+    const GoughStewartCirclePath& c = robot.path;
     Pose6 first;
     first << c.center + c.radius * Eigen::Vector3d::UnitX(), c.orientation;
     if ((first - spec.start_pose).cwiseAbs().maxCoeff() > 1e-9) {
@@ -312,15 +313,14 @@ RobotKind goughStewartKind() {
                             "environment.workspace",
                             "goal.tolerance",
                             "limits.qdd"};
-  kind.validate = &validateHexapodProblem;
+  kind.validate = &validateGoughStewartProblem;
   kind.makeProblem = [](const ProblemSpec& spec,
                         const Formulation& formulation) -> std::unique_ptr<PlanningProblem> {
     return std::make_unique<GoughStewartProblem>(spec, formulation);
   };
   kind.recordColumns = [](const ProblemSpec&) { return goughStewartRecordColumns(); };
-  kind.kinematics = &hexapodKinematics;
-  kind.dynamics = &hexapodDynamics;
-  kind.dynamics_regressor = true;
+  kind.provide(KinematicsCapability{&goughStewartKinematics});
+  kind.provide(DynamicsCapability{&goughStewartDynamics, /*regressor=*/true});
   addGoughStewartControl(
       kind, [](const ProblemSpec& s) { return goughStewartSpec(s).params; },
       &goughStewartCfcOptions);

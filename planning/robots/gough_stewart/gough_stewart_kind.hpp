@@ -18,14 +18,14 @@
 #include <vector>
 
 #include "dynamics/gough_stewart/gough_stewart.hpp"
-#include "planning/robots/robot_kind.hpp"
+#include "planning/kinds/robot_kind.hpp"
 
 namespace flexplan {
 
 /// The circle a path-following problem moves the platform origin along, once, at a constant
 /// orientation: p(θ) = center + radius (cos θ e₁ + sin θ e₂) with e₁ = e_x and e₂ = Rx(inclination)
 /// e_y (the circle's plane is the x–y plane turned by `inclination` about x), θ from 0 to 2π.
-struct HexapodCirclePath {
+struct GoughStewartCirclePath {
   Eigen::Vector3d center{0.0, 0.0, 0.6};                  ///< m
   double radius = 0.05;                                   ///< m (> 0)
   double inclination = 0.0;                               ///< rad
@@ -38,8 +38,8 @@ struct GoughStewartRobotSpec final : RobotSpec {
   double max_platform_speed = kInfinity;  ///< m/s, |v_E| bound (> 0)
   double max_condition = kInfinity;       ///< cond(J⁻¹) bound (>= 1)
   bool has_path = false;
-  HexapodCirclePath path;
-  int joints() const override { return kHexapodLegs; }
+  GoughStewartCirclePath path;
+  int joints() const override { return kGoughStewartLegs; }
 };
 
 /// The kind's descriptor (registered in registered_kinds.cpp).

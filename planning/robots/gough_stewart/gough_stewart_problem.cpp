@@ -28,9 +28,9 @@ double total(const std::vector<double>& values) {
 }
 
 /// Forward dynamics of the platform under the planned actuator forces: y = (r_E, ψ, v, ω).
-class HexapodReplay final : public OdeSystem {
+class GoughStewartReplay final : public OdeSystem {
  public:
-  HexapodReplay(const GoughStewartProblem& problem, const Eigen::VectorXd& x)
+  GoughStewartReplay(const GoughStewartProblem& problem, const Eigen::VectorXd& x)
       : problem_(problem), x_(x), data_(problem.model()) {}
   int size() const override { return 12; }
   void rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
@@ -38,12 +38,12 @@ class HexapodReplay final : public OdeSystem {
     Vector6d pose, twist, rate, forces;
     problem_.platformState(x_, t, pose, twist, rate);
     const GoughStewartModel& model = problem_.model();
-    inverseDynamics(model, data_, pose.head<3>(), hexapodRotation(pose), twist, rate, forces);
+    inverseDynamics(model, data_, pose.head<3>(), goughStewartRotation(pose), twist, rate, forces);
     const Vector6d s = y.head<6>(), state_twist = y.tail<6>();
     ydot.head<3>() = state_twist.head<3>();
     ydot.segment<3>(3) = zyxRateFromAngularVelocity(s.tail<3>(), state_twist.tail<3>());
     Vector6d acceleration;
-    if (!forwardDynamics(model, data_, s.head<3>(), hexapodRotation(s), state_twist, forces,
+    if (!forwardDynamics(model, data_, s.head<3>(), goughStewartRotation(s), state_twist, forces,
                          acceleration)) {
       throw std::runtime_error(
           "hexapod forward dynamics: singular pose at t = " + std::to_string(t) + " s");
@@ -87,7 +87,7 @@ GoughStewartProblem::GoughStewartProblem(const ProblemSpec& spec, const Formulat
 
 void GoughStewartProblem::circleState(double theta, double theta_rate, double theta_acc,
                                       Vector6d& pose, Vector6d& twist, Vector6d& twist_rate) const {
-  const HexapodCirclePath& c = robot_.path;
+  const GoughStewartCirclePath& c = robot_.path;
   const Eigen::Vector3d e1 = Eigen::Vector3d::UnitX();
   const Eigen::Vector3d e2(0.0, std::cos(c.inclination), std::sin(c.inclination));
   const Eigen::Vector3d radial = std::cos(theta) * e1 + std::sin(theta) * e2;
@@ -205,10 +205,10 @@ void GoughStewartProblem::platformState(const Eigen::VectorXd& x, double t, Vect
   twist_rate << state.acceleration, state.angular_acceleration;
 }
 
-HexapodMotion GoughStewartProblem::sample(const Eigen::VectorXd& x) const {
+GoughStewartMotion GoughStewartProblem::sample(const Eigen::VectorXd& x) const {
   const TrajectoryParameters params = trajectoryParameters(x);
   const double duration = params.durations.sum();
-  HexapodMotion m;
+  GoughStewartMotion m;
   m.times = uniformTimes(duration, spec().simulation.output_dt);
   const auto K = static_cast<Eigen::Index>(m.times.size());
   for (Eigen::MatrixXd* block : {&m.pose, &m.twist, &m.twist_rate, &m.lengths, &m.rates, &m.alpha,
@@ -224,14 +224,14 @@ HexapodMotion GoughStewartProblem::sample(const Eigen::VectorXd& x) const {
     m.pose.col(k) = pose;
     m.twist.col(k) = twist;
     m.twist_rate.col(k) = rate;
-    const HexapodForceSplit split =
-        inverseDynamicsSplit(model_, data, pose.head<3>(), hexapodRotation(pose), twist, rate);
+    const GoughStewartForceSplit split =
+        inverseDynamicsSplit(model_, data, pose.head<3>(), goughStewartRotation(pose), twist, rate);
     m.forces.col(k) = split.total;
     m.inertial.col(k) = split.inertial;
     m.gravity.col(k) = split.gravity;
     m.friction.col(k) = split.friction;
     for (int j = 0; j < 6; ++j) {
-      const HexapodLegState& leg = data.legs[static_cast<std::size_t>(j)];
+      const GoughStewartLegState& leg = data.legs[static_cast<std::size_t>(j)];
       m.lengths(j, k) = leg.q(2);
       m.alpha(j, k) = leg.q(0);
       m.beta(j, k) = leg.q(1);
@@ -243,7 +243,7 @@ HexapodMotion GoughStewartProblem::sample(const Eigen::VectorXd& x) const {
   return m;
 }
 
-double GoughStewartProblem::objectiveValue(const HexapodMotion& m) const {
+double GoughStewartProblem::objectiveValue(const GoughStewartMotion& m) const {
   const std::string& type = spec().objective.type;
   if (type == "duration") return m.times.back();
   if (type == "peak_torque") return m.forces.cwiseAbs().maxCoeff();
@@ -253,7 +253,7 @@ double GoughStewartProblem::objectiveValue(const HexapodMotion& m) const {
   return energy;
 }
 
-void GoughStewartProblem::evaluateConstraints(const HexapodMotion& m,
+void GoughStewartProblem::evaluateConstraints(const GoughStewartMotion& m,
                                               Eigen::Ref<Eigen::VectorXd> g) const {
   const std::vector<Eigen::Index> grid =
       constraintGrid(static_cast<Eigen::Index>(m.times.size()), spec().simulation.constraint_dt,
@@ -293,7 +293,7 @@ void GoughStewartProblem::evaluate(const Eigen::VectorXd& x, bool /*no gradients
   out.has_gradients = false;
   out.constraints.resize(numConstraints());
   try {
-    const HexapodMotion m = sample(x);
+    const GoughStewartMotion m = sample(x);
     out.objective = spec().objective.scale * objectiveValue(m);
     evaluateConstraints(m, out.constraints);
     out.ok = out.constraints.allFinite() && std::isfinite(out.objective);
@@ -304,9 +304,9 @@ void GoughStewartProblem::evaluate(const Eigen::VectorXd& x, bool /*no gradients
   }
 }
 
-double GoughStewartProblem::replayError(const Eigen::VectorXd& x, const HexapodMotion& m,
+double GoughStewartProblem::replayError(const Eigen::VectorXd& x, const GoughStewartMotion& m,
                                         IntegratorStats& stats, std::string& message) const {
-  HexapodReplay system(*this, x);
+  GoughStewartReplay system(*this, x);
   Eigen::VectorXd y0 = Eigen::VectorXd::Zero(12);
   y0.head<6>() = m.pose.col(0);
   const IntegrationResult result =
@@ -320,7 +320,7 @@ double GoughStewartProblem::replayError(const Eigen::VectorXd& x, const HexapodM
 }
 
 RunRecord GoughStewartProblem::record(const Eigen::VectorXd& x) const {
-  const HexapodMotion m = sample(x);
+  const GoughStewartMotion m = sample(x);
   const auto K = static_cast<Eigen::Index>(m.times.size());
   RunRecord rec;
   rec.planar = false;
@@ -359,7 +359,7 @@ RunRecord GoughStewartProblem::record(const Eigen::VectorXd& x) const {
     const auto k =
         static_cast<Eigen::Index>(std::lround(static_cast<double>(K - 1) * f / (frames - 1)));
     const Vector6d pose = m.pose.col(k);
-    evaluateKinematics(model_, data, pose.head<3>(), hexapodRotation(pose));
+    evaluateKinematics(model_, data, pose.head<3>(), goughStewartRotation(pose));
     RobotFrame frame{m.times[static_cast<std::size_t>(k)], {}};
     Eigen::Matrix3Xd base(3, 7), platform(3, 7);
     for (int j = 0; j < 7; ++j) {

@@ -23,14 +23,14 @@
 #include "dynamics/gough_stewart/gough_stewart.hpp"
 #include "integrators/cvodes_integrator.hpp"
 #include "planning/robots/gough_stewart/gough_stewart_kind.hpp"
-#include "planning/robots/planning_problem.hpp"
+#include "planning/kinds/planning_problem.hpp"
 #include "planning/terms/peak.hpp"
 #include "planning/trajectory/task_space_trajectory.hpp"
 
 namespace flexplan {
 
 /// The sampled motion of one decision vector (K samples).
-struct HexapodMotion {
+struct GoughStewartMotion {
   std::vector<double> times;                    ///< K
   Eigen::MatrixXd pose, twist, twist_rate;      ///< 6 x K: s; (v, ω); (a, ω̇) (base frame)
   Eigen::MatrixXd lengths, rates, alpha, beta;  ///< 6 x K: l_j, l̇_j, α_j, β_j
@@ -54,7 +54,7 @@ class GoughStewartProblem final : public PlanningProblem {
 
   const GoughStewartModel& model() const { return model_; }
   /// The motion of x (n) on the output grid.
-  HexapodMotion sample(const Eigen::VectorXd& x) const;
+  GoughStewartMotion sample(const Eigen::VectorXd& x) const;
   /// The platform state of x at time t: pose s (6), twist and twist rate (6 each).
   void platformState(const Eigen::VectorXd& x, double t, Vector6d& pose, Vector6d& twist,
                      Vector6d& twist_rate) const;
@@ -65,9 +65,9 @@ class GoughStewartProblem final : public PlanningProblem {
                    Vector6d& twist, Vector6d& twist_rate) const;
   void buildVariables();
   void buildConstraints();
-  double objectiveValue(const HexapodMotion& m) const;
-  void evaluateConstraints(const HexapodMotion& m, Eigen::Ref<Eigen::VectorXd> g) const;
-  double replayError(const Eigen::VectorXd& x, const HexapodMotion& m, IntegratorStats& stats,
+  double objectiveValue(const GoughStewartMotion& m) const;
+  void evaluateConstraints(const GoughStewartMotion& m, Eigen::Ref<Eigen::VectorXd> g) const;
+  double replayError(const Eigen::VectorXd& x, const GoughStewartMotion& m, IntegratorStats& stats,
                      std::string& message) const;
 
   const GoughStewartRobotSpec& robot_;

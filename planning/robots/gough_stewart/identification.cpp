@@ -11,9 +11,9 @@
 namespace flexplan {
 namespace {
 
-constexpr int kP = kHexapodIdentifiedParameters;
+constexpr int kP = kGoughStewartIdentifiedParameters;
 
-void requireFiniteSample(const HexapodMeasurement& s, std::size_t k) {
+void requireFiniteSample(const GoughStewartMeasurement& s, std::size_t k) {
   const bool finite =
       s.pose.allFinite() && s.twist.allFinite() && s.twist_rate.allFinite() && s.forces.allFinite();
   if (!finite) {
@@ -23,7 +23,7 @@ void requireFiniteSample(const HexapodMeasurement& s, std::size_t k) {
 
 }  // namespace
 
-void HexapodIdentificationOptions::validate() const {
+void GoughStewartIdentificationOptions::validate() const {
   for (int j = 0; j < 6; ++j) {
     if (!std::isfinite(leg_weights(j)) || leg_weights(j) <= 0.0) {
       throw std::invalid_argument(
@@ -32,21 +32,21 @@ void HexapodIdentificationOptions::validate() const {
   }
 }
 
-Eigen::Matrix<double, 6, kP> hexapodRegressorRows(const GoughStewartModel& model,
+Eigen::Matrix<double, 6, kP> goughStewartRegressorRows(const GoughStewartModel& model,
                                                   GoughStewartData& data,
-                                                  const HexapodMeasurement& s) {
-  evaluateKinematics(model, data, s.pose.head<3>(), hexapodRotation(s.pose));
+                                                  const GoughStewartMeasurement& s) {
+  evaluateKinematics(model, data, s.pose.head<3>(), goughStewartRotation(s.pose));
   evaluateRates(model, data, s.twist, s.twist_rate);
-  HexapodRegressor regressor;
+  GoughStewartRegressor regressor;
   baseRegressor(model, data, regressor);
   Eigen::Matrix<double, 6, kP> rows;
   rows << regressor.actuator_rigid, regressor.actuator_friction;
   return rows;
 }
 
-HexapodIdentification identifyHexapod(const GoughStewartModel& model,
-                                      const std::vector<HexapodMeasurement>& samples,
-                                      const HexapodIdentificationOptions& options) {
+GoughStewartIdentification identifyGoughStewart(const GoughStewartModel& model,
+                                      const std::vector<GoughStewartMeasurement>& samples,
+                                      const GoughStewartIdentificationOptions& options) {
   options.validate();
   if (6 * samples.size() <= static_cast<std::size_t>(kP)) {
     throw std::invalid_argument(
@@ -60,7 +60,7 @@ HexapodIdentification identifyHexapod(const GoughStewartModel& model,
   for (std::size_t k = 0; k < samples.size(); ++k) {
     requireFiniteSample(samples[k], k);
     const auto r = static_cast<Eigen::Index>(6 * k);
-    w.middleRows<6>(r) = hexapodRegressorRows(model, data, samples[k]);
+    w.middleRows<6>(r) = goughStewartRegressorRows(model, data, samples[k]);
     q.segment<6>(r) = samples[k].forces;
     a.middleRows<6>(r) = options.leg_weights.asDiagonal() * w.middleRows<6>(r);
     b.segment<6>(r) = options.leg_weights.cwiseProduct(samples[k].forces);
@@ -72,7 +72,7 @@ HexapodIdentification identifyHexapod(const GoughStewartModel& model,
   const Eigen::BDCSVD<Eigen::MatrixXd> svd(as, Eigen::ComputeThinU | Eigen::ComputeThinV);
   const Eigen::VectorXd sv = svd.singularValues();
 
-  HexapodIdentification out;
+  GoughStewartIdentification out;
   out.rows = rows;
   out.rank = static_cast<int>((sv.array() > sv(0) * 1e-12).count());
   out.condition_number =

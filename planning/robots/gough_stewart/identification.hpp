@@ -20,22 +20,22 @@
 
 namespace flexplan {
 
-inline constexpr int kHexapodIdentifiedParameters =
-    kHexapodBaseParameters + kHexapodFrictionParameters;  // 24
+inline constexpr int kGoughStewartIdentifiedParameters =
+    kGoughStewartBaseParameters + kGoughStewartFrictionParameters;  // 24
 
 /// One sample: pose (x, y, z, a, b, c) with R = Rz(a) Ry(b) Rx(c), twist (v_E, ω_E) and twist
 /// rate (base frame), and the measured actuator forces (6, N).
-struct HexapodMeasurement {
+struct GoughStewartMeasurement {
   Vector6d pose = Vector6d::Zero(), twist = Vector6d::Zero(), twist_rate = Vector6d::Zero();
   Vector6d forces = Vector6d::Zero();
 };
 
-struct HexapodIdentificationOptions {
+struct GoughStewartIdentificationOptions {
   Vector6d leg_weights = Vector6d::Ones();  ///< w_j (> 0, finite), 1/N
   void validate() const;                    ///< throws std::invalid_argument naming the entry
 };
 
-struct HexapodIdentification {
+struct GoughStewartIdentification {
   Eigen::VectorXd estimate;        ///< p̂ (24)
   Eigen::VectorXd std_dev;         ///< (24); +inf for unexcited parameters
   Eigen::VectorXd nominal;         ///< the model's p (24)
@@ -48,12 +48,12 @@ struct HexapodIdentification {
 
 /// Weighted least squares over the samples (at least 4 samples, so that 6N > 24; throws
 /// std::invalid_argument otherwise or for non-finite data, naming the sample).
-HexapodIdentification identifyHexapod(const GoughStewartModel& model,
-                                      const std::vector<HexapodMeasurement>& samples,
-                                      const HexapodIdentificationOptions& options = {});
+GoughStewartIdentification identifyGoughStewart(const GoughStewartModel& model,
+                                      const std::vector<GoughStewartMeasurement>& samples,
+                                      const GoughStewartIdentificationOptions& options = {});
 
 /// The actuator-space regressor rows [Jᵀ H  Jᵀ F] (6 x 24) of one sample.
-Eigen::Matrix<double, 6, kHexapodIdentifiedParameters> hexapodRegressorRows(
-    const GoughStewartModel& model, GoughStewartData& data, const HexapodMeasurement& sample);
+Eigen::Matrix<double, 6, kGoughStewartIdentifiedParameters> goughStewartRegressorRows(
+    const GoughStewartModel& model, GoughStewartData& data, const GoughStewartMeasurement& sample);
 
 }  // namespace flexplan

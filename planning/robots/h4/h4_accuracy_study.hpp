@@ -7,7 +7,7 @@
 // table reports their mean over the robots. Combined error per pose (row rms, mm):
 //   e = sqrt(Δx² + Δy² + Δz² + (ρ Δθ)²),  ρ = robot.accuracy.theta_lever;
 // the quadratic error is Σ_poses e² (mm²), its fall 1 − redundant / usual.
-#include "planning/robots/accuracy.hpp"
+#include "planning/kinds/accuracy.hpp"
 #include "planning/robots/h4/h4_kind.hpp"
 
 namespace flexplan {

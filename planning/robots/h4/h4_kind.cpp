@@ -1,10 +1,12 @@
+#include "planning/kinds/inspection.hpp"
+#include "planning/kinds/accuracy.hpp"
 #include "planning/robots/h4/h4_kind.hpp"
 
 #include <Eigen/Dense>
 #include <cmath>
 #include <stdexcept>
 
-#include "planning/io/schema.hpp"
+#include "planning/spec/schema.hpp"
 #include "planning/robots/h4/h4_accuracy_study.hpp"
 #include "planning/robots/h4/h4_problem.hpp"
 
@@ -306,9 +308,9 @@ RobotKind h4Kind() {
     return std::make_unique<H4Problem>(spec, formulation);
   };
   kind.recordColumns = [](const ProblemSpec&) { return h4RecordColumns(); };
-  kind.kinematics = &h4Kinematics;
-  kind.dynamics = &h4Dynamics;
-  kind.accuracy = &h4AccuracyStudy;
+  kind.provide(KinematicsCapability{&h4Kinematics});
+  kind.provide(DynamicsCapability{&h4Dynamics});
+  kind.provide(AccuracyCapability{&h4AccuracyStudy});
   return kind;
 }
 

@@ -18,7 +18,7 @@
 #include "dynamics/h4/h4.hpp"
 #include "dynamics/h4/h4_accuracy.hpp"
 #include "planning/robots/h4/h4_simulation.hpp"
-#include "planning/robots/robot_kind.hpp"
+#include "planning/kinds/robot_kind.hpp"
 
 namespace flexplan {
 

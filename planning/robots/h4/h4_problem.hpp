@@ -25,7 +25,7 @@
 
 #include "dynamics/h4/h4.hpp"
 #include "planning/robots/h4/h4_kind.hpp"
-#include "planning/robots/planning_problem.hpp"
+#include "planning/kinds/planning_problem.hpp"
 #include "planning/trajectory/trajectory.hpp"
 
 namespace flexplan {

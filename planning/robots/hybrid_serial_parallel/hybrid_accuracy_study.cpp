@@ -8,7 +8,7 @@
 #include <random>
 #include <stdexcept>
 
-#include "planning/io/gnuplot.hpp"
+#include "planning/output/gnuplot.hpp"
 #include "planning/trajectory/pose.hpp"
 
 namespace flexplan {

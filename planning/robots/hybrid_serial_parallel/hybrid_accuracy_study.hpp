@@ -22,7 +22,7 @@
 #include <string>
 #include <vector>
 
-#include "planning/io/problem_spec.hpp"
+#include "planning/spec/problem_spec.hpp"
 #include "planning/robots/hybrid_serial_parallel/hybrid_serial_parallel_kind.hpp"
 
 namespace flexplan {

@@ -5,8 +5,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "planning/robots/inspection.hpp"
-#include "planning/robots/serial_chain/serial_chain_kind.hpp"
+#include "planning/kinds/inspection.hpp"
+#include "planning/robots/dh_chain/dh_chain.hpp"
 
 namespace flexplan {
 namespace {
@@ -60,7 +60,7 @@ void drawSeamFrames(const HybridModel& model, const std::vector<HybridSeamSample
     frame.polylines.push_back(polyline(arm));
     std::vector<Vector3d> base, top;
     for (std::size_t i = 0; i < 7; ++i) {
-      const HexapodLegConstants& leg = model.hexapod().leg(static_cast<int>(i % 6));
+      const GoughStewartLegConstants& leg = model.hexapod().leg(static_cast<int>(i % 6));
       const Vector3d a = poses.carriage.position + poses.carriage.rotation * leg.base_point;
       const Vector3d b = poses.carriage.position +
                          poses.carriage.rotation *
@@ -140,7 +140,7 @@ HybridRedundancyProblem::HybridRedundancyProblem(const ProblemSpec& spec)
   }
   lower_.resize(kRows * K);
   upper_.resize(kRows * K);
-  const HybridHexapodLimits& h = robot_.hexapod_limits;
+  const HybridGoughStewartLimits& h = robot_.hexapod_limits;
   for (int k = 0; k < K; ++k) {
     const std::string at = "s" + std::to_string(k + 1) + ".";
     for (int i = 0; i < 6; ++i) {

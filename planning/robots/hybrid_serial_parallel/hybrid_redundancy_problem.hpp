@@ -30,7 +30,7 @@
 #include <vector>
 
 #include "planning/robots/hybrid_serial_parallel/hybrid_serial_parallel_kind.hpp"
-#include "planning/robots/planning_problem.hpp"
+#include "planning/kinds/planning_problem.hpp"
 
 namespace flexplan {
 

@@ -1,3 +1,5 @@
+#include "planning/kinds/inspection.hpp"
+#include "planning/kinds/accuracy.hpp"
 #include "planning/robots/hybrid_serial_parallel/hybrid_serial_parallel_kind.hpp"
 
 #include <Eigen/Geometry>
@@ -10,10 +12,10 @@
 #include <stdexcept>
 #include <string>
 
-#include "planning/io/schema.hpp"
+#include "planning/spec/schema.hpp"
 #include "planning/robots/hybrid_serial_parallel/hybrid_accuracy_study.hpp"
 #include "planning/robots/hybrid_serial_parallel/hybrid_redundancy_problem.hpp"
-#include "planning/robots/serial_chain/serial_chain_kind.hpp"
+#include "planning/robots/dh_chain/dh_chain.hpp"
 #include "planning/trajectory/pose.hpp"
 
 namespace flexplan {
@@ -23,7 +25,7 @@ using namespace schema;
 using Eigen::Vector3d;
 
 const MapSchema kCircle{{{"radius"}, {"angles"}, {"points"}}};
-const MapSchema kHexapod{{{"base", true, Shape::Map, &kCircle},
+const MapSchema kGoughStewart{{{"base", true, Shape::Map, &kCircle},
                           {"platform", true, Shape::Map, &kCircle},
                           {"home"},
                           {"cardan_limit"},
@@ -31,9 +33,9 @@ const MapSchema kHexapod{{{"base", true, Shape::Map, &kCircle},
                           {"max_condition"}}};
 const MapSchema kTool{{{"position"}}};
 const MapSchema kCarriageErrors{{{"theta"}, {"d"}, {"a"}, {"alpha"}}};
-const MapSchema kHexapodErrors{{{"legs"}, {"base_points"}, {"platform_points"}}};
+const MapSchema kGoughStewartErrors{{{"legs"}, {"base_points"}, {"platform_points"}}};
 const MapSchema kErrors{{{"carriage", false, Shape::Map, &kCarriageErrors},
-                         {"hexapod", false, Shape::Map, &kHexapodErrors}}};
+                         {"hexapod", false, Shape::Map, &kGoughStewartErrors}}};
 const MapSchema kAccuracy{
     {{"samples"}, {"seed"}, {"robots"}, {"platform_position"}, {"platform_angles"}}};
 const MapSchema kRedundancy{{{"orientation_lever"}, {"motion_weight"}, {"knots"}}};
@@ -50,8 +52,8 @@ const MapSchema kSeam{{{"start", true},
 /// The robot section's table; built on first use because it embeds the serial_chain kind's.
 const MapSchema& hybridSchema() {
   static const MapSchema schema{{{"type", true},
-                                 {"carriage", true, Shape::Map, serialChainKind().schema},
-                                 {"hexapod", true, Shape::Map, &kHexapod},
+                                 {"carriage", true, Shape::Map, &dhChainSchema()},
+                                 {"hexapod", true, Shape::Map, &kGoughStewart},
                                  {"tool", false, Shape::Map, &kTool},
                                  {"errors", false, Shape::Map, &kErrors},
                                  {"error_magnitudes", false, Shape::Map, &kErrors},
@@ -133,15 +135,15 @@ HybridErrors parseErrors(const std::optional<MapReader>& r, int n, Bound bound) 
   return e;
 }
 
-void parseHexapod(const MapReader& r, HybridRobotSpec& robot) {
-  setHexapodJoints(robot.params.hexapod, plate(*r.map("base")), plate(*r.map("platform")));
+void parseGoughStewart(const MapReader& r, HybridRobotSpec& robot) {
+  setGoughStewartJoints(robot.params.hexapod, plate(*r.map("base")), plate(*r.map("platform")));
   if (auto v = r.optional("home")) {
     const std::vector<double> home = jointNumbers(*v, 6);
     robot.params.hexapod_home = rigidPose(Pose6(Eigen::Map<const Pose6>(home.data())));
   } else {
     robot.params.hexapod_home.position = Vector3d(0.0, 0.0, 0.5);
   }
-  HybridHexapodLimits& limits = robot.hexapod_limits;
+  HybridGoughStewartLimits& limits = robot.hexapod_limits;
   if (auto v = r.optional("cardan_limit")) limits.cardan_limit = number(*v, Bound::Positive);
   if (auto v = r.optional("spherical_limit")) limits.spherical_limit = number(*v, Bound::Positive);
   if (auto v = r.optional("max_condition")) {
@@ -198,9 +200,9 @@ std::shared_ptr<const RobotSpec> parseHybrid(const MapReader& r) {
     carriage.required("type").fail(
         "expected serial_chain (the carriage is a serial_chain section)");
   }
-  const auto chain = serialChainKind().parse(carriage);
+  const auto chain = parseDhChain(carriage);
   robot->params.carriage = static_cast<const SerialChainRobotSpec&>(*chain).params;
-  parseHexapod(*r.map("hexapod"), *robot);
+  parseGoughStewart(*r.map("hexapod"), *robot);
   if (auto t = r.map("tool")) {
     if (auto v = t->optional("position")) robot->params.tool_point = vector3(*v);
   }
@@ -342,14 +344,14 @@ AccuracyReport hybridAccuracy(const ProblemSpec& spec, const AccuracyQuery& quer
 /// An upper bound of the tool point's distance from the carriage's end frame, m: through any
 /// leg i the tool is at A_i + (leg of length l_i <= its stroke's upper end) − R b_i + R t, so
 /// |A_i| + l_i,max + |b_i| + |t|; the smallest over the legs. Infinite without finite strokes.
-double hexapodReachBound(const HybridRobotSpec& robot,
+double goughStewartReachBound(const HybridRobotSpec& robot,
                          const std::vector<std::pair<double, double>>& q_limits) {
   const int n = robot.carriageJoints();
   double best = std::numeric_limits<double>::infinity();
   for (int i = 0; i < 6; ++i) {
     const std::size_t j = static_cast<std::size_t>(n + i);
     if (j >= q_limits.size()) continue;
-    const HexapodLegParams& leg = robot.params.hexapod.legs[static_cast<std::size_t>(i)];
+    const GoughStewartLegParams& leg = robot.params.hexapod.legs[static_cast<std::size_t>(i)];
     best = std::min(best, leg.base_point.norm() + std::abs(q_limits[j].second) +
                               leg.platform_point.norm() + robot.params.tool_point.norm());
   }
@@ -361,7 +363,7 @@ double hexapodReachBound(const HybridRobotSpec& robot,
 /// seam's ends and its spline knots.
 void requireSeamWithinReach(const ProblemSpec& spec, const HybridRobotSpec& robot) {
   const double reach = serialChainReachBound(robot.params.carriage, spec.limits.q) +
-                       hexapodReachBound(robot, spec.limits.q);
+                       goughStewartReachBound(robot, spec.limits.q);
   const int points = std::max(robot.redundancy.knots, 2);
   for (int k = 0; k < points; ++k) {
     const double s = robot.seam.length() * k / (points - 1);
@@ -470,9 +472,9 @@ RobotKind hybridSerialParallelKind() {
   kind.recordColumns = [](const ProblemSpec& spec) {
     return hybridRecordColumns(hybridRobotSpec(spec).carriageJoints());
   };
-  kind.kinematics = &hybridKinematics;
-  kind.dynamics = &hybridDynamics;
-  kind.accuracy = &hybridAccuracy;
+  kind.provide(KinematicsCapability{&hybridKinematics});
+  kind.provide(DynamicsCapability{&hybridDynamics});
+  kind.provide(AccuracyCapability{&hybridAccuracy});
   return kind;
 }
 

@@ -25,12 +25,12 @@
 #include <vector>
 
 #include "dynamics/hybrid_serial_parallel/hybrid_serial_parallel.hpp"
-#include "planning/robots/robot_kind.hpp"
+#include "planning/kinds/robot_kind.hpp"
 
 namespace flexplan {
 
 /// Joint-angle and conditioning limits of the hexapod (the planning constraints).
-struct HybridHexapodLimits {
+struct HybridGoughStewartLimits {
   double cardan_limit = kInfinity;     ///< rad, angle of a leg to the base normal (U joint)
   double spherical_limit = kInfinity;  ///< rad, angle of a leg to the platform normal (S joint)
   double max_condition = kInfinity;    ///< bound on cond(J₁) (>= 1)
@@ -79,7 +79,7 @@ struct HybridRobotSpec final : RobotSpec {
   HybridParams params;
   HybridErrors errors;      ///< robot.errors (zero when absent)
   HybridErrors magnitudes;  ///< robot.error_magnitudes (standard deviations)
-  HybridHexapodLimits hexapod_limits;
+  HybridGoughStewartLimits hexapod_limits;
   HybridAccuracySettings accuracy;
   HybridRedundancySettings redundancy;
   bool has_seam = false;

@@ -1,3 +1,6 @@
+#include "planning/kinds/inspection.hpp"
+#include "planning/kinds/baselines.hpp"
+#include "planning/kinds/modes.hpp"
 #include "planning/robots/planar_flexible_chain/planar_flexible_chain_kind.hpp"
 
 #include <algorithm>
@@ -6,9 +9,9 @@
 
 #include "dynamics/flexible_chain/flexible_chain.hpp"
 #include "dynamics/flexible_chain/flexible_chain_derivatives.hpp"
-#include "planning/io/schema.hpp"
-#include "planning/robots/planar_flexible_chain/arm_baselines.hpp"
-#include "planning/robots/planar_flexible_chain/flexible_arm_problem.hpp"
+#include "planning/spec/schema.hpp"
+#include "planning/robots/planar_flexible_chain/planar_flexible_chain_baselines.hpp"
+#include "planning/robots/planar_flexible_chain/planar_flexible_chain_problem.hpp"
 #include "planning/robots/planar_flexible_chain/planar_redundancy.hpp"
 #include "planning/trajectory/pose.hpp"
 
@@ -113,7 +116,7 @@ std::shared_ptr<const RobotSpec> parseFlexibleChain(const MapReader& r) {
   return robot;
 }
 
-void validateArmProblem(const ProblemSpec& spec) {
+void validatePlanarFlexibleChainProblem(const ProblemSpec& spec) {
   if (spec.goal.kind == GoalSpec::Kind::Cartesian && spec.goal.position.z() != 0.0) {
     throw std::invalid_argument(
         "goal.position: the arm moves in the x-y plane; expected [x, y] (z = 0)");
@@ -249,10 +252,10 @@ RobotKind planarFlexibleChainKind() {
   kind.rules.gradients = {"sensitivity", "finite_difference"};
   kind.rules.unused_keys = {"objective.scale"};
   kind.rules.planar = true;
-  kind.validate = &validateArmProblem;
+  kind.validate = &validatePlanarFlexibleChainProblem;
   kind.makeProblem = [](const ProblemSpec& spec,
                         const Formulation& formulation) -> std::unique_ptr<PlanningProblem> {
-    return std::make_unique<FlexibleArmProblem>(spec, formulation);
+    return std::make_unique<PlanarFlexibleChainProblem>(spec, formulation);
   };
   kind.gradientCheckOverrides = [](const ProblemSpec& spec) {
     // One element per link and BDF5 (whatever the file's method) at tight tolerances: central
@@ -271,10 +274,10 @@ RobotKind planarFlexibleChainKind() {
     return sets;
   };
   kind.recordColumns = &armColumns;
-  kind.kinematics = &armKinematics;
-  kind.dynamics = &armDynamics;
-  kind.modes = &armModes;
-  kind.baselines = &armBaselines;
+  kind.provide(KinematicsCapability{&armKinematics});
+  kind.provide(DynamicsCapability{&armDynamics});
+  kind.provide(ModesCapability{&armModes});
+  kind.provide(BaselinesCapability{&armBaselines});
   return kind;
 }
 

@@ -9,7 +9,7 @@
 
 #include <Eigen/LU>
 
-#include "planning/robots/environment.hpp"
+#include "planning/kinds/environment.hpp"
 #include "planning/robots/serial_chain/serial_chain_kind.hpp"
 #include "planning/robots/serial_chain/serial_chain_simulation.hpp"
 #include "planning/terms/energy.hpp"

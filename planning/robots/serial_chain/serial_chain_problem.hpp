@@ -23,7 +23,7 @@
 
 #include "dynamics/serial_chain/serial_chain.hpp"
 #include "integrators/cvodes_integrator.hpp"
-#include "planning/robots/planning_problem.hpp"
+#include "planning/kinds/planning_problem.hpp"
 #include "planning/terms/clearance.hpp"
 #include "planning/terms/joint_limits.hpp"
 #include "planning/terms/peak.hpp"

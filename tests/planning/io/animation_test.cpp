@@ -8,7 +8,7 @@
 
 #include <fstream>
 
-#include "planning/io/gnuplot.hpp"
+#include "planning/output/gnuplot.hpp"
 
 namespace flexplan {
 namespace {

@@ -18,7 +18,7 @@ namespace {
 using ::testing::HasSubstr;
 using flexplan::testing::loadError;
 
-const std::string kDiffDriveFile = std::string(FLEXPLAN_TEST_PROBLEMS) + "/diffdrive-parking.yaml";
+const std::string kDifferentialDriveFile = std::string(FLEXPLAN_TEST_PROBLEMS) + "/diffdrive-parking.yaml";
 
 // A minimal differential-drive document: everything optional left out.
 const std::string kMinimalDrive =
@@ -28,9 +28,9 @@ const std::string kMinimalDrive =
     "start: {pose: [0.5, -0.5, 0.1]}\n"
     "goal: {pose: [1, 1, pi]}\n";
 
-TEST(ProblemFile, DiffDriveParkingFileLoads) {
-  const ProblemSpec spec = loadProblemFile(kDiffDriveFile);
-  const auto& robot = robotSpecAs<DiffDriveRobotSpec>(spec, "differential_drive");
+TEST(ProblemFile, DifferentialDriveParkingFileLoads) {
+  const ProblemSpec spec = loadProblemFile(kDifferentialDriveFile);
+  const auto& robot = robotSpecAs<DifferentialDriveRobotSpec>(spec, "differential_drive");
   EXPECT_EQ(robot.joints(), 2);
   EXPECT_DOUBLE_EQ(robot.params.wheel_radius, 0.033);
   EXPECT_DOUBLE_EQ(robot.params.wheel_separation, 0.160);
@@ -57,7 +57,7 @@ TEST(ProblemFile, DiffDriveParkingFileLoads) {
   EXPECT_NE(std::find(shipped.begin(), shipped.end(), "diffdrive-parking"), shipped.end());
 }
 
-TEST(ProblemFile, DiffDriveMinimalDocumentGetsMobileDefaults) {
+TEST(ProblemFile, DifferentialDriveMinimalDocumentGetsMobileDefaults) {
   const ProblemSpec spec = loadProblemText(kMinimalDrive, "d.yaml");
   EXPECT_EQ(spec.start_q, Eigen::Vector2d::Zero());
   EXPECT_EQ(planarPose(spec.start_pose), Eigen::Vector3d(0.5, -0.5, 0.1));
@@ -67,7 +67,7 @@ TEST(ProblemFile, DiffDriveMinimalDocumentGetsMobileDefaults) {
   EXPECT_TRUE(spec.environment.empty());
   EXPECT_EQ(spec.objective.type, "energy");
   EXPECT_DOUBLE_EQ(spec.objective.scale, 1.0);
-  const auto& p = robotSpecAs<DiffDriveRobotSpec>(spec, "differential_drive").params;
+  const auto& p = robotSpecAs<DifferentialDriveRobotSpec>(spec, "differential_drive").params;
   EXPECT_DOUBLE_EQ(p.viscous_friction, 0.0);
   EXPECT_DOUBLE_EQ(p.rolling_resistance, 0.0);
 
@@ -82,7 +82,7 @@ TEST(ProblemFile, DiffDriveMinimalDocumentGetsMobileDefaults) {
   EXPECT_EQ(full.objective.type, "path_length");
 }
 
-TEST(ProblemFile, DiffDriveKeysAreCheckedWithPathAndLine) {
+TEST(ProblemFile, DifferentialDriveKeysAreCheckedWithPathAndLine) {
   const auto missing = loadError(
       "name: d\nrobot: {type: differential_drive, body_mass: 1, body_radius: 0.07,\n"
       "        wheel_radius: 0.033, wheel_separation: 0.16}\nstart: {}\ngoal: {pose: [1, 1, 0]}\n");
@@ -121,7 +121,7 @@ TEST(ProblemFile, DiffDriveKeysAreCheckedWithPathAndLine) {
 }
 
 // Weighted objective terms are the arm's (ProblemFile.ObjectiveTermsAreWeightedAndChecked).
-TEST(ProblemFile, DiffDriveRefusesWeightedObjectiveTerms) {
+TEST(ProblemFile, DifferentialDriveRefusesWeightedObjectiveTerms) {
   const auto drive = loadError(kMinimalDrive + "objective: {terms: [{type: energy}]}\n");
   EXPECT_EQ(drive.key_path, "objective.terms");
   EXPECT_THAT(drive.detail, HasSubstr("available for: planar_flexible_chain"));

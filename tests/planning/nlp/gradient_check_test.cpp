@@ -8,7 +8,8 @@
 #include <string>
 
 #include "planning/nlp/nlp_tools.hpp"
-#include "planning/robots/planning_problem.hpp"
+#include "planning/kinds/planning_problem.hpp"
+#include "planning/robots/robot_registry.hpp"
 #include "planning/io/problem_file.hpp"
 #include "support/test_problems.hpp"
 

@@ -1,4 +1,5 @@
-#include "planning/nlp/nlp.hpp"
+#include "planning/nlp/solver_spec.hpp"
+#include "planning/solvers/solver_registry.hpp"
 
 #include <gtest/gtest.h>
 
@@ -79,7 +80,7 @@ TEST(SolveStatus, NamesAndSuccess) {
 
 std::string validationError(const SolverSpec& spec) {
   try {
-    spec.validate();
+    validateSolverSpec(spec);
   } catch (const std::invalid_argument& e) {
     return e.what();
   }

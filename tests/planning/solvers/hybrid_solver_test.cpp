@@ -49,12 +49,12 @@ TEST(Hybrid, NamesAndOptionsSplitIntoTwoStages) {
   EXPECT_THROW(solverAbilities("hybrid:ga+nope"), std::invalid_argument);
   const SolverSpec spec =
       hybrid({{"global.generations", 5L}, {"local.maxeval", 30L}, {"starts", 2L}});
-  EXPECT_NO_THROW(spec.validate());
+  EXPECT_NO_THROW(validateSolverSpec(spec));
   EXPECT_EQ(hybridStageSpec(spec, true).options, (OptionMap{{"generations", 5L}}));
   EXPECT_EQ(hybridStageSpec(spec, false).options, (OptionMap{{"maxeval", 30L}}));
-  EXPECT_THROW(hybrid({{"global.bogus", 1L}}).validate(), std::invalid_argument);
-  EXPECT_THROW(hybrid({{"starts", 0L}}).validate(), std::invalid_argument);
-  EXPECT_THROW(hybrid({{"seeds", 2L}}).validate(), std::invalid_argument);
+  EXPECT_THROW(validateSolverSpec(hybrid({{"global.bogus", 1L}})), std::invalid_argument);
+  EXPECT_THROW(validateSolverSpec(hybrid({{"starts", 0L}})), std::invalid_argument);
+  EXPECT_THROW(validateSolverSpec(hybrid({{"seeds", 2L}})), std::invalid_argument);
   const SolverAbilities a = solverAbilities("hybrid:ga+nlopt:LD_SLSQP");
   EXPECT_TRUE(a.uses_gradients);
   EXPECT_TRUE(a.stochastic);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "support/test_problems.hpp"
+#include "planning/solvers/solver_registry.hpp"
 
 #include <unistd.h>
 

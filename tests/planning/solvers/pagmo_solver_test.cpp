@@ -55,7 +55,7 @@ TEST_F(Pagmo, EveryAlgorithmIsRegisteredAndSolvesTheInequalityProblem) {
   for (const std::string& alg : pagmoAlgorithmNames()) {
     SCOPED_TRACE(alg);
     const SolverSpec spec = pagmoSpec(alg, {{"population", 30L}, {"generations", 150L}});
-    EXPECT_NO_THROW(spec.validate());
+    EXPECT_NO_THROW(validateSolverSpec(spec));
     EXPECT_TRUE(solverAbilities(spec.name).stochastic);
     Bracken problem;
     const SolveResult r = solve(problem, spec);
@@ -104,11 +104,11 @@ TEST_F(Pagmo, SameSeedSameRunOtherSeedDiffers) {
 }
 
 TEST_F(Pagmo, AlgorithmParametersGoByPagmoNamesAndBadOnesAreClearErrors) {
-  EXPECT_NO_THROW(pagmoSpec("de", {{"F", 0.5}, {"CR", 0.3}, {"variant", 7L}}).validate());
-  EXPECT_NO_THROW(pagmoSpec("sga", {{"crossover", std::string("sbx")}, {"m", 0.1}}).validate());
+  EXPECT_NO_THROW(validateSolverSpec(pagmoSpec("de", {{"F", 0.5}, {"CR", 0.3}, {"variant", 7L}})));
+  EXPECT_NO_THROW(validateSolverSpec(pagmoSpec("sga", {{"crossover", std::string("sbx")}, {"m", 0.1}})));
   auto message = [](const SolverSpec& spec) {
     try {
-      spec.validate();
+      validateSolverSpec(spec);
     } catch (const std::invalid_argument& e) {
       return std::string(e.what());
     }

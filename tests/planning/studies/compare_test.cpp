@@ -19,8 +19,10 @@
 #include <vector>
 
 #include "planning/io/problem_file.hpp"
-#include "planning/robots/planning_problem.hpp"
+#include "planning/kinds/planning_problem.hpp"
+#include "planning/robots/robot_registry.hpp"
 #include "support/test_problems.hpp"
+#include "planning/solvers/solver_registry.hpp"
 
 namespace flexplan {
 namespace {

@@ -138,7 +138,7 @@ TEST(ClearanceTerm, RefinedMinimumIsExactForAParabola) {
   EXPECT_EQ(refined.jacobian.norm(), 0.0);
 }
 
-// DiffDriveProblem::values' refinedMinimum, transcribed.
+// DifferentialDriveProblem::values' refinedMinimum, transcribed.
 double refinedMinimum(const std::vector<double>& d) {
   if (d.empty()) return kInfinity;
   const std::size_t k = static_cast<std::size_t>(std::min_element(d.begin(), d.end()) - d.begin());
@@ -149,7 +149,7 @@ double refinedMinimum(const std::vector<double>& d) {
   return b - (c - a) * (c - a) / (8 * curvature);
 }
 
-TEST(ClearanceTerm, ReproducesTheDiffDriveClearanceAndWorkspaceRowsBitForBit) {
+TEST(ClearanceTerm, ReproducesTheDifferentialDriveClearanceAndWorkspaceRowsBitForBit) {
   std::mt19937 rng(11);
   std::normal_distribution<double> N(0.0, 1.0);
   const std::vector<std::pair<Vector2d, double>> circles{
@@ -157,7 +157,7 @@ TEST(ClearanceTerm, ReproducesTheDiffDriveClearanceAndWorkspaceRowsBitForBit) {
   const std::array<double, 4> w{-3.0, 3.5, -2.0, 2.5};  // xmin, xmax, ymin, ymax
   const double footprint = 0.21, margin = 0.05, R = footprint + margin;
   for (const int K : {0, 1, 2, 3, 57, 100}) {
-    // A pose history 3 x K (x, y, θ) as DiffDriveMotion::pose.
+    // A pose history 3 x K (x, y, θ) as DifferentialDriveMotion::pose.
     MatrixXd pose(3, K);
     std::vector<double> times;
     Vector3d p(-2.0, -1.0, 0.3);

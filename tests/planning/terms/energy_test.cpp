@@ -41,7 +41,7 @@ struct Torques {
   }
 };
 
-// FlexibleArmProblem: objectiveValue ("energy") and evaluateObjective's energy gradient over the
+// PlanarFlexibleChainProblem: objectiveValue ("energy") and evaluateObjective's energy gradient over the
 // sensitivity columns.
 double armEnergy(const Torques& r, double motion_end) {
   double sum = 0.0;
@@ -83,8 +83,8 @@ TEST(EnergyTerm, ReproducesTheArmProblemsEnergyObjectiveBitForBit) {
   }
 }
 
-TEST(EnergyTerm, ReproducesTheDiffDriveEnergyBitForBit) {
-  // DiffDriveProblem::values: the same trapezoid over every sample, with dt taken first.
+TEST(EnergyTerm, ReproducesTheDifferentialDriveEnergyBitForBit) {
+  // DifferentialDriveProblem::values: the same trapezoid over every sample, with dt taken first.
   const Torques r(2, 120, 1, 3);
   double energy = 0.0;
   for (Eigen::Index k = 1; k < r.tau.cols(); ++k) {
@@ -98,8 +98,8 @@ TEST(EnergyTerm, ReproducesTheDiffDriveEnergyBitForBit) {
   expectBitwiseEqual(value, energy);
 }
 
-TEST(AbsIntegralTerm, ReproducesTheDiffDrivePathLengthBitForBit) {
-  // DiffDriveProblem::values: ∫ |v_C| dt with v_C = bodyVelocity(q̇)[0] = r/2 (q̇_R + q̇_L).
+TEST(AbsIntegralTerm, ReproducesTheDifferentialDrivePathLengthBitForBit) {
+  // DifferentialDriveProblem::values: ∫ |v_C| dt with v_C = bodyVelocity(q̇)[0] = r/2 (q̇_R + q̇_L).
   const Torques wheels(2, 90, 1, 4);
   const double radius = 0.05, separation = 0.3;
   Eigen::Matrix2d body;

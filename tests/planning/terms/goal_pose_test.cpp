@@ -109,8 +109,8 @@ TEST(GoalPoseTerm, RejectsBadGoalsAndShapes) {
   EXPECT_THROW(term.evaluate(Pose3{}, v.output(6, 2, true)), std::invalid_argument);
 }
 
-TEST(PlanarGoalTerm, ReproducesTheDiffDriveGoalRowsBitForBit) {
-  // DiffDriveProblem::values: goal_distance = |(x, y)(T) - goal|, goal_heading = wrap(θ(T) -
+TEST(PlanarGoalTerm, ReproducesTheDifferentialDriveGoalRowsBitForBit) {
+  // DifferentialDriveProblem::values: goal_distance = |(x, y)(T) - goal|, goal_heading = wrap(θ(T) -
   // θ_goal).
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-4.0, 4.0);

@@ -72,7 +72,7 @@ TEST(JointLimitsTerm, RejectsLimitsOfTheWrongSizeOrOrder) {
                std::invalid_argument);
 }
 
-// FlexibleArmProblem::evaluateConstraints' joint-limit rows, transcribed: row values, and their
+// PlanarFlexibleChainProblem::evaluateConstraints' joint-limit rows, transcribed: row values, and their
 // gradients over the sensitivity columns (qᵀ P, P = ∂p/∂σ) scattered into the variables.
 void armJointRows(const std::vector<JointExtrema>& extrema,
                   const std::vector<const Limits*>& limits, const MatrixXd& P,
@@ -129,8 +129,8 @@ TEST(JointLimitsTerm, ReproducesTheArmProblemBitForBit) {
   }
 }
 
-TEST(JointLimitsTerm, ValuesEqualTheDiffDriveProblemsRows) {
-  // DiffDriveProblem::evaluate writes e.max.value, e.min.value per wheel and limited quantity.
+TEST(JointLimitsTerm, ValuesEqualTheDifferentialDriveProblemsRows) {
+  // DifferentialDriveProblem::evaluate writes e.max.value, e.min.value per wheel and limited quantity.
   const std::vector<JointExtrema> extrema =
       QuarticQuinticTrajectory(randomTrajectory(2, 2, 77)).jointExtrema();
   const JointLimitsTerm term(2, {}, {{-4, 4}, {-4, 4}}, {{-20, 20}, {-20, 20}});

@@ -27,10 +27,10 @@ void expectBitwiseEqual(const MatrixXd& a, const MatrixXd& b) {
   }
 }
 
-// A recorded arm response with sensitivities, shaped as ArmResponse / ArmSensitivities: n joints,
+// A recorded arm response with sensitivities, shaped as PlanarFlexibleChainResponse / PlanarFlexibleChainSensitivities: n joints,
 // K samples, Ns sensitivity columns among nx variables (variable 2 is not one: the elbow branch;
 // the last variable is the epigraph bound s, not one either).
-struct ArmData {
+struct PlanarFlexibleChainData {
   int n = 3, K = 41, Ns = 7, nx = 9;
   std::vector<double> times;
   MatrixXd tau;
@@ -41,7 +41,7 @@ struct ArmData {
   std::vector<int> sensitivity_variables{0, 1, 3, 4, 5, 6, 7};
   int bound_index = 8;
 
-  explicit ArmData(unsigned seed) {
+  explicit PlanarFlexibleChainData(unsigned seed) {
     std::mt19937 rng(seed);
     std::normal_distribution<double> N(0.0, 1.0);
     for (int k = 0; k < K; ++k) times.push_back(0.01 * k);
@@ -64,9 +64,9 @@ struct ArmData {
 std::vector<Eigen::Index> armGrid(Eigen::Index count) { return constraintGrid(count, 0.05, 0.01); }
 
 TEST(PeakAbsTerm, ReproducesTheArmProblemsDirectTorqueRowsBitForBit) {
-  const ArmData r(1);
+  const PlanarFlexibleChainData r(1);
   const std::vector<Eigen::Index> grid = armGrid(r.K);
-  // FlexibleArmProblem::evaluateConstraints, direct form.
+  // PlanarFlexibleChainProblem::evaluateConstraints, direct form.
   VectorXd g_ref(r.n);
   MatrixXd J_ref = MatrixXd::Zero(r.n, r.nx);
   for (int j = 0; j < r.n; ++j) {
@@ -88,7 +88,7 @@ TEST(PeakAbsTerm, ReproducesTheArmProblemsDirectTorqueRowsBitForBit) {
   expectBitwiseEqual(g, g_ref);
   expectBitwiseEqual(J, J_ref);
 
-  // DiffDriveProblem::values: tau_peak = max over the grid of |τ| (from 0), the peak_torque
+  // DifferentialDriveProblem::values: tau_peak = max over the grid of |τ| (from 0), the peak_torque
   // objective its largest entry.
   VectorXd tau_peak = VectorXd::Zero(r.n);
   for (const Eigen::Index k : grid) tau_peak = tau_peak.cwiseMax(r.tau.col(k).cwiseAbs());
@@ -117,7 +117,7 @@ TEST(PeakAbsTerm, EmptyGridGivesZeroAndFirstArgmaxWinsTies) {
 }
 
 TEST(SampleBoundsTerm, ReproducesTheArmProblemsEpigraphTorqueRowsBitForBit) {
-  const ArmData r(2);
+  const PlanarFlexibleChainData r(2);
   const std::vector<Eigen::Index> grid = armGrid(r.K);
   const SampleBoundsTerm term("tau", {50, 60, 70}, grid, r.times);
   ASSERT_EQ(term.size(), static_cast<int>(grid.size()) * r.n);
@@ -126,7 +126,7 @@ TEST(SampleBoundsTerm, ReproducesTheArmProblemsEpigraphTorqueRowsBitForBit) {
   EXPECT_EQ(term.rows().names.back(), "tau3@0.4");
   EXPECT_EQ(term.rows().lower[5], -70.0);
   EXPECT_EQ(term.rows().upper[5], 70.0);
-  // FlexibleArmProblem::evaluateConstraints, epigraph form: τ_j(t_k), k-major.
+  // PlanarFlexibleChainProblem::evaluateConstraints, epigraph form: τ_j(t_k), k-major.
   VectorXd g_ref(term.size());
   MatrixXd J_ref = MatrixXd::Zero(term.size(), r.nx);
   int row = 0;
@@ -145,10 +145,10 @@ TEST(SampleBoundsTerm, ReproducesTheArmProblemsEpigraphTorqueRowsBitForBit) {
 }
 
 TEST(NormEpigraphTerm, ReproducesTheArmProblemsTipBoundRowsBitForBit) {
-  const ArmData r(3);
+  const PlanarFlexibleChainData r(3);
   const std::vector<Eigen::Index> window = samplesInWindow(r.times, 0.05, 0.3);
   const double scale = 1.0 / (2.0 * 3.7e-3), bound = 2.9e-3;
-  // FlexibleArmProblem::evaluateConstraints, epigraph tip rows.
+  // PlanarFlexibleChainProblem::evaluateConstraints, epigraph tip rows.
   VectorXd g_ref(static_cast<Eigen::Index>(window.size()));
   MatrixXd J_ref = MatrixXd::Zero(g_ref.size(), r.nx);
   int row = 0;
@@ -174,14 +174,14 @@ TEST(NormEpigraphTerm, ReproducesTheArmProblemsTipBoundRowsBitForBit) {
   expectBitwiseEqual(J, J_ref);
 }
 
-// FlexibleArmProblem::objectiveValue / evaluateObjective for the tip-deflection objectives.
-struct ArmObjective {
+// PlanarFlexibleChainProblem::objectiveValue / evaluateObjective for the tip-deflection objectives.
+struct PlanarFlexibleChainObjective {
   double value = 0.0;
   VectorXd gradient;
 };
 
-ArmObjective armPeak(const ArmData& r, const std::vector<std::size_t>& window) {
-  ArmObjective o;
+PlanarFlexibleChainObjective armPeak(const PlanarFlexibleChainData& r, const std::vector<std::size_t>& window) {
+  PlanarFlexibleChainObjective o;
   for (std::size_t k : window)
     o.value = std::max(o.value, r.tip_norm[static_cast<Eigen::Index>(k)]);
   Eigen::RowVectorXd by_column = Eigen::RowVectorXd::Zero(r.Ns);
@@ -204,8 +204,8 @@ ArmObjective armPeak(const ArmData& r, const std::vector<std::size_t>& window) {
   return o;
 }
 
-ArmObjective armRms(const ArmData& r, const std::vector<std::size_t>& window) {
-  ArmObjective o;
+PlanarFlexibleChainObjective armRms(const PlanarFlexibleChainData& r, const std::vector<std::size_t>& window) {
+  PlanarFlexibleChainObjective o;
   double sum_sq = 0.0;
   int count = 0;
   for (std::size_t k : window) {
@@ -228,9 +228,9 @@ ArmObjective armRms(const ArmData& r, const std::vector<std::size_t>& window) {
 }
 
 template <class Term>
-ArmObjective termObjective(const Term& term, const ArmData& r,
+PlanarFlexibleChainObjective termObjective(const Term& term, const PlanarFlexibleChainData& r,
                            const std::vector<Eigen::Index>& window) {
-  ArmObjective o;
+  PlanarFlexibleChainObjective o;
   MatrixXd by_column(1, r.Ns), J = MatrixXd::Zero(1, r.nx);
   term.evaluate(SampledSignal(r.times, viewOf(r.tip), r.dtip), window,
                 objectiveOutput(o.value, nullptr));
@@ -246,11 +246,11 @@ ArmObjective termObjective(const Term& term, const ArmData& r,
 
 TEST(NormPeakTerm, ReproducesTheArmProblemsPeakObjectiveBitForBit) {
   for (const unsigned seed : {4u, 5u, 6u}) {
-    const ArmData r(seed);
+    const PlanarFlexibleChainData r(seed);
     for (const auto& [t0, t1] : {std::pair{0.0, 0.4}, {0.1, 0.25}, {0.5, 0.6}}) {
       const std::vector<Eigen::Index> window = samplesInWindow(r.times, t0, t1);
       const std::vector<std::size_t> arm_window(window.begin(), window.end());
-      const ArmObjective ref = armPeak(r, arm_window),
+      const PlanarFlexibleChainObjective ref = armPeak(r, arm_window),
                          mine = termObjective(NormPeakTerm("peak"), r, window);
       EXPECT_EQ(std::bit_cast<std::uint64_t>(mine.value), std::bit_cast<std::uint64_t>(ref.value));
       expectBitwiseEqual(mine.gradient, ref.gradient);
@@ -260,11 +260,11 @@ TEST(NormPeakTerm, ReproducesTheArmProblemsPeakObjectiveBitForBit) {
 
 TEST(NormRmsTerm, ReproducesTheArmProblemsRmsObjectiveBitForBit) {
   for (const unsigned seed : {7u, 8u}) {
-    const ArmData r(seed);
+    const PlanarFlexibleChainData r(seed);
     for (const auto& [t0, t1] : {std::pair{0.0, 0.4}, {0.1, 0.25}, {0.5, 0.6}}) {
       const std::vector<Eigen::Index> window = samplesInWindow(r.times, t0, t1);
       const std::vector<std::size_t> arm_window(window.begin(), window.end());
-      const ArmObjective ref = armRms(r, arm_window),
+      const PlanarFlexibleChainObjective ref = armRms(r, arm_window),
                          mine = termObjective(NormRmsTerm("rms"), r, window);
       EXPECT_EQ(std::bit_cast<std::uint64_t>(mine.value), std::bit_cast<std::uint64_t>(ref.value));
       expectBitwiseEqual(mine.gradient, ref.gradient);
@@ -287,7 +287,7 @@ std::vector<Matrix> onlyAt(const std::vector<Matrix>& jacobians,
 
 TEST(PeakAbsTerm, ReadsOnlyTheJacobiansOfTheSamplesItDeclares) {
   for (const unsigned seed : {1u, 2u, 3u}) {
-    const ArmData r(seed);
+    const PlanarFlexibleChainData r(seed);
     const std::vector<Eigen::Index> grid = armGrid(r.K);
     const PeakAbsTerm term("tau_peak", {50, 60, 70});
     std::vector<Eigen::Index> declared;
@@ -301,7 +301,7 @@ TEST(PeakAbsTerm, ReadsOnlyTheJacobiansOfTheSamplesItDeclares) {
     EXPECT_EQ(g, g_sparse);
     EXPECT_EQ(J, J_sparse);  // NaN anywhere would make them differ
   }
-  const ArmData r(1);
+  const PlanarFlexibleChainData r(1);
   const MatrixXd first = r.tau.topRows(1);
   std::vector<Eigen::Index> none;
   PeakAbsTerm("p", {1.0}).jacobianSamples(SampledSignal(r.times, viewOf(first)), {}, none);
@@ -310,7 +310,7 @@ TEST(PeakAbsTerm, ReadsOnlyTheJacobiansOfTheSamplesItDeclares) {
 
 TEST(NormPeakTerm, ReadsOnlyTheJacobianOfTheSampleItDeclares) {
   for (const unsigned seed : {4u, 5u}) {
-    const ArmData r(seed);
+    const PlanarFlexibleChainData r(seed);
     const std::vector<Eigen::Index> window = samplesInWindow(r.times, 0.1, 0.3);
     const NormPeakTerm term("peak");
     const Eigen::Index k = term.jacobianSample(SampledSignal(r.times, viewOf(r.tip)), window);
@@ -323,7 +323,7 @@ TEST(NormPeakTerm, ReadsOnlyTheJacobianOfTheSampleItDeclares) {
     EXPECT_EQ(f, f_sparse);
     EXPECT_EQ(J, J_sparse);
   }
-  const ArmData r(6);
+  const PlanarFlexibleChainData r(6);
   EXPECT_EQ(NormPeakTerm("peak").jacobianSample(SampledSignal(r.times, viewOf(r.tip)), {}), -1);
   const Eigen::Matrix2Xd rest = Eigen::Matrix2Xd::Zero(2, r.K);
   EXPECT_EQ(NormPeakTerm("peak").jacobianSample(SampledSignal(r.times, viewOf(rest)),
@@ -332,7 +332,7 @@ TEST(NormPeakTerm, ReadsOnlyTheJacobianOfTheSampleItDeclares) {
 }
 
 TEST(NormEpigraphTerm, SmallestFeasibleBoundIsTheDirectPeak) {
-  const ArmData r(9);
+  const PlanarFlexibleChainData r(9);
   const std::vector<Eigen::Index> window = samplesInWindow(r.times, 0.0, 0.4);
   double peak = 0.0;
   NormPeakTerm("peak").evaluate(SampledSignal(r.times, viewOf(r.tip)), window,

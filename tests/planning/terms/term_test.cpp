@@ -152,7 +152,7 @@ TEST(SampledSignal, CheckNamesTheTermAndTheMismatch) {
                std::invalid_argument);
 }
 
-// The grids as FlexibleArmProblem::constraintGridSamples and DiffDriveProblem::values build them.
+// The grids as PlanarFlexibleChainProblem::constraintGridSamples and DifferentialDriveProblem::values build them.
 std::vector<Eigen::Index> armGrid(Eigen::Index count, double constraint_dt, double output_dt) {
   const Eigen::Index stride = std::max<Eigen::Index>(1, std::lround(constraint_dt / output_dt));
   std::vector<Eigen::Index> samples;
@@ -161,7 +161,7 @@ std::vector<Eigen::Index> armGrid(Eigen::Index count, double constraint_dt, doub
   return samples;
 }
 
-std::vector<Eigen::Index> diffDriveGrid(Eigen::Index K, double constraint_dt, double output_dt) {
+std::vector<Eigen::Index> differentialDriveGrid(Eigen::Index K, double constraint_dt, double output_dt) {
   const int stride = std::max(1, static_cast<int>(std::lround(constraint_dt / output_dt)));
   std::vector<Eigen::Index> grid;
   for (Eigen::Index k = 0; k < K; k += stride) grid.push_back(k);
@@ -174,7 +174,7 @@ TEST(ConstraintGrid, EqualsBothProblemsGrids) {
     for (const auto& [c, o] :
          {std::pair{0.01, 0.01}, {0.05, 0.01}, {0.02, 0.005}, {0.001, 0.01}, {0.033, 0.01}}) {
       EXPECT_EQ(constraintGrid(count, c, o), armGrid(count, c, o));
-      EXPECT_EQ(constraintGrid(count, c, o), diffDriveGrid(count, c, o));
+      EXPECT_EQ(constraintGrid(count, c, o), differentialDriveGrid(count, c, o));
     }
   }
 }

@@ -13,24 +13,24 @@ const GoughStewartParams& palida() {
   return p;
 }
 
-HexapodCfcResult run(HexapodController c, double speed = 1.0, double mass_scale = 1.0,
+GoughStewartCfcResult run(GoughStewartController c, double speed = 1.0, double mass_scale = 1.0,
                      double sample_time = 5e-4) {
-  HexapodCfcOptions o;
+  GoughStewartCfcOptions o;
   o.controller = c;
   o.circle.peak_speed = speed;
   o.plant_mass_scale = mass_scale;
   o.sample_time = sample_time;
-  HexapodCfcResult r = simulateHexapodCfc(palida(), o);
+  GoughStewartCfcResult r = simulateGoughStewartCfc(palida(), o);
   EXPECT_TRUE(r.ok) << r.message;
   return r;
 }
 
 /// The three controllers on the 1 m/s circle, exact plant; simulated once.
-const std::map<HexapodController, HexapodCfcResult>& nominal() {
+const std::map<GoughStewartController, GoughStewartCfcResult>& nominal() {
   static const auto results = [] {
-    std::map<HexapodController, HexapodCfcResult> m;
-    for (auto c : {HexapodController::JointPd, HexapodController::CfcRigid,
-                   HexapodController::CfcFriction}) {
+    std::map<GoughStewartController, GoughStewartCfcResult> m;
+    for (auto c : {GoughStewartController::JointPd, GoughStewartController::CfcRigid,
+                   GoughStewartController::CfcFriction}) {
       m[c] = run(c);
     }
     return m;
@@ -38,20 +38,20 @@ const std::map<HexapodController, HexapodCfcResult>& nominal() {
   return results;
 }
 
-TEST(HexapodCfc, CircleDerivativesMatchFiniteDifferences) {
-  HexapodCircle c;
+TEST(GoughStewartCfc, CircleDerivativesMatchFiniteDifferences) {
+  GoughStewartCircle c;
   const double h = 1e-6;
   for (double t : {0.05, 0.2, 0.31, 0.5, 0.75, 0.9}) {
-    const HexapodDesired d = circleDesired(c, t), p = circleDesired(c, t + h),
+    const GoughStewartDesired d = circleDesired(c, t), p = circleDesired(c, t + h),
                          m = circleDesired(c, t - h);
     EXPECT_LT(((p.position - m.position) / (2 * h) - d.twist.head<3>()).norm(), 1e-6) << t;
     EXPECT_LT(((p.twist - m.twist) / (2 * h) - d.twist_rate).norm(), 1e-5) << t;
   }
 }
 
-TEST(HexapodCfc, CircleIsClosedRestToRestWithThePeakSpeed) {
-  HexapodCircle c;
-  const HexapodDesired start = circleDesired(c, 0.0), end = circleDesired(c, c.duration());
+TEST(GoughStewartCfc, CircleIsClosedRestToRestWithThePeakSpeed) {
+  GoughStewartCircle c;
+  const GoughStewartDesired start = circleDesired(c, 0.0), end = circleDesired(c, c.duration());
   EXPECT_LT((start.position - end.position).norm(), 1e-12);
   EXPECT_EQ(end.twist.norm(), 0.0);
   EXPECT_NEAR(circleDesired(c, 0.5).twist.norm(), 1.0, 1e-12);
@@ -63,8 +63,8 @@ TEST(HexapodCfc, CircleIsClosedRestToRestWithThePeakSpeed) {
               c.radius * std::sin(c.inclination), 1e-9);
 }
 
-TEST(HexapodCfc, OptionsRejectBadValuesNamingTheField) {
-  HexapodCfcOptions o;
+TEST(GoughStewartCfc, OptionsRejectBadValuesNamingTheField) {
+  GoughStewartCfcOptions o;
   o.sample_time = -1;
   EXPECT_THROW(
       {
@@ -79,31 +79,31 @@ TEST(HexapodCfc, OptionsRejectBadValuesNamingTheField) {
   o = {};
   o.circle.ramp_time = 10.0;
   EXPECT_THROW(o.validate(), std::invalid_argument);
-  EXPECT_THROW(hexapodControllerFromString("pid"), std::invalid_argument);
-  EXPECT_EQ(hexapodControllerFromString("cfc_rigid"), HexapodController::CfcRigid);
+  EXPECT_THROW(goughStewartControllerFromString("pid"), std::invalid_argument);
+  EXPECT_EQ(goughStewartControllerFromString("cfc_rigid"), GoughStewartController::CfcRigid);
 }
 
-TEST(HexapodCfc, ExactModelWithFrictionFeedforwardTracksAlmostPerfectly) {
-  const auto& r = nominal().at(HexapodController::CfcFriction);
+TEST(GoughStewartCfc, ExactModelWithFrictionFeedforwardTracksAlmostPerfectly) {
+  const auto& r = nominal().at(GoughStewartController::CfcFriction);
   EXPECT_LT(r.peak_error, 2e-5);
-  EXPECT_LT(r.peak_error, 0.05 * nominal().at(HexapodController::CfcRigid).peak_error);
+  EXPECT_LT(r.peak_error, 0.05 * nominal().at(GoughStewartController::CfcRigid).peak_error);
 }
 
-TEST(HexapodCfc, FrictionCompensationCutsTheErrorsMarkedly) {
-  const double rigid = nominal().at(HexapodController::CfcRigid).rms_error;
-  EXPECT_LT(nominal().at(HexapodController::CfcFriction).rms_error, 0.2 * rigid);
+TEST(GoughStewartCfc, FrictionCompensationCutsTheErrorsMarkedly) {
+  const double rigid = nominal().at(GoughStewartController::CfcRigid).rms_error;
+  EXPECT_LT(nominal().at(GoughStewartController::CfcFriction).rms_error, 0.2 * rigid);
   // Still with a 20 % mass error in the plant.
-  const double mismatched = run(HexapodController::CfcFriction, 1.0, 1.2).rms_error;
+  const double mismatched = run(GoughStewartController::CfcFriction, 1.0, 1.2).rms_error;
   EXPECT_LT(mismatched, 0.5 * rigid);
 }
 
-TEST(HexapodCfc, RigidBodyFeedforwardHelpsMostlyInTheAccelerationPhases) {
-  const auto& pd = nominal().at(HexapodController::JointPd);
-  const auto& rigid = nominal().at(HexapodController::CfcRigid);
+TEST(GoughStewartCfc, RigidBodyFeedforwardHelpsMostlyInTheAccelerationPhases) {
+  const auto& pd = nominal().at(GoughStewartController::JointPd);
+  const auto& rigid = nominal().at(GoughStewartController::CfcRigid);
   EXPECT_LT(rigid.rms_error, pd.rms_error);
   // Mean error reduction where the desired acceleration is high vs where it is low (start,
   // dwell, the smoothstep's flat ends): the feedforward's inertial part matters where a is large.
-  const HexapodCircle c;
+  const GoughStewartCircle c;
   double peak = 0.0;
   for (double t : pd.t) peak = std::max(peak, circleDesired(c, t).twist_rate.norm());
   double high = 0.0, low = 0.0;
@@ -119,23 +119,23 @@ TEST(HexapodCfc, RigidBodyFeedforwardHelpsMostlyInTheAccelerationPhases) {
   EXPECT_GT(high / n_high, 1.5 * (low / n_low));
 }
 
-TEST(HexapodCfc, ErrorsGrowWithSpeed) {
-  const double slow = run(HexapodController::CfcRigid, 0.5).peak_error;
-  EXPECT_LT(slow, nominal().at(HexapodController::CfcRigid).peak_error);
+TEST(GoughStewartCfc, ErrorsGrowWithSpeed) {
+  const double slow = run(GoughStewartController::CfcRigid, 0.5).peak_error;
+  EXPECT_LT(slow, nominal().at(GoughStewartController::CfcRigid).peak_error);
 }
 
-TEST(HexapodCfc, ZeroOrderHoldAtTheSampleTime) {
-  const auto& fine = nominal().at(HexapodController::CfcFriction);
+TEST(GoughStewartCfc, ZeroOrderHoldAtTheSampleTime) {
+  const auto& fine = nominal().at(GoughStewartController::CfcFriction);
   ASSERT_GT(fine.t.size(), 2u);
   for (std::size_t k = 1; k < fine.t.size(); ++k)
     EXPECT_NEAR(fine.t[k] - fine.t[k - 1], 5e-4, 1e-15);
   // A held force lags the motion: the exact-model error comes from the hold and shrinks with it.
-  const double coarse = run(HexapodController::CfcFriction, 1.0, 1.0, 2e-3).peak_error;
+  const double coarse = run(GoughStewartController::CfcFriction, 1.0, 1.0, 2e-3).peak_error;
   EXPECT_GT(coarse, 2.0 * fine.peak_error);
 }
 
-TEST(HexapodCfc, ColumnsMatchTheRecord) {
-  const auto cols = hexapodCfcColumns();
+TEST(GoughStewartCfc, ColumnsMatchTheRecord) {
+  const auto cols = goughStewartCfcColumns();
   EXPECT_EQ(cols.size(), 1u + 8u * 6u);
   EXPECT_EQ(cols.front(), "t");
   EXPECT_EQ(cols.back(), "Qf6");

@@ -1,4 +1,6 @@
 #include "planning/robots/gough_stewart/gough_stewart_control.hpp"
+#include "planning/kinds/identification.hpp"
+#include "planning/kinds/control.hpp"
 
 #include <gtest/gtest.h>
 
@@ -12,8 +14,8 @@ GoughStewartParams palida(const ProblemSpec& /*spec*/) {
 }
 
 /// A short, fast circle so the hook runs quickly.
-HexapodCfcOptions shortCircle(const ProblemSpec& /*spec*/) {
-  HexapodCfcOptions o;
+GoughStewartCfcOptions shortCircle(const ProblemSpec& /*spec*/) {
+  GoughStewartCfcOptions o;
   o.circle.radius = 0.05;
   o.circle.revolutions = 0.5;
   o.circle.ramp_time = 0.05;
@@ -33,16 +35,16 @@ DataTable tableOf(const ControlledRun& run) {
 TEST(GoughStewartControl, RegistersControllersAndIdentification) {
   RobotKind kind;
   addGoughStewartControl(kind, palida, shortCircle);
-  EXPECT_EQ(kind.controllers, hexapodControllerNames());
-  ASSERT_TRUE(kind.simulateControlled);
-  ASSERT_TRUE(kind.identify);
-  EXPECT_THROW(kind.simulateControlled(ProblemSpec{}, "pid"), std::invalid_argument);
+  ASSERT_NE(kind.capability<ControlCapability>(), nullptr);
+  EXPECT_EQ(kind.capability<ControlCapability>()->controllers, goughStewartControllerNames());
+  ASSERT_NE(kind.capability<IdentificationCapability>(), nullptr);
+  EXPECT_THROW(kind.capability<ControlCapability>()->simulate(ProblemSpec{}, "pid"), std::invalid_argument);
 }
 
 TEST(GoughStewartControl, RunTableMatchesColumnsAndRecordedForcesAreThePlantModel) {
   RobotKind kind;
   addGoughStewartControl(kind, palida, shortCircle);
-  const ControlledRun run = kind.simulateControlled(ProblemSpec{}, "cfc_friction");
+  const ControlledRun run = kind.capability<ControlCapability>()->simulate(ProblemSpec{}, "cfc_friction");
   ASSERT_TRUE(run.ok) << run.message;
   EXPECT_EQ(run.table.cols(), static_cast<Eigen::Index>(run.columns.size()));
   EXPECT_GT(run.table.rows(), 100);
@@ -51,7 +53,7 @@ TEST(GoughStewartControl, RunTableMatchesColumnsAndRecordedForcesAreThePlantMode
   // them leaves no residual, whatever the excitation.
   IdentifyQuery query;
   query.data = tableOf(run);
-  const IdentificationReport id = kind.identify(ProblemSpec{}, query);
+  const IdentificationReport id = kind.capability<IdentificationCapability>()->identify(ProblemSpec{}, query);
   ASSERT_EQ(id.names.size(), 24u);
   EXPECT_LT(id.residual_rms, 1e-6);
 }
@@ -64,15 +66,15 @@ TEST(GoughStewartControl, MissingColumnAndBadWeightsAreNamed) {
   query.data.columns = {"t", "x"};
   query.data.values = Eigen::MatrixXd::Zero(3, 2);
   try {
-    kind.identify(ProblemSpec{}, query);
+    kind.capability<IdentificationCapability>()->identify(ProblemSpec{}, query);
     FAIL() << "no throw";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("data.csv: no column 'y'"), std::string::npos) << e.what();
   }
-  const ControlledRun run = kind.simulateControlled(ProblemSpec{}, "joint_pd");
+  const ControlledRun run = kind.capability<ControlCapability>()->simulate(ProblemSpec{}, "joint_pd");
   query.data = tableOf(run);
   query.weights = {1, 2, 3};
-  EXPECT_THROW(kind.identify(ProblemSpec{}, query), std::invalid_argument);
+  EXPECT_THROW(kind.capability<IdentificationCapability>()->identify(ProblemSpec{}, query), std::invalid_argument);
 }
 
 }  // namespace

@@ -10,6 +10,8 @@
 
 #include "planning/io/problem_file.hpp"
 #include "planning/trajectory/pose.hpp"
+#include "planning/robots/robot_registry.hpp"
+#include "planning/kinds/inspection.hpp"
 
 namespace flexplan {
 namespace {
@@ -30,7 +32,7 @@ ProblemFileError loadError(const std::string& file, const std::vector<std::strin
   return ProblemFileError("", 0, 0, "", "");
 }
 
-TEST(HexapodKind, ProblemFilesHoldTheReconstructedHexapod) {
+TEST(GoughStewartKind, ProblemFilesHoldTheReconstructedGoughStewart) {
   const GoughStewartParams expected = GoughStewartParams::palidaReconstruction();
   for (const std::string& file : {kCircle, kPointToPoint}) {
     const GoughStewartParams& p = goughStewartSpec(loadProblemFile(file)).params;
@@ -55,7 +57,7 @@ TEST(HexapodKind, ProblemFilesHoldTheReconstructedHexapod) {
   }
 }
 
-TEST(HexapodKind, BadRobotSectionsNameTheKey) {
+TEST(GoughStewartKind, BadRobotSectionsNameTheKey) {
   const auto angles = loadError(kCircle, {"robot.base.angles=[0, 1, 2]"});
   EXPECT_EQ(angles.key_path, "robot.base.angles");
   EXPECT_THAT(angles.detail, HasSubstr("one angle per leg"));
@@ -67,13 +69,13 @@ TEST(HexapodKind, BadRobotSectionsNameTheKey) {
               HasSubstr("robot.base."));
 }
 
-TEST(HexapodKind, KinematicsReportsLegsInverseJacobianAndCondition) {
+TEST(GoughStewartKind, KinematicsReportsLegsInverseJacobianAndCondition) {
   const ProblemSpec spec = loadProblemFile(kPointToPoint);
   const RobotKind& kind = robotKind("gough_stewart");
   KinematicsQuery query;
   query.pose = Pose6();
   *query.pose << 0.0, 0.0, 0.6, 0.0, 0.0, 0.0;
-  const InspectionReport report = kind.kinematics(spec, query);
+  const InspectionReport report = kind.capability<KinematicsCapability>()->kinematics(spec, query);
   const Eigen::MatrixXd lengths = report.at("leg_lengths").value;
   ASSERT_EQ(lengths.size(), 6);
   for (int j = 1; j < 6; ++j) EXPECT_NEAR(lengths(j), lengths(0), 1e-14);
@@ -86,14 +88,15 @@ TEST(HexapodKind, KinematicsReportsLegsInverseJacobianAndCondition) {
   // Leg lengths → pose by forward kinematics from start.pose.
   KinematicsQuery fk;
   fk.q = Eigen::VectorXd(lengths);
-  const InspectionReport back = kind.kinematics(spec, fk);
+  const InspectionReport back = kind.capability<KinematicsCapability>()->kinematics(spec, fk);
   EXPECT_LT((back.at("pose").value - Eigen::MatrixXd(*query.pose)).cwiseAbs().maxCoeff(), 1e-9);
 }
 
-TEST(HexapodKind, DynamicsSplitsForcesAndGivesTheRegressor) {
+TEST(GoughStewartKind, DynamicsSplitsForcesAndGivesTheRegressor) {
   const ProblemSpec spec = loadProblemFile(kPointToPoint);
   const RobotKind& kind = robotKind("gough_stewart");
-  EXPECT_TRUE(kind.dynamics_regressor);
+  ASSERT_NE(kind.capability<DynamicsCapability>(), nullptr);
+  EXPECT_TRUE(kind.capability<DynamicsCapability>()->regressor);
   DynamicsQuery query;
   query.pose = Pose6();
   *query.pose << 0.02, -0.01, 0.62, 0.1, 0.05, -0.05;
@@ -102,7 +105,7 @@ TEST(HexapodKind, DynamicsSplitsForcesAndGivesTheRegressor) {
   query.acceleration = Pose6();
   *query.acceleration << 1.0, 2.0, -1.5, 3.0, -2.0, 1.0;
   query.regressor = true;
-  const InspectionReport report = kind.dynamics(spec, query);
+  const InspectionReport report = kind.capability<DynamicsCapability>()->dynamics(spec, query);
   const Eigen::VectorXd forces = report.at("forces").value;
   const Eigen::VectorXd parts =
       report.at("inertial").value + report.at("gravity").value + report.at("friction").value;
@@ -115,7 +118,7 @@ TEST(HexapodKind, DynamicsSplitsForcesAndGivesTheRegressor) {
 }
 
 }  // namespace
-TEST(HexapodKind, AStartOrGoalPoseOutsideTheLegStrokesIsRefusedAtLoad) {
+TEST(GoughStewartKind, AStartOrGoalPoseOutsideTheLegStrokesIsRefusedAtLoad) {
   // The inverse kinematics is closed-form: a pose needing a leg outside limits.q is certainly
   // out of reach, and the loader says which leg (before, only a solve found it infeasible).
   const auto high = loadError(kPointToPoint, {"goal.pose=[0, 0, 0.95, 0, 0, 0]"});

@@ -17,11 +17,11 @@ const std::string kCircle = std::string(FLEXPLAN_TEST_PROBLEMS) + "/palida-circl
 const std::string kPointToPoint =
     std::string(FLEXPLAN_TEST_PROBLEMS) + "/palida-point-to-point.yaml";
 
-TEST(HexapodProblem, CircleRunsRoundThePathAtRestAtBothEnds) {
+TEST(GoughStewartProblem, CircleRunsRoundThePathAtRestAtBothEnds) {
   const ProblemSpec spec = loadProblemFile(kCircle);
   const GoughStewartProblem problem(spec, Formulation{});
   const Eigen::VectorXd x = problem.startPoint();
-  const HexapodMotion m = problem.sample(x);
+  const GoughStewartMotion m = problem.sample(x);
   const auto K = static_cast<Eigen::Index>(m.times.size());
   EXPECT_LT((m.pose.col(0) - m.pose.col(K - 1)).norm(), 1e-12);
   EXPECT_LT(m.twist.col(0).norm() + m.twist.col(K - 1).norm(), 1e-12);
@@ -43,7 +43,7 @@ TEST(HexapodProblem, CircleRunsRoundThePathAtRestAtBothEnds) {
   EXPECT_NEAR(out.constraints(speed), m.speed.maxCoeff(), 1e-12);
 }
 
-TEST(HexapodProblem, PointToPointRecordReplaysThePlannedForces) {
+TEST(GoughStewartProblem, PointToPointRecordReplaysThePlannedForces) {
   const ProblemSpec spec = loadProblemFile(
       kPointToPoint, {"simulation.output_dt=0.01", "simulation.constraint_dt=0.01"});
   const GoughStewartProblem problem(spec, Formulation{});

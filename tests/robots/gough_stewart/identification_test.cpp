@@ -9,22 +9,22 @@ namespace flexplan {
 namespace {
 
 /// Random states about the home pose with forces from the full 19-body model.
-std::vector<HexapodMeasurement> syntheticData(const GoughStewartModel& model, int n, double noise,
+std::vector<GoughStewartMeasurement> syntheticData(const GoughStewartModel& model, int n, double noise,
                                               unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::normal_distribution<double> gauss(0.0, 1.0);
   GoughStewartData data(model);
-  std::vector<HexapodMeasurement> out;
+  std::vector<GoughStewartMeasurement> out;
   for (int k = 0; k < n; ++k) {
-    HexapodMeasurement s;
+    GoughStewartMeasurement s;
     s.pose << 0.05 * u(rng), 0.05 * u(rng), 0.6 + 0.04 * u(rng), 0.15 * u(rng), 0.15 * u(rng),
         0.15 * u(rng);
     for (int i = 0; i < 6; ++i) {
       s.twist(i) = (i < 3 ? 0.5 : 1.0) * u(rng);
       s.twist_rate(i) = (i < 3 ? 5.0 : 10.0) * u(rng);
     }
-    inverseDynamics(model, data, s.pose.head<3>(), hexapodRotation(s.pose), s.twist, s.twist_rate,
+    inverseDynamics(model, data, s.pose.head<3>(), goughStewartRotation(s.pose), s.twist, s.twist_rate,
                     s.forces);
     for (int j = 0; j < 6; ++j) s.forces(j) += noise * gauss(rng);
     out.push_back(s);
@@ -37,8 +37,8 @@ const GoughStewartModel& palida() {
   return m;
 }
 
-TEST(HexapodIdentification, NoiseFreeDataRecoversTheParameters) {
-  const auto id = identifyHexapod(palida(), syntheticData(palida(), 200, 0.0, 1));
+TEST(GoughStewartIdentification, NoiseFreeDataRecoversTheParameters) {
+  const auto id = identifyGoughStewart(palida(), syntheticData(palida(), 200, 0.0, 1));
   ASSERT_EQ(id.estimate.size(), 24);
   EXPECT_EQ(id.rank, 24);
   EXPECT_TRUE(std::isfinite(id.condition_number));
@@ -49,11 +49,11 @@ TEST(HexapodIdentification, NoiseFreeDataRecoversTheParameters) {
   EXPECT_LT(id.residual_rms, 1e-8);
 }
 
-TEST(HexapodIdentification, NoisyDataLiesWithinTheReportedStandardDeviations) {
+TEST(GoughStewartIdentification, NoisyDataLiesWithinTheReportedStandardDeviations) {
   const double sigma = 2.0;  // N
-  HexapodIdentificationOptions o;
+  GoughStewartIdentificationOptions o;
   o.leg_weights = Vector6d::Constant(1.0 / sigma);
-  const auto id = identifyHexapod(palida(), syntheticData(palida(), 400, sigma, 7), o);
+  const auto id = identifyGoughStewart(palida(), syntheticData(palida(), 400, sigma, 7), o);
   double sum = 0.0;
   for (int i = 0; i < 24; ++i) {
     const double z = (id.estimate(i) - id.nominal(i)) / id.std_dev(i);
@@ -66,25 +66,25 @@ TEST(HexapodIdentification, NoisyDataLiesWithinTheReportedStandardDeviations) {
   EXPECT_NEAR(id.residual_rms, sigma, 0.15 * sigma);
 }
 
-TEST(HexapodIdentification, UnexcitedParametersShowAsInfiniteCondition) {
+TEST(GoughStewartIdentification, UnexcitedParametersShowAsInfiniteCondition) {
   // At rest only gravity acts: inertias and friction are not excited.
   auto data = syntheticData(palida(), 50, 0.0, 3);
   GoughStewartData d(palida());
   for (auto& s : data) {
     s.twist.setZero();
     s.twist_rate.setZero();
-    inverseDynamics(palida(), d, s.pose.head<3>(), hexapodRotation(s.pose), s.twist, s.twist_rate,
+    inverseDynamics(palida(), d, s.pose.head<3>(), goughStewartRotation(s.pose), s.twist, s.twist_rate,
                     s.forces);
   }
-  const auto id = identifyHexapod(palida(), data);
+  const auto id = identifyGoughStewart(palida(), data);
   EXPECT_LT(id.rank, 24);
   EXPECT_TRUE(std::isinf(id.condition_number));
 }
 
-TEST(HexapodIdentification, RejectsTooFewSamplesAndBadWeights) {
-  EXPECT_THROW(identifyHexapod(palida(), syntheticData(palida(), 4, 0.0, 1)),
+TEST(GoughStewartIdentification, RejectsTooFewSamplesAndBadWeights) {
+  EXPECT_THROW(identifyGoughStewart(palida(), syntheticData(palida(), 4, 0.0, 1)),
                std::invalid_argument);
-  HexapodIdentificationOptions o;
+  GoughStewartIdentificationOptions o;
   o.leg_weights(2) = -1.0;
   EXPECT_THROW(o.validate(), std::invalid_argument);
 }

@@ -8,6 +8,8 @@
 #include <string>
 
 #include "planning/io/problem_file.hpp"
+#include "planning/robots/robot_registry.hpp"
+#include "planning/kinds/inspection.hpp"
 
 namespace flexplan {
 namespace {
@@ -62,18 +64,18 @@ TEST(H4Kind, KinematicsOfAPoseAndBackByForwardKinematics) {
   KinematicsQuery inverse;
   inverse.pose = Pose6();
   *inverse.pose << 0.05, -0.02, -0.45, 0.1, 0, 0;
-  const InspectionReport a = kind.kinematics(spec, inverse);
+  const InspectionReport a = kind.capability<KinematicsCapability>()->kinematics(spec, inverse);
   EXPECT_EQ(a.at("jacobian").value.rows(), 4);
   EXPECT_EQ(a.at("jx").value.cols(), 4);
   EXPECT_EQ(a.at("branch").value, Eigen::Vector4d::Ones());
   EXPECT_GT(a.at("condition_number").value(0, 0), 1.0);
   KinematicsQuery forward;
   forward.q = a.at("q").value;
-  const InspectionReport b = kind.kinematics(spec, forward);
+  const InspectionReport b = kind.capability<KinematicsCapability>()->kinematics(spec, forward);
   EXPECT_LT((b.at("pose").value - inverse.pose->matrix()).cwiseAbs().maxCoeff(), 1e-12);
   inverse.pose = Pose6::Zero();
   (*inverse.pose)[2] = -2.0;
-  EXPECT_THROW(kind.kinematics(spec, inverse), std::invalid_argument);
+  EXPECT_THROW(kind.capability<KinematicsCapability>()->kinematics(spec, inverse), std::invalid_argument);
 }
 
 TEST(H4Kind, DynamicsOfAPoseMotionEqualsThatOfItsJointMotion) {
@@ -86,12 +88,12 @@ TEST(H4Kind, DynamicsOfAPoseMotionEqualsThatOfItsJointMotion) {
   *pose.velocity << 0.3, -0.2, 0.1, 1.0, 0, 0;
   pose.acceleration = Pose6();
   *pose.acceleration << 2.0, 1.0, -3.0, 5.0, 0, 0;
-  const InspectionReport a = kind.dynamics(spec, pose);
+  const InspectionReport a = kind.capability<DynamicsCapability>()->dynamics(spec, pose);
   DynamicsQuery joints;
   joints.q = a.at("q").value;
   joints.qd = a.at("qd").value;
   joints.qdd = a.at("qdd").value;
-  const InspectionReport b = kind.dynamics(spec, joints);
+  const InspectionReport b = kind.capability<DynamicsCapability>()->dynamics(spec, joints);
   EXPECT_LT((a.at("tau").value - b.at("tau").value).cwiseAbs().maxCoeff(), 1e-9);
   EXPECT_GT(a.at("tau").value.cwiseAbs().maxCoeff(), 0.1);
 }

@@ -40,7 +40,7 @@ TEST(HybridAccuracyStudy, FirstOrderHoldsAtTheRealMagnitudesAndFadesAtLargeOnes)
   }
 }
 
-TEST(HybridAccuracyStudy, ReportsTheHexapodInItsOwnFrameAndTheAxisMargin) {
+TEST(HybridAccuracyStudy, ReportsTheGoughStewartInItsOwnFrameAndTheAxisMargin) {
   // At the start configuration the carriage end frame is (x, y, z)_own = (x, z, −y)_base, so the
   // hexapod's own-frame deviations are its base-frame ones with y and z swapped.
   Eigen::VectorXd q(10);

@@ -67,7 +67,7 @@ TEST(HybridRedundancyProblem, TheStartHoldsThePlatformAtHomeAndEvaluates) {
   EXPECT_GT(col("sigma_z").minCoeff(), col("sigma_y").maxCoeff());
 }
 
-TEST(HybridRedundancyProblem, ASingularHexapodIsAFailedEvaluationNotAThrow) {
+TEST(HybridRedundancyProblem, ASingularGoughStewartIsAFailedEvaluationNotAThrow) {
   const HybridRedundancyProblem problem(load());
   Eigen::VectorXd x = problem.startPoint();
   x.setConstant(std::nan(""));

@@ -9,6 +9,9 @@
 #include <vector>
 
 #include "planning/io/problem_file.hpp"
+#include "planning/robots/robot_registry.hpp"
+#include "planning/kinds/inspection.hpp"
+#include "planning/kinds/accuracy.hpp"
 
 namespace flexplan {
 namespace {
@@ -46,8 +49,8 @@ TEST(HybridSerialParallelKind, TheIwrFileIsTheReconstructedRobot) {
     EXPECT_DOUBLE_EQ(a.theta, b.theta);
   }
   for (std::size_t i = 0; i < 6; ++i) {
-    const HexapodLegParams& a = robot.params.hexapod.legs[i];
-    const HexapodLegParams& b = iwr.hexapod.legs[i];
+    const GoughStewartLegParams& a = robot.params.hexapod.legs[i];
+    const GoughStewartLegParams& b = iwr.hexapod.legs[i];
     EXPECT_LT((a.base_point - b.base_point).norm(), 1e-15);
     EXPECT_LT((a.platform_point - b.platform_point).norm(), 1e-15);
     EXPECT_NEAR(a.frame_angle, b.frame_angle, 1e-15);
@@ -62,7 +65,7 @@ TEST(HybridSerialParallelKind, KinematicsGivesToolCarriageAndLegsAndInvertsThem)
   const RobotKind& kind = robotKind("hybrid_serial_parallel");
   KinematicsQuery forward;
   forward.q = spec.start_q;
-  const InspectionReport f = kind.kinematics(spec, forward);
+  const InspectionReport f = kind.capability<KinematicsCapability>()->kinematics(spec, forward);
   // The start: carriage (0.2 m, 0.2 m, 90°, 90°), platform near home: the tool near the seam start.
   EXPECT_NEAR(f.at("pose").value(0), 1.4, 1e-3);
   EXPECT_NEAR(f.at("pose").value(1), -0.92, 1e-3);
@@ -72,17 +75,17 @@ TEST(HybridSerialParallelKind, KinematicsGivesToolCarriageAndLegsAndInvertsThem)
   KinematicsQuery inverse;
   inverse.pose = f.at("pose").value.col(0);
   inverse.fixed_joints = spec.start_q.head(4);
-  const InspectionReport i = kind.kinematics(spec, inverse);
+  const InspectionReport i = kind.capability<KinematicsCapability>()->kinematics(spec, inverse);
   EXPECT_LT((i.at("leg_lengths").value - spec.start_q.tail(6)).norm(), 1e-9);
   inverse.fixed_joints = VectorXd::Zero(3);
-  EXPECT_THROW(kind.kinematics(spec, inverse), std::invalid_argument);
+  EXPECT_THROW(kind.capability<KinematicsCapability>()->kinematics(spec, inverse), std::invalid_argument);
 }
 
 TEST(HybridSerialParallelKind, AccuracyAtOneConfigurationComposesTheErrors) {
   const ProblemSpec spec = load();
   AccuracyQuery query;
   query.q = spec.start_q;
-  const AccuracyReport r = robotKind("hybrid_serial_parallel").accuracy(spec, query);
+  const AccuracyReport r = robotKind("hybrid_serial_parallel").capability<AccuracyCapability>()->accuracy(spec, query);
   const Eigen::MatrixXd tool = r.values.at("tool_error").value;
   const Eigen::MatrixXd sum =
       r.values.at("carriage_error_at_tool").value + r.values.at("hexapod_error").value;
@@ -106,13 +109,13 @@ TEST(HybridSerialParallelKind, OneErrorSetAloneMovesTheToolByItsOwnColumn) {
   EXPECT_EQ(robot.errors.legs, (Vector6d() << 1e-4, 0, 0, 0, 0, 0).finished());
   AccuracyQuery query;
   query.q = spec.start_q;
-  const AccuracyReport r = robotKind("hybrid_serial_parallel").accuracy(spec, query);
+  const AccuracyReport r = robotKind("hybrid_serial_parallel").capability<AccuracyCapability>()->accuracy(spec, query);
   EXPECT_EQ(r.values.at("carriage_error").value.norm(), 0.0);
   EXPECT_GT(r.values.at("tool_error").value.norm(), 1e-5);
   EXPECT_LT((r.values.at("tool_error").value - r.values.at("hexapod_error").value).norm(), 1e-20);
   // A carriage parameter alone: Δd₂ moves the carriage end along z₁ = −y of the base frame.
   const ProblemSpec d2 = load({"robot.errors={carriage: {d: [0, 1.0e-4, 0, 0]}}"});
-  const AccuracyReport c = robotKind("hybrid_serial_parallel").accuracy(d2, query);
+  const AccuracyReport c = robotKind("hybrid_serial_parallel").capability<AccuracyCapability>()->accuracy(d2, query);
   const Eigen::VectorXd expected = (Eigen::VectorXd(6) << 0, -1e-4, 0, 0, 0, 0).finished();
   EXPECT_LT((c.values.at("tool_error").value.col(0) - expected).norm(), 1e-18);
 }

@@ -9,9 +9,12 @@
 #include <string>
 
 #include "planning/io/problem_file.hpp"
-#include "planning/robots/planning_problem.hpp"
+#include "planning/kinds/planning_problem.hpp"
+#include "planning/robots/robot_registry.hpp"
 #include "planning/robots/serial_chain/serial_chain_problem.hpp"
 #include "planning/trajectory/pose.hpp"
+#include "planning/solvers/solver_registry.hpp"
+#include "planning/kinds/inspection.hpp"
 
 namespace flexplan {
 namespace {
@@ -88,7 +91,7 @@ TEST(SerialChainKind, KinematicsReportHasPoseJacobianAndMassMatrix) {
   const RobotKind& kind = robotKind("serial_chain");
   KinematicsQuery query;
   query.q = spec.start_q;
-  const InspectionReport fk = kind.kinematics(spec, query);
+  const InspectionReport fk = kind.capability<KinematicsCapability>()->kinematics(spec, query);
   EXPECT_EQ(fk.at("jacobian").value.rows(), 6);
   EXPECT_EQ(fk.at("jacobian").value.cols(), 6);
   EXPECT_EQ(fk.at("mass_matrix").value.rows(), 6);
@@ -96,7 +99,7 @@ TEST(SerialChainKind, KinematicsReportHasPoseJacobianAndMassMatrix) {
   // The inverse from that pose gives the same posture's tool pose back.
   KinematicsQuery inverse;
   inverse.pose = Pose6(pose);
-  const InspectionReport ik = kind.kinematics(spec, inverse);
+  const InspectionReport ik = kind.capability<KinematicsCapability>()->kinematics(spec, inverse);
   EXPECT_LT((ik.at("pose").value - pose).norm(), 1e-9);
 }
 
@@ -106,7 +109,7 @@ TEST(SerialChainKind, DynamicsSplitsIntoInertialGravityAndFriction) {
   query.q = spec.start_q;
   query.qd = Eigen::VectorXd::Constant(6, 0.3);
   query.qdd = Eigen::VectorXd::Constant(6, -0.5);
-  const InspectionReport r = robotKind("serial_chain").dynamics(spec, query);
+  const InspectionReport r = robotKind("serial_chain").capability<DynamicsCapability>()->dynamics(spec, query);
   const Eigen::MatrixXd sum =
       r.at("inertial").value + r.at("gravity").value + r.at("friction").value;
   EXPECT_LT((r.at("tau").value - sum).norm(), 1e-9);

@@ -1,0 +1,191 @@
+#pragma once
+// A problem file, parsed and validated: plain values, no behaviour. The loader
+// (problem_file.hpp) fills it from YAML; planning problems are built from it.
+// Units: SI, angles in rad. "n" below is the robot's number of joints.
+#include <array>
+#include <map>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include <memory>
+#include <stdexcept>
+
+#include "planning/nlp/solver_spec.hpp"
+
+namespace flexplan {
+
+/// The robot section of a problem file, parsed by its robot kind (planning/kinds/robot_kind.hpp).
+/// Each kind derives its own spec (its model parameters); generic code sees only this.
+struct RobotSpec {
+  virtual ~RobotSpec() = default;
+  /// n, the number of joints (actuated coordinates) the trajectory moves.
+  virtual int joints() const = 0;
+};
+
+/// A pose (x, y, z, α, β, γ): position in m, orientation R = Rz(α)·Ry(β)·Rx(γ) in rad. Planar
+/// robots use z = β = γ = 0 and α as their heading (a file may write them as [x, y, heading]).
+using Pose6 = Eigen::Matrix<double, 6, 1>;
+
+/// (x, y, heading) of a planar pose.
+inline Eigen::Vector3d planarPose(const Pose6& pose) { return {pose[0], pose[1], pose[3]}; }
+
+/// An obstacle in 3-D (m). A circle in the plane of a planar robot is a vertical cylinder.
+struct ObstacleSpec {
+  enum class Shape { Sphere, Box, Cylinder };
+  Shape shape = Shape::Cylinder;
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();   ///< cylinder: the axis passes through (x, y)
+  double radius = 0.0;                                 ///< sphere, cylinder (> 0)
+  Eigen::Vector3d half_extents = Eigen::Vector3d::Zero();  ///< box: half its size along x, y, z
+  /// Cylinder: [zmin, zmax] of its extent; empty = unbounded (a wall for planar robots).
+  std::optional<std::pair<double, double>> z_range;
+};
+const char* toString(ObstacleSpec::Shape shape);
+
+/// What the robot must keep clear of. Robot kinds that do not move in an environment refuse a
+/// present section (their ProblemRules).
+struct EnvironmentSpec {
+  std::vector<ObstacleSpec> obstacles;
+  /// [xmin, xmax, ymin, ymax] the whole robot footprint must stay inside; empty = unbounded.
+  std::optional<std::array<double, 4>> workspace;
+  double clearance = 0.0;                      ///< extra margin to obstacles and walls, m (>= 0)
+  /// Radius of the circle enclosing the robot, m (> 0); empty = the robot type's default
+  /// (differential drive: max(body_radius, wheel_separation / 2)).
+  std::optional<double> robot_radius;
+  bool empty() const { return obstacles.empty() && !workspace; }
+};
+
+struct GoalSpec {
+  enum class Kind { None, Joint, Cartesian, Pose };
+  enum class Elbow { Up, Down, Free };
+  Kind kind = Kind::None;
+  Eigen::VectorXd q;                           ///< n, Kind::Joint
+  /// Endpoint goal, Kind::Cartesian (m); planar robots write [x, y] and have z = 0.
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  std::optional<double> redundancy;            ///< absolute angle of the last link; empty = free
+  Elbow elbow = Elbow::Free;
+  /// Kind::Pose: the pose to reach at rest, within ‖position − goal‖ <= position_tolerance and
+  /// an orientation error (the heading's, for planar robots) <= heading_tolerance.
+  Pose6 pose = Pose6::Zero();
+  double position_tolerance = 0.02;            ///< m (> 0)
+  double heading_tolerance = 0.05;             ///< rad (> 0)
+};
+
+struct TrajectorySpec {
+  std::string form = "quartic_quintic";
+  int via_points = 1;                          ///< m_p >= 0
+  std::vector<double> segment_durations;       ///< m_p + 1 entries, s (> 0)
+  bool free_durations = false;
+  std::pair<double, double> duration_bounds{0.2, 5.0};  ///< per segment when free, s
+};
+
+struct JointLimits {
+  /// Per joint (n entries after expansion); an empty vector means "no limit".
+  std::vector<std::pair<double, double>> q, qd, qdd;
+  std::vector<double> tau;                     ///< n, symmetric |tau_i| <= tau[i], N m
+};
+
+/// One summand of a weighted objective (objective.terms[]).
+struct ObjectiveTermSpec {
+  std::string type;     ///< one of the kind's objective types
+  double weight = 1.0;  ///< > 0, multiplies the term (in the term's own unit)
+};
+
+struct ObjectiveSpec {
+  /// "weighted_sum" when objective.terms is given (then `terms` holds the summands), else
+  /// peak_tip_deflection | residual_vibration | rms_tip_deflection | energy | duration
+  /// | path_length | peak_torque (which ones a robot kind supports: its ProblemRules)
+  std::string type = "peak_tip_deflection";
+  std::optional<std::pair<double, double>> window;  ///< [t0, t1] s; empty = whole motion
+  double settle_time = 0.0;                    ///< extra simulated time after arrival, s (>= 0)
+  /// The solvers minimize scale × objective (> 0): brings tiny objectives (a small robot's
+  /// energy) to O(1) for solvers without their own objective scaling. Mobile robots only so far.
+  double scale = 1.0;
+  /// How a peak objective (peak_tip_deflection, residual_vibration) is posed to the solver:
+  /// "direct" = max over the samples (what the GA minimizes); "epigraph" = an extra variable s,
+  /// minimized, with d_k² ≤ s² at every sample (smooth, for gradient solvers; torque limits are
+  /// then posed per sample too); "auto" = epigraph for gradient-based optimizers, else direct.
+  std::string form = "auto";
+  /// objective.terms: f = Σ weight_i · f_i (kinds that take it); empty = `type` alone.
+  std::vector<ObjectiveTermSpec> terms;
+};
+
+/// CVODES forward-sensitivity settings (simulation.gradient = sensitivity).
+struct SensitivitySpec {
+  std::string method = "simultaneous";  ///< simultaneous | staggered
+  std::string rhs = "exact";         ///< exact (model tangents) | difference_quotient (CVODES')
+  /// Sensitivities in the local error test. Off by default: the steps are then the simulation's
+  /// own (with it on, the seed arm takes 2.2x the steps), and the seed gradient stays within
+  /// 6e-5 (modal) / 3e-5 (finite elements) relative of a rtol 1e-9 reference (on: 3e-5 / 1e-5).
+  bool error_control = false;
+  double rtol = 0.0;                 ///< 0: simulation.rtol
+  double atol = 0.0;                 ///< 0: simulation.atol
+};
+
+struct SimulationSpec {
+  double rtol = 1e-6;
+  double atol = 1e-9;
+  long max_steps = 200000;
+  double output_dt = 1e-3;                     ///< s, trajectory.csv and objective samples
+  double constraint_dt = 0.01;                 ///< s, torque-limit grid
+  /// sensitivity | finite_difference; the robot kind's default when the file does not say.
+  std::string gradient;
+  SensitivitySpec sensitivity;
+  /// CVODES' multistep family for the arm: bdf | adams (IntegratorOptions::method).
+  std::string method = "bdf";
+  /// Highest order of that family for the arm (bdf 1..5, adams 1..12). Order 2 is A-stable on
+  /// the undamped element modes for both (see IntegratorOptions::max_order); higher orders pay
+  /// off only at tight tolerances.
+  int max_order = 2;
+  /// simulation.residual_window: time simulated after arrival for the run record only (the
+  /// residual vibration reported in summary.json, tables and plots), s (>= 0). Independent of the
+  /// objective's window: the optimizer never pays for it.
+  double residual_window = 1.0;
+};
+
+/// Where a key of the document was written: a file position, or the --set override that wrote
+/// it. Kept for checks made after loading (an optimizer back-end checks its options when the run
+/// starts), so that their errors name the place like the loader's own.
+struct KeyOrigin {
+  std::string file;           ///< source name; "--set" for an override
+  int line = 0;               ///< 1-based; 0 without a position
+  int column = 0;             ///< 1-based; 0 without a position
+  std::string override_text;  ///< the override, when one wrote the key
+};
+
+struct ProblemSpec {
+  std::string name;
+  std::string source;                          ///< file path it was loaded from
+  std::string robot_type;                      ///< robot.type, the registered kind's name
+  std::shared_ptr<const RobotSpec> robot;      ///< the kind's own spec (robotSpecAs<T>())
+  Eigen::VectorXd start_q;                     ///< n
+  Pose6 start_pose = Pose6::Zero();            ///< kinds whose start is a pose (mobile bases)
+  GoalSpec goal;
+  TrajectorySpec trajectory;
+  JointLimits limits;
+  EnvironmentSpec environment;
+  ObjectiveSpec objective;
+  SimulationSpec simulation;
+  SolverSpec optimizer;
+  std::map<std::string, double> initial_guess; ///< decision-variable name -> value
+  std::string resolved_yaml;                   ///< the document after --set overrides
+  /// "optimizer.name" and "optimizer.options.<key>" as written.
+  std::map<std::string, KeyOrigin> origins;
+};
+
+/// The robot spec of `spec` as the kind's own type T. Throws std::invalid_argument naming the
+/// expected and the actual robot.type when it is another kind's.
+template <class T>
+const T& robotSpecAs(const ProblemSpec& spec, const char* expected_type) {
+  const auto* robot = dynamic_cast<const T*>(spec.robot.get());
+  if (robot == nullptr) {
+    throw std::invalid_argument(std::string("robot: expected robot.type ") + expected_type + ", got " +
+                                (spec.robot_type.empty() ? "none" : spec.robot_type));
+  }
+  return *robot;
+}
+
+}  // namespace flexplan

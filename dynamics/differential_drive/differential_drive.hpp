@@ -7,7 +7,7 @@
 // integrating the non-holonomic kinematics; θ is the heading measured counter-clockwise from the
 // world x axis. All SI units, angles in rad. The robot moves on a horizontal plane, the wheels
 // roll without slipping, and the body's mass centre sits on the wheel axle midpoint (as in the
-// seed): under these assumptions the kinetic energy does not depend on q or p, so the inertia
+// paper): under these assumptions the kinetic energy does not depend on q or p, so the inertia
 // matrix is constant and there are no Coriolis/centripetal terms.
 //
 // Sign conventions (consistent across every function below):
@@ -24,7 +24,7 @@
 
 namespace flexplan {
 
-/// Physical parameters (seed 004 nomenclature in brackets). validate() throws
+/// Physical parameters (Kardoš's nomenclature in brackets). validate() throws
 /// std::invalid_argument naming the field, the expected range and the actual value.
 struct DifferentialDriveParams {
   double body_mass = 0.0;         ///< [m_C] kg (> 0), everything except the two wheels
@@ -37,8 +37,9 @@ struct DifferentialDriveParams {
   /// [ε] rad/s (>= 0). ε > 0 replaces sgn(q̇) by tanh(q̇/ε) so gradient-based solvers see a
   /// C^∞ load; ε = 0 uses the exact sign (sgn(0) = 0, static friction is not modelled).
   double rolling_smoothing = 0.0;
-  /// Seed §4: drop the inertial coupling J12 (the coupling torque J12 q̈_j is then meant to be
-  /// covered by a robust controller's bounded disturbance). Changes the model, not the robot.
+  /// Kardoš's decoupled model for robust control: drop the inertial coupling J12 (the coupling
+  /// torque J12 q̈_j is then meant to be covered by a robust controller's bounded disturbance).
+  /// Changes the model, not the robot.
   bool decoupled = false;
 
   void validate() const;

@@ -1,5 +1,6 @@
 #pragma once
-// Planar chain of n revolute joints and n flexible Euler–Bernoulli links (seed 001's FE model).
+// Planar chain of n revolute joints and n flexible Euler–Bernoulli links (the FE model of Yue et
+// al. 2002).
 //
 // Coordinates  z = [q; Φ] ∈ R^nz,  nz = n + nf.  q ∈ R^n joint angles; Φ = [Φ_1; …; Φ_n], where
 // (finite elements, the default) Φ_i ∈ R^(2 e_i) holds (v, θ = ∂v/∂x) at nodes 1…e_i of link
@@ -221,7 +222,8 @@ enum class MotionTerms {
   LinkMoments,
 };
 
-/// Prescribed joint motion (seed eqs. 1–2): given q, q̇, q̈ (n) and Φ, Φ̇ (nf), returns
+/// Prescribed joint motion (the equations of motion above split into their elastic and joint
+/// rows): given q, q̇, q̈ (n) and Φ, Φ̇ (nf), returns
 ///   Φ̈ = M_ff⁻¹ (Q_g,f − M_fq q̈ − h_f − KΦ − CΦ̇)                       (nf)
 ///   τ  = M_qq q̈ + M_qf Φ̈ + h_q − Q_g,q                                   (n)
 /// tau may be an empty Ref-able vector of size 0 to skip the torque.

@@ -1,5 +1,5 @@
 #pragma once
-// Seed 004's differential-drive robot planned pose to pose through the same PlanningProblem
+// Kardoš 2014's differential-drive robot planned pose to pose through the same PlanningProblem
 // interface as the flexible arm:
 //   x = [via_k.q_j, via_k.qd_j (k = 1..m_p, j = 1 right, 2 left) | goal.q_j (final wheel angles,
 //        free: the goal is a pose) | T_k (when durations are free)]

@@ -1,5 +1,5 @@
 #pragma once
-// Seed 001's planning problem for a planar flexible chain:
+// The planning problem of Yue et al. 2002 for a planar flexible chain:
 //   x = [φ_goal (redundancy, when the goal is Cartesian and free) | elbow (when free)
 //        | via_k.q_j, via_k.qd_j (k = 1..m_p, j = 1..n) | T_k (when durations are free)]
 //   → quartic/quintic joint trajectory from start (rest) through the via points to the goal (rest)

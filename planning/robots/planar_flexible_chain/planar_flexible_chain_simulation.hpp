@@ -1,8 +1,9 @@
 #pragma once
-// Simulated response of a flexible chain (flexible_chain.hpp) to a prescribed joint motion
-// (seed 001 eqs. 1–2): the elastic state y = (Φ, Φ̇) ∈ R^(2 nf) is integrated by CVODES BDF,
-// the joint torques τ(t) follow algebraically at every sample. Also a torque-driven forward
-// simulation (state (z, ż) ∈ R^(2 nz)) for cross-checks.
+// Simulated response of a flexible chain (flexible_chain.hpp) to a prescribed joint motion (the
+// equations of motion of Yue et al. 2002 split into their elastic and joint rows): the elastic
+// state y = (Φ, Φ̇) ∈ R^(2 nf) is integrated by CVODES BDF, the joint torques τ(t) follow
+// algebraically at every sample. Also a torque-driven forward simulation (state (z, ż) ∈ R^(2 nz))
+// for cross-checks.
 #include <Eigen/Core>
 #include <functional>
 #include <vector>
@@ -27,7 +28,7 @@ using JointTorqueFn = std::function<void(double t, Eigen::Ref<Eigen::VectorXd> t
 /// z = 0). A link's quasi-static deflection shrinks like 1/f_i², so atol, chosen for links whose
 /// vibration lies in the resolved band, shrinks with it: a near-rigid link is integrated to the
 /// same relative accuracy instead of being accepted at any error below atol. Links with f_i at or
-/// below the band keep atol (the seed arm's do).
+/// below the band keep atol (the Yue et al. arm's do).
 constexpr double kResolvedBandHz = 100.0;
 Eigen::VectorXd elasticToleranceScales(const FlexibleChainModel& model);
 

@@ -47,8 +47,8 @@ Vector2 randomVector(std::mt19937& rng, double scale) {
   return Vector2(u(rng), u(rng));
 }
 
-// Kinetic energy written directly from the body and wheel velocities (seed eq. 9), sharing no
-// code with the model: ½ m_C v_C² + ½ m (v1² + v2²) + ½ J_C ω² + ½ J (q̇1² + q̇2²).
+// Kinetic energy written directly from the body and wheel velocities (Kardoš's kinetic energy of
+// body and wheels), sharing no code with the model: ½ m_C v_C² + ½ m (v1² + v2²) + ½ J_C ω² + ½ J (q̇1² + q̇2²).
 double kineticEnergyFromVelocities(const DifferentialDriveParams& p, const Vector2& qd) {
   const double v1 = p.wheel_radius * qd(0);
   const double v2 = p.wheel_radius * qd(1);

@@ -127,26 +127,29 @@ if(FLEXPLAN_WITH_MPI)
 endif()
 message(STATUS "flexplan: MPI ${FLEXPLAN_HAVE_MPI}")
 
-file(GLOB app_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/*.cpp)
-if(NOT app_sources)
-  set(app_sources ${CMAKE_CURRENT_BINARY_DIR}/generated/empty_main.cpp)
-  file(WRITE ${app_sources} "int main() { return 0; }\n")
-endif()
-add_executable(flexplan ${app_sources})
+# The command: its verbs as the library flexplan_cli (apps/, so that tests/apps/ can test them
+# one by one) and the program, apps/flexplan.cpp, its main().
 # MPI first: Ipopt's sequential MUMPS exports dummy MPI_Comm_rank / MPI_Init / MPI_Finalize, and
 # the library named first on the link line is the one whose symbols the loader binds.
 set(flexplan_mpi_target)
 if(FLEXPLAN_HAVE_MPI)
   set(flexplan_mpi_target MPI::MPI_CXX)
 endif()
-target_link_libraries(flexplan PRIVATE ${flexplan_mpi_target} flexplan::planning flexplan::version CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json flexplan_warnings)
+flexplan_library(cli DIR apps INTERNAL EXCLUDE flexplan.cpp
+  PUBLIC flexplan::planning CLI11::CLI11 ${flexplan_mpi_target}
+  PRIVATE flexplan::version fmt::fmt nlohmann_json::nlohmann_json)
+if(FLEXPLAN_HAVE_MPI)
+  target_compile_definitions(flexplan_cli PRIVATE FLEXPLAN_HAVE_MPI=1)
+endif()
 # The command finds named problems next to itself when installed, or in the source tree when built.
+target_compile_definitions(flexplan_cli PRIVATE
+  FLEXPLAN_SOURCE_PROBLEMS="${CMAKE_CURRENT_SOURCE_DIR}/problems"
+  FLEXPLAN_INSTALLED_PROBLEMS="${CMAKE_INSTALL_FULL_DATADIR}/flexplan/problems")
+add_executable(flexplan apps/flexplan.cpp)
+target_link_libraries(flexplan PRIVATE ${flexplan_mpi_target} flexplan::cli flexplan::version fmt::fmt flexplan_warnings)
 if(FLEXPLAN_HAVE_MPI)
   target_compile_definitions(flexplan PRIVATE FLEXPLAN_HAVE_MPI=1)
 endif()
-target_compile_definitions(flexplan PRIVATE
-  FLEXPLAN_SOURCE_PROBLEMS="${CMAKE_CURRENT_SOURCE_DIR}/problems"
-  FLEXPLAN_INSTALLED_PROBLEMS="${CMAKE_INSTALL_FULL_DATADIR}/flexplan/problems")
 
 get_property(flexplan_libraries GLOBAL PROPERTY FLEXPLAN_LIBRARIES)
 install(TARGETS ${flexplan_libraries} flexplan_warnings

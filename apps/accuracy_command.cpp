@@ -1,4 +1,4 @@
-#include "accuracy_command.hpp"
+#include "apps/accuracy_command.hpp"
 
 #include <fmt/format.h>
 
@@ -8,8 +8,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "cli_checks.hpp"
-#include "inspect_command.hpp"
+#include "apps/cli_checks.hpp"
+#include "apps/inspect_command.hpp"
 #include "planning/kinds/accuracy.hpp"
 
 namespace flexplan::cli {

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "commands.hpp"
+#include "apps/commands.hpp"
 
 namespace CLI {
 class App;

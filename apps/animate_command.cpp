@@ -1,9 +1,9 @@
-#include "animate_command.hpp"
+#include "apps/animate_command.hpp"
 
 #include <fmt/format.h>
 
 #include "planning/io/animation.hpp"
-#include "run_folder.hpp"
+#include "apps/run_folder.hpp"
 #include "planning/robots/robot_registry.hpp"
 
 namespace flexplan::cli {

@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <string>
 
-#include "commands.hpp"
+#include "apps/commands.hpp"
 #include "planning/io/run_output.hpp"
 #include "planning/kinds/planning_problem.hpp"
 

@@ -1,4 +1,4 @@
-#include "baselines_command.hpp"
+#include "apps/baselines_command.hpp"
 
 #include <fmt/format.h>
 
@@ -12,7 +12,7 @@
 #include "planning/kinds/baselines.hpp"
 #include "planning/robots/robot_registry.hpp"
 #include "planning/solvers/solver_registry.hpp"
-#include "run_folder.hpp"
+#include "apps/run_folder.hpp"
 
 namespace flexplan::cli {
 namespace {

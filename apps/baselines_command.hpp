@@ -7,7 +7,7 @@
 #include <CLI/CLI.hpp>
 #include <string>
 
-#include "commands.hpp"
+#include "apps/commands.hpp"
 
 namespace flexplan::cli {
 

@@ -1,4 +1,4 @@
-#include "cli_checks.hpp"
+#include "apps/cli_checks.hpp"
 
 #include <fmt/format.h>
 

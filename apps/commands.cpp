@@ -1,4 +1,4 @@
-#include "commands.hpp"
+#include "apps/commands.hpp"
 
 #include <fmt/format.h>
 
@@ -13,10 +13,10 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
-#include "animate_command.hpp"
-#include "control_command.hpp"
-#include "mpi_job.hpp"
-#include "output_location.hpp"
+#include "apps/animate_command.hpp"
+#include "apps/control_command.hpp"
+#include "apps/mpi_job.hpp"
+#include "apps/output_location.hpp"
 #include "planning/io/problem_file.hpp"
 #include "planning/io/run_output.hpp"
 #include "planning/nlp/gradient_check.hpp"
@@ -24,8 +24,8 @@
 #include "planning/kinds/modes.hpp"
 #include "planning/robots/robot_registry.hpp"
 #include "planning/solvers/solver_registry.hpp"
-#include "progress.hpp"
-#include "signals.hpp"
+#include "apps/progress.hpp"
+#include "apps/signals.hpp"
 
 namespace flexplan::cli {
 namespace fs = std::filesystem;

@@ -1,4 +1,4 @@
-#include "compare_command.hpp"
+#include "apps/compare_command.hpp"
 
 #include <fmt/format.h>
 
@@ -6,13 +6,13 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include "cli_checks.hpp"
-#include "mpi_job.hpp"
-#include "output_location.hpp"
+#include "apps/cli_checks.hpp"
+#include "apps/mpi_job.hpp"
+#include "apps/output_location.hpp"
 #include "planning/io/problem_file.hpp"
 #include "planning/studies/compare.hpp"
-#include "progress.hpp"
-#include "signals.hpp"
+#include "apps/progress.hpp"
+#include "apps/signals.hpp"
 
 namespace flexplan::cli {
 namespace {

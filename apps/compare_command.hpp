@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "commands.hpp"
+#include "apps/commands.hpp"
 
 namespace CLI {
 class App;

@@ -1,4 +1,4 @@
-#include "control_command.hpp"
+#include "apps/control_command.hpp"
 
 #include <fmt/format.h>
 
@@ -7,7 +7,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "output_location.hpp"
+#include "apps/output_location.hpp"
 #include "planning/kinds/control.hpp"
 #include "planning/robots/robot_registry.hpp"
 

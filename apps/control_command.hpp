@@ -4,7 +4,7 @@
 // kind without controllers, or an unknown controller, is bad input (exit 2). Writes
 // trajectory.csv (the kind's columns) and summary.json ({problem, robot_type, controller, ok,
 // message, and the kind's summary items}) into --out (default results/<name>/simulate-<NAME>).
-#include "commands.hpp"
+#include "apps/commands.hpp"
 
 namespace flexplan::cli {
 

@@ -8,17 +8,17 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
-#include "accuracy_command.hpp"
-#include "animate_command.hpp"
-#include "baselines_command.hpp"
-#include "cli_checks.hpp"
-#include "commands.hpp"
-#include "compare_command.hpp"
-#include "identify_command.hpp"
-#include "inspect_command.hpp"
+#include "apps/accuracy_command.hpp"
+#include "apps/animate_command.hpp"
+#include "apps/baselines_command.hpp"
+#include "apps/cli_checks.hpp"
+#include "apps/commands.hpp"
+#include "apps/compare_command.hpp"
+#include "apps/identify_command.hpp"
+#include "apps/inspect_command.hpp"
 #include "planning/io/problem_file.hpp"
 #include "flexplan/version.hpp"
-#include "sweep_command.hpp"
+#include "apps/sweep_command.hpp"
 
 namespace {
 

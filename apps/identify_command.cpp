@@ -1,4 +1,4 @@
-#include "identify_command.hpp"
+#include "apps/identify_command.hpp"
 
 #include <fmt/format.h>
 
@@ -7,7 +7,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "cli_checks.hpp"
+#include "apps/cli_checks.hpp"
 #include "planning/output/data_table.hpp"
 #include "planning/kinds/identification.hpp"
 

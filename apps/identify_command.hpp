@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "commands.hpp"
+#include "apps/commands.hpp"
 
 namespace flexplan::cli {
 

@@ -1,10 +1,10 @@
-#include "inspect_command.hpp"
+#include "apps/inspect_command.hpp"
 
 #include <fmt/format.h>
 
 #include <nlohmann/json.hpp>
 
-#include "cli_checks.hpp"
+#include "apps/cli_checks.hpp"
 #include "planning/kinds/inspection.hpp"
 #include "planning/robots/robot_registry.hpp"
 

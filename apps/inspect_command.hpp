@@ -10,7 +10,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "commands.hpp"
+#include "apps/commands.hpp"
 #include "planning/kinds/inspection.hpp"
 
 namespace flexplan::cli {

@@ -1,4 +1,4 @@
-#include "mpi_job.hpp"
+#include "apps/mpi_job.hpp"
 
 #include <unistd.h>
 
@@ -13,7 +13,7 @@
 #include <string>
 #include <thread>
 
-#include "commands.hpp"
+#include "apps/commands.hpp"
 #include "planning/nlp/nlp_tools.hpp"
 
 #ifdef FLEXPLAN_HAVE_MPI

@@ -1,4 +1,4 @@
-#include "output_location.hpp"
+#include "apps/output_location.hpp"
 
 #include <fcntl.h>
 #include <fmt/format.h>
@@ -11,7 +11,7 @@
 #include <system_error>
 #include <utility>
 
-#include "commands.hpp"
+#include "apps/commands.hpp"
 
 namespace flexplan::cli {
 namespace fs = std::filesystem;

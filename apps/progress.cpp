@@ -1,4 +1,4 @@
-#include "progress.hpp"
+#include "apps/progress.hpp"
 
 #include <cstdio>
 
@@ -6,7 +6,7 @@
 
 #include <fmt/format.h>
 
-#include "signals.hpp"
+#include "apps/signals.hpp"
 
 namespace flexplan::cli {
 

@@ -1,10 +1,10 @@
-#include "run_folder.hpp"
+#include "apps/run_folder.hpp"
 
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "commands.hpp"
+#include "apps/commands.hpp"
 #include "planning/io/problem_file.hpp"
 
 namespace flexplan::cli {

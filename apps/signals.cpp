@@ -1,4 +1,4 @@
-#include "signals.hpp"
+#include "apps/signals.hpp"
 
 #include <time.h>
 #include <unistd.h>

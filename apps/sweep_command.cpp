@@ -1,4 +1,4 @@
-#include "sweep_command.hpp"
+#include "apps/sweep_command.hpp"
 
 #include <fmt/format.h>
 #include <unistd.h>
@@ -12,7 +12,7 @@
 #include <cstdio>
 #include <stdexcept>
 
-#include "mpi_job.hpp"
+#include "apps/mpi_job.hpp"
 #include "planning/io/problem_file.hpp"
 #include "planning/studies/sweep.hpp"
 

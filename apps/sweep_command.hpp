@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "commands.hpp"
+#include "apps/commands.hpp"
 
 namespace CLI {
 class App;

@@ -28,7 +28,7 @@ endif()
 # The hexapod's inverse dynamics: recursive 19-body form vs the regressor form, allocations.
 add_executable(gough_stewart_benchmark gough_stewart_benchmark.cpp)
 target_link_libraries(gough_stewart_benchmark PRIVATE flexplan::dynamics flexplan::test_support benchmark::benchmark flexplan_warnings)
-# Our GA against pagmo's algorithms (CEC 2006 and the seed case), when built with pagmo.
+# Our GA against pagmo's algorithms (CEC 2006 and the flagship case), when built with pagmo.
 if(FLEXPLAN_HAVE_PAGMO)
   add_executable(ga_vs_pagmo_benchmark ga_vs_pagmo_benchmark.cpp)
   target_link_libraries(ga_vs_pagmo_benchmark PRIVATE flexplan::planning Pagmo::pagmo fmt::fmt flexplan_warnings)

@@ -1,17 +1,17 @@
-// Seed-case benchmarks on problems/yue2002-frm3.yaml (seed 001), each against a baseline measured
-// in the same run; a ratio table follows the Google Benchmark output.
+// Benchmarks of the flagship case, problems/yue2002-frm3.yaml (Yue et al. 2002), each against a
+// baseline measured in the same run; a ratio table follows the Google Benchmark output.
 //   (a) one simulation: problem.evaluate(x0, false) at the start point
 //   (b) simulation + forward sensitivities: evaluate(x0, true) with simulation.gradient =
 //       sensitivity
 //   (c) gradient + Jacobian by central finite differences (FiniteDifferenceGradients, relative
-//       step 1e-3 = the seed file's fd_step, one thread): 2n + 1 simulations
-//   (d) CVODES BDF2 at the seed tolerances vs fixed-step RK4 at the same maximum error of the tip
+//       step 1e-3 = the problem file's fd_step, one thread): 2n + 1 simulations
+//   (d) CVODES BDF2 at the file's tolerances vs fixed-step RK4 at the same maximum error of the tip
 //       deflection history, both measured against a BDF2 reference at rtol 1e-10, and the lever
 //       table (a'): one simulation per speed-up configuration (simulation_accuracy.hpp)
-//   (e) the GA with the seed settings (population 24, 200 generations) vs Ipopt with sensitivities
+//   (e) the GA (population 24, 200 generations) vs Ipopt with sensitivities
 //       (obj_scaling_factor 100) until the best feasible point Ipopt has evaluated reaches the
 //       GA's final objective F_GA
-//   (f) the seed solve (the file's SLSQP) on finite elements and on the fast configuration;
+//   (f) the file's own solve (its SLSQP) on finite elements and on the fast configuration;
 //   (g) the GA at 200 generations on the fast configuration
 // Ratios use CPU time: every measured run is single-threaded (GA: FLEXPLAN_BENCH_THREADS = 1), and
 // on a shared machine the wall time mostly measures the other users. (e) uses the process CPU
@@ -65,9 +65,9 @@ bool quickMode() { return envOr("FLEXPLAN_BENCH_QUICK", "0") == "1"; }
 std::string problemPath() { return envOr("FLEXPLAN_BENCH_PROBLEM", FLEXPLAN_BENCH_SEED_PROBLEM); }
 long gaThreads() { return std::stol(envOr("FLEXPLAN_BENCH_THREADS", "1")); }
 
-constexpr long kGaPopulation = 24;  // seed GA settings
+constexpr long kGaPopulation = 24;  // the flagship case's GA settings
 long gaGenerations() { return quickMode() ? 20 : 200; }
-constexpr double kFdStep = 1e-3;          // the seed file's fd_step
+constexpr double kFdStep = 1e-3;          // the problem file's fd_step
 
 ProblemSpec seedSpec(const std::vector<std::string>& overrides) {
   return loadProblemFile(problemPath(), overrides);
@@ -83,7 +83,7 @@ void guarded(benchmark::State& state, Body&& body) {
   }
 }
 
-// ------------------------------------------------------------------ the seed problem, posed twice
+// -------------------------------------------------------------- the flagship problem, posed twice
 
 struct SeedProblems {
   std::unique_ptr<PlanarFlexibleChainProblem> values;         ///< simulation.gradient = finite_difference
@@ -98,7 +98,7 @@ struct SeedProblems {
 
 /// The fast configuration: k = 2 modes per link, integrated by the trapezoidal rule (CVODES
 /// Adams, order 2) at rtol kModalRtol, atol kModalAtol. The trapezoid does not damp the resolved
-/// vibration as BDF2 does, so at ten times the seed rtol its tip error is still under 5 µm (the
+/// vibration as BDF2 does, so at ten times the file's rtol its tip error is still under 5 µm (the
 /// lever table shows BDF2's at several tolerances).
 constexpr int kModalModes = 2;
 constexpr double kModalRtol = 1e-4;
@@ -163,7 +163,7 @@ void BM_A_Simulation(benchmark::State& state) {
     for (auto _ : state) {
       p.evaluate(x, false, e);
       // A pointer: Google Benchmark 1.7's DoNotOptimize(double&) can corrupt the value under GCC
-      // (google/benchmark#903).
+      // (a known bug of that version).
       benchmark::DoNotOptimize(e.constraints.data());
     }
     if (!e.ok) state.SkipWithError(("simulation failed: " + e.error).c_str());
@@ -377,9 +377,9 @@ void BM_E_IpoptToGaObjective(benchmark::State& state) {
     return state.SkipWithError(("(e) unavailable: " + g_ipopt.unavailable).c_str());
   }
   guarded(state, [&] {
-    // obj_scaling_factor 100 as in the README's Ipopt run of the seed: with Ipopt's default
-    // scaling of the epigraph objective (s ≈ 7e-3 m) it stayed at the start point (measured:
-    // 300 iterations, 4 296 evaluations).
+    // obj_scaling_factor 100 as in the flagship case's Ipopt run (scripts/solve-seed-all.sh,
+    // docs/planar_flexible_chain.md): with Ipopt's default scaling of the epigraph objective
+    // (s ≈ 7e-3 m) it stayed at the start point (measured: 300 iterations, 4 296 evaluations).
     const ProblemSpec spec =
         seedSpec({"simulation.gradient=sensitivity", "optimizer.name=ipopt",
                   "optimizer.options={max_iter: 100, obj_scaling_factor: 100.0}"});
@@ -395,7 +395,7 @@ void BM_E_IpoptToGaObjective(benchmark::State& state) {
   });
 }
 
-/// The seed file's own solve (its optimizer and options: SLSQP with exact gradients, 40
+/// The problem file's own solve (its optimizer and options: SLSQP with exact gradients, 40
 /// evaluations), from the start point.
 struct SeedSolveOutcome {
   bool ran = false;
@@ -445,7 +445,7 @@ void BM_G_GaModal(benchmark::State& state) {
   });
 }
 
-/// The modal seed solve of (f) again, watched for the first feasible point at or below the modal
+/// The modal solve of (f) again, watched for the first feasible point at or below the modal
 /// GA's final objective (g): the GA-time / gradient-solver-time ratio at equal objective.
 WatchedOutcome g_slsqp_modal;
 

@@ -1,20 +1,25 @@
-# flexplan_library(<name> DIR <folder> [PUBLIC <deps>...] [PRIVATE <deps>...])
+# flexplan_library(<name> DIR <folder> [INTERNAL] [EXCLUDE <file names>...] [PUBLIC <deps>...]
+#                  [PRIVATE <deps>...])
 #
 # One layer of flexplan: the sources and headers directly in <folder> (sub-folders are layers
-# of their own) become the library flexplan_<name> (alias flexplan::<name>), or an INTERFACE
-# library when the folder has headers only.
+# of their own), except the EXCLUDE'd ones (e.g. a program's main), become the library
+# flexplan_<name> (alias flexplan::<name>), or an INTERFACE library when the folder has headers only.
 #
 # Includes name the path from the repository root ("planning/nlp/nlp.hpp"), but the root is on
 # no include path: each layer's headers are staged (symlinked) under
 # <build>/include/<name>/<folder>/, and only that directory is the layer's include directory.
 # A source therefore reaches exactly the headers of its own layer and of the layers it links,
 # PUBLIC or PRIVATE: an include of a layer it does not depend on fails to compile, naming the
-# header. Installed, the headers keep the same layout below include/flexplan/.
+# header. Installed, the headers keep the same layout below include/flexplan/; an INTERNAL layer
+# (the command's verbs) is not installed.
 function(flexplan_library name)
-  cmake_parse_arguments(ARG "" "DIR" "PUBLIC;PRIVATE" ${ARGN})
+  cmake_parse_arguments(ARG "INTERNAL" "DIR" "EXCLUDE;PUBLIC;PRIVATE" ${ARGN})
   set(dir ${PROJECT_SOURCE_DIR}/${ARG_DIR})
   file(GLOB sources CONFIGURE_DEPENDS ${dir}/*.cpp)
   file(GLOB headers CONFIGURE_DEPENDS ${dir}/*.hpp)
+  foreach(excluded ${ARG_EXCLUDE})
+    list(REMOVE_ITEM sources ${dir}/${excluded})
+  endforeach()
   set(stage ${PROJECT_BINARY_DIR}/include/${name})
   file(REMOVE_RECURSE ${stage})
   file(MAKE_DIRECTORY ${stage}/${ARG_DIR})
@@ -38,8 +43,10 @@ function(flexplan_library name)
     $<BUILD_INTERFACE:${stage}>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/flexplan>)
   target_link_libraries(${target} ${scope} ${ARG_PUBLIC})
-  install(FILES ${headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/flexplan/${ARG_DIR})
-  set_property(GLOBAL APPEND PROPERTY FLEXPLAN_LIBRARIES ${target})
+  if(NOT ARG_INTERNAL)
+    install(FILES ${headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/flexplan/${ARG_DIR})
+    set_property(GLOBAL APPEND PROPERTY FLEXPLAN_LIBRARIES ${target})
+  endif()
 endfunction()
 
 # flexplan_group(<name> <targets>...): an INTERFACE library flexplan::<name> linking them, for

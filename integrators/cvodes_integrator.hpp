@@ -36,8 +36,9 @@ struct IntegratorOptions {
   /// Highest order of the method (BDF 1..5, Adams 1..12). Undamped structural models have
   /// eigenvalues on the imaginary axis far beyond the resolved band; BDF orders 3–5 and Adams
   /// orders 3 and up are not A-stable there and CVODES then crawls at the stability limit (the
-  /// seed arm's step counts at orders 5 and 2 are in the README). Choose 2 (A-stable) for such
-  /// models: BDF2 damps the resolved vibration slightly, Adams 2 (the trapezoidal rule) not.
+  /// flagship arm's step counts at orders 5 and 2 are in docs/performance.md, "Integrator
+  /// choices"). Choose 2 (A-stable) for such models: BDF2 damps the resolved vibration
+  /// slightly, Adams 2 (the trapezoidal rule) not.
   int max_order = 5;
   /// CVODES' BDF stability-limit detection (useful when max_order > 2 with oscillatory modes).
   bool stability_limit_detection = false;

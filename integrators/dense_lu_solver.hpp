@@ -13,12 +13,12 @@
 //
 // Why: CVODES solves with the same M many times between setups (every Newton iteration of the
 // state and, with forward sensitivities, of each sensitivity: ~9 000 solves against ~50 setups
-// on the seed arm with 7 parameters). SUNDIALS' dense back-substitution (SUNLinSol_Dense) walks
+// on the flagship arm with 7 parameters). SUNDIALS' dense back-substitution (SUNLinSol_Dense) walks
 // the factors one column at a time through pointer tables; Eigen's vectorized triangular solves
-// took a quarter off the 48-state element model's simulation (README, lever table). An explicit
-// inverse would be cheaper still per solve, but these matrices are badly scaled (positions and
-// velocities in one state: reciprocal condition estimates of 1e-7 on the modal seed arm, 1e-12 on
-// the element model), where it loses digits the LU solve keeps.
+// took a quarter off the 48-state element model's simulation (docs/performance.md, lever table).
+// An explicit inverse would be cheaper still per solve, but these matrices are badly scaled
+// (positions and velocities in one state: reciprocal condition estimates of 1e-7 on the modal
+// flagship arm, 1e-12 on the element model), where it loses digits the LU solve keeps.
 //
 // Contract: A is a dense SUNMatrix (SUNDenseMatrix), square, n = the vector length. setup()
 // returns SUNLS_LUFACT_FAIL (recoverable: CVODES retries with a smaller step) when M is singular

@@ -1,10 +1,10 @@
-# Seed 004: a differential two-wheeled mobile robot (Kardoš 2014, Lagrangian dynamics in the
+# A differential two-wheeled mobile robot after Kardoš 2014 (Lagrangian dynamics in the
 # wheel frame) parked pose to pose, from (0, 0, 0) to (2, 1, pi/2), around
 # two round obstacles placed on the straight line between start and goal.
 #
-# The robot is a ROBOTIS TurtleBot3 Burger (DiffDriveParams::turtlebot3Burger(), its values and
-# sources are documented in dynamics/diff_drive/diff_drive.hpp); the limits are
-# DiffDriveLimits::turtlebot3Burger(). Joints are the wheel angles: q1 = right, q2 = left.
+# The robot is a ROBOTIS TurtleBot3 Burger (DifferentialDriveParams::turtlebot3Burger(), its values
+# and sources are documented in dynamics/differential_drive/differential_drive.hpp); the limits are
+# DifferentialDriveLimits::turtlebot3Burger(). Joints are the wheel angles: q1 = right, q2 = left.
 #
 # Key reference: docs/problem-files.md. Change any value from the command line with --set,
 # e.g. --set optimizer.name=ga or --set 'environment.obstacles[0].radius=0.2'.
@@ -21,7 +21,7 @@ robot:
   viscous_friction: 5.0e-4  # N m s/rad per wheel, assumed (same order as rolling resistance at full speed)
   rolling_resistance: 3.0e-3  # N m per wheel, assumed: coefficient 0.02 x (1 kg g / 2) x r
   rolling_smoothing: 0.05   # rad/s: tanh(qd/0.05) instead of sgn(qd), for the gradient solvers
-  decoupled: false          # the coupled model of the seed (true: seed section 4's decoupled form)
+  decoupled: false          # Kardoš's coupled model (true: the decoupled one, for robust control)
 
 start:
   q: [0, 0]                 # wheel angles, rad (any value: only changes are physical)

@@ -6,7 +6,7 @@
 # peak speed) and a bound on cond(J^-1). Set objective.type: energy for the integral of
 # sum Q_j^2 dt (the direct drives' copper losses) instead.
 #
-# RECONSTRUCTION, not published data: the seed paper gives the structure but no geometry, masses,
+# RECONSTRUCTION, not published data: Abdellatif et al. give the structure but no geometry, masses,
 # friction values, strokes or circle radius/centre. Geometry, bodies and friction are the
 # project's documented reconstruction of a generic 6-6 hexapod (base radius 0.40 m, platform radius
 # 0.20 m, leg frames Rz(phi_j) with x radial); strokes 0.55-0.75 m, cardan limit 35 deg and
@@ -14,7 +14,7 @@
 #
 # Key reference: docs/problem-files.md (robot.type gough_stewart). The actuator forces come from
 # the 19-body inverse dynamics with dry + viscous friction on the struts and dry friction on the
-# cardan angles (docs/hexapod.md).
+# cardan angles (docs/gough_stewart.md).
 
 name: palida-circle
 
@@ -66,7 +66,7 @@ objective:
 simulation:
   rtol: 1.0e-8                           # the forward-dynamics replay of the planned forces
   atol: 1.0e-10
-  output_dt: 0.005                       # s (the seed's controller ran at 0.5 ms; 5 ms for planning)
+  output_dt: 0.005                       # s (the paper's controller ran at 0.5 ms; 5 ms for planning)
   constraint_dt: 0.005
   gradient: finite_difference
 

@@ -6,7 +6,7 @@
 #
 # RECONSTRUCTION, not published data: geometry, bodies, friction and limits are the project's
 # documented reconstruction of a generic 6-6 hexapod (see palida-circle.yaml and
-# docs/hexapod.md); the two poses are our choice.
+# docs/gough_stewart.md); the two poses are our choice.
 #
 # Key reference: docs/problem-files.md (robot.type gough_stewart).
 

@@ -1,10 +1,10 @@
-# Seed case 001: a three-link planar flexible redundant manipulator moved from rest to rest
+# The flagship case: a three-link planar flexible redundant manipulator moved from rest to rest
 # with as little tip vibration as possible.
 #
-# Seed: Yue, Henrich, Xu, Tso, IASTED MIC 2002.
+# Paper: Yue, Henrich, Xu, Tso, IASTED MIC 2002.
 #
-# RECONSTRUCTED VALUES. Our copy of the seed paper lost many of its digits. Every value below
-# is either kept from the seed where the number survived, or reconstructed so that it agrees with
+# RECONSTRUCTED VALUES. Our copy of the paper lost many of its digits. Every value below
+# is either kept from the paper where the number survived, or reconstructed so that it agrees with
 # the digits that did survive and gives plausible dynamics (small deformations, torque limits
 # that can become active within the acceleration limits). The reasoning behind each choice is in
 # docs/yue2002-frm3.md; the comment on each value says where it comes
@@ -17,28 +17,28 @@ name: yue2002-frm3
 
 robot:
   type: planar_flexible_chain
-  gravity: [0, 0]            # seed: the arm moves in a horizontal plane
-  damping: {alpha: 0, beta: 0}   # seed states none; kept here so sweeps can vary it
+  gravity: [0, 0]            # paper: the arm moves in a horizontal plane
+  damping: {alpha: 0, beta: 0}   # the paper states none; kept here so sweeps can vary it
 
-  # Rotor inertia of each joint's drive, kg m^2. Lost in the seed: reconstructed, decreasing
+  # Rotor inertia of each joint's drive, kg m^2. Lost in the paper: reconstructed, decreasing
   # towards the tip like the drives they belong to.
   joints:
     - {hub_inertia: 2.0e-3}  # joint 1, reconstructed
     - {hub_inertia: 1.0e-3}  # joint 2, reconstructed
     - {hub_inertia: 0.5e-3}  # joint 3, reconstructed
 
-  # Three identical aluminium strips. The seed's cross-section is "width ?4 mm" (read as 4 mm,
+  # Three identical aluminium strips. The paper's cross-section is "width ?4 mm" (read as 4 mm,
   # the bending thickness in the plane of motion) by "height ? mm" (lost; 12 mm chosen), so
   # A = 4.8e-5 m^2 and I = 12e-3 * (4e-3)^3 / 12 = 6.4e-11 m^4.
   links:
-    - length: 0.25           # m; seed "?50 mm", reconstructed as 250 mm
-      elements: 4            # not in the seed; project default, sweepable
-      youngs_modulus: 7.1e10 # Pa; aluminium, as in the seed
+    - length: 0.25           # m; paper "?50 mm", reconstructed as 250 mm
+      elements: 4            # not in the paper; project default, sweepable
+      youngs_modulus: 7.1e10 # Pa; aluminium, as in the paper
       shear_modulus: 2.7e10  # Pa; aluminium, recorded only (Euler-Bernoulli beams ignore it)
-      density: 2700          # kg/m^3; aluminium, as in the seed
+      density: 2700          # kg/m^3; aluminium, as in the paper
       section: {in_plane: 0.004, out_of_plane: 0.012}  # m; see the note above
-      tip_mass: 0.14         # kg; the next joint's drive, seed "?40 g", reconstructed as 140 g
-      tip_inertia: 0         # kg m^2; not in the seed, the drive is taken as a point mass
+      tip_mass: 0.14         # kg; the next joint's drive, paper "?40 g", reconstructed as 140 g
+      tip_inertia: 0         # kg m^2; not in the paper, the drive is taken as a point mass
     - length: 0.25           # as link 1
       elements: 4
       youngs_modulus: 7.1e10
@@ -56,21 +56,21 @@ robot:
       tip_mass: 0            # no drive at the end of the last link; the payload is below
       tip_inertia: 0
 
-  payload: {mass: 0.10, inertia: 0}  # kg at the endpoint; seed "?0 g", reconstructed as 100 g
+  payload: {mass: 0.10, inertia: 0}  # kg at the endpoint; paper "?0 g", reconstructed as 100 g
 
 # Start posture, at rest, as in docs/yue2002-frm3.md; the endpoint is near (0.373, 0.510) m.
 start:
   q: [0.2, 0.8, 0.6]         # rad
 
-# Endpoint goal, at rest, reached right to left as in the seed's Fig. 8. The final posture has
+# Endpoint goal, at rest, reached right to left as in the paper's example. The final posture has
 # one redundant degree of freedom, left to the optimizer. The elbow keeps the start's branch
 # (q2 = 0.8 >= 0 is "up").
 goal:
   position: [-0.30, 0.50]    # m; as in docs/yue2002-frm3.md
-  redundancy: free           # seed: chosen by the optimizer
+  redundancy: free           # paper: chosen by the optimizer
   elbow: up                  # same branch as the start posture
 
-# Seed: one via point; quartic start->via, quintic via->goal, 1 s each, durations fixed.
+# Paper: one via point; quartic start->via, quintic via->goal, 1 s each, durations fixed.
 trajectory:
   form: quartic_quintic
   via_points: 1
@@ -78,21 +78,21 @@ trajectory:
   free_durations: false
   duration_bounds: [0.2, 5.0]    # s; project default, used only with free_durations: true
 
-# Limits on every joint (seed), torques from the full flexible inverse dynamics.
+# Limits on every joint (paper), torques from the full flexible inverse dynamics.
 limits:
-  q: [-pi, pi]               # rad; seed
-  qd: [-8, 8]                # rad/s; seed
-  qdd: [-40, 40]             # rad/s^2; seed
-  tau: [3.5, 2.5, 1.0]       # N m, |tau_i| <= tau[i]; seed "?.5, ?.5, ?.0", digits reconstructed
+  q: [-pi, pi]               # rad; paper
+  qd: [-8, 8]                # rad/s; paper
+  qdd: [-40, 40]             # rad/s^2; paper
+  tau: [3.5, 2.5, 1.0]       # N m, |tau_i| <= tau[i]; paper "?.5, ?.5, ?.0", digits reconstructed
 
-# Seed objective: the largest endpoint deflection (deformed vs rigid arm at the same joint
+# The paper's objective: the largest endpoint deflection (deformed vs rigid arm at the same joint
 # angles) during the 2 s motion.
 objective:
   type: peak_tip_deflection
   window: [0, 2]             # s; the whole motion
   settle_time: 0             # s; nothing simulated after arrival
 
-# Not in the seed: project settings, written out so the file alone fixes the results.
+# Not in the paper: project settings, written out so the file alone fixes the results.
 # CVODES BDF2 (A-stable on the undamped element modes). Measured on this arm against a
 # 1e-9 reference: rtol 1e-5 / atol 1e-7 gives the peak tip deflection to 2e-4 relative in
 # ~2 100 steps; rtol 1e-6 / atol 1e-9 to 1e-5 in ~8 300 steps (4x the cost).
@@ -102,9 +102,9 @@ simulation:
   max_steps: 200000
   output_dt: 0.001           # s
   constraint_dt: 0.01        # s; torque limits are checked on this grid
-  gradient: sensitivity      # exact gradients: CVODES forward sensitivities (README, "Gradients")
+  gradient: sensitivity      # exact gradients: CVODES forward sensitivities (docs/planar_flexible_chain.md)
 
-# The seed used a genetic algorithm (--optimizer ga). The default here is SLSQP with exact
+# The paper used a genetic algorithm (--optimizer ga). The default here is SLSQP with exact
 # gradients (simulation.gradient: sensitivity) on the epigraph form of the peak objective
 # (objective.form: auto). fd_step/fd_threads apply only with gradient: finite_difference:
 # fd_step 1e-3 (relative) sits above the integrator's noise (~1e-5 relative), where the default

@@ -18,7 +18,7 @@ endif()
 set(FLEXPLAN_PYTHON_EXECUTABLE ${Python3_EXECUTABLE} CACHE INTERNAL "Python the module is built for")
 
 file(GLOB python_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-# NO_EXTRAS: no LTO (a serial LTO link costs minutes on this 2-core machine and buys nothing
+# NO_EXTRAS: no LTO (a serial LTO link costs minutes on a 2-core machine and buys nothing
 # here: the time is spent in the flexplan libraries, which are not LTO-compiled).
 pybind11_add_module(flexplan_python MODULE NO_EXTRAS ${python_sources})
 set(package_dir ${CMAKE_CURRENT_BINARY_DIR}/flexplan)

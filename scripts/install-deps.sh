@@ -9,7 +9,7 @@ packages=(
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   pybind11-dev python3-dev python3-numpy python3-matplotlib
-  gnuplot-nox
+  gnuplot-nox ninja-build
   liborocos-kdl-dev
   libpagmo-dev libopenmpi-dev openmpi-bin
   clang libclang-rt-14-dev

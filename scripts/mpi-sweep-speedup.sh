@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # Measures the speed-up of an MPI sweep from 1 to 2 ranks (and more: FLEXPLAN_RANKS="1 2 4") on
-# this machine and writes results/benchmarks/mpi_sweep_speedup.txt: wall seconds per rank count,
-# the ratio to one rank and the load average before each run (a shared machine shows it).
-# The sweep: the seed arm with one element per link, solved by a small GA (population 8,
-# 3 generations, one thread) over FLEXPLAN_SWEEP_CASES payload masses (default 24: a short sweep
-# measures MPI start-up more than the work); each rank count in a fresh folder.
+# the machine it runs on and writes results/benchmarks/mpi_sweep_speedup.txt: wall seconds per
+# rank count, the ratio to one rank and the load average before each run (a shared machine shows
+# it). The sweep: the flagship arm (yue2002-frm3) with one element per link, solved by a small GA
+# (population 8, 3 generations, one thread) over FLEXPLAN_SWEEP_CASES payload masses (default 24:
+# a short sweep measures MPI start-up more than the work); each rank count in a fresh folder.
 #   FLEXPLAN_BUILD_DIR=dir   build directory (default: build)
 set -euo pipefail
 cd "$(dirname "$0")/.."

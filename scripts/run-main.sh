@@ -4,7 +4,7 @@
 # results/yue2002-frm3/; then the input-shaping baselines against that plan.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-./scripts/build.sh
+./scripts/build.sh flexplan
 fp=./build/flexplan
 $fp modes yue2002-frm3 --count 6
 $fp simulate yue2002-frm3 --to 2.0,0.9,0.1 --duration 2 --out results/yue2002-frm3/simulate

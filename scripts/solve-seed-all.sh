@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Regenerates results/<problem>/<optimizer>/ : the named problems solved by each optimizer with the
-# budgets quoted in the README (run after scripts/build.sh).
+# budgets quoted on the robot kinds' pages in docs/ (run after scripts/build.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 fp=./build/flexplan
@@ -8,7 +8,8 @@ out=results/yue2002-frm3
 $fp solve yue2002-frm3 --quiet --out $out/nlopt_LD_SLSQP
 $fp solve yue2002-frm3 --quiet --optimizer ipopt \
   --set 'optimizer.options={max_iter: 25, obj_scaling_factor: 100.0}' --out $out/ipopt
-# The same two gradient solvers with finite-difference gradients, for the README's comparison.
+# The same two gradient solvers with finite-difference gradients, for the comparison in
+# docs/planar_flexible_chain.md.
 $fp solve yue2002-frm3 --quiet --set simulation.gradient=finite_difference --set objective.form=direct \
   --out $out/nlopt_LD_SLSQP_fd
 $fp solve yue2002-frm3 --quiet --optimizer ipopt --set simulation.gradient=finite_difference \

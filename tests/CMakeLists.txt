@@ -44,7 +44,7 @@ add_test(NAME architecture.declared_include_compiles
   COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target flexplan_allowed_include_probe)
 set_tests_properties(architecture.declared_include_compiles PROPERTIES RESOURCE_LOCK build_tree)
 
-flexplan_layer_tests(apps flexplan::planning flexplan::version nlohmann_json::nlohmann_json)
+flexplan_layer_tests(apps flexplan::cli flexplan::version nlohmann_json::nlohmann_json)
 if(TARGET apps_tests)
   add_dependencies(apps_tests flexplan)
   if(FLEXPLAN_HAVE_MPI)

@@ -96,4 +96,14 @@ struct SolveResult {
 using OptionValue = std::variant<bool, long, double, std::string>;
 using OptionMap = std::map<std::string, OptionValue>;
 
+/// A problem's bounds, fetched once: the NlpProblem accessors build fresh vectors on every call.
+struct ProblemBounds {
+  Eigen::VectorXd x_lo, x_hi;   ///< n
+  Eigen::VectorXd g_lo, g_hi;   ///< m
+
+  static ProblemBounds of(const NlpProblem& problem);
+  /// Same value as maxViolation(problem, x, eval).
+  double violation(const Eigen::VectorXd& x, const NlpEvaluation& eval) const;
+};
+
 }  // namespace flexplan

@@ -10,29 +10,6 @@
 
 namespace flexplan {
 
-ProblemBounds ProblemBounds::of(const NlpProblem& problem) {
-  return {problem.lowerBounds(), problem.upperBounds(), problem.constraintLower(),
-          problem.constraintUpper()};
-}
-
-double ProblemBounds::violation(const Eigen::VectorXd& x, const NlpEvaluation& eval) const {
-  constexpr double inf = kInfinity;
-  if (!eval.ok || eval.constraints.size() != g_lo.size() || x.size() != x_lo.size()) return inf;
-  double worst = 0.0;
-  // Written so that a NaN anywhere makes the point infinitely violated (NaN comparisons are false).
-  auto account = [&worst](double below, double above) {
-    if (std::isnan(below) || std::isnan(above)) worst = inf;
-    worst = std::max({worst, below, above});
-  };
-  for (Eigen::Index i = 0; i < x.size(); ++i) account(x_lo[i] - x[i], x[i] - x_hi[i]);
-  for (Eigen::Index j = 0; j < g_lo.size(); ++j) {
-    const double g = eval.constraints[j];
-    if (std::isnan(g)) return inf;
-    account(std::isfinite(g_lo[j]) ? g_lo[j] - g : 0.0, std::isfinite(g_hi[j]) ? g - g_hi[j] : 0.0);
-  }
-  return worst;
-}
-
 namespace {
 
 std::string checkVector(const char* what, const Eigen::VectorXd& v, Eigen::Index size) {
@@ -174,14 +151,13 @@ struct FiniteDifferenceGradients::Stencil {
 
 FiniteDifferenceGradients::FiniteDifferenceGradients(const NlpProblem& inner,
                                                      FiniteDifferenceOptions options)
-    : inner_(&inner), options_(options), bounds_(ProblemBounds::of(inner)) {}
+    : BoundedForwardingProblem(inner), options_(options) {}
 
 FiniteDifferenceGradients::FiniteDifferenceGradients(std::shared_ptr<const NlpProblem> inner,
                                                      FiniteDifferenceOptions options)
-    : owned_(std::move(inner)), inner_(owned_.get()), options_(options) {
-  if (!inner_) throw std::invalid_argument("FiniteDifferenceGradients: null inner problem");
-  bounds_ = ProblemBounds::of(*inner_);
-}
+    : BoundedForwardingProblem(inner.get(), "FiniteDifferenceGradients"),
+      owned_(std::move(inner)),
+      options_(options) {}
 
 FiniteDifferenceGradients::Stencil FiniteDifferenceGradients::stencil(int i, double xi) const {
   // cbrt(eps) balances truncation O(h^2) against rounding O(eps/h) for second-order formulas.
@@ -189,8 +165,8 @@ FiniteDifferenceGradients::Stencil FiniteDifferenceGradients::stencil(int i, dou
   const double rel = options_.relative_step > 0.0 ? options_.relative_step : kRelStep;
   const double h = rel * std::max(1.0, std::abs(xi));
   // Solvers may sample slightly outside the bounds (Ipopt relaxes them by ~1e-8): no room then.
-  const double up = std::max(0.0, bounds_.x_hi[i] - xi);
-  const double down = std::max(0.0, xi - bounds_.x_lo[i]);
+  const double up = std::max(0.0, bounds().x_hi[i] - xi);
+  const double down = std::max(0.0, xi - bounds().x_lo[i]);
   const double central = std::min({h, up, down});
   const double one_sided = std::min(h, std::max(up, down) / 2.0);
   // Offsets are rounded to what x_i + offset can represent, so the divisor is the true step.
@@ -219,7 +195,7 @@ Eigen::VectorXd stacked(const NlpEvaluation& e) {
 void FiniteDifferenceGradients::evaluate(const Eigen::VectorXd& x, bool want_gradients,
                                          NlpEvaluation& out) const {
   ++inner_evaluations_;
-  inner_->evaluate(x, false, out);
+  inner().evaluate(x, false, out);
   out.has_gradients = false;
   if (!want_gradients || !out.ok) return;
   checkEvaluationShape(out, numVariables(), numConstraints(), false);
@@ -241,7 +217,7 @@ void FiniteDifferenceGradients::differentiate(const Eigen::VectorXd& x, NlpEvalu
   }
   std::vector<NlpEvaluation> evals;
   inner_evaluations_ += long(points.size());
-  evaluateBatch(*inner_, points, false, evals, options_.threads);
+  evaluateBatch(inner(), points, false, evals, options_.threads);
 
   const Eigen::VectorXd f0 = stacked(out);
   Eigen::MatrixXd columns = Eigen::MatrixXd::Zero(f0.size(), n);  // column i: d[f; g]/dx_i

@@ -10,19 +10,10 @@
 
 #include <Eigen/Core>
 
+#include "planning/nlp/forwarding_problem.hpp"
 #include "planning/nlp/nlp.hpp"
 
 namespace flexplan {
-
-/// A problem's bounds, fetched once: the NlpProblem accessors build fresh vectors on every call.
-struct ProblemBounds {
-  Eigen::VectorXd x_lo, x_hi;   ///< n
-  Eigen::VectorXd g_lo, g_hi;   ///< m
-
-  static ProblemBounds of(const NlpProblem& problem);
-  /// Same value as maxViolation(problem, x, eval).
-  double violation(const Eigen::VectorXd& x, const NlpEvaluation& eval) const;
-};
 
 /// What is wrong with the problem's sizes and bounds (n >= 1, m >= 0, every vector sized right,
 /// no NaN, lo <= hi, no bound lo = +inf or hi = -inf); empty when the problem is usable.
@@ -87,27 +78,16 @@ struct FiniteDifferenceOptions {
 /// Each perturbed point is evaluated once and serves f and all of g. If one perturbed evaluation
 /// fails, a first-order difference with the remaining one is used; if both fail, ok = false.
 /// The inner bounds are read once, at construction. Thread-safe when the inner problem is.
-class FiniteDifferenceGradients final : public NlpProblem {
+class FiniteDifferenceGradients final : public BoundedForwardingProblem {
  public:
   /// Non-owning: `inner` must outlive the decorator.
   explicit FiniteDifferenceGradients(const NlpProblem& inner, FiniteDifferenceOptions options = {});
   explicit FiniteDifferenceGradients(std::shared_ptr<const NlpProblem> inner,
                                      FiniteDifferenceOptions options = {});
 
-  std::string name() const override { return inner_->name(); }
-  int numVariables() const override { return inner_->numVariables(); }
-  int numConstraints() const override { return inner_->numConstraints(); }
-  Eigen::VectorXd lowerBounds() const override { return bounds_.x_lo; }
-  Eigen::VectorXd upperBounds() const override { return bounds_.x_hi; }
-  Eigen::VectorXd startPoint() const override { return inner_->startPoint(); }
-  Eigen::VectorXd constraintLower() const override { return bounds_.g_lo; }
-  Eigen::VectorXd constraintUpper() const override { return bounds_.g_hi; }
-  std::vector<std::string> variableNames() const override { return inner_->variableNames(); }
-  std::vector<std::string> constraintNames() const override { return inner_->constraintNames(); }
   bool providesGradients() const override { return true; }
   void evaluate(const Eigen::VectorXd& x, bool want_gradients, NlpEvaluation& out) const override;
 
-  const NlpProblem& inner() const { return *inner_; }
   /// evaluate() calls made on the inner problem so far (base and perturbed points).
   long innerEvaluations() const { return inner_evaluations_.load(); }
 
@@ -117,9 +97,7 @@ class FiniteDifferenceGradients final : public NlpProblem {
   void differentiate(const Eigen::VectorXd& x, NlpEvaluation& out) const;
 
   std::shared_ptr<const NlpProblem> owned_;
-  const NlpProblem* inner_;
   FiniteDifferenceOptions options_;
-  ProblemBounds bounds_;
   mutable std::atomic<long> inner_evaluations_{0};
 };
 

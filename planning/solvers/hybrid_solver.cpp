@@ -10,6 +10,7 @@
 #include "planning/nlp/nlp_tools.hpp"
 #include "planning/solvers/ga_solver.hpp"
 #include "planning/solvers/solver_registry.hpp"
+#include "planning/nlp/forwarding_problem.hpp"
 
 namespace flexplan {
 namespace {
@@ -45,66 +46,37 @@ HybridOptions hybridOptions(const SolverSpec& spec) {
 
 /// Forwards to another problem, recording every evaluated point (thread-safe: the GA evaluates
 /// in parallel).
-class RecordingProblem final : public NlpProblem {
+class RecordingProblem final : public BoundedForwardingProblem {
  public:
   struct Point {
     Eigen::VectorXd x;
     double objective, violation;
   };
-  explicit RecordingProblem(const NlpProblem& inner)
-      : inner_(inner), bounds_(ProblemBounds::of(inner)) {}
+  explicit RecordingProblem(const NlpProblem& inner) : BoundedForwardingProblem(inner) {}
 
-  std::string name() const override { return inner_.name(); }
-  int numVariables() const override { return inner_.numVariables(); }
-  int numConstraints() const override { return inner_.numConstraints(); }
-  Eigen::VectorXd lowerBounds() const override { return bounds_.x_lo; }
-  Eigen::VectorXd upperBounds() const override { return bounds_.x_hi; }
-  Eigen::VectorXd startPoint() const override { return inner_.startPoint(); }
-  Eigen::VectorXd constraintLower() const override { return bounds_.g_lo; }
-  Eigen::VectorXd constraintUpper() const override { return bounds_.g_hi; }
-  std::vector<std::string> variableNames() const override { return inner_.variableNames(); }
-  std::vector<std::string> constraintNames() const override { return inner_.constraintNames(); }
-  bool providesGradients() const override { return inner_.providesGradients(); }
   void evaluate(const Eigen::VectorXd& x, bool want_gradients, NlpEvaluation& out) const override {
-    inner_.evaluate(x, want_gradients, out);
+    inner().evaluate(x, want_gradients, out);
     const bool usable = out.ok && !std::isnan(out.objective);
     const Point p{x, usable ? out.objective : kInfinity,
-                  usable ? bounds_.violation(x, out) : kInfinity};
+                  usable ? bounds().violation(x, out) : kInfinity};
     std::lock_guard<std::mutex> lock(mutex_);
     points_.push_back(p);
   }
   std::vector<Point> points() const { return points_; }  // after the stage, single-threaded
-  const ProblemBounds& bounds() const { return bounds_; }
 
  private:
-  const NlpProblem& inner_;
-  ProblemBounds bounds_;
   mutable std::mutex mutex_;
   mutable std::vector<Point> points_;
 };
 
 /// The inner problem started at `start`.
-class StartedAt final : public NlpProblem {
+class StartedAt final : public ForwardingProblem {
  public:
   StartedAt(const NlpProblem& inner, Eigen::VectorXd start)
-      : inner_(inner), start_(std::move(start)) {}
-  std::string name() const override { return inner_.name(); }
-  int numVariables() const override { return inner_.numVariables(); }
-  int numConstraints() const override { return inner_.numConstraints(); }
-  Eigen::VectorXd lowerBounds() const override { return inner_.lowerBounds(); }
-  Eigen::VectorXd upperBounds() const override { return inner_.upperBounds(); }
+      : ForwardingProblem(inner), start_(std::move(start)) {}
   Eigen::VectorXd startPoint() const override { return start_; }
-  Eigen::VectorXd constraintLower() const override { return inner_.constraintLower(); }
-  Eigen::VectorXd constraintUpper() const override { return inner_.constraintUpper(); }
-  std::vector<std::string> variableNames() const override { return inner_.variableNames(); }
-  std::vector<std::string> constraintNames() const override { return inner_.constraintNames(); }
-  bool providesGradients() const override { return inner_.providesGradients(); }
-  void evaluate(const Eigen::VectorXd& x, bool want_gradients, NlpEvaluation& out) const override {
-    inner_.evaluate(x, want_gradients, out);
-  }
 
  private:
-  const NlpProblem& inner_;
   Eigen::VectorXd start_;
 };
 

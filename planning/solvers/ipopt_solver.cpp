@@ -15,6 +15,7 @@
 #include <string>
 
 #include "planning/nlp/nlp_tools.hpp"
+#include "planning/nlp/forwarding_problem.hpp"
 
 namespace flexplan {
 namespace {
@@ -407,30 +408,16 @@ IpoptTurn& ipoptTurn() {
 
 /// Forwards everything to `inner`; evaluate() runs without the Ipopt turn. Only for evaluations
 /// on the solving thread, one point at a time (exact gradients, or fd_threads = 1).
-class TurnGivingProblem final : public NlpProblem {
+class TurnGivingProblem final : public ForwardingProblem {
  public:
-  explicit TurnGivingProblem(const NlpProblem& inner) : inner_(inner) {}
-  std::string name() const override { return inner_.name(); }
-  int numVariables() const override { return inner_.numVariables(); }
-  int numConstraints() const override { return inner_.numConstraints(); }
-  Eigen::VectorXd lowerBounds() const override { return inner_.lowerBounds(); }
-  Eigen::VectorXd upperBounds() const override { return inner_.upperBounds(); }
-  Eigen::VectorXd startPoint() const override { return inner_.startPoint(); }
-  Eigen::VectorXd constraintLower() const override { return inner_.constraintLower(); }
-  Eigen::VectorXd constraintUpper() const override { return inner_.constraintUpper(); }
-  std::vector<std::string> variableNames() const override { return inner_.variableNames(); }
-  std::vector<std::string> constraintNames() const override { return inner_.constraintNames(); }
-  bool providesGradients() const override { return inner_.providesGradients(); }
+  explicit TurnGivingProblem(const NlpProblem& inner) : ForwardingProblem(inner) {}
   void evaluate(const Eigen::VectorXd& x, bool want_gradients, NlpEvaluation& out) const override {
     ipoptTurn().give();
     struct Retake {
       ~Retake() { ipoptTurn().take(); }  // also when evaluate() throws: Ipopt resumes holding it
     } retake;
-    inner_.evaluate(x, want_gradients, out);
+    inner().evaluate(x, want_gradients, out);
   }
-
- private:
-  const NlpProblem& inner_;
 };
 
 /// Holds the turn for its lifetime.

@@ -59,6 +59,7 @@
 #include "planning/nlp/nlp_tools.hpp"
 #include "planning/spec/problem_spec.hpp"
 #include "planning/io/run_output.hpp"
+#include "planning/nlp/forwarding_problem.hpp"
 
 namespace flexplan {
 
@@ -133,23 +134,13 @@ struct CompareTracePoint {
 /// trace of improvements of the best feasible objective (violation <= max_violation).
 /// evaluate() is thread-safe when inner's is: the bookkeeping is behind a mutex, taken after the
 /// evaluation.
-class TracedProblem final : public NlpProblem {
+class TracedProblem final : public BoundedForwardingProblem {
  public:
   /// Non-owning: `inner` must outlive this. `start` has inner.numVariables() entries (else
   /// std::invalid_argument). The clock of elapsedSeconds() starts here.
   TracedProblem(const NlpProblem& inner, Eigen::VectorXd start, double max_violation);
 
-  std::string name() const override { return inner_.name(); }
-  int numVariables() const override { return inner_.numVariables(); }
-  int numConstraints() const override { return inner_.numConstraints(); }
-  Eigen::VectorXd lowerBounds() const override { return bounds_.x_lo; }
-  Eigen::VectorXd upperBounds() const override { return bounds_.x_hi; }
   Eigen::VectorXd startPoint() const override { return start_; }
-  Eigen::VectorXd constraintLower() const override { return bounds_.g_lo; }
-  Eigen::VectorXd constraintUpper() const override { return bounds_.g_hi; }
-  std::vector<std::string> variableNames() const override { return inner_.variableNames(); }
-  std::vector<std::string> constraintNames() const override { return inner_.constraintNames(); }
-  bool providesGradients() const override { return inner_.providesGradients(); }
   void evaluate(const Eigen::VectorXd& x, bool want_gradients, NlpEvaluation& out) const override;
 
   long evaluations() const;
@@ -158,9 +149,7 @@ class TracedProblem final : public NlpProblem {
   std::vector<CompareTracePoint> trace() const;
 
  private:
-  const NlpProblem& inner_;
   Eigen::VectorXd start_;
-  ProblemBounds bounds_;
   double max_violation_;
   std::chrono::steady_clock::time_point clock_start_;
   mutable std::mutex mutex_;

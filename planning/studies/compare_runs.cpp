@@ -30,22 +30,21 @@ using compare_detail::RunContextLocal;
 // ------------------------------------------------------------------------------ TracedProblem
 
 TracedProblem::TracedProblem(const NlpProblem& inner, Eigen::VectorXd start, double max_violation)
-    : inner_(inner),
+    : BoundedForwardingProblem(inner),
       start_(std::move(start)),
-      bounds_(ProblemBounds::of(inner)),
       max_violation_(max_violation),
       clock_start_(std::chrono::steady_clock::now()) {
-  if (start_.size() != inner_.numVariables())
+  if (start_.size() != inner.numVariables())
     throw std::invalid_argument(
-        fmt::format("TracedProblem '{}': start point has {} values, expected {}", inner_.name(),
-                    start_.size(), inner_.numVariables()));
+        fmt::format("TracedProblem '{}': start point has {} values, expected {}", inner.name(),
+                    start_.size(), inner.numVariables()));
   trace_.reserve(64);
 }
 
 void TracedProblem::evaluate(const Eigen::VectorXd& x, bool want_gradients,
                              NlpEvaluation& out) const {
-  inner_.evaluate(x, want_gradients, out);
-  const double violation = bounds_.violation(x, out);
+  inner().evaluate(x, want_gradients, out);
+  const double violation = bounds().violation(x, out);
   const bool usable = out.ok && std::isfinite(out.objective) && violation <= max_violation_;
   const std::lock_guard<std::mutex> lock(mutex_);
   ++evaluations_;

@@ -22,15 +22,11 @@ namespace {
 
 using flexplan::test::CommandRun;
 using flexplan::test::FlexplanCommand;
+using flexplan::test::elements;
+using flexplan::test::haveGnuplot;
 using flexplan::test::readFile;
 namespace fs = std::filesystem;
 
-/// Overrides for a small, fast model of the seed arm.
-std::string elements(int per_link) {
-  std::string s;
-  for (int i = 0; i < 3; ++i) s += " --set 'robot.links[" + std::to_string(i) + "].elements=" + std::to_string(per_link) + "'";
-  return s;
-}
 
 TEST_F(FlexplanCommand, VersionPrintsTheProjectVersion) {
   const CommandRun r = run("--version");
@@ -189,8 +185,6 @@ TEST_F(FlexplanCommand, SimulateToJointGoalWritesTrajectoryAndSummary) {
   EXPECT_NE(j["options"]["problem_yaml"].get<std::string>().find("via_points: 0"), std::string::npos);
 }
 
-bool haveGnuplot() { return std::system("command -v gnuplot > /dev/null 2>&1") == 0; }
-
 TEST_F(FlexplanCommand, SolveWithTinyGaBudgetWritesTheRunFolder) {
   const CommandRun r = run("solve yue2002-frm3 --optimizer ga --seed 3 --quiet --out run"
                     " --set optimizer.options.population=4 --set optimizer.options.generations=1"
@@ -228,138 +222,6 @@ namespace {
 
 /// The seed arm simulated at its start point over 8 cases, 1 element per link (milliseconds
 /// per case), written to `out`.
-std::string armSweep(const std::string& out) {
-  return "sweep yue2002-frm3 --simulate --quiet --grid robot.payload.mass=0.05,0.1,0.15,0.2"
-         " --grid robot.damping.beta=0,1e-3 --set simulation.output_dt=0.01 --out " + out + elements(1);
-}
-
-/// sweep.csv without wall_s (second-to-last field), the one column that differs between runs.
-std::string withoutWallTime(const std::string& csv) {
-  std::istringstream in(csv);
-  std::string out, line;
-  while (std::getline(in, line)) {
-    const auto last = line.rfind(',');
-    out += line.substr(0, line.rfind(',', last - 1)) + line.substr(last) + "\n";
-  }
-  return out;
-}
-
-int lineCount(const std::string& text) {
-  int n = 0;
-  for (char c : text) n += c == '\n';
-  return n;
-}
-
-TEST_F(FlexplanCommand, SweepKilledAfterFirstCaseResumesToTheSameTable) {
-  // Start the sweep (exec: the pid is flexplan's) and SIGKILL it once sweep.csv holds a row.
-  const fs::path csv = dir_ / "killed" / "sweep.csv";
-  const std::string command = "cd '" + dir_.string() + "' && FLEXPLAN_PROBLEMS_PATH='" + FLEXPLAN_TEST_PROBLEMS +
-                              "' exec '" + FLEXPLAN_COMMAND + "' " + armSweep("killed") + " > /dev/null 2>&1";
-  const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  int status = 0;
-  bool exited = false;
-  while (!exited && lineCount(readFile(csv)) < 2) {
-    exited = waitpid(pid, &status, WNOHANG) == pid;
-    if (!exited) usleep(1000);
-  }
-  if (!exited) {
-    kill(pid, SIGKILL);
-    waitpid(pid, &status, 0);
-  }
-  const std::string at_kill = readFile(csv);
-  const int finished = lineCount(at_kill) - 1;
-  ASSERT_GE(finished, 1);
-  // Never half-written: whole rows only, and every recorded case has a complete run folder.
-  std::istringstream rows(at_kill);
-  std::string row;
-  std::getline(rows, row);
-  while (std::getline(rows, row)) {
-    int commas = 0;
-    for (char c : row) commas += c == ',';
-    ASSERT_EQ(commas, 8) << row;
-    const fs::path folder = dir_ / "killed" / row.substr(row.rfind(',') + 1);
-    EXPECT_NO_THROW(nlohmann::json::parse(readFile(folder / "summary.json"))) << folder;
-    EXPECT_TRUE(fs::exists(folder / "trajectory.csv")) << folder;
-  }
-
-  const CommandRun resumed = run(armSweep("killed"));
-  ASSERT_EQ(resumed.code, 0) << resumed.err;
-  EXPECT_NE(resumed.out.find("(" + std::to_string(finished) + " resumed"), std::string::npos) << resumed.out;
-  const CommandRun fresh = run(armSweep("uninterrupted"));
-  ASSERT_EQ(fresh.code, 0) << fresh.err;
-  const std::string final_csv = readFile(csv);
-  EXPECT_EQ(lineCount(final_csv), 9);
-  EXPECT_EQ(withoutWallTime(final_csv), withoutWallTime(readFile(dir_ / "uninterrupted" / "sweep.csv")));
-  EXPECT_EQ(withoutWallTime(final_csv).rfind(withoutWallTime(at_kill), 0), 0u);  // finished rows kept
-  for (const auto& entry : fs::recursive_directory_iterator(dir_ / "killed"))
-    EXPECT_NE(entry.path().extension(), ".tmp") << entry.path();
-}
-
-TEST_F(FlexplanCommand, SweepBadGridKeyOrZipIsBadInput) {
-  CommandRun r = run("sweep yue2002-frm3 --simulate --grid robot.damping.beta=1:2");
-  EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("--grid 'robot.damping.beta=1:2'"), std::string::npos) << r.err;
-  r = run("sweep yue2002-frm3 --simulate --grid robot.damping.beta=0:1:3:log");
-  EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("LO > 0"), std::string::npos) << r.err;
-  r = run("sweep yue2002-frm3 --simulate --grid robot.colour=red,blue --out s");
-  EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("robot.colour"), std::string::npos) << r.err;
-  EXPECT_FALSE(fs::exists(dir_ / "s"));  // nothing ran
-  r = run("sweep yue2002-frm3 --simulate --zip --grid robot.damping.beta=0,1e-3 --grid robot.payload.mass=1,2,3");
-  EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("2 (robot.damping.beta), 3 (robot.payload.mass)"), std::string::npos) << r.err;
-  EXPECT_EQ(run("sweep yue2002-frm3 --simulate").code, 2);  // --grid missing
-}
-
-TEST_F(FlexplanCommand, CompareWritesTablesAndPlotsForTwoOptimizers) {
-  const CommandRun r = run("compare diffdrive-parking --optimizers ipopt,ga --runs 2 --budget evaluations=40"
-                           " --option ga:population=10 --quiet");
-  ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(r.out.find("## Summary"), std::string::npos) << r.out;
-  const fs::path folder = dir_ / "results" / "diffdrive-parking" / "compare";
-  std::istringstream csv(readFile(folder / "compare.csv"));
-  std::string header, row;
-  std::getline(csv, header);
-  EXPECT_EQ(header.rfind("optimizer,run,seed,kind,start,status,success,feasible,objective,violation,evaluations,", 0), 0u)
-      << header;
-  std::vector<std::string> rows;
-  while (std::getline(csv, row)) rows.push_back(row);
-  ASSERT_EQ(rows.size(), 4u);  // 2 optimizers x 2 runs, round by round
-  EXPECT_EQ(rows[0].rfind("ipopt,0,1,local,problem,", 0), 0u) << rows[0];
-  EXPECT_EQ(rows[3].rfind("ga,1,2,stochastic,seeded,", 0), 0u) << rows[3];
-  const std::string md = readFile(folder / "compare.md");
-  EXPECT_NE(md.find("budget: evaluations=40 per run"), std::string::npos) << md;
-  EXPECT_NE(md.find("| ipopt | 2 |"), std::string::npos) << md;
-  EXPECT_NE(md.find("| ga | 2 |"), std::string::npos) << md;
-  EXPECT_EQ(readFile(folder / "compare_history.csv").rfind("optimizer,run,event,evaluations,elapsed_s,best_objective\n", 0), 0u);
-  if (haveGnuplot()) {
-    for (const char* name : {"compare_convergence_evaluations.png", "compare_convergence_time.png", "compare_profile.png"})
-      EXPECT_TRUE(fs::exists(folder / name)) << name;
-  }
-}
-
-TEST_F(FlexplanCommand, CompareBadBudgetOrOptimizerIsBadInput) {
-  CommandRun r = run("compare diffdrive-parking --optimizers ipopt,ga --budget minutes=3");
-  EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("--budget: expected evaluations=N (an integer >= 1) or seconds=S"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("got 'minutes=3'"), std::string::npos) << r.err;
-  r = run("compare diffdrive-parking --optimizers ipopt --budget evaluations=0");
-  EXPECT_EQ(r.code, 2);
-  r = run("compare diffdrive-parking --optimizers ipopt,simulated_annealing");
-  EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("unknown optimizer 'simulated_annealing'"), std::string::npos) << r.err;
-  r = run("compare diffdrive-parking --optimizers ipopt --option population=3");
-  EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("OPTIMIZER:KEY=VALUE"), std::string::npos) << r.err;
-  EXPECT_EQ(run("compare diffdrive-parking").code, 2);  // --optimizers missing
-  EXPECT_FALSE(fs::exists(dir_ / "results"));            // nothing ran
-}
 
 }  // namespace
 

@@ -12,16 +12,6 @@
 namespace flexplan::test {
 namespace {
 
-/// The seed arm simulated at its start point over 8 cases (1 element per link), into `out`.
-std::string armSweep(const std::string& out) {
-  std::string s =
-      "sweep yue2002-frm3 --simulate --quiet --grid robot.payload.mass=0.05,0.1,0.15,0.2"
-      " --grid robot.damping.beta=0,1e-3 --set simulation.output_dt=0.01 --out " +
-      out;
-  for (int i = 0; i < 3; ++i) s += " --set 'robot.links[" + std::to_string(i) + "].elements=1'";
-  return s;
-}
-
 std::vector<std::vector<std::string>> csvRows(const std::string& text) {
   std::vector<std::vector<std::string>> rows;
   std::istringstream in(text);
@@ -103,7 +93,7 @@ TEST_F(MpiSweep, ACaseFailingOnARankIsAFailedRowAndResumeRunsItAgain) {
   EXPECT_GE(failed, 1);
   const CommandRun resumed = mpirun(armSweep("s"));
   ASSERT_EQ(resumed.code, 0) << resumed.err;
-  EXPECT_NE(resumed.out.find("(" + std::to_string(8 - failed) + " resumed"), std::string::npos)
+  EXPECT_NE(resumed.out.find(std::string("(").append(std::to_string(8 - failed)).append(" resumed")), std::string::npos)
       << resumed.out;
   ASSERT_EQ(run(armSweep("serial")).code, 0);
   EXPECT_EQ(comparable(readFile(dir_ / "s" / "sweep.csv"), true),

@@ -91,15 +91,23 @@ TEST(Architecture, EverySourceHasATestFileOfItsName) {
 }
 
 TEST(Architecture, EveryTestFileMirrorsASource) {
-  // Test files of behaviour that spans sources: the kind contract matrix and this file.
+  // A test file is <name>_test.cpp, or <name>_<aspect>_test.cpp for one aspect of a large source
+  // (cvodes_integrator_sensitivities_test.cpp), beside the mirrored path of its source. Test
+  // files of behaviour that spans sources: the kind contract matrix and this file.
   const std::set<std::string> cross_cutting{"tests/robots/robot_kind_contract_test.cpp",
                                             "tests/project/architecture_test.cpp"};
-  std::set<std::string> expected;
-  for (const std::string& source : filesBelow({"dynamics", "integrators", "planning", "apps"}, kCode))
-    expected.insert(mirroredTest(source.substr(0, source.size() - 4) + ".cpp"));
+  std::set<std::string> stems;  // mirrored test paths without "_test.cpp"
+  for (const std::string& source : filesBelow({"dynamics", "integrators", "planning", "apps"}, kCode)) {
+    const std::string test = mirroredTest(source.substr(0, source.size() - 4) + ".cpp");
+    stems.insert(test.substr(0, test.size() - std::string("_test.cpp").size()));
+  }
   for (const std::string& test : filesBelow({"tests"}, {".cpp"})) {
     if (!test.ends_with("_test.cpp") || cross_cutting.count(test)) continue;
-    EXPECT_TRUE(expected.count(test)) << test << " tests no source of its name";
+    const std::string stem = test.substr(0, test.size() - std::string("_test.cpp").size());
+    const bool mirrors = std::any_of(stems.begin(), stems.end(), [&](const std::string& s) {
+      return stem == s || startsWith(stem, s + "_");
+    });
+    EXPECT_TRUE(mirrors) << test << " tests no source of its name";
   }
 }
 

@@ -32,32 +32,6 @@ ProblemSpec load(const std::string& name, const std::vector<std::string>& sets =
   return loadProblemFile(std::string(FLEXPLAN_TEST_PROBLEMS) + "/" + name + ".yaml", sets);
 }
 
-TEST(RobotKindRegistry, EveryKindIsCompleteAndHasANamedProblem) {
-  std::set<std::string> used;
-  for (const std::string& name : problemNames()) used.insert(load(name).robot_type);
-  for (const RobotKind& kind : robotKinds()) {
-    SCOPED_TRACE(kind.name);
-    EXPECT_FALSE(kind.summary.empty());
-    EXPECT_NE(kind.schema, nullptr);
-    EXPECT_TRUE(kind.parse && kind.makeProblem && kind.recordColumns);
-    EXPECT_FALSE(kind.rules.objectives.empty());
-    EXPECT_FALSE(kind.rules.gradients.empty());
-    EXPECT_TRUE(kind.capability<KinematicsCapability>() && kind.capability<DynamicsCapability>()) << "every kind answers the inspection verbs";
-    EXPECT_TRUE(used.count(kind.name)) << "no file in problems/ uses robot.type " << kind.name;
-  }
-}
-
-TEST(RobotKindRegistry, UnknownTypeIsAnErrorListingTheRegisteredKinds) {
-  try {
-    load("yue2002-frm3", {"robot.type=hexapod"});
-    FAIL() << "an unknown robot.type was accepted";
-  } catch (const ProblemFileError& e) {
-    EXPECT_EQ(e.key_path, "robot.type");
-    for (const RobotKind& kind : robotKinds()) EXPECT_THAT(e.detail, HasSubstr(kind.name));
-  }
-  EXPECT_THROW(robotKind("hexapod"), std::invalid_argument);
-}
-
 class ProblemContract : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(ProblemContract, LoadsPosesAndEvaluatesTheStart) {
@@ -157,8 +131,8 @@ TEST_P(ProblemContract, ATwoIterationSolveByEachOptimizerReturnsAStatus) {
 }
 
 INSTANTIATE_TEST_SUITE_P(NamedProblems, ProblemContract, ::testing::ValuesIn(problemNames()),
-                         [](const ::testing::TestParamInfo<std::string>& info) {
-                           std::string name = info.param;
+                         [](const ::testing::TestParamInfo<std::string>& param_info) {
+                           std::string name = param_info.param;
                            std::replace(name.begin(), name.end(), '-', '_');
                            return name;
                          });

@@ -64,4 +64,36 @@ class FlexplanCommand : public ::testing::Test {
   fs::path dir_;
 };
 
+/// Overrides for a small, fast model of the flagship arm.
+inline std::string elements(int per_link) {
+  std::string s;
+  for (int i = 0; i < 3; ++i) s += " --set 'robot.links[" + std::to_string(i) + "].elements=" + std::to_string(per_link) + "'";
+  return s;
+}
+
+inline bool haveGnuplot() { return std::system("command -v gnuplot > /dev/null 2>&1") == 0; }
+
+/// The flagship arm simulated at its start point over 8 cases (1 element per link), into `out`.
+inline std::string armSweep(const std::string& out) {
+  return "sweep yue2002-frm3 --simulate --quiet --grid robot.payload.mass=0.05,0.1,0.15,0.2"
+         " --grid robot.damping.beta=0,1e-3 --set simulation.output_dt=0.01 --out " + out + elements(1);
+}
+
+/// sweep.csv without wall_s (second-to-last field), the one column that differs between runs.
+inline std::string withoutWallTime(const std::string& csv) {
+  std::istringstream in(csv);
+  std::string out, line;
+  while (std::getline(in, line)) {
+    const auto last = line.rfind(',');
+    out += line.substr(0, line.rfind(',', last - 1)) + line.substr(last) + "\n";
+  }
+  return out;
+}
+
+inline int lineCount(const std::string& text) {
+  int n = 0;
+  for (char c : text) n += c == '\n';
+  return n;
+}
+
 }  // namespace flexplan::test

@@ -21,4 +21,16 @@ inline ProblemFileError loadError(const std::string& yaml,
   return ProblemFileError("", 0, 0, "", "");
 }
 
+/// The same for a problem file (by path).
+inline ProblemFileError loadFileError(const std::string& path,
+                                      const std::vector<std::string>& overrides = {}) {
+  try {
+    loadProblemFile(path, overrides);
+  } catch (const ProblemFileError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "expected a ProblemFileError from " << path;
+  return ProblemFileError("", 0, 0, "", "");
+}
+
 }  // namespace flexplan::testing

@@ -1,5 +1,5 @@
 #pragma once
-// Robot kind differential_drive: a two-wheeled mobile robot (dynamics/diff_drive/) parked pose to
+// Robot kind differential_drive: a two-wheeled mobile robot (dynamics/differential_drive/) parked pose to
 // pose around obstacles, planned by DifferentialDriveProblem. The wheel angles are the joints (1 = right,
 // 2 = left). Its robot section:
 //   {type, body_mass, body_radius, wheel_mass, wheel_radius, wheel_separation,

@@ -661,7 +661,7 @@ TEST(ProblemFile, HugeFreeMappingLoadsInLinearTime) {
   // 200 000 keys compared pairwise are 2e10 string comparisons (minutes); hashed, a fraction of a
   // second. The duplicate at the end must still be found.
   std::string guess = "initial_guess: {";
-  for (int i = 0; i < 200000; ++i) guess += "k" + std::to_string(i) + ": 1, ";
+  for (int i = 0; i < 200000; ++i) guess.append("k").append(std::to_string(i)).append(": 1, ");
   const auto e = loadError(minimalPlus(guess + "k7: 2}\n"));
   EXPECT_EQ(e.key_path, "initial_guess.k7");
   EXPECT_THAT(e.detail, HasSubstr("duplicate key"));

@@ -192,19 +192,14 @@ TEST_F(RunOutputTest, SimulationSummaryHasNoSolverFields) {
   EXPECT_EQ(j["simulation"]["message"], "CV_TOO_MUCH_WORK");
 }
 
-TEST_F(RunOutputTest, WritesAreAtomicAndReplaceOldFiles) {
-  writeFileAtomic(dir_, "a.txt", "old");
-  writeFileAtomic(dir_, "a.txt", "new");
+// writeFileAtomic itself: tests/planning/output/atomic_file_test.cpp.
+TEST_F(RunOutputTest, WritersLeaveNoTmpFiles) {
   writeTrajectoryCsv(dir_, sampleRecord());
   writeHistoryCsv(dir_, sampleResult());
   writeSummaryJson(dir_, sampleContext(), sampleResult(), sampleRecord());
-  EXPECT_EQ(read("a.txt"), "new");
-  EXPECT_FALSE(anyTmpLeft());
-}
-
-TEST_F(RunOutputTest, WriteIntoAFileThrowsAndLeavesNoTmp) {
-  writeFileAtomic(dir_, "plain", "x");
-  EXPECT_THROW(writeFileAtomic(dir_ / "plain", "a.txt", "y"), std::runtime_error);
+  EXPECT_TRUE(fs::exists(dir_ / "trajectory.csv"));
+  EXPECT_TRUE(fs::exists(dir_ / "history.csv"));
+  EXPECT_TRUE(fs::exists(dir_ / "summary.json"));
   EXPECT_FALSE(anyTmpLeft());
 }
 

@@ -368,7 +368,7 @@ TEST(ProblemFile, UnreadableFileIsAnError) {
 }
 
 // --------------------------------------------------------------------------------------------
-// Overrides.
+// Overrides in the loader (the --set parser itself: overrides_test.cpp).
 
 TEST(ProblemFile, OverridesAreAppliedBeforeValidation) {
   const ProblemSpec spec = loadProblemFile(
@@ -383,21 +383,6 @@ TEST(ProblemFile, OverridesAreAppliedBeforeValidation) {
   const ProblemSpec again = loadProblemText(spec.resolved_yaml, "resolved");
   EXPECT_EQ(flexibleChainParams(again).links[1].elements, 6);
   EXPECT_EQ(again.optimizer.name, "ga");
-}
-
-TEST(ProblemFile, OverridesMayAddKeysTheSchemaKnows) {
-  const ProblemSpec spec = loadProblemText(
-      minimal(), "t.yaml",
-      {"robot.payload.mass=0.2", "robot.damping={alpha: 0.1}", "optimizer.options.print_level=0",
-       "initial_guess.via1.q1=0.3", "goal={position: [0.1, 0.2]}", "limits.q=[[-3, 3], [-3, 3]]",
-       "limits.q[1]=[-1, 1]"});
-  const auto& robot = flexibleChainParams(spec);
-  EXPECT_EQ(robot.payload_mass, 0.2);
-  EXPECT_EQ(robot.damping_alpha, 0.1);
-  EXPECT_EQ(std::get<long>(spec.optimizer.options.at("print_level")), 0);
-  EXPECT_EQ(spec.initial_guess.at("via1.q1"), 0.3);
-  EXPECT_EQ(spec.goal.kind, GoalSpec::Kind::Cartesian);
-  EXPECT_EQ(spec.limits.q[1], (std::pair<double, double>{-1, 1}));
 }
 
 TEST(ProblemFile, MultistepMethodSetsTheOrderRange) {
@@ -435,30 +420,6 @@ TEST(ProblemFile, InvalidOverriddenValueIsReportedAgainstTheOverride) {
   EXPECT_EQ(mixed.key_path, "robot.links[0].section");
   EXPECT_EQ(mixed.line, 11);
   EXPECT_THAT(mixed.detail, HasSubstr("after --set robot.links[0].section.area=1e-5"));
-}
-
-TEST(ProblemFile, BadOverridePathsAreRejectedWithThePath) {
-  struct Case {
-    std::string override_text, key_path, detail;
-  };
-  const std::vector<Case> cases = {
-      {"robot.links[7].length=1", "robot.links[7]", "index 7 is out of range"},
-      {"robot.nosuch=1", "robot.nosuch", "unknown key \"nosuch\""},
-      {"start.q.x=1", "start.q.x", "not a mapping"},
-      {"start.q[0].x=1", "start.q[0].x", "not a mapping"},
-      {"optimizer.name", "optimizer.name", "expected key.path=value"},
-      {"limits.tau[0]=1", "limits.tau", "does not exist"},
-      {"optimizer..name=ga", "optimizer", "malformed"},
-      {"=1", "", "empty key path"},
-  };
-  for (const Case& c : cases) {
-    const auto e = loadError(minimal(), {c.override_text});
-    EXPECT_EQ(e.file, "--set") << c.override_text;
-    EXPECT_EQ(e.line, 0) << c.override_text;
-    EXPECT_EQ(e.key_path, c.key_path) << c.override_text;
-    EXPECT_THAT(e.detail, HasSubstr(c.detail)) << c.override_text;
-    EXPECT_THAT(e.what(), HasSubstr(c.override_text)) << c.override_text;
-  }
 }
 
 // --------------------------------------------------------------------------------------------

@@ -1,6 +1,7 @@
 #pragma once
 // Analytic NLPs with known optima shared by the solver tests.
 #include <atomic>
+#include <cmath>
 #include <stdexcept>
 
 #include "planning/nlp/nlp.hpp"
@@ -8,6 +9,27 @@
 namespace flexplan::testing {
 
 constexpr double kHs71Optimum = 17.0140173;
+
+// min (x0 - 1)^2 + (x1 - 2)^2  s.t.  x0 + x1 <= 2 (default bounds: g <= 0 form), box [-5, 5]^2.
+// Optimum (0.5, 1.5), f = 0.5.
+class Simple : public NlpProblem {
+ public:
+  std::string name() const override { return "simple"; }
+  int numVariables() const override { return 2; }
+  int numConstraints() const override { return 1; }
+  Eigen::VectorXd lowerBounds() const override { return Eigen::Vector2d(-5, -5); }
+  Eigen::VectorXd upperBounds() const override { return Eigen::Vector2d(5, 5); }
+  Eigen::VectorXd startPoint() const override { return Eigen::Vector2d(0, 0); }
+  bool providesGradients() const override { return true; }
+  void evaluate(const Eigen::VectorXd& x, bool want_gradients, NlpEvaluation& out) const override {
+    out.objective = std::pow(x[0] - 1, 2) + std::pow(x[1] - 2, 2);
+    out.constraints = Eigen::VectorXd::Constant(1, x[0] + x[1] - 2);
+    if (!want_gradients) return;
+    out.has_gradients = true;
+    out.gradient = Eigen::Vector2d(2 * (x[0] - 1), 2 * (x[1] - 2));
+    out.jacobian = Eigen::MatrixXd::Ones(1, 2);
+  }
+};
 
 // Hock–Schittkowski 71: min x0 x3 (x0 + x1 + x2) + x2  s.t.  x0 x1 x2 x3 >= 25,  Σ x² = 40,
 // 1 <= x <= 5, start (1, 5, 5, 1). Optionally without gradients, failing for x0 > fail_above,

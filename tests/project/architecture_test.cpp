@@ -126,6 +126,7 @@ TEST(Architecture, EachRobotKindHasOneName) {
   // The short names the kinds once had in file and type names.
   const std::regex old_names(R"(\b(DiffDrive\w*|diff_drive\w*|Hexapod[A-Z]\w*|kHexapod\w*|FlexibleArm\w*|Arm(Response|Simulation|Data|Objective|Sensitivities|OutputOptions)\b))");
   for (const std::string& file : filesBelow({"dynamics", "integrators", "planning", "apps", "python", "tests", "bench", "fuzz"}, kCode)) {
+    if (file == "tests/project/architecture_test.cpp") continue;  // the pattern itself
     const std::string text = readText(kRoot / file);
     std::smatch m;
     EXPECT_FALSE(std::regex_search(text, m, old_names)) << file << ": " << m[0];

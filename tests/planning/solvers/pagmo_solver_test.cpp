@@ -80,7 +80,9 @@ TEST_F(Pagmo, ConstraintTechniquesAreSelectableAndFindHs71sEqualityFeasibleRegio
     const SolveResult r = solve(problem, spec);
     EXPECT_EQ(r.status, SolveStatus::Feasible) << r.message;
     // Only the self-adaptive penalty gets close here; the death penalties merely reach feasibility.
-    if (std::string(technique) == "self_adaptive") EXPECT_LT(r.objective, 17.014 * 1.2);
+    if (std::string(technique) == "self_adaptive") {
+      EXPECT_LT(r.objective, 17.014 * 1.2);
+    }
   }
   testing::Hs71 problem;
   SolverSpec spec = pagmoSpec("gaco", {{"population", 40L}, {"generations", 300L}});

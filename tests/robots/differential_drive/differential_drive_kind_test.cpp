@@ -52,7 +52,8 @@ TEST(DifferentialDriveKind, LoadRefusesNonPlanarPosesAndObstaclesOtherThanCircle
 
 TEST(DifferentialDriveKind, DynamicsReportIsTheModelsInverseDynamics) {
   const ProblemSpec spec = loadProblemFile(kParking);
-  const auto& dynamics = *differentialDriveKind().capability<DynamicsCapability>();
+  const RobotKind kind = differentialDriveKind();  // the capabilities live in the kind
+  const auto& dynamics = *kind.capability<DynamicsCapability>();
   DynamicsQuery query;
   query.qd = Eigen::Vector2d(2.0, -1.0);
   query.qdd = Eigen::Vector2d(0.5, 1.5);
@@ -69,7 +70,8 @@ TEST(DifferentialDriveKind, DynamicsReportIsTheModelsInverseDynamics) {
 
 TEST(DifferentialDriveKind, KinematicsReportsTheStartPoseAndRefusesInverseKinematics) {
   const ProblemSpec spec = loadProblemFile(kParking, {"start.pose=[0.5, -0.25, 0.3]"});
-  const auto& kinematics = *differentialDriveKind().capability<KinematicsCapability>();
+  const RobotKind kind = differentialDriveKind();  // the capabilities live in the kind
+  const auto& kinematics = *kind.capability<KinematicsCapability>();
   KinematicsQuery query;
   query.q = Eigen::Vector2d(0.0, 0.0);
   const InspectionReport report = kinematics.kinematics(spec, query);

@@ -37,7 +37,8 @@ TEST(PlanarFlexibleChainKind, ProvidesModesAndBaselines) {
 
 TEST(PlanarFlexibleChainKind, ModesAreTheModelsFrequenciesLockedAndFree) {
   const ProblemSpec spec = loadProblemFile(kSeed);
-  const auto& modes = *planarFlexibleChainKind().capability<ModesCapability>();
+  const RobotKind kind = planarFlexibleChainKind();  // the capabilities live in the kind
+  const auto& modes = *kind.capability<ModesCapability>();
   const FlexibleChainModel model(flexibleChainParams(spec));
   const std::vector<double> locked = modes.modes(spec, {spec.start_q, false});
   EXPECT_EQ(locked, naturalFrequencies(model, spec.start_q, JointCondition::Locked));
@@ -49,7 +50,8 @@ TEST(PlanarFlexibleChainKind, ModesAreTheModelsFrequenciesLockedAndFree) {
 
 TEST(PlanarFlexibleChainKind, InverseKinematicsOfTheForwardPoseGivesTheJointsBack) {
   const ProblemSpec spec = loadProblemFile(kSeed);
-  const auto& kinematics = *planarFlexibleChainKind().capability<KinematicsCapability>();
+  const RobotKind kind = planarFlexibleChainKind();  // the capabilities live in the kind
+  const auto& kinematics = *kind.capability<KinematicsCapability>();
   KinematicsQuery forward;
   forward.q = Eigen::Vector3d(0.3, 0.9, -0.4);  // elbow up: q2 > 0
   const InspectionReport f = kinematics.kinematics(spec, forward);
@@ -64,7 +66,8 @@ TEST(PlanarFlexibleChainKind, InverseKinematicsOfTheForwardPoseGivesTheJointsBac
 
 TEST(PlanarFlexibleChainKind, DynamicsSplitsTorqueIntoInertialAndGravity) {
   const ProblemSpec spec = loadProblemFile(kSeed);
-  const auto& dynamics = *planarFlexibleChainKind().capability<DynamicsCapability>();
+  const RobotKind kind = planarFlexibleChainKind();  // the capabilities live in the kind
+  const auto& dynamics = *kind.capability<DynamicsCapability>();
   DynamicsQuery query;
   query.q = Eigen::Vector3d(0.2, 0.8, 0.6);
   query.qd = Eigen::Vector3d(0.5, -0.2, 0.1);

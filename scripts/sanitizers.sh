@@ -26,7 +26,15 @@ cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_COMPILER=clang++ \
 full="${FLEXPLAN_SANITIZER_FULL:-0}"
 targets=(integrators_tests problem_loader_fuzzer)
 [ "$full" = 1 ] && targets+=(planning_tests)
-cmake --build build-asan -j"$(nproc)" --target "${targets[@]}"
+log=$(mktemp)
+trap 'rm -f "$log"' EXIT
+cmake --build build-asan -j"$(nproc)" --target "${targets[@]}" 2>&1 | tee "$log"
+# clang's warnings are errors here as GCC's are in scripts/test.sh.
+if [ "${FLEXPLAN_ALLOW_WARNINGS:-0}" != 1 ] && grep -q "warning:" "$log"; then
+  echo "sanitizers: the clang build printed compiler warnings (treated as errors):"
+  grep "warning:" "$log" | sort | uniq -c | head -40
+  exit 1
+fi
 
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"

@@ -2,6 +2,7 @@ find_package(GTest REQUIRED CONFIG)
 # Orocos KDL: the independent reference the serial chain is checked against (tests only).
 find_package(orocos_kdl REQUIRED CONFIG)
 include(GoogleTest)
+set(FLEXPLAN_TEST_OPTIMIZATION "-O1" CACHE STRING "Optimization flags of the test programs' own sources")
 
 # One test program per folder (sub-folders included); one test file per source file, mirrored
 # names (<name>_test.cpp). Shared test helpers live in support/ and are included from tests/.
@@ -13,6 +14,9 @@ function(flexplan_layer_tests layer)
   add_executable(${layer}_tests ${sources})
   target_include_directories(${layer}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${layer}_tests PRIVATE ${ARGN} GTest::gtest_main GTest::gmock flexplan_warnings)
+  # The test bodies are checks, not hot paths (those are in the libraries, built as configured):
+  # -O1 compiles them about a fifth faster than -O3.
+  target_compile_options(${layer}_tests PRIVATE ${FLEXPLAN_TEST_OPTIMIZATION})
   target_compile_definitions(${layer}_tests PRIVATE
     FLEXPLAN_TEST_PROBLEMS="${PROJECT_SOURCE_DIR}/problems"
     FLEXPLAN_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs"

@@ -11,6 +11,7 @@
 #include "planning/robots/planar_flexible_chain/planar_flexible_chain_kind.hpp"
 #include "planning/spec/schema.hpp"
 #include "support/problem_file_errors.hpp"
+#include "support/schema_tables.hpp"
 
 namespace flexplan {
 namespace {
@@ -22,16 +23,9 @@ using ::testing::HasSubstr;
 
 const MapSchema kLink{{{"length", true}, {"elements"}}};
 const MapSchema kDamping{{{"alpha"}, {"beta"}}};
-const MapSchema kWheel{{{"type", true}, {"radius"}}};
-const MapSchema kLeg{{{"type", true}, {"length"}, {"knees"}}};
-/// A mapping whose `type` (wheel | leg) chooses its table.
-const MapSchema* bodyTable(std::string_view type) {
-  if (type == "wheel") return &kWheel;
-  if (type == "leg") return &kLeg;
-  return nullptr;
-}
-std::vector<const MapSchema*> bodyTables() { return {&kWheel, &kLeg}; }
-const schema::TypedSchema kBody{&bodyTable, &bodyTables};
+using testing::kBody;
+using testing::kLeg;
+using testing::kWheel;
 const MapSchema kRobot{{{"links", false, Shape::MapList, &kLink},
                         {"damping", false, Shape::Map, &kDamping},
                         {"body", false, Shape::Typed, nullptr, &kBody}}};

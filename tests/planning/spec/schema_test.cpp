@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "planning/spec/problem_file_error.hpp"
+#include "support/schema_tables.hpp"
 
 namespace flexplan {
 namespace {
@@ -209,16 +210,9 @@ TEST(MapReader, RefuseFailsAtTheFirstPresentKey) {
 // --------------------------------------------------------------------------------------------
 // Tables.
 
-const MapSchema kWheel{{{"type", true}, {"radius"}}};
-const MapSchema kLeg{{{"type", true}, {"length"}, {"knees"}}};
-/// A mapping whose `type` (wheel | leg) chooses its table.
-const MapSchema* bodyTable(std::string_view type) {
-  if (type == "wheel") return &kWheel;
-  if (type == "leg") return &kLeg;
-  return nullptr;
-}
-std::vector<const MapSchema*> bodyTables() { return {&kWheel, &kLeg}; }
-const schema::TypedSchema kBody{&bodyTable, &bodyTables};
+using testing::kBody;
+using testing::kLeg;
+using testing::kWheel;
 const MapSchema kRobot{{{"body", true, Shape::Typed, nullptr, &kBody},
                         {"parts", false, Shape::MapList, &kItem},
                         {"tags", false, Shape::FreeMap}}};

@@ -14,8 +14,6 @@ namespace flexplan {
 namespace {
 
 using namespace compare_fixtures;
-namespace fs = std::filesystem;
-using ::testing::HasSubstr;
 
 TEST(CompareRunJson, RoundTripsEveryFieldExactly) {
   CompareRun run;

@@ -15,8 +15,6 @@ namespace flexplan {
 namespace {
 
 using namespace compare_fixtures;
-namespace fs = std::filesystem;
-using ::testing::HasSubstr;
 
 TEST(CompareAnalysis, BestKnownSuccessAndMediansOfAHandMadeReport) {
   const CompareReport report = madeReport();

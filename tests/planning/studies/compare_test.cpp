@@ -15,7 +15,6 @@ namespace flexplan {
 namespace {
 
 using namespace compare_fixtures;
-namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
 TEST(CompareBudget, ParsesBothKindsAndNone) {

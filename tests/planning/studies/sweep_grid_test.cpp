@@ -10,7 +10,6 @@ namespace flexplan {
 namespace {
 
 using namespace sweep_fixtures;
-namespace fs = std::filesystem;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 

@@ -11,7 +11,6 @@ namespace {
 
 using namespace sweep_fixtures;
 namespace fs = std::filesystem;
-using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 
 TEST_F(SweepRun, PlotDrawsLineAndHeatMap) {

@@ -11,8 +11,6 @@ namespace {
 
 using namespace sweep_fixtures;
 namespace fs = std::filesystem;
-using ::testing::ElementsAre;
-using ::testing::HasSubstr;
 
 TEST_F(SweepRun, ParallelSweepEqualsSerialSweep) {
   SweepOptions serial = parkingOptions("serial"), parallel = parkingOptions("parallel");

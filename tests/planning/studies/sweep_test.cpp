@@ -12,7 +12,6 @@ namespace {
 
 using namespace sweep_fixtures;
 namespace fs = std::filesystem;
-using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 
 TEST_F(SweepRun, SimulatedArmSweepWritesRowsAndRunFolders) {

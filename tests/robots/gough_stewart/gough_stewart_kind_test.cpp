@@ -73,7 +73,7 @@ TEST(GoughStewartKind, KinematicsReportsLegsInverseJacobianAndCondition) {
   const ProblemSpec spec = loadProblemFile(kPointToPoint);
   const RobotKind& kind = robotKind("gough_stewart");
   KinematicsQuery query;
-  query.pose = Pose6();
+  query.pose = Pose6::Zero();
   *query.pose << 0.0, 0.0, 0.6, 0.0, 0.0, 0.0;
   const InspectionReport report = kind.capability<KinematicsCapability>()->kinematics(spec, query);
   const Eigen::MatrixXd lengths = report.at("leg_lengths").value;
@@ -98,11 +98,11 @@ TEST(GoughStewartKind, DynamicsSplitsForcesAndGivesTheRegressor) {
   ASSERT_NE(kind.capability<DynamicsCapability>(), nullptr);
   EXPECT_TRUE(kind.capability<DynamicsCapability>()->regressor);
   DynamicsQuery query;
-  query.pose = Pose6();
+  query.pose = Pose6::Zero();
   *query.pose << 0.02, -0.01, 0.62, 0.1, 0.05, -0.05;
-  query.velocity = Pose6();
+  query.velocity = Pose6::Zero();
   *query.velocity << 0.3, -0.2, 0.1, 0.5, -0.4, 0.2;
-  query.acceleration = Pose6();
+  query.acceleration = Pose6::Zero();
   *query.acceleration << 1.0, 2.0, -1.5, 3.0, -2.0, 1.0;
   query.regressor = true;
   const InspectionReport report = kind.capability<DynamicsCapability>()->dynamics(spec, query);

@@ -62,7 +62,7 @@ TEST(H4Kind, KinematicsOfAPoseAndBackByForwardKinematics) {
   const ProblemSpec spec = loadProblemFile(kPickPlace);
   const RobotKind& kind = robotKind("h4");
   KinematicsQuery inverse;
-  inverse.pose = Pose6();
+  inverse.pose = Pose6::Zero();
   *inverse.pose << 0.05, -0.02, -0.45, 0.1, 0, 0;
   const InspectionReport a = kind.capability<KinematicsCapability>()->kinematics(spec, inverse);
   EXPECT_EQ(a.at("jacobian").value.rows(), 4);
@@ -82,11 +82,11 @@ TEST(H4Kind, DynamicsOfAPoseMotionEqualsThatOfItsJointMotion) {
   const ProblemSpec spec = loadProblemFile(kPickPlace);
   const RobotKind& kind = robotKind("h4");
   DynamicsQuery pose;
-  pose.pose = Pose6();
+  pose.pose = Pose6::Zero();
   *pose.pose << 0.02, 0.03, -0.5, 0.05, 0, 0;
-  pose.velocity = Pose6();
+  pose.velocity = Pose6::Zero();
   *pose.velocity << 0.3, -0.2, 0.1, 1.0, 0, 0;
-  pose.acceleration = Pose6();
+  pose.acceleration = Pose6::Zero();
   *pose.acceleration << 2.0, 1.0, -3.0, 5.0, 0, 0;
   const InspectionReport a = kind.capability<DynamicsCapability>()->dynamics(spec, pose);
   DynamicsQuery joints;

@@ -133,7 +133,13 @@ std::string validNames() {
 
 const std::vector<SolverBackend>& solverBackends() {
   static const std::vector<SolverBackend> backends = [] {
-    std::vector<SolverBackend> all{ipoptBackend(), nloptBackend(), gaBackend(), hybridBackend()};
+    // One by one, not from an initializer list: copying the list's elements draws a false
+    // -Wmaybe-uninitialized from GCC 12 at -O3.
+    std::vector<SolverBackend> all;
+    all.push_back(ipoptBackend());
+    all.push_back(nloptBackend());
+    all.push_back(gaBackend());
+    all.push_back(hybridBackend());
     if (pagmoAvailable()) all.push_back(pagmoBackend());
     return all;
   }();

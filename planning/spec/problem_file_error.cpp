@@ -8,9 +8,10 @@ namespace {
 std::string formatMessage(const std::string& file, int line, int column, const std::string& path,
                           const std::string& detail) {
   std::string out = file;
-  if (line > 0) out += ":" + std::to_string(line) + ":" + std::to_string(column);
+  // append(), not "lit" + std::string&&: GCC 12 -O3 reports a false -Wrestrict on that form.
+  if (line > 0) out.append(":").append(std::to_string(line)).append(":").append(std::to_string(column));
   out += ": ";
-  if (!path.empty()) out += path + ": ";
+  if (!path.empty()) out.append(path).append(": ");
   return out + detail;
 }
 

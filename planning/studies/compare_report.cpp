@@ -316,7 +316,7 @@ std::string compareMarkdown(const CompareReport& report) {
   const std::vector<std::string> metrics = metricNames(report);
   std::string metric_head, metric_rule;
   for (const std::string& m : metrics) {
-    metric_head += " " + mdCell(m) + " |";
+    metric_head.append(" ").append(mdCell(m)).append(" |");
     metric_rule += "---|";
   }
   if (report.ranks > 1) {
@@ -342,7 +342,7 @@ std::string compareMarkdown(const CompareReport& report) {
                 "{:.0f}"),
           r.iterations, shown(r.wall_time_s, "{:.3g}"), success ? "yes" : "no");
       s.pop_back();  // the metrics go before the row's newline
-      for (const std::string& m : metrics) s += " " + shown(runMetric(run, m), "{:.4g}") + " |";
+      for (const std::string& m : metrics) s.append(" ").append(shown(runMetric(run, m), "{:.4g}")).append(" |");
       if (report.ranks > 1) s += fmt::format(" {} |", run.rank);
       s += "\n";
     }

@@ -2,6 +2,7 @@
 #include "planning/kinds/accuracy.hpp"
 #include "planning/robots/hybrid_serial_parallel/hybrid_serial_parallel_kind.hpp"
 
+#include <fmt/format.h>
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <algorithm>
@@ -438,7 +439,7 @@ const HybridRobotSpec& hybridRobotSpec(const ProblemSpec& spec) {
 
 std::vector<std::string> hybridRecordColumns(int carriage_joints) {
   std::vector<std::string> columns{"t"};
-  for (int j = 0; j < carriage_joints + 6; ++j) columns.push_back("q" + std::to_string(j + 1));
+  for (int j = 0; j < carriage_joints + 6; ++j) columns.push_back(fmt::format("q{}", j + 1));
   for (const char* c : {"tool_x", "tool_y", "tool_z", "sigma_x", "sigma_y", "sigma_z", "sigma_rx",
                         "sigma_ry", "sigma_rz", "carriage_share", "condition", "sigma_p",
                         "follows_sigma_p", "parked_sigma_p"}) {

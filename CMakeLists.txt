@@ -141,10 +141,6 @@ flexplan_library(cli DIR apps INTERNAL EXCLUDE flexplan.cpp
 if(FLEXPLAN_HAVE_MPI)
   target_compile_definitions(flexplan_cli PRIVATE FLEXPLAN_HAVE_MPI=1)
 endif()
-# Every verb's source includes CLI11, fmt and nlohmann::json as well.
-if(FLEXPLAN_PRECOMPILED_HEADERS)
-  target_precompile_headers(flexplan_cli PRIVATE <CLI/CLI.hpp> <fmt/format.h> <nlohmann/json.hpp>)
-endif()
 # The command finds named problems next to itself when installed, or in the source tree when built.
 target_compile_definitions(flexplan_cli PRIVATE
   FLEXPLAN_SOURCE_PROBLEMS="${CMAKE_CURRENT_SOURCE_DIR}/problems"

@@ -33,7 +33,6 @@ function(flexplan_library name)
     add_library(${target} ${sources})
     set(scope PUBLIC)
     target_link_libraries(${target} PRIVATE ${ARG_PRIVATE} $<BUILD_INTERFACE:flexplan_warnings>)
-    flexplan_precompiled_headers(${target})
   else()
     add_library(${target} INTERFACE)
     set(scope INTERFACE)
@@ -47,16 +46,6 @@ function(flexplan_library name)
   if(NOT ARG_INTERNAL)
     install(FILES ${headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/flexplan/${ARG_DIR})
     set_property(GLOBAL APPEND PROPERTY FLEXPLAN_LIBRARIES ${target})
-  endif()
-endfunction()
-
-# Eigen and the standard headers every layer includes, parsed once per target instead of once per
-# source (FLEXPLAN_PRECOMPILED_HEADERS; the code compiled is the same).
-option(FLEXPLAN_PRECOMPILED_HEADERS "Precompile Eigen and the common standard headers per target" ON)
-function(flexplan_precompiled_headers target)
-  if(FLEXPLAN_PRECOMPILED_HEADERS)
-    target_precompile_headers(${target} PRIVATE <Eigen/Dense> <algorithm> <functional> <map>
-      <memory> <stdexcept> <string> <vector>)
   endif()
 endfunction()
 

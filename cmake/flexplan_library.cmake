@@ -12,6 +12,8 @@
 # PUBLIC or PRIVATE: an include of a layer it does not depend on fails to compile, naming the
 # header. Installed, the headers keep the same layout below include/flexplan/; an INTERNAL layer
 # (the command's verbs) is not installed.
+option(FLEXPLAN_UNITY_BUILD "Compile each library's sources as unity batches of up to 8" ON)
+
 function(flexplan_library name)
   cmake_parse_arguments(ARG "INTERNAL" "DIR" "EXCLUDE;PUBLIC;PRIVATE" ${ARGN})
   set(dir ${PROJECT_SOURCE_DIR}/${ARG_DIR})
@@ -33,6 +35,9 @@ function(flexplan_library name)
     add_library(${target} ${sources})
     set(scope PUBLIC)
     target_link_libraries(${target} PRIVATE ${ARG_PRIVATE} $<BUILD_INTERFACE:flexplan_warnings>)
+    # One translation unit per folder instead of one per source: Eigen, fmt, CLI11 and the
+    # standard headers are parsed once per layer (FLEXPLAN_UNITY_BUILD; the code is the same).
+    set_target_properties(${target} PROPERTIES UNITY_BUILD ${FLEXPLAN_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 8)
   else()
     add_library(${target} INTERFACE)
     set(scope INTERFACE)

@@ -13,7 +13,7 @@
 namespace flexplan {
 namespace {
 
-std::string num(double v) {
+std::string numberText(double v) {
   std::ostringstream os;
   os << std::setprecision(12) << v;
   return os.str();
@@ -49,10 +49,10 @@ class Rk4Stepper {
     try {
       system_.rhs(t, y, out);
     } catch (const std::exception& e) {
-      error_ = "rhs threw at t = " + num(t) + ": " + e.what();
+      error_ = "rhs threw at t = " + numberText(t) + ": " + e.what();
       return false;
     } catch (...) {
-      error_ = "rhs threw at t = " + num(t) + ": unknown exception (not derived from std::exception)";
+      error_ = "rhs threw at t = " + numberText(t) + ": unknown exception (not derived from std::exception)";
       return false;
     }
     error_ = detail::nonFiniteMessage(out, "rhs", "ydot", t);
@@ -95,8 +95,8 @@ void runRk4(const Rk4Options& opt, OdeSystem& system, double t0, const Eigen::Ve
       const double m = stepsFor(ta, tb, opt.step);
       if (m > static_cast<double>(opt.max_steps)) {
         return stop(IntegratorStatus::TooMuchWork,
-                    "RK4 needs " + num(m) + " steps of h = " + num(opt.step) + " from t = " +
-                        num(ta) + " to sample t = " + num(tb) + ", more than max_steps = " +
+                    "RK4 needs " + numberText(m) + " steps of h = " + numberText(opt.step) + " from t = " +
+                        numberText(ta) + " to sample t = " + numberText(tb) + ", more than max_steps = " +
                         std::to_string(opt.max_steps));
       }
       const long steps = static_cast<long>(m);
@@ -108,7 +108,7 @@ void runRk4(const Rk4Options& opt, OdeSystem& system, double t0, const Eigen::Ve
           r.t_reached = t;
           return stop(IntegratorStatus::RhsFailure,
                       stepper.error() + " (RK4 stopped while integrating to sample t = " +
-                          num(tb) + ")");
+                          numberText(tb) + ")");
         }
         ++r.stats.steps;
       }
@@ -124,7 +124,7 @@ void runRk4(const Rk4Options& opt, OdeSystem& system, double t0, const Eigen::Ve
 
 void Rk4Options::validate() const {
   if (!(std::isfinite(step) && step > 0.0)) {
-    throw std::invalid_argument("Rk4Options.step: expected a finite value > 0, got " + num(step));
+    throw std::invalid_argument("Rk4Options.step: expected a finite value > 0, got " + numberText(step));
   }
   if (max_steps <= 0) {
     throw std::invalid_argument("Rk4Options.max_steps: expected a value > 0, got " +

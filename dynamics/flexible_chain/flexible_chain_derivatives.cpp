@@ -11,7 +11,7 @@ namespace {
 using detail::perp;
 using detail::rotation;
 
-void requireSize(const char* what, Eigen::Index actual, Eigen::Index expected) {
+void requireTangentSize(const char* what, Eigen::Index actual, Eigen::Index expected) {
   if (actual != expected) {
     throw std::invalid_argument(std::string("flexible chain tangent: ") + what + " must have " +
                                 std::to_string(expected) + " entries, got " +
@@ -173,10 +173,10 @@ void checkArguments(
     const Eigen::Ref<Eigen::MatrixXd>& dphidd, const Eigen::Ref<Eigen::MatrixXd>& dtau) {
   const int n = model.nq();
   const int nf = model.nf();
-  requireSize("tangent (mass points of its model)",
+  requireTangentSize("tangent (mass points of its model)",
               static_cast<Eigen::Index>(tangent.points.size()), model.massPointCount());
-  requireSize("tangent (coordinates of its model)", tangent.dpsi_dz.cols(), model.nz());
-  requireSize("data (coordinates of its model)", data.M.rows(), model.nz());
+  requireTangentSize("tangent (coordinates of its model)", tangent.dpsi_dz.cols(), model.nz());
+  requireTangentSize("data (coordinates of its model)", data.M.rows(), model.nz());
   const Eigen::Index d = dq.cols();
   requireShape("dq", dq.rows(), dq.cols(), n, d);
   requireShape("dqd", dqd.rows(), dqd.cols(), n, d);
@@ -277,7 +277,7 @@ void prescribedMotionTangent(
           "flexible chain tangent: ValuePass::Reuse gives Φ̈ and ∂Φ̈ only (tau and dtau must have "
           "size 0)");
     }
-    requireSize("phidd", phidd.size(), nf);
+    requireTangentSize("phidd", phidd.size(), nf);
     phidd = t.zdd.tail(nf);
   } else {
     // Checks the point's sizes; the tangents read the full M, h and Q_g.
@@ -354,8 +354,8 @@ void endpointJacobian(const FlexibleChainModel& model, const Eigen::Ref<const Ei
                       const Eigen::Ref<const Eigen::VectorXd>& phi,
                       Eigen::Ref<Eigen::Matrix2Xd> J) {
   const int n = model.nq();
-  requireSize("q", q.size(), n);
-  requireSize("phi", phi.size(), model.nf());
+  requireTangentSize("q", q.size(), n);
+  requireTangentSize("phi", phi.size(), model.nf());
   requireShape("J", J.rows(), J.cols(), 2, model.nz());
   // J_{O_{i+1}} = J_{O_i} + S ρ_i ∂ψ_i/∂z + n_i ∂v_i(L_i)/∂z, summed from J_{O_1} = 0.
   J.setZero();
@@ -374,7 +374,7 @@ void rigidEndpointJacobian(const FlexibleChainModel& model,
                            const Eigen::Ref<const Eigen::VectorXd>& q,
                            Eigen::Ref<Eigen::Matrix2Xd> J) {
   const int n = model.nq();
-  requireSize("q", q.size(), n);
+  requireTangentSize("q", q.size(), n);
   requireShape("J", J.rows(), J.cols(), 2, n);
   // With Φ = 0, ψ_i = q_1 + … + q_i, so link i's lever arm S ρ_i enters columns 1…i.
   J.setZero();

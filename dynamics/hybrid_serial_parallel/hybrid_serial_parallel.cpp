@@ -33,7 +33,7 @@ Matrix6d blockRotation(const Matrix3d& R) {
   return m;
 }
 
-void requireSize(const char* argument, Eigen::Index expected, Eigen::Index actual) {
+void requireVectorSize(const char* argument, Eigen::Index expected, Eigen::Index actual) {
   if (expected != actual) {
     throw std::invalid_argument(std::string("hybrid robot: ") + argument + " must have " +
                                 std::to_string(expected) + " entries, got " +
@@ -183,7 +183,7 @@ HybridPoses hybridPoses(const HybridModel& model, HybridData& data,
 HybridPoses hybridForwardKinematics(const HybridModel& model, HybridData& data,
                                     const Eigen::Ref<const Eigen::VectorXd>& q,
                                     const RigidPose& platform_guess) {
-  requireSize("q", model.joints(), q.size());
+  requireVectorSize("q", model.joints(), q.size());
   const int n = model.carriageJoints();
   const Vector6d legs = q.segment<6>(n);
   const PlatformSolve fk = solvePlatform(model.hexapod(), data.hexapod, legs, platform_guess);
@@ -195,7 +195,7 @@ HybridPoses hybridForwardKinematics(const HybridModel& model, HybridData& data,
 RigidPose hybridPlatformPose(const HybridModel& model, HybridData& data,
                              const Eigen::Ref<const Eigen::VectorXd>& carriage_q,
                              const RigidPose& tool) {
-  requireSize("carriage_q", model.carriageJoints(), carriage_q.size());
+  requireVectorSize("carriage_q", model.carriageJoints(), carriage_q.size());
   forwardKinematics(model.carriage(), data.carriage, carriage_q);
   const RigidPose carriage = carriagePose(data.carriage);
   // Tool in the carriage frame, then back from the tool point to the platform origin.
@@ -208,7 +208,7 @@ RigidPose hybridPlatformPose(const HybridModel& model, HybridData& data,
 void hybridErrorMaps(const HybridModel& model, HybridData& data,
                      const Eigen::Ref<const Eigen::VectorXd>& carriage_q, const RigidPose& platform,
                      HybridErrorMaps& maps) {
-  requireSize("carriage_q", model.carriageJoints(), carriage_q.size());
+  requireVectorSize("carriage_q", model.carriageJoints(), carriage_q.size());
   if (maps.G.rows() != 6 || maps.G.cols() != model.dhErrors()) maps.G.resize(6, model.dhErrors());
   identificationJacobian(model.carriage(), data.carriage, carriage_q, maps.G);
   const RigidPose carriage = carriagePose(data.carriage);

@@ -184,7 +184,7 @@ FiniteDifferenceGradients::Stencil FiniteDifferenceGradients::stencil(int i, dou
 namespace {
 
 // [f; g] as one vector, so a single formula differentiates the objective and all constraints.
-Eigen::VectorXd stacked(const NlpEvaluation& e) {
+Eigen::VectorXd stackedValues(const NlpEvaluation& e) {
   Eigen::VectorXd v(e.constraints.size() + 1);
   v << e.objective, e.constraints;
   return v;
@@ -219,7 +219,7 @@ void FiniteDifferenceGradients::differentiate(const Eigen::VectorXd& x, NlpEvalu
   inner_evaluations_ += long(points.size());
   evaluateBatch(inner(), points, false, evals, options_.threads);
 
-  const Eigen::VectorXd f0 = stacked(out);
+  const Eigen::VectorXd f0 = stackedValues(out);
   Eigen::MatrixXd columns = Eigen::MatrixXd::Zero(f0.size(), n);  // column i: d[f; g]/dx_i
   size_t k = 0;
   for (int i = 0; i < n; ++i) {
@@ -229,11 +229,11 @@ void FiniteDifferenceGradients::differentiate(const Eigen::VectorXd& x, NlpEvalu
     const NlpEvaluation& eb = evals[k++];
     if (ea.ok && eb.ok) {
       columns.col(i) = s.kind == Stencil::Central
-                           ? Eigen::VectorXd((stacked(ea) - stacked(eb)) / (s.a - s.b))
-                           : Eigen::VectorXd((4.0 * stacked(ea) - stacked(eb) - 3.0 * f0) / (2.0 * s.a));
+                           ? Eigen::VectorXd((stackedValues(ea) - stackedValues(eb)) / (s.a - s.b))
+                           : Eigen::VectorXd((4.0 * stackedValues(ea) - stackedValues(eb) - 3.0 * f0) / (2.0 * s.a));
     } else if (ea.ok || eb.ok) {  // first order from the surviving point keeps the solver going
       const double step = ea.ok ? s.a : s.b;
-      columns.col(i) = (stacked(ea.ok ? ea : eb) - f0) / step;
+      columns.col(i) = (stackedValues(ea.ok ? ea : eb) - f0) / step;
     } else {
       out.ok = false;
       out.error = "finite differences for variable " + variableNames().at(size_t(i)) +

@@ -355,7 +355,7 @@ std::string message(Ipopt::ApplicationReturnStatus status, SolveStatus ours, con
   return text;
 }
 
-SolveResult invalid(SolveResult result, const std::string& why) {
+SolveResult ipoptInvalid(SolveResult result, const std::string& why) {
   result.status = SolveStatus::InvalidProblem;
   result.message = "Ipopt: " + why;
   return result;
@@ -435,7 +435,7 @@ SolveResult solveWithIpopt(const NlpProblem& problem, const SolverSpec& spec,
   const Clock::time_point start = Clock::now();
   SolveResult result;
   result.optimizer = spec.name.empty() ? "ipopt" : spec.name;
-  if (const std::string error = checkProblem(problem); !error.empty()) return invalid(result, error);
+  if (const std::string error = checkProblem(problem); !error.empty()) return ipoptInvalid(result, error);
   result.x = problem.startPoint();
 
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication(false);
@@ -445,11 +445,11 @@ SolveResult solveWithIpopt(const NlpProblem& problem, const SolverSpec& spec,
     fd.threads = parseFdThreads(spec.options);
     fd.relative_step = parseFdStep(spec.options);
   } catch (const std::invalid_argument& e) {
-    return invalid(result, e.what());
+    return ipoptInvalid(result, e.what());
   }
   addConsoleIfWanted(*app);
   // "" skips the options file: an ipopt.opt in the working directory would override ours.
-  if (app->Initialize("") != Ipopt::Solve_Succeeded) return invalid(result, "initialization failed");
+  if (app->Initialize("") != Ipopt::Solve_Succeeded) return ipoptInvalid(result, "initialization failed");
 
   // Evaluations on this thread give the turn back while the model runs; parallel finite
   // differences evaluate on other threads, so then the solve keeps it throughout.

@@ -481,7 +481,7 @@ std::string describe(nlopt_result r, nlopt_opt opt, const Run& run, const Outcom
   return text;
 }
 
-SolveResult invalid(SolveResult result, const std::string& why) {
+SolveResult nloptInvalid(SolveResult result, const std::string& why) {
   result.status = SolveStatus::InvalidProblem;
   result.message = "NLopt: " + why;
   return result;
@@ -516,7 +516,7 @@ SolveResult solveWithNlopt(const NlpProblem& problem, const SolverSpec& spec,
   SolveResult result;
   result.optimizer = spec.name;
   const Algorithms algs = parseName(spec.name);  // an unknown name throws, as solve() promises
-  if (const std::string error = checkProblem(problem); !error.empty()) return invalid(result, error);
+  if (const std::string error = checkProblem(problem); !error.empty()) return nloptInvalid(result, error);
   const ProblemBounds bounds = ProblemBounds::of(problem);
   Eigen::VectorXd x = clippedStart(problem, bounds);
   result.x = x;
@@ -524,10 +524,10 @@ SolveResult solveWithNlopt(const NlpProblem& problem, const SolverSpec& spec,
   try {
     settings = parseSettings(spec);
   } catch (const std::invalid_argument& e) {
-    return invalid(result, e.what());
+    return nloptInvalid(result, e.what());
   }
   const Rows rows = constraintRows(bounds);
-  if (const std::string error = capabilityError(algs, rows, bounds); !error.empty()) return invalid(result, error);
+  if (const std::string error = capabilityError(algs, rows, bounds); !error.empty()) return nloptInvalid(result, error);
 
   const std::shared_ptr<const NlpProblem> used = withGradients(problem, {settings.fd_threads, settings.fd_step});
   Run run(*used, bounds, rows, spec.max_violation, progress, start, result.history);
@@ -536,7 +536,7 @@ SolveResult solveWithNlopt(const NlpProblem& problem, const SolverSpec& spec,
   try {
     configure(opt.get(), algs, settings, run);
   } catch (const std::invalid_argument& e) {
-    return invalid(result, e.what());
+    return nloptInvalid(result, e.what());
   }
 
   nlopt_srand(spec.seed);  // stochastic algorithms (ISRES, CRS, MLSL, ESCH) become repeatable

@@ -34,7 +34,7 @@
 namespace flexplan {
 namespace {
 
-constexpr const char* kPrefix = "pagmo:";
+constexpr const char* kPagmoPrefix = "pagmo:";
 
 const std::vector<std::string>& populationAlgorithms() {
   static const std::vector<std::string> names{"sga", "de",   "sade", "cmaes",     "pso",
@@ -43,7 +43,7 @@ const std::vector<std::string>& populationAlgorithms() {
 }
 
 std::string algorithmOf(const std::string& name) {
-  return name.substr(std::string(kPrefix).size());
+  return name.substr(std::string(kPagmoPrefix).size());
 }
 
 std::string validNames() {
@@ -57,7 +57,7 @@ std::string validNames() {
 std::vector<std::string> pagmoAlgorithmNames() { return populationAlgorithms(); }
 
 std::string unknownPagmoAlgorithm(const std::string& name) {
-  const std::string alg = name.rfind(kPrefix, 0) == 0 ? algorithmOf(name) : name;
+  const std::string alg = name.rfind(kPagmoPrefix, 0) == 0 ? algorithmOf(name) : name;
   std::string why;
   if (alg.rfind("nlopt", 0) == 0)
     why =
@@ -70,7 +70,7 @@ std::string unknownPagmoAlgorithm(const std::string& name) {
 }
 
 bool isPagmoName(const std::string& name) {
-  if (name.rfind(kPrefix, 0) != 0) return false;
+  if (name.rfind(kPagmoPrefix, 0) != 0) return false;
   const auto& all = populationAlgorithms();
   return std::find(all.begin(), all.end(), algorithmOf(name)) != all.end();
 }
@@ -102,7 +102,7 @@ constexpr double kFailedFitness = 1e20;
 
 // ------------------------------------------------------------------------------- options
 
-std::string shown(const OptionValue& v) {
+std::string optionText(const OptionValue& v) {
   return std::visit(
       [](const auto& x) -> std::string {
         using T = std::decay_t<decltype(x)>;
@@ -188,7 +188,7 @@ class Params {
   [[noreturn]] void fail(const std::string& name, const std::string& expected,
                          const OptionValue& v) const {
     throw SolverOptionError(name, solver_ + " option '" + name + "': expected " + expected +
-                                ", got " + shown(v));
+                                ", got " + optionText(v));
   }
 
   std::string solver_;
@@ -441,7 +441,7 @@ pagmo::problem poseFor(const Setup& s, const std::shared_ptr<RunState>& state, d
       pagmo::unconstrain(base, s.common.constraints == "kuri" ? "kuri" : "death penalty")};
 }
 
-SolveResult invalid(SolveResult result, const std::string& why) {
+SolveResult pagmoInvalid(SolveResult result, const std::string& why) {
   result.status = SolveStatus::InvalidProblem;
   result.message = result.optimizer + ": " + why;
   return result;
@@ -506,13 +506,13 @@ SolveResult solveWithPagmo(const NlpProblem& problem, const SolverSpec& spec,
                            const ProgressCallback& progress) {
   SolveResult result;
   result.optimizer = spec.name;
-  if (!isPagmoName(spec.name)) return invalid(result, unknownPagmoAlgorithm(spec.name));
+  if (!isPagmoName(spec.name)) return pagmoInvalid(result, unknownPagmoAlgorithm(spec.name));
   if (const std::string error = checkProblem(problem); !error.empty())
-    return invalid(result, error);
+    return pagmoInvalid(result, error);
   result.x = problem.startPoint();
   const ProblemBounds bounds = ProblemBounds::of(problem);
   if (!bounds.x_lo.allFinite() || !bounds.x_hi.allFinite()) {
-    return invalid(result,
+    return pagmoInvalid(result,
                    "every variable needs finite bounds (pagmo samples its population in them)");
   }
   auto state = std::make_shared<RunState>();
@@ -522,7 +522,7 @@ SolveResult solveWithPagmo(const NlpProblem& problem, const SolverSpec& spec,
   try {
     result = run(problem, spec, progress, state, std::move(result));
   } catch (const std::invalid_argument& e) {  // a bad option, or pagmo rejecting the setup
-    if (!state->thrown) return invalid(result, e.what());
+    if (!state->thrown) return pagmoInvalid(result, e.what());
   }
   if (state->thrown) std::rethrow_exception(state->thrown);
   return result;

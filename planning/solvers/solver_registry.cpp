@@ -117,7 +117,7 @@ SolverBackend hybridBackend() {
   return b;
 }
 
-std::string validNames() {
+std::string registeredNames() {
   std::string names = "ipopt, ga, nlopt:<ALGORITHM> with <ALGORITHM> one of";
   for (const std::string& a : nloptAlgorithmNames()) names += " " + a;
   names += " (AUGLAG, AUGLAG_EQ, G_MLSL and G_MLSL_LDS take a local one: nlopt:AUGLAG:LD_LBFGS)";
@@ -150,7 +150,7 @@ const SolverBackend& solverBackend(const std::string& name) {
   for (const SolverBackend& b : solverBackends()) {
     if (b.matches(name)) return b;
   }
-  throw std::invalid_argument("unknown optimizer '" + name + "'; valid names: " + validNames());
+  throw std::invalid_argument("unknown optimizer '" + name + "'; valid names: " + registeredNames());
 }
 
 SolverAbilities solverAbilities(const std::string& name) { return solverBackend(name).abilities(name); }

@@ -26,7 +26,7 @@ namespace {
 constexpr int kMaxCases = 100000;  // every case's resolved document is kept in memory
 constexpr int kMaxJobs = 256;
 
-std::string trimmed(const std::string& s) {
+std::string trimmedText(const std::string& s) {
   const auto first = s.find_first_not_of(" \t");
   if (first == std::string::npos) return "";
   return s.substr(first, s.find_last_not_of(" \t") - first + 1);
@@ -58,7 +58,7 @@ std::vector<std::string> splitTopLevel(const std::string& text, char separator) 
 }  // namespace
 
 std::optional<double> sweep_detail::parseNumber(const std::string& text) {
-  const std::string t = trimmed(text);
+  const std::string t = trimmedText(text);
   if (t.empty()) return std::nullopt;
   char* end = nullptr;
   errno = 0;
@@ -93,7 +93,7 @@ SweepAxis parseRange(const std::string& argument, const std::string& key,
     badGrid(argument, fmt::format("{}; N must be an integer in [2, {}], got '{}'", expected,
                                   kMaxCases, parts[2]));
   const bool log = parts.size() == 4;
-  if (log && trimmed(parts[3]) != "log")
+  if (log && trimmedText(parts[3]) != "log")
     badGrid(argument,
             fmt::format("{}; the fourth field must be 'log', got '{}'", expected, parts[3]));
   if (log && !(*lo > 0 && *hi > 0))
@@ -121,10 +121,10 @@ SweepAxis parseGridArgument(const std::string& argument) {
   const auto equals = argument.find('=');
   if (equals == std::string::npos)
     badGrid(argument, "expected KEY=V1,V2,..., KEY=LO:HI:N or KEY=LO:HI:N:log (no '=')");
-  const std::string key = trimmed(argument.substr(0, equals));
+  const std::string key = trimmedText(argument.substr(0, equals));
   const std::string spec = argument.substr(equals + 1);
   if (key.empty()) badGrid(argument, "the key path before '=' is empty");
-  if (trimmed(spec).empty()) badGrid(argument, "no values after '='");
+  if (trimmedText(spec).empty()) badGrid(argument, "no values after '='");
 
   const std::vector<std::string> items = splitTopLevel(spec, ',');
   if (items.size() == 1) {
@@ -134,7 +134,7 @@ SweepAxis parseGridArgument(const std::string& argument) {
   SweepAxis axis;
   axis.key = key;
   for (std::size_t i = 0; i < items.size(); ++i) {
-    const std::string value = trimmed(items[i]);
+    const std::string value = trimmedText(items[i]);
     if (value.empty())
       badGrid(argument, fmt::format("value {} of {} is empty", i + 1, items.size()));
     axis.values.push_back(value);

@@ -21,7 +21,7 @@ double dt(std::span<const double> times, Eigen::Index k) {
   return times[static_cast<std::size_t>(k)] - times[static_cast<std::size_t>(k - 1)];
 }
 
-double sign(double v) { return v > 0.0 ? 1.0 : (v < 0.0 ? -1.0 : 0.0); }
+double signOf(double v) { return v > 0.0 ? 1.0 : (v < 0.0 ? -1.0 : 0.0); }
 
 // Two rows of n doubles: on the stack up to kStackColumns, on the heap beyond (one allocation,
 // for problems wider than any planned one).
@@ -107,7 +107,7 @@ void AbsIntegralTerm::evaluate(const SampledSignal& v, double end, TermOutput ou
     for (const Eigen::Index i : {k - 1, k}) {
       const MatrixView J = v.jacobians.at(i);
       for (Eigen::Index c = 0; c < v.channels(); ++c)
-        row += (half * sign(v.values(c, i))) * J.row(c);
+        row += (half * signOf(v.values(c, i))) * J.row(c);
     }
   }
 }
@@ -156,7 +156,7 @@ void AbsolutePowerTerm::evaluate(const SampledSignal& tau, const SampledSignal& 
       const MatrixView dtau = tau.jacobians.at(i), dqd = qd.jacobians.at(i);
       for (Eigen::Index j = 0; j < tau.channels(); ++j) {
         const double t = tau.values(j, i), w = qd_values(j, i);
-        const double s = half * sign(t * w);
+        const double s = half * signOf(t * w);
         row += (s * w) * dtau.row(j) + (s * t) * dqd.row(j);
       }
     }

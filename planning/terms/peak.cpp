@@ -9,7 +9,7 @@
 namespace flexplan {
 namespace {
 
-void checkIndices(const char* who, std::span<const Eigen::Index> samples, Eigen::Index count) {
+void checkSampleIndices(const char* who, std::span<const Eigen::Index> samples, Eigen::Index count) {
   for (const Eigen::Index k : samples) {
     if (k < 0 || k >= count) {
       throw std::invalid_argument(std::string(who) + ": sample index " + std::to_string(k) +
@@ -90,7 +90,7 @@ void PeakAbsTerm::evaluate(const SampledSignal& v, std::span<const Eigen::Index>
                            TermOutput out) const {
   out.check("peak", size());
   v.check("peak", size(), out.withJacobian(), out.columns());
-  checkIndices("peak", grid, v.samples());
+  checkSampleIndices("peak", grid, v.samples());
   const MatrixView& values = v.values;
   for (int c = 0; c < size(); ++c) {
     if (grid.empty()) {
@@ -109,7 +109,7 @@ void PeakAbsTerm::evaluate(const SampledSignal& v, std::span<const Eigen::Index>
 void PeakAbsTerm::jacobianSamples(const SampledSignal& v, std::span<const Eigen::Index> grid,
                                   std::vector<Eigen::Index>& samples) const {
   v.check("peak", size(), false, -1);
-  checkIndices("peak", grid, v.samples());
+  checkSampleIndices("peak", grid, v.samples());
   if (grid.empty()) return;
   for (int c = 0; c < size(); ++c) samples.push_back(peakAbsSample(v.values, c, grid));
 }
@@ -119,7 +119,7 @@ void PeakAbsTerm::jacobianSamples(const SampledSignal& v, std::span<const Eigen:
 SampleBoundsTerm::SampleBoundsTerm(const std::string& name, std::vector<double> bounds,
                                    std::vector<Eigen::Index> samples, std::span<const double> times)
     : channels_(static_cast<int>(bounds.size())), samples_(std::move(samples)) {
-  checkIndices("sample_bounds", samples_, static_cast<Eigen::Index>(times.size()));
+  checkSampleIndices("sample_bounds", samples_, static_cast<Eigen::Index>(times.size()));
   for (std::size_t c = 0; c < bounds.size(); ++c)
     checkScalar("sample_bounds", "bound", bounds[c], false);
   for (const Eigen::Index k : samples_) {
@@ -133,7 +133,7 @@ SampleBoundsTerm::SampleBoundsTerm(const std::string& name, std::vector<double> 
 void SampleBoundsTerm::evaluate(const SampledSignal& v, TermOutput out) const {
   out.check("sample_bounds", size());
   v.check("sample_bounds", channels_, out.withJacobian(), out.columns());
-  checkIndices("sample_bounds", samples_, v.samples());
+  checkSampleIndices("sample_bounds", samples_, v.samples());
   int r = 0;
   for (const Eigen::Index k : samples_) {
     for (int c = 0; c < channels_; ++c, ++r) {
@@ -153,7 +153,7 @@ void NormPeakTerm::evaluate(const SampledSignal& v, std::span<const Eigen::Index
                             TermOutput out) const {
   out.check("norm_peak", 1);
   v.check("norm_peak", -1, out.withJacobian(), out.columns());
-  checkIndices("norm_peak", window, v.samples());
+  checkSampleIndices("norm_peak", window, v.samples());
   double peak = 0.0;
   for (const Eigen::Index k : window) peak = std::max(peak, v.values.col(k).norm());
   out.value()[0] = peak;
@@ -170,7 +170,7 @@ void NormPeakTerm::evaluate(const SampledSignal& v, std::span<const Eigen::Index
 Eigen::Index NormPeakTerm::jacobianSample(const SampledSignal& v,
                                           std::span<const Eigen::Index> window) const {
   v.check("norm_peak", -1, false, -1);
-  checkIndices("norm_peak", window, v.samples());
+  checkSampleIndices("norm_peak", window, v.samples());
   const Eigen::Index at = peakNormSample(v.values, window);
   return at >= 0 && v.values.col(at).norm() > 0.0 ? at : -1;
 }
@@ -185,7 +185,7 @@ void NormRmsTerm::evaluate(const SampledSignal& v, std::span<const Eigen::Index>
                            TermOutput out) const {
   out.check("norm_rms", 1);
   v.check("norm_rms", -1, out.withJacobian(), out.columns());
-  checkIndices("norm_rms", window, v.samples());
+  checkSampleIndices("norm_rms", window, v.samples());
   double sum_sq = 0.0;
   int count = 0;
   for (const Eigen::Index k : window) {
@@ -207,7 +207,7 @@ void NormRmsTerm::evaluate(const SampledSignal& v, std::span<const Eigen::Index>
 NormEpigraphTerm::NormEpigraphTerm(const std::string& name, std::vector<Eigen::Index> samples,
                                    std::span<const double> times, double scale, int s_column)
     : samples_(std::move(samples)), scale_(scale), s_column_(s_column) {
-  checkIndices("norm_epigraph", samples_, static_cast<Eigen::Index>(times.size()));
+  checkSampleIndices("norm_epigraph", samples_, static_cast<Eigen::Index>(times.size()));
   checkScalar("norm_epigraph", "scale", scale, true);
   if (s_column < 0)
     throw std::invalid_argument("norm_epigraph: s_column must be >= 0, got " +
@@ -219,7 +219,7 @@ NormEpigraphTerm::NormEpigraphTerm(const std::string& name, std::vector<Eigen::I
 void NormEpigraphTerm::evaluate(const SampledSignal& v, double s, TermOutput out) const {
   out.check("norm_epigraph", size());
   const Eigen::Index nv = v.check("norm_epigraph", -1, out.withJacobian(), -1);
-  checkIndices("norm_epigraph", samples_, v.samples());
+  checkSampleIndices("norm_epigraph", samples_, v.samples());
   if (out.withJacobian() && (nv > out.columns() || s_column_ >= out.columns())) {
     throw std::invalid_argument("norm_epigraph: Jacobian block has " +
                                 std::to_string(out.columns()) + " columns, expected at least " +

@@ -1,5 +1,6 @@
 #include "planning/robots/gough_stewart/gough_stewart_problem.hpp"
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -106,7 +107,7 @@ void GoughStewartProblem::buildVariables() {
   for (int k = 0; k < traj.via_points; ++k) {
     t += traj.segment_durations[static_cast<std::size_t>(k)];
     const double tau = t / duration;
-    const std::string via = "via" + std::to_string(k + 1) + ".";
+    const std::string via = fmt::format("via{}.", k + 1);
     if (path_) {
       variables_.push_back({via + "theta", "rad", "circle angle at the via point", 0.0, kTwoPi,
                             kTwoPi * restToRestShape(tau)});
@@ -133,7 +134,7 @@ void GoughStewartProblem::buildVariables() {
   if (!traj.free_durations) return;
   duration_index_ = static_cast<int>(variables_.size());
   for (std::size_t k = 0; k < traj.segment_durations.size(); ++k) {
-    variables_.push_back({"T" + std::to_string(k + 1), "s", "segment duration",
+    variables_.push_back({fmt::format("T{}", k + 1), "s", "segment duration",
                           traj.duration_bounds.first, traj.duration_bounds.second,
                           traj.segment_durations[k]});
   }
@@ -143,10 +144,10 @@ void GoughStewartProblem::buildConstraints() {
   std::vector<double> lower, upper;
   const JointLimits& limits = spec().limits;
   for (std::size_t j = 0; j < limits.q.size(); ++j) {
-    constraint_names_.push_back("l" + std::to_string(j + 1) + "_min");
+    constraint_names_.push_back(fmt::format("l{}_min", j + 1));
     lower.push_back(limits.q[j].first);
     upper.push_back(kInfinity);
-    constraint_names_.push_back("l" + std::to_string(j + 1) + "_max");
+    constraint_names_.push_back(fmt::format("l{}_max", j + 1));
     lower.push_back(-kInfinity);
     upper.push_back(limits.q[j].second);
   }

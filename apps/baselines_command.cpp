@@ -22,6 +22,8 @@ namespace fs = std::filesystem;
 BaselineQuery query(const BaselinesOptions& o, const ProblemSpec& spec) {
   BaselineQuery q;
   q.modes = o.modes;
+  q.equal_duration = o.equal_duration;
+  q.min_time = o.min_time;
   q.formulation = formulationFor(spec.optimizer.name);
   if (o.run.empty()) return q;
   const RunFolder run = readRunFolder(o.run);
@@ -56,6 +58,11 @@ CLI::App* addBaselinesCommand(CLI::App& app, BaselinesOptions& o) {
   cmd->add_option("--modes", o.modes, "lowest modes each shaper is designed on")
       ->check(CLI::Range(1, 2))
       ->capture_default_str();
+  cmd->add_flag("--equal-duration", o.equal_duration,
+                "add each shaper on a quintic shortened by its delay, so that the shaped motion lasts "
+                "exactly the plan's duration (rows <S>@equal)");
+  cmd->add_flag("--min-time", o.min_time,
+                "add each shaper's shortest shaped quintic within the problem's limits (rows <S>@min-time)");
   return cmd;
 }
 

@@ -16,6 +16,8 @@ struct BaselinesOptions {
   std::string out;  ///< folder; empty: results/<name>/baselines
   std::string run;  ///< run folder whose plan joins the table; empty: none
   int modes = 1;    ///< modes the shapers are designed on
+  bool equal_duration = false;  ///< add each shaper lasting the plan's duration
+  bool min_time = false;        ///< add each shaper's shortest limit-respecting motion
 };
 
 CLI::App* addBaselinesCommand(CLI::App& app, BaselinesOptions& options);

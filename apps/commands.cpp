@@ -508,13 +508,16 @@ std::vector<std::string> tightIntegrator(const std::string& problem, const std::
   all.insert(all.end(), tight.begin(), tight.end());
   const SimulationSpec after = loadSpec(problem, all).simulation;
   if (!(after.rtol < sim.rtol || after.atol < sim.atol)) return {};  // the file is as tight already
-  const std::string method =
-      after.method == sim.method ? "" : fmt::format(", method {} -> {}", sim.method, after.method);
+  std::string settings;
+  for (const std::string& set : tight) {
+    const bool tolerance = set.rfind("simulation.rtol=", 0) == 0 || set.rfind("simulation.atol=", 0) == 0 ||
+                           set.rfind("simulation.max_steps=", 0) == 0;
+    if (!tolerance) settings += (settings.empty() ? "" : ", ") + set;
+  }
   note = fmt::format(
-      "# integrator tightened for an accurate finite-difference reference: rtol {} -> {}, atol {} -> {}, "
-      "max_order {} -> {}{}\n",
-      num(sim.rtol), num(after.rtol), num(sim.atol), num(after.atol), sim.max_order, after.max_order,
-      method);
+      "# integrator tightened for an accurate finite-difference reference: rtol {} -> {}, atol {} -> {}{}\n",
+      num(sim.rtol), num(after.rtol), num(sim.atol), num(after.atol),
+      settings.empty() ? std::string() : "; the robot kind's settings " + settings);
   return tight;
 }
 

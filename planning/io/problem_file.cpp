@@ -44,54 +44,43 @@ std::vector<const MapSchema*> allRobotSchemas() {
 
 const TypedSchema kRobot{&robotSchema, &allRobotSchemas};
 const MapSchema kStart{{{"q"}, {"pose"}}};
-const MapSchema kTolerance{{{"position"}, {"heading"}}};
-// The goal forms (ProblemRules::goals): {q} | {position, redundancy, elbow} | {pose, tolerance};
-// parseGoal enforces the pairing.
-const MapSchema kGoal{{{"q"},
-                       {"position"},
-                       {"redundancy"},
-                       {"elbow"},
-                       {"pose"},
-                       {"tolerance", false, Shape::Map, &kTolerance}}};
-const MapSchema kObstacle{{{"shape"}, {"center", true}, {"radius"}, {"size"}, {"z_range"}}};
-const MapSchema kEnvironment{{{"obstacles", false, Shape::MapList, &kObstacle},
-                              {"workspace"},
-                              {"clearance"},
-                              {"robot_radius"}}};
-const MapSchema kTrajectory{
-    {{"form"}, {"via_points"}, {"segment_durations"}, {"free_durations"}, {"duration_bounds"}}};
-const MapSchema kLimits{{{"q"}, {"qd"}, {"qdd"}, {"tau"}}};
-const MapSchema kObjectiveTerm{{{"type", true}, {"weight"}}};
-const MapSchema kObjective{{{"type"},
-                            {"window"},
-                            {"settle_time"},
-                            {"scale"},
-                            {"form"},
-                            {"terms", false, Shape::MapList, &kObjectiveTerm}}};
-const MapSchema kSensitivity{{{"method"}, {"rhs"}, {"error_control"}, {"rtol"}, {"atol"}}};
-const MapSchema kSimulation{{{"rtol"},
-                             {"atol"},
-                             {"max_steps"},
-                             {"output_dt"},
-                             {"constraint_dt"},
-                             {"gradient"},
-                             {"method"},
-                             {"max_order"},
-                             {"residual_window"},
-                             {"sensitivity", false, Shape::Map, &kSensitivity}}};
 const MapSchema kOptimizer{
     {{"name"}, {"seed"}, {"max_violation"}, {"options", false, Shape::FreeMap}}};
-const MapSchema kRoot{{{"name", true},
-                       {"robot", true, Shape::Typed, nullptr, &kRobot},
-                       {"start", true, Shape::Map, &kStart},
-                       {"goal", false, Shape::Map, &kGoal},
-                       {"trajectory", false, Shape::Map, &kTrajectory},
-                       {"limits", false, Shape::Map, &kLimits},
-                       {"environment", false, Shape::Map, &kEnvironment},
-                       {"objective", false, Shape::Map, &kObjective},
-                       {"simulation", false, Shape::Map, &kSimulation},
-                       {"optimizer", false, Shape::Map, &kOptimizer},
-                       {"initial_guess", false, Shape::FreeMap}}};
+
+/// Every key some kind takes in a shared section (first declaration wins for nested tables):
+/// what --set may write and schemaKeyPaths() lists. Each kind reads the section with its own.
+MapSchema unionTable(std::string_view section) {
+  MapSchema out;
+  for (const RobotKind& kind : robotKinds()) {
+    for (const KeySpec& k : kind.sections.of(section).keys) {
+      if (out.find(k.name) == nullptr) out.keys.push_back(k);
+    }
+  }
+  return out;
+}
+
+/// The document's table. The shared sections' tables are the unions of the kinds' (known once
+/// the registry is), so this is built on first use.
+const MapSchema& rootTable() {
+  static const MapSchema goal = unionTable("goal");
+  static const MapSchema trajectory = unionTable("trajectory");
+  static const MapSchema limits = unionTable("limits");
+  static const MapSchema environment = unionTable("environment");
+  static const MapSchema objective = unionTable("objective");
+  static const MapSchema simulation = unionTable("simulation");
+  static const MapSchema root{{{"name", true},
+                               {"robot", true, Shape::Typed, nullptr, &kRobot},
+                               {"start", true, Shape::Map, &kStart},
+                               {"goal", false, Shape::Map, &goal},
+                               {"trajectory", false, Shape::Map, &trajectory},
+                               {"limits", false, Shape::Map, &limits},
+                               {"environment", false, Shape::Map, &environment},
+                               {"objective", false, Shape::Map, &objective},
+                               {"simulation", false, Shape::Map, &simulation},
+                               {"optimizer", false, Shape::Map, &kOptimizer},
+                               {"initial_guess", false, Shape::FreeMap}}};
+  return root;
+}
 
 // Allowed values of the enumerated keys (also quoted in docs/problem-files.md). Which objectives
 // and gradients a robot supports is its kind's (ProblemRules).
@@ -101,14 +90,17 @@ const std::vector<std::string_view> kObjectiveTypes{"peak_tip_deflection", "resi
                                                     "path_length", "peak_torque", "pose_error"};
 const std::vector<std::string_view> kGradients{"finite_difference", "sensitivity"};
 const std::vector<std::string_view> kObjectiveForms{"auto", "direct", "epigraph"};
-const std::vector<std::string_view> kSensitivityMethods{"staggered", "simultaneous"};
-const std::vector<std::string_view> kMultistepMethods{"bdf", "adams"};
-const std::vector<std::string_view> kSensitivityRhs{"exact", "difference_quotient"};
 const std::vector<std::string_view> kElbows{"up", "down", "free"};
 const std::vector<std::string_view> kObstacleShapes{"sphere", "box", "cylinder"};
 
 bool contains(const std::vector<std::string>& list, const std::string& s) {
   return std::find(list.begin(), list.end(), s) != list.end();
+}
+
+/// The key's value, when the kind's table takes the key (a key it does not take cannot be
+/// present: the reader refused it).
+std::optional<At> ifTaken(const MapReader& r, std::string_view key) {
+  return r.lists(key) ? r.optional(key) : std::nullopt;
 }
 
 std::vector<std::string_view> views(const std::vector<std::string>& list) {
@@ -209,7 +201,7 @@ GoalSpec parseGoal(const MapReader& r, int n, const RobotKind& kind) {
   } else {
     goal.kind = GoalSpec::Kind::Pose;
     goal.pose = pose6(r.required("pose"));
-    if (auto t = r.map("tolerance")) {
+    if (auto t = r.lists("tolerance") ? r.map("tolerance") : std::nullopt) {
       if (auto v = t->optional("position")) goal.position_tolerance = number(*v, Bound::Positive);
       if (auto v = t->optional("heading")) goal.heading_tolerance = number(*v, Bound::Positive);
     }
@@ -228,25 +220,25 @@ TrajectorySpec parseTrajectory(const std::optional<MapReader>& r, const RobotKin
                 }));
       }
     }
-    if (auto v = r->optional("via_points")) t.via_points = static_cast<int>(integer(*v, 0, 1000));
+    if (auto v = ifTaken(*r, "via_points")) t.via_points = static_cast<int>(integer(*v, 0, 1000));
   }
   const std::size_t segments = static_cast<std::size_t>(t.via_points) + 1;
   t.segment_durations.assign(segments, 1.0);  // default: 1 s per segment
   if (!r) return t;
-  if (auto v = r->optional("segment_durations")) {
+  if (auto v = ifTaken(*r, "segment_durations")) {
     t.segment_durations = numbers(*v, Bound::Positive);
     requireSize(*v, segments, t.segment_durations.size(), "via_points + 1");
   }
-  if (auto v = r->optional("free_durations")) t.free_durations = boolean(*v);
-  if (auto v = r->optional("duration_bounds")) t.duration_bounds = interval(*v, Bound::Positive);
+  if (auto v = ifTaken(*r, "free_durations")) t.free_durations = boolean(*v);
+  if (auto v = ifTaken(*r, "duration_bounds")) t.duration_bounds = interval(*v, Bound::Positive);
   return t;
 }
 
 JointLimits parseLimits(const MapReader& r, int n) {
   JointLimits limits;
-  if (auto v = r.optional("q")) limits.q = jointIntervals(*v, n);
-  if (auto v = r.optional("qd")) limits.qd = jointIntervals(*v, n);
-  if (auto v = r.optional("qdd")) limits.qdd = jointIntervals(*v, n);
+  if (auto v = ifTaken(r, "q")) limits.q = jointIntervals(*v, n);
+  if (auto v = ifTaken(r, "qd")) limits.qd = jointIntervals(*v, n);
+  if (auto v = ifTaken(r, "qdd")) limits.qdd = jointIntervals(*v, n);
   if (auto v = r.optional("tau")) limits.tau = jointNumbers(*v, n, Bound::Positive);
   return limits;
 }
@@ -286,7 +278,7 @@ ObstacleSpec parseObstacle(const MapReader& o) {
 EnvironmentSpec parseEnvironment(const MapReader& r) {
   EnvironmentSpec env;
   for (const MapReader& o : r.list("obstacles")) env.obstacles.push_back(parseObstacle(o));
-  if (auto v = r.optional("workspace")) {
+  if (auto v = ifTaken(r, "workspace")) {
     const std::vector<double> w = numbers(*v);
     requireSize(*v, 4, w.size(), "[xmin, xmax, ymin, ymax]");
     if (!(w[0] < w[1]) || !(w[2] < w[3])) {
@@ -310,35 +302,11 @@ std::string objectiveType(const At& v, const RobotKind& kind) {
   return type;
 }
 
-/// objective.terms: a non-empty list of {type, weight}, each type once; exclusive with type.
-std::vector<ObjectiveTermSpec> parseObjectiveTerms(const MapReader& r, const RobotKind& kind) {
-  std::vector<ObjectiveTermSpec> terms;
-  for (const MapReader& t : r.list("terms")) {
-    ObjectiveTermSpec term;
-    const At type = t.required("type");
-    term.type = objectiveType(type, kind);
-    for (const ObjectiveTermSpec& other : terms) {
-      if (other.type == term.type) type.fail("\"" + term.type + "\" appears twice in objective.terms");
-    }
-    if (auto v = t.optional("weight")) term.weight = number(*v, Bound::Positive);
-    terms.push_back(term);
-  }
-  if (auto v = r.optional("terms"); v && terms.empty()) v->expected("a non-empty list of {type, weight}");
-  if (auto v = r.optional("type"); v && !terms.empty()) {
-    v->fail("objective.type and objective.terms exclude each other (give the single objective as one term)");
-  }
-  return terms;
-}
-
 ObjectiveSpec parseObjective(const MapReader& r, const RobotKind& kind) {
   ObjectiveSpec o;
   o.type = kind.rules.objectives.front();
   if (auto v = r.optional("type")) o.type = objectiveType(*v, kind);
-  o.terms = parseObjectiveTerms(r, kind);
-  if (!o.terms.empty()) o.type = "weighted_sum";
-  if (auto v = r.optional("window")) o.window = interval(*v, Bound::NonNegative);
-  if (auto v = r.optional("settle_time")) o.settle_time = number(*v, Bound::NonNegative);
-  if (auto v = r.optional("scale")) o.scale = number(*v, Bound::Positive);
+  if (auto v = ifTaken(r, "scale")) o.scale = number(*v, Bound::Positive);
   if (auto v = r.optional("form")) o.form = choice(*v, kObjectiveForms);
   return o;
 }
@@ -356,18 +324,6 @@ SimulationSpec parseSimulation(const MapReader& r, const RobotKind& kind) {
       v->fail(s.gradient + " is not available for robot.type " + kind.name + " (expected " +
               joinChoices(views(kind.rules.gradients)) + ")");
     }
-  }
-  if (auto v = r.optional("method")) s.method = choice(*v, kMultistepMethods);
-  if (auto v = r.optional("max_order")) {
-    s.max_order = static_cast<int>(s.method == "adams" ? integer(*v, 1, 12) : integer(*v, 1, 5));
-  }
-  if (auto v = r.optional("residual_window")) s.residual_window = number(*v, Bound::NonNegative);
-  if (auto m = r.map("sensitivity")) {
-    if (auto v = m->optional("method")) s.sensitivity.method = choice(*v, kSensitivityMethods);
-    if (auto v = m->optional("rhs")) s.sensitivity.rhs = choice(*v, kSensitivityRhs);
-    if (auto v = m->optional("error_control")) s.sensitivity.error_control = boolean(*v);
-    if (auto v = m->optional("rtol")) s.sensitivity.rtol = number(*v, Bound::NonNegative);
-    if (auto v = m->optional("atol")) s.sensitivity.atol = number(*v, Bound::NonNegative);
   }
   return s;
 }
@@ -424,13 +380,33 @@ std::optional<At> nodeAt(const At& root, const std::string& path) {
   return At(node, path, root.src);
 }
 
-/// Keys the kind does not use are errors that name the kinds that do.
-void refuseUnusedKeys(const At& root, const RobotKind& kind) {
-  for (const std::string& key : kind.rules.unused_keys) {
-    if (auto v = nodeAt(root, key)) {
-      v->fail(notAvailable(kind, [&](const RobotKind& k) { return !contains(k.rules.unused_keys, key); }));
+/// A shared section read with the kind's table. A key that only other kinds take is refused
+/// naming them (a key no kind takes: the reader's own "unknown key").
+std::optional<MapReader> sectionReader(const MapReader& root, std::string_view section, const RobotKind& kind) {
+  const std::optional<At> at = root.optional(section);
+  if (!at) return std::nullopt;
+  const MapSchema& table = kind.sections.of(section);
+  if (at->node.IsMap()) {
+    for (const auto& kv : at->node) {
+      if (!kv.first.IsScalar() || table.find(kv.first.Scalar()) != nullptr) continue;
+      const std::string key = kv.first.Scalar();
+      const auto takes = [&](const RobotKind& k) { return k.sections.of(section).find(key) != nullptr; };
+      if (robotKindsWith(takes).empty()) continue;
+      At(kv.first, joinPath(at->path, key), at->src).fail(notAvailable(kind, takes));
     }
   }
+  return MapReader(*at, table);
+}
+
+/// The kind's own keys of limits, objective and simulation (a plain KindSectionsSpec when it has none).
+void parseKindSections(const std::optional<MapReader>& limits, const std::optional<MapReader>& objective,
+                       const std::optional<MapReader>& simulation, const RobotKind& kind, ProblemSpec& spec) {
+  if (!kind.parseSections) {
+    spec.kind_sections = std::make_shared<const KindSectionsSpec>();
+    return;
+  }
+  const auto pointer = [](const std::optional<MapReader>& r) { return r ? &*r : nullptr; };
+  kind.parseSections({pointer(limits), pointer(objective), pointer(simulation)}, spec);
 }
 
 void parseStart(const MapReader& start, const RobotKind& kind, int n, ProblemSpec& spec) {
@@ -484,24 +460,26 @@ void requireSampleBudget(const At& root, const ProblemSpec& spec) {
   const TrajectorySpec& t = spec.trajectory;
   double motion = 0.0;
   for (double d : t.segment_durations) motion += t.free_durations ? std::max(d, t.duration_bounds.second) : d;
-  const double simulated = motion + spec.objective.settle_time;
+  const double after = spec.kind_sections->timeAfterArrival();
+  const std::string after_key = spec.kind_sections->timeAfterArrivalKey();
+  const double simulated = motion + after;
   const double dt = std::min(spec.simulation.output_dt, spec.simulation.constraint_dt);
   const double samples = simulated / dt;
   if (samples <= kMaxSamples) return;
   const std::string detail = fmt::format(
-      "{:.3g} s simulated (motion {:.3g} s + settle_time {:.3g} s) every {:.3g} s is {:.3g} samples; at most {:.3g} "
+      "{:.3g} s simulated (motion {:.3g} s + {:.3g} s after arrival) every {:.3g} s is {:.3g} samples; at most {:.3g} "
       "(shorten the motion or lengthen simulation.output_dt / constraint_dt)",
-      simulated, motion, spec.objective.settle_time, dt, samples, kMaxSamples);
-  const char* key = spec.objective.settle_time > motion ? "objective.settle_time"
-                    : t.free_durations                  ? "trajectory.duration_bounds"
-                                                        : "trajectory.segment_durations";
+      simulated, motion, after, dt, samples, kMaxSamples);
+  const std::string key = after > motion && !after_key.empty() ? after_key
+                          : t.free_durations                   ? "trajectory.duration_bounds"
+                                                               : "trajectory.segment_durations";
   if (auto at = nodeAt(root, key)) at->fail(detail);
   if (auto at = nodeAt(root, "simulation.output_dt")) at->fail(detail);
   failAt(*root.src, root.node.Mark(), key, detail);
 }
 
 ProblemSpec parseProblem(const At& root) {
-  const MapReader r(root, kRoot);
+  const MapReader r(root, rootTable());
   ProblemSpec spec;
   spec.name = runName(r.required("name"));
   const At robot = r.required("robot");
@@ -509,20 +487,23 @@ ProblemSpec parseProblem(const At& root) {
   spec.robot_type = kind.name;
   spec.robot = kind.parse(MapReader(robot, *kind.schema));
   const int n = spec.robot->joints();
-  refuseUnusedKeys(root, kind);
   parseStart(*r.map("start"), kind, n, spec);
-  if (auto g = r.map("goal")) spec.goal = parseGoal(*g, n, kind);
-  spec.trajectory = parseTrajectory(r.map("trajectory"), kind);
-  if (auto l = r.map("limits")) spec.limits = parseLimits(*l, n);
-  if (auto e = r.map("environment")) {
+  if (auto g = sectionReader(r, "goal", kind)) spec.goal = parseGoal(*g, n, kind);
+  spec.trajectory = parseTrajectory(sectionReader(r, "trajectory", kind), kind);
+  const std::optional<MapReader> limits = sectionReader(r, "limits", kind);
+  if (limits) spec.limits = parseLimits(*limits, n);
+  if (auto e = sectionReader(r, "environment", kind)) {
     if (!kind.rules.environment) {
       e->at().fail(notAvailable(kind, [](const RobotKind& k) { return k.rules.environment; }));
     }
     spec.environment = parseEnvironment(*e);
   }
   spec.objective.type = kind.rules.objectives.front();
-  if (auto o = r.map("objective")) spec.objective = parseObjective(*o, kind);
-  if (auto s = r.map("simulation")) spec.simulation = parseSimulation(*s, kind);
+  const std::optional<MapReader> objective = sectionReader(r, "objective", kind);
+  const std::optional<MapReader> simulation = sectionReader(r, "simulation", kind);
+  if (objective) spec.objective = parseObjective(*objective, kind);
+  if (simulation) spec.simulation = parseSimulation(*simulation, kind);
+  parseKindSections(limits, objective, simulation, kind, spec);
   if (spec.simulation.gradient.empty()) spec.simulation.gradient = kind.rules.gradients.front();
   if (auto o = r.map("optimizer")) spec.optimizer = parseOptimizer(*o, spec.origins);
   for (const auto& [key, value] : r.freeMap("initial_guess")) {
@@ -682,7 +663,7 @@ ProblemSpec loadProblemText(const std::string& yaml, const std::string& source_n
   if (!root.IsMap()) At(root, "", &src).expected("a mapping at the top level");
   for (const std::string& text : overrides) {
     requireUtf8(text, "--set");
-    src.overrides.push_back({text, applyOverride(root, text, kRoot)});
+    src.overrides.push_back({text, applyOverride(root, text, rootTable())});
   }
   ProblemSpec spec = parseProblem(At(root, "", &src));
   spec.source = source_name;
@@ -765,7 +746,7 @@ const char* toString(ObstacleSpec::Shape shape) {
 
 std::vector<std::string> schemaKeyPaths() {
   std::vector<std::string> paths;
-  collectPaths(kRoot, "", paths);
+  collectPaths(rootTable(), "", paths);
   return paths;
 }
 

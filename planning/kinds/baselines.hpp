@@ -25,6 +25,11 @@ struct BaselineQuery {
   /// How plan_x is posed: as the run's optimizer poses it (the solver registry's
   /// formulationFor(spec.optimizer.name)), so that its variables fit.
   Formulation formulation;
+  /// Fair comparisons: each shaper applied to a quintic compressed so that the shaped motion
+  /// lasts exactly the plan's duration ("<S>@equal"), and the shortest shaped quintic that
+  /// respects the problem's limits ("<S>@min-time", a search on the duration).
+  bool equal_duration = false;
+  bool min_time = false;
   /// Throws std::invalid_argument: modes outside 1..2, an empty label.
   void validate() const;
 };

@@ -5,8 +5,11 @@
 //
 // The required core, which every kind fills:
 //   robot section   schema (its key table) + parse (MapReader → the kind's RobotSpec)
-//   the document    rules: which goals, start poses, environments, objectives, gradients and
-//                   keys the kind accepts (the loader checks them and names the kinds that do)
+//   the document    sections: the kind's key table of each shared section (goal, trajectory,
+//                   limits, environment, objective, simulation), with keys of its own read by
+//                   parseSections into its KindSectionsSpec; rules: which goals, start poses,
+//                   environments, objectives and gradients it accepts (the loader checks them
+//                   and names the kinds that do)
 //   planning        makeProblem (ProblemSpec + Formulation → PlanningProblem)
 //   run folders     recordColumns (the documented trajectory.csv header)
 // and optional capabilities, each a struct declared in its verb's own header (inspection.hpp:
@@ -26,6 +29,7 @@
 #include <vector>
 
 #include "planning/nlp/formulation.hpp"
+#include "planning/spec/document_tables.hpp"
 #include "planning/spec/problem_spec.hpp"
 
 namespace flexplan {
@@ -49,13 +53,18 @@ struct ProblemRules {
   bool environment = false;       ///< environment section allowed
   std::vector<std::string> objectives;  ///< objective.type values; the first is the default
   std::vector<std::string> gradients;   ///< simulation.gradient values; the first is the default
-  /// Document key paths the kind does not use ("objective.window", "simulation.max_order"):
-  /// present in a file, they are an error naming the kinds that do use them.
-  std::vector<std::string> unused_keys;
   bool planar = false;            ///< moves in the x–y plane: 2-D drawings, [x, y] positions
   /// Pose6 indices a shorter pose argument of the inspection verbs fills, in order (the rest 0):
   /// e.g. {0, 1, 2, 3} lets a 4-dof robot take --pose x,y,z,alpha. Empty: 6 values only.
   std::vector<int> short_pose;
+};
+
+/// The readers of the document's sections that may hold a kind's own keys, each with the kind's
+/// table (null: the section is absent).
+struct SectionReaders {
+  const schema::MapReader* limits = nullptr;
+  const schema::MapReader* objective = nullptr;
+  const schema::MapReader* simulation = nullptr;
 };
 
 struct RobotKind {
@@ -64,6 +73,12 @@ struct RobotKind {
   const schema::MapSchema* schema = nullptr;  ///< the robot section's keys ("type" included)
   std::function<std::shared_ptr<const RobotSpec>(const schema::MapReader&)> parse;
   ProblemRules rules;
+  /// The keys the kind takes in each shared section (the defaults: every shared key).
+  schema::SectionTables sections;
+  /// Reads the kind's own keys of limits, objective and simulation (those its tables add to the
+  /// shared ones) into spec.kind_sections, and may refine spec.objective.type. Optional: without it the
+  /// kind has no keys of its own and spec.kind_sections is a plain KindSectionsSpec.
+  std::function<void(const SectionReaders&, ProblemSpec&)> parseSections;
   /// Cross-section checks after the whole document is read; throws std::invalid_argument with
   /// "key.path: message" (the loader turns it into a located problem-file error). Optional.
   std::function<void(const ProblemSpec&)> validate;

@@ -88,41 +88,19 @@ struct JointLimits {
   std::vector<double> tau;                     ///< n, symmetric |tau_i| <= tau[i], N m
 };
 
-/// One summand of a weighted objective (objective.terms[]).
-struct ObjectiveTermSpec {
-  std::string type;     ///< one of the kind's objective types
-  double weight = 1.0;  ///< > 0, multiplies the term (in the term's own unit)
-};
-
 struct ObjectiveSpec {
-  /// "weighted_sum" when objective.terms is given (then `terms` holds the summands), else
-  /// peak_tip_deflection | residual_vibration | rms_tip_deflection | energy | duration
-  /// | path_length | peak_torque (which ones a robot kind supports: its ProblemRules)
+  /// One of the kind's objective types (ProblemRules::objectives), e.g. peak_tip_deflection
+  /// | residual_vibration | energy | duration | path_length | peak_torque | pose_error; a kind
+  /// whose own keys combine several (the flexible arm's objective.terms) sets "weighted_sum".
   std::string type = "peak_tip_deflection";
-  std::optional<std::pair<double, double>> window;  ///< [t0, t1] s; empty = whole motion
-  double settle_time = 0.0;                    ///< extra simulated time after arrival, s (>= 0)
   /// The solvers minimize scale × objective (> 0): brings tiny objectives (a small robot's
-  /// energy) to O(1) for solvers without their own objective scaling. Mobile robots only so far.
+  /// energy) to O(1) for solvers without their own objective scaling.
   double scale = 1.0;
-  /// How a peak objective (peak_tip_deflection, residual_vibration) is posed to the solver:
-  /// "direct" = max over the samples (what the GA minimizes); "epigraph" = an extra variable s,
-  /// minimized, with d_k² ≤ s² at every sample (smooth, for gradient solvers; torque limits are
-  /// then posed per sample too); "auto" = epigraph for gradient-based optimizers, else direct.
+  /// How a peak objective is posed to the solver: "direct" = max over the samples (what the GA
+  /// minimizes); "epigraph" = an extra variable s, minimized, with d_k² ≤ s² at every sample
+  /// (smooth, for gradient solvers); "auto" = epigraph for gradient-based optimizers, else direct.
+  /// Kinds without peak objectives refuse "epigraph".
   std::string form = "auto";
-  /// objective.terms: f = Σ weight_i · f_i (kinds that take it); empty = `type` alone.
-  std::vector<ObjectiveTermSpec> terms;
-};
-
-/// CVODES forward-sensitivity settings (simulation.gradient = sensitivity).
-struct SensitivitySpec {
-  std::string method = "simultaneous";  ///< simultaneous | staggered
-  std::string rhs = "exact";         ///< exact (model tangents) | difference_quotient (CVODES')
-  /// Sensitivities in the local error test. Off by default: the steps are then the simulation's
-  /// own (with it on, the seed arm takes 2.2x the steps), and the seed gradient stays within
-  /// 6e-5 (modal) / 3e-5 (finite elements) relative of a rtol 1e-9 reference (on: 3e-5 / 1e-5).
-  bool error_control = false;
-  double rtol = 0.0;                 ///< 0: simulation.rtol
-  double atol = 0.0;                 ///< 0: simulation.atol
 };
 
 struct SimulationSpec {
@@ -133,17 +111,17 @@ struct SimulationSpec {
   double constraint_dt = 0.01;                 ///< s, torque-limit grid
   /// sensitivity | finite_difference; the robot kind's default when the file does not say.
   std::string gradient;
-  SensitivitySpec sensitivity;
-  /// CVODES' multistep family for the arm: bdf | adams (IntegratorOptions::method).
-  std::string method = "bdf";
-  /// Highest order of that family for the arm (bdf 1..5, adams 1..12). Order 2 is A-stable on
-  /// the undamped element modes for both (see IntegratorOptions::max_order); higher orders pay
-  /// off only at tight tolerances.
-  int max_order = 2;
-  /// simulation.residual_window: time simulated after arrival for the run record only (the
-  /// residual vibration reported in summary.json, tables and plots), s (>= 0). Independent of the
-  /// objective's window: the optimizer never pays for it.
-  double residual_window = 1.0;
+};
+
+/// A robot kind's own keys of the shared sections (limits, objective, simulation), parsed by the kind
+/// (RobotKind::parseSections) into its own derived type; generic code sees only this.
+struct KindSectionsSpec {
+  virtual ~KindSectionsSpec() = default;
+  /// Time simulated after the motion's arrival for the objective, s (>= 0): the loader's sample
+  /// budget counts it.
+  virtual double timeAfterArrival() const { return 0.0; }
+  /// The key that sets it ("objective.settle_time"); empty when the kind has none.
+  virtual const char* timeAfterArrivalKey() const { return ""; }
 };
 
 /// Where a key of the document was written: a file position, or the --set override that wrote
@@ -169,6 +147,8 @@ struct ProblemSpec {
   EnvironmentSpec environment;
   ObjectiveSpec objective;
   SimulationSpec simulation;
+  /// The kind's own keys of objective and simulation (kindSectionsAs<T>()); never null after loading.
+  std::shared_ptr<const KindSectionsSpec> kind_sections;
   SolverSpec optimizer;
   std::map<std::string, double> initial_guess; ///< decision-variable name -> value
   std::string resolved_yaml;                   ///< the document after --set overrides
@@ -186,6 +166,18 @@ const T& robotSpecAs(const ProblemSpec& spec, const char* expected_type) {
                                 (spec.robot_type.empty() ? "none" : spec.robot_type));
   }
   return *robot;
+}
+
+/// The kind's own section keys of `spec` as the kind's type T. Throws std::invalid_argument naming
+/// the expected and the actual robot.type when they are another kind's (or absent).
+template <class T>
+const T& kindSectionsAs(const ProblemSpec& spec, const char* expected_type) {
+  const auto* sections = dynamic_cast<const T*>(spec.kind_sections.get());
+  if (sections == nullptr) {
+    throw std::invalid_argument(std::string("objective, simulation: expected the sections of robot.type ") +
+                                expected_type + ", got " + (spec.robot_type.empty() ? "none" : spec.robot_type));
+  }
+  return *sections;
 }
 
 }  // namespace flexplan

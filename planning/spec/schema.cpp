@@ -94,6 +94,33 @@ std::string MapSchema::names() const {
   return out;
 }
 
+MapSchema only(const MapSchema& table, std::initializer_list<std::string_view> names) {
+  for (std::string_view name : names) {
+    if (table.find(name) == nullptr) {
+      throw std::logic_error("section table: \"" + std::string(name) + "\" is not a shared key (expected one of " +
+                             table.names() + ")");
+    }
+  }
+  MapSchema out;
+  for (const KeySpec& k : table.keys) {
+    for (std::string_view name : names) {
+      if (k.name == name) out.keys.push_back(k);
+    }
+  }
+  return out;
+}
+
+MapSchema with(const MapSchema& table, std::vector<KeySpec> own) {
+  MapSchema out = table;
+  for (KeySpec& k : own) {
+    if (out.find(k.name) != nullptr) {
+      throw std::logic_error("section table: \"" + std::string(k.name) + "\" is listed twice");
+    }
+    out.keys.push_back(std::move(k));
+  }
+  return out;
+}
+
 const MapSchema* schemaOf(const KeySpec& k, const YAML::Node& node) {
   if (k.shape != Shape::Typed) return k.sub;
   if (!node.IsMap()) return nullptr;
@@ -163,6 +190,7 @@ std::optional<MapReader> MapReader::map(std::string_view key) const {
 
 void MapReader::refuse(const std::vector<std::string_view>& keys, const std::string& detail) const {
   for (std::string_view key : keys) {
+    if (!lists(key)) continue;  // the table refused it already
     if (auto v = optional(key)) v->fail(detail);
   }
 }

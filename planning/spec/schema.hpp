@@ -10,6 +10,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <climits>
+#include <initializer_list>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -110,6 +111,12 @@ struct MapSchema {
   std::string names() const;  ///< "a, b, c"
 };
 
+/// The keys of `table` named in `names`, in the table's order. Throws std::logic_error naming a
+/// name the table does not list (a kind declaring a key generic code never reads).
+MapSchema only(const MapSchema& table, std::initializer_list<std::string_view> names);
+/// `table` with the keys `own` appended. Throws std::logic_error when one is listed already.
+MapSchema with(const MapSchema& table, std::vector<KeySpec> own);
+
 /// The table of `node` for a key of shape `k`: k.sub, or for a Typed key the table its `type`
 /// names; nullptr when unknown.
 const MapSchema* schemaOf(const KeySpec& k, const YAML::Node& node);
@@ -123,6 +130,8 @@ class MapReader {
   MapReader(const At& at, const MapSchema& schema);
 
   const At& at() const { return at_; }
+  /// True if the table lists the key (whether or not it is present).
+  bool lists(std::string_view key) const { return schema_->find(key) != nullptr; }
   /// True if the key is present with a non-null value.
   bool has(std::string_view key) const { return optional(key).has_value(); }
   /// The key's value; absent or null (`~`) means "use the default".
@@ -135,7 +144,8 @@ class MapReader {
   std::vector<MapReader> list(std::string_view key) const;
   /// A free-form mapping: (key, value) pairs in document order.
   std::vector<std::pair<std::string, At>> freeMap(std::string_view key) const;
-  /// Fails at the first present key of `keys` with "<detail>".
+  /// Fails at the first present key of `keys` with "<detail>" (keys the table does not list
+  /// cannot be present).
   void refuse(const std::vector<std::string_view>& keys, const std::string& detail) const;
 
  private:

@@ -112,7 +112,7 @@ TEST_F(FlexplanCommand, UnreachableOrObstructedTasksAreRefusedByCheckAndSimulate
 TEST_F(FlexplanCommand, GradientCheckOfAnAdamsFileSaysItUsesBdf) {
   const CommandRun r = run("check yue2002-frm3 --gradients --set simulation.method=adams" + kSmall);
   EXPECT_EQ(r.code, 0) << r.out << r.err;
-  EXPECT_NE(r.out.find("method adams -> bdf"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("the robot kind's settings simulation.method=bdf"), std::string::npos) << r.out;
 }
 
 TEST_F(FlexplanCommand, GradientCheckTightensTheIntegratorForItsReferenceAndSaysSo) {
@@ -123,7 +123,7 @@ TEST_F(FlexplanCommand, GradientCheckTightensTheIntegratorForItsReferenceAndSays
   EXPECT_NE(r.out.find("# integrator tightened for an accurate finite-difference reference"),
             std::string::npos)
       << r.out;
-  EXPECT_NE(r.out.find("max_order 2 -> 5"), std::string::npos) << r.out;  // the kind's settings
+  EXPECT_NE(r.out.find("simulation.max_order=5"), std::string::npos) << r.out;  // the kind's settings
   EXPECT_NE(r.out.find("# tolerance 0.001 for simulated gradients"), std::string::npos) << r.out;
 }
 

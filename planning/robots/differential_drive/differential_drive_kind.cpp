@@ -124,9 +124,6 @@ RobotKind differentialDriveKind() {
   kind.rules.environment = true;
   kind.rules.objectives = {"energy", "duration", "path_length", "peak_torque"};
   kind.rules.gradients = {"finite_difference"};
-  kind.rules.unused_keys = {"objective.window", "objective.settle_time", "simulation.sensitivity",
-                            "simulation.max_order", "simulation.method", "objective.terms",
-                            "simulation.residual_window"};
   kind.rules.planar = true;
   kind.validate = &validateDifferentialDriveProblem;
   kind.makeProblem = [](const ProblemSpec& spec, const Formulation& formulation) -> std::unique_ptr<PlanningProblem> {

@@ -275,6 +275,22 @@ void validateGoughStewartProblem(const ProblemSpec& spec) {
   }
 }
 
+
+/// The shared sections' keys this kind takes.
+const schema::SectionTables& goughStewartSectionTables() {
+  static const schema::MapSchema goal = schema::only(schema::goalTable(), {"q", "position", "redundancy", "elbow", "pose"});
+  static const schema::MapSchema environment = schema::only(schema::environmentTable(), {"obstacles", "clearance", "robot_radius"});
+  static const schema::MapSchema limits = schema::only(schema::limitsTable(), {"q", "qd", "tau"});
+  static const schema::SectionTables tables = [] {
+    schema::SectionTables t;
+    t.goal = &goal;
+    t.environment = &environment;
+    t.limits = &limits;
+    return t;
+  }();
+  return tables;
+}
+
 }  // namespace
 
 const GoughStewartRobotSpec& goughStewartSpec(const ProblemSpec& spec) {
@@ -306,13 +322,7 @@ RobotKind goughStewartKind() {
   kind.rules.start_pose = true;
   kind.rules.objectives = {"peak_torque", "duration", "energy"};
   kind.rules.gradients = {"finite_difference"};
-  kind.rules.unused_keys = {"objective.window",
-                            "objective.settle_time",
-                            "simulation.sensitivity",
-                            "simulation.max_order", "simulation.method",
-                            "environment.workspace",
-                            "goal.tolerance",
-                            "limits.qdd"};
+  kind.sections = goughStewartSectionTables();
   kind.validate = &validateGoughStewartProblem;
   kind.makeProblem = [](const ProblemSpec& spec,
                         const Formulation& formulation) -> std::unique_ptr<PlanningProblem> {

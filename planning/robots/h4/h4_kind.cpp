@@ -254,6 +254,20 @@ void validateH4Problem(const ProblemSpec& spec) {
   robot.accuracy.errors.validate();
 }
 
+
+/// The shared sections' keys this kind takes.
+const schema::SectionTables& h4SectionTables() {
+  static const schema::MapSchema goal = schema::only(schema::goalTable(), {"q", "position", "redundancy", "elbow", "pose"});
+  static const schema::MapSchema limits = schema::only(schema::limitsTable(), {"tau"});
+  static const schema::SectionTables tables = [] {
+    schema::SectionTables t;
+    t.goal = &goal;
+    t.limits = &limits;
+    return t;
+  }();
+  return tables;
+}
+
 }  // namespace
 
 const H4RobotSpec& h4Spec(const ProblemSpec& spec) { return robotSpecAs<H4RobotSpec>(spec, "h4"); }
@@ -294,14 +308,7 @@ RobotKind h4Kind() {
   kind.rules.short_pose = {0, 1, 2, 3};
   kind.rules.objectives = {"duration", "peak_torque"};
   kind.rules.gradients = {"finite_difference"};
-  kind.rules.unused_keys = {"objective.window",
-                            "objective.settle_time",
-                            "simulation.sensitivity",
-                            "simulation.max_order", "simulation.method",
-                            "goal.tolerance",
-                            "limits.q",
-                            "limits.qd",
-                            "limits.qdd"};
+  kind.sections = h4SectionTables();
   kind.validate = &validateH4Problem;
   kind.makeProblem = [](const ProblemSpec& spec,
                         const Formulation& formulation) -> std::unique_ptr<PlanningProblem> {

@@ -396,6 +396,20 @@ void validateHybridProblem(const ProblemSpec& spec) {
   requireSeamWithinReach(spec, robot);
 }
 
+
+/// The shared sections' keys this kind takes.
+const schema::SectionTables& hybridSectionTables() {
+  static const schema::MapSchema goal = schema::only(schema::goalTable(), {"q", "position", "redundancy", "elbow", "pose"});
+  static const schema::MapSchema trajectory = schema::only(schema::trajectoryTable(), {"form"});
+  static const schema::SectionTables tables = [] {
+    schema::SectionTables t;
+    t.goal = &goal;
+    t.trajectory = &trajectory;
+    return t;
+  }();
+  return tables;
+}
+
 }  // namespace
 
 double HybridSeam::length() const { return straight_length + arc_radius * std::abs(arc_angle); }
@@ -456,15 +470,7 @@ RobotKind hybridSerialParallelKind() {
   kind.parse = &parseHybrid;
   kind.rules.objectives = {"pose_error"};
   kind.rules.gradients = {"finite_difference"};
-  kind.rules.unused_keys = {"objective.window",
-                            "objective.settle_time",
-                            "simulation.sensitivity",
-                            "simulation.max_order", "simulation.method",
-                            "goal.tolerance",
-                            "trajectory.via_points",
-                            "trajectory.segment_durations",
-                            "trajectory.free_durations",
-                            "trajectory.duration_bounds"};
+  kind.sections = hybridSectionTables();
   kind.validate = &validateHybridProblem;
   kind.makeProblem = [](const ProblemSpec& spec,
                         const Formulation&) -> std::unique_ptr<PlanningProblem> {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <memory>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -91,7 +92,7 @@ BaselineRun simulateRun(const PlanarFlexibleChainProblem& problem, const MotionS
   const JointMotionFn fn = [&motion](double t, Eigen::Ref<Eigen::VectorXd> q,
                                      Eigen::Ref<Eigen::VectorXd> qd,
                                      Eigen::Ref<Eigen::VectorXd> qdd) { motion(t, q, qd, qdd); };
-  const double end = arrival + s.simulation.residual_window;
+  const double end = arrival + planarFlexibleChainSections(s).residual_window;
   const PlanarFlexibleChainResponse r = simulatePrescribedMotion(
       problem.model(), fn, uniformTimes(end, s.simulation.output_dt), problem.integratorOptions());
   BaselineRun run;
@@ -130,6 +131,89 @@ std::vector<BaselineColumn> columns(int n) {
   return c;
 }
 
+// The rest-to-rest quintic of `quintic_duration` from q0 to q1 convolved with `shaper`, simulated.
+BaselineRun shapedQuinticRun(const PlanarFlexibleChainProblem& problem, const InputShaper& shaper,
+                             const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, double quintic_duration,
+                             std::string name, std::string description) {
+  const MotionSampler quintic = straightQuintic(q0, q1, quintic_duration);
+  const ShapedMotion shaped(shaper, quintic, static_cast<int>(q0.size()));
+  const MotionSampler motion = [&shaped](double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> qd,
+                                         Eigen::Ref<Eigen::VectorXd> qdd) { shaped.evaluate(t, q, qd, qdd); };
+  return simulateRun(problem, motion, quintic_duration + shaper.duration(), std::move(name),
+                     std::move(description));
+}
+
+// Simulated to the end, within limits.q, qd, qdd, tau and (when given) the residual limit.
+bool acceptable(const BaselineRun& run, std::optional<double> residual_limit) {
+  return run.ok && run.limits_respected && (!residual_limit || run.values[1] <= *residual_limit);
+}
+
+std::string shapedDescription(ShaperType type, const InputShaper& shaper, double quintic_duration,
+                              const std::string& why) {
+  return fmt::format("quintic of {:.3f} s * {} shaper (delay {:.3f} s) at the mid posture: {:.3f} s in all, {}",
+                     quintic_duration, toString(type), shaper.duration(), quintic_duration + shaper.duration(), why);
+}
+
+// "<S>@equal": the shaped motion lasts the plan's T; not ok when the shaper's delay leaves no time.
+BaselineRun equalDurationRun(const PlanarFlexibleChainProblem& problem, ShaperType type, const Posture& mid,
+                             const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, double T) {
+  const InputShaper shaper = shaperFor(type, mid);
+  const double quintic_duration = T - shaper.duration();
+  std::string name = toString(type) + "@equal";
+  if (!(quintic_duration > 1e-3)) {
+    BaselineRun run;
+    run.name = std::move(name);
+    run.ok = false;
+    run.plotted = false;
+    run.values.assign(columns(static_cast<int>(q0.size())).size(), NAN);
+    run.message = fmt::format("the shaper's delay {:.3f} s leaves no time for a quintic in the plan's {:.3f} s",
+                              shaper.duration(), T);
+    run.description = run.message;
+    return run;
+  }
+  return shapedQuinticRun(problem, shaper, q0, q1, quintic_duration, std::move(name),
+                          shapedDescription(type, shaper, quintic_duration, "the plan's duration"));
+}
+
+// "<S>@min-time": the shortest quintic (to 1 ms) whose shaped motion is acceptable(), found by
+// growing a feasible upper end from the plan's T, shrinking an infeasible lower end, and bisecting.
+BaselineRun minTimeRun(const PlanarFlexibleChainProblem& problem, ShaperType type, const Posture& mid,
+                       const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, double T,
+                       std::optional<double> residual_limit) {
+  const InputShaper shaper = shaperFor(type, mid);
+  const std::string name = toString(type) + "@min-time";
+  const auto trial = [&](double quintic_duration) {
+    return shapedQuinticRun(problem, shaper, q0, q1, quintic_duration, name,
+                            shapedDescription(type, shaper, quintic_duration, "the shortest within the limits"));
+  };
+  double hi = T;
+  BaselineRun best = trial(hi);
+  for (int grow = 0; grow < 6 && !acceptable(best, residual_limit); ++grow) best = trial(hi *= 2);
+  if (!acceptable(best, residual_limit)) {
+    best.limits_respected = false;
+    best.description = fmt::format("no quintic up to {:.3g} s respects the limits with the {} shaper", hi, toString(type));
+    return best;
+  }
+  double lo = hi / 2;
+  for (int shrink = 0; shrink < 10; ++shrink, lo /= 2) {
+    BaselineRun run = trial(lo);
+    if (!acceptable(run, residual_limit)) break;
+    best = std::move(run);
+    hi = lo;
+  }
+  while (hi - lo > 1e-3) {
+    const double middle = 0.5 * (lo + hi);
+    BaselineRun run = trial(middle);
+    if (acceptable(run, residual_limit)) {
+      hi = middle;
+      best = std::move(run);
+    } else {
+      lo = middle;
+    }
+  }
+  return best;
+}
+
 std::string hzList(const Posture& p) {
   std::string s;
   for (std::size_t i = 0; i < p.hz.size(); ++i)
@@ -141,7 +225,7 @@ std::string hzList(const Posture& p) {
 
 BaselineReport armBaselines(const ProblemSpec& spec, const BaselineQuery& query) {
   query.validate();
-  if (!(spec.simulation.residual_window > 0.0)) {
+  if (!(planarFlexibleChainSections(spec).residual_window > 0.0)) {
     throw std::invalid_argument(
         "simulation.residual_window: baselines need a settling window > 0 s after arrival");
   }
@@ -162,7 +246,7 @@ BaselineReport armBaselines(const ProblemSpec& spec, const BaselineQuery& query)
   report.problem_name = spec.name;
   report.columns = columns(n);
   report.signal_label = "tip deflection [mm]";
-  report.shaded = std::pair<double, double>{T, T + spec.simulation.residual_window};
+  report.shaded = std::pair<double, double>{T, T + planarFlexibleChainSections(spec).residual_window};
   report.runs.push_back(
       simulateRun(problem, quintic, T, "quintic",
                   fmt::format("straight joint line, rest-to-rest quintic in {:g} s", T)));
@@ -181,9 +265,19 @@ BaselineReport armBaselines(const ProblemSpec& spec, const BaselineQuery& query)
           problem, motion, T + delay, toString(type) + "@" + p.name,
           fmt::format("quintic * {} shaper ({} impulses, delay {:.3f} s) on {} at the {} posture",
                       toString(type), shaped.shaper().times.size(), delay, hzList(p), p.name));
-      run.plotted = p.name == "mid";
+      run.plotted = p.name == "mid" && !query.equal_duration;
       report.runs.push_back(std::move(run));
     }
+  }
+  const std::optional<double> residual_limit = planarFlexibleChainSections(spec).residual_limit;
+  for (const ShaperType type : {ShaperType::ZV, ShaperType::ZVD, ShaperType::ZVDD, ShaperType::EI}) {
+    if (query.equal_duration) report.runs.push_back(equalDurationRun(problem, type, postures[1], q0, q1, T));
+  }
+  for (const ShaperType type : {ShaperType::ZV, ShaperType::ZVD, ShaperType::ZVDD, ShaperType::EI}) {
+    if (!query.min_time) break;
+    BaselineRun run = minTimeRun(problem, type, postures[1], q0, q1, T, residual_limit);
+    run.plotted = false;
+    report.runs.push_back(std::move(run));
   }
   if (query.plan_x) {
     const QuarticQuinticTrajectory plan(params);
@@ -201,11 +295,20 @@ BaselineReport armBaselines(const ProblemSpec& spec, const BaselineQuery& query)
   report.notes.push_back(
       fmt::format("every motion simulated with the problem's model to its arrival + {:g} s "
                   "(simulation.residual_window); residual = peak tip deflection in that window",
-                  spec.simulation.residual_window));
+                  planarFlexibleChainSections(spec).residual_window));
   report.notes.push_back(
       "limits: q, qd, qdd on the output samples, tau against limits.tau; the plot shows the "
       "quintic, the shapers designed at the mid posture and the plan; shaded: the settling "
       "window after the quintic's arrival");
+  if (query.equal_duration) {
+    report.notes.push_back(fmt::format("<S>@equal: the shaper on a quintic shortened by its delay, so that the "
+                                       "shaped motion lasts the plan's {:.3f} s (these are the ones plotted)", T));
+  }
+  if (query.min_time) {
+    report.notes.push_back(fmt::format(
+        "<S>@min-time: the shortest shaped quintic (1 ms) within limits.q, qd, qdd, tau{}",
+        residual_limit ? fmt::format(" and a residual <= limits.residual {:.3g} mm", 1e3 * *residual_limit) : ""));
+  }
   return report;
 }
 

@@ -9,6 +9,13 @@
 //                convolved) locked-joint natural frequencies at posture p ∈ {start, mid =
 //                (q0 + q_goal)/2, goal}, damping ratio ζ = α/(2ω) + βω/2 of the Rayleigh
 //                damping; its motion lasts T + the shaper's delay
+//   <S>@equal    (query.equal_duration) S designed at the mid posture on a quintic of T − delay_S,
+//                so that the shaped motion lasts the plan's T exactly (not ok when delay_S ≥ T)
+//   <S>@min-time (query.min_time) S at the mid posture on the shortest quintic whose shaped
+//                motion respects limits.q, qd, qdd, tau and, when given, limits.residual (on the
+//                residual window): bisection on the quintic's duration to 1 ms, assuming the
+//                limits hold for every longer duration once they hold (true of q̇, q̈; τ and the
+//                residual nearly so)
 //   <plan>       the quartic/quintic plan of query.plan_x (a run folder's decision vector, of
 //                the problem posed for spec.optimizer); its goal posture is also the quintic's
 // Every motion is simulated to its own arrival T_m plus simulation.residual_window W (> 0), and

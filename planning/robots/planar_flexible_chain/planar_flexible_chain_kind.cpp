@@ -12,6 +12,7 @@
 #include "planning/spec/schema.hpp"
 #include "planning/robots/planar_flexible_chain/planar_flexible_chain_baselines.hpp"
 #include "planning/robots/planar_flexible_chain/planar_flexible_chain_problem.hpp"
+#include "planning/robots/planar_flexible_chain/planar_flexible_chain_sections.hpp"
 #include "planning/robots/planar_flexible_chain/planar_redundancy.hpp"
 #include "planning/trajectory/pose.hpp"
 
@@ -250,7 +251,10 @@ RobotKind planarFlexibleChainKind() {
   kind.rules.objectives = {"peak_tip_deflection", "residual_vibration", "rms_tip_deflection",
                            "energy", "duration"};
   kind.rules.gradients = {"sensitivity", "finite_difference"};
-  kind.rules.unused_keys = {"objective.scale"};
+  kind.sections = planarFlexibleChainSectionTables();
+  kind.parseSections = [objectives = kind.rules.objectives](const SectionReaders& readers, ProblemSpec& spec) {
+    parsePlanarFlexibleChainSections(readers, objectives, spec);
+  };
   kind.rules.planar = true;
   kind.validate = &validatePlanarFlexibleChainProblem;
   kind.makeProblem = [](const ProblemSpec& spec,

@@ -60,8 +60,8 @@ PlanarFlexibleChainProblem::PlanarFlexibleChainProblem(const ProblemSpec& spec, 
   integrator_.max_steps = sim.max_steps;
   // Order 2 (BDF2, or the trapezoidal rule with adams) is A-stable on the undamped
   // high-frequency element modes (see IntegratorOptions).
-  integrator_.max_order = sim.max_order;
-  integrator_.method = sim.method == "adams" ? MultistepMethod::Adams : MultistepMethod::Bdf;
+  integrator_.max_order = sections().max_order;
+  integrator_.method = sections().method == "adams" ? MultistepMethod::Adams : MultistepMethod::Bdf;
   integrator_.validate();
   if (!spec.environment.empty()) {
     throw std::invalid_argument("environment: obstacles and workspaces are not supported for a flexible arm yet");
@@ -70,14 +70,18 @@ PlanarFlexibleChainProblem::PlanarFlexibleChainProblem(const ProblemSpec& spec, 
     throw std::invalid_argument("goal: planning needs a goal section ({q: [...]} or {position: [x, y]})");
   }
   const bool residual = spec.objective.type == "residual_vibration" ||
-                        std::any_of(spec.objective.terms.begin(), spec.objective.terms.end(),
+                        std::any_of(sections().terms.begin(), sections().terms.end(),
                                     [](const ObjectiveTermSpec& t) { return t.type == "residual_vibration"; });
-  if (residual && !(spec.objective.settle_time > 0.0)) {
+  if (residual && !(sections().settle_time > 0.0)) {
     throw std::invalid_argument(
         "objective.settle_time: residual_vibration needs a settling window > 0 s after arrival");
   }
+  if (sections().residual_limit && !(sections().settle_time > 0.0)) {
+    throw std::invalid_argument(
+        "objective.settle_time: limits.residual needs a settling window > 0 s after arrival");
+  }
   exact_gradients_ = sim.gradient == "sensitivity";
-  sensitivity_ = sensitivityOptions(sim.sensitivity);
+  sensitivity_ = sensitivityOptions(sections().sensitivity);
   buildVariables();
   for (int i = 0; i < static_cast<int>(variables_.size()); ++i) {
     if (i != elbow_index_) sensitivity_variables_.push_back(i);  // the branch is discrete
@@ -127,11 +131,11 @@ PlanarFlexibleChainProblem::ObjectiveTerm PlanarFlexibleChainProblem::makeObject
 
 void PlanarFlexibleChainProblem::buildObjective() {
   const ObjectiveSpec& o = spec().objective;
-  if (o.terms.empty()) {
+  if (sections().terms.empty()) {
     objectives_.push_back({o.type, 1.0, makeObjectiveTerm(o.type)});
     return;
   }
-  for (const ObjectiveTermSpec& t : o.terms) objectives_.push_back({t.type, t.weight, makeObjectiveTerm(t.type)});
+  for (const ObjectiveTermSpec& t : sections().terms) objectives_.push_back({t.type, t.weight, makeObjectiveTerm(t.type)});
 }
 
 // The durations are fixed here, so the output grid, the objective window and the torque grid are
@@ -223,7 +227,8 @@ void PlanarFlexibleChainProblem::buildVariables() {
   }
 }
 
-// Rows: joint limits, torques (per sample or their peaks), reach margin, tip bounds.
+// Rows: joint limits, torques (per sample or their peaks), reach margin, tip bounds, the residual
+// limit (last, so that the other rows keep their places).
 void PlanarFlexibleChainProblem::buildConstraints() {
   std::vector<double> lo, hi;
   const TermRows& torques = torque_samples_ ? torque_samples_->rows() : torque_peaks_.rows();
@@ -236,6 +241,10 @@ void PlanarFlexibleChainProblem::buildConstraints() {
   }
   const int tip_rows = tip_bound_ ? tip_bound_->size() : 0;
   if (tip_bound_) appendRows(tip_bound_->rows(), constraint_names_, lo, hi);
+  if (sections().residual_limit) {
+    residual_limit_.emplace("residual_peak", *sections().residual_limit);
+    appendRows(residual_limit_->rows(), constraint_names_, lo, hi);
+  }
   scratch_rows_ = std::max({1, joint_limits_.size(), torques.size(), tip_rows});
   g_lower_ = Eigen::Map<Eigen::VectorXd>(lo.data(), static_cast<Eigen::Index>(lo.size()));
   g_upper_ = Eigen::Map<Eigen::VectorXd>(hi.data(), static_cast<Eigen::Index>(hi.size()));
@@ -286,21 +295,25 @@ TrajectoryParameters PlanarFlexibleChainProblem::trajectoryParameters(const Eige
   return p;
 }
 
+const PlanarFlexibleChainSections& PlanarFlexibleChainProblem::sections() const {
+  return planarFlexibleChainSections(spec());
+}
+
 double PlanarFlexibleChainProblem::simulatedDuration(const Eigen::VectorXd& x) const {
   return simulatedEnd(trajectoryParameters(x).durations.sum());
 }
 
 double PlanarFlexibleChainProblem::simulatedEnd(double motion_end) const {
-  double end = motion_end + spec().objective.settle_time;
-  if (spec().objective.window) end = std::max(end, spec().objective.window->second);
+  double end = motion_end + sections().settle_time;
+  if (sections().window) end = std::max(end, sections().window->second);
   return end;
 }
 
 std::pair<double, double> PlanarFlexibleChainProblem::objectiveWindow(const std::string& type,
                                                                double motion_end) const {
-  const ObjectiveSpec& obj = spec().objective;
-  if (type == "residual_vibration") return {motion_end, motion_end + obj.settle_time};
-  if (obj.window) return *obj.window;
+  const PlanarFlexibleChainSections& own = sections();
+  if (type == "residual_vibration") return {motion_end, motion_end + own.settle_time};
+  if (own.window) return *own.window;
   return {0.0, motion_end};
 }
 
@@ -351,6 +364,12 @@ void PlanarFlexibleChainProblem::chainedSamples(const PlanarFlexibleChainRespons
                                   torque);
   }
   if (tip_bound_) tip.insert(tip.end(), tip_bound_->samples().begin(), tip_bound_->samples().end());
+  if (residual_limit_) {
+    const auto [t0, t1] = objectiveWindow("residual_vibration", motion_end);
+    const Eigen::Index k = residual_limit_->jacobianSample(SampledSignal(r.times, viewOf(r.tip_deflection)),
+                                                           samplesInWindow(r.times, t0, t1));
+    if (k >= 0) tip.push_back(k);
+  }
   if (form_ == ObjectiveForm::Epigraph) return;  // the objective is the bound s itself
   for (const WeightedObjective& o : objectives_) {
     if (std::holds_alternative<DurationTerm>(o.term)) continue;
@@ -528,6 +547,12 @@ void PlanarFlexibleChainProblem::evaluateConstraints(Evaluation& e, NlpEvaluatio
     term(tip_bound_->size(), epigraph_columns_,
          [&](TermOutput o) { tip_bound_->evaluate(tip, e.x[bound_index_], o); });
   }
+  if (residual_limit_) {
+    const SampledSignal tip(r.times, viewOf(r.tip_deflection), ds.dtip);
+    const auto [t0, t1] = objectiveWindow("residual_vibration", e.motion_end);
+    const std::vector<Eigen::Index> window = samplesInWindow(r.times, t0, t1);
+    term(1, sensitivity_variables_, [&](TermOutput o) { residual_limit_->evaluate(tip, window, o); });
+  }
 }
 
 void PlanarFlexibleChainProblem::evaluateObjective(Evaluation& e, NlpEvaluation& out) const {
@@ -616,7 +641,7 @@ RunRecord PlanarFlexibleChainProblem::record(const Eigen::VectorXd& x) const {
   const TrajectoryParameters params = trajectoryParameters(x);
   const double motion_end = params.durations.sum();
   // The reporting window after arrival is simulated here only, never by evaluate().
-  const double end = std::max(simulatedDuration(x), motion_end + s.simulation.residual_window);
+  const double end = std::max(simulatedDuration(x), motion_end + sections().residual_window);
   const PlanarFlexibleChainResponse r = simulate(x, uniformTimes(end, s.simulation.output_dt));
   rec.ok = r.ok();
   rec.message = r.integration.message;

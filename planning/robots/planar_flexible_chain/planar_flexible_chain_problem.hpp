@@ -12,6 +12,7 @@
 //        q_max_j ≤ q_hi, q_min_j ≥ q_lo (and for q̇, q̈): exact polynomial extrema
 //        tau_peak_j = max_k |τ_j(t_k)| ≤ τ_max,j on the constraint grid (computed torque)
 //        reach_margin ≥ 0 (Cartesian goal: the wrist inside the sub-arm's annulus)
+//        residual_peak = max ||d_k|| on [T, T + settle_time] ≤ limits.residual (when given)
 //
 // Objective form (objective.form): "direct" poses a peak objective as max_k d_k over the output
 // samples (the GA's form). "epigraph" (smooth, for gradient solvers) appends a variable s
@@ -39,6 +40,7 @@
 #include <vector>
 
 #include "dynamics/flexible_chain/flexible_chain.hpp"
+#include "planning/robots/planar_flexible_chain/planar_flexible_chain_sections.hpp"
 #include "planning/robots/planar_flexible_chain/planar_flexible_chain_simulation.hpp"
 #include "planning/kinds/planning_problem.hpp"
 #include "planning/terms/duration.hpp"
@@ -134,6 +136,8 @@ class PlanarFlexibleChainProblem final : public PlanningProblem {
   void chainedSamples(const PlanarFlexibleChainResponse& r, double motion_end, std::vector<Eigen::Index>& tip,
                       std::vector<Eigen::Index>& torque) const;
   double simulatedEnd(double motion_end) const;
+  /// The arm's own objective and simulation keys of the spec.
+  const PlanarFlexibleChainSections& sections() const;
   /// [t0, t1] an objective of `type` looks at, for a motion ending at motion_end.
   std::pair<double, double> objectiveWindow(const std::string& type, double motion_end) const;
   void evaluateConstraints(Evaluation& e, NlpEvaluation& out) const;
@@ -157,6 +161,8 @@ class PlanarFlexibleChainProblem final : public PlanningProblem {
   PeakAbsTerm torque_peaks_;                        ///< direct form
   std::optional<SampleBoundsTerm> torque_samples_;  ///< epigraph form
   std::optional<NormEpigraphTerm> tip_bound_;       ///< epigraph form
+  /// limits.residual: the peak tip deflection on the settling window, one row.
+  std::optional<NormPeakTerm> residual_limit_;
   /// The direct objective's summands (objective.type alone with weight 1, or objective.terms);
   /// residual_vibration is a peak on its window.
   std::vector<WeightedObjective> objectives_;

@@ -117,6 +117,20 @@ void validateChainProblem(const ProblemSpec& spec) {
   validateChainTask(spec);
 }
 
+
+/// The shared sections' keys this kind takes.
+const schema::SectionTables& serialChainSectionTables() {
+  static const schema::MapSchema goal = schema::only(schema::goalTable(), {"q", "position", "redundancy", "elbow", "pose"});
+  static const schema::MapSchema environment = schema::only(schema::environmentTable(), {"obstacles", "clearance", "robot_radius"});
+  static const schema::SectionTables tables = [] {
+    schema::SectionTables t;
+    t.goal = &goal;
+    t.environment = &environment;
+    return t;
+  }();
+  return tables;
+}
+
 }  // namespace
 
 
@@ -147,10 +161,7 @@ RobotKind serialChainKind() {
   kind.rules.environment = true;
   kind.rules.objectives = {"energy", "duration", "peak_torque"};
   kind.rules.gradients = {"finite_difference"};
-  kind.rules.unused_keys = {"objective.window",       "objective.settle_time",
-                            "simulation.sensitivity", "simulation.max_order", "simulation.method",
-                            "environment.workspace",  "goal.tolerance",
-                            "objective.terms",        "simulation.residual_window"};
+  kind.sections = serialChainSectionTables();
   kind.validate = &validateChainProblem;
   kind.makeProblem = [](const ProblemSpec& spec,
                         const Formulation& formulation) -> std::unique_ptr<PlanningProblem> {

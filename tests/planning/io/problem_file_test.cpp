@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "planning/robots/planar_flexible_chain/planar_flexible_chain_kind.hpp"
+#include "planning/robots/planar_flexible_chain/planar_flexible_chain_sections.hpp"
 #include "support/problem_file_errors.hpp"
 #include "support/scoped_env.hpp"
 #include <yaml-cpp/yaml.h>
@@ -116,8 +117,8 @@ TEST(ProblemFile, SeedFileLoadsWithTheReconstructedValues) {
   EXPECT_EQ(spec.limits.tau, (std::vector<double>{3.5, 2.5, 1.0}));
 
   EXPECT_EQ(spec.objective.type, "peak_tip_deflection");
-  ASSERT_TRUE(spec.objective.window.has_value());
-  EXPECT_EQ(*spec.objective.window, (std::pair<double, double>{0, 2}));
+  ASSERT_TRUE(planarFlexibleChainSections(spec).window.has_value());
+  EXPECT_EQ(*planarFlexibleChainSections(spec).window, (std::pair<double, double>{0, 2}));
 
   EXPECT_EQ(spec.simulation.max_steps, 200000);
   EXPECT_EQ(spec.simulation.gradient, "sensitivity");
@@ -194,7 +195,7 @@ TEST(ProblemFile, MinimalDocumentLoadsWithDefaults) {
   EXPECT_EQ(spec.goal.kind, GoalSpec::Kind::None);
   EXPECT_EQ(spec.trajectory.segment_durations, (std::vector<double>{1.0, 1.0}));
   EXPECT_TRUE(spec.limits.q.empty());
-  EXPECT_FALSE(spec.objective.window.has_value());
+  EXPECT_FALSE(planarFlexibleChainSections(spec).window.has_value());
   EXPECT_EQ(spec.optimizer.name, "ipopt");
   EXPECT_EQ(spec.simulation.rtol, 1e-6);
 }
@@ -386,11 +387,11 @@ TEST(ProblemFile, OverridesAreAppliedBeforeValidation) {
 }
 
 TEST(ProblemFile, MultistepMethodSetsTheOrderRange) {
-  EXPECT_EQ(loadProblemText(minimal(), "t.yaml").simulation.method, "bdf");
+  EXPECT_EQ(planarFlexibleChainSections(loadProblemText(minimal(), "t.yaml")).method, "bdf");
   const ProblemSpec adams =
       loadProblemText(minimalPlus("simulation: {method: adams, max_order: 12}\n"), "t.yaml");
-  EXPECT_EQ(adams.simulation.method, "adams");
-  EXPECT_EQ(adams.simulation.max_order, 12);
+  EXPECT_EQ(planarFlexibleChainSections(adams).method, "adams");
+  EXPECT_EQ(planarFlexibleChainSections(adams).max_order, 12);
 
   const auto bdf_order = loadError(minimalPlus("simulation: {method: bdf, max_order: 6}\n"));
   EXPECT_EQ(bdf_order.key_path, "simulation.max_order");
@@ -508,12 +509,13 @@ TEST(ProblemFile, ObjectiveTermsAreWeightedAndChecked) {
                   " settle_time: 1}\nsimulation: {residual_window: 0.5}\n"),
       "t.yaml");
   EXPECT_EQ(spec.objective.type, "weighted_sum");
-  ASSERT_EQ(spec.objective.terms.size(), 2u);
-  EXPECT_EQ(spec.objective.terms[0].type, "peak_tip_deflection");
-  EXPECT_DOUBLE_EQ(spec.objective.terms[0].weight, 1.0);
-  EXPECT_DOUBLE_EQ(spec.objective.terms[1].weight, 2.5);
-  EXPECT_DOUBLE_EQ(spec.simulation.residual_window, 0.5);
-  EXPECT_DOUBLE_EQ(loadProblemText(minimal(), "t.yaml").simulation.residual_window, 1.0);
+  const PlanarFlexibleChainSections& own = planarFlexibleChainSections(spec);
+  ASSERT_EQ(own.terms.size(), 2u);
+  EXPECT_EQ(own.terms[0].type, "peak_tip_deflection");
+  EXPECT_DOUBLE_EQ(own.terms[0].weight, 1.0);
+  EXPECT_DOUBLE_EQ(own.terms[1].weight, 2.5);
+  EXPECT_DOUBLE_EQ(own.residual_window, 0.5);
+  EXPECT_DOUBLE_EQ(planarFlexibleChainSections(loadProblemText(minimal(), "t.yaml")).residual_window, 1.0);
 
   const auto both = loadError(minimalPlus("objective: {type: energy, terms: [{type: energy}]}\n"));
   EXPECT_EQ(both.key_path, "objective.type");

@@ -75,6 +75,73 @@ TEST(PlanarFlexibleChainBaselines, ThePlanRowAgreesWithTheRecordOfItsPoint) {
       << named(r, "ZV@mid").description;
 }
 
+// One link of one element at a small angle: a single lightly coupled mode (3.6 Hz; the second at
+// 79 Hz is barely excited), where a shaper's analytic property holds.
+ProblemSpec singleModeArm() {
+  return loadProblemText(R"(name: one-link
+robot:
+  type: planar_flexible_chain
+  gravity: [0, 0]
+  damping: {alpha: 0, beta: 0}
+  joints: [{hub_inertia: 2.0e-3}]
+  links:
+    - {length: 0.5, elements: 1, youngs_modulus: 7.1e10, shear_modulus: 2.7e10, density: 2700,
+       section: {in_plane: 0.004, out_of_plane: 0.012}, tip_mass: 0.2, tip_inertia: 0}
+  payload: {mass: 0, inertia: 0}
+start: {q: [0.0]}
+goal: {q: [0.05]}
+trajectory: {via_points: 0, segment_durations: [2.0]}
+simulation: {rtol: 1.0e-9, atol: 1.0e-12, output_dt: 0.001, method: adams}
+)",
+                         "one-link.yaml");
+}
+
+TEST(PlanarFlexibleChainBaselines, EqualDurationShapersLastThePlansDurationAndZvdCancelsItsMode) {
+  BaselineQuery q;
+  q.equal_duration = true;
+  const BaselineReport r = armBaselines(singleModeArm(), q);
+  const double unshaped = named(r, "quintic").values[1];
+  ASSERT_GT(unshaped, 1e-6);
+  for (const char* type : {"ZV", "ZVD", "ZVDD", "EI"}) {
+    const BaselineRun& run = named(r, std::string(type) + "@equal");
+    ASSERT_TRUE(run.ok) << run.name << ": " << run.message;
+    EXPECT_NEAR(run.values[2], 2.0, 1e-12) << run.name;
+    EXPECT_TRUE(run.plotted) << run.name;
+    EXPECT_FALSE(named(r, std::string(type) + "@mid").plotted) << "the fair rows replace them in the plot";
+  }
+  EXPECT_LE(named(r, "ZVD@equal").values[1], 0.01 * unshaped);
+  EXPECT_LE(named(r, "ZV@equal").values[1], 0.01 * unshaped);
+}
+
+TEST(PlanarFlexibleChainBaselines, AnEqualDurationShaperLongerThanThePlanIsReportedNotRun) {
+  BaselineQuery q;
+  q.equal_duration = true;
+  const BaselineReport r = armBaselines(coarse({"trajectory.segment_durations=[0.15, 0.15]"}), q);
+  const BaselineRun& zvd = named(r, "ZVD@equal");  // ZVD's delay is 0.4 s at 2.5 Hz
+  EXPECT_FALSE(zvd.ok);
+  EXPECT_NE(zvd.message.find("leaves no time"), std::string::npos) << zvd.message;
+  EXPECT_TRUE(named(r, "ZV@equal").ok);  // 0.2 s of delay: 0.1 s left for its quintic
+}
+
+TEST(PlanarFlexibleChainBaselines, MinTimeShapersAreWithinTheLimitsAndTheResidualLimit) {
+  BaselineQuery q;
+  q.min_time = true;
+  const double limit = 5e-5;
+  const BaselineReport loose = armBaselines(coarse({"objective.settle_time=1"}), q);
+  const BaselineReport strict =
+      armBaselines(coarse({"objective.settle_time=1", "limits.residual=" + std::to_string(limit)}), q);
+  for (const char* type : {"ZV", "ZVD", "ZVDD", "EI"}) {
+    const std::string name = std::string(type) + "@min-time";
+    const BaselineRun& a = named(loose, name);
+    const BaselineRun& b = named(strict, name);
+    ASSERT_TRUE(a.ok && b.ok) << name << ": " << a.message << b.message;
+    EXPECT_TRUE(a.limits_respected && b.limits_respected) << name << ": " << a.violations << b.violations;
+    EXPECT_LE(b.values[1], limit) << name;
+    EXPECT_LE(a.values[2], b.values[2] + 1e-3) << name << ": the residual limit can only lengthen it";
+    EXPECT_LT(a.values[2], 2.0) << name << ": the seed's limits allow faster shaped motions";
+  }
+}
+
 TEST(PlanarFlexibleChainBaselines, BadQueriesAreRefused) {
   BaselineQuery q;
   q.modes = 0;

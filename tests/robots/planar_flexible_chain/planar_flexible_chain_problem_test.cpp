@@ -371,7 +371,10 @@ INSTANTIATE_TEST_SUITE_P(
                       "objective={terms: [{type: rms_tip_deflection, weight: 2}, {type: energy, weight: 0.1}, "
                       "{type: duration, weight: 1e-3}, {type: residual_vibration, weight: 1}], settle_time: 0.2}"}},
         GradientCase{"joint_goal_gravity", {"goal={q: [2.0, 0.9, 0.1]}", "robot.gravity=[0, -9.81]"}},
-        GradientCase{"simultaneous", {"simulation.sensitivity.method=simultaneous"}}),
+        GradientCase{"simultaneous", {"simulation.sensitivity.method=simultaneous"}},
+        GradientCase{"residual_limit_min_time",
+                     {"trajectory.free_durations=true", "objective={type: duration, settle_time: 0.3}",
+                      "limits.residual=1e-2"}}),  // loose: the test point must be feasible
     [](const ::testing::TestParamInfo<GradientCase>& c) { return c.param.label; });
 
 // CVODES' own difference-quotient sensitivity rhs (kept for comparison) gives the same gradients.
@@ -391,6 +394,33 @@ TEST(PlanarFlexibleChainProblem, DifferenceQuotientSensitivitiesAgreeWithExactOn
     EXPECT_LE((a.jacobian.row(r) - b.jacobian.row(r)).cwiseAbs().maxCoeff(), 1e-3 * scale)
         << exact.constraintNames()[static_cast<std::size_t>(r)];
   }
+}
+
+// limits.residual: one last row, the peak on [T, T + settle_time], the record's own peak there.
+TEST(PlanarFlexibleChainProblem, ResidualLimitIsTheLastRowThePeakOnTheSettlingWindow) {
+  const PlanarFlexibleChainProblem plain(coarseSeed({"objective.settle_time=0.4", "objective.form=direct"}));
+  const PlanarFlexibleChainProblem limited(
+      coarseSeed({"objective.settle_time=0.4", "objective.form=direct", "limits.residual=2e-5"}));
+  ASSERT_EQ(limited.numConstraints(), plain.numConstraints() + 1);
+  EXPECT_EQ(limited.constraintNames().back(), "residual_peak");
+  const Eigen::VectorXd x = limited.startPoint();
+  NlpEvaluation eval;
+  limited.evaluate(x, false, eval);
+  ASSERT_TRUE(eval.ok) << eval.error;
+  const RunRecord rec = limited.record(x);
+  const double T = rec.metrics.at("motion_duration");
+  double peak = 0.0;
+  const Eigen::Index tip = rec.table.cols() - 1;
+  for (Eigen::Index k = 0; k < rec.table.rows(); ++k) {
+    if (rec.table(k, 0) >= T - 1e-12 && rec.table(k, 0) <= T + 0.4 + 1e-12) peak = std::max(peak, rec.table(k, tip));
+  }
+  EXPECT_NEAR(eval.constraints[eval.constraints.size() - 1], peak, 1e-9);
+  EXPECT_DOUBLE_EQ(limited.constraintUpper()[limited.numConstraints() - 1], 2e-5);
+}
+
+TEST(PlanarFlexibleChainProblem, ResidualLimitNeedsASettlingWindow) {
+  EXPECT_THROW(PlanarFlexibleChainProblem(coarseSeed({"objective.settle_time=0", "limits.residual=1e-5"})),
+               std::invalid_argument);
 }
 
 TEST(PlanarFlexibleChainProblem, EpigraphFormAddsTheBoundAndItsRows) {

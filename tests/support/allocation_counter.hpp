@@ -2,8 +2,11 @@
 // Counts heap allocations for the "no allocation in the hot path" tests by interposing the C
 // allocator, which both operator new and Eigen's dynamic matrices end in. Counting is on only
 // while g_counting is true (around the measured calls). It replaces malloc for the whole test
-// program: include this header in exactly one test file per test program. Off (and
-// FLEXPLAN_COUNTS_ALLOCATIONS 0) without glibc or under AddressSanitizer, which has its own.
+// program, so exactly one test file per test program defines the replacement: that file includes
+// this header plainly, every other file of the same program that counts defines
+// FLEXPLAN_ALLOCATION_HOOKS_ELSEWHERE before including it (the counters are inline variables,
+// shared by all). Off (and FLEXPLAN_COUNTS_ALLOCATIONS 0) without glibc or under
+// AddressSanitizer, which has its own.
 #include <atomic>
 #include <cstddef>
 
@@ -19,13 +22,12 @@
 
 #if defined(__GLIBC__) && !defined(FLEXPLAN_UNDER_ASAN)
 #define FLEXPLAN_COUNTS_ALLOCATIONS 1
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-void noteAllocation() {
+inline std::atomic<bool> g_counting{false};
+inline std::atomic<long> g_allocations{0};
+#ifndef FLEXPLAN_ALLOCATION_HOOKS_ELSEWHERE
+inline void noteAllocation() {
   if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
 }
-}  // namespace
 extern "C" {
 void* __libc_malloc(std::size_t size);
 void* __libc_calloc(std::size_t count, std::size_t size);
@@ -43,6 +45,7 @@ void* realloc(void* pointer, std::size_t size) noexcept {
   return __libc_realloc(pointer, size);
 }
 }
+#endif  // FLEXPLAN_ALLOCATION_HOOKS_ELSEWHERE
 #else
 #define FLEXPLAN_COUNTS_ALLOCATIONS 0
 #endif

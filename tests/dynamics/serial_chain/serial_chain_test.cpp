@@ -25,6 +25,7 @@
 #include <Eigen/Geometry>
 
 #include "support/allocation_counter.hpp"
+#include "support/serial_chain_kdl.hpp"
 
 namespace flexplan {
 namespace {
@@ -178,43 +179,7 @@ MatrixXd jacobianAt(const SerialChainModel& model, SerialChainData& data, const 
 double maxAbs(const MatrixXd& m) { return m.cwiseAbs().maxCoeff(); }
 
 // ---------------------------------------------------------------------------------------------
-// The KDL reference, built from the same DH table
-
-KDL::Chain kdlChain(const SerialChainParams& params) {
-  KDL::Chain chain;
-  for (const SerialJointParams& row : params.joints) {
-    const KDL::Joint moving(row.type == JointType::Revolute ? KDL::Joint::RotZ
-                                                            : KDL::Joint::TransZ);
-    const auto [ixx, iyy, izz, ixy, ixz, iyz] = row.inertia;
-    // KDL wants the inertia in the segment's tip frame, which is our link frame.
-    const KDL::RigidBodyInertia inertia(row.mass,
-                                        KDL::Vector(row.com.x(), row.com.y(), row.com.z()),
-                                        KDL::RotationalInertia(ixx, iyy, izz, ixy, ixz, iyz));
-    const KDL::Frame along_axis =
-        KDL::Frame(KDL::Rotation::RotZ(row.theta)) * KDL::Frame(KDL::Vector(0.0, 0.0, row.d));
-    if (params.convention == Convention::Standard) {
-      const KDL::Frame along_normal =
-          KDL::Frame(KDL::Vector(row.a, 0.0, 0.0)) * KDL::Frame(KDL::Rotation::RotX(row.alpha));
-      chain.addSegment(KDL::Segment(moving, along_axis * along_normal, inertia));
-    } else {
-      const KDL::Frame to_axis =
-          KDL::Frame(KDL::Rotation::RotX(row.alpha)) * KDL::Frame(KDL::Vector(row.a, 0.0, 0.0));
-      chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::Fixed), to_axis));
-      chain.addSegment(KDL::Segment(moving, along_axis, inertia));
-    }
-  }
-  // A massless fixed segment ending at the tool point, so that KDL's end frame is the tool.
-  const Vector3d& t = params.tool_position;
-  chain.addSegment(
-      KDL::Segment(KDL::Joint(KDL::Joint::Fixed), KDL::Frame(KDL::Vector(t.x(), t.y(), t.z()))));
-  return chain;
-}
-
-KDL::JntArray toKdl(const VectorXd& v) {
-  KDL::JntArray out(static_cast<unsigned>(v.size()));
-  out.data = v;
-  return out;
-}
+// The KDL reference (kdlChain, toKdl: support/serial_chain_kdl.hpp)
 
 struct KdlDeviation {
   double tool_position = 0.0, tool_rotation = 0.0, jacobian = 0.0, torque = 0.0;

@@ -7,6 +7,10 @@
 // (KDL has none). After the Google Benchmark table the program prints the ratios KDL/ours of the
 // CPU time per iteration measured here (the median when repetitions are asked for),
 // and the largest torque difference on the states as a check that both did the same work.
+// The RNEA derivatives (serial_chain_derivatives.hpp), on the same states:
+//   rnea_derivatives          τ, ∂τ/∂q, ∂τ/∂q̇ and ∂τ/∂q̈ = M (one call)
+//   rnea_forward_differences  τ and forward differences of our RNEA in q and q̇ (2n + 1 RNEAs)
+// and the program prints their times over one RNEA's, and the differences' over the derivatives'.
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
@@ -28,6 +32,7 @@
 #include <Eigen/Core>
 
 #include "dynamics/serial_chain/serial_chain.hpp"
+#include "dynamics/serial_chain/serial_chain_derivatives.hpp"
 
 namespace {
 
@@ -110,6 +115,7 @@ struct Fixture {
   KDL::ChainJntToJacSolver kdl_jacobian{chain};
   KDL::ChainDynParam kdl_dynamics{chain, gravity};
   KDL::Wrenches no_wrenches{chain.getNrOfSegments(), KDL::Wrench::Zero()};
+  flexplan::SerialChainDerivativeData derivative_data{model};
 };
 
 Fixture& fixture() {
@@ -220,6 +226,63 @@ void BM_kdl_mass_matrix(benchmark::State& state) {
   }
 }
 
+/// The derivative outputs of one call: τ (n) and three n x n matrices.
+struct DerivativeOutputs {
+  explicit DerivativeOutputs(int n)
+      : tau(n), dq(n, n), dqd(n, n), dqdd(n, n), tau_step(n), q_step(n), qd_step(n) {}
+  Eigen::VectorXd tau;
+  Eigen::MatrixXd dq, dqd, dqdd;
+  Eigen::VectorXd tau_step, q_step, qd_step;  // the finite differences' scratch
+};
+
+void BM_ours_rnea_derivatives(benchmark::State& state) {
+  Fixture& f = fixture();
+  const int n = f.model.joints();
+  DerivativeOutputs out(n);
+  StateCycle cycle;
+  for (auto _ : state) {
+    const int k = cycle.next();
+    flexplan::inverseDynamicsDerivatives(f.model, f.derivative_data, f.states.q[k],
+                                         f.states.qd[k], f.states.qdd[k], out.tau, out.dq,
+                                         out.dqd, out.dqdd);
+    benchmark::DoNotOptimize(out.dq.data());
+    benchmark::DoNotOptimize(out.dqd.data());
+    benchmark::ClobberMemory();
+  }
+}
+
+
+/// What the derivatives replace: forward differences (step 1e-7) of our RNEA in q and q̇.
+void BM_ours_rnea_forward_differences(benchmark::State& state) {
+  Fixture& f = fixture();
+  const int n = f.model.joints();
+  const double h = 1e-7;
+  DerivativeOutputs out(n);
+  StateCycle cycle;
+  for (auto _ : state) {
+    const int k = cycle.next();
+    const Eigen::VectorXd& q = f.states.q[k];
+    const Eigen::VectorXd& qd = f.states.qd[k];
+    const Eigen::VectorXd& qdd = f.states.qdd[k];
+    flexplan::inverseDynamics(f.model, f.data, q, qd, qdd, out.tau);
+    out.q_step = q;
+    out.qd_step = qd;
+    for (int j = 0; j < n; ++j) {
+      out.q_step[j] += h;
+      flexplan::inverseDynamics(f.model, f.data, out.q_step, qd, qdd, out.tau_step);
+      out.dq.col(j) = (out.tau_step - out.tau) / h;
+      out.q_step[j] = q[j];
+      out.qd_step[j] += h;
+      flexplan::inverseDynamics(f.model, f.data, q, out.qd_step, qdd, out.tau_step);
+      out.dqd.col(j) = (out.tau_step - out.tau) / h;
+      out.qd_step[j] = qd[j];
+    }
+    benchmark::DoNotOptimize(out.dq.data());
+    benchmark::DoNotOptimize(out.dqd.data());
+    benchmark::ClobberMemory();
+  }
+}
+
 BENCHMARK(BM_ours_rnea)->Unit(benchmark::kNanosecond);
 BENCHMARK(BM_kdl_rnea)->Unit(benchmark::kNanosecond);
 BENCHMARK(BM_ours_fk)->Unit(benchmark::kNanosecond);
@@ -228,6 +291,8 @@ BENCHMARK(BM_ours_jacobian)->Unit(benchmark::kNanosecond);
 BENCHMARK(BM_kdl_jacobian)->Unit(benchmark::kNanosecond);
 BENCHMARK(BM_ours_mass_matrix)->Unit(benchmark::kNanosecond);
 BENCHMARK(BM_kdl_mass_matrix)->Unit(benchmark::kNanosecond);
+BENCHMARK(BM_ours_rnea_derivatives)->Unit(benchmark::kNanosecond);
+BENCHMARK(BM_ours_rnea_forward_differences)->Unit(benchmark::kNanosecond);
 
 /// The console table as usual, plus each function's CPU time per iteration: the median when
 /// repetitions were asked for, the single run's time otherwise.
@@ -280,6 +345,19 @@ void printRatio(const CollectingReporter& reporter, const std::string& what,
               kdl / ours, 1e9 * ours, 1e9 * kdl);
 }
 
+/// numerator / denominator of two of our benchmarks, e.g. the derivatives over one RNEA.
+void printOwnRatio(const CollectingReporter& reporter, const std::string& numerator,
+                   const std::string& denominator, const std::string& label) {
+  const double top = reporter.seconds("BM_ours_" + numerator);
+  const double bottom = reporter.seconds("BM_ours_" + denominator);
+  if (top <= 0.0 || bottom <= 0.0) {
+    std::printf("ratio %s: unavailable (both benchmarks must run)\n", label.c_str());
+    return;
+  }
+  std::printf("ratio %s: %.2f  (%.1f ns over %.1f ns per call)\n", label.c_str(), top / bottom,
+              1e9 * top, 1e9 * bottom);
+}
+
 /// Largest |τ_ours − τ_KDL| over the benchmark states: both sides computed the same thing.
 double largestTorqueDifference() {
   Fixture& f = fixture();
@@ -309,5 +387,11 @@ int main(int argc, char** argv) {
   printRatio(reporter, "jacobian", "Jacobian");
   printRatio(reporter, "mass_matrix", "mass matrix");
   std::printf("max |tau_ours - tau_KDL| on the states: %.3g N m\n", largestTorqueDifference());
+  std::printf("\n== RNEA derivatives (n = %d), same states ==\n", fixture().model.joints());
+  printOwnRatio(reporter, "rnea_derivatives", "rnea", "derivatives (dq, dqd, M) / RNEA");
+  printOwnRatio(reporter, "rnea_forward_differences", "rnea",
+                "forward differences (2n + 1 RNEAs) / RNEA");
+  printOwnRatio(reporter, "rnea_forward_differences", "rnea_derivatives",
+                "forward differences (dq, dqd only) / derivatives (dq, dqd, M)");
   return 0;
 }

@@ -214,9 +214,10 @@ void backwardPass(SerialChainDerivativeData& data, Eigen::Ref<Eigen::VectorXd> t
 }
 
 /// Column j of ∂τ/∂q and ∂τ/∂q̇: above the diagonal the joint's turning of everything outboard
-/// seen by the inboard axes, from the diagonal down the rows of the outboard links.
+/// seen by the inboard axes, from the diagonal down the rows of the outboard links. M from the
+/// same composites, M_ij = Y_i·S_j (i ≥ j): the composite-rigid-body formula, at no extra pass.
 void fillColumns(const SerialChainDerivativeData& data, Eigen::Ref<Eigen::MatrixXd> dtau_dq,
-                 Eigen::Ref<Eigen::MatrixXd> dtau_dqd) {
+                 Eigen::Ref<Eigen::MatrixXd> dtau_dqd, Eigen::Ref<Eigen::MatrixXd> mass) {
   const int n = data.joints();
   for (int j = 0; j < n; ++j) {
     const SerialLinkDerivativeState& column = data.links[static_cast<std::size_t>(j)];
@@ -231,6 +232,8 @@ void fillColumns(const SerialChainDerivativeData& data, Eigen::Ref<Eigen::Matrix
                       power(row.row_coupling, column.axis_rate);
       dtau_dqd(i, j) = 2.0 * power(row.row_inertia, column.axis_rate) +
                        power(row.row_coupling, column.axis);
+      mass(i, j) = power(row.row_inertia, column.axis);
+      mass(j, i) = mass(i, j);
     }
   }
 }
@@ -265,9 +268,8 @@ void inverseDynamicsDerivatives(const SerialChainModel& model, SerialChainDeriva
   forwardKinematics(model, data.chain, q);
   forwardPass(model, data, qd, qdd);
   backwardPass(data, tau);
-  fillColumns(data, dtau_dq, dtau_dqd);
+  fillColumns(data, dtau_dq, dtau_dqd, dtau_dqdd);
   addFrictionTerms(model, data, qd, tau, dtau_dqd);
-  massMatrix(model, data.chain, q, dtau_dqdd);
 }
 
 }  // namespace flexplan

@@ -3,7 +3,7 @@
 //   τ = RNEA(q, q̇, q̈) = M(q) q̈ + c(q, q̇) + g(q) + f(q̇)        (n joints)
 // with respect to q, q̇ and q̈: ∂τ/∂q, ∂τ/∂q̇ (n x n each, computed by a recursion in the spirit of
 // Carpentier & Mansard 2018, "Analytical derivatives of rigid body dynamics algorithms") and
-// ∂τ/∂q̈ = M(q) (n x n, the composite-rigid-body mass matrix of serial_chain.hpp). Same
+// ∂τ/∂q̈ = M(q) (n x n, the mass matrix of serial_chain.hpp). Same
 // conventions as inverseDynamics(): gravity enters as the base acceleration −gravity, the
 // friction law is the one of serial_chain.hpp, and
 //   ∂f_i/∂q̇_i = viscous_i + coulomb_i (1 − tanh²(q̇_i/ε)) / ε   for ε = coulomb_smoothing > 0,
@@ -35,6 +35,9 @@
 // the derivatives are (· pairs a force with a motion: n·ω + f·v)
 //   ∂τ_i/∂q_j = Y_i·B_j + Z_i·U_j   (i ≥ j),      S_i·W_j    (i < j),
 //   ∂τ_i/∂q̇_j = 2 Y_i·U_j + Z_i·S_j (i ≥ j),     S_i·W'_j   (i < j),   plus ∂f_i/∂q̇_i on the diagonal.
+//   ∂τ_i/∂q̈_j = M_ij = Y_i·S_j (i ≥ j, M symmetric): the composite-rigid-body formula on the same
+// composites, which costs a few flops per entry where a call of massMatrix() would repeat the
+// joint transforms and a composite pass (about 1.5 RNEAs); the tests check it equals massMatrix().
 // One forward and one backward pass over the links (O(n)) and O(1) work per matrix entry: O(n²).
 //
 // Model/Data split as in serial_chain.hpp: SerialChainDerivativeData is made once from a model
@@ -83,7 +86,7 @@ struct SerialChainDerivativeData {
   explicit SerialChainDerivativeData(const SerialChainModel& model);
   int joints() const { return static_cast<int>(links.size()); }
 
-  SerialChainData chain;                        ///< the link frames ^0T_i and the mass matrix
+  SerialChainData chain;                        ///< the link frames ^0T_i
   std::vector<SerialLinkDerivativeState> links;  ///< n
   Eigen::VectorXd friction;                      ///< n, f(q̇) of the last evaluation
 };

@@ -300,7 +300,9 @@ TEST(SerialChainDerivatives, TorqueIsInverseDynamicsAndAccelerationDerivativeIsT
       EXPECT_LT(maxAbs(d.tau - tau), 1e-12 * (1.0 + maxAbs(tau)));
       MatrixXd mass(n, n);
       massMatrix(model, reference, s.q, mass);
-      EXPECT_EQ(maxAbs(d.dqdd - mass), 0.0);
+      // Built from the derivatives' own composites: the same M as the mass matrix's algorithm.
+      EXPECT_LT(maxAbs(d.dqdd - mass), 1e-12 * maxAbs(mass));
+      EXPECT_EQ(maxAbs(d.dqdd - d.dqdd.transpose()), 0.0);
     }
   }
 }

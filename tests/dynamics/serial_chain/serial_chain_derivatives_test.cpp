@@ -5,6 +5,7 @@
 #include <kdl/chainidsolver_recursive_newton_euler.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <iostream>

@@ -11,6 +11,7 @@
 #include "apps/accuracy_command.hpp"
 #include "apps/animate_command.hpp"
 #include "apps/baselines_command.hpp"
+#include "apps/robustness_command.hpp"
 #include "apps/cli_checks.hpp"
 #include "apps/commands.hpp"
 #include "apps/compare_command.hpp"
@@ -131,6 +132,9 @@ int main(int argc, char** argv) {
   BaselinesOptions baselines;
   auto* baselines_cmd = addBaselinesCommand(app, baselines);
 
+  RobustnessOptions robustness;
+  auto* robustness_cmd = addRobustnessCommand(app, robustness);
+
   AnimateOptions animate;
   auto* animate_cmd = addAnimateCommand(app, animate);
   IdentifyOptions identify;
@@ -158,6 +162,7 @@ int main(int argc, char** argv) {
     if (sweep_cmd->parsed()) return runSweepCommand(sweep);
     if (compare_cmd->parsed()) return runCompare(compare);
     if (baselines_cmd->parsed()) return runBaselines(baselines);
+    if (robustness_cmd->parsed()) return runRobustness(robustness);
     if (animate_cmd->parsed()) return runAnimate(animate);
     if (identify_cmd->parsed()) return runIdentify(identify);
     return fail(kExitBadInput, "no command given");

@@ -221,7 +221,105 @@ std::string hzList(const Posture& p) {
   return s;
 }
 
+// A motion of the robustness study: its name, sampler and arrival.
+struct StudiedMotion {
+  std::string name;
+  MotionSampler sampler;
+  double arrival = 0.0;
+};
+
+double lowestFrequency(const FlexibleChainModel& model, const Eigen::VectorXd& q) {
+  const std::vector<double> hz = naturalFrequencies(model, q, JointCondition::Locked);
+  if (hz.empty()) throw std::invalid_argument("robustness: the model has no elastic modes");
+  return hz.front();
+}
+
+RobustnessRow studyRow(const PlanarFlexibleChainProblem& variant, const StudiedMotion& motion, double window,
+                       double end) {
+  const JointMotionFn fn = [&motion](double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> qd,
+                                     Eigen::Ref<Eigen::VectorXd> qdd) { motion.sampler(t, q, qd, qdd); };
+  const PlanarFlexibleChainResponse r = simulatePrescribedMotion(
+      variant.model(), fn, uniformTimes(end, variant.spec().simulation.output_dt), variant.integratorOptions());
+  RobustnessRow row;
+  row.motion = motion.name;
+  row.duration = motion.arrival;
+  row.ok = r.ok() && !r.times.empty() && r.times.back() >= motion.arrival + window - 1e-9;
+  row.message = r.integration.message;
+  row.peak = peakOn(r, 0.0, motion.arrival);
+  row.residual = peakOn(r, motion.arrival, motion.arrival + window);
+  return row;
+}
+
 }  // namespace
+
+RobustnessReport armRobustness(const ProblemSpec& nominal, const std::vector<RobustnessVariant>& variants,
+                               const RobustnessQuery& query) {
+  query.validate();
+  if (variants.empty()) throw std::invalid_argument("robustness: no model variants to simulate");
+  const double window = planarFlexibleChainSections(nominal).residual_window;
+  if (!(window > 0.0)) {
+    throw std::invalid_argument("simulation.residual_window: robustness needs a settling window > 0 s after arrival");
+  }
+  const PlanarFlexibleChainProblem problem(nominal, query.formulation);
+  if (query.plan_x.size() != problem.numVariables()) {
+    throw std::invalid_argument(fmt::format("robustness: the plan has {} variables, the problem {}",
+                                            query.plan_x.size(), problem.numVariables()));
+  }
+  const TrajectoryParameters params = problem.trajectoryParameters(query.plan_x);
+  const double T = params.durations.sum();
+  const Eigen::VectorXd q_mid = 0.5 * (params.q0 + params.q_goal);
+  const QuarticQuinticTrajectory plan(params);
+  const MotionSampler quintic = straightQuintic(params.q0, params.q_goal, T);
+  std::vector<StudiedMotion> motions{{query.plan_label,
+                                      [&plan](double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> qd,
+                                              Eigen::Ref<Eigen::VectorXd> qdd) { plan.evaluate(t, q, qd, qdd); },
+                                      T}};
+  std::vector<std::unique_ptr<ShapedMotion>> shaped;  // the samplers refer to them
+  if (query.baselines) {
+    motions.push_back({"quintic", quintic, T});
+    const Posture mid = posture(problem, "mid", q_mid, query.modes);
+    for (const ShaperType type : {ShaperType::ZV, ShaperType::ZVD, ShaperType::ZVDD, ShaperType::EI}) {
+      shaped.push_back(std::make_unique<ShapedMotion>(shaperFor(type, mid), quintic, problem.model().nq()));
+      const ShapedMotion* s = shaped.back().get();
+      motions.push_back({toString(type),
+                         [s](double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> qd,
+                             Eigen::Ref<Eigen::VectorXd> qdd) { s->evaluate(t, q, qd, qdd); },
+                         T + s->shaper().duration()});
+    }
+  }
+  RobustnessReport report;
+  report.problem_name = nominal.name;
+  for (const StudiedMotion& m : motions) report.motions.push_back(m.name);
+  const double nominal_hz = lowestFrequency(problem.model(), q_mid);
+  // The plan's samples as its run record's (to max(simulated duration, arrival + window)), so that
+  // the nominal model gives the run's own residual; the others to their arrival + window.
+  const double plan_end = std::max(problem.simulatedDuration(query.plan_x), T + window);
+  for (const RobustnessVariant& v : variants) {
+    const PlanarFlexibleChainProblem variant(v.spec, query.formulation);
+    const double ratio = lowestFrequency(variant.model(), q_mid) / nominal_hz;
+    for (std::size_t m = 0; m < motions.size(); ++m) {
+      RobustnessRow row = studyRow(variant, motions[m], window, m == 0 ? plan_end : motions[m].arrival + window);
+      row.values = v.values;
+      row.frequency_ratio = ratio;
+      report.rows.push_back(std::move(row));
+    }
+  }
+  report.reference_residual = NAN;
+  if (query.baselines) {
+    const RobustnessRow nominal_quintic = studyRow(problem, motions[1], window, T + window);
+    report.reference_residual = nominal_quintic.residual;
+  }
+  report.notes.push_back(fmt::format(
+      "each motion re-simulated on every variant (its joint trajectory fixed) to its arrival + {:g} s; residual = "
+      "peak tip deflection in that window; frequency ratio = lowest locked-joint frequency at the mid posture, "
+      "variant / nominal ({:.4g} Hz)",
+      window, nominal_hz));
+  if (query.baselines) {
+    report.notes.push_back("the shapers are designed on the nominal model at the mid posture (" +
+                           std::string(query.modes == 1 ? "the lowest mode" : "the two lowest modes") + ")");
+  }
+  return report;
+}
 
 BaselineReport armBaselines(const ProblemSpec& spec, const BaselineQuery& query) {
   query.validate();

@@ -21,12 +21,23 @@
 // Every motion is simulated to its own arrival T_m plus simulation.residual_window W (> 0), and
 // reported as: peak tip deflection on [0, T_m], peak on the settling window [T_m, T_m + W]
 // (m), T_m (s), peak |τ_j| (N m), and whether q, q̇, q̈ (sampled) and τ stay within limits.*.
+//
+// armRobustness re-simulates the plan of query.plan_x (its joint trajectory from the nominal
+// problem, not re-planned) and, with query.baselines, the quintic and the four shapers designed
+// at the mid posture of the nominal model, on every variant's model and integrator, each to its
+// arrival + the nominal simulation.residual_window; frequency ratio = the lowest locked-joint
+// frequency at the mid posture, variant / nominal.
 #include "planning/spec/problem_spec.hpp"
 #include "planning/kinds/baselines.hpp"
+#include "planning/kinds/robustness.hpp"
 
 namespace flexplan {
 
 /// Throws std::invalid_argument for a bad query, a plan of the wrong size, or W = 0.
 BaselineReport armBaselines(const ProblemSpec& spec, const BaselineQuery& query);
+
+/// Throws std::invalid_argument for a bad query, a plan of the wrong size, no variants, or W = 0.
+RobustnessReport armRobustness(const ProblemSpec& nominal, const std::vector<RobustnessVariant>& variants,
+                               const RobustnessQuery& query);
 
 }  // namespace flexplan

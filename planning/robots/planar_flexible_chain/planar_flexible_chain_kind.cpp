@@ -1,6 +1,7 @@
 #include "planning/kinds/inspection.hpp"
 #include "planning/kinds/baselines.hpp"
 #include "planning/kinds/modes.hpp"
+#include "planning/kinds/robustness.hpp"
 #include "planning/robots/planar_flexible_chain/planar_flexible_chain_kind.hpp"
 
 #include <algorithm>
@@ -282,6 +283,7 @@ RobotKind planarFlexibleChainKind() {
   kind.provide(DynamicsCapability{&armDynamics});
   kind.provide(ModesCapability{&armModes});
   kind.provide(BaselinesCapability{&armBaselines});
+  kind.provide(RobustnessCapability{&armRobustness});
   return kind;
 }
 

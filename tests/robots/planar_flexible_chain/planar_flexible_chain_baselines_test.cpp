@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "planning/io/problem_file.hpp"
 #include "planning/robots/planar_flexible_chain/planar_flexible_chain_problem.hpp"
@@ -140,6 +141,50 @@ TEST(PlanarFlexibleChainBaselines, MinTimeShapersAreWithinTheLimitsAndTheResidua
     EXPECT_LE(a.values[2], b.values[2] + 1e-3) << name << ": the residual limit can only lengthen it";
     EXPECT_LT(a.values[2], 2.0) << name << ": the seed's limits allow faster shaped motions";
   }
+}
+
+// The robustness study: on the unchanged model the plan's row is its run record's residual,
+// bit for bit; a heavier payload lowers the frequency; with baselines every motion is a row.
+TEST(PlanarFlexibleChainRobustness, TheNominalVariantReproducesTheRecordExactly) {
+  const ProblemSpec spec = coarse();
+  const PlanarFlexibleChainProblem problem(spec);
+  Eigen::VectorXd x = problem.startPoint();
+  x[1] += 0.05;
+  RobustnessQuery q;
+  q.plan_x = x;
+  const RobustnessReport r = armRobustness(spec, {{{0.10}, spec}, {{0.14}, coarse({"robot.payload.mass=0.14"})}}, q);
+  ASSERT_EQ(r.rows.size(), 2u);
+  ASSERT_TRUE(r.rows[0].ok) << r.rows[0].message;
+  const RunRecord rec = problem.record(x);
+  EXPECT_DOUBLE_EQ(r.rows[0].residual, rec.metrics.at("residual_tip_deflection"));
+  EXPECT_DOUBLE_EQ(r.rows[0].peak, rec.metrics.at("peak_tip_deflection"));
+  EXPECT_DOUBLE_EQ(r.rows[0].frequency_ratio, 1.0);
+  EXPECT_LT(r.rows[1].frequency_ratio, 1.0);
+  EXPECT_NE(r.rows[1].residual, r.rows[0].residual);
+  EXPECT_TRUE(std::isnan(r.reference_residual));
+}
+
+TEST(PlanarFlexibleChainRobustness, WithBaselinesEveryMotionIsARowAndTheReferenceIsTheQuintics) {
+  const ProblemSpec spec = coarse();
+  RobustnessQuery q;
+  q.plan_x = PlanarFlexibleChainProblem(spec).startPoint();
+  q.baselines = true;
+  const RobustnessReport r = armRobustness(spec, {{{0.10}, spec}}, q);
+  EXPECT_EQ(r.motions, (std::vector<std::string>{"plan", "quintic", "ZV", "ZVD", "ZVDD", "EI"}));
+  ASSERT_EQ(r.rows.size(), 6u);
+  EXPECT_DOUBLE_EQ(r.reference_residual, r.rows[1].residual);
+  EXPECT_LT(r.rows[3].residual, 0.1 * r.rows[1].residual);  // ZVD on the model it was designed on
+  const BaselineReport b = armBaselines(spec, {});
+  EXPECT_DOUBLE_EQ(r.rows[3].residual, named(b, "ZVD@mid").values[1]);
+}
+
+TEST(PlanarFlexibleChainRobustness, BadStudiesAreRefused) {
+  const ProblemSpec spec = coarse();
+  RobustnessQuery q;
+  q.plan_x = Eigen::VectorXd::Zero(2);
+  EXPECT_THROW(armRobustness(spec, {{{0.1}, spec}}, q), std::invalid_argument);
+  q.plan_x = PlanarFlexibleChainProblem(spec).startPoint();
+  EXPECT_THROW(armRobustness(spec, {}, q), std::invalid_argument);
 }
 
 TEST(PlanarFlexibleChainBaselines, BadQueriesAreRefused) {

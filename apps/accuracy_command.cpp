@@ -5,23 +5,18 @@
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "apps/cli_checks.hpp"
 #include "apps/inspect_command.hpp"
+#include "apps/output_location.hpp"
 #include "planning/kinds/accuracy.hpp"
+#include "planning/output/atomic_file.hpp"
 
 namespace flexplan::cli {
 namespace {
 
 using json = nlohmann::ordered_json;
-
-void writeFile(const std::filesystem::path& path, const std::string& text) {
-  std::ofstream out(path);
-  out << text;
-  if (!out) throw std::runtime_error("accuracy: cannot write " + path.string());
-}
 
 json summaryJson(const ProblemSpec& spec, const AccuracyReport& report) {
   json j;
@@ -37,15 +32,16 @@ bool hasTables(const AccuracyReport& report) {
   return !report.tables.empty() || report.samples.values.size() > 0 || !report.metrics.empty();
 }
 
+/// Each file whole or absent, as in a run folder; summary.json last, so that it is only there
+/// when the tables are.
 void writeTables(const std::filesystem::path& dir, const ProblemSpec& spec,
                  const AccuracyReport& report) {
-  std::filesystem::create_directories(dir);
   for (const AccuracyTable& t : report.tables) {
-    writeFile(dir / (t.name + ".md"), "# " + t.title + "\n\n" + t.markdown());
-    writeFile(dir / (t.name + ".csv"), t.csv());
+    writeFileAtomic(dir, t.name + ".md", "# " + t.title + "\n\n" + t.markdown());
+    writeFileAtomic(dir, t.name + ".csv", t.csv());
   }
-  if (report.samples.values.size() > 0) writeFile(dir / "samples.csv", report.samples.csv());
-  writeFile(dir / "summary.json", summaryJson(spec, report).dump(2) + "\n");
+  if (report.samples.values.size() > 0) writeFileAtomic(dir, "samples.csv", report.samples.csv());
+  writeFileAtomic(dir, "summary.json", summaryJson(spec, report).dump(2) + "\n");
 }
 
 void printTables(const ProblemSpec& spec, const AccuracyReport& report,
@@ -57,8 +53,7 @@ void printTables(const ProblemSpec& spec, const AccuracyReport& report,
   fmt::print("written to {}\n", dir.string());
 }
 
-AccuracyQuery queryOf(const AccuracyCommandOptions& o, const ProblemSpec& spec,
-                      const std::filesystem::path& dir) {
+AccuracyQuery queryOf(const AccuracyCommandOptions& o, const ProblemSpec& spec) {
   AccuracyQuery query;
   query.grid = o.grid;
   query.samples = o.samples;
@@ -72,7 +67,6 @@ AccuracyQuery queryOf(const AccuracyCommandOptions& o, const ProblemSpec& spec,
     }
     query.q = Eigen::Map<const Eigen::VectorXd>(o.q.data(), n);
   }
-  query.out_dir = dir.string();
   try {
     query.validate();
   } catch (const std::invalid_argument& e) {
@@ -109,13 +103,10 @@ CLI::App* addAccuracyCommand(CLI::App& app, AccuracyCommandOptions& o) {
   return cmd;
 }
 
-int runAccuracyCommand(const AccuracyCommandOptions& o) {
-  const ProblemSpec spec = loadSpec(o.problem.problem, o.problem.sets);
-  const auto& study = capabilityOffered<AccuracyCapability>(spec, "accuracy");
-  const std::filesystem::path dir = o.out.empty()
-                                        ? std::filesystem::path("results") / spec.name / "accuracy"
-                                        : std::filesystem::path(o.out);
-  const AccuracyReport report = study.accuracy(spec, queryOf(o, spec, dir));
+namespace {
+
+int reportAccuracy(const AccuracyCommandOptions& o, const ProblemSpec& spec,
+                   const AccuracyReport& report, const std::filesystem::path& dir) {
   for (const std::string& warning : report.warnings) fmt::print(stderr, "warning: {}\n", warning);
   if (hasTables(report)) {
     writeTables(dir, spec, report);
@@ -131,6 +122,19 @@ int runAccuracyCommand(const AccuracyCommandOptions& o) {
   }
   if (report.values.items.empty()) return kExitOk;
   return printReport(spec, "accuracy", report.values, o.json);
+}
+
+}  // namespace
+
+int runAccuracyCommand(const AccuracyCommandOptions& o) {
+  const ProblemSpec spec = loadSpec(o.problem.problem, o.problem.sets);
+  const auto& study = capabilityOffered<AccuracyCapability>(spec, "accuracy");
+  AccuracyQuery query = queryOf(o, spec);
+  // Created, writable and locked before the study (many Monte Carlo robots) runs, as for solve:
+  // a second study into the same folder is refused instead of replacing this one's files.
+  const OutputFolder folder = prepareRunFolder(o.out, spec.name, "accuracy");
+  query.out_dir = folder.path().string();
+  return reportAccuracy(o, spec, study.accuracy(spec, query), folder.path());
 }
 
 }  // namespace flexplan::cli

@@ -8,10 +8,9 @@
 #include "planning/output/gnuplot.hpp"
 #include "planning/io/run_output.hpp"
 #include "planning/kinds/planning_problem.hpp"
-#include "planning/robots/robot_registry.hpp"
 #include "planning/kinds/baselines.hpp"
-#include "planning/robots/robot_registry.hpp"
 #include "planning/solvers/solver_registry.hpp"
+#include "apps/output_location.hpp"
 #include "apps/run_folder.hpp"
 
 namespace flexplan::cli {
@@ -62,9 +61,12 @@ CLI::App* addBaselinesCommand(CLI::App& app, BaselinesOptions& o) {
 int runBaselines(const BaselinesOptions& o) {
   const ProblemSpec spec = loadSpec(o.problem.problem, o.problem.sets);
   const auto& baselines = capabilityOffered<BaselinesCapability>(spec, "baselines");
-  const BaselineReport report = baselines.baselines(spec, query(o, spec));
-  const fs::path dir =
-      o.out.empty() ? fs::path("results") / spec.name / "baselines" : fs::path(o.out);
+  const BaselineQuery q = query(o, spec);
+  // Created, writable and locked before the simulations run, as for solve: a second run into
+  // the same folder is refused instead of replacing this one's files.
+  const OutputFolder folder = prepareRunFolder(o.out, spec.name, "baselines");
+  const fs::path& dir = folder.path();
+  const BaselineReport report = baselines.baselines(spec, q);
   const std::string markdown = baselineMarkdown(report);
   writeFileAtomic(dir, "baselines.md", markdown);
   writeFileAtomic(dir, "baselines.csv", baselineCsv(report));

@@ -180,18 +180,6 @@ std::string problemDescription(const std::string& path) {
   return name;
 }
 
-fs::path outDir(const std::string& requested, const std::string& problem, const std::string& leaf) {
-  if (!requested.empty()) return requested;
-  std::string safe = leaf;
-  std::replace(safe.begin(), safe.end(), ':', '_');
-  return fs::path("results") / problem / safe;
-}
-
-/// Where an output folder came from, for messages.
-std::string outOption(const std::string& requested) {
-  return requested.empty() ? "run folder (from the problem's name)" : "--out";
-}
-
 /// "interrupted by SIGTERM" / "by Ctrl-C (SIGINT)".
 std::string interruptedNote() {
   return stopSignal() == SIGTERM ? "interrupted by SIGTERM" : "interrupted by Ctrl-C (SIGINT)";
@@ -356,7 +344,7 @@ int runSimulate(const SimulateOptions& options) {
   const ProblemSpec spec = loadSpec(options.problem.problem, simulateOverrides(options));
   const auto problem = makePlanningProblem(spec);
   const Eigen::VectorXd x = simulatePoint(*problem, options.x);
-  const OutputFolder folder = prepareOutputFolder(outDir(options.out, spec.name, "simulate"), outOption(options.out));
+  const OutputFolder folder = prepareRunFolder(options.out, spec.name, "simulate");
   const fs::path& dir = folder.path();
   const RunRecord record = recordAt(*problem, x);
   if (options.dt) requireSamplesInMotion(*options.dt, record);
@@ -437,7 +425,7 @@ int runSolve(const SolveOptions& options) {
                  solver.name, job.size() - 1);
   }
   // The run folder exists, is writable and is ours before an hour of optimization starts.
-  const OutputFolder folder = prepareOutputFolder(outDir(options.out, spec.name, spec.optimizer.name), outOption(options.out));
+  const OutputFolder folder = prepareRunFolder(options.out, spec.name, spec.optimizer.name);
   const fs::path& dir = folder.path();
 
   SolveResult result;

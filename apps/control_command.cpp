@@ -68,10 +68,7 @@ int runControlledSimulate(const SimulateOptions& options) {
   const RobotKind& kind = controlledKind(spec, options.controller);
   // Created and locked before the run, as solve and simulate do: a second run into the same
   // folder is refused up front instead of replacing this one's files.
-  const OutputFolder folder = prepareOutputFolder(
-      options.out.empty() ? fs::path("results") / spec.name / ("simulate-" + options.controller)
-                          : fs::path(options.out),
-      options.out.empty() ? "run folder (from the problem's name)" : "--out");
+  const OutputFolder folder = prepareRunFolder(options.out, spec.name, "simulate-" + options.controller);
   const fs::path& dir = folder.path();
   const ControlledRun run = kind.capability<ControlCapability>()->simulate(spec, options.controller);
   if (run.table.rows() > 0) writeTable(dir / "trajectory.csv", run);

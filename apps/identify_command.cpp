@@ -4,10 +4,12 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "apps/cli_checks.hpp"
+#include "apps/output_location.hpp"
+#include "planning/output/atomic_file.hpp"
 #include "planning/output/data_table.hpp"
 #include "planning/kinds/identification.hpp"
 
@@ -39,17 +41,16 @@ json reportJson(const ProblemSpec& spec, const IdentificationReport& r) {
   return j;
 }
 
+/// Each file whole or absent, as in a run folder; identification.json, the summary, last.
 void writeFiles(const fs::path& dir, const json& j, const IdentificationReport& r) {
-  fs::create_directories(dir);
-  std::ofstream(dir / "identification.json") << j.dump(2) << '\n';
-  std::ofstream csv(dir / "identification.csv");
-  csv << "name,estimate,std_dev,nominal\n";
+  std::string csv = "name,estimate,std_dev,nominal\n";
   for (std::size_t i = 0; i < r.names.size(); ++i) {
     const auto k = static_cast<Eigen::Index>(i);
-    csv << fmt::format("{},{:.17g},{:.17g},{:.17g}\n", r.names[i], r.estimate(k), r.std_dev(k),
+    csv += fmt::format("{},{:.17g},{:.17g},{:.17g}\n", r.names[i], r.estimate(k), r.std_dev(k),
                        r.nominal(k));
   }
-  if (!csv) throw std::runtime_error("cannot write " + (dir / "identification.csv").string());
+  writeFileAtomic(dir, "identification.csv", csv);
+  writeFileAtomic(dir, "identification.json", j.dump(2) + "\n");
 }
 
 void printText(const ProblemSpec& spec, const IdentificationReport& r) {
@@ -86,12 +87,16 @@ CLI::App* addIdentifyCommand(CLI::App& app, IdentifyOptions& o) {
 int runIdentify(const IdentifyOptions& o) {
   const ProblemSpec spec = loadSpec(o.problem.problem, o.problem.sets);
   const auto& identification = capabilityOffered<IdentificationCapability>(spec, "identify");
+  // With --out: created, writable and locked before the data is read and fitted, as for solve:
+  // a second run into the same folder is refused instead of replacing this one's files.
+  const std::optional<OutputFolder> folder =
+      o.out.empty() ? std::nullopt : std::optional<OutputFolder>(prepareOutputFolder(o.out, "--out"));
   IdentifyQuery query;
   query.data = readDataTable(o.data);
   query.weights = o.weights;
   const IdentificationReport report = identification.identify(spec, query);
   const json j = reportJson(spec, report);
-  if (!o.out.empty()) writeFiles(o.out, j, report);
+  if (folder) writeFiles(folder->path(), j, report);
   if (o.json) {
     fmt::print("{}\n", j.dump(2));
   } else {

@@ -5,6 +5,7 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <csignal>
 #include <cstring>
@@ -78,6 +79,14 @@ OutputFolder prepareOutputFolder(const fs::path& path, const std::string& option
                : std::string("cannot lock the folder: ") + std::strerror(error));
   }
   return OutputFolder(path, fd);
+}
+
+OutputFolder prepareRunFolder(const std::string& out, const std::string& problem,
+                              const std::string& leaf) {
+  if (!out.empty()) return prepareOutputFolder(out, "--out");
+  std::string safe = leaf;
+  std::replace(safe.begin(), safe.end(), ':', '_');
+  return prepareOutputFolder(fs::path("results") / problem / safe, "run folder (from the problem's name)");
 }
 
 }  // namespace flexplan::cli

@@ -35,4 +35,9 @@ class OutputFolder {
 /// holds the lock.
 OutputFolder prepareOutputFolder(const std::filesystem::path& path, const std::string& option);
 
+/// The output folder of a verb's run, prepared as above: `out` (--out) when given, else
+/// results/<problem>/<leaf> with ':' written as '_' (an optimizer name such as nlopt:LN_COBYLA).
+OutputFolder prepareRunFolder(const std::string& out, const std::string& problem,
+                              const std::string& leaf);
+
 }  // namespace flexplan::cli

@@ -27,6 +27,19 @@ TEST_F(AccuracyCommand, WritesTheTableSamplesAndSummary) {
   EXPECT_FALSE(readFile(dir_ / "study" / "samples.csv").empty());
 }
 
+TEST_F(AccuracyCommand, ASecondRunIntoALockedFolderIsRefusedBeforeTheStudy) {
+  // The study created its folder only when writing, with no lock: two studies into one --out
+  // replaced each other's files.
+  const flexplan::test::FolderLock busy(dir_ / "busy");
+  ASSERT_TRUE(busy.locked());
+  const CommandRun r = run("accuracy h4-accuracy --samples 6 --robots 2 --out busy");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("--out busy: another flexplan run is writing this folder"), std::string::npos)
+      << r.err;
+  EXPECT_TRUE(std::filesystem::is_empty(dir_ / "busy"));
+  EXPECT_EQ(r.out, "");  // refused before the study ran
+}
+
 TEST_F(AccuracyCommand, BadQueriesAndKindsWithoutTheVerbExitWithTwo) {
   EXPECT_EQ(run("accuracy h4-accuracy").code, 2);
   EXPECT_EQ(run("accuracy h4-accuracy --grid --samples 3").code, 2);

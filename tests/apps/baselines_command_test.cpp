@@ -23,6 +23,18 @@ const std::string kCoarse =
     "robot.links[2].elements=1"
     " --set simulation.output_dt=0.01";
 
+TEST_F(BaselinesCommand, ASecondRunIntoALockedFolderIsRefusedBeforeSimulating) {
+  // The baselines were simulated and then written into a folder nobody had locked: two runs
+  // into one --out replaced each other's files.
+  const flexplan::test::FolderLock busy(dir_ / "busy");
+  ASSERT_TRUE(busy.locked());
+  const CommandRun r = run("baselines yue2002-frm3 --out busy" + kCoarse);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("--out busy: another flexplan run is writing this folder"));
+  EXPECT_TRUE(fs::is_empty(dir_ / "busy"));
+  EXPECT_EQ(r.out, "");  // refused before the baselines were simulated
+}
+
 TEST_F(BaselinesCommand, WritesTheTableAndTheOverlayWithARunsPlan) {
   const CommandRun sim = run("simulate yue2002-frm3 --out run" + kCoarse);
   ASSERT_EQ(sim.code, 0) << sim.err;

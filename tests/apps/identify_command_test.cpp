@@ -2,6 +2,7 @@
 // file is required.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -22,6 +23,18 @@ TEST_F(IdentifyCommand, KindWithoutIdentificationRefusesWithExitTwo) {
 }
 
 TEST_F(IdentifyCommand, DataIsRequired) { EXPECT_EQ(run("identify puma-point-to-point").code, 2); }
+
+TEST_F(IdentifyCommand, ASecondRunIntoALockedFolderIsRefusedBeforeReadingTheData) {
+  // --out was written without a lock after the fit: two runs into one folder replaced each
+  // other's files. The data file is missing here: the folder must be refused before it is read.
+  const flexplan::test::FolderLock busy(dir_ / "busy");
+  ASSERT_TRUE(busy.locked());
+  const CommandRun r = run("identify palida-circle --data missing.csv --out busy");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("--out busy: another flexplan run is writing this folder"), std::string::npos)
+      << r.err;
+  EXPECT_TRUE(std::filesystem::is_empty(dir_ / "busy"));
+}
 
 TEST_F(IdentifyCommand, BadDataFileNamesFileLineAndColumn) {
   std::ofstream(dir_ / "bad.csv") << "t,x,y\n0,1,2\n1,oops,3\n";

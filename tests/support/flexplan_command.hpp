@@ -1,6 +1,8 @@
 #pragma once
 // Runs the flexplan command as a subprocess (FLEXPLAN_COMMAND) the way a user runs it, in a fresh
 // temporary directory per test, with the test problems on the search path.
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -62,6 +64,27 @@ class FlexplanCommand : public ::testing::Test {
   }
 
   fs::path dir_;
+};
+
+/// The folder `dir` (created), locked for this object's life as a running flexplan locks its
+/// output folder.
+class FolderLock {
+ public:
+  explicit FolderLock(const fs::path& dir) {
+    fs::create_directories(dir);
+    fd_ = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
+    locked_ = fd_ >= 0 && ::flock(fd_, LOCK_EX | LOCK_NB) == 0;
+  }
+  ~FolderLock() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  FolderLock(const FolderLock&) = delete;
+  FolderLock& operator=(const FolderLock&) = delete;
+  bool locked() const { return locked_; }
+
+ private:
+  int fd_ = -1;
+  bool locked_ = false;
 };
 
 /// Overrides for a small, fast model of the flagship arm.

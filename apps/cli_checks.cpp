@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <optional>
+#include <vector>
 
 namespace flexplan::cli {
 namespace {
@@ -93,6 +94,17 @@ CLI::Option* addNameList(CLI::App* cmd, const std::string& name, std::vector<std
           help)
       ->allow_extra_args(false)
       ->type_name("A,B,...");
+}
+
+std::map<std::string, std::string> typedArguments(const CLI::App& cmd) {
+  std::map<std::string, std::string> typed;
+  for (const CLI::Option* option : cmd.get_options()) {
+    if (option->count() == 0 || option->get_lnames().empty()) continue;
+    std::string text;
+    for (const std::string& argument : option->results()) text += (text.empty() ? "" : ",") + argument;
+    typed["--" + option->get_lnames().front()] = text;
+  }
+  return typed;
 }
 
 CLI::Validator positiveNumber() {

@@ -4,6 +4,7 @@
 // "expected a number > 0, got -1". They run on the text, before CLI11 converts it, so they also
 // catch "-1" given to an unsigned option (which would wrap to 18446744073709551615).
 #include <CLI/CLI.hpp>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -27,5 +28,9 @@ CLI::Option* addNumberList(CLI::App* cmd, const std::string& name, std::vector<d
                            const std::string& help);
 CLI::Option* addNameList(CLI::App* cmd, const std::string& name, std::vector<std::string>& values,
                          const std::string& help);
+
+/// The arguments of the options given to `cmd`, as typed, by long name ("--to" -> "2.0,0.9";
+/// a repeated option's arguments joined by ',').
+std::map<std::string, std::string> typedArguments(const CLI::App& cmd);
 
 }  // namespace flexplan::cli

@@ -60,6 +60,10 @@ ProblemSpec loadSpec(const std::string& name_or_path, const std::vector<std::str
   return loadProblemFile(problemPath(name_or_path), overrides);
 }
 
+ProblemSpec loadSpec(const std::string& name_or_path, std::span<const OverrideText> overrides) {
+  return loadProblemFile(problemPath(name_or_path), overrides);
+}
+
 const RobotKind& kindOffering(const ProblemSpec& spec, const char* verb,
                               const std::function<bool(const RobotKind&)>& offers) {
   const RobotKind& kind = robotKind(spec.robot_type);
@@ -90,6 +94,14 @@ std::string listText(const std::vector<double>& values, bool exact = true) {
   std::string s;
   for (double v : values) s += (s.empty() ? "" : ", ") + (exact ? fmt::format("{:.17g}", v) : num(v));
   return "[" + s + "]";
+}
+
+/// The override `text` that `option` stands for, cited with the option's argument as typed
+/// (`formatted` when the command line did not record it).
+OverrideText optionOverride(std::string text, const std::string& option, const TypedArguments& typed,
+                            const std::string& formatted) {
+  const auto it = typed.find(option);
+  return {std::move(text), option, it == typed.end() ? formatted : it->second};
 }
 
 /// A constraint name's stem (without "@<time>") split as "<base><index>": "tau1@0.25" has stem
@@ -285,26 +297,34 @@ namespace {
 
 /// --to/--duration/--dt as overrides after the user's --set, so they win and the resolved
 /// document (and its hash) says what was simulated.
-std::vector<std::string> simulateOverrides(const SimulateOptions& o) {
+std::vector<OverrideText> simulateOverrides(const SimulateOptions& o) {
   // A simulation looks at the motion x describes: the direct objective, no epigraph bound in x
   // (a --set objective.form after this still wins).
-  std::vector<std::string> sets = {"objective.form=direct"};
-  sets.insert(sets.end(), o.problem.sets.begin(), o.problem.sets.end());
+  std::vector<OverrideText> sets = {OverrideText("objective.form=direct")};
+  for (const std::string& set : o.problem.sets) sets.emplace_back(set);
   if (!o.to.empty()) {
     requireFinite("--to", o.to);
     if (!o.duration) throw UsageError("--to needs --duration");
     if (!(*o.duration > 0)) throw UsageError(fmt::format("--duration: expected a time > 0 s, got {}", *o.duration));
     const double T = *o.duration;
-    sets.push_back("goal={q: " + listText(o.to) + "}");
-    sets.push_back("trajectory.via_points=0");
-    sets.push_back(fmt::format("trajectory.segment_durations=[{:.17g}]", T));
-    sets.push_back("trajectory.free_durations=false");
-    sets.push_back(fmt::format("objective.window=[0, {:.17g}]", T));
-    sets.push_back("initial_guess=~");  // names of the file's variables (via points) are gone
+    const auto to = [&](std::string text) {
+      return optionOverride(std::move(text), "--to", o.typed, listText(o.to, false));
+    };
+    const auto duration = [&](std::string text) {
+      return optionOverride(std::move(text), "--duration", o.typed, num(T));
+    };
+    sets.push_back(to("goal={q: " + listText(o.to) + "}"));
+    sets.push_back(to("trajectory.via_points=0"));
+    sets.push_back(duration(fmt::format("trajectory.segment_durations=[{:.17g}]", T)));
+    sets.push_back(to("trajectory.free_durations=false"));
+    sets.push_back(duration(fmt::format("objective.window=[0, {:.17g}]", T)));
+    sets.push_back(to("initial_guess=~"));  // names of the file's variables (via points) are gone
   } else if (o.duration) {
     throw UsageError("--duration is only used with --to");
   }
-  if (o.dt) sets.push_back(fmt::format("simulation.output_dt={:.17g}", *o.dt));
+  if (o.dt) {
+    sets.push_back(optionOverride(fmt::format("simulation.output_dt={:.17g}", *o.dt), "--dt", o.typed, num(*o.dt)));
+  }
   return sets;
 }
 
@@ -374,17 +394,23 @@ namespace {
 /// --optimizer and --seed as overrides after the user's --set. optimizer.options belong to one
 /// back-end (the seed file's max_iter is Ipopt's; the GA rejects it), so switching to another
 /// optimizer drops the file's options first; the user's --set optimizer.options.* still apply.
-std::vector<std::string> solveOverrides(const SolveOptions& o, const std::string& path) {
-  std::vector<std::string> sets;
+std::vector<OverrideText> solveOverrides(const SolveOptions& o, const std::string& path) {
+  const auto optimizer = [&](std::string text) {
+    return optionOverride(std::move(text), "--optimizer", o.typed, o.optimizer);
+  };
+  std::vector<OverrideText> sets;
   // The file's optimizer after the user's --set, learnt without its options: they may belong to
   // another optimizer than the one the user's options are for, which the loader would refuse.
   std::vector<std::string> probe = o.problem.sets;
   probe.push_back("optimizer.options={}");
   if (!o.optimizer.empty() && loadProblemFile(path, probe).optimizer.name != o.optimizer)
-    sets = {"optimizer.name=" + o.optimizer, "optimizer.options={}"};
-  sets.insert(sets.end(), o.problem.sets.begin(), o.problem.sets.end());
-  if (!o.optimizer.empty()) sets.push_back("optimizer.name=" + o.optimizer);
-  if (o.seed) sets.push_back(fmt::format("optimizer.seed={}", *o.seed));
+    sets = {optimizer("optimizer.name=" + o.optimizer), optimizer("optimizer.options={}")};
+  for (const std::string& set : o.problem.sets) sets.emplace_back(set);
+  if (!o.optimizer.empty()) sets.push_back(optimizer("optimizer.name=" + o.optimizer));
+  if (o.seed) {
+    sets.push_back(optionOverride(fmt::format("optimizer.seed={}", *o.seed), "--seed", o.typed,
+                                  std::to_string(*o.seed)));
+  }
   return sets;
 }
 

@@ -4,8 +4,10 @@
 // process exit code. Bad input is thrown (UsageError, ProblemFileError, std::invalid_argument)
 // and turned into exit code 2 by main.
 #include <functional>
+#include <map>
 #include <optional>
 #include <stdexcept>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -23,6 +25,11 @@ class UsageError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+/// The arguments of the options given, as typed, by option name ("--to" -> "2.0,0.9"). A verb
+/// applies some options as overrides of the document; their errors quote these, not the
+/// override the verb wrote.
+using TypedArguments = std::map<std::string, std::string>;
 
 /// Options shared by every verb that takes a problem.
 struct ProblemOptions {
@@ -60,6 +67,7 @@ struct SimulateOptions {
   std::string out;                 ///< run folder; empty: results/<name>/simulate
   bool quiet = false;              ///< no report on stdout (errors still on stderr)
   std::string controller;          ///< non-empty: closed loop with the kind's controller
+  TypedArguments typed;            ///< --to, --duration, --dt as typed
 };
 
 struct SolveOptions {
@@ -71,6 +79,7 @@ struct SolveOptions {
   bool animate = false;            ///< also write animation.gif (animate_command.hpp)
   double fps = 20.0;               ///< with animate: images per second
   double scale = 1.0;              ///< with animate: deflection magnification
+  TypedArguments typed;            ///< --optimizer, --seed as typed
 };
 
 /// Problem directories searched for names, in order: $FLEXPLAN_PROBLEMS_PATH (colon-separated),
@@ -79,6 +88,8 @@ std::vector<std::string> problemSearchDirs();
 
 /// The problem named or at `name_or_path`, with overrides applied (UsageError when not found).
 flexplan::ProblemSpec loadSpec(const std::string& name_or_path, const std::vector<std::string>& overrides);
+flexplan::ProblemSpec loadSpec(const std::string& name_or_path,
+                               std::span<const flexplan::OverrideText> overrides);
 /// The problem's robot kind when `offers(kind)`; else UsageError "VERB: not available for
 /// robot.type K (available for: the kinds that offer it)".
 const flexplan::RobotKind& kindOffering(const flexplan::ProblemSpec& spec, const char* verb,

@@ -144,6 +144,8 @@ int main(int argc, char** argv) {
   }
 
   check.tolerance_given = tolerance_opt->count() > 0;
+  sim.typed = typedArguments(*sim_cmd);
+  solve.typed = typedArguments(*solve_cmd);
   try {
     if (list->parsed()) return runList();
     if (check_cmd->parsed()) return runCheck(check);

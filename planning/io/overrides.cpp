@@ -1,5 +1,7 @@
 #include <yaml-cpp/yaml.h>
 
+#include <optional>
+
 #include "planning/spec/schema.hpp"
 
 namespace flexplan::schema {
@@ -18,17 +20,17 @@ struct Place {
 
 class OverrideWalk {
  public:
-  OverrideWalk(YAML::Node root, std::string text, const MapSchema& root_schema)
-      : text_(std::move(text)), place_{Shape::Map, &root_schema} {
+  OverrideWalk(YAML::Node root, OverrideText given, const MapSchema& root_schema)
+      : given_(std::move(given)), place_{Shape::Map, &root_schema} {
     node_.reset(root);
   }
 
   /// Applies "path=value"; returns the path of the first node replaced or created.
   std::string apply() {
-    const std::size_t eq = text_.find('=');
-    if (eq == std::string::npos) fail(text_, "expected key.path=value");
-    rest_ = std::string_view(text_).substr(0, eq);
-    const YAML::Node value = parseValue(text_.substr(eq + 1));
+    const std::size_t eq = given_.text.find('=');
+    if (eq == std::string::npos) fail(given_.text, "expected key.path=value");
+    rest_ = std::string_view(given_.text).substr(0, eq);
+    const YAML::Node value = parseValue(given_.text.substr(eq + 1));
     if (rest_.empty()) fail("", "empty key path");
     while (true) {
       const bool last = isLastSegment();
@@ -43,15 +45,21 @@ class OverrideWalk {
 
  private:
   [[noreturn]] void fail(const std::string& path, const std::string& detail) const {
-    failOverride(text_, path, detail);
+    failOverride(given_, path, detail);
   }
 
+  /// One YAML document: YAML::Load alone would drop a second one ("x\n---\ny") silently.
   YAML::Node parseValue(const std::string& value) const {
+    std::optional<LaterDocument> later;
+    YAML::Node node;
     try {
-      return YAML::Load(value);
+      node = YAML::Load(value);
+      later = laterDocument(value);
     } catch (const YAML::Exception& e) {
       fail(std::string(rest_), "value is not valid YAML: " + e.msg);
     }
+    if (later) fail(std::string(rest_), "value: " + later->detail);
+    return node;
   }
 
   /// The current segment ends the path when nothing but its own text follows.
@@ -172,7 +180,7 @@ class OverrideWalk {
     if (origin_.empty()) origin_ = path_;
   }
 
-  std::string text_;
+  OverrideText given_;
   std::string_view rest_;
   std::string path_;
   std::string origin_;
@@ -183,8 +191,12 @@ class OverrideWalk {
 
 }  // namespace
 
+std::string applyOverride(YAML::Node root, const OverrideText& given, const MapSchema& root_schema) {
+  return OverrideWalk(root, given, root_schema).apply();
+}
+
 std::string applyOverride(YAML::Node root, const std::string& text, const MapSchema& root_schema) {
-  return OverrideWalk(root, text, root_schema).apply();
+  return applyOverride(root, OverrideText{text}, root_schema);
 }
 
 }  // namespace flexplan::schema

@@ -1,7 +1,6 @@
 #include "planning/io/problem_file.hpp"
 
 #include <yaml-cpp/depthguard.h>
-#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -571,56 +570,10 @@ void requireUtf8(std::string_view text, const std::string& file) {
   }
 }
 
-/// The first node event of one document: where it is and whether it is a plain null.
-class DocumentProbe : public YAML::EventHandler {
- public:
-  void OnDocumentStart(const YAML::Mark&) override { seen_node_ = false; }
-  void OnDocumentEnd() override {}
-  void OnNull(const YAML::Mark& at, YAML::anchor_t) override { note(at, true); }
-  void OnAlias(const YAML::Mark& at, YAML::anchor_t) override { note(at, false); }
-  void OnScalar(const YAML::Mark& at, const std::string&, YAML::anchor_t, const std::string&) override {
-    note(at, false);
-  }
-  void OnSequenceStart(const YAML::Mark& at, const std::string&, YAML::anchor_t,
-                       YAML::EmitterStyle::value) override {
-    note(at, false);
-  }
-  void OnSequenceEnd() override {}
-  void OnMapStart(const YAML::Mark& at, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
-    note(at, false);
-  }
-  void OnMapEnd() override {}
-
-  YAML::Mark first;  ///< where the document's first node is
-  bool null = true;  ///< the document is empty or a plain null
-
- private:
-  void note(const YAML::Mark& at, bool is_null) {
-    if (seen_node_) return;
-    seen_node_ = true;
-    first = at;
-    null = is_null;
-  }
-  bool seen_node_ = false;
-};
-
-/// Refuses content after the first document. A second document would be ignored silently (most
-/// likely two problems pasted into one file). yaml-cpp 0.7 cannot consume a stray token after a
-/// flow collection ("{a: 1}, b"): its LoadAll then yields empty documents at that token for ever,
-/// so documents are walked one at a time here and a repeated position is an error.
+/// Refuses content after the first document: a second document would be ignored silently
+/// (most likely two problems pasted into one file).
 void refuseLaterDocuments(const std::string& yaml, const Source& src) {
-  std::istringstream in(yaml);
-  YAML::Parser parser(in);
-  DocumentProbe probe;
-  if (!parser.HandleNextDocument(probe)) return;
-  std::optional<YAML::Mark> last_empty;
-  while (parser.HandleNextDocument(probe)) {
-    if (!probe.null)
-      failAt(src, probe.first, "", "expected one YAML document, got a second one (after a '---' line)");
-    if (last_empty && last_empty->pos == probe.first.pos)
-      failAt(src, probe.first, "", "invalid YAML: unexpected text after the end of the document");
-    last_empty = probe.first;
-  }
+  if (const auto later = laterDocument(yaml)) failAt(src, later->at, "", later->detail);
 }
 
 YAML::Node parseDocument(const std::string& yaml, const Source& src) {
@@ -663,7 +616,7 @@ ProblemFileError errorAtKey(const ProblemSpec& spec, const std::string& key_path
   if (it == spec.origins.end()) return ProblemFileError(spec.source, 0, 0, key_path, detail);
   const KeyOrigin& o = it->second;
   if (!o.override_text.empty())
-    return ProblemFileError("--set", 0, 0, key_path, detail + " (in --set " + o.override_text + ")");
+    return ProblemFileError(o.file, 0, 0, key_path, detail + " (in " + o.file + " " + o.override_text + ")");
   return ProblemFileError(o.file, o.line, o.column, key_path, detail);
 }
 
@@ -676,13 +629,13 @@ void validateOptimizer(const ProblemSpec& spec) {
 }
 
 ProblemSpec loadProblemText(const std::string& yaml, const std::string& source_name,
-                            const std::vector<std::string>& overrides) {
+                            std::span<const OverrideText> overrides) {
   Source src{source_name, {}};
   YAML::Node root = parseDocument(yaml, src);
   if (!root.IsMap()) At(root, "", &src).expected("a mapping at the top level");
-  for (const std::string& text : overrides) {
-    requireUtf8(text, "--set");
-    src.overrides.push_back({text, applyOverride(root, text, kRoot)});
+  for (const OverrideText& given : overrides) {
+    requireUtf8(given.text, given.option);
+    src.overrides.push_back({given.text, applyOverride(root, given, kRoot), given.option, given.typed});
   }
   ProblemSpec spec = parseProblem(At(root, "", &src));
   spec.source = source_name;
@@ -690,8 +643,24 @@ ProblemSpec loadProblemText(const std::string& yaml, const std::string& source_n
   return spec;
 }
 
-ProblemSpec loadProblemFile(const std::string& path, const std::vector<std::string>& overrides) {
+ProblemSpec loadProblemText(const std::string& yaml, const std::string& source_name,
+                            const std::vector<std::string>& overrides) {
+  return loadProblemText(yaml, source_name, setOverrides(overrides));
+}
+
+ProblemSpec loadProblemFile(const std::string& path, std::span<const OverrideText> overrides) {
   return loadProblemText(readFile(path), path, overrides);
+}
+
+ProblemSpec loadProblemFile(const std::string& path, const std::vector<std::string>& overrides) {
+  return loadProblemFile(path, setOverrides(overrides));
+}
+
+std::vector<OverrideText> setOverrides(const std::vector<std::string>& texts) {
+  std::vector<OverrideText> given;
+  given.reserve(texts.size());
+  for (const std::string& text : texts) given.emplace_back(text);
+  return given;
 }
 
 std::vector<std::string> problemSearchDirs(const std::vector<std::string>& built_in_dirs) {

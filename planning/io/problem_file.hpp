@@ -4,6 +4,7 @@
 // key path and the line:column it comes from, because yaml-cpp alone says only "bad conversion"
 // (type errors) or nothing at all (missing keys). yaml-cpp stays out of this header.
 #include <stdexcept>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -22,14 +23,21 @@ ProblemFileError errorAtKey(const ProblemSpec& spec, const std::string& key_path
 void validateOptimizer(const ProblemSpec& spec);
 
 /// Reads, overrides and validates a problem file. `overrides` are "key.path[i].sub=value" strings
-/// (the command line's --set); each value is parsed as YAML and applied, in order, before
-/// validation. Throws ProblemFileError.
+/// (the command line's --set); each value is parsed as YAML (one document) and applied, in
+/// order, before validation. Throws ProblemFileError.
 ProblemSpec loadProblemFile(const std::string& path,
                             const std::vector<std::string>& overrides = {});
+/// The same with overrides that may stand for other options than --set (messages name those).
+ProblemSpec loadProblemFile(const std::string& path, std::span<const OverrideText> overrides);
 
 /// As loadProblemFile, from text; `source_name` is used in messages and ProblemSpec::source.
 ProblemSpec loadProblemText(const std::string& yaml, const std::string& source_name,
                             const std::vector<std::string>& overrides = {});
+ProblemSpec loadProblemText(const std::string& yaml, const std::string& source_name,
+                            std::span<const OverrideText> overrides);
+
+/// --set overrides as OverrideText.
+std::vector<OverrideText> setOverrides(const std::vector<std::string>& texts);
 
 /// `name_or_path` if it names an existing file, else the first "<dir>/<name>.yaml" in
 /// `search_dirs`. Throws std::runtime_error listing the places searched and the names available.

@@ -150,10 +150,29 @@ struct SimulationSpec {
 /// it. Kept for checks made after loading (an optimizer back-end checks its options when the run
 /// starts), so that their errors name the place like the loader's own.
 struct KeyOrigin {
-  std::string file;           ///< source name; "--set" for an override
+  std::string file;           ///< source name; for an override the option it came from ("--set")
   int line = 0;               ///< 1-based; 0 without a position
   int column = 0;             ///< 1-based; 0 without a position
-  std::string override_text;  ///< the override, when one wrote the key
+  std::string override_text;  ///< the override's argument as typed, when one wrote the key
+};
+
+/// One override of the document. A command may write an override for an option of its own
+/// (simulate's --to 2.0,0.9 is applied as goal={q: [2, 0.90000000000000002]}): messages about
+/// the keys it wrote must name that option as the user typed it, not a --set nobody typed.
+struct OverrideText {
+  /// A --set override.
+  explicit OverrideText(std::string set_text) : text(std::move(set_text)) {}
+  /// An override standing for `option`, whose argument was typed as `typed_argument`.
+  OverrideText(std::string override_text, std::string option_name, std::string typed_argument)
+      : text(std::move(override_text)), option(std::move(option_name)), typed(std::move(typed_argument)) {}
+
+  std::string text;              ///< "key.path=value", as applied
+  std::string option = "--set";  ///< the command-line option it stands for
+  std::string typed;             ///< that option's argument as typed; empty: `text`
+
+  const std::string& argument() const { return typed.empty() ? text : typed; }
+  /// How messages name it: "--set a.b=1", "--to 2.0,0.9".
+  std::string cited() const { return option + " " + argument(); }
 };
 
 struct ProblemSpec {

@@ -1,5 +1,7 @@
 #include "planning/spec/schema.hpp"
 
+#include <yaml-cpp/eventhandler.h>
+
 #include <algorithm>
 #include <cctype>
 #include <charconv>
@@ -38,21 +40,81 @@ const Override* overrideBelow(const Source& src, const std::string& path) {
 }  // namespace
 
 KeyOrigin originOf(const Source& src, const YAML::Mark& mark, const std::string& path) {
-  if (const Override* o = overrideFor(src, path)) return {"--set", 0, 0, o->text};
+  if (const Override* o = overrideFor(src, path)) return {o->option, 0, 0, o->given().argument()};
   if (mark.is_null()) return {src.file, 0, 0, ""};
   return {src.file, mark.line + 1, mark.column + 1, ""};
 }
 
+void failOverride(const OverrideText& given, const std::string& path, const std::string& detail) {
+  throw ProblemFileError(given.option, 0, 0, path, detail + " (in " + given.cited() + ")");
+}
+
 void failOverride(const std::string& override_text, const std::string& path, const std::string& detail) {
-  throw ProblemFileError("--set", 0, 0, path, detail + " (in --set " + override_text + ")");
+  failOverride(OverrideText{override_text}, path, detail);
 }
 
 void failAt(const Source& src, const YAML::Mark& mark, const std::string& path,
                          std::string detail) {
-  if (const Override* o = overrideFor(src, path)) failOverride(o->text, path, detail);
-  if (const Override* o = overrideBelow(src, path)) detail += " (after --set " + o->text + ")";
+  if (const Override* o = overrideFor(src, path)) failOverride(o->given(), path, detail);
+  if (const Override* o = overrideBelow(src, path)) detail += " (after " + o->given().cited() + ")";
   if (mark.is_null()) throw ProblemFileError(src.file, 0, 0, path, detail);
   throw ProblemFileError(src.file, mark.line + 1, mark.column + 1, path, detail);
+}
+
+namespace {
+
+/// The first node event of one document: where it is and whether it is a plain null.
+class DocumentProbe : public YAML::EventHandler {
+ public:
+  void OnDocumentStart(const YAML::Mark&) override { seen_node_ = false; }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& at, YAML::anchor_t) override { note(at, true); }
+  void OnAlias(const YAML::Mark& at, YAML::anchor_t) override { note(at, false); }
+  void OnScalar(const YAML::Mark& at, const std::string&, YAML::anchor_t, const std::string&) override {
+    note(at, false);
+  }
+  void OnSequenceStart(const YAML::Mark& at, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {
+    note(at, false);
+  }
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark& at, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    note(at, false);
+  }
+  void OnMapEnd() override {}
+
+  YAML::Mark first;  ///< where the document's first node is
+  bool null = true;  ///< the document is empty or a plain null
+
+ private:
+  void note(const YAML::Mark& at, bool is_null) {
+    if (seen_node_) return;
+    seen_node_ = true;
+    first = at;
+    null = is_null;
+  }
+  bool seen_node_ = false;
+};
+
+}  // namespace
+
+// yaml-cpp 0.7 cannot consume a stray token after a flow collection ("{a: 1}, b"): its LoadAll
+// then yields empty documents at that token for ever, so documents are walked one at a time
+// here and an empty document at the position of the one before is the stray text.
+std::optional<LaterDocument> laterDocument(const std::string& yaml) {
+  std::istringstream in(yaml);
+  YAML::Parser parser(in);
+  DocumentProbe probe;
+  if (!parser.HandleNextDocument(probe)) return std::nullopt;
+  std::optional<YAML::Mark> last_empty;
+  while (parser.HandleNextDocument(probe)) {
+    if (!probe.null)
+      return LaterDocument{probe.first, "expected one YAML document, got a second one (after a '---' line)"};
+    if (last_empty && last_empty->pos == probe.first.pos)
+      return LaterDocument{probe.first, "invalid YAML: unexpected text after the end of the document"};
+    last_empty = probe.first;
+  }
+  return std::nullopt;
 }
 
 std::string joinPath(const std::string& parent, std::string_view key) {

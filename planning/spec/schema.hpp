@@ -24,10 +24,14 @@
 
 namespace flexplan::schema {
 
-/// One --set override: its text and the first node it replaced or created.
+/// One override: its text and the first node it replaced or created.
 struct Override {
-  std::string text;  ///< as given: "robot.links[1].elements=6"
+  std::string text;  ///< as applied: "robot.links[1].elements=6"
   std::string path;  ///< "robot.links[1].elements"
+  std::string option = "--set";  ///< the option it stands for (OverrideText)
+  std::string typed = {};        ///< that option's argument as typed; empty: `text`
+
+  OverrideText given() const { return {text, option, typed}; }
 };
 
 /// Where a document came from. Values set by --set carry marks into the override's own text, so
@@ -43,9 +47,22 @@ struct Source {
                          std::string detail);
 /// Where the node at `path` was written (the override that produced it, else `mark`).
 KeyOrigin originOf(const Source& src, const YAML::Mark& mark, const std::string& path);
-/// Throws ProblemFileError naming the override.
+/// Throws ProblemFileError naming the override (file: its option; detail: "(in <cited>)").
+[[noreturn]] void failOverride(const OverrideText& given, const std::string& path,
+                               const std::string& detail);
+/// The same for a --set override.
 [[noreturn]] void failOverride(const std::string& override_text, const std::string& path,
                                const std::string& detail);
+
+/// Text after the first YAML document: where it starts and what is wrong with it.
+struct LaterDocument {
+  YAML::Mark at;
+  std::string detail;
+};
+/// The first content after the first document of `yaml`: a second document that is not empty
+/// (YAML::Load would silently drop it), or stray text after the document's end. Empty
+/// documents and an explicit end ("...") are fine. Throws YAML::Exception on invalid YAML.
+std::optional<LaterDocument> laterDocument(const std::string& yaml);
 
 std::string joinPath(const std::string& parent, std::string_view key);
 std::string indexPath(const std::string& parent, std::size_t i);
@@ -185,7 +202,8 @@ std::vector<std::pair<double, double>> jointIntervals(const At& at, int n);
 /// Applies one --set override "key.path[i].sub=value" to the document `root`, walking the path
 /// with the tables from `root_schema` so that keys are added only where a table allows them and
 /// typos are caught with the override named. Returns the path of the first node it replaced or
-/// created. Throws ProblemFileError (file "--set").
+/// created. Throws ProblemFileError (file "--set", or the option `given` stands for).
+std::string applyOverride(YAML::Node root, const OverrideText& given, const MapSchema& root_schema);
 std::string applyOverride(YAML::Node root, const std::string& text, const MapSchema& root_schema);
 
 /// Turns a model's validate() message "<prefix><field path> <rest>" (e.g. "flexible chain:

@@ -32,15 +32,16 @@ namespace {
 
 /// The --optimizer of `solve`: another optimizer than the file's starts from its own defaults,
 /// because optimizer.options belong to one back-end; --set optimizer.options.* still apply.
-std::vector<std::string> baseSets(const std::string& text, const std::string& path,
-                                  const std::vector<std::string>& base,
-                                  const std::string& optimizer) {
-  if (optimizer.empty()) return base;
-  std::vector<std::string> sets;
+/// Errors at optimizer.name name --optimizer, which is what the user typed.
+std::vector<OverrideText> baseSets(const std::string& text, const std::string& path,
+                                   const std::vector<std::string>& base,
+                                   const std::string& optimizer) {
+  std::vector<OverrideText> sets = setOverrides(base);
+  if (optimizer.empty()) return sets;
+  const OverrideText name{"optimizer.name=" + optimizer, "--optimizer", optimizer};
   if (loadProblemText(text, path, base).optimizer.name != optimizer)
-    sets = {"optimizer.name=" + optimizer, "optimizer.options={}"};
-  sets.insert(sets.end(), base.begin(), base.end());
-  sets.push_back("optimizer.name=" + optimizer);
+    sets.insert(sets.begin(), {name, {"optimizer.options={}", "--optimizer", optimizer}});
+  sets.push_back(name);
   return sets;
 }
 
@@ -51,9 +52,9 @@ std::string caseLabel(const SweepCase& c) {
 }
 
 ProblemSpec prepareCase(const std::string& text, const std::string& path,
-                        const std::vector<std::string>& base, const SweepCase& c, bool simulate) {
-  std::vector<std::string> sets = base;
-  sets.insert(sets.end(), c.overrides.begin(), c.overrides.end());
+                        const std::vector<OverrideText>& base, const SweepCase& c, bool simulate) {
+  std::vector<OverrideText> sets = base;
+  for (const std::string& o : c.overrides) sets.emplace_back(o);
   try {
     ProblemSpec spec = loadProblemText(text, path, sets);
     if (!simulate) validateSolverSpec(spec.optimizer);
@@ -74,7 +75,7 @@ PreparedSweep sweep_detail::prepare(const std::string& path, const std::vector<s
   if (text.empty() && !fs::exists(path))
     throw std::invalid_argument(fmt::format("sweep: problem file {} not found", path));
   PreparedSweep p;
-  const std::vector<std::string> base = baseSets(text, path, base_overrides, options.optimizer);
+  const std::vector<OverrideText> base = baseSets(text, path, base_overrides, options.optimizer);
   const ProblemSpec base_spec = loadProblemText(text, path, base);
   p.problem_name = base_spec.name;
   p.base_hash = problemHash(base_spec);

@@ -8,6 +8,8 @@
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "support/flexplan_command.hpp"
 
@@ -134,6 +136,35 @@ TEST_F(FlexplanCommand, CheckGroupsGridConstraintsByQuantityAndIndex) {
   EXPECT_TRUE(std::regex_search(line, std::regex(R"(tau1\.\.3 @ \d+ grid times)")))
       << line.substr(0, 400);
   EXPECT_LT(line.find('\n'), 400u) << line.substr(0, 400);
+}
+
+TEST_F(FlexplanCommand, ASetValueHoldingASecondDocumentIsRefused) {
+  // YAML::Load keeps the first document: the check passed with name x and dropped the rest.
+  const CommandRun r = run("check yue2002-frm3 --set 'name=x\n---\nfoo'");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.err.find("expected one YAML document, got a second one"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("(in --set name=x\n---\nfoo)"), std::string::npos) << r.err;
+}
+
+// simulate --to and --duration, and solve --optimizer and --seed, are applied as overrides of
+// the document: their errors name the option as the user typed it, never a --set they did not
+// type with the numbers reformatted.
+TEST_F(FlexplanCommand, ErrorsAtKeysAnOptionWroteNameThatOptionAsTyped) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"simulate yue2002-frm3 --to 2.0,0.9 --duration 2",
+       "--to: goal.q: expected 3 entries (one per joint), got 2 (in --to 2.0,0.9)"},
+      {"simulate yue2002-frm3 --to 0.1,0.2,0.3 --duration 1e9", "(in --duration 1e9)"},
+      {"solve yue2002-frm3 --quiet --optimizer nlopt:LD_NOPE", "(in --optimizer nlopt:LD_NOPE)"},
+      {"solve yue2002-frm3 --quiet --optimizer nope", "--optimizer: optimizer.name: expected"},
+      {"sweep yue2002-frm3 --optimizer nope --grid 'robot.links[0].elements=1,2'",
+       "(in --optimizer nope)"},
+  };
+  for (const auto& [args, message] : cases) {
+    const CommandRun r = run(args);
+    EXPECT_EQ(r.code, 2) << args << ": " << r.out;
+    EXPECT_NE(r.err.find(message), std::string::npos) << args << ": " << r.err;
+    EXPECT_EQ(r.err.find("--set"), std::string::npos) << args << ": " << r.err;
+  }
 }
 
 TEST_F(FlexplanCommand, ADirectoryIsNotAProblemFile) {

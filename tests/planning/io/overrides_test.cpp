@@ -20,6 +20,7 @@ using flexplan::testing::loadError;
 using schema::MapSchema;
 using schema::Shape;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 const MapSchema kLink{{{"length", true}, {"elements"}}};
 const MapSchema kDamping{{{"alpha"}, {"beta"}}};
@@ -159,6 +160,9 @@ TEST(ApplyOverride, BadPathsAreRefusedAgainstTheOverride) {
       {"=1", "", "empty key path"},
       {"name", "name", "expected key.path=value"},
       {"name=[1, 2", "name", "value is not valid YAML: "},
+      // YAML::Load keeps the first document only: the rest would be dropped silently.
+      {"name=x\n---\nfoo", "name", "expected one YAML document, got a second one"},
+      {"name={a: 1}, b", "name", "unexpected text after the end of the document"},
   };
   for (const Case& c : cases) {
     const ProblemFileError e = overrideError(c.text);
@@ -168,6 +172,23 @@ TEST(ApplyOverride, BadPathsAreRefusedAgainstTheOverride) {
     EXPECT_EQ(e.key_path, c.key_path) << c.text;
     EXPECT_THAT(e.detail, HasSubstr(c.detail)) << c.text;
     EXPECT_THAT(e.detail, HasSubstr("(in --set " + c.text + ")")) << c.text;
+  }
+}
+
+TEST(ApplyOverride, AValueMayEndItsDocumentOrBeFollowedByEmptyOnes) {
+  EXPECT_EQ(scalarAt(apply("name=x\n...\n").doc["name"]), "x");
+  EXPECT_EQ(scalarAt(apply("name=x\n---\n").doc["name"]), "x");
+}
+
+TEST(ApplyOverride, AnOverrideStandingForAnotherOptionIsRefusedAgainstThatOption) {
+  YAML::Node doc = YAML::Load(kText);
+  try {
+    schema::applyOverride(doc, OverrideText("optimizer.name=ga\n---\nx", "--optimizer", "ga\n---\nx"),
+                          kDocument);
+    ADD_FAILURE() << "expected a ProblemFileError";
+  } catch (const ProblemFileError& e) {
+    EXPECT_EQ(e.file, "--optimizer");
+    EXPECT_THAT(e.detail, HasSubstr("(in --optimizer ga\n---\nx)"));
   }
 }
 
@@ -208,6 +229,20 @@ TEST(Overrides, OverridesMayAddKeysTheSchemaKnows) {
   EXPECT_EQ(spec.initial_guess.at("via1.q1"), 0.3);
   EXPECT_EQ(spec.goal.kind, GoalSpec::Kind::Cartesian);
   EXPECT_EQ(spec.limits.q[1], (std::pair<double, double>{-1, 1}));
+}
+
+TEST(Overrides, ErrorsAtKeysAnOptionWroteNameTheOptionAsTyped) {
+  const std::vector<OverrideText> to = {OverrideText("goal={q: [2, 0.90000000000000002, 1]}", "--to", "2.0,0.9,1")};
+  try {
+    loadProblemText(kArm, "t.yaml", to);
+    ADD_FAILURE() << "expected a ProblemFileError";
+  } catch (const ProblemFileError& e) {
+    EXPECT_EQ(e.file, "--to");
+    EXPECT_EQ(e.key_path, "goal.q");
+    EXPECT_THAT(e.detail, HasSubstr("expected 2 entries"));
+    EXPECT_THAT(e.detail, HasSubstr("(in --to 2.0,0.9,1)"));
+    EXPECT_THAT(e.what(), Not(HasSubstr("--set"))) << e.what();
+  }
 }
 
 TEST(Overrides, BadOverridePathsAreRejectedWithThePath) {

@@ -480,6 +480,35 @@ TEST(SchemaErrors, OriginOfIsTheOverrideOrTheFilePosition) {
   EXPECT_STREQ(e.what(), "--set: x.y: no such key (in --set x.y=1)");
 }
 
+TEST(SchemaErrors, AnOverrideStandingForAnotherOptionIsCitedAsTyped) {
+  // simulate --to 2.0,0.9 is applied as an override of goal.q: the user never typed that --set.
+  const Doc d("goal: {q: [2, 0.9]}\nname: t\n",
+              {{"goal.q=[2, 0.90000000000000002]", "goal.q", "--to", "2.0,0.9"}});
+  const At q(d.node["goal"]["q"], "goal.q", &d.src);
+  const auto e = errorOf([&] { q.fail("expected 3 entries (one per joint), got 2"); });
+  EXPECT_STREQ(e.what(), "--to: goal.q: expected 3 entries (one per joint), got 2 (in --to 2.0,0.9)");
+  const auto above = errorOf([&] { At(d.node["goal"], "goal", &d.src).fail("bad goal"); });
+  EXPECT_EQ(above.detail, "bad goal (after --to 2.0,0.9)");
+  const KeyOrigin origin = schema::originOf(d.src, q.node.Mark(), "goal.q");
+  EXPECT_EQ(origin.file, "--to");
+  EXPECT_EQ(origin.override_text, "2.0,0.9");
+  const auto walk = errorOf(
+      [] { schema::failOverride(OverrideText("optimizer.name=x", "--optimizer", "x"), "optimizer.name", "bad"); });
+  EXPECT_STREQ(walk.what(), "--optimizer: optimizer.name: bad (in --optimizer x)");
+}
+
+TEST(SchemaDocuments, ContentAfterTheFirstDocumentIsFound) {
+  const auto second = schema::laterDocument("a: 1\n---\nb: 2\n");
+  ASSERT_TRUE(second.has_value());
+  EXPECT_EQ(second->at.line, 2);
+  EXPECT_THAT(second->detail, HasSubstr("expected one YAML document, got a second one"));
+  const auto stray = schema::laterDocument("{a: 1}, b");
+  ASSERT_TRUE(stray.has_value());
+  EXPECT_THAT(stray->detail, HasSubstr("unexpected text after the end of the document"));
+  for (const char* one : {"a: 1\n", "x", "", "a: 1\n...\n", "a: 1\n---\n---\n"})
+    EXPECT_FALSE(schema::laterDocument(one).has_value()) << one;
+}
+
 TEST(SchemaErrors, ValidationMessagesPointAtTheDeepestExistingNode) {
   const Doc d("robot:\n  links:\n    - {length: 0, density: 1}\n    - length: 1\n");
   const At robot(d.node["robot"], "robot", &d.src);

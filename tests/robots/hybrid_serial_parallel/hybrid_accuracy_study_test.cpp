@@ -13,7 +13,7 @@ namespace flexplan {
 namespace {
 
 ProblemSpec load() {
-  return loadProblemFile(std::string(FLEXPLAN_TEST_PROBLEMS) + "/iwr-accuracy.yaml", {});
+  return loadProblemFile(std::string(FLEXPLAN_TEST_PROBLEMS) + "/iwr-accuracy.yaml");
 }
 
 TEST(HybridAccuracyStudy, FirstOrderHoldsAtTheRealMagnitudesAndFadesAtLargeOnes) {

@@ -4,6 +4,7 @@
 // "expected a number > 0, got -1". They run on the text, before CLI11 converts it, so they also
 // catch "-1" given to an unsigned option (which would wrap to 18446744073709551615).
 #include <CLI/CLI.hpp>
+#include <cstddef>
 #include <map>
 #include <string>
 #include <vector>
@@ -32,5 +33,14 @@ CLI::Option* addNameList(CLI::App* cmd, const std::string& name, std::vector<std
 /// The arguments of the options given to `cmd`, as typed, by long name ("--to" -> "2.0,0.9";
 /// a repeated option's arguments joined by ',').
 std::map<std::string, std::string> typedArguments(const CLI::App& cmd);
+
+/// Edits (insertions, deletions, substitutions, swaps of neighbours) that turn `a` into `b`.
+std::size_t editDistance(const std::string& a, const std::string& b);
+/// The name of `names` nearest to `typed`, if close enough to be a typo of it (at most 2 edits,
+/// and fewer edits than half its length); else empty.
+std::string nearestName(const std::string& typed, const std::vector<std::string>& names);
+/// When the first argument is not an option and names none of `app`'s subcommands: "unknown
+/// command 'slove' (expected one of: list, check, ...); did you mean 'solve'?". Else empty.
+std::string unknownSubcommand(const CLI::App& app, int argc, const char* const* argv);
 
 }  // namespace flexplan::cli

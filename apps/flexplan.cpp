@@ -136,6 +136,9 @@ int main(int argc, char** argv) {
   IdentifyOptions identify;
   auto* identify_cmd = addIdentifyCommand(app, identify);
 
+  // CLI11 would take a mistyped verb for a stray argument and say only "A subcommand is required".
+  if (const std::string unknown = unknownSubcommand(app, argc, argv); !unknown.empty())
+    return fail(kExitBadInput, unknown);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -3,13 +3,51 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <vector>
 
+#include "apps/cli_checks.hpp"
 #include "support/flexplan_command.hpp"
 
 namespace {
 
 using flexplan::test::CommandRun;
 using flexplan::test::FlexplanCommand;
+
+TEST(EditDistance, CountsInsertionsDeletionsSubstitutionsAndSwaps) {
+  using flexplan::cli::editDistance;
+  EXPECT_EQ(editDistance("solve", "solve"), 0u);
+  EXPECT_EQ(editDistance("slove", "solve"), 1u);  // two neighbours swapped: one typo
+  EXPECT_EQ(editDistance("solv", "solve"), 1u);
+  EXPECT_EQ(editDistance("solvee", "solve"), 1u);
+  EXPECT_EQ(editDistance("salve", "solve"), 1u);
+  EXPECT_EQ(editDistance("", "list"), 4u);
+  EXPECT_EQ(editDistance("kitten", "sitting"), 3u);
+}
+
+TEST(NearestName, SuggestsATypoOfANameNotAnotherWord) {
+  using flexplan::cli::nearestName;
+  const std::vector<std::string> verbs = {"list", "check", "simulate", "solve", "sweep"};
+  EXPECT_EQ(nearestName("slove", verbs), "solve");
+  EXPECT_EQ(nearestName("chekc", verbs), "check");
+  EXPECT_EQ(nearestName("simulat", verbs), "simulate");
+  EXPECT_EQ(nearestName("frobnicate", verbs), "");
+  EXPECT_EQ(nearestName("ls", verbs), "");  // two edits of a four-letter word is another word
+}
+
+TEST(UnknownSubcommand, NamesTheVerbsAndOnlyRefusesWhatNoneOfThemIs) {
+  CLI::App app;
+  app.add_subcommand("solve");
+  app.add_subcommand("sweep");
+  const auto message = [&](std::vector<const char*> argv) {
+    argv.insert(argv.begin(), "flexplan");
+    return flexplan::cli::unknownSubcommand(app, static_cast<int>(argv.size()), argv.data());
+  };
+  EXPECT_EQ(message({"slove", "p"}),
+            "unknown command 'slove' (expected one of: solve, sweep); did you mean 'solve'?");
+  EXPECT_EQ(message({"solve", "p"}), "");
+  EXPECT_EQ(message({"--help"}), "");
+  EXPECT_EQ(message({}), "");
+}
 
 TEST_F(FlexplanCommand, NegativeSeedIsRefusedInsteadOfWrapping) {
   for (const char* args : {"solve yue2002-frm3 --quiet --seed -1",

@@ -34,6 +34,19 @@ TEST_F(FlexplanCommand, VersionPrintsTheProjectVersion) {
   EXPECT_NE(r.out.find("flexplan "), std::string::npos) << r.out;
 }
 
+TEST_F(FlexplanCommand, AMistypedVerbIsNamedWithTheVerbsAndTheNearestOne) {
+  // CLI11 took the verb for a stray argument and said only "A subcommand is required".
+  const CommandRun r = run("slove yue2002-frm3");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("unknown command 'slove'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("list, check, modes, simulate, solve,"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("did you mean 'solve'?"), std::string::npos) << r.err;
+  const CommandRun far = run("frobnicate");
+  EXPECT_EQ(far.code, 2);
+  EXPECT_NE(far.err.find("unknown command 'frobnicate'"), std::string::npos) << far.err;
+  EXPECT_EQ(far.err.find("did you mean"), std::string::npos) << far.err;
+}
+
 TEST_F(FlexplanCommand, ListShowsTheSeedProblem) {
   const CommandRun r = run("list");
   EXPECT_EQ(r.code, 0) << r.err;

@@ -140,6 +140,9 @@ int main(int argc, char** argv) {
   IdentifyOptions identify;
   auto* identify_cmd = addIdentifyCommand(app, identify);
 
+  // CLI11 would take a mistyped verb for a stray argument and say only "A subcommand is required".
+  if (const std::string unknown = unknownSubcommand(app, argc, argv); !unknown.empty())
+    return fail(kExitBadInput, unknown);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -148,6 +151,8 @@ int main(int argc, char** argv) {
   }
 
   check.tolerance_given = tolerance_opt->count() > 0;
+  sim.typed = typedArguments(*sim_cmd);
+  solve.typed = typedArguments(*solve_cmd);
   try {
     if (list->parsed()) return runList();
     if (check_cmd->parsed()) return runCheck(check);

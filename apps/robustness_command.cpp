@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "apps/output_location.hpp"
 #include "apps/run_folder.hpp"
 #include "planning/io/problem_file.hpp"
 #include "planning/io/run_output.hpp"
@@ -153,9 +154,11 @@ int runRobustness(const RobustnessOptions& o) {
   query.plan_label = "plan (" + fs::path(o.run).lexically_normal().filename().string() + ")";
   query.baselines = o.baselines;
   query.modes = o.modes;
+  // Created, writable and locked before the simulations run, as for solve.
+  const OutputFolder folder = prepareRunFolder(o.out, nominal.name, "robustness");
+  const fs::path& dir = folder.path();
   RobustnessReport report = capability.robustness(nominal, variants, query);
   for (const RobustnessAxis& axis : axes) report.keys.push_back(axis.key);
-  const fs::path dir = o.out.empty() ? fs::path("results") / nominal.name / "robustness" : fs::path(o.out);
   writeOutputs(dir, report);
   for (const std::string& note : report.notes) fmt::print("- {}\n", note);
   for (const std::string& line : worstResiduals(report)) fmt::print("{}\n", line);

@@ -102,6 +102,13 @@ TEST_F(RobustnessCommand, BadVariationsAndKindsWithoutItAreBadInput) {
   EXPECT_THAT(negative.err, HasSubstr("robot.payload.mass=-1"));
   EXPECT_EQ(run("robustness run").code, 2);  // --vary is required
   EXPECT_EQ(run("robustness nowhere --vary robot.payload.mass=0.1").code, 2);
+  {
+    const flexplan::test::FolderLock lock(dir_ / "locked");
+    ASSERT_TRUE(lock.locked());
+    const CommandRun locked = run("robustness run --vary robot.payload.mass=0.1 --out locked");
+    EXPECT_EQ(locked.code, 2) << locked.err;
+    EXPECT_FALSE(fs::exists(dir_ / "locked" / "robustness.csv"));
+  }
   const CommandRun puma = run("simulate puma-point-to-point --out p");
   ASSERT_EQ(puma.code, 0) << puma.err;
   const CommandRun refused = run("robustness p --vary robot.payload.mass=1");

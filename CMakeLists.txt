@@ -69,7 +69,7 @@ flexplan_library(solvers DIR planning/solvers PUBLIC flexplan::nlp
 flexplan_library(spec DIR planning/spec PUBLIC flexplan::nlp yaml-cpp)
 flexplan_library(output DIR planning/output PUBLIC Eigen3::Eigen PRIVATE fmt::fmt)
 flexplan_library(kinds DIR planning/kinds
-  PUBLIC flexplan::spec flexplan::terms flexplan::output flexplan::integrators PRIVATE fmt::fmt)
+  PUBLIC flexplan::spec flexplan::terms flexplan::output flexplan::integrators PRIVATE fmt::fmt Threads::Threads)
 
 # One library per robot kind (planning/robots/<kind>/), and the DH-chain section two kinds share.
 flexplan_library(dh_chain DIR planning/robots/dh_chain

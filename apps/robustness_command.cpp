@@ -101,18 +101,9 @@ RobustnessAxis parseVary(const std::string& text) {
 }
 
 std::vector<std::vector<double>> varyGrid(const std::vector<RobustnessAxis>& axes) {
-  std::vector<std::vector<double>> grid{{}};
-  for (const RobustnessAxis& axis : axes) {
-    std::vector<std::vector<double>> next;
-    for (const std::vector<double>& partial : grid) {
-      for (double v : axis.values) {
-        next.push_back(partial);
-        next.back().push_back(v);
-      }
-    }
-    grid = std::move(next);
-  }
-  return grid;
+  std::vector<std::vector<double>> values;
+  for (const RobustnessAxis& axis : axes) values.push_back(axis.values);
+  return variantGrid(values);
 }
 
 CLI::App* addRobustnessCommand(CLI::App& app, RobustnessOptions& o) {

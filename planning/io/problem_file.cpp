@@ -17,6 +17,7 @@
 
 #include <fmt/format.h>
 
+#include "planning/kinds/robustness.hpp"
 #include "planning/spec/schema.hpp"
 #include "planning/robots/robot_registry.hpp"
 #include "planning/solvers/solver_registry.hpp"
@@ -43,6 +44,7 @@ std::vector<const MapSchema*> allRobotSchemas() {
 
 const TypedSchema kRobot{&robotSchema, &allRobotSchemas};
 const MapSchema kStart{{{"q"}, {"pose"}}};
+const MapSchema kRobustness{{{"vary", true, Shape::FreeMap}, {"combine"}}};
 const MapSchema kOptimizer{
     {{"name"}, {"seed"}, {"max_violation"}, {"options", false, Shape::FreeMap}}};
 
@@ -77,7 +79,8 @@ const MapSchema& rootTable() {
                                {"objective", false, Shape::Map, &objective},
                                {"simulation", false, Shape::Map, &simulation},
                                {"optimizer", false, Shape::Map, &kOptimizer},
-                               {"initial_guess", false, Shape::FreeMap}}};
+                               {"initial_guess", false, Shape::FreeMap},
+                               {"robustness", false, Shape::Map, &kRobustness}}};
   return root;
 }
 
@@ -438,6 +441,29 @@ void validateWithKind(const At& root, const RobotKind& kind, const ProblemSpec& 
   }
 }
 
+/// Variants a robust problem evaluates at every point: each costs a full evaluation.
+constexpr std::size_t kMaxVariants = 64;
+
+RobustnessSpec parseRobustness(const MapReader& r) {
+  RobustnessSpec out;
+  std::size_t variants = 1;
+  for (const auto& [key, value] : r.freeMap("vary")) {
+    if (key.rfind("robustness", 0) == 0 || key.rfind("name", 0) == 0) {
+      value.fail("expected a numeric key of the problem, got \"" + key + "\"");
+    }
+    std::vector<double> values = numbers(value);
+    if (values.empty()) value.expected("a non-empty list of numbers");
+    variants *= values.size();
+    if (variants > kMaxVariants) {
+      value.fail(fmt::format("the grid has more than {} variants (each costs an evaluation per point)", kMaxVariants));
+    }
+    out.vary.emplace_back(key, std::move(values));
+  }
+  if (out.vary.empty()) r.required("vary").expected("at least one key: {key: [values], ...}");
+  if (auto v = r.optional("combine")) out.combine = choice(*v, {"worst", "mean"});
+  return out;
+}
+
 /// The name is the run folder below results/ (results/<name>/<optimizer>): a plain file name,
 /// so that no name writes outside results/.
 std::string runName(const At& at) {
@@ -508,6 +534,7 @@ ProblemSpec parseProblem(const At& root) {
   for (const auto& [key, value] : r.freeMap("initial_guess")) {
     spec.initial_guess[key] = number(value);
   }
+  if (auto robustness = r.map("robustness")) spec.robustness = parseRobustness(*robustness);
   requireSampleBudget(root, spec);
   validateWithKind(root, kind, spec);
   return spec;
@@ -609,6 +636,34 @@ void validateOptimizer(const ProblemSpec& spec) {
   }
 }
 
+namespace {
+
+/// robustness.vary's grid: each point is the document without its robustness section, with the
+/// point's values applied as overrides that messages name "robustness.vary".
+void buildVariants(const YAML::Node& root, const Source& src, ProblemSpec& spec) {
+  RobustnessSpec& robustness = spec.robustness;
+  std::vector<std::vector<double>> axes;
+  for (const auto& [key, values] : robustness.vary) axes.push_back(values);
+  for (const std::vector<double>& values : variantGrid(axes)) {
+    YAML::Node copy = YAML::Clone(root);
+    copy.remove("robustness");
+    Source variant_src = src;
+    for (std::size_t a = 0; a < values.size(); ++a) {
+      const std::string& key = robustness.vary[a].first;
+      const OverrideText given(fmt::format("{}={:.17g}", key, values[a]), "robustness.vary",
+                               fmt::format("{}: {:g}", key, values[a]));
+      variant_src.overrides.push_back({given.text, applyOverride(copy, given, rootTable()), given.option, given.typed});
+    }
+    auto variant = std::make_shared<ProblemSpec>(parseProblem(At(copy, "", &variant_src)));
+    variant->source = spec.source;
+    variant->resolved_yaml = emit(copy);
+    robustness.variants.push_back(std::move(variant));
+    robustness.variant_values.push_back(values);
+  }
+}
+
+}  // namespace
+
 ProblemSpec loadProblemText(const std::string& yaml, const std::string& source_name,
                             std::span<const OverrideText> overrides) {
   Source src{source_name, {}};
@@ -621,6 +676,7 @@ ProblemSpec loadProblemText(const std::string& yaml, const std::string& source_n
   ProblemSpec spec = parseProblem(At(root, "", &src));
   spec.source = source_name;
   spec.resolved_yaml = emit(root);
+  if (!spec.robustness.empty()) buildVariants(root, src, spec);
   return spec;
 }
 

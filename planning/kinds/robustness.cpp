@@ -47,6 +47,22 @@ void RobustnessQuery::validate() const {
   if (plan_x.size() == 0) throw std::invalid_argument("robustness: the plan has no decision variables");
 }
 
+std::vector<std::vector<double>> variantGrid(const std::vector<std::vector<double>>& axes) {
+  std::vector<std::vector<double>> grid{{}};
+  for (const std::vector<double>& values : axes) {
+    std::vector<std::vector<double>> next;
+    next.reserve(grid.size() * values.size());
+    for (const std::vector<double>& partial : grid) {
+      for (double v : values) {
+        next.push_back(partial);
+        next.back().push_back(v);
+      }
+    }
+    grid = std::move(next);
+  }
+  return grid;
+}
+
 std::string robustnessCsv(const RobustnessReport& report) {
   std::string s = "motion";
   for (const std::string& key : report.keys) s.append(",").append(csvField(key));

@@ -61,6 +61,9 @@ struct RobustnessReport {
   std::vector<std::string> notes;
 };
 
+/// Every combination of the axes' values (axes[a] = the values of axis a), the first axis slowest.
+std::vector<std::vector<double>> variantGrid(const std::vector<std::vector<double>>& axes);
+
 /// robustness.csv: motion,<keys>,frequency_ratio,peak,residual,duration,ok,message (SI units).
 std::string robustnessCsv(const RobustnessReport& report);
 /// robustness.dat: one gnuplot block per motion ("frequency_ratio residual" rows in the shown

@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include "planning/kinds/planning_problem.hpp"
+#include "planning/kinds/robust_problem.hpp"
 #include "planning/solvers/solver_registry.hpp"
 
 namespace flexplan {
@@ -40,7 +41,11 @@ std::string robotKindsWith(const std::function<bool(const RobotKind&)>& has) {
 }
 
 std::unique_ptr<PlanningProblem> makePlanningProblem(const ProblemSpec& spec, const Formulation& formulation) {
-  return robotKind(spec.robot_type).makeProblem(spec, formulation);
+  const RobotKind& kind = robotKind(spec.robot_type);
+  if (spec.robustness.variants.empty()) return kind.makeProblem(spec, formulation);
+  std::vector<std::unique_ptr<PlanningProblem>> members;
+  for (const auto& variant : spec.robustness.variants) members.push_back(kind.makeProblem(*variant, formulation));
+  return std::make_unique<RobustPlanningProblem>(spec, kind.makeProblem(spec, formulation), std::move(members));
 }
 
 std::unique_ptr<PlanningProblem> makePlanningProblem(const ProblemSpec& spec) {

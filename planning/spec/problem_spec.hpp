@@ -153,6 +153,23 @@ struct OverrideText {
   std::string cited() const { return option + " " + argument(); }
 };
 
+struct ProblemSpec;
+
+/// robustness: the plan is evaluated on every variant of the model — every combination of the
+/// varied keys' values (a grid) — and the results combined (robust_problem.hpp).
+struct RobustnessSpec {
+  /// Numeric document key paths ("robot.payload.mass") and their values, in document order.
+  std::vector<std::pair<std::string, std::vector<double>>> vary;
+  /// worst: the largest of the variants' objectives; mean: their mean. Constraints hold on every
+  /// variant (stacked) either way.
+  std::string combine = "worst";
+  /// One problem per grid point (the document with those values, built by the loader), and the
+  /// values that made it (in `vary` order).
+  std::vector<std::shared_ptr<const ProblemSpec>> variants;
+  std::vector<std::vector<double>> variant_values;
+  bool empty() const { return vary.empty(); }
+};
+
 struct ProblemSpec {
   std::string name;
   std::string source;                          ///< file path it was loaded from
@@ -170,6 +187,7 @@ struct ProblemSpec {
   std::shared_ptr<const KindSectionsSpec> kind_sections;
   SolverSpec optimizer;
   std::map<std::string, double> initial_guess; ///< decision-variable name -> value
+  RobustnessSpec robustness;                   ///< empty: the document's own model only
   std::string resolved_yaml;                   ///< the document after --set overrides
   /// "optimizer.name" and "optimizer.options.<key>" as written.
   std::map<std::string, KeyOrigin> origins;

@@ -250,7 +250,7 @@ int runCheck(const CheckOptions& check) {
   fmt::print("constraints: {}{}\n", problem->numConstraints(), list.empty() ? "" : " (" + list + ")");
   fmt::print("optimizer: {}\n", spec.optimizer.name);
   fmt::print("gradients: {}\n", problem->providesGradients()
-                                     ? "exact (CVODES forward sensitivities)"
+                                     ? "exact, the problem's own (simulation.gradient: sensitivity)"
                                      : "finite differences by the gradient solvers (simulation.gradient: finite_difference)");
   return kExitOk;
 }

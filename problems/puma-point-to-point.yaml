@@ -63,7 +63,7 @@ simulation:
   atol: 1.0e-10
   output_dt: 0.01                 # s: samples of tau, energy and the tool point
   constraint_dt: 0.01             # s: torque and clearance checks
-  gradient: finite_difference
+  gradient: sensitivity           # exact: the trajectory's parameter derivatives through the RNEA derivatives
 
 optimizer:
   name: nlopt:LD_SLSQP
@@ -71,4 +71,4 @@ optimizer:
   max_violation: 1.0e-6
   options:
     maxeval: 200
-    fd_step: 1.0e-6
+    fd_step: 1.0e-6               # used with simulation.gradient: finite_difference only

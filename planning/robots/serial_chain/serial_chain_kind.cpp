@@ -115,6 +115,13 @@ void validateChainProblem(const ProblemSpec& spec) {
         "output samples)");
   }
   validateChainTask(spec);
+  if (spec.simulation.gradient == "sensitivity" && spec.trajectory.form == "task_space") {
+    throw std::invalid_argument(
+        "trajectory.form: task_space has no exact gradients (its joints come from the inverse "
+        "kinematics at every sample, whose derivatives are not implemented): expected "
+        "quartic_quintic with simulation.gradient: sensitivity, or simulation.gradient: "
+        "finite_difference with task_space");
+  }
 }
 
 
@@ -160,13 +167,16 @@ RobotKind serialChainKind() {
   kind.rules.trajectory_forms = {"quartic_quintic", "task_space"};
   kind.rules.environment = true;
   kind.rules.objectives = {"energy", "duration", "peak_torque"};
-  kind.rules.gradients = {"finite_difference"};
+  // finite_difference stays the default: the task-space form has no exact gradients.
+  kind.rules.gradients = {"finite_difference", "sensitivity"};
   kind.sections = serialChainSectionTables();
   kind.validate = &validateChainProblem;
   kind.makeProblem = [](const ProblemSpec& spec,
                         const Formulation& formulation) -> std::unique_ptr<PlanningProblem> {
     return std::make_unique<SerialChainProblem>(spec, formulation);
   };
+  // The planning model is algebraic (no integration behind a value): checked as it stands.
+  kind.gradientCheckOverrides = [](const ProblemSpec&) { return std::vector<std::string>{}; };
   kind.recordColumns = [](const ProblemSpec& spec) {
     return serialChainRecordColumns(spec.robot->joints());
   };

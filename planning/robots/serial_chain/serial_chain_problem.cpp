@@ -1,7 +1,9 @@
 #include "planning/robots/serial_chain/serial_chain_problem.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <memory>
 #include <optional>
 #include <numbers>
 #include <stdexcept>
@@ -9,6 +11,7 @@
 
 #include <Eigen/LU>
 
+#include "dynamics/serial_chain/serial_chain_derivatives.hpp"
 #include "planning/kinds/environment.hpp"
 #include "planning/robots/serial_chain/serial_chain_kind.hpp"
 #include "planning/robots/serial_chain/serial_chain_simulation.hpp"
@@ -18,7 +21,6 @@
 
 namespace flexplan {
 namespace {
-
 
 bool isPrismatic(const SerialChainModel& model, int j) {
   return model.link(j).type == SerialJointParams::Type::Prismatic;
@@ -54,7 +56,10 @@ SerialChainProblem::SerialChainProblem(const ProblemSpec& spec, const Formulatio
       limits_(model_.joints(), spec.limits.q, spec.limits.qd, spec.limits.qdd),
       torque_peaks_("tau_peak", torqueBounds(spec.limits, model_.joints())),
       clearance_(clearanceObstacles(spec.environment), spec.environment.robot_radius.value_or(0.0),
-                 spec.environment.clearance) {
+                 spec.environment.clearance),
+      duration_(DurationTerm::fixed(spec.trajectory.segment_durations)) {
+  static std::atomic<std::uint64_t> problems{0};
+  id_ = ++problems;
   const SimulationSpec& sim = spec.simulation;
   integrator_.rtol = sim.rtol;
   integrator_.atol = sim.atol;
@@ -63,6 +68,48 @@ SerialChainProblem::SerialChainProblem(const ProblemSpec& spec, const Formulatio
   if (task_space_) choosePoseCoordinates();
   buildVariables();
   buildConstraints();
+  buildSampleGrid();
+  exact_gradients_ = sim.gradient == "sensitivity" && !task_space_;
+  if (exact_gradients_) dp_dx_ = parameterJacobian();
+}
+
+// The sample count is fixed at construction (see the header): with free durations the grid of
+// the start's durations, normalized; the constraint grid and the all-samples list follow from it.
+void SerialChainProblem::buildSampleGrid() {
+  const auto& T = spec().trajectory.segment_durations;
+  const double start = Eigen::Map<const Eigen::VectorXd>(T.data(), static_cast<Eigen::Index>(T.size())).sum();
+  std::vector<double> times = uniformTimes(start, spec().simulation.output_dt);
+  if (duration_index_ >= 0) {
+    normalized_times_ = times;
+    for (double& s : normalized_times_) s /= start;
+    normalized_times_.back() = 1.0;  // t_K−1 = T exactly
+    std::vector<int> indices;
+    for (std::size_t k = 0; k < T.size(); ++k) indices.push_back(duration_index_ + static_cast<int>(k));
+    duration_ = DurationTerm(indices);
+  } else {
+    fixed_times_ = times;
+  }
+  const auto K = static_cast<Eigen::Index>(times.size());
+  grid_ = constraintGrid(K, spec().simulation.constraint_dt, spec().simulation.output_dt);
+  every_.resize(static_cast<std::size_t>(K));
+  for (Eigen::Index k = 0; k < K; ++k) every_[static_cast<std::size_t>(k)] = k;
+}
+
+// ∂p/∂x of the trajectory parameters (trajectory.hpp's layout): via points and free durations
+// map one to one, the goal is fixed (no column).
+Eigen::MatrixXd SerialChainProblem::parameterJacobian() const {
+  const int n = model_.joints();
+  const int m = spec().trajectory.via_points;
+  const TrajectoryParameterLayout layout{n, m};
+  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(layout.size(), numVariables());
+  for (int k = 0; k < m; ++k) {
+    for (int j = 0; j < n; ++j) {
+      P(layout.viaPosition(k, j), 2 * n * k + j) = 1.0;
+      P(layout.viaVelocity(k, j), 2 * n * k + n + j) = 1.0;
+    }
+  }
+  for (int i = 0; duration_index_ >= 0 && i <= m; ++i) P(layout.duration(i), duration_index_ + i) = 1.0;
+  return P;
 }
 
 // The tool's pose coordinates at the start and the goal, the goal's angles unwrapped to lie
@@ -190,22 +237,75 @@ TrajectoryParameters SerialChainProblem::trajectoryParameters(const Eigen::Vecto
   return p;
 }
 
-SerialChainMotion SerialChainProblem::sample(const Eigen::VectorXd& x) const {
-  return task_space_ ? sampleTaskSpace(TaskSpaceTrajectory(trajectoryParameters(x)))
-                     : sampleJointSpace(QuarticQuinticTrajectory(trajectoryParameters(x)));
+// One thread's scratch, sized once per problem: the evaluations of a solver run reuse it, so the
+// gradient path allocates nothing per sample (thread-local: the GA evaluates in parallel).
+struct SerialChainProblem::Workspace {
+  std::uint64_t owner = 0;  ///< the problem's id_ it is sized for
+  std::unique_ptr<SerialChainDerivativeData> dynamics;
+  SerialChainMotion motion;                 ///< evaluate()'s motion
+  Eigen::MatrixXd dq, dqd, dqdd;            ///< n x numVariables(), one sample
+  Eigen::MatrixXd dtau_dq, dtau_dqd, mass;  ///< n x n
+  Eigen::MatrixXd jacobian;                 ///< 6 x n, the tool's
+  Eigen::VectorXd jerk;                     ///< n
+};
+
+SerialChainProblem::Workspace& SerialChainProblem::threadWorkspace(const SerialChainProblem& owner) {
+  thread_local Workspace w;
+  if (w.owner == owner.id_) return w;
+  const int n = owner.model_.joints();
+  const int nx = owner.numVariables();
+  w.dynamics = std::make_unique<SerialChainDerivativeData>(owner.model_);
+  w.motion = SerialChainMotion{};
+  for (Eigen::MatrixXd* d : {&w.dq, &w.dqd, &w.dqdd}) d->setZero(n, nx);
+  for (Eigen::MatrixXd* d : {&w.dtau_dq, &w.dtau_dqd, &w.mass}) d->setZero(n, n);
+  w.jacobian.setZero(6, n);
+  w.jerk.setZero(n);
+  w.owner = owner.id_;
+  return w;
 }
 
-SerialChainMotion SerialChainProblem::emptyMotion(double duration) const {
-  const int n = model_.joints();
+void SerialChainProblem::sampleTimes(double duration, std::vector<double>& times) const {
+  if (duration_index_ < 0) {
+    times = fixed_times_;  // the same size every time: no allocation after the first
+    return;
+  }
+  times.resize(normalized_times_.size());
+  for (std::size_t k = 0; k < times.size(); ++k) times[k] = normalized_times_[k] * duration;
+}
+
+SerialChainMotion SerialChainProblem::sample(const Eigen::VectorXd& x) const {
   SerialChainMotion m;
-  m.times = uniformTimes(duration, spec().simulation.output_dt);
-  const auto K = static_cast<Eigen::Index>(m.times.size());
-  m.q.resize(n, K);
-  m.qd.resize(n, K);
-  m.qdd.resize(n, K);
-  m.tau.resize(n, K);
-  m.tool.resize(3, K);
+  fillMotion(x, false, threadWorkspace(*this), m);
   return m;
+}
+
+void SerialChainProblem::fillMotion(const Eigen::VectorXd& x, bool jacobians, Workspace& w,
+                                    SerialChainMotion& m) const {
+  if (task_space_) {
+    const TaskSpaceTrajectory trajectory(trajectoryParameters(x));
+    shapeMotion(trajectory.duration(), false, m);
+    sampleTaskSpace(trajectory, w.dynamics->chain, m);
+    return;
+  }
+  const QuarticQuinticTrajectory trajectory(trajectoryParameters(x));
+  shapeMotion(trajectory.duration(), jacobians, m);
+  if (jacobians) {
+    sampleWithJacobians(trajectory, w, m);
+  } else {
+    sampleJointSpace(trajectory, w.dynamics->chain, m);
+  }
+  trajectory.jointExtrema(m.extrema);
+}
+
+void SerialChainProblem::shapeMotion(double duration, bool jacobians, SerialChainMotion& m) const {
+  const int n = model_.joints();
+  sampleTimes(duration, m.times);
+  const auto K = static_cast<Eigen::Index>(m.times.size());
+  for (Eigen::MatrixXd* v : {&m.q, &m.qd, &m.qdd, &m.tau}) v->resize(n, K);
+  m.tool.resize(3, K);
+  if (!jacobians) return;
+  m.dtau.resize(K * n, numVariables());
+  m.dtool.resize(3 * K, numVariables());
 }
 
 void SerialChainProblem::taskSpaceJoints(const TaskSpaceTrajectory& trajectory, double t, SerialChainData& data,
@@ -229,24 +329,72 @@ void SerialChainProblem::taskSpaceJoints(const TaskSpaceTrajectory& trajectory, 
   qdd = lu.solve(acceleration - toolAccelerationBias(model_, data, q, qd));
 }
 
-SerialChainMotion SerialChainProblem::sampleJointSpace(const QuarticQuinticTrajectory& trajectory) const {
-  SerialChainMotion m = emptyMotion(trajectory.duration());
-  SerialChainData data(model_);
+void SerialChainProblem::sampleJointSpace(const QuarticQuinticTrajectory& trajectory, SerialChainData& data,
+                                          SerialChainMotion& m) const {
   for (Eigen::Index k = 0; k < m.q.cols(); ++k) {
     trajectory.evaluate(m.times[static_cast<std::size_t>(k)], m.q.col(k), m.qd.col(k), m.qdd.col(k));
     inverseDynamics(model_, data, m.q.col(k), m.qd.col(k), m.qdd.col(k), m.tau.col(k));
     forwardKinematics(model_, data, m.q.col(k));
     m.tool.col(k) = data.tool_position;
   }
-  m.extrema = trajectory.jointExtrema();
-  return m;
+}
+
+// Per sample: the trajectory's derivatives along ∂p/∂x (plus the sample's own motion with free
+// durations), then ∂τ/∂x = ∂τ/∂q ∂q/∂x + ∂τ/∂q̇ ∂q̇/∂x + M ∂q̈/∂x and ∂tool/∂x = J_v ∂q/∂x.
+void SerialChainProblem::sampleWithJacobians(const QuarticQuinticTrajectory& trajectory, Workspace& w,
+                                             SerialChainMotion& m) const {
+  const int n = model_.joints();
+  for (Eigen::Index k = 0; k < m.q.cols(); ++k) {
+    const double t = m.times[static_cast<std::size_t>(k)];
+    auto q = m.q.col(k), qd = m.qd.col(k), qdd = m.qdd.col(k);
+    trajectory.evaluateAlong(t, dp_dx_, q, qd, qdd, w.dq, w.dqd, w.dqdd);
+    if (duration_index_ >= 0) addTimeShift(trajectory, t, normalized_times_[static_cast<std::size_t>(k)], qd, qdd, w);
+    inverseDynamicsDerivatives(model_, *w.dynamics, q, qd, qdd, m.tau.col(k), w.dtau_dq, w.dtau_dqd, w.mass);
+    auto dtau = m.dtau.middleRows(k * n, n);
+    dtau.noalias() = w.dtau_dq * w.dq;
+    dtau.noalias() += w.dtau_dqd * w.dqd;
+    dtau.noalias() += w.mass * w.dqdd;
+    toolJacobian(model_, w.dynamics->chain, q, w.jacobian);
+    m.tool.col(k) = w.dynamics->chain.tool_position;
+    m.dtool.middleRows(3 * k, 3).noalias() = w.jacobian.topRows(3) * w.dq;
+  }
+}
+
+// With free durations the sample itself moves, t_k = s_k T with T = Σ T_i, so every duration's
+// column gains the time derivative times s_k: q̇, q̈ and the jerk for q, q̇ and q̈.
+void SerialChainProblem::addTimeShift(const QuarticQuinticTrajectory& trajectory, double t, double slope,
+                                      const Eigen::Ref<const Eigen::VectorXd>& qd,
+                                      const Eigen::Ref<const Eigen::VectorXd>& qdd, Workspace& w) const {
+  if (slope == 0.0) return;
+  jerkAt(trajectory, t, w.jerk);
+  for (int i = 0; i < trajectory.segments(); ++i) {
+    const int c = duration_index_ + i;
+    w.dq.col(c) += slope * qd;
+    w.dqd.col(c) += slope * qdd;
+    w.dqdd.col(c) += slope * w.jerk;
+  }
+}
+
+// The trajectory's third time derivative at t from its segment's coefficients (in local time τ:
+// 6 a3 + 24 a4 τ + 60 a5 τ²); 0 at rest outside (0, duration()], as evaluate() holds there.
+void SerialChainProblem::jerkAt(const QuarticQuinticTrajectory& trajectory, double t,
+                                Eigen::Ref<Eigen::VectorXd> jerk) {
+  if (t <= 0.0 || t > trajectory.duration()) {
+    jerk.setZero();
+    return;
+  }
+  const int k = trajectory.segmentAt(t);
+  const double tau = t - trajectory.segmentStart(k);
+  for (int j = 0; j < trajectory.joints(); ++j) {
+    const QuarticQuinticTrajectory::Coefficients a = trajectory.coefficients(k, j);
+    jerk[j] = 6 * a[3] + 24 * a[4] * tau + 60 * a[5] * tau * tau;
+  }
 }
 
 // Joints follow the tool pose: q by inverse kinematics warm-started at the previous sample,
 // q̇ = J⁻¹ (v, ω), q̈ = J⁻¹ ((a, ω̇) − J̇ q̇). Limits are then checked on the samples.
-SerialChainMotion SerialChainProblem::sampleTaskSpace(const TaskSpaceTrajectory& trajectory) const {
-  SerialChainMotion m = emptyMotion(trajectory.duration());
-  SerialChainData data(model_);
+void SerialChainProblem::sampleTaskSpace(const TaskSpaceTrajectory& trajectory, SerialChainData& data,
+                                         SerialChainMotion& m) const {
   Eigen::VectorXd q = spec().start_q;
   for (Eigen::Index k = 0; k < m.q.cols(); ++k) {
     taskSpaceJoints(trajectory, m.times[static_cast<std::size_t>(k)], data, q, m.qd.col(k), m.qdd.col(k));
@@ -256,7 +404,6 @@ SerialChainMotion SerialChainProblem::sampleTaskSpace(const TaskSpaceTrajectory&
     m.tool.col(k) = data.tool_position;
   }
   m.extrema = sampledExtrema(m);
-  return m;
 }
 
 std::vector<JointExtrema> SerialChainProblem::sampledExtrema(const SerialChainMotion& m) const {
@@ -277,36 +424,79 @@ std::vector<JointExtrema> SerialChainProblem::sampledExtrema(const SerialChainMo
   return extrema;
 }
 
-double SerialChainProblem::objectiveValue(const SerialChainMotion& m) const {
+double SerialChainProblem::objectiveValue(const SerialChainMotion& m, const Eigen::VectorXd& x,
+                                          Eigen::VectorXd* gradient) const {
   const std::string& type = spec().objective.type;
-  if (type == "duration") return m.times.back();
-  if (type == "peak_torque") return m.tau.cwiseAbs().maxCoeff();
-  double energy = 0.0;
-  EnergyTerm().evaluate(SampledSignal(m.times, viewOf(m.tau)), m.times.back(), objectiveOutput(energy, nullptr));
-  return energy;
+  double value = 0.0;
+  if (type == "duration") {
+    duration_.evaluate(x, objectiveOutput(value, gradient));
+  } else if (type == "peak_torque") {
+    Eigen::Index c = 0, k = 0;
+    value = m.tau.cwiseAbs().maxCoeff(&c, &k);
+    if (gradient) *gradient = (m.tau(c, k) < 0.0 ? -1.0 : 1.0) * m.dtau.row(k * model_.joints() + c).transpose();
+  } else {
+    EnergyTerm().evaluate(torqueSignal(m, gradient != nullptr), m.times.back(), objectiveOutput(value, gradient));
+    // The term holds the sample times fixed; here every interval is (s_k − s_{k−1}) T, so the
+    // integral scales with T: ∂E/∂T_i gains E / T.
+    if (gradient && duration_index_ >= 0)
+      gradient->segment(duration_index_, spec().trajectory.via_points + 1).array() += value / m.times.back();
+  }
+  return value;
 }
 
-void SerialChainProblem::evaluate(const Eigen::VectorXd& x, bool /*want_gradients: none of its own*/,
-                                  NlpEvaluation& out) const {
+SampledSignal SerialChainProblem::torqueSignal(const SerialChainMotion& m, bool jacobians) const {
+  if (!jacobians) return SampledSignal(m.times, viewOf(m.tau));
+  return SampledSignal(m.times, viewOf(m.tau), SampleJacobians(viewOf(m.dtau), model_.joints()));
+}
+
+SampledSignal SerialChainProblem::toolSignal(const SerialChainMotion& m, bool jacobians) const {
+  if (!jacobians) return SampledSignal(m.times, viewOf(m.tool));
+  return SampledSignal(m.times, viewOf(m.tool), SampleJacobians(viewOf(m.dtool), 3));
+}
+
+void SerialChainProblem::evaluateConstraints(const SerialChainMotion& m, bool gradients, NlpEvaluation& out) const {
+  int row = 0;
+  // The next `rows` rows (and their Jacobian block with gradients); advances row.
+  const auto next = [&](int rows) {
+    const int first = row;
+    row += rows;
+    if (!gradients) return TermOutput(out.constraints.segment(first, rows));
+    return TermOutput(out.constraints.segment(first, rows), out.jacobian.middleRows(first, rows));
+  };
+  if (gradients) {
+    limits_.evaluate(m.extrema, dp_dx_, next(limits_.size()));
+  } else {
+    limits_.evaluate(m.extrema, next(limits_.size()));
+  }
+  if (!spec().limits.tau.empty()) torque_peaks_.evaluate(torqueSignal(m, gradients), grid_, next(torque_peaks_.size()));
+  clearance_.evaluate(toolSignal(m, gradients), grid_, next(clearance_.size()));
+}
+
+void SerialChainProblem::evaluate(const Eigen::VectorXd& x, bool want_gradients, NlpEvaluation& out) const {
+  out.ok = true;
+  out.error.clear();
   out.has_gradients = false;
   out.constraints.resize(numConstraints());
   try {
-    const SerialChainMotion m = sample(x);
-    out.objective = spec().objective.scale * objectiveValue(m);
-    const std::vector<Eigen::Index> grid = constraintGrid(static_cast<Eigen::Index>(m.times.size()),
-                                                          spec().simulation.constraint_dt, spec().simulation.output_dt);
-    int row = 0;
-    limits_.evaluate(m.extrema, TermOutput(out.constraints.segment(row, limits_.size())));
-    row += limits_.size();
-    if (!spec().limits.tau.empty()) {
-      torque_peaks_.evaluate(SampledSignal(m.times, viewOf(m.tau)), grid,
-                             TermOutput(out.constraints.segment(row, torque_peaks_.size())));
-      row += torque_peaks_.size();
+    const bool gradients = want_gradients && exact_gradients_;
+    Workspace& w = threadWorkspace(*this);
+    fillMotion(x, gradients, w, w.motion);
+    if (gradients) {
+      out.gradient.setZero(numVariables());
+      out.jacobian.setZero(numConstraints(), numVariables());
     }
-    clearance_.evaluate(SampledSignal(m.times, viewOf(m.tool)), grid,
-                        TermOutput(out.constraints.segment(row, clearance_.size())));
-    out.ok = out.constraints.allFinite() && std::isfinite(out.objective);
-    if (!out.ok) out.error = "serial chain: the motion gives a value that is not finite";
+    const double scale = spec().objective.scale;
+    out.objective = scale * objectiveValue(w.motion, x, gradients ? &out.gradient : nullptr);
+    if (gradients) out.gradient *= scale;
+    evaluateConstraints(w.motion, gradients, out);
+    const bool finite = std::isfinite(out.objective) && out.constraints.allFinite() &&
+                        (!gradients || (out.gradient.allFinite() && out.jacobian.allFinite()));
+    if (!finite) {
+      out.ok = false;
+      out.error = "serial chain: the motion gives a value or a gradient that is not finite";
+      return;
+    }
+    out.has_gradients = gradients;
   } catch (const std::exception& e) {
     out.ok = false;
     out.error = e.what();
@@ -332,12 +522,10 @@ RunRecord SerialChainProblem::record(const Eigen::VectorXd& x) const {
   }
   addJointColumnLimits(s.limits, n, rec);
   for (int j = 0; j < n; ++j) rec.metrics["peak_abs_" + jointName("tau", j)] = m.tau.row(j).cwiseAbs().maxCoeff();
-  rec.metrics["objective"] = objectiveValue(m);
+  rec.metrics["objective"] = objectiveValue(m, x, nullptr);
   rec.metrics["motion_duration"] = m.times.back();
-  std::vector<Eigen::Index> every(static_cast<std::size_t>(K));
-  for (Eigen::Index k = 0; k < K; ++k) every[static_cast<std::size_t>(k)] = k;
   Eigen::VectorXd clearance(clearance_.size());
-  clearance_.evaluate(SampledSignal(m.times, viewOf(m.tool)), every, TermOutput(clearance));
+  clearance_.evaluate(toolSignal(m, false), every_, TermOutput(clearance));
   for (int i = 0; i < clearance_.size(); ++i) rec.metrics[clearance_.rows().names[static_cast<std::size_t>(i)]] = clearance[i];
 
   // Inverse → forward dynamics: the computed torques, replayed by CVODES, give the motion back.

@@ -54,7 +54,10 @@ TEST(SerialChainKind, BadRobotSectionsNameTheKey) {
   EXPECT_EQ(window.key_path, "objective.window");
   EXPECT_THAT(window.detail, HasSubstr("not available for robot.type serial_chain"));
   EXPECT_EQ(loadError({"objective.type=peak_tip_deflection"}).key_path, "objective.type");
-  EXPECT_EQ(loadError({"simulation.gradient=sensitivity"}).key_path, "simulation.gradient");
+  EXPECT_EQ(loadError({"simulation.gradient=adjoint"}).key_path, "simulation.gradient");
+  // Exact gradients exist in joint space only.
+  EXPECT_EQ(loadError({"simulation.gradient=sensitivity", "trajectory.form=task_space"}).key_path,
+            "trajectory.form");
 }
 
 TEST(SerialChainKind, KinematicsReportHasPoseJacobianAndMassMatrix) {

@@ -25,6 +25,12 @@ if(orocos_kdl_FOUND AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/serial_chain_benchmar
     benchmark::benchmark flexplan_warnings)
 endif()
 
+# The serial chain's planning problem: exact gradients against finite differences, per value.
+add_executable(serial_chain_gradient_benchmark serial_chain_gradient_benchmark.cpp)
+target_link_libraries(serial_chain_gradient_benchmark PRIVATE flexplan::planning benchmark::benchmark flexplan_warnings)
+target_compile_definitions(serial_chain_gradient_benchmark PRIVATE
+  FLEXPLAN_BENCH_PUMA_PROBLEM="${PROJECT_SOURCE_DIR}/problems/puma-point-to-point.yaml")
+
 # The hexapod's inverse dynamics: recursive 19-body form vs the regressor form, allocations.
 add_executable(gough_stewart_benchmark gough_stewart_benchmark.cpp)
 target_link_libraries(gough_stewart_benchmark PRIVATE flexplan::dynamics flexplan::test_support benchmark::benchmark flexplan_warnings)

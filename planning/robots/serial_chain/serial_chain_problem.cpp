@@ -350,13 +350,15 @@ void SerialChainProblem::sampleWithJacobians(const QuarticQuinticTrajectory& tra
     trajectory.evaluateAlong(t, dp_dx_, q, qd, qdd, w.dq, w.dqd, w.dqdd);
     if (duration_index_ >= 0) addTimeShift(trajectory, t, normalized_times_[static_cast<std::size_t>(k)], qd, qdd, w);
     inverseDynamicsDerivatives(model_, *w.dynamics, q, qd, qdd, m.tau.col(k), w.dtau_dq, w.dtau_dqd, w.mass);
+    // Coefficient-wise products: the operands are a few columns wide, where the blocked
+    // matrix product costs more in setup than in arithmetic.
     auto dtau = m.dtau.middleRows(k * n, n);
-    dtau.noalias() = w.dtau_dq * w.dq;
-    dtau.noalias() += w.dtau_dqd * w.dqd;
-    dtau.noalias() += w.mass * w.dqdd;
+    dtau.noalias() = w.dtau_dq.lazyProduct(w.dq);
+    dtau.noalias() += w.dtau_dqd.lazyProduct(w.dqd);
+    dtau.noalias() += w.mass.lazyProduct(w.dqdd);
     toolJacobian(model_, w.dynamics->chain, q, w.jacobian);
     m.tool.col(k) = w.dynamics->chain.tool_position;
-    m.dtool.middleRows(3 * k, 3).noalias() = w.jacobian.topRows(3) * w.dq;
+    m.dtool.middleRows(3 * k, 3).noalias() = w.jacobian.topRows(3).lazyProduct(w.dq);
   }
 }
 

@@ -19,6 +19,7 @@
 
 #include "planning/spec/schema.hpp"
 #include "planning/robots/robot_registry.hpp"
+#include "planning/trajectory/bspline_trajectory.hpp"
 #include "planning/solvers/solver_registry.hpp"
 
 namespace flexplan {
@@ -83,7 +84,7 @@ const MapSchema& rootTable() {
 
 // Allowed values of the enumerated keys (also quoted in docs/problem-files.md). Which objectives
 // and gradients a robot supports is its kind's (ProblemRules).
-const std::vector<std::string_view> kTrajectoryForms{"quartic_quintic", "task_space", "path"};
+const std::vector<std::string_view> kTrajectoryForms{"quartic_quintic", "task_space", "path", "bspline"};
 const std::vector<std::string_view> kObjectiveTypes{"peak_tip_deflection", "residual_vibration",
                                                     "rms_tip_deflection", "energy", "duration",
                                                     "path_length", "peak_torque", "pose_error"};
@@ -208,6 +209,33 @@ GoalSpec parseGoal(const MapReader& r, int n, const RobotKind& kind) {
   return goal;
 }
 
+// trajectory.degree and trajectory.control_points (form bspline only; via_points refused there:
+// the spline's shape is its control points). The count's minimum depends on the degree, so
+// both are checked together by the trajectory's own validate(), at the key that was given.
+void parseBSplineShape(const MapReader& r, TrajectorySpec& t) {
+  const std::optional<At> degree = ifTaken(r, "degree"), points = ifTaken(r, "control_points");
+  if (t.form != "bspline") {
+    for (const std::optional<At>& v : {degree, points}) {
+      if (v) v->fail("only allowed with trajectory.form: bspline (form is " + t.form + ")");
+    }
+    return;
+  }
+  if (auto v = ifTaken(r, "via_points")) {
+    v->fail("not allowed with trajectory.form: bspline (its shape is trajectory.control_points)");
+  }
+  t.via_points = 0;
+  if (degree) t.degree = static_cast<int>(integer(*degree, BSplineTrajectory::kMinDegree, BSplineTrajectory::kMaxDegree));
+  if (points) t.control_points = static_cast<int>(integer(*points, 1, 1000));
+  try {
+    BSplineTrajectoryOptions{t.degree, t.control_points}.validate();
+  } catch (const std::invalid_argument& e) {
+    // The key is named by fail(); drop the struct's own "BSplineTrajectoryOptions.field: ".
+    const std::string what = e.what();
+    const std::size_t colon = what.find(": ");
+    (points ? *points : *degree).fail(colon == std::string::npos ? what : what.substr(colon + 2));
+  }
+}
+
 TrajectorySpec parseTrajectory(const std::optional<MapReader>& r, const RobotKind& kind) {
   TrajectorySpec t;
   if (r) {
@@ -219,14 +247,16 @@ TrajectorySpec parseTrajectory(const std::optional<MapReader>& r, const RobotKin
                 }));
       }
     }
-    if (auto v = ifTaken(*r, "via_points")) t.via_points = static_cast<int>(integer(*v, 0, 1000));
+    parseBSplineShape(*r, t);
+    if (auto v = ifTaken(*r, "via_points"); v && t.form != "bspline") t.via_points = static_cast<int>(integer(*v, 0, 1000));
   }
   const std::size_t segments = static_cast<std::size_t>(t.via_points) + 1;
   t.segment_durations.assign(segments, 1.0);  // default: 1 s per segment
   if (!r) return t;
   if (auto v = ifTaken(*r, "segment_durations")) {
     t.segment_durations = numbers(*v, Bound::Positive);
-    requireSize(*v, segments, t.segment_durations.size(), "via_points + 1");
+    requireSize(*v, segments, t.segment_durations.size(),
+                t.form == "bspline" ? "the motion's duration T, form bspline" : "via_points + 1");
   }
   if (auto v = ifTaken(*r, "free_durations")) t.free_durations = boolean(*v);
   if (auto v = ifTaken(*r, "duration_bounds")) t.duration_bounds = interval(*v, Bound::Positive);

@@ -21,8 +21,13 @@ const MapSchema& goalTable() {
 }
 
 const MapSchema& trajectoryTable() {
-  static const MapSchema table{
-      {{"form"}, {"via_points"}, {"segment_durations"}, {"free_durations"}, {"duration_bounds"}}};
+  static const MapSchema table{{{"form"},
+                                {"via_points"},
+                                {"segment_durations"},
+                                {"free_durations"},
+                                {"duration_bounds"},
+                                {"degree"},
+                                {"control_points"}}};
   return table;
 }
 

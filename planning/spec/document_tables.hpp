@@ -15,7 +15,8 @@ struct MapSchema;
 
 /// goal: q | position (+ redundancy, elbow) | pose (+ tolerance {position, heading}).
 const MapSchema& goalTable();
-/// trajectory: form, via_points, segment_durations, free_durations, duration_bounds.
+/// trajectory: form, via_points, segment_durations, free_durations, duration_bounds, degree,
+/// control_points (the last two: form bspline, planar_flexible_chain only).
 const MapSchema& trajectoryTable();
 /// limits: q, qd, qdd, tau.
 const MapSchema& limitsTable();

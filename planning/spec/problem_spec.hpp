@@ -75,9 +75,14 @@ struct GoalSpec {
 };
 
 struct TrajectorySpec {
-  std::string form = "quartic_quintic";
-  int via_points = 1;                          ///< m_p >= 0
-  std::vector<double> segment_durations;       ///< m_p + 1 entries, s (> 0)
+  std::string form = "quartic_quintic";        ///< quartic_quintic | task_space | path | bspline
+  int via_points = 1;                          ///< m_p >= 0 (0 with form bspline: it has none)
+  /// m_p + 1 entries, s (> 0); with form bspline one entry, the motion's duration T.
+  std::vector<double> segment_durations;
+  /// form bspline only: the spline's degree p (3..7) and control points per joint N
+  /// (BSplineTrajectoryOptions: N >= max(p + 1, 6)).
+  int degree = 5;
+  int control_points = 8;
   bool free_durations = false;
   std::pair<double, double> duration_bounds{0.2, 5.0};  ///< per segment when free, s
 };

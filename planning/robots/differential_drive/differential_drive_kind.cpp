@@ -110,6 +110,19 @@ InspectionReport driveDynamics(const ProblemSpec& spec, const DynamicsQuery& que
   return report;
 }
 
+/// The shared sections' keys this kind takes.
+const schema::SectionTables& differentialDriveSectionTables() {
+  // Not degree / control_points: those shape the B-spline form, which this kind does not take.
+  static const schema::MapSchema trajectory = schema::only(
+      schema::trajectoryTable(), {"form", "via_points", "segment_durations", "free_durations", "duration_bounds"});
+  static const schema::SectionTables tables = [] {
+    schema::SectionTables t;
+    t.trajectory = &trajectory;
+    return t;
+  }();
+  return tables;
+}
+
 }  // namespace
 
 RobotKind differentialDriveKind() {
@@ -125,6 +138,7 @@ RobotKind differentialDriveKind() {
   kind.rules.objectives = {"energy", "duration", "path_length", "peak_torque"};
   kind.rules.gradients = {"finite_difference"};
   kind.rules.planar = true;
+  kind.sections = differentialDriveSectionTables();
   kind.validate = &validateDifferentialDriveProblem;
   kind.makeProblem = [](const ProblemSpec& spec, const Formulation& formulation) -> std::unique_ptr<PlanningProblem> {
     return std::make_unique<DifferentialDriveProblem>(spec, formulation);

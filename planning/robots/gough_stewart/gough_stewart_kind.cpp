@@ -281,8 +281,12 @@ const schema::SectionTables& goughStewartSectionTables() {
   static const schema::MapSchema goal = schema::only(schema::goalTable(), {"q", "position", "redundancy", "elbow", "pose"});
   static const schema::MapSchema environment = schema::only(schema::environmentTable(), {"obstacles", "clearance", "robot_radius"});
   static const schema::MapSchema limits = schema::only(schema::limitsTable(), {"q", "qd", "tau"});
+  // Not degree / control_points: those shape the B-spline form, which this kind does not take.
+  static const schema::MapSchema trajectory = schema::only(
+      schema::trajectoryTable(), {"form", "via_points", "segment_durations", "free_durations", "duration_bounds"});
   static const schema::SectionTables tables = [] {
     schema::SectionTables t;
+    t.trajectory = &trajectory;
     t.goal = &goal;
     t.environment = &environment;
     t.limits = &limits;

@@ -259,8 +259,12 @@ void validateH4Problem(const ProblemSpec& spec) {
 const schema::SectionTables& h4SectionTables() {
   static const schema::MapSchema goal = schema::only(schema::goalTable(), {"q", "position", "redundancy", "elbow", "pose"});
   static const schema::MapSchema limits = schema::only(schema::limitsTable(), {"tau"});
+  // Not degree / control_points: those shape the B-spline form, which this kind does not take.
+  static const schema::MapSchema trajectory = schema::only(
+      schema::trajectoryTable(), {"form", "via_points", "segment_durations", "free_durations", "duration_bounds"});
   static const schema::SectionTables tables = [] {
     schema::SectionTables t;
+    t.trajectory = &trajectory;
     t.goal = &goal;
     t.limits = &limits;
     return t;

@@ -265,11 +265,11 @@ RobustnessReport armRobustness(const ProblemSpec& nominal, const std::vector<Rob
     throw std::invalid_argument(fmt::format("robustness: the plan has {} variables, the problem {}",
                                             query.plan_x.size(), problem.numVariables()));
   }
-  const TrajectoryParameters params = problem.trajectoryParameters(query.plan_x);
-  const double T = params.durations.sum();
-  const Eigen::VectorXd q_mid = 0.5 * (params.q0 + params.q_goal);
-  const QuarticQuinticTrajectory plan(params);
-  const MotionSampler quintic = straightQuintic(params.q0, params.q_goal, T);
+  // The plan's own trajectory, whatever its form.
+  const PlanarFlexibleChainTrajectory plan = problem.trajectory(query.plan_x);
+  const double T = plan.duration();
+  const Eigen::VectorXd q_mid = 0.5 * (plan.start() + plan.goal());
+  const MotionSampler quintic = straightQuintic(plan.start(), plan.goal(), T);
   std::vector<StudiedMotion> motions{{query.plan_label,
                                       [&plan](double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> qd,
                                               Eigen::Ref<Eigen::VectorXd> qdd) { plan.evaluate(t, q, qd, qdd); },
@@ -334,10 +334,10 @@ BaselineReport armBaselines(const ProblemSpec& spec, const BaselineQuery& query)
     throw std::invalid_argument(fmt::format("baselines: the plan has {} variables, the problem {}",
                                             x.size(), problem.numVariables()));
   }
-  const TrajectoryParameters params = problem.trajectoryParameters(x);
-  const double T = params.durations.sum();
+  const PlanarFlexibleChainTrajectory plan = problem.trajectory(x);  // whatever its form
+  const double T = plan.duration();
   const int n = problem.model().nq();
-  const Eigen::VectorXd q0 = params.q0, q1 = params.q_goal;
+  const Eigen::VectorXd q0 = plan.start(), q1 = plan.goal();
   const MotionSampler quintic = straightQuintic(q0, q1, T);
 
   BaselineReport report;
@@ -378,13 +378,12 @@ BaselineReport armBaselines(const ProblemSpec& spec, const BaselineQuery& query)
     report.runs.push_back(std::move(run));
   }
   if (query.plan_x) {
-    const QuarticQuinticTrajectory plan(params);
     const MotionSampler motion =
         [&plan](double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> qd,
                 Eigen::Ref<Eigen::VectorXd> qdd) { plan.evaluate(t, q, qd, qdd); };
     report.runs.push_back(simulateRun(
         problem, motion, T, query.plan_label,
-        fmt::format("the optimized quartic/quintic plan ({} via points)", params.viaPoints())));
+        "the optimized " + plan.describe()));
   }
   report.notes.push_back(fmt::format("locked-joint modes shaped ({}): start {}; mid {}; goal {}",
                                      query.modes == 1 ? "the lowest" : "the two lowest",

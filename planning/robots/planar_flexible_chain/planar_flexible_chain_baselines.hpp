@@ -16,7 +16,8 @@
 //                residual window): bisection on the quintic's duration to 1 ms, assuming the
 //                limits hold for every longer duration once they hold (true of q̇, q̈; τ and the
 //                residual nearly so)
-//   <plan>       the quartic/quintic plan of query.plan_x (a run folder's decision vector, of
+//   <plan>       the plan of query.plan_x, its own trajectory whatever trajectory.form (the
+//                quartic/quintic or the B-spline; a run folder's decision vector, of
 //                the problem posed for spec.optimizer); its goal posture is also the quintic's
 // Every motion is simulated to its own arrival T_m plus simulation.residual_window W (> 0), and
 // reported as: peak tip deflection on [0, T_m], peak on the settling window [T_m, T_m + W]

@@ -252,6 +252,7 @@ RobotKind planarFlexibleChainKind() {
   kind.rules.objectives = {"peak_tip_deflection", "residual_vibration", "rms_tip_deflection",
                            "energy", "duration"};
   kind.rules.gradients = {"sensitivity", "finite_difference"};
+  kind.rules.trajectory_forms = {"quartic_quintic", "bspline"};
   kind.sections = planarFlexibleChainSectionTables();
   kind.parseSections = [objectives = kind.rules.objectives](const SectionReaders& readers, ProblemSpec& spec) {
     parsePlanarFlexibleChainSections(readers, objectives, spec);

@@ -42,6 +42,21 @@ double windowPeak(const PlanarFlexibleChainResponse& r, double t0, double t1) {
   return peak;
 }
 
+std::optional<BSplineTrajectoryOptions> bsplineShape(const ProblemSpec& spec) {
+  if (spec.trajectory.form != "bspline") return std::nullopt;
+  return BSplineTrajectoryOptions{spec.trajectory.degree, spec.trajectory.control_points};
+}
+
+// Greville abscissa of control point i of a clamped uniform spline, in normalized time: the mean
+// of its knots u_{i+1} .. u_{i+p}. Placing c_i at the quintic's value there gives a spline that
+// follows the straight rest-to-rest line (variation diminishing: monotone like the quintic).
+double grevilleAbscissa(int i, const BSplineTrajectoryOptions& o) {
+  const int p = o.degree, spans = o.control_points - p;
+  double sum = 0.0;
+  for (int m = i + 1; m <= i + p; ++m) sum += std::clamp(static_cast<double>(m - p) / spans, 0.0, 1.0);
+  return sum / p;
+}
+
 // The objective's gradient, n entries, as the 1 x n Jacobian a scatter adds into.
 Eigen::Map<Eigen::MatrixXd> gradientRow(Eigen::VectorXd& gradient) {
   return Eigen::Map<Eigen::MatrixXd>(gradient.data(), 1, gradient.size());
@@ -52,7 +67,7 @@ Eigen::Map<Eigen::MatrixXd> gradientRow(Eigen::VectorXd& gradient) {
 PlanarFlexibleChainProblem::PlanarFlexibleChainProblem(const ProblemSpec& spec, const Formulation& formulation)
     : PlanningProblem(spec),
       model_(flexibleChainParams(spec)),
-      joint_limits_(model_.nq(), spec.limits.q, spec.limits.qd, spec.limits.qdd),
+      joint_limits_(model_.nq(), spec.limits.q, spec.limits.qd, spec.limits.qdd, bsplineShape(spec)),
       torque_peaks_("tau_peak", spec.limits.tau) {
   const SimulationSpec& sim = spec.simulation;
   integrator_.rtol = sim.rtol;
@@ -79,6 +94,10 @@ PlanarFlexibleChainProblem::PlanarFlexibleChainProblem(const ProblemSpec& spec, 
   if (sections().residual_limit && !(sections().settle_time > 0.0)) {
     throw std::invalid_argument(
         "objective.settle_time: limits.residual needs a settling window > 0 s after arrival");
+  }
+  if (bsplineOptions() && spec.trajectory.via_points != 0) {
+    throw std::invalid_argument("trajectory.via_points: expected 0 with form bspline (its shape is the control "
+                                "points), got " + std::to_string(spec.trajectory.via_points));
   }
   exact_gradients_ = sim.gradient == "sensitivity";
   sensitivity_ = sensitivityOptions(sections().sensitivity);
@@ -164,7 +183,7 @@ double PlanarFlexibleChainProblem::addPeakBoundVariable() {
   const Eigen::VectorXd x0 = PlanningProblem::startPoint();
   double start = 1.0;  // fallback when the start cannot be simulated: any s >= 0 is a valid start
   const PlanarFlexibleChainResponse r = simulate(x0, epigraph_times_);
-  if (r.ok()) start = 1.01 * objectiveValue(x0, r, trajectoryParameters(x0).durations.sum()) + 1e-9;
+  if (r.ok()) start = 1.01 * objectiveValue(x0, r, trajectory(x0).duration()) + 1e-9;
   variables_.back().start = start;
   // Rows (d² − s²)/(2 s_ref) ≈ d − s in metres near the optimum: a feasibility tolerance of 1e-6
   // then means 1 µm, above the integrator's noise and below any deflection that matters.
@@ -172,35 +191,48 @@ double PlanarFlexibleChainProblem::addPeakBoundVariable() {
 }
 
 void PlanarFlexibleChainProblem::buildVariables() {
-  const ProblemSpec& s = spec();
-  const int n = model_.nq();
-  const int vias = s.trajectory.via_points;
-  if (s.goal.kind == GoalSpec::Kind::Cartesian) {
-    if (!s.goal.redundancy) {
-      redundancy_index_ = static_cast<int>(variables_.size());
-      // Pointing the last link at the goal keeps the wrist deep inside the workspace.
-      const double toward_goal = std::atan2(s.goal.position.y(), s.goal.position.x());
-      variables_.push_back({"goal.phi", "rad", "absolute angle of the last link at the goal", -kPi,
-                            kPi, toward_goal});
-    }
-    if (s.goal.elbow == GoalSpec::Elbow::Free) {
-      elbow_index_ = static_cast<int>(variables_.size());
-      variables_.push_back({"goal.elbow", "-", "elbow branch at the goal: up if >= 0, else down",
-                            -1.0, 1.0, s.start_q[1] >= 0 ? 0.5 : -0.5});
-    }
-  }
-  const Eigen::VectorXd durations = Eigen::Map<const Eigen::VectorXd>(
-      s.trajectory.segment_durations.data(),
-      static_cast<Eigen::Index>(s.trajectory.segment_durations.size()));
+  addGoalVariables();
   Eigen::VectorXd goal_starts(static_cast<Eigen::Index>(variables_.size()));
   for (std::size_t i = 0; i < variables_.size(); ++i) {
     goal_starts[static_cast<Eigen::Index>(i)] = variables_[i].start;
   }
   const Eigen::VectorXd q_goal = goalPosture(goal_starts).q;
-  const double total = durations.sum();
   via_index_ = static_cast<int>(variables_.size());
+  if (bsplineOptions()) {
+    addControlPointVariables(q_goal);
+  } else {
+    addViaVariables(q_goal);
+  }
+  addDurationVariables();
+}
+
+void PlanarFlexibleChainProblem::addGoalVariables() {
+  const ProblemSpec& s = spec();
+  if (s.goal.kind != GoalSpec::Kind::Cartesian) return;
+  if (!s.goal.redundancy) {
+    redundancy_index_ = static_cast<int>(variables_.size());
+    // Pointing the last link at the goal keeps the wrist deep inside the workspace.
+    const double toward_goal = std::atan2(s.goal.position.y(), s.goal.position.x());
+    variables_.push_back({"goal.phi", "rad", "absolute angle of the last link at the goal", -kPi,
+                          kPi, toward_goal});
+  }
+  if (s.goal.elbow == GoalSpec::Elbow::Free) {
+    elbow_index_ = static_cast<int>(variables_.size());
+    variables_.push_back({"goal.elbow", "-", "elbow branch at the goal: up if >= 0, else down",
+                          -1.0, 1.0, s.start_q[1] >= 0 ? 0.5 : -0.5});
+  }
+}
+
+// Via points on the straight joint line, timed as the rest-to-rest quintic.
+void PlanarFlexibleChainProblem::addViaVariables(const Eigen::VectorXd& q_goal) {
+  const ProblemSpec& s = spec();
+  const int n = model_.nq();
+  const Eigen::VectorXd durations = Eigen::Map<const Eigen::VectorXd>(
+      s.trajectory.segment_durations.data(),
+      static_cast<Eigen::Index>(s.trajectory.segment_durations.size()));
+  const double total = durations.sum();
   double t_via = 0.0;
-  for (int k = 0; k < vias; ++k) {
+  for (int k = 0; k < s.trajectory.via_points; ++k) {
     t_via += durations[k];
     const double tau = t_via / total;
     const std::string via = "via" + std::to_string(k + 1) + ".";
@@ -217,14 +249,39 @@ void PlanarFlexibleChainProblem::buildVariables() {
                             std::clamp(start, lo, hi)});
     }
   }
-  if (s.trajectory.free_durations) {
-    duration_index_ = static_cast<int>(variables_.size());
-    const auto [lo, hi] = s.trajectory.duration_bounds;
-    for (int k = 0; k <= vias; ++k) {
-      variables_.push_back({"T" + std::to_string(k + 1), "s", "segment duration", lo, hi,
-                            std::clamp(durations[k], lo, hi)});
+}
+
+// cp<i>.q<j>, i = 3 .. N-4 (the control point's index, so that names match the hull rows'),
+// point-major and joint fastest as the spline's layout.
+void PlanarFlexibleChainProblem::addControlPointVariables(const Eigen::VectorXd& q_goal) {
+  const ProblemSpec& s = spec();
+  const BSplineTrajectoryOptions options = *bsplineOptions();
+  for (int k = 0; k < options.interiorPoints(); ++k) {
+    const int i = 3 + k;
+    const double shape = restToRestShape(grevilleAbscissa(i, options));
+    for (int j = 0; j < model_.nq(); ++j) {
+      const auto [lo, hi] = limitOr(s.limits.q, j, {-2 * kPi, 2 * kPi});
+      const double start = s.start_q[j] + (q_goal[j] - s.start_q[j]) * shape;
+      variables_.push_back({"cp" + std::to_string(i) + "." + jointName("q", j), "rad",
+                            "interior control point of the joint B-spline", lo, hi, std::clamp(start, lo, hi)});
     }
   }
+}
+
+void PlanarFlexibleChainProblem::addDurationVariables() {
+  const ProblemSpec& s = spec();
+  if (!s.trajectory.free_durations) return;
+  duration_index_ = static_cast<int>(variables_.size());
+  const auto [lo, hi] = s.trajectory.duration_bounds;
+  for (int k = 0; k <= s.trajectory.via_points; ++k) {
+    // jointName builds "T<k+1>" out of line: GCC 12's -Wrestrict misfires on the inlined concatenation.
+    variables_.push_back({jointName("T", k), "s", "segment duration", lo, hi,
+                          std::clamp(s.trajectory.segment_durations[static_cast<std::size_t>(k)], lo, hi)});
+  }
+}
+
+std::optional<BSplineTrajectoryOptions> PlanarFlexibleChainProblem::bsplineOptions() const {
+  return bsplineShape(spec());
 }
 
 // Rows: joint limits, torques (per sample or their peaks), reach margin, tip bounds, the residual
@@ -269,8 +326,29 @@ void PlanarFlexibleChainProblem::checkSize(const Eigen::VectorXd& x) const {
 }
 
 TrajectoryParameters PlanarFlexibleChainProblem::trajectoryParameters(const Eigen::VectorXd& x) const {
+  if (bsplineOptions()) {
+    throw std::logic_error("trajectoryParameters: the problem's trajectory.form is bspline (use trajectory())");
+  }
   checkSize(x);
   return trajectoryParameters(x, goalPosture(x));
+}
+
+PlanarFlexibleChainTrajectory PlanarFlexibleChainProblem::trajectory(const Eigen::VectorXd& x) const {
+  checkSize(x);
+  return trajectory(x, goalPosture(x));
+}
+
+PlanarFlexibleChainTrajectory PlanarFlexibleChainProblem::trajectory(const Eigen::VectorXd& x,
+                                                                     const GoalPosture& goal) const {
+  const std::optional<BSplineTrajectoryOptions> options = bsplineOptions();
+  if (!options) return PlanarFlexibleChainTrajectory(QuarticQuinticTrajectory(trajectoryParameters(x, goal)));
+  const int n = model_.nq();
+  BSplineTrajectoryParameters p;
+  p.q_start = spec().start_q;
+  p.interior = Eigen::Map<const Eigen::MatrixXd>(x.data() + via_index_, n, options->interiorPoints());
+  p.q_goal = goal.q;
+  p.duration = duration_index_ >= 0 ? x[duration_index_] : spec().trajectory.segment_durations.front();
+  return PlanarFlexibleChainTrajectory(BSplineTrajectory(*options, p));
 }
 
 TrajectoryParameters PlanarFlexibleChainProblem::trajectoryParameters(const Eigen::VectorXd& x,
@@ -300,7 +378,7 @@ const PlanarFlexibleChainSections& PlanarFlexibleChainProblem::sections() const 
 }
 
 double PlanarFlexibleChainProblem::simulatedDuration(const Eigen::VectorXd& x) const {
-  return simulatedEnd(trajectoryParameters(x).durations.sum());
+  return simulatedEnd(trajectory(x).duration());
 }
 
 double PlanarFlexibleChainProblem::simulatedEnd(double motion_end) const {
@@ -320,15 +398,14 @@ std::pair<double, double> PlanarFlexibleChainProblem::objectiveWindow(const std:
 PlanarFlexibleChainResponse PlanarFlexibleChainProblem::simulate(const Eigen::VectorXd& x, const std::vector<double>& times,
                                          const PlanarFlexibleChainOutputOptions& outputs) const {
   PlanarFlexibleChainResponse out;
-  simulateInto(trajectoryParameters(x), times, outputs, out);
+  simulateInto(trajectory(x), times, outputs, out);
   out.integration.states.resize(0, 0);
   return out;
 }
 
-void PlanarFlexibleChainProblem::simulateInto(const TrajectoryParameters& params,
+void PlanarFlexibleChainProblem::simulateInto(const PlanarFlexibleChainTrajectory& trajectory,
                                       const std::vector<double>& times,
                                       const PlanarFlexibleChainOutputOptions& outputs, PlanarFlexibleChainResponse& out) const {
-  const QuarticQuinticTrajectory trajectory(params);
   const JointMotionFn motion = [&trajectory](double t, Eigen::Ref<Eigen::VectorXd> q,
                                              Eigen::Ref<Eigen::VectorXd> qd,
                                              Eigen::Ref<Eigen::VectorXd> qdd) {
@@ -443,7 +520,7 @@ struct PlanarFlexibleChainProblem::Evaluation {
   const Eigen::VectorXd& x;
   bool gradients = false;
   GoalPosture goal;  ///< the IK at x, computed once
-  TrajectoryParameters params;
+  std::optional<PlanarFlexibleChainTrajectory> trajectory;
   double motion_end = 0.0;
   Eigen::MatrixXd P;  ///< ∂p/∂x, parameterCount() x Ns
   PlanarFlexibleChainResponse& response;
@@ -454,35 +531,47 @@ struct PlanarFlexibleChainProblem::Evaluation {
 
 Eigen::MatrixXd PlanarFlexibleChainProblem::trajectoryJacobian(const GoalPosture& goal) const {
   const int n = model_.nq();
-  const TrajectoryParameterLayout layout{n, spec().trajectory.via_points};
-  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(layout.size(), static_cast<Eigen::Index>(sensitivity_variables_.size()));
+  const std::optional<BSplineTrajectoryOptions> options = bsplineOptions();
+  const int size = options ? BSplineParameterLayout{n, options->interiorPoints()}.size()
+                           : TrajectoryParameterLayout{n, spec().trajectory.via_points}.size();
+  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(size, static_cast<Eigen::Index>(sensitivity_variables_.size()));
   for (Eigen::Index c = 0; c < P.cols(); ++c) {
     const int i = sensitivity_variables_[static_cast<std::size_t>(c)];
     if (i == redundancy_index_) {
-      for (int j = 0; j < n; ++j) P(layout.goal(j), c) = goal.dq_dphi[j];
-    } else if (duration_index_ >= 0 && i >= duration_index_) {
-      P(layout.duration(i - duration_index_), c) = 1.0;
+      // q_goal sits at the same place in both layouts' order: right after the via / interior block.
+      const int goal0 = options ? BSplineParameterLayout{n, options->interiorPoints()}.goal(0)
+                                : TrajectoryParameterLayout{n, spec().trajectory.via_points}.goal(0);
+      for (int j = 0; j < n; ++j) P(goal0 + j, c) = goal.dq_dphi[j];
     } else {
-      const int k = (i - via_index_) / (2 * n);
-      const int w = (i - via_index_) % (2 * n);
-      P(w < n ? layout.viaPosition(k, w) : layout.viaVelocity(k, w - n), c) = 1.0;
+      P(trajectoryParameterOf(i), c) = 1.0;
     }
   }
   return P;
 }
 
-void PlanarFlexibleChainProblem::simulateWithSensitivities(const TrajectoryParameters& params,
+int PlanarFlexibleChainProblem::trajectoryParameterOf(int i) const {
+  const int n = model_.nq();
+  if (const std::optional<BSplineTrajectoryOptions> options = bsplineOptions()) {
+    const BSplineParameterLayout layout{n, options->interiorPoints()};
+    if (duration_index_ >= 0 && i >= duration_index_) return layout.duration();
+    return layout.interior((i - via_index_) / n, (i - via_index_) % n);
+  }
+  const TrajectoryParameterLayout layout{n, spec().trajectory.via_points};
+  if (duration_index_ >= 0 && i >= duration_index_) return layout.duration(i - duration_index_);
+  const int k = (i - via_index_) / (2 * n);
+  const int w = (i - via_index_) % (2 * n);
+  return w < n ? layout.viaPosition(k, w) : layout.viaVelocity(k, w - n);
+}
+
+void PlanarFlexibleChainProblem::simulateWithSensitivities(const PlanarFlexibleChainTrajectory& trajectory,
                                                    const Eigen::MatrixXd& P,
                                                    const std::vector<double>& times,
                                                    const PlanarFlexibleChainOutputOptions& outputs,
                                                    PlanarFlexibleChainResponse& out,
                                                    PlanarFlexibleChainSensitivities& sensitivities) const {
-  const QuarticQuinticTrajectory trajectory(params);
-  const int n = model_.nq();
-  const TrajectoryParameterLayout layout{n, params.viaPoints()};
-  const Eigen::VectorXd p0 = layout.pack(params);
+  const Eigen::VectorXd p0 = trajectory.parameters();
   Eigen::VectorXd sigma;
-  std::optional<QuarticQuinticTrajectory> perturbed;
+  std::optional<PlanarFlexibleChainTrajectory> perturbed;
 
   ParametricJointMotion motion;
   motion.parameters = static_cast<int>(P.cols());
@@ -498,7 +587,7 @@ void PlanarFlexibleChainProblem::simulateWithSensitivities(const TrajectoryParam
                          Eigen::Ref<Eigen::VectorXd> qd, Eigen::Ref<Eigen::VectorXd> qdd) {
     if (!perturbed || sigma.size() != s.size() || sigma != s) {
       sigma = s;
-      perturbed.emplace(layout.unpack(p0 + P * s, params.q0));
+      perturbed.emplace(trajectory.withParameters(p0 + P * s));
     }
     perturbed->evaluate(t, q, qd, qdd);
   };
@@ -524,9 +613,8 @@ void PlanarFlexibleChainProblem::evaluateConstraints(Evaluation& e, NlpEvaluatio
     g += m;
   };
   if (joint_limits_.size() > 0) {
-    const std::vector<JointExtrema> extrema = QuarticQuinticTrajectory(e.params).jointExtrema();
     term(joint_limits_.size(), sensitivity_variables_,
-         [&](TermOutput o) { joint_limits_.evaluate(extrema, e.P, o); });
+         [&](TermOutput o) { joint_limits_.evaluate(*e.trajectory, e.P, o); });
   }
   const SampledSignal tau(r.times, viewOf(r.tau), ds.dtau);
   if (torque_samples_) {
@@ -595,8 +683,8 @@ void PlanarFlexibleChainProblem::evaluate(const Eigen::VectorXd& x, bool want_gr
     checkSize(x);
     Evaluation e(x, want_gradients && exact_gradients_);
     e.goal = goalPosture(x);
-    e.params = trajectoryParameters(x, e.goal);
-    e.motion_end = e.params.durations.sum();
+    e.trajectory.emplace(trajectory(x, e.goal));
+    e.motion_end = e.trajectory->duration();
     const std::vector<double> times = form_ == ObjectiveForm::Epigraph
                                           ? epigraph_times_
                                           : uniformTimes(simulatedEnd(e.motion_end), spec().simulation.output_dt);
@@ -607,12 +695,12 @@ void PlanarFlexibleChainProblem::evaluate(const Eigen::VectorXd& x, bool want_gr
                                     std::vector<Eigen::Index>& torque) {
         chainedSamples(r, e.motion_end, tip, torque);
       };
-      simulateWithSensitivities(e.params, e.P, times, outputs, e.response, e.sensitivities);
+      simulateWithSensitivities(*e.trajectory, e.P, times, outputs, e.response, e.sensitivities);
       out.gradient.setZero(numVariables());
       out.jacobian.setZero(numConstraints(), numVariables());
       e.scratch.resize(scratch_rows_, static_cast<Eigen::Index>(sensitivity_variables_.size()) + 1);
     } else {
-      simulateInto(e.params, times, evaluationOutputs(times.size()), e.response);
+      simulateInto(*e.trajectory, times, evaluationOutputs(times.size()), e.response);
     }
     if (!e.response.ok()) {
       out.ok = false;
@@ -638,8 +726,8 @@ RunRecord PlanarFlexibleChainProblem::record(const Eigen::VectorXd& x) const {
   const ProblemSpec& s = spec();
   const int n = model_.nq();
   RunRecord rec;
-  const TrajectoryParameters params = trajectoryParameters(x);
-  const double motion_end = params.durations.sum();
+  const PlanarFlexibleChainTrajectory motion = trajectory(x);
+  const double motion_end = motion.duration();
   // The reporting window after arrival is simulated here only, never by evaluate().
   const double end = std::max(simulatedDuration(x), motion_end + sections().residual_window);
   const PlanarFlexibleChainResponse r = simulate(x, uniformTimes(end, s.simulation.output_dt));
@@ -685,7 +773,7 @@ RunRecord PlanarFlexibleChainProblem::record(const Eigen::VectorXd& x) const {
                           {planarPolyline(armShape(model_, r.q.col(k), scale * r.phi.col(k)))}});
   }
   rec.targets.push_back(planarPoint(rigidEndpointPosition(model_, s.start_q)));
-  rec.targets.push_back(planarPoint(rigidEndpointPosition(model_, params.q_goal)));
+  rec.targets.push_back(planarPoint(rigidEndpointPosition(model_, motion.goal())));
   return rec;
 }
 

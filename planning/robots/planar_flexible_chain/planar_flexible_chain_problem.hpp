@@ -3,6 +3,11 @@
 //   x = [φ_goal (redundancy, when the goal is Cartesian and free) | elbow (when free)
 //        | via_k.q_j, via_k.qd_j (k = 1..m_p, j = 1..n) | T_k (when durations are free)]
 //   → quartic/quintic joint trajectory from start (rest) through the via points to the goal (rest)
+// or, with trajectory.form: bspline (degree p, N control points per joint),
+//   x = [φ_goal | elbow | cp_i.q_j (the interior control points i = 3..N-4) | T1 (when free)]
+//   → clamped uniform B-spline, rest to rest built in (planar_flexible_chain_trajectory.hpp);
+//     its start point has every control point on the straight joint line, at the rest-to-rest
+//     quintic's value at the point's Greville abscissa (a smooth, monotone motion)
 //   → prescribed-motion response of the FE model (CVODES BDF2)
 //   → objective: peak_tip_deflection | residual_vibration | rms_tip_deflection | energy | duration,
 //     or (objective.terms) f = Σ_i w_i f_i of several of them, each on its own window
@@ -10,6 +15,7 @@
 //     the motion), ∇f = Σ_i w_i ∇f_i with each ∇f_i exact as below
 //   → constraints g(x), each with bounds:
 //        q_max_j ≤ q_hi, q_min_j ≥ q_lo (and for q̇, q̈): exact polynomial extrema
+//          (bspline: q_lo ≤ q<j>_hull<i> ≤ q_hi per hull point, sufficient conditions)
 //        tau_peak_j = max_k |τ_j(t_k)| ≤ τ_max,j on the constraint grid (computed torque)
 //        reach_margin ≥ 0 (Cartesian goal: the wrist inside the sub-arm's annulus)
 //        residual_peak = max ||d_k|| on [T, T + settle_time] ≤ limits.residual (when given)
@@ -29,7 +35,7 @@
 // Gradients (simulation.gradient = sensitivity): exact, by CVODES forward sensitivities of
 // (Φ, Φ̇) with respect to the decision variables that move the trajectory (all but the elbow
 // branch and s), chained with the trajectory's analytic derivatives (∂p/∂x: identity on via
-// values and durations, the IK's ∂q_goal/∂φ), the torque equation's tangents and the endpoint
+// values, control points and durations, the IK's ∂q_goal/∂φ), the torque equation's tangents and the endpoint
 // Jacobians. Polynomial extrema use the envelope theorem; a max over samples (direct form) takes
 // the gradient at its argmax (exact where the max is unique). finite_difference: no gradients
 // here; the solvers wrap the problem in finite differences.
@@ -42,6 +48,7 @@
 #include "dynamics/flexible_chain/flexible_chain.hpp"
 #include "planning/robots/planar_flexible_chain/planar_flexible_chain_sections.hpp"
 #include "planning/robots/planar_flexible_chain/planar_flexible_chain_simulation.hpp"
+#include "planning/robots/planar_flexible_chain/planar_flexible_chain_trajectory.hpp"
 #include "planning/kinds/planning_problem.hpp"
 #include "planning/terms/duration.hpp"
 #include "planning/terms/energy.hpp"
@@ -72,7 +79,10 @@ class PlanarFlexibleChainProblem final : public PlanningProblem {
   const FlexibleChainModel& model() const { return model_; }
   /// CVODES settings from simulation.* (what every simulation of this problem uses).
   const IntegratorOptions& integratorOptions() const { return integrator_; }
-  /// The joint trajectory that x describes (goal posture from the IK when Cartesian).
+  /// The joint trajectory that x describes, of the file's form (goal posture from the IK when
+  /// Cartesian).
+  PlanarFlexibleChainTrajectory trajectory(const Eigen::VectorXd& x) const;
+  /// Its parameters, form quartic_quintic only (throws std::logic_error for bspline).
   TrajectoryParameters trajectoryParameters(const Eigen::VectorXd& x) const;
   /// Simulates x on the given sample times (τ at every sample unless outputs says otherwise).
   PlanarFlexibleChainResponse simulate(const Eigen::VectorXd& x, const std::vector<double>& times,
@@ -93,6 +103,12 @@ class PlanarFlexibleChainProblem final : public PlanningProblem {
   struct Evaluation;  // one evaluate() call's working state
   GoalPosture goalPosture(const Eigen::VectorXd& x) const;
   void buildVariables();
+  void addGoalVariables();
+  void addViaVariables(const Eigen::VectorXd& q_goal);
+  void addControlPointVariables(const Eigen::VectorXd& q_goal);
+  void addDurationVariables();
+  /// The spline's shape with form bspline, else nullopt.
+  std::optional<BSplineTrajectoryOptions> bsplineOptions() const;
   void chooseObjectiveForm(const Formulation& formulation);
   void buildObjective();
   void buildEpigraph();
@@ -115,16 +131,21 @@ class PlanarFlexibleChainProblem final : public PlanningProblem {
   void responseObjective(const WeightedObjective& objective, const PlanarFlexibleChainResponse& response,
                          const PlanarFlexibleChainSensitivities& sensitivities, double motion_end,
                          TermOutput out) const;
-  /// ∂p/∂x for the sensitivity columns: parameterCount() x sensitivity_variables_.size().
+  /// ∂p/∂x for the sensitivity columns: parameterCount() x sensitivity_variables_.size(), p in
+  /// the layout of the file's form.
   Eigen::MatrixXd trajectoryJacobian(const GoalPosture& goal) const;
+  /// The form's parameter index that variable i (a via / control-point value or a duration) sets.
+  int trajectoryParameterOf(int i) const;
   /// Throws std::invalid_argument unless x has numVariables() entries.
   void checkSize(const Eigen::VectorXd& x) const;
   /// trajectoryParameters(x) with the goal posture already solved for x.
   TrajectoryParameters trajectoryParameters(const Eigen::VectorXd& x, const GoalPosture& goal) const;
-  /// The simulation of `params` into `out` (its storage reused), without / with sensitivities.
-  void simulateInto(const TrajectoryParameters& params, const std::vector<double>& times,
+  /// trajectory(x) with the goal posture already solved for x.
+  PlanarFlexibleChainTrajectory trajectory(const Eigen::VectorXd& x, const GoalPosture& goal) const;
+  /// The simulation of `trajectory` into `out` (its storage reused), without / with sensitivities.
+  void simulateInto(const PlanarFlexibleChainTrajectory& trajectory, const std::vector<double>& times,
                     const PlanarFlexibleChainOutputOptions& outputs, PlanarFlexibleChainResponse& out) const;
-  void simulateWithSensitivities(const TrajectoryParameters& params, const Eigen::MatrixXd& P,
+  void simulateWithSensitivities(const PlanarFlexibleChainTrajectory& trajectory, const Eigen::MatrixXd& P,
                                  const std::vector<double>& times, const PlanarFlexibleChainOutputOptions& outputs,
                                  PlanarFlexibleChainResponse& out, PlanarFlexibleChainSensitivities& sensitivities) const;
   /// The torque constraints' samples among `samples` output samples (constraintGrid() on the
@@ -148,7 +169,7 @@ class PlanarFlexibleChainProblem final : public PlanningProblem {
   std::vector<DecisionVariable> variables_;
   int redundancy_index_ = -1;  ///< index of φ_goal in x, or −1
   int elbow_index_ = -1;
-  int via_index_ = -1;         ///< first via variable
+  int via_index_ = -1;         ///< first via variable (bspline: first control-point variable)
   int duration_index_ = -1;    ///< first free duration, or −1
   int bound_index_ = -1;       ///< s of the epigraph form, or −1
   bool exact_gradients_ = false;
@@ -157,7 +178,7 @@ class PlanarFlexibleChainProblem final : public PlanningProblem {
   std::vector<int> sensitivity_variables_;  ///< x indices that move the trajectory (columns of S)
   std::vector<int> epigraph_columns_;       ///< sensitivity_variables_ and s (tip-bound rows)
   std::vector<double> epigraph_times_;      ///< the fixed output grid (epigraph form)
-  JointLimitsTerm joint_limits_;
+  PlanarFlexibleChainJointLimits joint_limits_;  ///< extrema (quartic_quintic) or hull rows
   PeakAbsTerm torque_peaks_;                        ///< direct form
   std::optional<SampleBoundsTerm> torque_samples_;  ///< epigraph form
   std::optional<NormEpigraphTerm> tip_bound_;       ///< epigraph form

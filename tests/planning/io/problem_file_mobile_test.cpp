@@ -120,6 +120,18 @@ TEST(ProblemFile, DifferentialDriveKeysAreCheckedWithPathAndLine) {
   EXPECT_EQ(window.key_path, "objective.window");
 }
 
+// The B-spline's shape keys are the arm's: another kind's trajectory table does not take them.
+TEST(ProblemFile, DifferentialDriveRefusesTheBSplineKeys) {
+  for (const std::string key : {"degree", "control_points"}) {
+    const auto drive = loadError(kMinimalDrive + "trajectory: {" + key + ": 6}\n");
+    EXPECT_EQ(drive.key_path, "trajectory." + key);
+    EXPECT_THAT(drive.detail, HasSubstr("available for: planar_flexible_chain"));
+  }
+  const auto form = loadError(kMinimalDrive + "trajectory: {form: bspline}\n");
+  EXPECT_EQ(form.key_path, "trajectory.form");
+  EXPECT_THAT(form.detail, HasSubstr("available for: planar_flexible_chain"));
+}
+
 // Weighted objective terms are the arm's (ProblemFile.ObjectiveTermsAreWeightedAndChecked).
 TEST(ProblemFile, DifferentialDriveRefusesWeightedObjectiveTerms) {
   const auto drive = loadError(kMinimalDrive + "objective: {terms: [{type: energy}]}\n");

@@ -297,6 +297,57 @@ TEST(ProblemFile, DimensionMismatchesSayExpectedAndActual) {
   EXPECT_EQ(durations.detail, "expected 3 entries (via_points + 1), got 2");
 }
 
+// trajectory.form: bspline (the arm): degree and control_points, one duration, no via points.
+TEST(ProblemFile, BSplineFormTakesDegreeAndControlPointsAndOneDuration) {
+  const ProblemSpec spec = loadProblemText(
+      minimalPlus("trajectory: {form: bspline, degree: 4, control_points: 9, segment_durations: [2.5]}\n"),
+      "t.yaml");
+  EXPECT_EQ(spec.trajectory.form, "bspline");
+  EXPECT_EQ(spec.trajectory.degree, 4);
+  EXPECT_EQ(spec.trajectory.control_points, 9);
+  EXPECT_EQ(spec.trajectory.via_points, 0);
+  EXPECT_EQ(spec.trajectory.segment_durations, (std::vector<double>{2.5}));
+  const ProblemSpec defaults = loadProblemText(minimalPlus("trajectory: {form: bspline}\n"), "t.yaml");
+  EXPECT_EQ(defaults.trajectory.degree, 5);
+  EXPECT_EQ(defaults.trajectory.control_points, 8);
+  EXPECT_EQ(defaults.trajectory.segment_durations, (std::vector<double>{1.0}));
+}
+
+TEST(ProblemFile, BSplineKeysAreCheckedAtTheirKeyAndLine) {
+  // Line 19 is "trajectory:", the keys follow one per line.
+  const auto error = [](const std::string& keys) { return loadError(minimalPlus("trajectory:\n" + keys)); };
+  const auto degree = error("  form: quartic_quintic\n  degree: 5\n");
+  EXPECT_EQ(degree.key_path, "trajectory.degree");
+  EXPECT_EQ(degree.line, 21);
+  EXPECT_EQ(degree.detail, "only allowed with trajectory.form: bspline (form is quartic_quintic)");
+
+  const auto points = error("  control_points: 10\n");
+  EXPECT_EQ(points.key_path, "trajectory.control_points");
+  EXPECT_EQ(points.line, 20);
+  EXPECT_THAT(points.detail, HasSubstr("only allowed with trajectory.form: bspline"));
+
+  const auto too_few = error("  form: bspline\n  degree: 7\n  control_points: 7\n");
+  EXPECT_EQ(too_few.key_path, "trajectory.control_points");
+  EXPECT_EQ(too_few.line, 22);
+  EXPECT_THAT(too_few.detail, HasSubstr("expected >= 8"));
+  EXPECT_THAT(too_few.detail, HasSubstr("got 7"));
+
+  const auto high = error("  form: bspline\n  degree: 8\n");
+  EXPECT_EQ(high.key_path, "trajectory.degree");
+  EXPECT_EQ(high.line, 21);
+  EXPECT_EQ(high.detail, "expected an integer in [3, 7], got \"8\"");
+
+  const auto via = error("  form: bspline\n  via_points: 1\n");
+  EXPECT_EQ(via.key_path, "trajectory.via_points");
+  EXPECT_EQ(via.line, 21);
+  EXPECT_THAT(via.detail, HasSubstr("not allowed with trajectory.form: bspline"));
+
+  const auto durations = error("  form: bspline\n  segment_durations: [1, 1]\n");
+  EXPECT_EQ(durations.key_path, "trajectory.segment_durations");
+  EXPECT_EQ(durations.line, 21);
+  EXPECT_EQ(durations.detail, "expected 1 entry (the motion's duration T, form bspline), got 2");
+}
+
 TEST(ProblemFile, ValidateErrorsBecomeProblemFileErrors) {
   const auto e = loadError(minimalWith(13, "      elements: 500"));
   EXPECT_EQ(e.key_path, "robot.links[1].elements");

@@ -187,6 +187,31 @@ TEST(PlanarFlexibleChainRobustness, BadStudiesAreRefused) {
   EXPECT_THROW(armRobustness(spec, {}, q), std::invalid_argument);
 }
 
+// A B-spline plan is re-simulated as itself (not as a quartic/quintic) by both verbs.
+TEST(PlanarFlexibleChainBaselines, ABSplinePlanIsSimulatedAsItsOwnTrajectory) {
+  const ProblemSpec spec = coarse({"trajectory.form=bspline", "trajectory.via_points=~",
+                                   "trajectory.segment_durations=[2.0]", "trajectory.control_points=9",
+                                   "simulation.residual_window=0.5"});
+  const PlanarFlexibleChainProblem problem(spec);
+  Eigen::VectorXd x = problem.startPoint();
+  x[1] += 0.05;  // cp3.q1: any plan other than the start
+  const RunRecord rec = problem.record(x);
+  BaselineQuery b;
+  b.plan_x = x;
+  const BaselineReport baselines = armBaselines(spec, b);
+  const BaselineRun& plan = baselines.runs.back();
+  EXPECT_EQ(plan.description, "the optimized B-spline plan (degree 5, 9 control points)");
+  EXPECT_NEAR(plan.values[0], rec.metrics.at("peak_tip_deflection"), 1e-12);
+  EXPECT_NEAR(plan.values[1], rec.metrics.at("residual_tip_deflection"), 1e-12);
+  EXPECT_NEAR(plan.values[2], 2.0, 1e-12);
+  RobustnessQuery r;
+  r.plan_x = x;
+  const RobustnessReport robustness = armRobustness(spec, {{{0.10}, spec}}, r);
+  ASSERT_TRUE(robustness.rows[0].ok) << robustness.rows[0].message;
+  EXPECT_DOUBLE_EQ(robustness.rows[0].residual, rec.metrics.at("residual_tip_deflection"));
+  EXPECT_DOUBLE_EQ(robustness.rows[0].peak, rec.metrics.at("peak_tip_deflection"));
+}
+
 TEST(PlanarFlexibleChainBaselines, BadQueriesAreRefused) {
   BaselineQuery q;
   q.modes = 0;

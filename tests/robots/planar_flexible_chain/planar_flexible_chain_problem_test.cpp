@@ -286,8 +286,8 @@ GradientReport compareGradients(const PlanarFlexibleChainProblem& problem, const
   return report;
 }
 
-// A point near the start: via values moved by up to 1 % (angles) / 0.5 % (rates) of their
-// range, the redundancy by up to 0.05 rad, free durations by up to 10 % (seeded).
+// A point near the start: via values and control points moved by up to 1 % (angles) / 0.5 %
+// (rates) of their range, the redundancy by up to 0.05 rad, free durations by up to 10 % (seeded).
 Eigen::VectorXd randomPointNear(const PlanarFlexibleChainProblem& problem, unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -297,6 +297,7 @@ Eigen::VectorXd randomPointNear(const PlanarFlexibleChainProblem& problem, unsig
     const std::string& name = problem.variables()[static_cast<std::size_t>(i)].name;
     const double range = std::isfinite(hi[i] - lo[i]) ? hi[i] - lo[i] : 1.0;
     if (name.rfind("via", 0) == 0) x[i] += range * u(rng) * (name.find("qd") != std::string::npos ? 0.005 : 0.01);
+    if (name.rfind("cp", 0) == 0) x[i] += range * u(rng) * 0.01;  // B-spline control points
     if (name == "goal.phi") x[i] += 0.05 * u(rng);
     if (name.front() == 'T') x[i] *= 1.0 + 0.1 * u(rng);
   }
@@ -319,7 +320,8 @@ std::vector<std::string> tight(std::vector<std::string> extra = {}, int elements
   return overrides;
 }
 
-void expectGradientsAgree(const PlanarFlexibleChainProblem& problem, const std::vector<unsigned>& seeds) {
+void expectGradientsAgree(const PlanarFlexibleChainProblem& problem, const std::vector<unsigned>& seeds,
+                          double step = 1e-4) {
   ASSERT_TRUE(problem.providesGradients());
   for (unsigned seed : seeds) {
     const Eigen::VectorXd x = randomPointNear(problem, seed);
@@ -327,7 +329,7 @@ void expectGradientsAgree(const PlanarFlexibleChainProblem& problem, const std::
     problem.evaluate(x, false, values);
     ASSERT_TRUE(values.ok) << values.error;
     EXPECT_EQ(maxViolation(problem, x, values), 0.0) << "seed " << seed << ": the point should be feasible";
-    const GradientReport report = compareGradients(problem, x, 1e-4);
+    const GradientReport report = compareGradients(problem, x, step);
     EXPECT_LE(report.worst, 1e-5) << "seed " << seed << ", worst at " << report.where;
     // Torques contain M_qf Φ̈ with Φ̈ ≈ −M_ff⁻¹ K Φ: the stiff K amplifies the integrator's error in
     // the finite-difference reference, so these rows are checked at 5e-5 (measured ≈ 1.3e-5).
@@ -339,13 +341,15 @@ void expectGradientsAgree(const PlanarFlexibleChainProblem& problem, const std::
 struct GradientCase {
   std::string label;
   std::vector<std::string> overrides;
+  double step = 1e-4;  ///< of the central differences (relative)
 };
 void PrintTo(const GradientCase& c, std::ostream* os) { *os << c.label; }
 
 class SensitivityGradients : public ::testing::TestWithParam<GradientCase> {};
 
 TEST_P(SensitivityGradients, AgreeWithCentralDifferencesAtARandomFeasiblePoint) {
-  expectGradientsAgree(PlanarFlexibleChainProblem(loadProblemFile(kSeed, tight(GetParam().overrides))), {1u});
+  expectGradientsAgree(PlanarFlexibleChainProblem(loadProblemFile(kSeed, tight(GetParam().overrides))), {1u},
+                       GetParam().step);
 }
 
 // The seed mesh (4 elements per link, nf = 24) in the default form (epigraph for SLSQP).
@@ -375,6 +379,26 @@ INSTANTIATE_TEST_SUITE_P(
         GradientCase{"residual_limit_min_time",
                      {"trajectory.free_durations=true", "objective={type: duration, settle_time: 0.3}",
                       "limits.residual=1e-2"}}),  // loose: the test point must be feasible
+    [](const ::testing::TestParamInfo<GradientCase>& c) { return c.param.label; });
+
+// trajectory.form: bspline, fixed and free T, both objective forms, a residual term.
+const std::vector<std::string> kBSpline = {"trajectory.form=bspline", "trajectory.via_points=~",
+                                           "trajectory.segment_durations=[2.0]"};
+
+INSTANTIATE_TEST_SUITE_P(
+    BSpline, SensitivityGradients,
+    ::testing::Values(
+        GradientCase{"bspline_direct_peak", with(kBSpline, {"objective.form=direct", "trajectory.control_points=9"})},
+        GradientCase{"bspline_epigraph_peak", with(kBSpline, {"objective.form=epigraph"})},
+        GradientCase{"bspline_free_duration", with(kBSpline, {"trajectory.free_durations=true", "trajectory.degree=4"})},
+        GradientCase{"bspline_free_duration_peak_residual",
+                     with(kBSpline, {"trajectory.free_durations=true", "trajectory.control_points=10",
+                                     "objective={terms: [{type: peak_tip_deflection, weight: 1}, {type: "
+                                     "residual_vibration, weight: 2}], settle_time: 0.3}",
+                                     "limits.residual=1e-2"}),
+                     // The residual peak's differences at 1e-4 carry a truncation error of 1.2e-5
+                     // here (the exact gradient and the differences at 3e-5 agree within 1e-5).
+                     3e-5}),
     [](const ::testing::TestParamInfo<GradientCase>& c) { return c.param.label; });
 
 // CVODES' own difference-quotient sensitivity rhs (kept for comparison) gives the same gradients.
@@ -531,6 +555,109 @@ INSTANTIATE_TEST_SUITE_P(
         SolverCase{"cobyla", {"optimizer.name=nlopt:LN_COBYLA", "optimizer.options={maxeval: 100}"}, 1.0},
         SolverCase{"ga", {"optimizer.name=ga", "optimizer.options={population: 16, generations: 10}"}, 1.0}),
     [](const ::testing::TestParamInfo<SolverCase>& c) { return c.param.label; });
+
+// ---------------------------------------------------------------------------------------------
+// trajectory.form: bspline on the seed (8 control points: 2 interior per joint).
+
+TEST(PlanarFlexibleChainProblem, BSplineFormHasControlPointVariablesAndHullRows) {
+  const PlanarFlexibleChainProblem problem(coarseSeed(kBSpline));
+  ASSERT_EQ(problem.numVariables(), 7);
+  const auto& names = problem.variableNames();
+  EXPECT_EQ(names[0], "goal.phi");
+  EXPECT_EQ(names[1], "cp3.q1");
+  EXPECT_EQ(names[6], "cp4.q3");
+  EXPECT_DOUBLE_EQ(problem.lowerBounds()[1], -std::numbers::pi);  // limits.q
+  // Per joint the hull points that move: q 3..5, qd 2..4, qdd 1..4; then 3 torque peaks, reach.
+  ASSERT_EQ(problem.numConstraints(), 3 * (3 + 3 + 4) + 3 + 1);
+  const auto rows = problem.constraintNames();
+  EXPECT_EQ(rows[0], "q1_hull3");
+  EXPECT_EQ(rows[2], "q1_hull5");
+  EXPECT_EQ(rows[9], "qd1_hull2");
+  EXPECT_EQ(rows[29], "qdd3_hull4");
+  EXPECT_EQ(rows[30], "tau_peak1");
+  EXPECT_DOUBLE_EQ(problem.constraintUpper()[9], 8.0);
+  EXPECT_DOUBLE_EQ(problem.constraintLower()[9], -8.0);
+  EXPECT_THROW(problem.trajectoryParameters(problem.startPoint()), std::logic_error);
+  const PlanarFlexibleChainProblem free_t(coarseSeed(with(kBSpline, {"trajectory.free_durations=true"})));
+  EXPECT_EQ(free_t.variableNames().back(), "T1");
+  EXPECT_DOUBLE_EQ(free_t.startPoint()[free_t.numVariables() - 1], 2.0);
+}
+
+TEST(PlanarFlexibleChainProblem, BSplineStartPointIsRestToRestAlongTheStraightJointLine) {
+  const PlanarFlexibleChainProblem problem(coarseSeed(with(kBSpline, {"trajectory.control_points=11"})));
+  const PlanarFlexibleChainTrajectory motion = problem.trajectory(problem.startPoint());
+  ASSERT_NE(motion.bspline(), nullptr);
+  ASSERT_DOUBLE_EQ(motion.duration(), 2.0);
+  const Eigen::VectorXd q0 = problem.spec().start_q, q1 = motion.goal();
+  const Eigen::Vector2d tip = rigidEndpointPosition(problem.model(), q1);
+  EXPECT_NEAR(tip.x(), -0.30, 1e-12);
+  EXPECT_NEAR(tip.y(), 0.50, 1e-12);
+  Eigen::VectorXd q(3), qd(3), qdd(3);
+  for (const double t : {0.0, 2.0}) {
+    motion.evaluate(t, q, qd, qdd);
+    EXPECT_EQ(q, t == 0.0 ? q0 : q1) << t;
+    EXPECT_EQ(qd.cwiseAbs().maxCoeff(), 0.0) << t;
+    EXPECT_EQ(qdd.cwiseAbs().maxCoeff(), 0.0) << t;
+  }
+  // Every control point on the straight line q0 + λ (q1 - q0), λ increasing: a monotone motion.
+  const Eigen::MatrixXd& c = motion.bspline()->controlPoints();
+  const Eigen::VectorXd d = q1 - q0;
+  double previous = 0.0;
+  for (Eigen::Index i = 0; i < c.cols(); ++i) {
+    const double lambda = (c(0, i) - q0[0]) / d[0];
+    EXPECT_LE((c.col(i) - q0 - lambda * d).cwiseAbs().maxCoeff(), 1e-12) << i;
+    EXPECT_GE(lambda, previous) << i;
+    previous = lambda;
+  }
+  EXPECT_DOUBLE_EQ(previous, 1.0);
+}
+
+// The hull rows are sufficient conditions: every sampled q, q̇, q̈ of the record lies within the
+// hull points' range (with the rest values at the ends, whose constant rows are left out).
+TEST(PlanarFlexibleChainProblem, BSplineHullRowsContainTheRecordsExtremes) {
+  const PlanarFlexibleChainProblem problem(coarseSeed(with(kBSpline, {"trajectory.control_points=10"})));
+  const Eigen::VectorXd x = randomPointNear(problem, 7);
+  NlpEvaluation eval;
+  problem.evaluate(x, false, eval);
+  ASSERT_TRUE(eval.ok) << eval.error;
+  const RunRecord rec = problem.record(x);
+  ASSERT_TRUE(rec.ok) << rec.message;
+  const auto names = problem.constraintNames();
+  const Eigen::VectorXd q0 = problem.spec().start_q;
+  int r = 0;
+  for (const std::string quantity : {"q", "qd", "qdd"}) {
+    for (int j = 0; j < 3; ++j) {
+      const std::string prefix = quantity + std::to_string(j + 1) + "_hull";
+      double lo = r == 0 ? q0[j] : 0.0, hi = lo;
+      int rows = 0;
+      for (std::size_t k = 0; k < names.size(); ++k) {
+        if (names[k].rfind(prefix, 0) != 0) continue;
+        lo = std::min(lo, eval.constraints[static_cast<Eigen::Index>(k)]);
+        hi = std::max(hi, eval.constraints[static_cast<Eigen::Index>(k)]);
+        ++rows;
+      }
+      EXPECT_GT(rows, 0) << prefix;
+      const Eigen::VectorXd sampled = rec.table.col(1 + 3 * r + j);
+      EXPECT_GE(sampled.minCoeff(), lo - 1e-12) << prefix;
+      EXPECT_LE(sampled.maxCoeff(), hi + 1e-12) << prefix;
+      // Conservative, not loose: the hull spans at most a few times the sampled range.
+      EXPECT_LE(hi - lo, 3.0 * (sampled.maxCoeff() - sampled.minCoeff())) << prefix;
+    }
+    ++r;
+  }
+}
+
+TEST(PlanarFlexibleChainProblem, BSplineSolveOnASmallBudgetGivesAFiniteObjective) {
+  const ProblemSpec spec = coarseSeed(with(kBSpline, {"objective.form=auto", "optimizer.options={maxeval: 5}"}));
+  const PlanarFlexibleChainProblem problem(spec, formulationFor(spec.optimizer.name));
+  const SolveResult result = solve(problem, spec.optimizer);
+  ASSERT_EQ(result.x.size(), problem.numVariables());
+  EXPECT_TRUE(std::isfinite(result.objective)) << result.message;
+  const RunRecord rec = problem.record(result.x);
+  ASSERT_TRUE(rec.ok) << rec.message;
+  EXPECT_TRUE(std::isfinite(rec.metrics.at("peak_tip_deflection")));
+  EXPECT_DOUBLE_EQ(rec.metrics.at("motion_duration"), 2.0);
+}
 
 }  // namespace
 }  // namespace flexplan

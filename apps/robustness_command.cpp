@@ -117,6 +117,8 @@ CLI::App* addRobustnessCommand(CLI::App& app, RobustnessOptions& o) {
       ->allow_extra_args(false)
       ->type_name("KEY=LO:HI:N");
   cmd->add_flag("--baselines", o.baselines, "also the straight quintic and each input shaper (designed on the nominal model)");
+  cmd->add_flag("--equal-duration", o.equal_duration,
+                "with --baselines: each shaper on a quintic shortened by its delay, lasting the plan's duration");
   cmd->add_option("--modes", o.modes, "lowest modes each shaper is designed on")
       ->check(CLI::Range(1, 2))
       ->capture_default_str();
@@ -125,6 +127,7 @@ CLI::App* addRobustnessCommand(CLI::App& app, RobustnessOptions& o) {
 }
 
 int runRobustness(const RobustnessOptions& o) {
+  if (o.equal_duration && !o.baselines) throw UsageError("--equal-duration needs --baselines");
   std::vector<RobustnessAxis> axes;
   for (const std::string& text : o.vary) axes.push_back(parseVary(text));
   std::size_t combinations = 1;
@@ -144,6 +147,7 @@ int runRobustness(const RobustnessOptions& o) {
   for (const std::string& name : missing) fmt::print(stderr, "flexplan: note: the run has no {}; its start value is used\n", name);
   query.plan_label = "plan (" + fs::path(o.run).lexically_normal().filename().string() + ")";
   query.baselines = o.baselines;
+  query.equal_duration = o.equal_duration;
   query.modes = o.modes;
   // Created, writable and locked before the simulations run, as for solve.
   const OutputFolder folder = prepareRunFolder(o.out, nominal.name, "robustness");

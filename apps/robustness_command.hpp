@@ -19,6 +19,7 @@ struct RobustnessOptions {
   std::string run;                 ///< run folder (solve's)
   std::vector<std::string> vary;   ///< KEY=LO:HI:N, one per axis
   bool baselines = false;
+  bool equal_duration = false;  ///< with --baselines: each shaper lasting the plan's duration
   int modes = 1;
   std::string out;                 ///< folder; empty: results/<name>/robustness
 };

@@ -32,6 +32,9 @@ struct RobustnessQuery {
   std::string plan_label = "plan";
   Formulation formulation;         ///< how plan_x is posed (the run optimizer's formulation)
   bool baselines = false;          ///< also the practitioner's motions
+  /// With baselines: each shaper on a quintic shortened by its delay, so that the shaped motion
+  /// lasts the plan's duration ("<S>@equal"), instead of on the plan's quintic ("<S>").
+  bool equal_duration = false;
   int modes = 1;                   ///< lowest modes the shapers are designed on (1 or 2)
   /// Throws std::invalid_argument: modes outside 1..2, an empty label, an empty plan.
   void validate() const;

@@ -274,17 +274,31 @@ RobustnessReport armRobustness(const ProblemSpec& nominal, const std::vector<Rob
                                       [&plan](double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> qd,
                                               Eigen::Ref<Eigen::VectorXd> qdd) { plan.evaluate(t, q, qd, qdd); },
                                       T}};
-  std::vector<std::unique_ptr<ShapedMotion>> shaped;  // the samplers refer to them
+  // The samplers refer to these: kept at stable addresses for the whole study.
+  std::vector<std::unique_ptr<MotionSampler>> shortened;
+  std::vector<std::unique_ptr<ShapedMotion>> shaped;
+  std::vector<std::string> skipped;
   if (query.baselines) {
     motions.push_back({"quintic", quintic, T});
     const Posture mid = posture(problem, "mid", q_mid, query.modes);
     for (const ShaperType type : {ShaperType::ZV, ShaperType::ZVD, ShaperType::ZVDD, ShaperType::EI}) {
-      shaped.push_back(std::make_unique<ShapedMotion>(shaperFor(type, mid), quintic, problem.model().nq()));
+      const InputShaper shaper = shaperFor(type, mid);
+      const MotionSampler* base = &quintic;
+      if (query.equal_duration) {
+        if (!(T - shaper.duration() > 1e-3)) {
+          skipped.push_back(toString(type));
+          continue;
+        }
+        shortened.push_back(std::make_unique<MotionSampler>(straightQuintic(plan.start(), plan.goal(), T - shaper.duration())));
+        base = shortened.back().get();
+      }
+      shaped.push_back(std::make_unique<ShapedMotion>(shaper, *base, problem.model().nq()));
       const ShapedMotion* s = shaped.back().get();
-      motions.push_back({toString(type),
+      const double arrival = (query.equal_duration ? T - shaper.duration() : T) + shaper.duration();
+      motions.push_back({toString(type) + (query.equal_duration ? "@equal" : ""),
                          [s](double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> qd,
                              Eigen::Ref<Eigen::VectorXd> qdd) { s->evaluate(t, q, qd, qdd); },
-                         T + s->shaper().duration()});
+                         arrival});
     }
   }
   RobustnessReport report;
@@ -316,7 +330,11 @@ RobustnessReport armRobustness(const ProblemSpec& nominal, const std::vector<Rob
       window, nominal_hz));
   if (query.baselines) {
     report.notes.push_back("the shapers are designed on the nominal model at the mid posture (" +
-                           std::string(query.modes == 1 ? "the lowest mode" : "the two lowest modes") + ")");
+                           std::string(query.modes == 1 ? "the lowest mode" : "the two lowest modes") + ")" +
+                           (query.equal_duration ? ", each on a quintic shortened by its delay: the plan's duration" : ""));
+  }
+  for (const std::string& name : skipped) {
+    report.notes.push_back(name + "@equal left out: its delay leaves no time for a quintic in the plan's duration");
   }
   return report;
 }

@@ -178,6 +178,23 @@ TEST(PlanarFlexibleChainRobustness, WithBaselinesEveryMotionIsARowAndTheReferenc
   EXPECT_DOUBLE_EQ(r.rows[3].residual, named(b, "ZVD@mid").values[1]);
 }
 
+TEST(PlanarFlexibleChainRobustness, EqualDurationShapersArriveWithThePlan) {
+  const ProblemSpec spec = coarse();
+  RobustnessQuery q;
+  q.plan_x = PlanarFlexibleChainProblem(spec).startPoint();
+  q.baselines = true;
+  q.equal_duration = true;
+  const RobustnessReport r = armRobustness(spec, {{{0.10}, spec}}, q);
+  EXPECT_EQ(r.motions, (std::vector<std::string>{"plan", "quintic", "ZV@equal", "ZVD@equal", "ZVDD@equal", "EI@equal"}));
+  BaselineQuery equal;
+  equal.equal_duration = true;
+  const BaselineReport b = armBaselines(spec, equal);
+  for (std::size_t m = 2; m < r.rows.size(); ++m) {
+    EXPECT_NEAR(r.rows[m].duration, 2.0, 1e-12) << r.rows[m].motion;
+    EXPECT_DOUBLE_EQ(r.rows[m].residual, named(b, r.rows[m].motion).values[1]) << r.rows[m].motion;
+  }
+}
+
 TEST(PlanarFlexibleChainRobustness, BadStudiesAreRefused) {
   const ProblemSpec spec = coarse();
   RobustnessQuery q;

@@ -101,6 +101,7 @@ py::dict runDict(const CompareRun& run, double max_violation, const CompareRepor
   if (report) d["success"] = runSucceeded(run, *report);
   d["objective"] = r.objective;
   d["violation"] = r.max_violation;
+  d["kkt_residual"] = r.kkt_residual ? py::object(py::float_(*r.kkt_residual)) : py::object(py::none());
   d["x"] = toNumpy(r.x);
   d["iterations"] = r.iterations;
   d["evaluations"] = run.evaluations;

@@ -209,6 +209,7 @@ py::dict solverSpecDict(const SolverSpec& spec) {
   d["name"] = spec.name;
   d["seed"] = spec.seed;
   d["max_violation"] = spec.max_violation;
+  d["kkt_tolerance"] = spec.kkt_tolerance;
   d["options"] = options;
   return d;
 }
@@ -439,7 +440,7 @@ void bindProblemClass(py::module_& m) {
           "problemHash of the resolved document (summary.json's problem_hash).")
       .def_property_readonly(
           "optimizer", [](const P& p) { return solverSpecDict(p.spec.optimizer); },
-          "The file's optimizer section: {name, seed, max_violation, options}.")
+          "The file's optimizer section: {name, seed, max_violation, kkt_tolerance, options}.")
       .def_property_readonly(
           "variables", [](const P& p) { return variablesList(*p.problem); },
           "[{name, unit, description, lower, upper, start}], start with\n"

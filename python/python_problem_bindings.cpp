@@ -191,6 +191,7 @@ py::dict resultDict(const SolveResult& r, const std::string& name) {
   d["x"] = toNumpy(r.x);
   d["objective"] = r.objective;
   d["violation"] = r.max_violation;
+  d["kkt_residual"] = r.kkt_residual ? py::object(py::float_(*r.kkt_residual)) : py::object(py::none());
   d["iterations"] = r.iterations;
   d["evaluations"] = r.evaluations;
   d["gradient_evaluations"] = r.gradient_evaluations;
@@ -200,13 +201,14 @@ py::dict resultDict(const SolveResult& r, const std::string& name) {
 }
 
 py::dict solveObject(const py::object& obj, const std::string& optimizer, const py::object& options,
-                     unsigned long seed, double max_violation) {
+                     unsigned long seed, double max_violation, double kkt_tolerance) {
   PythonObjectProblem problem(obj);
   SolverSpec spec;
   spec.name = optimizer;
   spec.options = optionMap(options, "options");
   spec.seed = seed;
   spec.max_violation = max_violation;
+  spec.kkt_tolerance = kkt_tolerance;
   validateSolverSpec(spec);
   SolveResult result;
   {
@@ -231,9 +233,10 @@ void bindPythonProblems(py::module_& m) {
   m.def(
       "_solve_object", &solveObject, py::arg("problem"), py::arg("optimizer"),
       py::arg("options") = py::none(), py::arg("seed") = 1, py::arg("max_violation") = 1e-6,
+      py::arg("kkt_tolerance") = 1e-3,
       "Solves a Python-defined problem (bounds(), fitness(x), optional gradient(x),\n"
       "constraint_bounds(), start(), name) with one optimizer -> dict(problem, optimizer, status,\n"
-      "success, message, x, objective, violation, iterations, evaluations, gradient_evaluations,\n"
+      "success, message, x, objective, violation, kkt_residual (None: not checked), iterations, evaluations, gradient_evaluations,\n"
       "wall_time, history). Use flexplan.solve(obj, optimizer), which dispatches here.");
 }
 

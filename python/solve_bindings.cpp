@@ -187,17 +187,18 @@ void bindResult(py::module_& m) {
   py::class_<O, std::shared_ptr<O>>(
       m, "Result",
       "The outcome of flexplan.solve(): the solver-neutral result, the simulation of its x and\n"
-      "the document that was solved. success is True for the statuses Solved and Feasible.")
+      "the document that was solved. success is True for the statuses Solved and Feasible\n"
+      "(not for Stalled: feasible, but not verified stationary).")
       .def_property_readonly(
           "status", [](const O& o) { return std::string(toString(o.result.status)); },
-          "Solved | Feasible | MaxIterations | Infeasible | EvaluationFailed\n"
+          "Solved | Feasible | Stalled | MaxIterations | Infeasible | EvaluationFailed\n"
           "| SolverError (InvalidProblem raises ValueError instead).")
       .def_property_readonly("success", [](const O& o) { return isSuccess(o.result.status); })
       .def_property_readonly("message", [](const O& o) { return o.result.message; })
       .def_property_readonly("optimizer", [](const O& o) { return o.result.optimizer; })
       .def_property_readonly(
           "solver", [](const O& o) { return solverSpecDict(o.spec.optimizer); },
-          "The resolved optimizer section used: {name, seed, max_violation, options}.")
+          "The resolved optimizer section used: {name, seed, max_violation, kkt_tolerance, options}.")
       .def_property_readonly("x", [](const O& o) { return toNumpy(o.result.x); })
       .def_property_readonly(
           "x_by_name",
@@ -213,6 +214,12 @@ void bindResult(py::module_& m) {
       .def_property_readonly(
           "violation", [](const O& o) { return o.result.max_violation; },
           "Largest bound or constraint violation at x.")
+      .def_property_readonly(
+          "kkt_residual",
+          [](const O& o) { return o.result.kkt_residual ? py::object(py::float_(*o.result.kkt_residual)) : py::object(py::none()); },
+          "Scale-free first-order optimality residual at x (checked when a deterministic\n"
+          "optimizer reported convergence; above optimizer.kkt_tolerance the status is Stalled),\n"
+          "or None when not checked.")
       .def_property_readonly("iterations", [](const O& o) { return o.result.iterations; })
       .def_property_readonly(
           "evaluations", [](const O& o) { return o.result.evaluations; },

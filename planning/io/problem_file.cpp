@@ -46,7 +46,7 @@ const TypedSchema kRobot{&robotSchema, &allRobotSchemas};
 const MapSchema kStart{{{"q"}, {"pose"}}};
 const MapSchema kRobustness{{{"vary", true, Shape::FreeMap}, {"combine"}}};
 const MapSchema kOptimizer{
-    {{"name"}, {"seed"}, {"max_violation"}, {"options", false, Shape::FreeMap}}};
+    {{"name"}, {"seed"}, {"max_violation"}, {"kkt_tolerance"}, {"options", false, Shape::FreeMap}}};
 
 /// Every key some kind takes in a shared section (first declaration wins for nested tables):
 /// what --set may write and schemaKeyPaths() lists. Each kind reads the section with its own.
@@ -351,6 +351,7 @@ SolverSpec parseOptimizer(const MapReader& r, std::map<std::string, KeyOrigin>& 
   }
   if (auto v = r.optional("seed")) s.seed = static_cast<unsigned long>(integer(*v, 0));
   if (auto v = r.optional("max_violation")) s.max_violation = number(*v, Bound::Positive);
+  if (auto v = r.optional("kkt_tolerance")) s.kkt_tolerance = number(*v, Bound::Positive);
   for (const auto& [key, value] : r.freeMap("options")) {
     s.options[key] = optionValue(value);
     origins[value.path] = originOf(*value.src, value.node.Mark(), value.path);

@@ -118,6 +118,7 @@ json contextJson(const RunContext& c) {
            {{"name", c.optimizer.name},
             {"seed", c.optimizer.seed},
             {"max_violation", number(c.optimizer.max_violation)},
+            {"kkt_tolerance", number(c.optimizer.kkt_tolerance)},
             {"options", options_map}}},
           {"problem_yaml", c.resolved_yaml}};
 }
@@ -152,6 +153,8 @@ std::string summaryJsonText(const RunContext& context, const SolveResult* result
     j["optimizer"] = result->optimizer.empty() ? context.optimizer.name : result->optimizer;
     j["objective"] = number(result->objective);
     j["max_violation"] = number(result->max_violation);
+    // null: not checked (a stochastic back-end, or not Solved by the back-end).
+    j["kkt_residual"] = result->kkt_residual ? number(*result->kkt_residual) : json(nullptr);
   } else {
     j["status"] = record.ok ? "simulated" : "failed";
     j["success"] = record.ok;

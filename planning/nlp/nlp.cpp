@@ -72,6 +72,7 @@ const char* toString(SolveStatus status) {
     case SolveStatus::EvaluationFailed: return "EvaluationFailed";
     case SolveStatus::InvalidProblem: return "InvalidProblem";
     case SolveStatus::SolverError: return "SolverError";
+    case SolveStatus::Stalled: return "Stalled";
   }
   return "Unknown";
 }

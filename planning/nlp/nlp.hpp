@@ -8,6 +8,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <variant>
@@ -55,7 +56,8 @@ class NlpProblem {
 double maxViolation(const NlpProblem& problem, const Eigen::VectorXd& x, const NlpEvaluation& eval);
 
 enum class SolveStatus {
-  Solved,             ///< converged to the requested tolerance, feasible
+  Solved,             ///< converged to the requested tolerance, feasible; for a deterministic
+                      ///< back-end also first-order stationary (solve()'s KKT check passed)
   Feasible,           ///< stopped by a budget (generations, time) with a feasible best point
   MaxIterations,      ///< budget exhausted without convergence / feasibility
   Infeasible,         ///< solver reports (local) infeasibility, or converged to a point that
@@ -63,9 +65,12 @@ enum class SolveStatus {
   EvaluationFailed,   ///< the model failed at points the solver could not avoid
   InvalidProblem,     ///< bad options or problem definition
   SolverError,        ///< the back-end failed for another reason
+  Stalled,            ///< the back-end reported convergence (its x or f tolerance) at a feasible
+                      ///< point that solve()'s KKT check does not confirm stationary
 };
 const char* toString(SolveStatus status);
-/// True for Solved and Feasible.
+/// True for Solved and Feasible. Stalled is not: the point is feasible but not verified to be a
+/// (local) optimum, so the run "ran but did not converge" (exit code 1).
 bool isSuccess(SolveStatus status);
 
 struct HistoryEntry {
@@ -83,6 +88,9 @@ struct SolveResult {
   Eigen::VectorXd x;
   double objective = std::numeric_limits<double>::quiet_NaN();
   double max_violation = std::numeric_limits<double>::quiet_NaN();
+  /// Scale-free first-order optimality residual at x (kkt_check.hpp), when solve() checked it:
+  /// deterministic back-ends that reported Solved. Empty otherwise, or when x had no derivatives.
+  std::optional<double> kkt_residual;
   int iterations = 0;
   /// evaluate() calls on the problem given to solve(), with or without gradients, including the
   /// perturbed points of finite differences: the cost of the run in model evaluations.

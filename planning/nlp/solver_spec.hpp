@@ -36,6 +36,9 @@ struct SolverSpec {
   OptionMap options;            ///< passed through by name to the back-end
   unsigned long seed = 1;
   double max_violation = 1e-6;  ///< feasibility tolerance used to classify results
+  /// Largest KKT residual (kkt_check.hpp) with which a deterministic back-end's Solved stands;
+  /// above it solve() reports Stalled. Scale-free: relative to the objective's gradient.
+  double kkt_tolerance = 1e-3;
   /// Where the GA evaluates its generations (empty: evaluateBatch in this process). Not an
   /// option (never recorded). Only for the very problem whose copies the evaluator holds: a
   /// decorator around it would miss the remote evaluations, so specs built for decorated

@@ -120,6 +120,7 @@ void absorb(SolveResult& total, const SolveResult& stage, double tol, double ela
     total.x = stage.x;
     total.objective = stage.objective;
     total.max_violation = stage.max_violation;
+    total.kkt_residual = stage.kkt_residual;
     total.status = stage.status;
   }
 }
@@ -144,6 +145,7 @@ SolverSpec hybridStageSpec(const SolverSpec& spec, bool global) {
   s.name = global ? global_name : local_name;
   s.seed = spec.seed;
   s.max_violation = spec.max_violation;
+  s.kkt_tolerance = spec.kkt_tolerance;
   const std::string prefix = stagePrefix(global);
   for (const auto& [name, value] : spec.options) {
     if (name.rfind(prefix, 0) == 0) s.options[name.substr(prefix.size())] = value;

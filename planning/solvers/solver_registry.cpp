@@ -4,6 +4,9 @@
 #include <functional>
 #include <stdexcept>
 
+#include <fmt/format.h>
+
+#include "planning/nlp/kkt_check.hpp"
 #include "planning/solvers/ga_solver.hpp"
 #include "planning/solvers/hybrid_solver.hpp"
 #include "planning/solvers/ipopt_solver.hpp"
@@ -117,6 +120,20 @@ SolverBackend hybridBackend() {
   return b;
 }
 
+/// Holds a deterministic back-end's Solved to the KKT check: Solved stays only when the point is
+/// verified stationary, else Stalled. A point without derivatives cannot be verified: Stalled.
+void verifyStationarity(const NlpProblem& problem, const SolverSpec& spec, SolveResult& result) {
+  const KktReport kkt = checkKkt(problem, result.x);
+  result.evaluations += kkt.evaluations;  // the check's evaluations are part of the run's cost
+  if (kkt.ok) result.kkt_residual = kkt.residual;
+  const bool stationary = kkt.ok && kkt.residual <= spec.kkt_tolerance;
+  if (!stationary) result.status = SolveStatus::Stalled;
+  result.message += "; " + kkt.message;
+  if (kkt.ok && !stationary) {
+    result.message += fmt::format(" > kkt_tolerance {:g}: stopped, not verified stationary", spec.kkt_tolerance);
+  }
+}
+
 std::string registeredNames() {
   std::string names = "ipopt, ga, nlopt:<ALGORITHM> with <ALGORITHM> one of";
   for (const std::string& a : nloptAlgorithmNames()) names += " " + a;
@@ -172,6 +189,10 @@ void validateSolverSpec(const SolverSpec& spec) {
     throw std::invalid_argument("solver '" + spec.name + "': max_violation must be finite and >= 0, got " +
                                 std::to_string(spec.max_violation));
   }
+  if (!(spec.kkt_tolerance > 0.0)) {
+    throw std::invalid_argument(fmt::format("solver '{}': kkt_tolerance: expected a number > 0, got {}",
+                                            spec.name, spec.kkt_tolerance));
+  }
   solverBackend(spec.name).validate(spec);
 }
 
@@ -184,7 +205,14 @@ bool usesGradients(const std::string& optimizer_name) {
 }
 
 SolveResult solve(const NlpProblem& problem, const SolverSpec& spec, const ProgressCallback& progress) {
-  return solverBackend(spec.name).solve(problem, spec, progress);
+  const SolverBackend& backend = solverBackend(spec.name);
+  SolveResult result = backend.solve(problem, spec, progress);
+  // A stochastic back-end's Solved means its own stopping rule, not stationarity (a GA's best
+  // point is no KKT point); only deterministic local methods are held to first-order optimality.
+  const bool checked = result.status == SolveStatus::Solved && !backend.abilities(spec.name).stochastic &&
+                       result.x.size() == problem.numVariables();
+  if (checked) verifyStationarity(problem, spec, result);
+  return result;
 }
 
 }  // namespace flexplan

@@ -71,6 +71,10 @@ bool usesGradients(const std::string& optimizer_name);
 /// Dispatch by spec.name through the solver registry (solvers/solver_registry.hpp). Throws std::invalid_argument for an unknown optimizer name (the message
 /// lists the valid ones). Bad options or problem definitions give status InvalidProblem. An
 /// exception thrown by problem.evaluate() propagates out of solve() after the back-end returned.
+/// When a back-end that is not stochastic returns Solved, solve() checks first-order optimality
+/// at its x (checkKkt, kkt_check.hpp, default options) and sets result.kkt_residual; a residual
+/// above spec.kkt_tolerance, or no derivatives at x, makes the status Stalled. The message keeps
+/// the back-end's reason and adds the residual; result.evaluations includes the check's.
 SolveResult solve(const NlpProblem& problem, const SolverSpec& spec,
                   const ProgressCallback& progress = {});
 

@@ -48,7 +48,7 @@ Eigen::VectorXd vectorOf(const json& j) {
 SolveStatus statusOf(const std::string& text) {
   for (SolveStatus s : {SolveStatus::Solved, SolveStatus::Feasible, SolveStatus::MaxIterations,
                         SolveStatus::Infeasible, SolveStatus::EvaluationFailed,
-                        SolveStatus::InvalidProblem, SolveStatus::SolverError}) {
+                        SolveStatus::InvalidProblem, SolveStatus::SolverError, SolveStatus::Stalled}) {
     if (text == toString(s)) return s;
   }
   throw std::invalid_argument(fmt::format("unknown solve status \"{}\"", text));
@@ -65,6 +65,7 @@ json resultJson(const SolveResult& r) {
           {"x", vector(r.x)},
           {"objective", real(r.objective)},
           {"max_violation", real(r.max_violation)},
+          {"kkt_residual", r.kkt_residual ? real(*r.kkt_residual) : json(nullptr)},
           {"iterations", r.iterations},
           {"evaluations", r.evaluations},
           {"gradient_evaluations", r.gradient_evaluations},
@@ -80,6 +81,7 @@ SolveResult resultOf(const json& j) {
   r.x = vectorOf(j.at("x"));
   r.objective = realOf(j.at("objective"));
   r.max_violation = realOf(j.at("max_violation"));
+  if (const json& k = j.at("kkt_residual"); !k.is_null()) r.kkt_residual = realOf(k);
   r.iterations = j.at("iterations").get<int>();
   r.evaluations = j.at("evaluations").get<long>();
   r.gradient_evaluations = j.at("gradient_evaluations").get<long>();

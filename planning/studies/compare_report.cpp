@@ -197,7 +197,7 @@ std::string compareCsvText(const CompareReport& report) {
   fmt::memory_buffer out;
   fmt::format_to(
       std::back_inserter(out),
-      "optimizer,run,seed,kind,start,status,success,feasible,objective,violation,evaluations,"
+      "optimizer,run,seed,kind,start,status,success,feasible,objective,violation,kkt_residual,evaluations,"
       "gradient_evaluations,iterations,wall_s,evaluations_to_target,message");
   const std::vector<std::string> metrics = metricNames(report);
   for (const std::string& name : metrics) fmt::format_to(std::back_inserter(out), ",{}", name);
@@ -208,11 +208,11 @@ std::string compareCsvText(const CompareReport& report) {
     const SolveResult& r = run.result;
     const bool feasible = isFeasibleRun(run, report.max_violation);
     fmt::format_to(
-        std::back_inserter(out), "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", run.optimizer,
+        std::back_inserter(out), "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", run.optimizer,
         run.run, run.seed, run.stochastic ? "stochastic" : "local", startKind(run),
         toString(r.status), feasible && withinTolerance(r.objective, best, tol) ? "true" : "false",
-        feasible ? "true" : "false", num(r.objective), num(r.max_violation), r.evaluations,
-        r.gradient_evaluations, r.iterations, num(r.wall_time_s),
+        feasible ? "true" : "false", num(r.objective), num(r.max_violation),
+        r.kkt_residual ? num(*r.kkt_residual) : std::string(), r.evaluations, r.gradient_evaluations, r.iterations, num(r.wall_time_s),
         num(targetEvaluations(run, best, tol, report.max_violation)), csvQuoted(r.message));
     out.resize(out.size() - 1);  // the metrics go before the row's newline
     for (const std::string& name : metrics) fmt::format_to(std::back_inserter(out), ",{}", num(runMetric(run, name)));

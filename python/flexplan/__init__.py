@@ -105,8 +105,8 @@ def _is_object_problem(problem):
 
 class ObjectResult:
     """The outcome of solve() on a Python-defined problem: status, success, message, optimizer, x,
-    objective, violation, iterations, evaluations, gradient_evaluations, wall_time (s) and
-    history (dict of arrays: iteration, objective, violation, evaluations, elapsed)."""
+    objective, violation, kkt_residual (None: not checked), iterations, evaluations,
+    gradient_evaluations, wall_time (s) and history (dict of arrays: iteration, objective, violation, evaluations, elapsed)."""
 
     def __init__(self, fields):
         self.__dict__.update(fields)
@@ -116,13 +116,15 @@ class ObjectResult:
                 f"objective {self.objective!r}, violation {self.violation!r}, {self.evaluations} evaluations>")
 
 
-def _solve_object_problem(problem, optimizer, options=None, seed=1, max_violation=1e-6):
-    return ObjectResult(_solve_object(problem, optimizer, options, seed, max_violation))
+def _solve_object_problem(problem, optimizer, options=None, seed=1, max_violation=1e-6,
+                          kkt_tolerance=1e-3):
+    return ObjectResult(_solve_object(problem, optimizer, options, seed, max_violation, kkt_tolerance))
 
 
 def solve(problem, *args, **kwargs):
     """Solves a loaded Problem (as below), or a Python-defined problem object (bounds(),
-    fitness(x), ...): solve(obj, optimizer, options=None, seed=1, max_violation=1e-6) ->
+    fitness(x), ...): solve(obj, optimizer, options=None, seed=1, max_violation=1e-6,
+    kkt_tolerance=1e-3) ->
     ObjectResult, with `optimizer` 'ipopt', 'nlopt:<ALG>' or 'ga' and `options` its dict."""
     if _is_object_problem(problem):
         return _solve_object_problem(problem, *args, **kwargs)

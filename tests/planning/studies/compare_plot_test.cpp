@@ -27,9 +27,9 @@ TEST(CompareOutputs, WritesTablesHistoryAndPlots) {
   const auto csv = lines(readFile(dir / "compare.csv"));
   ASSERT_EQ(csv.size(), 7u);  // header + 6 runs
   EXPECT_EQ(csv[0],
-            "optimizer,run,seed,kind,start,status,success,feasible,objective,violation,evaluations,"
+            "optimizer,run,seed,kind,start,status,success,feasible,objective,violation,kkt_residual,evaluations,"
             "gradient_evaluations,iterations,wall_s,evaluations_to_target,message");
-  EXPECT_EQ(csv[1].rfind("a,0,1,local,problem,Solved,true,true,1,0,100,0,3,1,40,", 0), 0u)
+  EXPECT_EQ(csv[1].rfind("a,0,1,local,problem,Solved,true,true,1,0,,100,0,3,1,40,", 0), 0u)
       << csv[1];
   EXPECT_EQ(csv[3].rfind("a,1,2,local,perturbed,Solved,false,true,1.5,", 0), 0u) << csv[3];
   EXPECT_THAT(csv[5], HasSubstr(",Infeasible,false,false,0.5,0.1,"));

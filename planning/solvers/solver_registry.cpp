@@ -1,5 +1,6 @@
 #include "planning/solvers/solver_registry.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <stdexcept>
@@ -124,11 +125,18 @@ SolverBackend hybridBackend() {
 /// verified stationary, else Stalled. A point without derivatives cannot be verified: Stalled.
 void verifyStationarity(const NlpProblem& problem, const SolverSpec& spec, SolveResult& result) {
   const KktReport kkt = checkKkt(problem, result.x);
-  result.evaluations += kkt.evaluations;  // the check's evaluations are part of the run's cost
+  // result.evaluations counts every evaluate() call on the problem, the check's too; one more
+  // history entry (and iteration) for the check keeps the history's last count equal to it.
+  result.evaluations += kkt.evaluations;
+  HistoryEntry entry;
+  entry.iteration = std::max(++result.iterations, result.history.empty() ? 0 : result.history.back().iteration + 1);
+  entry.objective = result.objective, entry.violation = result.max_violation;
+  entry.evaluations = result.evaluations, entry.elapsed_s = result.wall_time_s;
+  result.history.push_back(entry);
   if (kkt.ok) result.kkt_residual = kkt.residual;
   const bool stationary = kkt.ok && kkt.residual <= spec.kkt_tolerance;
   if (!stationary) result.status = SolveStatus::Stalled;
-  result.message += "; " + kkt.message;
+  result.message += fmt::format("; {} [check: {} evaluations]", kkt.message, kkt.evaluations);
   if (kkt.ok && !stationary) {
     result.message += fmt::format(" > kkt_tolerance {:g}: stopped, not verified stationary", spec.kkt_tolerance);
   }

@@ -74,7 +74,8 @@ bool usesGradients(const std::string& optimizer_name);
 /// When a back-end that is not stochastic returns Solved, solve() checks first-order optimality
 /// at its x (checkKkt, kkt_check.hpp, default options) and sets result.kkt_residual; a residual
 /// above spec.kkt_tolerance, or no derivatives at x, makes the status Stalled. The message keeps
-/// the back-end's reason and adds the residual; result.evaluations includes the check's.
+/// the back-end's reason and adds the residual; the check's evaluations are counted in
+/// result.evaluations, as one more iteration and history entry.
 SolveResult solve(const NlpProblem& problem, const SolverSpec& spec,
                   const ProgressCallback& progress = {});
 

@@ -5,12 +5,14 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 #include <utility>
 #include <variant>
 #include <vector>
 
+#include "planning/solvers/nlopt_solver.hpp"
 #include "planning/solvers/pagmo_solver.hpp"
 #include "support/test_problems.hpp"
 
@@ -221,6 +223,112 @@ TEST(LiftSolverLimits, LiftedSpecsStillValidate) {
     setSolverThreads(spec, 2);
     EXPECT_NO_THROW(validateSolverSpec(spec)) << name;
   }
+}
+
+}  // namespace
+}  // namespace flexplan
+
+namespace flexplan {
+namespace {
+
+// Rosenbrock's curved valley: min (1 - x0)² + 100 (x1 - x0²)², start (-1.2, 1), box [-5, 5]²;
+// minimum (1, 1), f = 0. With `disk`, also x0² + x1² <= 1: the minimum (0.7864, 0.6177),
+// f = 0.04567, lies on the circle (multiplier > 0).
+class Valley final : public NlpProblem {
+ public:
+  bool disk = false;
+  std::string name() const override { return disk ? "rosenbrock-disk" : "rosenbrock"; }
+  int numVariables() const override { return 2; }
+  int numConstraints() const override { return disk ? 1 : 0; }
+  Eigen::VectorXd lowerBounds() const override { return Eigen::Vector2d(-5, -5); }
+  Eigen::VectorXd upperBounds() const override { return Eigen::Vector2d(5, 5); }
+  Eigen::VectorXd startPoint() const override { return Eigen::Vector2d(-1.2, 1); }
+  Eigen::VectorXd constraintUpper() const override { return Eigen::VectorXd::Ones(numConstraints()); }
+  bool providesGradients() const override { return true; }
+  void evaluate(const Eigen::VectorXd& x, bool want_gradients, NlpEvaluation& out) const override {
+    const double r = x[1] - x[0] * x[0];
+    out.objective = std::pow(1 - x[0], 2) + 100 * r * r;
+    out.constraints = Eigen::VectorXd::Constant(numConstraints(), x.squaredNorm());
+    if (!want_gradients) return;
+    out.has_gradients = true;
+    out.gradient = Eigen::Vector2d(-2 * (1 - x[0]) - 400 * x[0] * r, 200 * r);
+    out.jacobian = 2 * x.transpose().replicate(numConstraints(), 1);
+  }
+};
+
+/// The valley solved by `name` with one loosened stopping option.
+SolveResult valleyRun(bool disk, const std::string& name, OptionMap options = {}) {
+  Valley p;
+  p.disk = disk;
+  return solve(p, specOf(name, std::move(options)));
+}
+
+// Loose x or f tolerances stop these derivative-free methods on the valley's floor, far from
+// the minimum, where NLopt still reports XTOL/FTOL_REACHED (or SUCCESS).
+TEST(SolveKkt, DerivativeFreeStopsOffTheMinimumAreStalled) {
+  const std::vector<std::pair<std::string, OptionMap>> cases = {
+      {"nlopt:LN_COBYLA", {{"xtol_rel", 1e-3}}},      // f ≈ 5.07, residual ≈ 8e-3
+      {"nlopt:LN_BOBYQA", {{"ftol_rel", 1e-3}}},      // f ≈ 3.92, residual ≈ 7e-3
+      {"nlopt:LN_NELDERMEAD", {{"xtol_rel", 1e-2}}},  // f ≈ 0.015, residual ≈ 7e-3
+  };
+  for (const auto& [name, options] : cases) {
+    const SolveResult r = valleyRun(false, name, options);
+    EXPECT_EQ(r.status, SolveStatus::Stalled) << name << ": " << r.message;
+    EXPECT_FALSE(isSuccess(r.status));
+    EXPECT_GT(r.objective, 1e-2) << name;
+    ASSERT_TRUE(r.kkt_residual) << name;
+    EXPECT_GT(*r.kkt_residual, 1e-3) << name;
+    EXPECT_THAT(r.message, HasSubstr("NLopt: "));  // the back-end's own reason stays
+    EXPECT_THAT(r.message, HasSubstr("KKT residual"));
+    EXPECT_THAT(r.message, HasSubstr("kkt_tolerance"));
+  }
+  const SolveResult disk = valleyRun(true, "nlopt:LN_COBYLA", {{"xtol_rel", 1e-3}});  // f ≈ 0.215
+  EXPECT_EQ(disk.status, SolveStatus::Stalled) << disk.message;
+}
+
+TEST(SolveKkt, GradientMethodsAreSolvedAtTheTrueMinimum) {
+  for (const char* name : {"nlopt:LD_SLSQP", "ipopt"}) {
+    const SolveResult r = valleyRun(false, name);
+    ASSERT_EQ(r.status, SolveStatus::Solved) << name << ": " << r.message;
+    EXPECT_NEAR(r.objective, 0.0, 1e-8) << name;
+    ASSERT_TRUE(r.kkt_residual);
+    EXPECT_LT(*r.kkt_residual, 1e-6) << name;
+  }
+}
+
+TEST(SolveKkt, AMinimumOnAnActiveConstraintIsSolved) {
+  for (const char* name : {"nlopt:LD_SLSQP", "ipopt", "nlopt:LN_COBYLA"}) {
+    const SolveResult r = valleyRun(true, name);
+    ASSERT_EQ(r.status, SolveStatus::Solved) << name << ": " << r.message;
+    EXPECT_NEAR(r.objective, 0.0456748, 1e-5) << name;
+    EXPECT_THAT(r.message, HasSubstr("1 active")) << name;
+    EXPECT_LT(*r.kkt_residual, 1e-4) << name;
+  }
+}
+
+TEST(SolveKkt, TheToleranceDecides) {
+  Valley p;
+  SolverSpec spec = specOf("nlopt:LN_COBYLA", {{"xtol_rel", 1e-3}});
+  spec.kkt_tolerance = 0.1;
+  EXPECT_EQ(solve(p, spec).status, SolveStatus::Solved);
+  spec.kkt_tolerance = 0.0;
+  EXPECT_THAT(validationError(spec), HasSubstr("kkt_tolerance: expected a number > 0, got 0"));
+}
+
+TEST(SolveKkt, StochasticBackEndsAreNotChecked) {
+  const Simple p;
+  const SolveResult r = solve(p, specOf("ga", {{"generations", 20L}}));
+  EXPECT_NE(r.status, SolveStatus::Stalled) << r.message;
+  EXPECT_FALSE(r.kkt_residual);
+}
+
+TEST(SolveKkt, TheCheckCostsTwoEvaluationsWithExactGradients) {
+  Valley p;
+  SolverSpec spec = specOf("nlopt:LD_SLSQP");
+  const SolveResult r = solve(p, spec);
+  EXPECT_EQ(r.evaluations, solveWithNlopt(p, spec).evaluations + 2);
+  EXPECT_EQ(r.history.back().evaluations, r.evaluations);
+  EXPECT_THAT(r.message, HasSubstr("[check: 2 evaluations]"));    // x and the start
 }
 
 }  // namespace

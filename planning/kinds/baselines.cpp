@@ -6,6 +6,8 @@
 #include <iterator>
 #include <stdexcept>
 
+#include "planning/output/gnuplot.hpp"
+
 namespace flexplan {
 namespace {
 
@@ -17,16 +19,6 @@ std::string shownValue(const BaselineColumn& c, double v) {
 std::string csvQuoted(const std::string& s) {
   std::string out = "\"";
   for (char ch : s) out += ch == '"' ? std::string("\"\"") : std::string(1, ch);
-  return out + "\"";
-}
-
-/// A gnuplot double-quoted string (escapes " and \).
-std::string quoted(const std::string& s) {
-  std::string out = "\"";
-  for (char ch : s) {
-    if (ch == '"' || ch == '\\') out += '\\';
-    out += ch;
-  }
   return out + "\"";
 }
 
@@ -97,8 +89,8 @@ std::string baselineSignalData(const BaselineReport& report) {
 
 std::string baselinePlotScript(const BaselineReport& report) {
   std::string s =
-      "  set grid\n  set xlabel \"t [s]\"\n  set ylabel " + quoted(report.signal_label) + "\n";
-  s += "  set title " + quoted("Baselines: " + report.problem_name) +
+      "  set grid\n  set xlabel \"t [s]\"\n  set ylabel " + gpString(report.signal_label) + "\n";
+  s += "  set title " + gpString("Baselines: " + report.problem_name) +
        "\n  set key outside right top\n";
   if (report.shaded) {
     s += fmt::format(
@@ -111,7 +103,7 @@ std::string baselinePlotScript(const BaselineReport& report) {
     const BaselineRun& run = report.runs[i];
     if (!run.plotted || run.t.size() == 0) continue;
     clauses += fmt::format("{}\"baselines.dat\" index {} using 1:2 with lines lw 2 title {}",
-                           clauses.empty() ? "" : ", ", i, quoted(run.name));
+                           clauses.empty() ? "" : ", ", i, gpString(run.name));
   }
   if (clauses.empty()) return "";
   return s + "  plot " + clauses + "\n";

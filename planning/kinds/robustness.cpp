@@ -6,6 +6,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "planning/output/gnuplot.hpp"
+
 namespace flexplan {
 namespace {
 
@@ -13,16 +15,6 @@ std::string csvField(const std::string& s) {
   if (s.find_first_of(",\"\n") == std::string::npos) return s;
   std::string out = "\"";
   for (char ch : s) out += ch == '"' ? std::string("\"\"") : std::string(1, ch);
-  return out + "\"";
-}
-
-/// A gnuplot double-quoted string (escapes " and \).
-std::string gnuplotText(const std::string& s) {
-  std::string out = "\"";
-  for (char ch : s) {
-    if (ch == '"' || ch == '\\') out += '\\';
-    out += ch;
-  }
   return out + "\"";
 }
 
@@ -92,11 +84,11 @@ std::string robustnessPlotScript(const RobustnessReport& report) {
   std::string s = fmt::format(
       "set title {}\nset xlabel \"lowest natural frequency / nominal\"\n"
       "set ylabel \"residual vibration [{}]\"\nset logscale y\nset key outside right\nset grid\n",
-      gnuplotText("Robustness: " + report.problem_name), report.signal_unit);
+      gpString("Robustness: " + report.problem_name), report.signal_unit);
   std::string plots;
   for (std::size_t m = 0; m < report.motions.size(); ++m) {
     plots += fmt::format("{}\"robustness.dat\" index {} using 1:2 with linespoints title {}", plots.empty() ? "" : ", ",
-                         m, gnuplotText(report.motions[m]));
+                         m, gpString(report.motions[m]));
   }
   if (std::isfinite(report.reference_residual) && report.reference_residual > 0) {
     plots += fmt::format(", {:.10g} with lines dashtype 2 lc rgb \"gray40\" title \"5 % of the unshaped residual\"",

@@ -31,6 +31,17 @@ const MapSchema& trajectoryTable() {
   return table;
 }
 
+const MapSchema& exactGoalTable() {
+  static const MapSchema table = only(goalTable(), {"q", "position", "redundancy", "elbow", "pose"});
+  return table;
+}
+
+const MapSchema& piecewiseTrajectoryTable() {
+  static const MapSchema table =
+      only(trajectoryTable(), {"form", "via_points", "segment_durations", "free_durations", "duration_bounds"});
+  return table;
+}
+
 const MapSchema& limitsTable() {
   static const MapSchema table{{{"q"}, {"qd"}, {"qdd"}, {"tau"}}};
   return table;

@@ -18,6 +18,10 @@ const MapSchema& goalTable();
 /// trajectory: form, via_points, segment_durations, free_durations, duration_bounds, degree,
 /// control_points (the last two: form bspline, planar_flexible_chain only).
 const MapSchema& trajectoryTable();
+/// The goal keys without the pose goal's tolerances (kinds whose pose goals are reached exactly).
+const MapSchema& exactGoalTable();
+/// The trajectory keys without the B-spline form's (kinds that take the piecewise forms only).
+const MapSchema& piecewiseTrajectoryTable();
 /// limits: q, qd, qdd, tau.
 const MapSchema& limitsTable();
 /// environment: obstacles[] {shape, center, radius, size, z_range}, workspace, clearance, robot_radius.

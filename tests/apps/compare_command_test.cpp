@@ -29,7 +29,7 @@ TEST_F(FlexplanCommand, CompareWritesTablesAndPlotsForTwoOptimizers) {
   std::istringstream csv(readFile(folder / "compare.csv"));
   std::string header, row;
   std::getline(csv, header);
-  EXPECT_EQ(header.rfind("optimizer,run,seed,kind,start,status,success,feasible,objective,violation,evaluations,", 0), 0u)
+  EXPECT_EQ(header.rfind("optimizer,run,seed,kind,start,status,success,feasible,objective,violation,kkt_residual,evaluations,", 0), 0u)
       << header;
   std::vector<std::string> rows;
   while (std::getline(csv, row)) rows.push_back(row);

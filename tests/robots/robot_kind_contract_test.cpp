@@ -64,10 +64,12 @@ TEST_P(ProblemContract, OwnGradientsAgreeWithFiniteDifferences) {
   ASSERT_TRUE(kind.gradientCheckOverrides) << "a kind with gradients says how to check them cheaply";
   const auto checked = makePlanningProblem(load(GetParam(), kind.gradientCheckOverrides(spec)));
   // A contract check: it catches a wrong derivative (errors of order one). The kinds' own tests
-  // hold the precise tolerances (the arm's torque rows carry the stiff mesh's integration error,
-  // ~3e-4 relative on one element per link).
+  // hold the precise tolerances (the arm's torque rows carry the stiff mesh's integration error:
+  // ~3e-4 of the block's scale on one element per link with the quartic/quintic form, 3e-3 on a
+  // B-spline torque sample of the settle problem, whose exact-gradient tests at tight settings
+  // pass at 1e-5).
   GradientCheckOptions options;
-  options.tolerance = 1e-3;
+  options.tolerance = 1e-2;
   options.threads = 2;
   const GradientCheckReport report = checkGradients(*checked, checked->startPoint(), options);
   EXPECT_TRUE(report.passed) << formatGradientReport(report);

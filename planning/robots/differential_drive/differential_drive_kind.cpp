@@ -112,12 +112,9 @@ InspectionReport driveDynamics(const ProblemSpec& spec, const DynamicsQuery& que
 
 /// The shared sections' keys this kind takes.
 const schema::SectionTables& differentialDriveSectionTables() {
-  // Not degree / control_points: those shape the B-spline form, which this kind does not take.
-  static const schema::MapSchema trajectory = schema::only(
-      schema::trajectoryTable(), {"form", "via_points", "segment_durations", "free_durations", "duration_bounds"});
   static const schema::SectionTables tables = [] {
     schema::SectionTables t;
-    t.trajectory = &trajectory;
+    t.trajectory = &schema::piecewiseTrajectoryTable();
     return t;
   }();
   return tables;

@@ -278,16 +278,12 @@ void validateGoughStewartProblem(const ProblemSpec& spec) {
 
 /// The shared sections' keys this kind takes.
 const schema::SectionTables& goughStewartSectionTables() {
-  static const schema::MapSchema goal = schema::only(schema::goalTable(), {"q", "position", "redundancy", "elbow", "pose"});
   static const schema::MapSchema environment = schema::only(schema::environmentTable(), {"obstacles", "clearance", "robot_radius"});
   static const schema::MapSchema limits = schema::only(schema::limitsTable(), {"q", "qd", "tau"});
-  // Not degree / control_points: those shape the B-spline form, which this kind does not take.
-  static const schema::MapSchema trajectory = schema::only(
-      schema::trajectoryTable(), {"form", "via_points", "segment_durations", "free_durations", "duration_bounds"});
   static const schema::SectionTables tables = [] {
     schema::SectionTables t;
-    t.trajectory = &trajectory;
-    t.goal = &goal;
+    t.trajectory = &schema::piecewiseTrajectoryTable();
+    t.goal = &schema::exactGoalTable();
     t.environment = &environment;
     t.limits = &limits;
     return t;

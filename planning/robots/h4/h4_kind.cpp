@@ -257,15 +257,11 @@ void validateH4Problem(const ProblemSpec& spec) {
 
 /// The shared sections' keys this kind takes.
 const schema::SectionTables& h4SectionTables() {
-  static const schema::MapSchema goal = schema::only(schema::goalTable(), {"q", "position", "redundancy", "elbow", "pose"});
   static const schema::MapSchema limits = schema::only(schema::limitsTable(), {"tau"});
-  // Not degree / control_points: those shape the B-spline form, which this kind does not take.
-  static const schema::MapSchema trajectory = schema::only(
-      schema::trajectoryTable(), {"form", "via_points", "segment_durations", "free_durations", "duration_bounds"});
   static const schema::SectionTables tables = [] {
     schema::SectionTables t;
-    t.trajectory = &trajectory;
-    t.goal = &goal;
+    t.trajectory = &schema::piecewiseTrajectoryTable();
+    t.goal = &schema::exactGoalTable();
     t.limits = &limits;
     return t;
   }();

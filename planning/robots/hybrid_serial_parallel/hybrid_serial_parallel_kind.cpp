@@ -399,11 +399,10 @@ void validateHybridProblem(const ProblemSpec& spec) {
 
 /// The shared sections' keys this kind takes.
 const schema::SectionTables& hybridSectionTables() {
-  static const schema::MapSchema goal = schema::only(schema::goalTable(), {"q", "position", "redundancy", "elbow", "pose"});
   static const schema::MapSchema trajectory = schema::only(schema::trajectoryTable(), {"form"});
   static const schema::SectionTables tables = [] {
     schema::SectionTables t;
-    t.goal = &goal;
+    t.goal = &schema::exactGoalTable();
     t.trajectory = &trajectory;
     return t;
   }();

@@ -127,15 +127,11 @@ void validateChainProblem(const ProblemSpec& spec) {
 
 /// The shared sections' keys this kind takes.
 const schema::SectionTables& serialChainSectionTables() {
-  static const schema::MapSchema goal = schema::only(schema::goalTable(), {"q", "position", "redundancy", "elbow", "pose"});
   static const schema::MapSchema environment = schema::only(schema::environmentTable(), {"obstacles", "clearance", "robot_radius"});
-  // Not degree / control_points: those shape the B-spline form, which this kind does not take.
-  static const schema::MapSchema trajectory = schema::only(
-      schema::trajectoryTable(), {"form", "via_points", "segment_durations", "free_durations", "duration_bounds"});
   static const schema::SectionTables tables = [] {
     schema::SectionTables t;
-    t.trajectory = &trajectory;
-    t.goal = &goal;
+    t.trajectory = &schema::piecewiseTrajectoryTable();
+    t.goal = &schema::exactGoalTable();
     t.environment = &environment;
     return t;
   }();

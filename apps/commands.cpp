@@ -18,6 +18,7 @@
 #include "apps/mpi_job.hpp"
 #include "apps/output_location.hpp"
 #include "planning/io/problem_file.hpp"
+#include "planning/io/problem_search.hpp"
 #include "planning/io/run_output.hpp"
 #include "planning/nlp/gradient_check.hpp"
 #include "planning/kinds/planning_problem.hpp"

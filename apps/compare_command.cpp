@@ -10,6 +10,7 @@
 #include "apps/mpi_job.hpp"
 #include "apps/output_location.hpp"
 #include "planning/io/problem_file.hpp"
+#include "planning/io/problem_search.hpp"
 #include "planning/studies/compare.hpp"
 #include "apps/progress.hpp"
 #include "apps/signals.hpp"

@@ -14,6 +14,7 @@
 
 #include "apps/mpi_job.hpp"
 #include "planning/io/problem_file.hpp"
+#include "planning/io/problem_search.hpp"
 #include "planning/studies/sweep.hpp"
 
 namespace flexplan::cli {

@@ -14,6 +14,7 @@
 #include "bindings.hpp"
 #include "planning/nlp/nlp_tools.hpp"
 #include "planning/io/problem_file.hpp"
+#include "planning/io/problem_search.hpp"
 #include "planning/robots/robot_registry.hpp"
 #include "planning/solvers/solver_registry.hpp"
 

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "planning/io/problem_file.hpp"
+#include "planning/io/problem_search.hpp"
 #include "planning/io/run_output.hpp"
 #include "planning/nlp/gradient_check.hpp"
 #include "planning/kinds/planning_problem.hpp"
@@ -64,10 +65,10 @@ TEST_P(ProblemContract, OwnGradientsAgreeWithFiniteDifferences) {
   ASSERT_TRUE(kind.gradientCheckOverrides) << "a kind with gradients says how to check them cheaply";
   const auto checked = makePlanningProblem(load(GetParam(), kind.gradientCheckOverrides(spec)));
   // A contract check: it catches a wrong derivative (errors of order one). The kinds' own tests
-  // hold the precise tolerances (the arm's torque rows carry the stiff mesh's integration error:
-  // ~3e-4 of the block's scale on one element per link with the quartic/quintic form, 3e-3 on a
-  // B-spline torque sample of the settle problem, whose exact-gradient tests at tight settings
-  // pass at 1e-5).
+  // hold the precise tolerances. 1e-2, not tighter: on the B-spline settle problem the worst entry
+  // (a torque sample outside the perturbed control point's support, moved only through the
+  // elastic response) is 1.8e-4 against a block scale of 3.5, where the check's 1e-6 step turns
+  // the integrator's 1e-10 relative noise into 1e-5 of difference error: e = 3.3e-3.
   GradientCheckOptions options;
   options.tolerance = 1e-2;
   options.threads = 2;

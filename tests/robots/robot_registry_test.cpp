@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "planning/io/problem_file.hpp"
+#include "planning/io/problem_search.hpp"
 #include "planning/kinds/inspection.hpp"
 #include "planning/kinds/modes.hpp"
 

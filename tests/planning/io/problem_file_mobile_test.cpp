@@ -2,6 +2,7 @@
 // defaults of a minimal document, and the errors of its keys (the arm's side, and the keys a
 // mobile robot refuses on an arm: problem_file_test.cpp).
 #include "planning/io/problem_file.hpp"
+#include "planning/io/problem_search.hpp"
 
 #include <numbers>
 #include <string>
